@@ -1,0 +1,7 @@
+//! mdlc: the motion description languages of the FC Portugal 3D thesis, checked against a robot
+//! model. See docs/ARCHITECTURE.md for the map.
+
+pub mod diag;
+pub mod robot;
+pub mod span;
+pub mod syntax;

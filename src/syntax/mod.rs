@@ -1,0 +1,70 @@
+//! Front-ends: text → surface syntax tree + diagnostics. Parsing never fails: every function here
+//! returns what it could read and the diagnostics for the rest.
+//!
+//! Architecture invariant: `syntax` never imports `lower`, `ir`, `robot` or anything after them.
+
+pub mod ast;
+pub mod expr;
+pub mod fourier;
+pub mod slot;
+pub mod step;
+pub mod xml;
+
+use crate::diag::Diag;
+use crate::span::Span;
+use ast::{Dialect, File};
+
+/// The surface language of a file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Lang {
+    Step,
+    Slot,
+    Fourier,
+}
+
+/// Files larger than this are refused before parsing (the largest real behavior is a few KiB).
+pub const MAX_FILE_BYTES: usize = 8 << 20;
+
+/// Parses a file in any language. `lang` and `dialect` override detection: XML files are told
+/// apart by the root element's `type` attribute (`slot`, `fourier`) or, for the FCP dialect, by
+/// `auto_head`/`description`; anything that does not start with `<` is a step script.
+pub fn parse_file(src: &str, lang: Option<Lang>, dialect: Option<Dialect>) -> (Option<File>, Vec<Diag>) {
+    if src.len() > MAX_FILE_BYTES {
+        let d = Diag::error(
+            "mdl::syntax::file_too_large",
+            format!("file is {} bytes, more than the {} bytes a behavior file may have", src.len(), MAX_FILE_BYTES),
+            Span::point(0),
+            "this file",
+        )
+        .with_help("behavior files are small; check that this is the file you meant");
+        return (None, vec![d]);
+    }
+    let looks_like_xml = src.trim_start_matches('\u{feff}').trim_start().starts_with('<');
+    match lang {
+        Some(Lang::Step) => step_file(src),
+        None if !looks_like_xml => step_file(src),
+        _ => xml_file(src, lang, dialect),
+    }
+}
+
+fn step_file(src: &str) -> (Option<File>, Vec<Diag>) {
+    let (script, diags) = step::parse(src);
+    (Some(File::Step(script)), diags)
+}
+
+fn xml_file(src: &str, lang: Option<Lang>, dialect: Option<Dialect>) -> (Option<File>, Vec<Diag>) {
+    let (root, mut diags) = xml::parse(src);
+    let Some(root) = root else { return (None, diags) };
+    let lang = lang.unwrap_or_else(|| match root.attr("type").map(|a| a.value.text.trim()) {
+        Some("fourier") => Lang::Fourier,
+        _ => Lang::Slot,
+    });
+    let file = match lang {
+        Lang::Fourier => File::Fourier(fourier::read(&root, &mut diags)),
+        _ => {
+            let dialect = dialect.unwrap_or_else(|| slot::detect_dialect(&root));
+            File::Slot(slot::read(&root, dialect, &mut diags))
+        }
+    };
+    (Some(file), diags)
+}
