@@ -51,8 +51,13 @@ pub const MAX_DEPTH: u32 = 256;
 pub fn parse(text: &MappedText) -> (Option<Expr>, Vec<Diag>) {
     let src = text.text.as_str();
     if Lexer::new(src).next().is_none() {
-        let d = Diag::error("mdl::syntax::empty_expression", "empty expression", text.whole(), "expected an expression here")
-            .with_help("write a number or an expression, for example `0`");
+        let d = Diag::error(
+            "mdl::syntax::empty_expression",
+            "empty expression",
+            text.whole(),
+            "expected an expression here",
+        )
+        .with_help("write a number or an expression, for example `0`");
         return (None, vec![d]);
     }
     let tokens = Lexer::new(src).map(|t| t.map_err(Error::Lex));
@@ -291,7 +296,13 @@ fn node(text: &MappedText, whole: Range<usize>, op: Range<usize>, depth: u32, ki
     Ok(Node { expr: Expr { kind, span: text.span(whole) }, depth })
 }
 
-fn binary<T>(text: &MappedText, whole: Range<usize>, (op, at): (BinOp, Range<usize>), l: Node, r: Node) -> Result<Node, ParseError<usize, T, Error>> {
+fn binary<T>(
+    text: &MappedText,
+    whole: Range<usize>,
+    (op, at): (BinOp, Range<usize>),
+    l: Node,
+    r: Node,
+) -> Result<Node, ParseError<usize, T, Error>> {
     let depth = l.depth.max(r.depth) + 1;
     node(text, whole, at, depth, ExprKind::Binary(op, Box::new(l.expr), Box::new(r.expr))).map_err(user)
 }
@@ -312,7 +323,9 @@ fn diagnose(text: &MappedText, e: ParseError<usize, Tok<'_>, Error>) -> Diag {
             text.span(at),
             "not part of any expression token",
         )
-        .with_help("expressions use numbers, names, `pi`, `p<i>`, `$name`, `+ - * / ^`, `|x|`, parentheses and `name(args)`"),
+        .with_help(
+            "expressions use numbers, names, `pi`, `p<i>`, `$name`, `+ - * / ^`, `|x|`, parentheses and `name(args)`",
+        ),
         ParseError::User { error: Error::Lex(LexError::NumberOutOfRange(at)) } => Diag::error(
             "mdl::syntax::number_out_of_range",
             format!("`{}` does not fit in a 64-bit float", &src[at.clone()]),
@@ -353,7 +366,9 @@ fn diagnose(text: &MappedText, e: ParseError<usize, Tok<'_>, Error>) -> Diag {
         ParseError::UnrecognizedToken { token: (l, tok, r), expected } => unexpected(text, l..r, tok, &expected),
         ParseError::ExtraToken { token: (l, tok, r) } => unexpected(text, l..r, tok, &[]),
         // The lexer is ours; lalrpop only makes this error with its built-in one.
-        ParseError::InvalidToken { location } => crate::diag::internal("lalrpop reported an invalid token", text.span(location..location)),
+        ParseError::InvalidToken { location } => {
+            crate::diag::internal("lalrpop reported an invalid token", text.span(location..location))
+        }
     }
 }
 
@@ -364,7 +379,8 @@ fn unexpected(text: &MappedText, at: Range<usize>, tok: Tok<'_>, expected: &[Str
         Tok::Ident(_) => format!("identifier `{slice}`"),
         _ => format!("`{slice}`"),
     };
-    let label = if expected.is_empty() { "expected the end of the expression".to_string() } else { expected_list(expected) };
+    let label =
+        if expected.is_empty() { "expected the end of the expression".to_string() } else { expected_list(expected) };
     let d = Diag::error("mdl::syntax::unexpected_token", format!("unexpected {what}"), text.span(at), label);
     let starts_operand = matches!(
         tok,
@@ -410,4 +426,397 @@ fn unclosed(src: &str) -> Option<(Range<usize>, char)> {
         }
     }
     open.pop()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::span::Span;
+
+    fn parsed(src: &str) -> Expr {
+        let (e, diags) = parse_str(src);
+        assert!(diags.is_empty(), "{src:?} gave {diags:#?}");
+        e.expect("no diagnostics means a tree")
+    }
+
+    /// The tree as an s-expression, spans left out: `-2^2` is `(neg (^ 2 2))`.
+    fn sexp(e: &Expr) -> String {
+        match &e.kind {
+            ExprKind::Number(v) => format!("{v}"),
+            ExprKind::Pi => "pi".to_string(),
+            ExprKind::Var(n) => n.clone(),
+            ExprKind::PosParam(i) => format!("p{i}"),
+            ExprKind::NamedParam(n) => format!("${n}"),
+            ExprKind::Neg(x) => format!("(neg {})", sexp(x)),
+            ExprKind::Binary(op, l, r) => format!("({} {} {})", op.symbol(), sexp(l), sexp(r)),
+            ExprKind::Abs(x) => format!("(abs {})", sexp(x)),
+            ExprKind::Call { name, args, .. } => {
+                let args: Vec<String> = args.iter().map(sexp).collect();
+                format!("(call {name}{})", args.iter().map(|a| format!(" {a}")).collect::<String>())
+            }
+        }
+    }
+
+    fn tree(src: &str) -> String {
+        sexp(&parsed(src))
+    }
+
+    /// The same tree with every span set to the default, for comparisons that ignore spans.
+    fn without_spans(e: &Expr) -> Expr {
+        let b = |x: &Expr| Box::new(without_spans(x));
+        let kind = match &e.kind {
+            ExprKind::Neg(x) => ExprKind::Neg(b(x)),
+            ExprKind::Binary(op, l, r) => ExprKind::Binary(*op, b(l), b(r)),
+            ExprKind::Abs(x) => ExprKind::Abs(b(x)),
+            ExprKind::Call { name, args, .. } => ExprKind::Call {
+                name: name.clone(),
+                name_span: Span::default(),
+                args: args.iter().map(without_spans).collect(),
+            },
+            leaf => leaf.clone(),
+        };
+        Expr { kind, span: Span::default() }
+    }
+
+    fn only_diag(src: &str) -> Diag {
+        let (e, diags) = parse_str(src);
+        assert!(e.is_none(), "{src:?} should not parse");
+        assert_eq!(diags.len(), 1, "{src:?} gave {diags:#?}");
+        diags.into_iter().next().expect("one diagnostic")
+    }
+
+    #[test]
+    fn numbers_are_read_in_every_form() {
+        for (src, v) in
+            [("1", 1.0), ("1.5", 1.5), (".5", 0.5), ("5.", 5.0), ("1e-3", 1e-3), ("2.5E+4", 2.5e4), ("007", 7.0)]
+        {
+            assert_eq!(parsed(src).kind, ExprKind::Number(v), "{src}");
+        }
+    }
+
+    #[test]
+    fn names_params_and_pi_are_told_apart() {
+        assert_eq!(parsed("pi").kind, ExprKind::Pi);
+        assert_eq!(parsed("p3").kind, ExprKind::PosParam(3));
+        assert_eq!(parsed("$A1").kind, ExprKind::NamedParam("A1".into()));
+        for name in ["t", "gyro.x", "joint.LKnee", "pi2", "p12x", "p1.x", "_a"] {
+            assert_eq!(parsed(name).kind, ExprKind::Var(name.into()), "{name}");
+        }
+    }
+
+    #[test]
+    fn the_lexer_reports_each_unknown_character_and_goes_on_after_it() {
+        let toks: Vec<_> = Lexer::new("a#é$b 1e 5.x").collect();
+        assert_eq!(
+            toks,
+            [
+                Ok((0, Tok::Ident("a"), 1)),
+                Err(LexError::UnknownChar('#', 1..2)),
+                Err(LexError::UnknownChar('é', 2..4)),
+                Ok((4, Tok::NamedParam("b"), 6)),
+                Ok((7, Tok::Number(1.0), 8)),
+                Ok((8, Tok::Ident("e"), 9)),
+                Ok((10, Tok::Number(5.0), 12)),
+                Ok((12, Tok::Ident("x"), 13)),
+            ]
+        );
+    }
+
+    #[test]
+    fn unary_minus_binds_looser_than_power() {
+        assert_eq!(tree("-2^2"), "(neg (^ 2 2))");
+    }
+
+    #[test]
+    fn power_is_right_associative() {
+        assert_eq!(tree("2^3^2"), "(^ 2 (^ 3 2))");
+    }
+
+    #[test]
+    fn an_exponent_may_be_negated() {
+        assert_eq!(tree("2^-1"), "(^ 2 (neg 1))");
+        assert_eq!(tree("2^-1*3"), "(* (^ 2 (neg 1)) 3)");
+        assert_eq!(tree("2^--3^2"), "(^ 2 (neg (neg (^ 3 2))))");
+    }
+
+    #[test]
+    fn addition_and_multiplication_are_left_associative() {
+        assert_eq!(tree("1-2-3"), "(- (- 1 2) 3)");
+        assert_eq!(tree("8/4/2"), "(/ (/ 8 4) 2)");
+        assert_eq!(tree("1+2*3-4/5"), "(- (+ 1 (* 2 3)) (/ 4 5))");
+        assert_eq!(tree("-a*b"), "(* (neg a) b)");
+        assert_eq!(tree("a--b"), "(- a (neg b))");
+    }
+
+    #[test]
+    fn bars_close_after_an_operand_and_open_elsewhere() {
+        assert_eq!(tree("|a|-|b|"), "(- (abs a) (abs b))");
+        assert_eq!(tree("||a|-|b||"), "(abs (- (abs a) (abs b)))");
+        assert_eq!(tree("|-a|"), "(abs (neg a))");
+    }
+
+    #[test]
+    fn parentheses_group_and_calls_take_any_number_of_arguments() {
+        assert_eq!(tree("(1+2)*3"), "(* (+ 1 2) 3)");
+        assert_eq!(tree("f()"), "(call f)");
+        assert_eq!(tree("max(1, 2*t, |x|)"), "(call max 1 (* 2 t) (abs x))");
+        assert_eq!(tree("sin(2*pi*t/p1)+$A1"), "(+ (call sin (/ (* (* 2 pi) t) p1)) $A1)");
+    }
+
+    #[test]
+    fn spans_cover_each_node_and_its_parentheses() {
+        let e = parsed("30 + |gyro.x|");
+        assert_eq!(e.span, Span::new(0, 13));
+        let ExprKind::Binary(BinOp::Add, l, r) = &e.kind else { panic!("{e:?}") };
+        assert_eq!(l.span, Span::new(0, 2));
+        assert_eq!(r.span, Span::new(5, 13));
+        let ExprKind::Abs(v) = &r.kind else { panic!("{r:?}") };
+        assert_eq!(v.kind, ExprKind::Var("gyro.x".into()));
+        assert_eq!(v.span, Span::new(6, 12));
+
+        let e = parsed(" (1) * 2");
+        let ExprKind::Binary(BinOp::Mul, l, _) = &e.kind else { panic!("{e:?}") };
+        assert_eq!((l.span, e.span), (Span::new(1, 4), Span::new(1, 8)));
+
+        let e = parsed("max(1, 2)");
+        let ExprKind::Call { name_span, args, .. } = &e.kind else { panic!("{e:?}") };
+        assert_eq!((*name_span, args[1].span), (Span::new(0, 3), Span::new(7, 8)));
+    }
+
+    #[test]
+    fn spans_of_trees_and_diagnostics_are_mapped_into_the_file() {
+        let (e, diags) = parse(&MappedText::verbatim("30 + |gyro.x|", 100));
+        assert!(diags.is_empty());
+        let e = e.expect("parses");
+        let ExprKind::Binary(_, _, r) = &e.kind else { panic!("{e:?}") };
+        let ExprKind::Abs(v) = &r.kind else { panic!("{r:?}") };
+        assert_eq!((e.span, v.span), (Span::new(100, 113), Span::new(106, 112)));
+
+        let (_, diags) = parse(&MappedText::verbatim("1 + #", 100));
+        assert_eq!(diags[0].span(), Span::new(104, 105));
+    }
+
+    #[test]
+    fn an_unknown_character_is_reported_with_its_span() {
+        let d = only_diag("1 # 2");
+        assert_eq!(d.code, "mdl::syntax::unknown_character");
+        assert_eq!(d.message, "unknown character `#` in expression");
+        assert_eq!(d.span(), Span::new(2, 3));
+        let d = only_diag("1 + é");
+        assert_eq!((d.code, d.span()), ("mdl::syntax::unknown_character", Span::new(4, 6)));
+        assert_eq!(only_diag("$").code, "mdl::syntax::unknown_character");
+        assert_eq!(only_diag("gyro.").span(), Span::new(4, 5));
+    }
+
+    #[test]
+    fn a_number_that_overflows_f64_is_out_of_range() {
+        let d = only_diag("2 * 1e400");
+        assert_eq!(d.code, "mdl::syntax::number_out_of_range");
+        assert_eq!(d.message, "`1e400` does not fit in a 64-bit float");
+        assert_eq!(d.span(), Span::new(4, 9));
+        let huge = format!("1{}", "0".repeat(400));
+        assert_eq!(only_diag(&huge).code, "mdl::syntax::number_out_of_range");
+        let d = only_diag("p99999999999");
+        assert_eq!((d.code, d.span()), ("mdl::syntax::number_out_of_range", Span::new(0, 12)));
+        // Underflow is not overflow: it is the nearest f64, zero.
+        assert_eq!(parsed("1e-400").kind, ExprKind::Number(0.0));
+    }
+
+    #[test]
+    fn an_unexpected_token_says_what_was_expected() {
+        let d = only_diag("1 + )");
+        assert_eq!(d.code, "mdl::syntax::unexpected_token");
+        assert_eq!(d.message, "unexpected `)`");
+        assert_eq!(d.span(), Span::new(4, 5));
+        assert_eq!(
+            d.labels[0].message,
+            "expected one of number, `pi`, identifier, parameter `p<i>`, parameter `$name`, `-`, `(`, `|`"
+        );
+
+        let d = only_diag("2 x");
+        assert_eq!(d.message, "unexpected identifier `x`");
+        assert!(d.help.as_deref().is_some_and(|h| h.contains("implicit multiplication")), "{d:?}");
+        assert_eq!(only_diag("2(3)").message, "unexpected `(`");
+        assert_eq!(only_diag("f(1,)").message, "unexpected `)`");
+        assert_eq!(only_diag("+1").message, "unexpected `+`");
+        assert_eq!(only_diag("1 2").message, "unexpected number `2`");
+    }
+
+    #[test]
+    fn an_unexpected_end_points_at_the_end_and_at_the_unclosed_opener() {
+        let d = only_diag("(1 + 2  ");
+        assert_eq!(d.code, "mdl::syntax::unexpected_end_of_expression");
+        assert_eq!(d.message, "unexpected end of expression");
+        assert_eq!(d.span(), Span::point(6));
+        assert_eq!(d.labels[1].span, Span::new(0, 1));
+        assert_eq!(d.labels[1].message, "`(` opened here");
+        assert_eq!(d.help.as_deref(), Some("add `)` to close it"));
+
+        let d = only_diag("1 + |a - (b)");
+        assert_eq!((d.labels[1].span, d.labels[1].message.as_str()), (Span::new(4, 5), "`|` opened here"));
+
+        let d = only_diag("1 +");
+        assert_eq!((d.span(), d.labels.len()), (Span::point(3), 1));
+        assert!(d.labels[0].message.contains("number"), "{d:?}");
+    }
+
+    #[test]
+    fn an_empty_expression_is_reported() {
+        for src in ["", "  \t\r\n"] {
+            let d = only_diag(src);
+            assert_eq!(d.code, "mdl::syntax::empty_expression", "{src:?}");
+            assert_eq!(d.message, "empty expression");
+        }
+    }
+
+    #[test]
+    fn nesting_up_to_the_limit_is_accepted_and_one_more_level_is_not() {
+        let at = |n: usize| format!("{}1{}", "(".repeat(n), ")".repeat(n));
+        assert!(parse_str(&at(MAX_DEPTH as usize - 1)).0.is_some());
+        let d = only_diag(&at(MAX_DEPTH as usize));
+        assert_eq!(d.code, "mdl::syntax::expression_too_deep");
+        assert_eq!(d.message, "expression is nested more than 256 levels deep");
+        assert_eq!(d.span(), Span::new(0, 1));
+    }
+
+    #[test]
+    fn ten_thousand_levels_of_any_kind_give_a_diagnostic_without_overflowing() {
+        const N: usize = 10_000;
+        let cases = [
+            (format!("{}1{}", "(".repeat(N), ")".repeat(N)), "mdl::syntax::expression_too_deep"),
+            (format!("{}x", "-".repeat(N)), "mdl::syntax::expression_too_deep"),
+            (vec!["1"; N].join("+"), "mdl::syntax::expression_too_deep"),
+            (format!("{}2", "2^".repeat(N)), "mdl::syntax::expression_too_deep"),
+            (format!("{}x{}", "|".repeat(N), "|".repeat(N)), "mdl::syntax::expression_too_deep"),
+            (format!("{}{}", "f(".repeat(N), ")".repeat(N)), "mdl::syntax::expression_too_deep"),
+            ("|".repeat(N), "mdl::syntax::unexpected_end_of_expression"),
+            ("(".repeat(N), "mdl::syntax::unexpected_end_of_expression"),
+            (format!("{}1 1", "(".repeat(N)), "mdl::syntax::unexpected_token"),
+        ];
+        for (src, code) in cases {
+            assert_eq!(only_diag(&src).code, code, "{}...", &src[..20]);
+        }
+    }
+
+    #[test]
+    fn print_uses_the_fewest_parentheses() {
+        for src in [
+            "(1 + 2)*3",
+            "1 - (2 - 3)",
+            "1 - 2 - 3",
+            "a*(b*c)",
+            "a/b*c",
+            "2^3^2",
+            "(2^3)^2",
+            "-2^2",
+            "(-2)^2",
+            "2^-1",
+            "-a*b",
+            "-(a*b)",
+            "a - -b",
+            "--x",
+            "|a| - |b|",
+            "||a| - |b||",
+            "max(1, f(), |-t|)",
+            "sin(2*pi*t/p1) + $A1",
+            "gyro.x",
+        ] {
+            assert_eq!(print(&parsed(src)), src);
+        }
+    }
+
+    #[test]
+    fn print_writes_numbers_that_read_back_bit_for_bit() {
+        for v in [0.0, 0.1, 1.5, 100.0, 1e21, 1e-7, 123456789.125, 5e-324, f64::MAX, f64::MIN_POSITIVE] {
+            let e = Expr { kind: ExprKind::Number(v), span: Span::default() };
+            let ExprKind::Number(back) = parsed(&print(&e)).kind else { panic!("{v}") };
+            assert_eq!(back.to_bits(), v.to_bits(), "{v} printed as {}", print(&e));
+        }
+        assert_eq!(print(&parsed("1e300")), "1e300");
+        let neg = Expr { kind: ExprKind::Number(-2.0), span: Span::default() };
+        let pow =
+            Expr { kind: ExprKind::Binary(BinOp::Pow, Box::new(neg.clone()), Box::new(neg)), span: Span::default() };
+        assert_eq!(print(&pow), "(-2)^-2");
+    }
+
+    /// xorshift64: a deterministic source of pseudo-random trees.
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            self.0
+        }
+
+        fn below(&mut self, n: u64) -> u64 {
+            self.next() % n
+        }
+    }
+
+    fn random_tree(rng: &mut Rng, depth: u32) -> Expr {
+        let b = |rng: &mut Rng| Box::new(random_tree(rng, depth - 1));
+        let kind = if depth == 0 || rng.below(4) == 0 {
+            match rng.below(6) {
+                0 => {
+                    let bits = f64::from_bits(rng.next()).abs();
+                    ExprKind::Number(if bits.is_finite() { bits } else { 1.0 })
+                }
+                1 => ExprKind::Number([0.0, 1.0, 0.5, 2.5e4, 1e-3, 1e21, 360.0][rng.below(7) as usize]),
+                2 => ExprKind::Pi,
+                3 => ExprKind::Var(["t", "gyro.x", "joint.LKnee", "_a1"][rng.below(4) as usize].into()),
+                4 => ExprKind::PosParam(rng.below(20) as u32),
+                _ => ExprKind::NamedParam("A1".into()),
+            }
+        } else {
+            match rng.below(10) {
+                0 | 1 => ExprKind::Neg(b(rng)),
+                2 => ExprKind::Abs(b(rng)),
+                3 => {
+                    let args = (0..rng.below(4)).map(|_| random_tree(rng, depth - 1)).collect();
+                    ExprKind::Call { name: "f".into(), name_span: Span::default(), args }
+                }
+                _ => {
+                    let op = [BinOp::Add, BinOp::Sub, BinOp::Mul, BinOp::Div, BinOp::Pow][rng.below(5) as usize];
+                    ExprKind::Binary(op, b(rng), b(rng))
+                }
+            }
+        };
+        Expr { kind, span: Span::default() }
+    }
+
+    #[test]
+    fn printing_then_parsing_gives_back_the_same_tree() {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        for _ in 0..3000 {
+            let e = random_tree(&mut rng, 7);
+            let text = print(&e);
+            let (back, diags) = parse_str(&text);
+            assert!(diags.is_empty(), "{text} gave {diags:#?}");
+            assert_eq!(back.as_ref().map(without_spans), Some(e.clone()), "{text}");
+
+            // No pair of grouping parentheses can be dropped without changing the tree.
+            let bytes = text.as_bytes();
+            let mut open = Vec::new();
+            for (i, &c) in bytes.iter().enumerate() {
+                match c {
+                    b'(' => open.push((i, i > 0 && (bytes[i - 1].is_ascii_alphanumeric() || bytes[i - 1] == b'_'))),
+                    b')' => {
+                        let Some((j, is_call)) = open.pop() else { panic!("{text}") };
+                        if !is_call {
+                            let fewer = format!("{}{}{}", &text[..j], &text[j + 1..i], &text[i + 1..]);
+                            let (again, _) = parse_str(&fewer);
+                            assert_ne!(
+                                again.as_ref().map(without_spans),
+                                Some(e.clone()),
+                                "{text}: {fewer} is the same tree"
+                            );
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
 }
