@@ -1,6 +1,53 @@
 //! Robot models as data: joints (ids, names, perceptor/effector names, limits, max speed, the FCP
 //! id and sign), declared sensor ranges and default gains. Built-in models are the TOML files in
-//! robots/ (embedded at build time); `--robot <path>` loads another such file. STUB.
+//! robots/ (embedded at build time); `--robot <path>` loads another such file.
+//!
+//! # The robot file (TOML)
+//!
+//! Unknown keys are errors everywhere. Numbers may be written as integers or floats; all must be
+//! finite.
+//!
+//! | key | type | meaning |
+//! |---|---|---|
+//! | `name` | string | short name (`nao`, `t1`); letters, digits, `_` |
+//! | `description` | string | one line for humans |
+//! | `base` | string, optional | a built-in robot to start from (see below) |
+//! | `server.protocol` | `"simspark"` or `"rcssmj"` | which server speaks to this robot |
+//! | `server.model` | string | SimSpark scene argument (`rsg/agent/nao/nao_hetero.rsg 2`) or the rcssservermj `init` model (`T1`, or an absolute path) |
+//! | `gains.kp`, `.ki`, `.kd` | numbers ≥ 0 | agent-side PID (thesis eq. 5.8: error in rad, output a joint velocity in rad/s), used where a behavior gives none |
+//! | `joint` | array of tables | the joints; a joint's id is its position in this array |
+//! | `sensor` | array of tables | variables expressions may read besides time and parameters |
+//! | `override.<joint>` | table, only with `base` | changes `min`, `max` or `max_speed` of a base joint named by name or alias |
+//!
+//! A `joint` entry:
+//!
+//! | key | type | meaning |
+//! |---|---|---|
+//! | `name` | string | canonical name (the seed entity name for the NAO: `LKnee`) |
+//! | `aliases` | strings, default `[]` | other names that resolve to this joint |
+//! | `perceptor`, `effector` | strings | the server's names (`llj4`/`lle4`, `q_llj4`/`lle4`) |
+//! | `min`, `max` | degrees | range in the raw server sign convention, `min ≤ max` |
+//! | `max_speed` | deg/s, > 0 | the speed the runtime never exceeds |
+//! | `fcp_id` | integer, optional | id in the FCPCodebase dialect |
+//! | `fcp_sign` | `1` or `-1`, default `1`, only with `fcp_id` | FCP angle = `fcp_sign` × raw angle |
+//! | `pd` | `{ kp, kd }`, optional | server-side PD gains for rcssservermj position mode, kp in N·m/rad, kd in N·m·s/rad |
+//!
+//! A `sensor` entry: `name` as written in expressions (dotted identifiers: `gyro.x`), `unit`
+//! (`deg/s`), `min ≤ max` in that unit (the range interval analysis assumes), `doc` (one line).
+//!
+//! Names: joint names, aliases, perceptors and effectors are identifiers (ASCII letters, digits,
+//! `_`, not starting with a digit). Joint names and aliases are unique across the robot ignoring
+//! ASCII case, as are sensor names; perceptors, effectors and FCP ids are unique.
+//!
+//! With `base = "nao"` the file starts from that built-in robot: `name` replaces the base's,
+//! `description`, `server` and `gains` replace it when given, `joint` and `sensor` entries are
+//! appended (new joint ids continue after the base's), and `override.<joint>` tables change base
+//! joints. The base must itself have no `base`. NAO types 1–4 are written this way.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::Path;
+
+use serde::Deserialize;
 
 /// A robot model.
 #[derive(Clone, Debug, PartialEq)]
@@ -8,11 +55,31 @@ pub struct Robot {
     /// Short name: `nao`, `nao2`, `t1`, `k1`.
     pub name: String,
     pub description: String,
+    /// How to reach and spawn this robot.
+    pub server: Server,
     pub joints: Vec<Joint>,
     /// Variables an expression may read besides time and parameters, with declared ranges.
     pub sensors: Vec<SensorDecl>,
     /// PID gains used where a behavior gives none.
     pub default_gains: Gains,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Server {
+    pub protocol: Protocol,
+    /// `rsg/agent/nao/nao_hetero.rsg N` for SimSpark's `(scene ...)`, `T1` for rcssservermj's
+    /// `(init T1 ...)`.
+    pub model: String,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Protocol {
+    /// SimSpark rcssserver3d: hinge velocities in rad/s (shared/protocols/simspark.md).
+    Simspark,
+    /// rcssservermj: `(eff q dq kp kd tau)` with the PD inside MuJoCo
+    /// (shared/protocols/rcssservermj.md).
+    Rcssmj,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -34,6 +101,8 @@ pub struct Joint {
     pub fcp_id: Option<u32>,
     /// +1 or −1: FCP angle = `fcp_sign` × raw angle.
     pub fcp_sign: f64,
+    /// Server-side PD gains for rcssservermj position mode, if known.
+    pub pd: Option<PdGains>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -53,21 +122,467 @@ pub struct Gains {
     pub kd: f64,
 }
 
+/// Gains of rcssservermj's in-physics PD: kp in N·m/rad, kd in N·m·s/rad.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PdGains {
+    pub kp: f64,
+    pub kd: f64,
+}
+
+const BUILTINS: &[(&str, &str)] = &[
+    ("nao", include_str!("../../robots/nao.toml")),
+    ("nao0", include_str!("../../robots/nao.toml")),
+    ("nao1", include_str!("../../robots/nao1.toml")),
+    ("nao2", include_str!("../../robots/nao2.toml")),
+    ("nao3", include_str!("../../robots/nao3.toml")),
+    ("nao4", include_str!("../../robots/nao4.toml")),
+    ("t1", include_str!("../../robots/t1.toml")),
+    ("k1", include_str!("../../robots/k1.toml")),
+];
+
+const BUILTIN_NAMES: &[&str] = &["nao", "nao0", "nao1", "nao2", "nao3", "nao4", "t1", "k1"];
+
 impl Robot {
-    /// A built-in model by name, or `None`.
+    /// A built-in model by name (ASCII case ignored), or `None`.
     pub fn builtin(name: &str) -> Option<Robot> {
-        let _ = name;
-        todo!("robot data")
+        // The embedded files are validated by the tests, so a failure here is a build defect.
+        builtin_text(name).and_then(|text| Robot::from_toml(text).ok())
     }
 
     /// The names `builtin` accepts.
     pub fn builtin_names() -> &'static [&'static str] {
-        todo!("robot data")
+        BUILTIN_NAMES
     }
 
-    /// Parses a robot TOML file.
+    /// Parses and validates a robot TOML file (schema in the module docs).
     pub fn from_toml(text: &str) -> Result<Robot, String> {
-        let _ = text;
-        todo!("robot data")
+        Robot::from_file(parse(text)?)
+    }
+
+    /// Reads and parses a robot TOML file.
+    pub fn load(path: &Path) -> Result<Robot, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+        Robot::from_toml(&text).map_err(|e| format!("`{}`: {e}", path.display()))
+    }
+
+    /// The joint with this seed id.
+    pub fn joint(&self, id: u32) -> Option<&Joint> {
+        self.joints.get(usize::try_from(id).ok()?)
+    }
+
+    /// The joint with this FCPCodebase id.
+    pub fn fcp_joint(&self, fcp_id: u32) -> Option<&Joint> {
+        self.joints.iter().find(|j| j.fcp_id == Some(fcp_id))
+    }
+
+    /// The joint with this canonical name or alias: exact match first, then ignoring ASCII case.
+    pub fn joint_by_name(&self, name: &str) -> Option<&Joint> {
+        let names = |j: &&Joint| -> bool { j.name == name || j.aliases.iter().any(|a| a == name) };
+        self.joints.iter().find(names).or_else(|| {
+            self.joints.iter().find(|j| {
+                j.name.eq_ignore_ascii_case(name)
+                    || j.aliases.iter().any(|a| a.eq_ignore_ascii_case(name))
+            })
+        })
+    }
+
+    /// Every canonical joint name and alias, in joint order (candidates for "did you mean").
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.joints.iter().flat_map(|j| {
+            std::iter::once(j.name.as_str()).chain(j.aliases.iter().map(String::as_str))
+        })
+    }
+
+    /// The declared sensor variable with this name (exact match).
+    pub fn sensor(&self, name: &str) -> Option<&SensorDecl> {
+        self.sensors.iter().find(|s| s.name == name)
+    }
+
+    fn from_file(file: RobotFile) -> Result<Robot, String> {
+        let mut robot = match &file.base {
+            Some(base) => {
+                let text = builtin_text(base).ok_or_else(|| {
+                    format!(
+                        "unknown `base` robot `{base}`; built-in robots are {}",
+                        BUILTIN_NAMES.join(", ")
+                    )
+                })?;
+                let base_file = parse(text).map_err(|e| format!("base `{base}`: {e}"))?;
+                if base_file.base.is_some() {
+                    return Err(format!(
+                        "`base` robot `{base}` has a `base` itself; name a robot without one"
+                    ));
+                }
+                Robot::from_file(base_file).map_err(|e| format!("base `{base}`: {e}"))?
+            }
+            None => {
+                let missing =
+                    |key: &str| format!("`{key}` is missing (required unless `base` is given)");
+                Robot {
+                    name: String::new(),
+                    description: file
+                        .description
+                        .clone()
+                        .ok_or_else(|| missing("description"))?,
+                    server: file
+                        .server
+                        .as_ref()
+                        .map(ServerFile::to_server)
+                        .ok_or_else(|| missing("server"))?,
+                    joints: Vec::new(),
+                    sensors: Vec::new(),
+                    default_gains: file
+                        .gains
+                        .map(GainsFile::to_gains)
+                        .ok_or_else(|| missing("gains"))?,
+                }
+            }
+        };
+        robot.name = file.name;
+        if let Some(d) = file.description {
+            robot.description = d;
+        }
+        if let Some(s) = &file.server {
+            robot.server = s.to_server();
+        }
+        if let Some(g) = file.gains {
+            robot.default_gains = g.to_gains();
+        }
+        if !file.overrides.is_empty() && file.base.is_none() {
+            return Err("`override` needs a `base` robot whose joints it changes".to_string());
+        }
+        for (name, o) in file.overrides {
+            let Some(joint) = robot.joints.iter_mut().find(|j| {
+                j.name.eq_ignore_ascii_case(&name)
+                    || j.aliases.iter().any(|a| a.eq_ignore_ascii_case(&name))
+            }) else {
+                return Err(format!(
+                    "`override.{name}`: the base robot has no joint `{name}`"
+                ));
+            };
+            if let Some(v) = o.min {
+                joint.min = v;
+            }
+            if let Some(v) = o.max {
+                joint.max = v;
+            }
+            if let Some(v) = o.max_speed {
+                joint.max_speed = v;
+            }
+        }
+        for j in file.joints {
+            let id =
+                u32::try_from(robot.joints.len()).map_err(|_| "too many joints".to_string())?;
+            robot.joints.push(Joint {
+                id,
+                name: j.name,
+                aliases: j.aliases,
+                perceptor: j.perceptor,
+                effector: j.effector,
+                min: j.min,
+                max: j.max,
+                max_speed: j.max_speed,
+                fcp_id: j.fcp_id,
+                fcp_sign: j.fcp_sign.unwrap_or(1.0),
+                pd: j.pd,
+            });
+            if j.fcp_sign.is_some() && j.fcp_id.is_none() {
+                return Err(format!(
+                    "{}: `fcp_sign` is given without `fcp_id`",
+                    joint_label(robot.joints.last())
+                ));
+            }
+        }
+        robot
+            .sensors
+            .extend(file.sensors.into_iter().map(|s| SensorDecl {
+                name: s.name,
+                unit: s.unit,
+                min: s.min,
+                max: s.max,
+                doc: s.doc,
+            }));
+        robot.validate()?;
+        Ok(robot)
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        if !is_identifier(&self.name) {
+            return Err(format!(
+                "`name` `{}` is not an identifier (letters, digits, `_`)",
+                self.name
+            ));
+        }
+        let model = &self.server.model;
+        if model.trim().is_empty()
+            || model.contains(['(', ')'])
+            || model.chars().any(char::is_control)
+        {
+            return Err(format!(
+                "`server.model` `{model}` must be non-empty and contain no parentheses or control characters"
+            ));
+        }
+        let g = self.default_gains;
+        for (key, v) in [("kp", g.kp), ("ki", g.ki), ("kd", g.kd)] {
+            if !v.is_finite() || v < 0.0 {
+                return Err(format!(
+                    "`gains.{key}` must be a finite number ≥ 0, got {v}"
+                ));
+            }
+        }
+        if self.joints.is_empty() {
+            return Err("the robot has no joints".to_string());
+        }
+
+        // Lower-cased name or alias → index of the joint that declares it.
+        let mut names: HashMap<String, usize> = HashMap::new();
+        let mut perceptors: HashMap<&str, usize> = HashMap::new();
+        let mut effectors: HashMap<&str, usize> = HashMap::new();
+        let mut fcp_ids: HashMap<u32, usize> = HashMap::new();
+        for (i, j) in self.joints.iter().enumerate() {
+            let here = joint_label(Some(j));
+            let other = |k: usize| joint_label(self.joints.get(k));
+            for (field, name) in
+                std::iter::once(("name", &j.name)).chain(j.aliases.iter().map(|a| ("alias", a)))
+            {
+                if !is_identifier(name) {
+                    return Err(format!(
+                        "{here}: {field} `{name}` is not an identifier (letters, digits, `_`)"
+                    ));
+                }
+                if let Some(&k) = names.get(&name.to_ascii_lowercase()) {
+                    return Err(format!(
+                        "{here}: {field} `{name}` is already a name of {} (case is ignored)",
+                        other(k)
+                    ));
+                }
+                names.insert(name.to_ascii_lowercase(), i);
+            }
+            for (field, value, seen) in [
+                ("perceptor", j.perceptor.as_str(), &mut perceptors),
+                ("effector", j.effector.as_str(), &mut effectors),
+            ] {
+                if !is_identifier(value) {
+                    return Err(format!(
+                        "{here}: `{field}` `{value}` is not an identifier (letters, digits, `_`)"
+                    ));
+                }
+                if let Some(&k) = seen.get(value) {
+                    return Err(format!(
+                        "{here}: `{field}` `{value}` is already used by {}",
+                        other(k)
+                    ));
+                }
+                seen.insert(value, i);
+            }
+            for (field, v) in [("min", j.min), ("max", j.max), ("max_speed", j.max_speed)] {
+                if !v.is_finite() {
+                    return Err(format!(
+                        "{here}: `{field}` must be a finite number, got {v}"
+                    ));
+                }
+            }
+            if j.min > j.max {
+                return Err(format!(
+                    "{here}: `min` {}° is greater than `max` {}°",
+                    j.min, j.max
+                ));
+            }
+            if j.max_speed <= 0.0 {
+                return Err(format!(
+                    "{here}: `max_speed` must be > 0 deg/s, got {} deg/s",
+                    j.max_speed
+                ));
+            }
+            if j.fcp_sign != 1.0 && j.fcp_sign != -1.0 {
+                return Err(format!(
+                    "{here}: `fcp_sign` must be 1 or -1, got {}",
+                    j.fcp_sign
+                ));
+            }
+            if let Some(id) = j.fcp_id {
+                if let Some(&k) = fcp_ids.get(&id) {
+                    return Err(format!(
+                        "{here}: `fcp_id` {id} is already used by {}",
+                        other(k)
+                    ));
+                }
+                fcp_ids.insert(id, i);
+            }
+            if let Some(pd) = j.pd {
+                for (field, v) in [("kp", pd.kp), ("kd", pd.kd)] {
+                    if !v.is_finite() || v < 0.0 {
+                        return Err(format!(
+                            "{here}: `pd.{field}` must be a finite number ≥ 0, got {v}"
+                        ));
+                    }
+                }
+            }
+        }
+
+        let mut sensors: HashMap<String, &str> = HashMap::new();
+        for s in &self.sensors {
+            let here = format!("sensor `{}`", s.name);
+            if s.name.is_empty() || !s.name.split('.').all(is_identifier) {
+                return Err(format!(
+                    "{here}: the name must be identifiers joined by `.` (like `gyro.x`)"
+                ));
+            }
+            if let Some(first) = sensors.get(&s.name.to_ascii_lowercase()) {
+                return Err(format!(
+                    "{here}: the name is already declared as sensor `{first}` (case is ignored)"
+                ));
+            }
+            sensors.insert(s.name.to_ascii_lowercase(), &s.name);
+            for (field, v) in [("min", s.min), ("max", s.max)] {
+                if !v.is_finite() {
+                    return Err(format!(
+                        "{here}: `{field}` must be a finite number, got {v}"
+                    ));
+                }
+            }
+            if s.min > s.max {
+                return Err(format!(
+                    "{here}: `min` {0} {1} is greater than `max` {2} {1}",
+                    s.min, s.unit, s.max
+                ));
+            }
+        }
+        Ok(())
     }
 }
+
+impl Joint {
+    /// The range in degrees in the FCP convention: the raw range times `fcp_sign`, reordered.
+    pub fn fcp_range(&self) -> (f64, f64) {
+        if self.fcp_sign < 0.0 {
+            (-self.max, -self.min)
+        } else {
+            (self.min, self.max)
+        }
+    }
+}
+
+fn builtin_text(name: &str) -> Option<&'static str> {
+    BUILTINS
+        .iter()
+        .find(|(n, _)| n.eq_ignore_ascii_case(name))
+        .map(|(_, text)| *text)
+}
+
+fn joint_label(j: Option<&Joint>) -> String {
+    match j {
+        Some(j) => format!("joint `{}` (id {})", j.name, j.id),
+        None => "joint".to_string(),
+    }
+}
+
+fn is_identifier(s: &str) -> bool {
+    let mut chars = s.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// Parses the TOML text; errors read `line L, column C: <toml's message>`.
+fn parse(text: &str) -> Result<RobotFile, String> {
+    toml::from_str(text).map_err(|e: toml::de::Error| {
+        let message = e.message().trim_end();
+        match e.span().and_then(|span| text.get(..span.start)) {
+            Some(before) => {
+                let line = before.matches('\n').count() + 1;
+                let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+                format!("line {line}, column {column}: {message}")
+            }
+            None => message.to_string(),
+        }
+    })
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RobotFile {
+    name: String,
+    base: Option<String>,
+    description: Option<String>,
+    server: Option<ServerFile>,
+    gains: Option<GainsFile>,
+    #[serde(default, rename = "joint")]
+    joints: Vec<JointFile>,
+    #[serde(default, rename = "sensor")]
+    sensors: Vec<SensorFile>,
+    #[serde(default, rename = "override")]
+    overrides: BTreeMap<String, OverrideFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ServerFile {
+    protocol: Protocol,
+    model: String,
+}
+
+impl ServerFile {
+    fn to_server(&self) -> Server {
+        Server {
+            protocol: self.protocol,
+            model: self.model.clone(),
+        }
+    }
+}
+
+#[derive(Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GainsFile {
+    kp: f64,
+    ki: f64,
+    kd: f64,
+}
+
+impl GainsFile {
+    fn to_gains(self) -> Gains {
+        Gains {
+            kp: self.kp,
+            ki: self.ki,
+            kd: self.kd,
+        }
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JointFile {
+    name: String,
+    #[serde(default)]
+    aliases: Vec<String>,
+    perceptor: String,
+    effector: String,
+    min: f64,
+    max: f64,
+    max_speed: f64,
+    fcp_id: Option<u32>,
+    fcp_sign: Option<f64>,
+    pd: Option<PdGains>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SensorFile {
+    name: String,
+    unit: String,
+    min: f64,
+    max: f64,
+    doc: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OverrideFile {
+    min: Option<f64>,
+    max: Option<f64>,
+    max_speed: Option<f64>,
+}
+
+#[cfg(test)]
+mod tests;
