@@ -168,7 +168,7 @@ pub fn render_human(file: &str, src: &str, diags: &[Diag], opts: RenderOptions) 
     let mut out = String::new();
     for d in diags {
         let labels = d.labels.iter().enumerate().map(|(i, l)| {
-            let span = clamp_span(src, l.span);
+            let span = visible_span(src, l.span);
             let msg = (!l.message.is_empty()).then(|| l.message.clone());
             if i == 0 {
                 LabeledSpan::new_primary_with_span(msg, span)
@@ -192,6 +192,16 @@ pub fn render_human(file: &str, src: &str, diags: &[Diag], opts: RenderOptions) 
         }
     }
     out
+}
+
+/// miette draws no empty label at the very end of the source: show it on the last character.
+fn visible_span(src: &str, s: Span) -> Span {
+    let s = clamp_span(src, s);
+    if s.is_empty() && s.start == src.len() && s.start > 0 {
+        let prev = floor_char_boundary(src, s.start - 1);
+        return Span::new(prev, s.start);
+    }
+    s
 }
 
 fn clamp_span(src: &str, s: Span) -> Span {

@@ -5,3 +5,6 @@ pub mod diag;
 pub mod robot;
 pub mod span;
 pub mod syntax;
+pub mod ir;
+pub mod lower;
+pub mod driver;

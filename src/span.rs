@@ -80,7 +80,8 @@ impl MappedText {
 
     /// Appends `s`, copied unchanged from the file at `file_offset`.
     pub fn push_verbatim(&mut self, s: &str, file_offset: usize) {
-        if s.is_empty() {
+        // An empty first piece is kept, so that empty text still knows where it was.
+        if s.is_empty() && !self.segments.is_empty() {
             return;
         }
         self.segments.push(Segment {
@@ -107,7 +108,7 @@ impl MappedText {
         Span::new(start, end)
     }
 
-    /// The file span covered by the whole text (empty text: an empty span at 0).
+    /// The file span covered by the whole text (empty text: an empty span where it was).
     pub fn whole(&self) -> Span {
         self.span(0..self.text.len())
     }
@@ -143,6 +144,11 @@ mod tests {
         let m = MappedText::verbatim("30 + |gyro.x|", 100);
         assert_eq!(m.span(5..13), Span::new(105, 113));
         assert_eq!(m.whole(), Span::new(100, 113));
+    }
+
+    #[test]
+    fn empty_text_still_points_where_it_was() {
+        assert_eq!(MappedText::verbatim("", 42).whole(), Span::point(42));
     }
 
     #[test]

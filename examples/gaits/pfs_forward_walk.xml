@@ -1,0 +1,58 @@
+<!-- expect: warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit -->
+<!--
+  Forward walk based on a partial Fourier series (thesis §7.3, eq. 7.2-7.13), with the parameters
+  the genetic algorithm found (Table 7.11): twelve single-frequency oscillators sharing period T,
+  the right leg and arm half a period (+pi) behind the left, the roll joints (Thigh1, Ankle2) in
+  phase on both sides.
+
+  Reading: as printed, in the server's raw sign convention, which is the one where this gait
+  walks (ERRATA.md: both Thigh1 joints get the same value, so the body sways over the support
+  foot; in the FCP convention it walks in a circle).
+
+  Expected diagnostics (the published set exceeds the NAO's limits, which §7.9 denies):
+  - the shoulders reach -145.65 deg (stop at -120) and the ankle pitch 75.14 deg (stop at 75):
+    four may_exceed_limit warnings; the runtime clamps these targets;
+  - with T = 0.371 s, the shoulders, hip pitch, knees and ankle pitch need 670-968 deg/s, beyond
+    the 351.77 deg/s motors: eight speed_limit warnings (ERRATA.md measured about 17 rad/s).
+  The first targets are far from the zero pose (knee about -78 deg, ankle about +74 deg at t = 0).
+-->
+<behavior name="PfsForwardWalk" type="fourier">
+    <param name="T" value="0.3711045452651" />
+    <param name="A1" value="57.1841664300830" />
+    <param name="A2" value="5.6445494158487" />
+    <param name="A3" value="57.1211279163714" />
+    <param name="A4" value="39.6205376170462" />
+    <param name="A5" value="46.6315429218987" />
+    <param name="A6" value="3.7946795761163" />
+    <param name="phi1" value="2.9594374142694" />
+    <param name="phi2" value="-2.2855532147247" />
+    <param name="phi3" value="0.0886662311291" />
+    <param name="phi4" value="-1.8292118427537" />
+    <param name="phi5" value="1.7640169998412" />
+    <param name="phi6" value="-1.2066624249361" />
+    <param name="alpha1" value="-88.4624498858096" />
+    <param name="alpha2" value="3.6390431719035" />
+    <param name="alpha3" value="35.9535879997734" />
+    <param name="alpha4" value="-39.9481259274544" />
+    <param name="alpha5" value="28.5095204716035" />
+    <param name="alpha6" value="-2.9360040558212" />
+
+    <!-- eq. 7.2, 7.3: shoulder pitch -->
+    <fourier joint="&LShoulder1;"><sine amplitude="$A1" period="$T" phase="$phi1" offset="$alpha1" /></fourier>
+    <fourier joint="&RShoulder1;"><sine amplitude="$A1" period="$T" phase="$phi1 + pi" offset="$alpha1" /></fourier>
+    <!-- eq. 7.4, 7.5: hip roll, the same on both sides -->
+    <fourier joint="&LThigh1;"><sine amplitude="$A2" period="$T" phase="$phi2" offset="$alpha2" /></fourier>
+    <fourier joint="&RThigh1;"><sine amplitude="$A2" period="$T" phase="$phi2" offset="$alpha2" /></fourier>
+    <!-- eq. 7.6, 7.7: hip pitch -->
+    <fourier joint="&LThigh2;"><sine amplitude="$A3" period="$T" phase="$phi3" offset="$alpha3" /></fourier>
+    <fourier joint="&RThigh2;"><sine amplitude="$A3" period="$T" phase="$phi3 + pi" offset="$alpha3" /></fourier>
+    <!-- eq. 7.8, 7.9: knees -->
+    <fourier joint="&LKnee;"><sine amplitude="$A4" period="$T" phase="$phi4" offset="$alpha4" /></fourier>
+    <fourier joint="&RKnee;"><sine amplitude="$A4" period="$T" phase="$phi4 + pi" offset="$alpha4" /></fourier>
+    <!-- eq. 7.10, 7.11: ankle pitch -->
+    <fourier joint="&LAnkle1;"><sine amplitude="$A5" period="$T" phase="$phi5" offset="$alpha5" /></fourier>
+    <fourier joint="&RAnkle1;"><sine amplitude="$A5" period="$T" phase="$phi5 + pi" offset="$alpha5" /></fourier>
+    <!-- eq. 7.12, 7.13: ankle roll, the same on both sides -->
+    <fourier joint="&LAnkle2;"><sine amplitude="$A6" period="$T" phase="$phi6" offset="$alpha6" /></fourier>
+    <fourier joint="&RAnkle2;"><sine amplitude="$A6" period="$T" phase="$phi6" offset="$alpha6" /></fourier>
+</behavior>

@@ -1,0 +1,37 @@
+<!-- expect: nothing -->
+<!--
+  Turn around the spot (thesis §7.5, eq. 7.25-7.36, parameters of Table 7.13) as a partial Fourier
+  series: the side walk's oscillators with the roll amplitude equal to the pitch one (A2), plus the
+  hip yaw-pitch joints (LHip/RHip).
+
+  Reading: corrected, as in side_walk.xml (ERRATA.md): right leg = left leg delayed by half a
+  period in the FCP convention, written here in the server's raw convention (pitch joints: phase
+  +pi without the printed leading minus; roll joints: the printed form). The hip yaw-pitch
+  equations (7.35, 7.36) have no minus and no +pi to cancel and are kept as printed: both hips
+  get the same value. The direction of the turn follows from which leg lags (here the right).
+-->
+<behavior name="Turn" type="fourier">
+    <param name="T" value="0.4" />
+    <param name="A2" value="4.8" />
+    <param name="A3" value="-9.6" />
+    <param name="A4" value="-9.6" />
+    <param name="alpha1" value="30.0" />
+    <param name="alpha2" value="-50.0" />
+    <param name="alpha3" value="20.0" />
+    <param name="alpha4" value="-10.0" />
+
+    <fourier joint="&LThigh1;"><sine amplitude="$A2" period="$T" phase="pi/2" /></fourier>
+    <fourier joint="&RThigh1;"><sine amplitude="-$A2" period="$T" phase="pi + pi/2" /></fourier>
+    <fourier joint="&LAnkle2;"><sine amplitude="-$A2" period="$T" phase="pi/2" /></fourier>
+    <fourier joint="&RAnkle2;"><sine amplitude="$A2" period="$T" phase="pi + pi/2" /></fourier>
+
+    <fourier joint="&LThigh2;"><sine amplitude="$A2" period="$T" phase="0" offset="$alpha1" /></fourier>
+    <fourier joint="&RThigh2;"><sine amplitude="$A2" period="$T" phase="pi" offset="$alpha1" /></fourier>
+    <fourier joint="&LKnee;"><sine amplitude="$A3" period="$T" phase="0" offset="$alpha2" /></fourier>
+    <fourier joint="&RKnee;"><sine amplitude="$A3" period="$T" phase="pi" offset="$alpha2" /></fourier>
+    <fourier joint="&LAnkle1;"><sine amplitude="$A2" period="$T" phase="0" offset="$alpha3" /></fourier>
+    <fourier joint="&RAnkle1;"><sine amplitude="$A2" period="$T" phase="pi" offset="$alpha3" /></fourier>
+
+    <fourier joint="&LHip;"><sine amplitude="$A4" period="$T" phase="pi/2" offset="$alpha4" /></fourier>
+    <fourier joint="&RHip;"><sine amplitude="$A4" period="$T" phase="pi/2" offset="$alpha4" /></fourier>
+</behavior>

@@ -1,0 +1,34 @@
+<!-- expect: nothing -->
+<!--
+  Example2 of the thesis (Appendix C.3): partial Fourier series for the hip pitch and the knees,
+  period 0.4 s.
+
+  Reading: corrected (ERRATA.md).
+  - The thesis's XML defines LThigh2 twice; the second block is the right hip, RThigh2.
+  - The printed right-leg equations put a leading minus and a +pi on the same term, which cancel
+    (both legs would move alike). Here the right leg is the left leg delayed by half a period:
+    the same amplitude with phase +pi.
+  - The knees' second harmonic is printed as sin(4*pi/0.4) without t; it is read as
+    -1 * sin(4*pi/0.4 * t), i.e. a term of period 0.2 s, as the thesis's own XML has it.
+-->
+<behavior name="Example2" type="fourier">
+
+    <fourier joint="&LThigh2;" kd="0.2">
+        <sine amplitude="6" period="0.4" phase="0" offset="30" />
+    </fourier>
+
+    <fourier joint="&RThigh2;" kd="0.2">
+        <sine amplitude="6" period="0.4" phase="pi" offset="30" />
+    </fourier>
+
+    <fourier joint="&LKnee;">
+        <sine amplitude="-9.6" period="0.4" phase="0" offset="-50" />
+        <sine amplitude="-1" period="0.2" />
+    </fourier>
+
+    <fourier joint="&RKnee;">
+        <sine amplitude="-9.6" period="0.4" phase="pi" offset="-50" />
+        <sine amplitude="-1" period="0.2" />
+    </fourier>
+
+</behavior>

@@ -1,0 +1,97 @@
+//! `mdlc check FILE...`: parse, resolve and check behavior files, print diagnostics.
+
+use super::exit;
+use mdlc::diag::{self, RenderOptions, Severity};
+use mdlc::driver::{self, Options};
+use mdlc::robot::Robot;
+use std::io::{IsTerminal, Read, Write};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// rustc-like text with source snippets
+    Human,
+    /// one JSON object per diagnostic per line (schema: docs/diagnostics.md)
+    Json,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Color {
+    /// color when standard error is a terminal and NO_COLOR is not set
+    Auto,
+    Always,
+    Never,
+}
+
+pub struct Args {
+    pub files: Vec<String>,
+    pub robot: Robot,
+    pub options: Options,
+    pub format: Format,
+    pub color: Color,
+    pub deny_warnings: bool,
+}
+
+pub fn run(args: Args) -> i32 {
+    let color = match args.color {
+        Color::Always => true,
+        Color::Never => false,
+        Color::Auto => std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty()),
+    };
+    let render = RenderOptions { color, ..RenderOptions::default() };
+    let (mut errors, mut warnings, mut unreadable) = (0usize, 0usize, false);
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    for name in &args.files {
+        let bytes = match read(name) {
+            Ok(b) => b,
+            Err(e) => {
+                eprintln!("error: cannot read `{name}`: {e}");
+                unreadable = true;
+                continue;
+            }
+        };
+        let shown = if name == "-" { "<stdin>" } else { name.as_str() };
+        let checked = driver::check(&bytes, &args.robot, &args.options);
+        errors += checked.diags.iter().filter(|d| d.severity == Severity::Error).count();
+        warnings += checked.diags.iter().filter(|d| d.severity == Severity::Warning).count();
+        let written = match args.format {
+            Format::Human => {
+                eprint!("{}", diag::render_human(shown, &checked.src, &checked.diags, render));
+                Ok(())
+            }
+            Format::Json => checked
+                .diags
+                .iter()
+                .try_for_each(|d| writeln!(out, "{}", diag::to_json(shown, &checked.src, d))),
+        };
+        if written.is_err() {
+            return exit::USAGE; // stdout closed
+        }
+    }
+    if args.format == Format::Human {
+        eprintln!("{}", summary(args.files.len(), errors, warnings));
+    }
+    if unreadable {
+        exit::USAGE
+    } else if errors > 0 || (args.deny_warnings && warnings > 0) {
+        exit::ERRORS
+    } else {
+        exit::OK
+    }
+}
+
+fn read(name: &str) -> std::io::Result<Vec<u8>> {
+    let limit = mdlc::syntax::MAX_FILE_BYTES as u64 + 1;
+    let mut bytes = Vec::new();
+    if name == "-" {
+        std::io::stdin().lock().take(limit).read_to_end(&mut bytes)?;
+    } else {
+        std::fs::File::open(name)?.take(limit).read_to_end(&mut bytes)?;
+    }
+    Ok(bytes)
+}
+
+fn summary(files: usize, errors: usize, warnings: usize) -> String {
+    let plural = |n: usize, w: &str| format!("{n} {w}{}", if n == 1 { "" } else { "s" });
+    format!("checked {}: {}, {}", plural(files, "file"), plural(errors, "error"), plural(warnings, "warning"))
+}

@@ -1,0 +1,51 @@
+//! The pipeline behind `mdlc check`: bytes → text → surface tree → Motion IR → checks.
+
+use crate::diag::Diag;
+use crate::ir::{self, Motion};
+use crate::lower::{self, Given};
+use crate::robot::Robot;
+use crate::span::Span;
+use crate::syntax::{self, ast::Dialect, Lang};
+
+/// What the user chose on the command line.
+#[derive(Clone, Debug, Default)]
+pub struct Options {
+    pub lang: Option<Lang>,
+    pub dialect: Option<Dialect>,
+    pub params: Vec<Given>,
+}
+
+/// The result of checking one file.
+#[derive(Debug)]
+pub struct Checked {
+    /// The text the diagnostics point into (invalid UTF-8 replaced, so it can be shown).
+    pub src: String,
+    pub motion: Option<Motion>,
+    /// In source order, errors before warnings at the same place.
+    pub diags: Vec<Diag>,
+}
+
+/// Checks a file's bytes against a robot.
+pub fn check(bytes: &[u8], robot: &Robot, opts: &Options) -> Checked {
+    let (src, mut diags) = match std::str::from_utf8(bytes) {
+        Ok(s) => (s.to_string(), Vec::new()),
+        Err(e) => {
+            let at = e.valid_up_to();
+            let d = Diag::error("mdl::syntax::invalid_utf8", "the file is not valid UTF-8", Span::new(at, at + 1), "invalid byte")
+                .with_help(format!("behavior files are UTF-8 text; the first invalid byte is at offset {at}"));
+            (String::from_utf8_lossy(bytes).into_owned(), vec![d])
+        }
+    };
+    let mut motion = None;
+    if diags.is_empty() {
+        let (file, syntax_diags) = syntax::parse_file(&src, opts.lang, opts.dialect);
+        diags.extend(syntax_diags);
+        if let Some(file) = file {
+            let m = lower::lower(&file, robot, &opts.params, &mut diags);
+            ir::check::check(&m, robot, &src, &mut diags);
+            motion = Some(m);
+        }
+    }
+    diags.sort_by_key(|d| (d.span().start, std::cmp::Reverse(d.severity)));
+    Checked { src, motion, diags }
+}

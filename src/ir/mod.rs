@@ -1,0 +1,286 @@
+//! The Motion IR: one representation for every surface language, resolved against a robot.
+//! Units are normalised here: angles in degrees in the raw server sign convention, phases in
+//! radians, durations and periods in seconds, time `t` in seconds since the phase began.
+//!
+//! Architecture invariant: after `lower`, nothing branches on which surface language a motion
+//! came from. (`SlotMove::shown_sign` and `Interp` are facts of the motion, not of its syntax.)
+
+pub mod check;
+pub mod eval;
+pub mod interval;
+
+use crate::span::Span;
+
+pub use crate::syntax::ast::BinOp;
+
+/// A behavior, resolved: its parameters and its phases, run in order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Motion {
+    /// The robot it was resolved against (`Robot::name`).
+    pub robot: String,
+    pub params: Vec<Param>,
+    pub phases: Vec<Phase>,
+    /// What a constant target outside its joint's range means.
+    pub limits: LimitPolicy,
+    /// The span of the whole behavior (for diagnostics about it as a whole).
+    pub span: Span,
+}
+
+/// What a constant target outside its joint's range means for a motion.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LimitPolicy {
+    /// An error: the author asked for an angle the joint cannot reach (the seed languages).
+    Reject,
+    /// Clamped to the range at run time, with a warning (the FCPCodebase runtime does this, and
+    /// its shipped files rely on it).
+    Clamp,
+}
+
+/// A parameter: positional (`p3`, name `p3`) or named (`$A1`, name `A1`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Param {
+    pub name: String,
+    /// Its value, from the command line or a `<param value=...>` default; `None` if not given.
+    pub value: Option<f64>,
+    /// The range it may take (from `<param min max>`), used by interval analysis.
+    pub range: Option<(f64, f64)>,
+    /// Where it was declared, or first used.
+    pub span: Span,
+    /// Where it was first used, if it was used.
+    pub used_at: Option<Span>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Phase {
+    Steps(Steps),
+    Slot(Slot),
+    Periodic(Periodic),
+}
+
+/// One step-script sequence (seed §6.1): move joints towards targets with ω = γ(θt − θc) until
+/// every joint is within tolerance, or wait.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Steps {
+    Moves { targets: Vec<StepTarget>, gain: Option<Expr>, substeps: Option<Expr>, span: Span },
+    /// Wait a number of 20 ms cycles.
+    Wait { cycles: Expr, span: Span },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepTarget {
+    pub joint: u32,
+    pub angle: Expr,
+    pub tolerance: Expr,
+    pub span: Span,
+}
+
+/// How a slot moves from the angle at its start to its target.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Interp {
+    /// Sine interpolation (seed §6.2, eq. 6.4–6.6).
+    Sine,
+    /// Linear interpolation with a one-cycle look-ahead (FCPCodebase).
+    Linear,
+}
+
+/// A key pose reached over `duration` (seed §6.2).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Slot {
+    pub name: Option<String>,
+    /// Seconds.
+    pub duration: Expr,
+    pub interp: Interp,
+    pub moves: Vec<SlotMove>,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct SlotMove {
+    pub joint: u32,
+    /// Target angle, degrees, raw server convention.
+    pub target: Expr,
+    /// Initial and final phase of the sine (radians); −π/2 and π/2 when not written.
+    pub phasei: Expr,
+    pub phasef: Expr,
+    pub gains: Gains,
+    /// +1, or −1 where the author's convention re-signs this joint (FCP): the angle the author
+    /// wrote is `shown_sign × target`. Used only to word diagnostics in the author's terms.
+    pub shown_sign: f64,
+    pub span: Span,
+}
+
+/// PID gains written for a move or joint; `None` means the robot's default.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Gains {
+    pub kp: Option<Expr>,
+    pub ki: Option<Expr>,
+    pub kd: Option<Expr>,
+}
+
+/// Partial Fourier series per joint (seed §6.3, eq. 6.7).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Periodic {
+    /// Cycle duration in seconds (`<delta>`), if written.
+    pub cycle: Option<Expr>,
+    pub oscillators: Vec<Oscillator>,
+    pub span: Span,
+}
+
+/// f(t) = Σ Aₖ·sin(2π/Tₖ·t + φₖ) + cₖ for one joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Oscillator {
+    pub joint: u32,
+    pub terms: Vec<Term>,
+    pub gains: Gains,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Term {
+    /// Degrees.
+    pub amplitude: Expr,
+    /// Seconds.
+    pub period: Expr,
+    /// Radians.
+    pub phase: Expr,
+    /// Degrees.
+    pub offset: Expr,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Expr {
+    pub kind: ExprKind,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum ExprKind {
+    Const(f64),
+    /// Seconds since the phase began.
+    Time,
+    /// A robot sensor, by index into `Robot::sensors`.
+    Sensor(u32),
+    /// The measured angle of a joint in degrees (raw convention), by joint id.
+    JointAngle(u32),
+    /// A parameter, by index into `Motion::params`.
+    Param(u32),
+    Neg(Box<Expr>),
+    Binary(BinOp, Box<Expr>, Box<Expr>),
+    Call(Func, Vec<Expr>),
+}
+
+impl Expr {
+    pub fn constant(value: f64, span: Span) -> Expr {
+        Expr { kind: ExprKind::Const(value), span }
+    }
+
+    pub fn as_const(&self) -> Option<f64> {
+        match self.kind {
+            ExprKind::Const(v) => Some(v),
+            _ => None,
+        }
+    }
+}
+
+/// The built-in functions of ArithExpression. Trigonometric functions take and give radians.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Func {
+    Sin,
+    Cos,
+    Tan,
+    Asin,
+    Acos,
+    Atan,
+    Atan2,
+    Sqrt,
+    Abs,
+    Min,
+    Max,
+    Clamp,
+    Exp,
+    Ln,
+}
+
+impl Func {
+    pub const ALL: [Func; 14] = [
+        Func::Sin,
+        Func::Cos,
+        Func::Tan,
+        Func::Asin,
+        Func::Acos,
+        Func::Atan,
+        Func::Atan2,
+        Func::Sqrt,
+        Func::Abs,
+        Func::Min,
+        Func::Max,
+        Func::Clamp,
+        Func::Exp,
+        Func::Ln,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Func::Sin => "sin",
+            Func::Cos => "cos",
+            Func::Tan => "tan",
+            Func::Asin => "asin",
+            Func::Acos => "acos",
+            Func::Atan => "atan",
+            Func::Atan2 => "atan2",
+            Func::Sqrt => "sqrt",
+            Func::Abs => "abs",
+            Func::Min => "min",
+            Func::Max => "max",
+            Func::Clamp => "clamp",
+            Func::Exp => "exp",
+            Func::Ln => "ln",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Func> {
+        Func::ALL.into_iter().find(|f| f.name() == name)
+    }
+
+    /// How many arguments it takes.
+    pub fn arity(self) -> usize {
+        match self {
+            Func::Atan2 | Func::Min | Func::Max => 2,
+            Func::Clamp => 3,
+            _ => 1,
+        }
+    }
+
+    /// Applies the function to plain numbers (the one definition of each function's meaning).
+    pub fn apply(self, a: &[f64]) -> f64 {
+        match self {
+            Func::Sin => a[0].sin(),
+            Func::Cos => a[0].cos(),
+            Func::Tan => a[0].tan(),
+            Func::Asin => a[0].asin(),
+            Func::Acos => a[0].acos(),
+            Func::Atan => a[0].atan(),
+            Func::Atan2 => a[0].atan2(a[1]),
+            Func::Sqrt => a[0].sqrt(),
+            Func::Abs => a[0].abs(),
+            Func::Min => a[0].min(a[1]),
+            Func::Max => a[0].max(a[1]),
+            // clamp(x, lo, hi); a reversed range gives lo, never a panic.
+            Func::Clamp => a[0].min(a[2]).max(a[1]),
+            Func::Exp => a[0].exp(),
+            Func::Ln => a[0].ln(),
+        }
+    }
+}
+
+/// Applies a binary operator to plain numbers.
+pub fn apply_binary(op: BinOp, a: f64, b: f64) -> f64 {
+    match op {
+        BinOp::Add => a + b,
+        BinOp::Sub => a - b,
+        BinOp::Mul => a * b,
+        BinOp::Div => a / b,
+        BinOp::Pow => a.powf(b),
+    }
+}

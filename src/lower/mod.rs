@@ -1,0 +1,384 @@
+//! Lowering: surface syntax → the Motion IR, resolving joints, variables, functions and
+//! parameters against a robot and folding constants. Every surface language ends here; the IR
+//! does not know which one a motion came from.
+
+mod expr;
+
+pub use expr::{JOINT_PREFIX, TIME};
+
+use crate::diag::{did_you_mean, Diag};
+use crate::ir::{self, Expr, ExprKind, Gains, Interp, LimitPolicy, Motion, Phase};
+use crate::robot::{Joint, Robot};
+use crate::span::Span;
+use crate::syntax::ast::{self, Dialect};
+use std::f64::consts::FRAC_PI_2;
+
+/// A parameter value given from outside the file (`--param NAME=VALUE`). `name` is `p3` or `3`
+/// for a positional parameter, `A1` or `$A1` for a named one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Given {
+    pub name: String,
+    pub value: f64,
+}
+
+/// Lowers a parsed file. Returns `None` only when nothing meaningful could be lowered; errors are
+/// in `diags` either way.
+pub fn lower(file: &ast::File, robot: &Robot, given: &[Given], diags: &mut Vec<Diag>) -> Motion {
+    let mut cx = Lower { robot, given, params: Vec::new(), diags };
+    let (phases, span, limits) = match file {
+        ast::File::Step(s) => (cx.steps(s), s.sequences.first().map_or(Span::default(), |q| q.span()), LimitPolicy::Reject),
+        ast::File::Slot(b) => {
+            cx.declare(&b.params);
+            let limits = match b.dialect {
+                Dialect::Seed => LimitPolicy::Reject,
+                Dialect::Fcp => LimitPolicy::Clamp,
+            };
+            (b.slots.iter().map(|s| Phase::Slot(cx.slot(s, b.dialect))).collect(), b.span, limits)
+        }
+        ast::File::Fourier(b) => {
+            cx.declare(&b.params);
+            (vec![Phase::Periodic(cx.periodic(b))], b.span, LimitPolicy::Reject)
+        }
+    };
+    cx.report_missing_params();
+    Motion { robot: robot.name.clone(), params: cx.params, phases, limits, span }
+}
+
+struct Lower<'a> {
+    robot: &'a Robot,
+    given: &'a [Given],
+    params: Vec<ir::Param>,
+    diags: &'a mut Vec<Diag>,
+}
+
+impl ast::Sequence {
+    fn span(&self) -> Span {
+        match self {
+            ast::Sequence::Wait { span, .. } | ast::Sequence::Moves { span, .. } => *span,
+        }
+    }
+}
+
+impl<'a> Lower<'a> {
+    fn steps(&mut self, s: &ast::StepScript) -> Vec<Phase> {
+        let mut phases = Vec::new();
+        for seq in &s.sequences {
+            let phase = match seq {
+                ast::Sequence::Wait { cycles, span } => {
+                    let Some(cycles) = self.expr(cycles) else { continue };
+                    ir::Steps::Wait { cycles, span: *span }
+                }
+                ast::Sequence::Moves { moves, gain, substeps, span } => {
+                    let targets = moves.iter().filter_map(|m| self.step_move(m)).collect();
+                    let gain = gain.as_ref().and_then(|g| self.expr(g));
+                    let substeps = substeps.as_ref().and_then(|n| self.expr(n));
+                    ir::Steps::Moves { targets, gain, substeps, span: *span }
+                }
+            };
+            phases.push(Phase::Steps(phase));
+        }
+        phases
+    }
+
+    fn step_move(&mut self, m: &ast::StepMove) -> Option<ir::StepTarget> {
+        let Some(joint) = self.robot.joint(m.joint) else {
+            self.diags.push(msg::unknown_joint_id(self.robot, m.joint, m.joint_span, "j"));
+            return None;
+        };
+        if let Some((a, _)) = &m.second {
+            self.diags.push(msg::not_universal(joint, a.span.to(m.span)));
+            return None;
+        }
+        let angle = self.expr(&m.angle)?;
+        let tolerance = self.expr(&m.tolerance)?;
+        Some(ir::StepTarget { joint: joint.id, angle, tolerance, span: m.span })
+    }
+
+    fn slot(&mut self, s: &ast::Slot, dialect: Dialect) -> ir::Slot {
+        // The seed writes delta in milliseconds, FCP in seconds; the IR uses seconds.
+        let duration = match (&s.delta, dialect) {
+            (Some(d), Dialect::Seed) => self.expr(d).map(|d| scale(d, 1e-3)),
+            (Some(d), Dialect::Fcp) => self.expr(d),
+            (None, _) => None,
+        };
+        let duration = duration.unwrap_or_else(|| Expr::constant(f64::NAN, s.span));
+        let moves = s.moves.iter().filter_map(|m| self.slot_move(m, dialect)).collect();
+        let interp = match dialect {
+            Dialect::Seed => Interp::Sine,
+            Dialect::Fcp => Interp::Linear,
+        };
+        ir::Slot { name: s.name.clone(), duration, interp, moves, span: s.span }
+    }
+
+    fn slot_move(&mut self, m: &ast::Move, dialect: Dialect) -> Option<ir::SlotMove> {
+        let joint = self.joint(&m.joint, dialect);
+        let target = m.angle.as_ref().and_then(|a| self.expr(a));
+        let phasei = self.expr_or(&m.phasei, -FRAC_PI_2, m.span);
+        let phasef = self.expr_or(&m.phasef, FRAC_PI_2, m.span);
+        let gains = self.gains(&m.kp, &m.ki, &m.kd);
+        let (joint, target, phasei, phasef) = (joint?, target?, phasei?, phasef?);
+        let sign = match dialect {
+            Dialect::Seed => 1.0,
+            Dialect::Fcp => joint.fcp_sign,
+        };
+        // The IR is in the raw server convention: an FCP angle is re-signed here, once.
+        let target = scale(target, sign);
+        Some(ir::SlotMove { joint: joint.id, target, phasei, phasef, gains, shown_sign: sign, span: m.span })
+    }
+
+    fn periodic(&mut self, b: &ast::FourierBehavior) -> ir::Periodic {
+        let mut cycle: Option<Expr> = None;
+        for d in &b.deltas {
+            let Some(d) = self.expr(d) else { continue };
+            match &cycle {
+                Some(first) if first.as_const().zip(d.as_const()).is_some_and(|(a, b)| a != b) => {
+                    self.diags.push(msg::conflicting_delta(first.span, d.span));
+                }
+                Some(_) => {}
+                None => cycle = Some(d),
+            }
+        }
+        let oscillators = b.joints.iter().filter_map(|j| self.oscillator(j)).collect();
+        ir::Periodic { cycle, oscillators, span: b.span }
+    }
+
+    fn oscillator(&mut self, j: &ast::FourierJoint) -> Option<ir::Oscillator> {
+        let joint = self.joint(&j.joint, Dialect::Seed);
+        let gains = self.gains(&j.kp, &j.ki, &j.kd);
+        let mut terms = Vec::new();
+        for s in &j.sines {
+            let amplitude = s.amplitude.as_ref().and_then(|a| self.expr(a));
+            let period = s.period.as_ref().and_then(|p| self.expr(p));
+            let phase = self.expr_or(&s.phase, 0.0, s.span);
+            let offset = self.expr_or(&s.offset, 0.0, s.span);
+            if let (Some(amplitude), Some(period), Some(phase), Some(offset)) = (amplitude, period, phase, offset) {
+                terms.push(ir::Term { amplitude, period, phase, offset, span: s.span });
+            }
+        }
+        Some(ir::Oscillator { joint: joint?.id, terms, gains, span: j.span })
+    }
+
+    fn gains(&mut self, kp: &Option<ast::Expr>, ki: &Option<ast::Expr>, kd: &Option<ast::Expr>) -> Gains {
+        Gains {
+            kp: kp.as_ref().and_then(|e| self.expr(e)),
+            ki: ki.as_ref().and_then(|e| self.expr(e)),
+            kd: kd.as_ref().and_then(|e| self.expr(e)),
+        }
+    }
+
+    fn expr_or(&mut self, e: &Option<ast::Expr>, default: f64, span: Span) -> Option<Expr> {
+        match e {
+            Some(e) => self.expr(e),
+            None => Some(Expr::constant(default, span)),
+        }
+    }
+
+    /// Resolves a joint attribute: a number is an id (seed or FCP numbering by dialect), anything
+    /// else a name or alias.
+    fn joint(&mut self, r: &ast::JointRef, dialect: Dialect) -> Option<&'a Joint> {
+        let robot = self.robot;
+        let found = match r.text.parse::<u32>() {
+            Ok(id) => match dialect {
+                Dialect::Seed => robot.joint(id).ok_or_else(|| msg::unknown_joint_id(robot, id, r.span, "")),
+                Dialect::Fcp => robot.fcp_joint(id).ok_or_else(|| msg::unknown_fcp_id(robot, id, r.span)),
+            },
+            Err(_) => robot.joint_by_name(&r.text).ok_or_else(|| msg::unknown_joint_name(robot, r)),
+        };
+        match found {
+            Ok(j) => Some(j),
+            Err(d) => {
+                self.diags.push(d);
+                None
+            }
+        }
+    }
+
+    /// Declares the `<param>`s of a file; their value and range must be constants.
+    fn declare(&mut self, decls: &[ast::ParamDecl]) {
+        for d in decls {
+            if let Some(prev) = self.params.iter().find(|p| p.name == d.name) {
+                self.diags.push(msg::duplicate_param(&d.name, d.name_span, prev.span));
+                continue;
+            }
+            let value = d.value.as_ref().and_then(|e| self.constant(e));
+            let min = d.min.as_ref().and_then(|e| self.constant(e));
+            let max = d.max.as_ref().and_then(|e| self.constant(e));
+            let range = match (min, max) {
+                (Some(lo), Some(hi)) if lo <= hi => Some((lo, hi)),
+                (Some(lo), Some(hi)) => {
+                    self.diags.push(msg::reversed_param_range(&d.name, lo, hi, d.span));
+                    None
+                }
+                (None, None) => None,
+                _ => {
+                    self.diags.push(msg::half_param_range(&d.name, d.span));
+                    None
+                }
+            };
+            let given = self.given_value(&d.name);
+            self.params.push(ir::Param { name: d.name.clone(), value: given.or(value), range, span: d.name_span, used_at: None });
+        }
+    }
+
+    /// A parameter's value from the command line.
+    fn given_value(&self, name: &str) -> Option<f64> {
+        self.given.iter().rev().find(|g| param_key(&g.name) == param_key(name)).map(|g| g.value)
+    }
+
+    /// The index of parameter `name`, first used at `span`, creating it if it was not declared.
+    fn param(&mut self, name: &str, span: Span) -> u32 {
+        let i = match self.params.iter().position(|p| p.name == name) {
+            Some(i) => i,
+            None => {
+                let value = self.given_value(name);
+                self.params.push(ir::Param { name: name.to_string(), value, range: None, span, used_at: None });
+                self.params.len() - 1
+            }
+        };
+        self.params[i].used_at.get_or_insert(span);
+        i as u32
+    }
+
+    fn report_missing_params(&mut self) {
+        for p in &self.params {
+            if let (None, Some(at)) = (p.value, p.used_at) {
+                self.diags.push(msg::missing_param(&p.name, at));
+            }
+        }
+    }
+}
+
+/// Positional parameters may be given as `3`, `p3`; named ones as `A1` or `$A1`.
+fn param_key(name: &str) -> String {
+    let name = name.strip_prefix('$').unwrap_or(name);
+    if name.bytes().all(|b| b.is_ascii_digit()) && !name.is_empty() {
+        format!("p{name}")
+    } else {
+        name.to_string()
+    }
+}
+
+fn scale(e: Expr, factor: f64) -> Expr {
+    if factor == 1.0 {
+        return e;
+    }
+    let span = e.span;
+    expr::fold(ExprKind::Binary(ast::BinOp::Mul, Box::new(e), Box::new(Expr::constant(factor, span))), span)
+}
+
+mod msg {
+    //! The wording of every lowering diagnostic.
+    use super::*;
+    use crate::ir::Func;
+
+    fn id_range(ids: impl Iterator<Item = u32>) -> String {
+        let ids: Vec<u32> = ids.collect();
+        match (ids.iter().min(), ids.iter().max()) {
+            (Some(lo), Some(hi)) => format!("ids run from {lo} to {hi}"),
+            _ => "it has no joints".to_string(),
+        }
+    }
+
+    pub fn unknown_joint_id(robot: &Robot, id: u32, span: Span, prefix: &str) -> Diag {
+        Diag::error("mdl::lower::unknown_joint", format!("`{}` has no joint with id {id}", robot.name), span, format!("`{prefix}{id}` is not a joint"))
+            .with_help(format!("on `{}` {}", robot.name, id_range(robot.joints.iter().map(|j| j.id))))
+    }
+
+    pub fn unknown_fcp_id(robot: &Robot, id: u32, span: Span) -> Diag {
+        Diag::error(
+            "mdl::lower::unknown_joint",
+            format!("`{}` has no joint with FCP id {id}", robot.name),
+            span,
+            "not an FCP joint id",
+        )
+        .with_help(format!(
+            "in the FCP dialect {} on `{}` (toes 22 and 23 exist on `nao4` only)",
+            id_range(robot.joints.iter().filter_map(|j| j.fcp_id)),
+            robot.name
+        ))
+    }
+
+    pub fn unknown_joint_name(robot: &Robot, r: &ast::JointRef) -> Diag {
+        let what = if r.entity.is_some() { "entity" } else { "joint" };
+        Diag::error("mdl::lower::unknown_joint", format!("`{}` has no joint named `{}`", robot.name, r.text), r.span, format!("unknown {what}"))
+            .with_suggestion(did_you_mean(&r.text, robot.names()))
+    }
+
+    pub fn not_universal(joint: &Joint, span: Span) -> Diag {
+        Diag::error(
+            "mdl::lower::not_universal",
+            format!("`{}` is a hinge joint, but this move gives it a second degree of freedom", joint.name),
+            span,
+            "a universal joint's second angle and tolerance",
+        )
+        .with_help("a hinge move takes two arguments: the target angle and its tolerance, in degrees")
+    }
+
+    pub fn conflicting_delta(first: Span, second: Span) -> Diag {
+        Diag::error("mdl::lower::conflicting_delta", "the cycle duration `<delta>` is given twice with different values", second, "this differs")
+            .with_label(first, "first given here")
+            .with_help("a Fourier behavior has one cycle duration; keep one `<delta>`")
+    }
+
+    pub fn duplicate_param(name: &str, span: Span, first: Span) -> Diag {
+        Diag::error("mdl::lower::duplicate_param", format!("parameter `${name}` is declared twice"), span, "declared again")
+            .with_label(first, "first declared here")
+    }
+
+    pub fn reversed_param_range(name: &str, lo: f64, hi: f64, span: Span) -> Diag {
+        Diag::error(
+            "mdl::lower::param_range",
+            format!("parameter `${name}` has min {} above max {}", crate::ir::check::num(lo), crate::ir::check::num(hi)),
+            span,
+            "reversed range",
+        )
+    }
+
+    pub fn half_param_range(name: &str, span: Span) -> Diag {
+        Diag::error("mdl::lower::param_range", format!("parameter `${name}` has only one of `min` and `max`"), span, "incomplete range")
+            .with_help("give both `min` and `max`, or neither")
+    }
+
+    pub fn missing_param(name: &str, at: Span) -> Diag {
+        let (shown, how) = match name.strip_prefix('p').filter(|i| i.bytes().all(|b| b.is_ascii_digit())) {
+            Some(i) => (format!("p{i}"), format!("pass `--param {i}=VALUE`")),
+            None => (format!("${name}"), format!("declare `<param name=\"{name}\" value=\"...\"/>` or pass `--param {name}=VALUE`")),
+        };
+        Diag::error("mdl::lower::missing_param", format!("parameter `{shown}` is used but has no value"), at, "used here")
+            .with_help(how)
+    }
+
+    pub fn unknown_variable(name: &str, span: Span, robot: &str) -> Diag {
+        Diag::error("mdl::lower::unknown_variable", format!("unknown variable `{name}`"), span, format!("`{robot}` has no such sensor"))
+            .with_help("variables are `t` (s), the robot's sensors (`mdlc robot` lists them) and `joint.<name>` (°)")
+    }
+
+    pub fn unknown_function(name: &str, span: Span) -> Diag {
+        let d = Diag::error("mdl::lower::unknown_function", format!("unknown function `{name}`"), span, "not a function");
+        match did_you_mean(name, Func::ALL.iter().map(|f| f.name())) {
+            Some(s) => d.with_suggestion(Some(s)),
+            None => d.with_help(format!(
+                "the functions are {}",
+                Func::ALL.iter().map(|f| format!("`{}`", f.name())).collect::<Vec<_>>().join(", ")
+            )),
+        }
+    }
+
+    pub fn wrong_arity(f: Func, given: usize, span: Span) -> Diag {
+        let n = f.arity();
+        Diag::error(
+            "mdl::lower::wrong_arity",
+            format!("`{}` takes {n} argument{}, but {given} {} given", f.name(), if n == 1 { "" } else { "s" }, if given == 1 { "was" } else { "were" }),
+            span,
+            format!("{given} argument{}", if given == 1 { "" } else { "s" }),
+        )
+    }
+
+    pub fn division_by_zero(span: Span) -> Diag {
+        Diag::error("mdl::lower::division_by_zero", "division by zero", span, "this is always 0")
+    }
+
+    pub fn not_constant(span: Span) -> Diag {
+        Diag::error("mdl::lower::not_constant", "a parameter's value and range must be constants", span, "this reads a sensor, the time or a parameter")
+    }
+}

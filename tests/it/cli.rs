@@ -1,0 +1,109 @@
+//! The `mdlc` binary: exit codes, output formats, standard input, color.
+
+use crate::support::*;
+use std::io::Write;
+use std::process::{Command, Output, Stdio};
+
+fn mdlc(args: &[&str], stdin: Option<&[u8]>) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_mdlc"));
+    cmd.args(args).current_dir(root()).env_remove("NO_COLOR");
+    cmd.stdin(if stdin.is_some() { Stdio::piped() } else { Stdio::null() }).stdout(Stdio::piped()).stderr(Stdio::piped());
+    let mut child = cmd.spawn().expect("mdlc runs");
+    if let Some(input) = stdin {
+        child.stdin.take().unwrap().write_all(input).unwrap();
+    }
+    child.wait_with_output().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+const BAD_SLOT: &[u8] = br#"<behavior name="x" type="slot">
+  <slot name="a" delta="200">
+    <move id="&LKnee;" angle="20"/>
+    <move id="9" angle="-60" kp="-1"/>
+  </slot>
+</behavior>
+"#;
+
+#[test]
+fn a_clean_file_exits_zero_and_says_so() {
+    let o = mdlc(&["check", "examples/kick.xml"], None);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).contains("checked 1 file: 0 errors"), "{}", stderr(&o));
+}
+
+#[test]
+fn errors_exit_one_and_are_rendered_with_code_label_and_help() {
+    let o = mdlc(&["check", "--color", "never", "-"], Some(BAD_SLOT));
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.contains("mdl::check::joint_limit"), "{err}");
+    assert!(err.contains("target 20° is outside the range of `LKnee`"), "{err}");
+    assert!(err.contains("<stdin>:3:"), "{err}");
+    assert!(err.contains("help:"), "{err}");
+    assert!(!err.contains('\u{1b}'), "no color with --color never");
+}
+
+#[test]
+fn warnings_fail_only_with_deny_warnings() {
+    let src = br#"<behavior name="x" type="slot"><slot name="a" delta="200"><move id="9" angle="-60" kp="-1"/></slot></behavior>"#;
+    assert_eq!(mdlc(&["check", "-"], Some(src)).status.code(), Some(0));
+    assert_eq!(mdlc(&["check", "--deny-warnings", "-"], Some(src)).status.code(), Some(1));
+}
+
+#[test]
+fn json_output_is_one_parseable_object_per_diagnostic() {
+    let o = mdlc(&["check", "--format", "json", "-"], Some(BAD_SLOT));
+    assert_eq!(o.status.code(), Some(1));
+    let lines: Vec<serde_json::Value> =
+        String::from_utf8(o.stdout).unwrap().lines().map(|l| serde_json::from_str(l).expect("valid JSON")).collect();
+    assert_eq!(lines.len(), 2);
+    let limit = lines.iter().find(|v| v["code"] == "mdl::check::joint_limit").expect("the limit error");
+    assert_eq!(limit["severity"], "error");
+    assert_eq!(limit["file"], "<stdin>");
+    assert_eq!(limit["line"], 3);
+    let start = limit["start"].as_u64().unwrap() as usize;
+    assert_eq!(&BAD_SLOT[start..limit["end"].as_u64().unwrap() as usize], b"20");
+    assert!(limit["labels"][0]["primary"].as_bool().unwrap());
+    assert!(limit["help"].is_string());
+    let gain = lines.iter().find(|v| v["code"] == "mdl::check::negative_gain").unwrap();
+    assert_eq!(gain["severity"], "warning");
+}
+
+#[test]
+fn several_files_are_checked_in_one_call() {
+    let o = mdlc(&["check", "examples/kick.xml", "examples/thesis/example1.xml"], None);
+    assert!(stderr(&o).contains("checked 2 files"), "{}", stderr(&o));
+}
+
+#[test]
+fn usage_errors_and_unreadable_files_exit_two() {
+    assert_eq!(mdlc(&["check"], None).status.code(), Some(2));
+    assert_eq!(mdlc(&["check", "--format", "yaml", "x.xml"], None).status.code(), Some(2));
+    let o = mdlc(&["check", "no/such/file.xml"], None);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("cannot read `no/such/file.xml`"));
+    let o = mdlc(&["check", "--robot", "nao9", "examples/kick.xml"], None);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("unknown robot `nao9`"), "{}", stderr(&o));
+    assert_eq!(mdlc(&["check", "--param", "A1", "examples/kick.xml"], None).status.code(), Some(2));
+}
+
+#[test]
+fn color_always_colors_and_no_color_is_honoured_by_auto() {
+    let o = mdlc(&["check", "--color", "always", "-"], Some(BAD_SLOT));
+    assert!(stderr(&o).contains('\u{1b}'), "escape codes with --color always");
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_mdlc"));
+    let o = cmd.args(["check", "examples/kick.xml"]).current_dir(root()).env("NO_COLOR", "1").output().unwrap();
+    assert!(!stderr(&o).contains('\u{1b}'));
+}
+
+#[test]
+fn the_robot_subcommand_lists_joints_and_sensors() {
+    let o = mdlc(&["robot", "nao"], None);
+    assert_eq!(o.status.code(), Some(0));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("LKnee") && out.contains("gyro.x"), "{out}");
+}

@@ -1,0 +1,33 @@
+//! The FCPCodebase corpus (shared/corpus/fcpcodebase): every file must check without errors.
+
+use crate::support::*;
+use mdlc::driver::Options;
+
+#[test]
+fn every_corpus_file_checks_without_errors() {
+    let all = files(&shared().join("corpus/fcpcodebase"), &["xml"]);
+    assert_eq!(all.len(), 19, "the corpus has 19 files");
+    for path in all {
+        let robot = if path.to_string_lossy().contains("/r4/") { mdlc::robot::Robot::builtin("nao4").unwrap() } else { nao() };
+        let checked = check_file(&path, &robot, &Options::default());
+        let errors: Vec<_> = checked.diags.iter().filter(|d| d.is_error()).collect();
+        assert!(errors.is_empty(), "{}:\n{}", path.display(), render(&rel(&path), &checked.src, &checked.diags));
+        let motion = checked.motion.expect("a motion");
+        assert!(!motion.phases.is_empty(), "{} has slots", path.display());
+    }
+}
+
+#[test]
+fn out_of_range_get_up_angles_are_clamped_with_a_warning() {
+    // r0/Get_Up_Front.xml line 35 moves id 6 (left leg pitch, -25..100 degrees) to 265.17767.
+    let path = shared().join("corpus/fcpcodebase/r0/Get_Up_Front.xml");
+    let checked = check_file(&path, &nao(), &Options::default());
+    let line35 = checked.src.lines().take(34).map(|l| l.len() + 1).sum::<usize>();
+    let d = checked
+        .diags
+        .iter()
+        .find(|d| d.code == "mdl::check::joint_limit_clamped" && d.span().start > line35)
+        .expect("a clamp warning on line 35");
+    assert_eq!(mdlc::diag::line_col(&checked.src, d.span().start).0, 35);
+    assert_eq!(d.message, "target 265.18° of `LThigh2` will be clamped to 100°");
+}

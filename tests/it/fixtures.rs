@@ -1,0 +1,48 @@
+//! Fixtures: tests/fixtures/<lang>/{pass,fail}/<case>.*, found by walking the folder. Each states
+//! the diagnostics it must produce in its `expect:` header; every fail fixture also has an insta
+//! snapshot of its source and rendered diagnostics.
+
+use crate::support::*;
+use mdlc::driver::Options;
+use mdlc::robot::Robot;
+
+const EXTS: &[&str] = &["xml", "step"];
+
+#[test]
+fn every_fixture_produces_exactly_its_expected_diagnostics() {
+    let all = files(&root().join("tests/fixtures"), EXTS);
+    assert!(all.len() >= 20, "expected the fixture folders to hold fixtures, found {}", all.len());
+    let mut failures = Vec::new();
+    for path in &all {
+        let src = std::fs::read_to_string(path).unwrap_or_default();
+        let Some(expect) = expectation(&src) else {
+            failures.push(format!("{}: no `expect:` header", rel(path)));
+            continue;
+        };
+        let robot = expect.robot.as_deref().map_or_else(nao, |r| Robot::builtin(r).expect("fixture robot is built in"));
+        let checked = check_file(path, &robot, &Options::default());
+        let got = codes(&checked.diags);
+        let in_pass = rel(path).contains("/pass/");
+        if in_pass && got.iter().any(|c| c.starts_with("error")) {
+            failures.push(format!("{}: a pass fixture has errors: {got:?}", rel(path)));
+        }
+        if !in_pass && !got.iter().any(|c| c.starts_with("error")) && !expect.codes.iter().any(|c| c.starts_with("warning")) {
+            failures.push(format!("{}: a fail fixture produced no error", rel(path)));
+        }
+        if got != expect.codes {
+            failures.push(format!("{}: expected {:?}, got {:?}\n{}", rel(path), expect.codes, got, render(&rel(path), &checked.src, &checked.diags)));
+        }
+    }
+    assert!(failures.is_empty(), "{} fixture(s) wrong:\n{}", failures.len(), failures.join("\n"));
+}
+
+#[test]
+fn fail_fixtures_render_as_snapshotted() {
+    insta::glob!("../fixtures", "*/fail/*", |path| {
+        let src = std::fs::read_to_string(path).unwrap_or_default();
+        let robot = expectation(&src).and_then(|e| e.robot).map_or_else(nao, |r| Robot::builtin(&r).expect("fixture robot"));
+        let checked = check_file(path, &robot, &Options::default());
+        let name = rel(path);
+        insta::assert_snapshot!(format!("----- SOURCE\n{}\n----- DIAGNOSTICS\n{}", checked.src, render(&name, &checked.src, &checked.diags)));
+    });
+}

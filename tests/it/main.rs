@@ -1,0 +1,8 @@
+//! The integration tests, one binary (one link) with a module per concern.
+
+mod cli;
+mod corpus;
+mod examples;
+mod fixtures;
+mod hostile;
+mod support;

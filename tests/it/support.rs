@@ -1,0 +1,84 @@
+//! Shared helpers: locating files, checking them, rendering diagnostics as the snapshots show them.
+
+use mdlc::diag::{self, Diag, RenderOptions};
+use mdlc::driver::{self, Checked, Options};
+use mdlc::robot::Robot;
+use std::path::{Path, PathBuf};
+
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The read-only shared folder next to the project (corpus, robots, recordings).
+pub fn shared() -> PathBuf {
+    root().join("../shared")
+}
+
+/// Every file below `dir` whose name ends with one of `exts`, sorted.
+pub fn files(dir: &Path, exts: &[&str]) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else { continue };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if exts.iter().any(|x| p.extension().is_some_and(|e| e == *x)) {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+pub fn nao() -> Robot {
+    Robot::builtin("nao").expect("the NAO is built in")
+}
+
+pub fn check_file(path: &Path, robot: &Robot, opts: &Options) -> Checked {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    driver::check(&bytes, robot, opts)
+}
+
+/// `severity code` of each diagnostic, sorted.
+pub fn codes(diags: &[Diag]) -> Vec<String> {
+    let mut v: Vec<String> = diags.iter().map(|d| format!("{} {}", d.severity, d.code)).collect();
+    v.sort();
+    v
+}
+
+/// Diagnostics as the snapshots show them: unicode, no color, 80 columns.
+pub fn render(name: &str, src: &str, diags: &[Diag]) -> String {
+    diag::render_human(name, src, diags, RenderOptions { color: false, unicode: true, width: 80 })
+}
+
+/// A path relative to the project root, with `/` separators, for messages and snapshot names.
+pub fn rel(path: &Path) -> String {
+    let p = path.strip_prefix(root()).unwrap_or(path);
+    p.to_string_lossy().replace('\\', "/")
+}
+
+/// The expectation header of a fixture or example: the first line holding `expect:`, e.g.
+/// `<!-- expect: error mdl::check::joint_limit, warning mdl::check::speed_limit -->` or
+/// `# expect: nothing`. Optional `robot: NAME` after a `;`.
+pub struct Expect {
+    pub codes: Vec<String>,
+    pub robot: Option<String>,
+}
+
+pub fn expectation(src: &str) -> Option<Expect> {
+    let line = src.lines().find(|l| l.contains("expect:"))?;
+    let body = line.split_once("expect:")?.1;
+    let body = body.trim().trim_end_matches("-->").trim();
+    let (list, rest) = body.split_once(';').unwrap_or((body, ""));
+    let robot = rest.trim().strip_prefix("robot:").map(|r| r.trim().to_string());
+    let mut codes: Vec<String> = if list.trim() == "nothing" {
+        Vec::new()
+    } else {
+        list.split(',').map(|c| c.split_whitespace().collect::<Vec<_>>().join(" ")).filter(|c| !c.is_empty()).collect()
+    };
+    codes.sort();
+    Some(Expect { codes, robot })
+}
