@@ -95,6 +95,11 @@ fn parse_param(s: &str) -> Result<Given, String> {
     Ok(Given { name: name.to_string(), value })
 }
 
+fn report(e: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "error: {e}");
+}
+
 fn main() {
     let cli = Cli::parse();
     let code = match cli.command {
@@ -114,7 +119,7 @@ fn main() {
                     cli::check::run(cli::check::Args { files, robot, options, format, color, deny_warnings })
                 }
                 Err(e) => {
-                    eprintln!("error: {e}");
+                    report(&e);
                     exit::USAGE
                 }
             }
@@ -122,7 +127,7 @@ fn main() {
         Command::Robot { robot } => match cli::load_robot(&robot) {
             Ok(r) => cli::robot::run(&r),
             Err(e) => {
-                eprintln!("error: {e}");
+                report(&e);
                 exit::USAGE
             }
         },

@@ -45,7 +45,7 @@ pub fn run(args: Args) -> i32 {
         let bytes = match read(name) {
             Ok(b) => b,
             Err(e) => {
-                eprintln!("error: cannot read `{name}`: {e}");
+                let _ = writeln!(std::io::stderr(), "error: cannot read `{name}`: {e}");
                 unreadable = true;
                 continue;
             }
@@ -56,8 +56,7 @@ pub fn run(args: Args) -> i32 {
         warnings += checked.diags.iter().filter(|d| d.severity == Severity::Warning).count();
         let written = match args.format {
             Format::Human => {
-                eprint!("{}", diag::render_human(shown, &checked.src, &checked.diags, render));
-                Ok(())
+                std::io::stderr().write_all(diag::render_human(shown, &checked.src, &checked.diags, render).as_bytes())
             }
             Format::Json => checked
                 .diags
@@ -69,7 +68,7 @@ pub fn run(args: Args) -> i32 {
         }
     }
     if args.format == Format::Human {
-        eprintln!("{}", summary(args.files.len(), errors, warnings));
+        let _ = writeln!(std::io::stderr(), "{}", summary(args.files.len(), errors, warnings));
     }
     if unreadable {
         exit::USAGE

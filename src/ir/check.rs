@@ -67,6 +67,16 @@ impl Check<'_> {
         (r.is_point() && eval::reads(e).is_static()).then_some(r.lo)
     }
 
+    fn reads_missing_param(&self, e: &Expr) -> bool {
+        let mut missing = false;
+        eval::visit(e, &mut |n| {
+            if let ExprKind::Param(i) = n.kind {
+                missing |= self.m.params.get(i as usize).is_none_or(|p| p.value.is_none());
+            }
+        });
+        missing
+    }
+
     fn joint(&self, id: u32) -> &Joint {
         &self.robot.joints[id as usize]
     }
@@ -101,7 +111,7 @@ impl Check<'_> {
     }
 
     fn positive(&self, e: &Expr, what: &str, unit: &str, diags: &mut Vec<Diag>) {
-        if !self.finite(e, diags) {
+        if self.reads_missing_param(e) || !self.finite(e, diags) {
             return;
         }
         let r = self.range(e, Interval::ALL);
@@ -126,6 +136,9 @@ impl Check<'_> {
     fn limit(&self, joint: u32, target: &Expr, time: Interval, shown_sign: f64, diags: &mut Vec<Diag>) {
         if !self.finite(target, diags) {
             return;
+        }
+        if self.reads_missing_param(target) {
+            return; // reported as a missing parameter
         }
         let j = self.joint(joint);
         let r = self.range(target, time);
@@ -356,7 +369,7 @@ mod msg {
     }
 
     pub fn bad_count(what: &str, v: f64, min: f64, unit: &str, span: Span) -> Diag {
-        Diag::error("mdl::check::bad_count", format!("the {what} must be a whole number of at least {} {unit}", num(min)), span, format!("{} {unit}", num(v)))
+        Diag::error("mdl::check::bad_count", format!("the {what} must be a whole number of {unit}, at least {}", num(min)), span, format!("{} {unit}", num(v)))
     }
 
     pub fn degenerate_sine(pi: f64, pf: f64, si: Span, sf: Span, mv: Span) -> Diag {

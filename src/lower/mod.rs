@@ -51,14 +51,6 @@ struct Lower<'a> {
     diags: &'a mut Vec<Diag>,
 }
 
-impl ast::Sequence {
-    fn span(&self) -> Span {
-        match self {
-            ast::Sequence::Wait { span, .. } | ast::Sequence::Moves { span, .. } => *span,
-        }
-    }
-}
-
 impl<'a> Lower<'a> {
     fn steps(&mut self, s: &ast::StepScript) -> Vec<Phase> {
         let mut phases = Vec::new();

@@ -69,6 +69,14 @@ pub enum Sequence {
     Moves { moves: Vec<StepMove>, gain: Option<Expr>, substeps: Option<Expr>, span: Span },
 }
 
+impl Sequence {
+    pub fn span(&self) -> Span {
+        match self {
+            Sequence::Wait { span, .. } | Sequence::Moves { span, .. } => *span,
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct StepMove {
     /// The joint id after `j`.

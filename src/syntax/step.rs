@@ -475,14 +475,6 @@ mod tests {
         assert_eq!(ok("\n\n").sequences, []);
     }
 
-    impl Sequence {
-        fn span(&self) -> Span {
-            match self {
-                Sequence::Wait { span, .. } | Sequence::Moves { span, .. } => *span,
-            }
-        }
-    }
-
     #[test]
     fn crlf_line_endings_are_accepted_and_spans_stay_in_the_file() {
         let src = "# c\r\nj8 -60 2\r\nw10\r\n";
