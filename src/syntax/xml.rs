@@ -19,6 +19,7 @@
 //! [`Attr::undeclared`]: joint attributes resolve such names against the robot (`&LKnee;` in a
 //! file without a DTD). In text they are an error.
 
+use super::ast::{Expr, JointRef, ParamDecl};
 use crate::diag::{did_you_mean, Diag};
 use crate::span::{MappedText, Span};
 use quick_xml::errors::{Error as QxError, IllFormedError, SyntaxError};
@@ -38,6 +39,8 @@ pub struct Element {
     pub text: Option<MappedText>,
     /// From `<` of the start tag to `>` of the end tag.
     pub span: Span,
+    /// On the root element only: the names of the entities the DTD declares (for suggestions).
+    pub entities: Vec<String>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -98,7 +101,10 @@ pub fn parse(src: &str) -> (Option<Element>, Vec<Diag>) {
         expanded: 0,
         budget_reported: false,
     };
-    let root = p.run(body);
+    let mut root = p.run(body);
+    if let Some(root) = &mut root {
+        root.entities = p.entities.decls.keys().cloned().collect();
+    }
     (root, p.diags)
 }
 
@@ -668,6 +674,7 @@ fn bare_element(name: &str, name_at: usize, tag: Span) -> Element {
         children: Vec::new(),
         text: None,
         span: tag,
+        entities: Vec::new(),
     }
 }
 
@@ -1033,6 +1040,281 @@ fn quick_xml_error(e: &QxError, span: Span) -> Diag {
         other => (other.to_string(), "here"),
     };
     Diag::error(XML, format!("malformed XML: {message}"), span, label)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading an element tree into an AST: helpers shared by the slot and Fourier readers.
+
+pub(super) const MISSING_ATTRIBUTE: &str = "mdl::syntax::missing_attribute";
+const UNKNOWN_ELEMENT: &str = "mdl::syntax::unknown_element";
+const UNKNOWN_ATTRIBUTE: &str = "mdl::syntax::unknown_attribute";
+const UNEXPECTED_TEXT: &str = "mdl::syntax::unexpected_text";
+const UNEXPECTED_ROOT: &str = "mdl::syntax::unexpected_root";
+const UNKNOWN_BEHAVIOR_TYPE: &str = "mdl::syntax::unknown_behavior_type";
+const INVALID_PARAM_NAME: &str = "mdl::syntax::invalid_param_name";
+const DUPLICATE_PARAM: &str = "mdl::syntax::duplicate_param";
+
+/// Checks that the root is `<behavior>` and that its `type`, if any, is `slot` or `fourier`.
+/// False if the root is something else (nothing more is read).
+pub(super) fn check_root(root: &Element, diags: &mut Vec<Diag>) -> bool {
+    if root.name != "behavior" {
+        diags.push(
+            Diag::error(UNEXPECTED_ROOT, format!("the root element is `<{}>`, not `<behavior>`", root.name), root.name_span, "expected `behavior`")
+                .with_suggestion(did_you_mean(&root.name, ["behavior"])),
+        );
+        return false;
+    }
+    if let Some(ty) = root.attr("type") {
+        let t = ty.value.text.trim();
+        if t != "slot" && t != "fourier" {
+            diags.push(
+                Diag::error(UNKNOWN_BEHAVIOR_TYPE, format!("unknown behavior type `{t}`"), ty.value_span, "expected `slot` or `fourier`")
+                    .with_suggestion(did_you_mean(t, ["slot", "fourier"])),
+            );
+        }
+    }
+    true
+}
+
+/// Warns about each attribute of `el` that is not in `allowed`.
+pub(super) fn check_attrs(el: &Element, allowed: &[&str], diags: &mut Vec<Diag>) {
+    for a in el.attrs.iter().filter(|a| !allowed.contains(&a.name.as_str())) {
+        let d = Diag::warning(
+            UNKNOWN_ATTRIBUTE,
+            format!("unknown attribute `{}` on `<{}>`", a.name, el.name),
+            a.name_span,
+            "ignored",
+        );
+        diags.push(match did_you_mean(&a.name, allowed.iter().copied()) {
+            Some(s) => d.with_suggestion(Some(s)),
+            None if allowed.is_empty() => d.with_help(format!("`<{}>` takes no attributes", el.name)),
+            None => d.with_help(format!("`<{}>` takes {}", el.name, backticked(allowed))),
+        });
+    }
+}
+
+/// Warns about text inside `el`, which takes none, and about its children, which it takes none of.
+pub(super) fn no_content(el: &Element, diags: &mut Vec<Diag>) {
+    if let Some(text) = &el.text {
+        diags.push(Diag::warning(UNEXPECTED_TEXT, format!("text inside `<{}>` is ignored", el.name), text.whole(), "ignored"));
+    }
+    for c in &el.children {
+        let d = Diag::warning(UNKNOWN_ELEMENT, format!("unknown element `<{}>` in `<{}>`", c.name, el.name), c.name_span, "ignored");
+        diags.push(d.with_help(format!("`<{}>` holds no elements", el.name)));
+    }
+}
+
+/// Warns about text inside `el`, which holds only elements.
+pub(super) fn no_text(el: &Element, diags: &mut Vec<Diag>) {
+    if let Some(text) = &el.text {
+        diags.push(Diag::warning(UNEXPECTED_TEXT, format!("text inside `<{}>` is ignored", el.name), text.whole(), "ignored"));
+    }
+}
+
+/// Warns about the child `el` of `parent`, which is not one of `allowed`.
+pub(super) fn unknown_element(el: &Element, parent: &str, allowed: &[&str], diags: &mut Vec<Diag>) {
+    let d = Diag::warning(UNKNOWN_ELEMENT, format!("unknown element `<{}>` in `<{parent}>`", el.name), el.name_span, "ignored");
+    diags.push(match did_you_mean(&el.name, allowed.iter().copied()) {
+        Some(s) => d.with_suggestion(Some(s)),
+        None => d.with_help(format!("`<{parent}>` holds {}", backticked(allowed))),
+    });
+}
+
+fn backticked(names: &[&str]) -> String {
+    let names: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+    names.join(", ")
+}
+
+/// The attribute `name` of `el`, or an error saying it is required (`help` says what to write).
+pub(super) fn required<'a>(el: &'a Element, name: &str, help: &str, diags: &mut Vec<Diag>) -> Option<&'a Attr> {
+    let a = el.attr(name);
+    if a.is_none() {
+        diags.push(
+            Diag::error(MISSING_ATTRIBUTE, format!("`<{}>` has no `{name}`", el.name), el.name_span, format!("needs `{name}`"))
+                .with_help(help),
+        );
+    }
+    a
+}
+
+/// The expression in `attr`; references to undeclared entities are errors (did you mean one of
+/// `entities`, the declared ones).
+pub(super) fn expr_of(attr: &Attr, entities: &[String], diags: &mut Vec<Diag>) -> Option<Expr> {
+    if !undeclared_errors(attr, entities, diags) {
+        return None;
+    }
+    let (e, d) = super::expr::parse(&attr.value);
+    diags.extend(d);
+    e
+}
+
+/// Reports each undeclared entity in `attr`; true if there were none.
+fn undeclared_errors(attr: &Attr, entities: &[String], diags: &mut Vec<Diag>) -> bool {
+    for (name, span) in &attr.undeclared {
+        let d = Diag::error(UNKNOWN_ENTITY, format!("entity `{name}` is not declared"), *span, "unknown entity");
+        diags.push(match did_you_mean(name, entities.iter().map(String::as_str)) {
+            Some(s) => d.with_suggestion(Some(s)),
+            None => d.with_help(format!("declare it: `<!DOCTYPE behavior [ <!ENTITY {name} \"...\"> ]>`")),
+        });
+    }
+    attr.undeclared.is_empty()
+}
+
+/// The expression in the optional attribute `name` of `el`.
+pub(super) fn expr_attr(el: &Element, name: &str, entities: &[String], diags: &mut Vec<Diag>) -> Option<Expr> {
+    el.attr(name).and_then(|a| expr_of(a, entities, diags))
+}
+
+/// The expression written as the text of `el` (`<delta>0.4</delta>`); `what` says what it is.
+pub(super) fn text_expr(el: &Element, what: &str, diags: &mut Vec<Diag>) -> Option<Expr> {
+    let Some(text) = &el.text else {
+        diags.push(
+            Diag::error("mdl::syntax::empty_expression", format!("`<{}>` is empty", el.name), el.span, "expected an expression inside")
+                .with_help(format!("write {what}")),
+        );
+        return None;
+    };
+    let (e, d) = super::expr::parse(text);
+    diags.extend(d);
+    e
+}
+
+/// A joint reference: the trimmed value, or the entity name for a whole-value reference to an
+/// entity the DTD does not declare (resolved against the robot later). Undeclared entities in a
+/// longer value are errors.
+pub(super) fn joint_ref(attr: &Attr, entities: &[String], diags: &mut Vec<Diag>) -> JointRef {
+    if let (Some(name), [(_, span)]) = (&attr.entity, attr.undeclared.as_slice()) {
+        return JointRef { text: name.clone(), span: *span, entity: Some(name.clone()) };
+    }
+    undeclared_errors(attr, entities, diags);
+    let text = &attr.value.text;
+    let start = text.len() - text.trim_start().len();
+    let end = text.trim_end().len().max(start);
+    let span = if start < end { attr.value.span(start..end) } else { attr.value_span };
+    JointRef { text: text[start..end].to_string(), span, entity: attr.entity.clone() }
+}
+
+/// Reads `<param name="A1" value="57.18" min="45" max="60"/>` into `params`.
+pub(super) fn read_param(el: &Element, entities: &[String], params: &mut Vec<ParamDecl>, diags: &mut Vec<Diag>) {
+    check_attrs(el, &["name", "value", "min", "max"], diags);
+    no_content(el, diags);
+    let Some(name_attr) = required(el, "name", "add `name=\"A1\"`: the parameter is then `$A1`", diags) else { return };
+    let value_attr = required(el, "value", "add `value=\"...\"`: the parameter's default", diags);
+    let name = name_attr.value.text.trim();
+    let name_span = joint_ref(name_attr, entities, diags).span;
+    let mut chars = name.chars();
+    let is_ident = chars.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_');
+    if !is_ident {
+        diags.push(
+            Diag::error(INVALID_PARAM_NAME, format!("`{name}` is not a parameter name"), name_span, "not an identifier")
+                .with_help("a parameter name is letters, digits and `_`, not starting with a digit, like `A1`"),
+        );
+        return;
+    }
+    if let Some(first) = params.iter().find(|p| p.name == name) {
+        diags.push(
+            Diag::error(DUPLICATE_PARAM, format!("parameter `{name}` is declared twice"), name_span, "declared again here")
+                .with_label(first.name_span, "first declared here")
+                .with_help("remove one of them or rename it"),
+        );
+        return;
+    }
+    params.push(ParamDecl {
+        name: name.to_string(),
+        name_span,
+        value: value_attr.and_then(|a| expr_of(a, entities, diags)),
+        min: expr_attr(el, "min", entities, diags),
+        max: expr_attr(el, "max", entities, diags),
+        span: el.span,
+    });
+}
+
+/// Escapes `s` for a double-quoted attribute value or text.
+pub(super) fn escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('"', "&quot;")
+}
+
+/// An attribute ` name="value"` for the printers.
+pub(super) fn print_attr(out: &mut String, name: &str, value: &str) {
+    out.push_str(&format!(" {name}=\"{}\"", escape(value)));
+}
+
+/// ` name="expr"` when there is an expression.
+pub(super) fn print_expr_attr(out: &mut String, name: &str, e: &Option<Expr>) {
+    if let Some(e) = e {
+        print_attr(out, name, &super::expr::print(e));
+    }
+}
+
+/// A joint reference as an attribute value: `&name;` for an entity, which is declared in the
+/// DOCTYPE (see [`print_doctype`]) when it had a value.
+pub(super) fn print_joint(out: &mut String, name: &str, j: &JointRef) {
+    match &j.entity {
+        Some(e) => out.push_str(&format!(" {name}=\"&{e};\"")),
+        None => print_attr(out, name, &j.text),
+    }
+}
+
+/// A DOCTYPE declaring the entities that `joints` were read through, if any had a value.
+pub(super) fn print_doctype<'a>(joints: impl Iterator<Item = &'a JointRef>) -> String {
+    let mut decls: Vec<(&str, &str)> = Vec::new();
+    for j in joints {
+        if let Some(e) = &j.entity {
+            if *e != j.text && !decls.iter().any(|(n, _)| n == e) {
+                decls.push((e, &j.text));
+            }
+        }
+    }
+    if decls.is_empty() {
+        return String::new();
+    }
+    let mut out = String::from("<!DOCTYPE behavior [\n");
+    for (name, value) in decls {
+        out.push_str(&format!("  <!ENTITY {name} \"{}\">\n", escape(value).replace('%', "&#37;")));
+    }
+    out.push_str("]>\n");
+    out
+}
+
+/// `<param .../>` lines.
+pub(super) fn print_params(out: &mut String, params: &[ParamDecl]) {
+    for p in params {
+        out.push_str("  <param");
+        print_attr(out, "name", &p.name);
+        print_expr_attr(out, "value", &p.value);
+        print_expr_attr(out, "min", &p.min);
+        print_expr_attr(out, "max", &p.max);
+        out.push_str("/>\n");
+    }
+}
+
+/// `e` with every span set to the default, for comparing trees read from different text.
+#[cfg(test)]
+pub(super) fn unspan(e: &mut Expr) {
+    use super::ast::ExprKind;
+    e.span = Span::default();
+    match &mut e.kind {
+        ExprKind::Neg(x) | ExprKind::Abs(x) => unspan(x),
+        ExprKind::Binary(_, a, b) => {
+            unspan(a);
+            unspan(b);
+        }
+        ExprKind::Call { name_span, args, .. } => {
+            *name_span = Span::default();
+            args.iter_mut().for_each(unspan);
+        }
+        _ => {}
+    }
+}
+
+#[cfg(test)]
+pub(super) fn unspan_params(params: &mut [ParamDecl]) {
+    for p in params {
+        p.name_span = Span::default();
+        p.span = Span::default();
+        p.value.iter_mut().chain(&mut p.min).chain(&mut p.max).for_each(unspan);
+    }
 }
 
 #[cfg(test)]
