@@ -154,3 +154,165 @@ pub fn print_fourier(b: &FourierBehavior) -> String {
     out.push_str("</behavior>\n");
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::syntax::ast::ExprKind;
+    use crate::syntax::xml::{parse, unspan, unspan_params};
+
+    fn read_src(src: &str) -> (FourierBehavior, Vec<Diag>) {
+        let (root, mut diags) = parse(src);
+        let b = read(&root.expect("a root element"), &mut diags);
+        (b, diags)
+    }
+
+    fn clean(src: &str) -> FourierBehavior {
+        let (b, diags) = read_src(src);
+        assert!(diags.is_empty(), "unexpected diagnostics: {diags:#?}");
+        b
+    }
+
+    fn codes(src: &str) -> Vec<&'static str> {
+        read_src(src).1.iter().map(|d| d.code).collect()
+    }
+
+    fn unspanned(mut b: FourierBehavior) -> FourierBehavior {
+        b.span = Default::default();
+        unspan_params(&mut b.params);
+        b.deltas.iter_mut().for_each(unspan);
+        for j in &mut b.joints {
+            j.span = Default::default();
+            j.joint.span = Default::default();
+            j.kp.iter_mut().chain(&mut j.ki).chain(&mut j.kd).for_each(unspan);
+            for s in &mut j.sines {
+                s.span = Default::default();
+                s.amplitude.iter_mut().chain(&mut s.period).chain(&mut s.phase).chain(&mut s.offset).for_each(unspan);
+            }
+        }
+        b
+    }
+
+    const EXAMPLE2: &str = r#"<behavior name="Example2" type="fourier">
+    <delta>0.4</delta>
+    <fourier joint="&LThigh2;" kd="0.2">
+        <sine amplitude="6" period="0.4"
+            phase="0" offset="30" />
+    </fourier>
+    <fourier joint="&LThigh2;" kd="0.2">
+        <sine amplitude="-6" period="0.4"
+            phase="pi" offset="30" />
+    </fourier>
+    <fourier id="&LKnee;">
+        <delta> 2 * 0.2 </delta>
+        <sine amplitude="-9.6" period="0.4"
+            phase="0" offset="-50" />
+        <sine amplitude="-1" period="0.2" />
+    </fourier>
+</behavior>"#;
+
+    #[test]
+    fn the_thesis_example2_reads() {
+        let b = clean(EXAMPLE2);
+        assert_eq!(b.name.as_deref(), Some("Example2"));
+        assert_eq!(b.joints.len(), 3);
+        assert_eq!(b.joints[0].joint.text, "LThigh2");
+        assert!(b.joints[0].kd.is_some() && b.joints[2].kd.is_none());
+        assert_eq!(b.joints[1].sines[0].phase.as_ref().unwrap().kind, ExprKind::Pi);
+        let knee = &b.joints[2];
+        assert_eq!(knee.joint.text, "LKnee");
+        assert_eq!(knee.sines.len(), 2);
+        assert_eq!(knee.sines[1].phase, None);
+        assert_eq!(b.deltas.len(), 2);
+        assert_eq!(&EXAMPLE2[b.deltas[1].span.range()], "2 * 0.2");
+    }
+
+    #[test]
+    fn the_joint_may_be_given_as_joint_or_id_but_not_both() {
+        let src = r#"<behavior type="fourier"><fourier joint="1" id="2"><sine amplitude="1" period="1"/></fourier></behavior>"#;
+        let (b, diags) = read_src(src);
+        assert_eq!(diags.len(), 1);
+        assert_eq!(diags[0].code, "mdl::syntax::conflicting_attributes");
+        assert_eq!(&src[diags[0].labels[0].span.range()], "id");
+        assert_eq!(&src[diags[0].labels[1].span.range()], "joint");
+        assert_eq!(b.joints[0].joint.text, "1");
+        let (b, diags) = read_src(r#"<behavior type="fourier"><fourier kp="1"/></behavior>"#);
+        assert_eq!(diags.iter().map(|d| d.code).collect::<Vec<_>>(), ["mdl::syntax::missing_attribute"]);
+        assert!(b.joints.is_empty());
+    }
+
+    #[test]
+    fn sines_need_an_amplitude_and_a_period() {
+        let src = r#"<behavior type="fourier"><fourier joint="1"><sine phase="1"/></fourier></behavior>"#;
+        let (b, diags) = read_src(src);
+        let got: Vec<_> = diags.iter().map(|d| (d.code, d.message.as_str())).collect();
+        assert_eq!(
+            got,
+            [
+                ("mdl::syntax::missing_attribute", "`<sine>` has no `amplitude`"),
+                ("mdl::syntax::missing_attribute", "`<sine>` has no `period`"),
+            ]
+        );
+        assert!(diags[1].help.as_deref().unwrap().contains(" s"));
+        assert!(b.joints[0].sines[0].phase.is_some());
+    }
+
+    #[test]
+    fn an_empty_delta_is_an_error() {
+        let src = r#"<behavior type="fourier"><delta> </delta></behavior>"#;
+        let (b, diags) = read_src(src);
+        assert_eq!(diags.len(), 1);
+        assert_eq!(diags[0].code, "mdl::syntax::empty_expression");
+        assert_eq!(&src[diags[0].span().range()], "<delta> </delta>");
+        assert!(b.deltas.is_empty());
+        assert_eq!(codes(r#"<behavior type="fourier"><delta>1 +</delta></behavior>"#), ["mdl::syntax::unexpected_end_of_expression"]);
+    }
+
+    #[test]
+    fn unknown_elements_and_attributes_are_warnings() {
+        let src = r#"<behavior type="fourier"><fourier joint="1" kq="1"><sin/><sine amplitude="1" period="1" phse="0"/></fourier><slot/><delta unit="s">1</delta></behavior>"#;
+        let (_, diags) = read_src(src);
+        let got: Vec<_> = diags.iter().map(|d| (d.code, d.is_error(), &src[d.span().range()])).collect();
+        assert_eq!(
+            got,
+            [
+                ("mdl::syntax::unknown_attribute", false, "kq"),
+                ("mdl::syntax::unknown_element", false, "sin"),
+                ("mdl::syntax::unknown_attribute", false, "phse"),
+                ("mdl::syntax::unknown_element", false, "slot"),
+                ("mdl::syntax::unknown_attribute", false, "unit"),
+            ]
+        );
+        assert_eq!(diags[1].help.as_deref(), Some("did you mean `sine`?"));
+        assert_eq!(diags[2].help.as_deref(), Some("did you mean `phase`?"));
+    }
+
+    #[test]
+    fn the_root_is_checked() {
+        assert_eq!(codes("<fourier/>"), ["mdl::syntax::unexpected_root"]);
+        assert_eq!(codes(r#"<behavior type="furier"/>"#), ["mdl::syntax::unknown_behavior_type"]);
+    }
+
+    #[test]
+    fn print_fourier_round_trips() {
+        let src = r#"<!DOCTYPE b [<!ENTITY RKnee " 9">]>
+<behavior name="w" type="fourier">
+  <param name="A" value="6" min="0" max="10"/>
+  <fourier joint="&RKnee;" kp="5" ki="0" kd="0.1">
+    <delta>0.4</delta>
+    <sine amplitude="-$A" period="0.4" phase="pi" offset="-50"/>
+    <sine amplitude="-1" period="0.2"/>
+  </fourier>
+  <fourier id="&LKnee;"><sine amplitude="|gyro.x| * 2" period="0.4"/></fourier>
+  <delta>2/5</delta>
+</behavior>"#;
+        let b = clean(src);
+        assert_eq!(b.joints[0].joint.text, "9");
+        for b in [b, clean(EXAMPLE2)] {
+            let printed = print_fourier(&b);
+            let (again, diags) = read_src(&printed);
+            assert!(diags.is_empty(), "{diags:#?}\n{printed}");
+            assert_eq!(unspanned(again), unspanned(b.clone()), "{printed}");
+        }
+    }
+}
