@@ -317,6 +317,22 @@ mod tests {
     }
 
     #[test]
+    fn single_character_edits_of_a_file_with_a_dtd_never_panic() {
+        for at in (0..EXAMPLE1.len()).filter(|&i| EXAMPLE1.is_char_boundary(i)) {
+            for with in ["", "<", ">", "&", "\"", "'", ";", "%", "[", "]", "/", "é", "&#0;", "<!--"] {
+                let src = format!("{}{with}{}", &EXAMPLE1[..at], &EXAMPLE1[at + 1..]);
+                let (root, mut diags) = parse(&src);
+                if let Some(root) = root {
+                    read(&root, detect_dialect(&root), &mut diags);
+                }
+                for d in &diags {
+                    assert!(d.labels.iter().all(|l| l.span.end <= src.len()), "{src}: {d:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn the_fcp_dialect_reads_delta_and_angle_only() {
         let src = r#"<behavior description="kick" auto_head="1"><slot delta="0.2" name="x"><move id="5" angle="-10" kp="2"/></slot></behavior>"#;
         let (b, diags) = read_src(src, None);
@@ -369,6 +385,12 @@ mod tests {
         assert_eq!(codes(r#"<behavior type="slots"/>"#), ["mdl::syntax::unknown_behavior_type"]);
         let (_, diags) = read_src(r#"<behavior type="slots"/>"#, None);
         assert_eq!(diags[0].help.as_deref(), Some("did you mean `slot`?"));
+    }
+
+    #[test]
+    fn a_value_whose_entity_cannot_expand_is_reported_once() {
+        let src = r#"<!DOCTYPE b [<!ENTITY a "&a;">]><behavior><slot delta="&a;"/><slot delta="1 & 2"/></behavior>"#;
+        assert_eq!(codes(src), ["mdl::syntax::recursive_entity", "mdl::syntax::xml"]);
     }
 
     #[test]

@@ -58,6 +58,9 @@ pub struct Attr {
     /// DTD): left unexpanded in `value` (as `&name;`), with the span of each reference. Joint
     /// attributes resolve such a name against the robot; anywhere else it is an error.
     pub undeclared: Vec<(String, Span)>,
+    /// A reference in the value was malformed or could not be expanded (already reported): the
+    /// value holds it verbatim and is not worth reading further.
+    pub broken: bool,
 }
 
 impl Element {
@@ -330,7 +333,9 @@ impl<'s> Parser<'s> {
                     let key: &str = a.key.0;
                     let key_at = self.offset(key, name_at);
                     let value_at = self.offset(&a.value, key_at + key.len());
+                    let errors = self.diags.len();
                     let (value, entity, undeclared) = self.attr_value(&a.value, value_at);
+                    let broken = self.diags.len() > errors;
                     attrs.push(Attr {
                         name: key.to_string(),
                         name_span: Span::new(key_at, key_at + key.len()),
@@ -338,6 +343,7 @@ impl<'s> Parser<'s> {
                         value_span: Span::new(value_at, value_at + a.value.len()),
                         entity,
                         undeclared,
+                        broken,
                     });
                 }
                 Err(AttrError::Duplicated(again, first)) => {
@@ -1140,7 +1146,7 @@ pub(super) fn required<'a>(el: &'a Element, name: &str, help: &str, diags: &mut 
 /// The expression in `attr`; references to undeclared entities are errors (did you mean one of
 /// `entities`, the declared ones).
 pub(super) fn expr_of(attr: &Attr, entities: &[String], diags: &mut Vec<Diag>) -> Option<Expr> {
-    if !undeclared_errors(attr, entities, diags) {
+    if !undeclared_errors(attr, entities, diags) || attr.broken {
         return None;
     }
     let (e, d) = super::expr::parse(&attr.value);
