@@ -228,7 +228,7 @@ impl Check<'_> {
     }
 
     fn periodic(&self, p: &Periodic, diags: &mut Vec<Diag>) {
-        self.duplicates(p.oscillators.iter().map(|o| (o.joint, o.span)), "Fourier behavior", diags);
+        self.duplicates(p.oscillators.iter().map(|o| (o.joint, o.joint_span)), "Fourier behavior", diags);
         if let Some(c) = &p.cycle {
             self.positive(c, "cycle duration", "s", diags);
         }
@@ -264,10 +264,10 @@ impl Check<'_> {
                 let (lo, hi, speed) = sample(&terms);
                 if lo < j.min || hi > j.max {
                     let (reach, stop) = if hi > j.max { (hi, j.max) } else { (lo, j.min) };
-                    diags.push(msg::oscillator_limit(&j.name, reach, stop, j.min, j.max, o.span));
+                    diags.push(msg::oscillator_limit(&j.name, reach, stop, j.min, j.max, o.joint_span));
                 }
                 if speed > j.max_speed * 1.0001 {
-                    diags.push(msg::speed_limit(&j.name, speed, j.max_speed, o.span));
+                    diags.push(msg::speed_limit(&j.name, speed, j.max_speed, o.joint_span));
                 }
             }
             Some(_) => {}
@@ -332,9 +332,10 @@ mod msg {
     }
 
     pub fn duplicate_joint(joint: &str, what: &str, span: Span, first: Span) -> Diag {
-        Diag::error("mdl::check::duplicate_joint", format!("`{joint}` is moved twice in one {what}"), span, "moved again here")
-            .with_label(first, "first moved here")
-            .with_help(format!("a joint takes one target per {what}; remove one of the moves"))
+        let (verb, noun) = if what == "Fourier behavior" { ("defined", "oscillator") } else { ("moved", "target") };
+        Diag::error("mdl::check::duplicate_joint", format!("`{joint}` is {verb} twice in one {what}"), span, format!("{verb} again here"))
+            .with_label(first, format!("first {verb} here"))
+            .with_help(format!("a joint takes one {noun} per {what}; remove one, or check the joint id"))
     }
 
     pub fn not_positive(what: &str, quoted: &str, v: f64, unit: &str, span: Span, exact: bool) -> Diag {

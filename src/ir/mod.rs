@@ -130,6 +130,8 @@ pub struct Periodic {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Oscillator {
     pub joint: u32,
+    /// Where the joint is named (`joint="&LKnee;"`).
+    pub joint_span: Span,
     pub terms: Vec<Term>,
     pub gains: Gains,
     pub span: Span,

@@ -147,7 +147,7 @@ impl<'a> Lower<'a> {
                 terms.push(ir::Term { amplitude, period, phase, offset, span: s.span });
             }
         }
-        Some(ir::Oscillator { joint: joint?.id, terms, gains, span: j.span })
+        Some(ir::Oscillator { joint: joint?.id, joint_span: j.joint.span, terms, gains, span: j.span })
     }
 
     fn gains(&mut self, kp: &Option<ast::Expr>, ki: &Option<ast::Expr>, kd: &Option<ast::Expr>) -> Gains {

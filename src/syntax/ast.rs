@@ -127,6 +127,8 @@ pub struct ParamDecl {
 pub struct SlotBehavior {
     pub dialect: Dialect,
     pub name: Option<String>,
+    /// FCP dialect: `auto_head="1"` lets the runtime turn the head on its own during the behavior.
+    pub auto_head: Option<bool>,
     pub params: Vec<ParamDecl>,
     pub slots: Vec<Slot>,
     pub span: Span,

@@ -37,7 +37,7 @@ const SEED_MOVE: &[&str] = &["id", "angle", "phasei", "phasef", "kp", "ki", "kd"
 const FCP_MOVE: &[&str] = &["id", "angle"];
 
 pub fn read(root: &Element, dialect: Dialect, diags: &mut Vec<Diag>) -> SlotBehavior {
-    let mut b = SlotBehavior { dialect, name: None, params: Vec::new(), slots: Vec::new(), span: root.span };
+    let mut b = SlotBehavior { dialect, name: None, auto_head: None, params: Vec::new(), slots: Vec::new(), span: root.span };
     if !check_root(root, diags) {
         return b;
     }
@@ -48,6 +48,9 @@ pub fn read(root: &Element, dialect: Dialect, diags: &mut Vec<Diag>) -> SlotBeha
     check_attrs(root, root_attrs, diags);
     no_text(root, diags);
     b.name = root.attr(name_attr).map(|a| a.value.text.clone());
+    if dialect == Dialect::Fcp {
+        b.auto_head = root.attr("auto_head").and_then(|a| flag(a, diags));
+    }
     for child in &root.children {
         match child.name.as_str() {
             "slot" => b.slots.push(read_slot(child, dialect, &root.entities, diags)),
@@ -105,9 +108,23 @@ fn read_move(el: &Element, dialect: Dialect, entities: &[String], diags: &mut Ve
     Some(m)
 }
 
+/// `0` or `1` (FCP's `auto_head`).
+fn flag(a: &super::xml::Attr, diags: &mut Vec<Diag>) -> Option<bool> {
+    match a.value.text.trim() {
+        "1" => Some(true),
+        "0" => Some(false),
+        other => {
+            diags.push(
+                Diag::error("mdl::syntax::invalid_flag", format!("`{}` must be `0` or `1`, not `{other}`", a.name), a.value_span, "not 0 or 1")
+                    .with_help("`auto_head=\"1\"` lets the runtime move the head during the behavior"),
+            );
+            None
+        }
+    }
+}
+
 /// Prints `b` as XML that reads back to the same tree (spans aside). Joints read through a
-/// declared entity get a DOCTYPE declaring it. The FCP dialect's `auto_head` is not kept in the
-/// tree and is printed as `1`.
+/// declared entity get a DOCTYPE declaring it.
 pub fn print_slot(b: &SlotBehavior) -> String {
     let joints = b.slots.iter().flat_map(|s| s.moves.iter().map(|m| &m.joint));
     let mut out = print_doctype(joints);
@@ -123,7 +140,9 @@ pub fn print_slot(b: &SlotBehavior) -> String {
             if let Some(name) = &b.name {
                 print_attr(&mut out, "description", name);
             }
-            out.push_str(" auto_head=\"1\"");
+            if let Some(on) = b.auto_head {
+                out.push_str(if on { " auto_head=\"1\"" } else { " auto_head=\"0\"" });
+            }
         }
     }
     out.push_str(">\n");

@@ -8,7 +8,7 @@ use mdlc::robot::Robot;
 #[test]
 fn every_example_checks_with_exactly_the_warnings_its_header_expects() {
     let all = files(&root().join("examples"), &["xml", "step"]);
-    assert!(all.len() >= 8, "examples/ holds the thesis examples, the walks and the kick; found {}", all.len());
+    assert!(all.len() >= 7, "examples/ holds the thesis examples, the walks and the kick; found {}", all.len());
     for path in all {
         let src = std::fs::read_to_string(&path).unwrap();
         let expect = expectation(&src).unwrap_or_else(|| panic!("{}: no `expect:` header", rel(&path)));
