@@ -187,11 +187,8 @@ impl<'a> Lower<'a> {
 
     /// Declares the `<param>`s of a file; their value and range must be constants.
     fn declare(&mut self, decls: &[ast::ParamDecl]) {
+        // The readers drop repeated declarations (`mdl::syntax::duplicate_param`).
         for d in decls {
-            if let Some(prev) = self.params.iter().find(|p| p.name == d.name) {
-                self.diags.push(msg::duplicate_param(&d.name, d.name_span, prev.span));
-                continue;
-            }
             let value = d.value.as_ref().and_then(|e| self.constant(e));
             let min = d.min.as_ref().and_then(|e| self.constant(e));
             let max = d.max.as_ref().and_then(|e| self.constant(e));
@@ -310,11 +307,6 @@ mod msg {
         Diag::error("mdl::lower::conflicting_delta", "the cycle duration `<delta>` is given twice with different values", second, "this differs")
             .with_label(first, "first given here")
             .with_help("a Fourier behavior has one cycle duration; keep one `<delta>`")
-    }
-
-    pub fn duplicate_param(name: &str, span: Span, first: Span) -> Diag {
-        Diag::error("mdl::lower::duplicate_param", format!("parameter `${name}` is declared twice"), span, "declared again")
-            .with_label(first, "first declared here")
     }
 
     pub fn reversed_param_range(name: &str, lo: f64, hi: f64, span: Span) -> Diag {
