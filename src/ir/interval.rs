@@ -47,36 +47,11 @@ impl Interval {
         Interval::new(lo, hi)
     }
 
-    pub fn add(self, o: Interval) -> Interval {
-        Interval::new(self.lo + o.lo, self.hi + o.hi)
-    }
-
-    pub fn neg(self) -> Interval {
-        Interval::new(-self.hi, -self.lo)
-    }
-
-    pub fn sub(self, o: Interval) -> Interval {
-        self.add(o.neg())
-    }
-
-    pub fn mul(self, o: Interval) -> Interval {
-        // 0 × ∞ counts as 0: a factor that is exactly zero wins.
-        let m = |a: f64, b: f64| if a == 0.0 || b == 0.0 { 0.0 } else { a * b };
-        Interval::hull(&[m(self.lo, o.lo), m(self.lo, o.hi), m(self.hi, o.lo), m(self.hi, o.hi)])
-    }
-
-    pub fn div(self, o: Interval) -> Interval {
-        if o.contains(0.0) {
-            return Interval::ALL;
-        }
-        self.mul(Interval::new(1.0 / o.hi, 1.0 / o.lo))
-    }
-
     pub fn abs(self) -> Interval {
         if self.lo >= 0.0 {
             self
         } else if self.hi <= 0.0 {
-            self.neg()
+            -self
         } else {
             Interval::new(0.0, (-self.lo).max(self.hi))
         }
@@ -120,7 +95,7 @@ impl Interval {
     }
 
     pub fn cos(self) -> Interval {
-        self.add(Interval::point(FRAC_PI_2)).sin()
+        (self + Interval::point(FRAC_PI_2)).sin()
     }
 
     pub fn tan(self) -> Interval {
@@ -177,6 +152,46 @@ impl Interval {
     }
 }
 
+impl std::ops::Add for Interval {
+    type Output = Interval;
+    fn add(self, o: Interval) -> Interval {
+        Interval::new(self.lo + o.lo, self.hi + o.hi)
+    }
+}
+
+impl std::ops::Neg for Interval {
+    type Output = Interval;
+    fn neg(self) -> Interval {
+        Interval::new(-self.hi, -self.lo)
+    }
+}
+
+impl std::ops::Sub for Interval {
+    type Output = Interval;
+    fn sub(self, o: Interval) -> Interval {
+        self + -o
+    }
+}
+
+impl std::ops::Mul for Interval {
+    type Output = Interval;
+    fn mul(self, o: Interval) -> Interval {
+        // 0 × ∞ counts as 0: a factor that is exactly zero wins.
+        let m = |a: f64, b: f64| if a == 0.0 || b == 0.0 { 0.0 } else { a * b };
+        Interval::hull(&[m(self.lo, o.lo), m(self.lo, o.hi), m(self.hi, o.lo), m(self.hi, o.hi)])
+    }
+}
+
+impl std::ops::Div for Interval {
+    type Output = Interval;
+    fn div(self, o: Interval) -> Interval {
+        if o.contains(0.0) {
+            return Interval::ALL;
+        }
+        self * Interval::new(1.0 / o.hi, 1.0 / o.lo)
+    }
+}
+
 /// The ranges of everything an expression can read.
 #[derive(Clone, Copy, Debug)]
 pub struct Ranges<'a> {
@@ -197,14 +212,14 @@ pub fn range(e: &Expr, r: &Ranges) -> Interval {
         ExprKind::Sensor(i) => read(r.sensors, *i),
         ExprKind::JointAngle(i) => read(r.joints, *i),
         ExprKind::Param(i) => read(r.params, *i),
-        ExprKind::Neg(a) => range(a, r).neg(),
+        ExprKind::Neg(a) => -range(a, r),
         ExprKind::Binary(op, a, b) => {
             let (a, b) = (range(a, r), range(b, r));
             match op {
-                BinOp::Add => a.add(b),
-                BinOp::Sub => a.sub(b),
-                BinOp::Mul => a.mul(b),
-                BinOp::Div => a.div(b),
+                BinOp::Add => a + b,
+                BinOp::Sub => a - b,
+                BinOp::Mul => a * b,
+                BinOp::Div => a / b,
                 BinOp::Pow => a.pow(b),
             }
         }
@@ -238,13 +253,13 @@ mod tests {
     #[test]
     fn abs_and_sum_give_the_seed_example_bound() {
         // 30 + |gyro.x| with gyro.x in ±180 deg/s
-        assert_eq!(Interval::point(30.0).add(i(-180.0, 180.0).abs()), i(30.0, 210.0));
+        assert_eq!(Interval::point(30.0) + i(-180.0, 180.0).abs(), i(30.0, 210.0));
     }
 
     #[test]
     fn division_by_an_interval_holding_zero_is_unbounded() {
-        assert_eq!(i(1.0, 2.0).div(i(-1.0, 1.0)), Interval::ALL);
-        assert_eq!(i(1.0, 2.0).div(i(2.0, 4.0)), i(0.25, 1.0));
+        assert_eq!(i(1.0, 2.0) / i(-1.0, 1.0), Interval::ALL);
+        assert_eq!(i(1.0, 2.0) / i(2.0, 4.0), i(0.25, 1.0));
     }
 
     #[test]
@@ -262,8 +277,79 @@ mod tests {
 
     #[test]
     fn nan_never_reaches_a_bound() {
-        let r = i(f64::NEG_INFINITY, 0.0).mul(i(0.0, f64::INFINITY));
+        let r = i(f64::NEG_INFINITY, 0.0) * i(0.0, f64::INFINITY);
         assert!(!r.lo.is_nan() && !r.hi.is_nan());
         assert!(!Interval::new(f64::NAN, 1.0).lo.is_nan());
+    }
+
+    /// A tiny deterministic generator (xorshift64*).
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+        }
+
+        fn below(&mut self, n: u64) -> u64 {
+            self.next() % n
+        }
+
+        fn unit(&mut self) -> f64 {
+            (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    fn random_expr(rng: &mut Rng, depth: u32) -> Expr {
+        let s = crate::span::Span::default();
+        let leaf = depth == 0 || rng.below(4) == 0;
+        let kind = if leaf {
+            match rng.below(4) {
+                0 => ExprKind::Const((rng.unit() - 0.5) * 8.0),
+                1 => ExprKind::Time,
+                2 => ExprKind::Sensor(0),
+                _ => ExprKind::Param(0),
+            }
+        } else {
+            let sub = |rng: &mut Rng| Box::new(random_expr(rng, depth - 1));
+            match rng.below(4) {
+                0 => ExprKind::Neg(sub(rng)),
+                1 => {
+                    let op = [BinOp::Add, BinOp::Sub, BinOp::Mul, BinOp::Div, BinOp::Pow][rng.below(5) as usize];
+                    ExprKind::Binary(op, sub(rng), sub(rng))
+                }
+                _ => {
+                    let f = Func::ALL[rng.below(Func::ALL.len() as u64) as usize];
+                    ExprKind::Call(f, (0..f.arity()).map(|_| random_expr(rng, depth - 1)).collect())
+                }
+            }
+        };
+        Expr { kind, span: s }
+    }
+
+    #[test]
+    fn every_value_an_expression_takes_lies_in_its_interval() {
+        use crate::ir::eval::{eval, Env};
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        let (time, sensor, param) = (i(0.0, 2.0), i(-3.0, 3.0), i(0.5, 2.0));
+        let ranges = Ranges { time, sensors: &[sensor], joints: &[], params: &[param] };
+        let mut checked = 0;
+        for _ in 0..3000 {
+            let e = random_expr(&mut rng, 4);
+            let r = range(&e, &ranges);
+            for _ in 0..40 {
+                let pick = |rng: &mut Rng, iv: Interval| iv.lo + rng.unit() * (iv.hi - iv.lo);
+                let env = Env { time: pick(&mut rng, time), sensors: &[pick(&mut rng, sensor)], joints: &[], params: &[pick(&mut rng, param)] };
+                let v = eval(&e, &env);
+                if v.is_finite() {
+                    let slack = 1e-9 * (1.0 + v.abs());
+                    assert!(r.lo - slack <= v && v <= r.hi + slack, "{v} outside [{}, {}] for {e:?} at {env:?}", r.lo, r.hi);
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 50_000, "only {checked} finite samples");
     }
 }

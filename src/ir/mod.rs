@@ -255,7 +255,12 @@ impl Func {
     }
 
     /// Applies the function to plain numbers (the one definition of each function's meaning).
+    /// NaN propagates through every function, `min`, `max` and `clamp` included (Rust's
+    /// `f64::min` would drop it), so an undefined value is never silently replaced.
     pub fn apply(self, a: &[f64]) -> f64 {
+        if a.iter().any(|v| v.is_nan()) {
+            return f64::NAN;
+        }
         match self {
             Func::Sin => a[0].sin(),
             Func::Cos => a[0].cos(),
