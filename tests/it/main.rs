@@ -5,4 +5,5 @@ mod corpus;
 mod examples;
 mod fixtures;
 mod hostile;
+mod schema;
 mod support;

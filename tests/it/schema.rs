@@ -1,0 +1,154 @@
+//! docs/schema/*.xsd: every XML example, every FCPCodebase corpus file and every XML pass fixture
+//! validates against the schema of its language (with xmllint), and obviously wrong structure
+//! does not.
+
+use crate::support::*;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+/// The seed's NAO entity names; the index is the joint id (docs/language.md).
+const NAO_ENTITIES: [&str; 22] = [
+    "Head1", "Head2", "LHip", "RHip", "LThigh1", "RThigh1", "LThigh2", "RThigh2", "LKnee", "RKnee", "LAnkle1", "RAnkle1",
+    "LAnkle2", "RAnkle2", "LShoulder1", "RShoulder1", "LShoulder2", "RShoulder2", "LUpperArm", "RUpperArm", "LElbow",
+    "RElbow",
+];
+
+fn schema(name: &str) -> PathBuf {
+    root().join("docs/schema").join(name)
+}
+
+/// The schema of a file's language, told by the root's `type` as mdlc does.
+fn schema_for(src: &str) -> PathBuf {
+    let (root, _) = mdlc::syntax::xml::parse(src);
+    match root.as_ref().and_then(|r| r.attr("type")).map(|a| a.value.text.trim().to_string()).as_deref() {
+        Some("fourier") => schema("fourier.xsd"),
+        Some("slot") => schema("slot.xsd"),
+        _ => schema("fcp.xsd"),
+    }
+}
+
+/// The document with the NAO entity names declared, which mdlc builds in: in a new DOCTYPE after
+/// the XML declaration, or at the end of the file's own internal subset (so that the file's own
+/// declarations, coming first, win).
+fn with_nao_entities(src: &str) -> String {
+    let src = src.strip_prefix('\u{feff}').unwrap_or(src);
+    let decls: String = NAO_ENTITIES.iter().enumerate().map(|(id, name)| format!("<!ENTITY {name} \"{id:2}\">")).collect();
+    let Some(doctype) = src.find("<!DOCTYPE") else {
+        let at = if src.starts_with("<?xml") { src.find("?>").map_or(0, |i| i + 2) } else { 0 };
+        return format!("{}<!DOCTYPE behavior [{decls}]>{}", &src[..at], &src[at..]);
+    };
+    let rest = &src[doctype..];
+    let open = rest.find('[').filter(|&i| rest.find('>').is_none_or(|gt| i < gt));
+    match open {
+        Some(open) => {
+            let close = rest[open..]
+                .match_indices(']')
+                .map(|(i, _)| open + i)
+                .find(|&i| rest[i + 1..].trim_start().starts_with('>'))
+                .expect("the DOCTYPE's internal subset is closed");
+            format!("{}{decls}{}", &src[..doctype + close], &src[doctype + close..])
+        }
+        None => {
+            let gt = rest.find('>').expect("the DOCTYPE is closed");
+            format!("{} [{decls}]{}", &src[..doctype + gt], &src[doctype + gt..])
+        }
+    }
+}
+
+/// Validates `doc` against `xsd` with `xmllint`; the error is xmllint's report.
+fn validate(xsd: &Path, doc: &str) -> Result<(), String> {
+    let mut child = match Command::new("xmllint")
+        .args(["--noout", "--nonet", "--schema"])
+        .arg(xsd)
+        .arg("-")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+    {
+        Ok(c) => c,
+        Err(e) => panic!("cannot run `xmllint` ({e}): install it with `apt-get install libxml2-utils`"),
+    };
+    child.stdin.take().expect("stdin is piped").write_all(doc.as_bytes()).expect("xmllint reads the document");
+    let out = child.wait_with_output().expect("xmllint runs");
+    if out.status.success() {
+        Ok(())
+    } else {
+        Err(String::from_utf8_lossy(&out.stderr).into_owned())
+    }
+}
+
+#[test]
+fn every_xml_example_corpus_file_and_pass_fixture_validates_against_its_schema() {
+    let examples = files(&root().join("examples"), &["xml"]);
+    let corpus = files(&shared().join("corpus/fcpcodebase"), &["xml"]);
+    let fixtures: Vec<PathBuf> =
+        files(&root().join("tests/fixtures"), &["xml"]).into_iter().filter(|p| rel(p).contains("/pass/")).collect();
+    assert!(examples.len() >= 6 && corpus.len() >= 19 && fixtures.len() >= 15, "too few files found");
+    let mut failures = Vec::new();
+    for path in examples.iter().chain(&corpus).chain(&fixtures) {
+        let src = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+        let xsd = schema_for(&src);
+        if let Err(report) = validate(&xsd, &with_nao_entities(&src)) {
+            failures.push(format!("{} against {}:\n{report}", rel(path), rel(&xsd)));
+        }
+    }
+    assert!(failures.is_empty(), "{} file(s) do not validate:\n{}", failures.len(), failures.join("\n"));
+}
+
+#[test]
+fn each_schema_rejects_obviously_wrong_structure() {
+    let slot = |body: &str| format!(r#"<behavior name="b" type="slot">{body}</behavior>"#);
+    let fourier = |body: &str| format!(r#"<behavior name="b" type="fourier">{body}</behavior>"#);
+    let fcp = |body: &str| format!(r#"<behavior description="d" auto_head="0">{body}</behavior>"#);
+    let cases = [
+        ("slot.xsd", slot(r#"<slot name="s"><move id="8" angle="-60"/></slot>"#), "a slot without `delta`"),
+        ("slot.xsd", slot(r#"<slot delta="200"><move id="8"/></slot>"#), "a move without `angle`"),
+        ("slot.xsd", slot(r#"<slot delta="200"><move angle="-60"/></slot>"#), "a move without `id`"),
+        ("slot.xsd", slot(r#"<slot delta="200"><move id="8" angle="-60" angel="3"/></slot>"#), "an unknown attribute"),
+        ("slot.xsd", slot(r#"<slot delta="200"><mov id="8" angle="-60"/></slot>"#), "an unknown element"),
+        ("slot.xsd", slot(r#"<slot delta="200"><move id="8" angle="-60">bend</move></slot>"#), "text in a move"),
+        ("slot.xsd", slot(r#"<slot delta="200"><move id="8" angle="-60°"/></slot>"#), "a degree sign in an expression"),
+        ("slot.xsd", slot(r#"<slot delta="200"><move id="8" angle="  "/></slot>"#), "a blank expression"),
+        ("slot.xsd", slot(r#"<slot delta="200"><move id="L Knee" angle="-60"/></slot>"#), "a joint name with a blank"),
+        ("slot.xsd", slot(r#"<param name="2x" value="1"/><slot delta="200"/>"#), "a parameter name starting with a digit"),
+        ("slot.xsd", slot(r#"<slot delta="200"/><param name="x" value="1"/>"#), "a parameter after the slots"),
+        ("slot.xsd", slot(""), "no slot"),
+        ("slot.xsd", r#"<behavior type="slots"><slot delta="200"/></behavior>"#.to_string(), "an unknown type"),
+        ("slot.xsd", fourier(r#"<fourier joint="8"><sine amplitude="1" period="1"/></fourier>"#), "a Fourier file"),
+        ("fourier.xsd", fourier(r#"<fourier joint="8"><sine amplitude="1"/></fourier>"#), "a sine without `period`"),
+        ("fourier.xsd", fourier(r#"<fourier joint="8"><sine period="1"/></fourier>"#), "a sine without `amplitude`"),
+        ("fourier.xsd", fourier(r#"<fourier joint="8"/>"#), "an oscillator without terms"),
+        ("fourier.xsd", fourier(r#"<fourier joint="8"><sine amplitude="1" period="1"/><delta>1</delta></fourier>"#), "`<delta>` after the terms"),
+        ("fourier.xsd", fourier(r#"<delta>1</delta><delta>2</delta><fourier joint="8"><sine amplitude="1" period="1"/></fourier>"#), "two deltas"),
+        ("fourier.xsd", fourier(r#"<slot delta="200"/>"#), "a slot in a Fourier file"),
+        ("fourier.xsd", slot(r#"<slot delta="200"/>"#), "a slot file"),
+        ("fcp.xsd", r#"<behavior description="d"><slot delta="0.2"/></behavior>"#.to_string(), "no `auto_head`"),
+        ("fcp.xsd", r#"<behavior description="d" auto_head="true"><slot delta="0.2"/></behavior>"#.to_string(), "`auto_head` not 0 or 1"),
+        ("fcp.xsd", fcp(r#"<slot delta="0.2"><move id="24" angle="10"/></slot>"#), "an FCP id beyond 23"),
+        ("fcp.xsd", fcp(r#"<slot delta="0.2"><move id="8" angle="10" kp="2"/></slot>"#), "a gain in the FCP dialect"),
+        ("fcp.xsd", fcp(r#"<slot delta="0.2"><move id="8" angle="-60 + 5"/></slot>"#), "an expression the FCP runtime cannot read"),
+        ("fcp.xsd", fcp(r#"<slot><move id="8" angle="10"/></slot>"#), "a slot without `delta`"),
+        ("fcp.xsd", slot(r#"<slot delta="200"><move id="8" angle="-60"/></slot>"#), "a seed slot file"),
+    ];
+    let mut accepted = Vec::new();
+    for (xsd, doc, why) in &cases {
+        if validate(&schema(xsd), doc).is_ok() {
+            accepted.push(format!("{xsd} accepts {why}: {doc}"));
+        }
+    }
+    assert!(accepted.is_empty(), "{} wrong document(s) accepted:\n{}", accepted.len(), accepted.join("\n"));
+}
+
+#[test]
+fn the_nao_entities_are_declared_where_a_file_has_no_dtd_and_added_to_its_own() {
+    let plain = with_nao_entities(r#"<?xml version="1.0"?><behavior/>"#);
+    assert!(plain.starts_with(r#"<?xml version="1.0"?><!DOCTYPE behavior [<!ENTITY Head1 " 0">"#), "{plain}");
+    assert!(plain.ends_with(r#"<!ENTITY RElbow "21">]><behavior/>"#), "{plain}");
+    let own = with_nao_entities(r#"<!DOCTYPE b [ <!ENTITY LKnee " 9"> ]><b/>"#);
+    assert!(own.starts_with(r#"<!DOCTYPE b [ <!ENTITY LKnee " 9"> <!ENTITY Head1"#), "{own}");
+    assert!(own.ends_with(r#"<!ENTITY RElbow "21">]><b/>"#), "{own}");
+    let bare = with_nao_entities("<!DOCTYPE b><b/>");
+    assert!(bare.starts_with("<!DOCTYPE b [<!ENTITY Head1") && bare.ends_with("\"21\">]><b/>"), "{bare}");
+}
