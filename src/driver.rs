@@ -31,7 +31,8 @@ pub fn check(bytes: &[u8], robot: &Robot, opts: &Options) -> Checked {
         Ok(s) => (s.to_string(), Vec::new()),
         Err(e) => {
             let at = e.valid_up_to();
-            let d = Diag::error("mdl::syntax::invalid_utf8", "the file is not valid UTF-8", Span::new(at, at + 1), "invalid byte")
+            // Shown in the repaired text, where the bad byte became U+FFFD (3 bytes).
+            let d = Diag::error("mdl::syntax::invalid_utf8", "the file is not valid UTF-8", Span::new(at, at + '\u{fffd}'.len_utf8()), "invalid byte")
                 .with_help(format!("behavior files are UTF-8 text; the first invalid byte is at offset {at}"));
             (String::from_utf8_lossy(bytes).into_owned(), vec![d])
         }

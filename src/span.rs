@@ -84,11 +84,7 @@ impl MappedText {
         if s.is_empty() && !self.segments.is_empty() {
             return;
         }
-        self.segments.push(Segment {
-            text_start: self.text.len(),
-            file: Span::new(file_offset, file_offset + s.len()),
-            verbatim: true,
-        });
+        self.push_segment(Segment { text_start: self.text.len(), file: Span::new(file_offset, file_offset + s.len()), verbatim: true });
         self.text.push_str(s);
     }
 
@@ -97,8 +93,16 @@ impl MappedText {
         if s.is_empty() {
             return;
         }
-        self.segments.push(Segment { text_start: self.text.len(), file, verbatim: false });
+        self.push_segment(Segment { text_start: self.text.len(), file, verbatim: false });
         self.text.push_str(s);
+    }
+
+    /// Appends a segment; a previous empty one (kept only to remember a position) gives way.
+    fn push_segment(&mut self, seg: Segment) {
+        if self.segments.last().is_some_and(|last| last.text_start == self.text.len()) {
+            self.segments.pop();
+        }
+        self.segments.push(seg);
     }
 
     /// The file span of the bytes `r` of `text`.
@@ -149,6 +153,9 @@ mod tests {
     #[test]
     fn empty_text_still_points_where_it_was() {
         assert_eq!(MappedText::verbatim("", 42).whole(), Span::point(42));
+        let mut m = MappedText::verbatim("", 42);
+        m.push_verbatim("ab", 42);
+        assert_eq!(m.span(1..2), Span::new(43, 44));
     }
 
     #[test]

@@ -38,7 +38,7 @@ pub fn run(args: Args) -> i32 {
         Color::Auto => std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty()),
     };
     let render = RenderOptions { color, ..RenderOptions::default() };
-    let (mut errors, mut warnings, mut unreadable) = (0usize, 0usize, false);
+    let (mut errors, mut warnings, mut unreadable) = (0usize, 0usize, 0usize);
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     for name in &args.files {
@@ -46,7 +46,7 @@ pub fn run(args: Args) -> i32 {
             Ok(b) => b,
             Err(e) => {
                 let _ = writeln!(std::io::stderr(), "error: cannot read `{name}`: {e}");
-                unreadable = true;
+                unreadable += 1;
                 continue;
             }
         };
@@ -68,9 +68,9 @@ pub fn run(args: Args) -> i32 {
         }
     }
     if args.format == Format::Human {
-        let _ = writeln!(std::io::stderr(), "{}", summary(args.files.len(), errors, warnings));
+        let _ = writeln!(std::io::stderr(), "{}", summary(args.files.len() - unreadable, unreadable, errors, warnings));
     }
-    if unreadable {
+    if unreadable > 0 {
         exit::USAGE
     } else if errors > 0 || (args.deny_warnings && warnings > 0) {
         exit::ERRORS
@@ -90,7 +90,11 @@ fn read(name: &str) -> std::io::Result<Vec<u8>> {
     Ok(bytes)
 }
 
-fn summary(files: usize, errors: usize, warnings: usize) -> String {
+fn summary(files: usize, unreadable: usize, errors: usize, warnings: usize) -> String {
     let plural = |n: usize, w: &str| format!("{n} {w}{}", if n == 1 { "" } else { "s" });
-    format!("checked {}: {}, {}", plural(files, "file"), plural(errors, "error"), plural(warnings, "warning"))
+    let mut s = format!("checked {}: {}, {}", plural(files, "file"), plural(errors, "error"), plural(warnings, "warning"));
+    if unreadable > 0 {
+        s.push_str(&format!("; {} could not be read", plural(unreadable, "file")));
+    }
+    s
 }

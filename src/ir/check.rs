@@ -14,7 +14,9 @@ pub fn check(m: &Motion, robot: &Robot, src: &str, diags: &mut Vec<Diag>) {
     let joints: Vec<Interval> = robot.joints.iter().map(|j| Interval::new(j.min, j.max)).collect();
     let params: Vec<Interval> = m.params.iter().map(param_range).collect();
     let cx = Check { m, robot, src, sensors, joints, params };
-    if m.phases.is_empty() || m.phases.iter().all(Phase::is_empty) {
+    // An empty behavior after errors is their consequence, not news.
+    let had_errors = diags.iter().any(Diag::is_error);
+    if !had_errors && (m.phases.is_empty() || m.phases.iter().all(Phase::is_empty)) {
         diags.push(msg::empty_behavior(m.span));
     }
     for phase in &m.phases {

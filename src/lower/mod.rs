@@ -24,7 +24,7 @@ pub struct Given {
 /// Lowers a parsed file. Returns `None` only when nothing meaningful could be lowered; errors are
 /// in `diags` either way.
 pub fn lower(file: &ast::File, robot: &Robot, given: &[Given], diags: &mut Vec<Diag>) -> Motion {
-    let mut cx = Lower { robot, given, params: Vec::new(), diags };
+    let mut cx = Lower { robot, given, params: Vec::new(), reported: Vec::new(), diags };
     let (phases, span, limits) = match file {
         ast::File::Step(s) => (cx.steps(s), s.sequences.first().map_or(Span::default(), |q| q.span()), LimitPolicy::Reject),
         ast::File::Slot(b) => {
@@ -48,6 +48,8 @@ struct Lower<'a> {
     robot: &'a Robot,
     given: &'a [Given],
     params: Vec<ir::Param>,
+    /// Parameters whose declaration was already reported as wrong.
+    reported: Vec<String>,
     diags: &'a mut Vec<Diag>,
 }
 
@@ -77,8 +79,8 @@ impl<'a> Lower<'a> {
             self.diags.push(msg::unknown_joint_id(self.robot, m.joint, m.joint_span, "j"));
             return None;
         };
-        if let Some((a, _)) = &m.second {
-            self.diags.push(msg::not_universal(joint, a.span.to(m.span)));
+        if let Some((a, tolerance)) = &m.second {
+            self.diags.push(msg::not_universal(joint, a.span.to(tolerance.span)));
             return None;
         }
         let angle = self.expr(&m.angle)?;
@@ -189,23 +191,32 @@ impl<'a> Lower<'a> {
     fn declare(&mut self, decls: &[ast::ParamDecl]) {
         // The readers drop repeated declarations (`mdl::syntax::duplicate_param`).
         for d in decls {
+            let errors = self.diags.len();
             let value = d.value.as_ref().and_then(|e| self.constant(e));
             let min = d.min.as_ref().and_then(|e| self.constant(e));
             let max = d.max.as_ref().and_then(|e| self.constant(e));
-            let range = match (min, max) {
-                (Some(lo), Some(hi)) if lo <= hi => Some((lo, hi)),
-                (Some(lo), Some(hi)) => {
-                    self.diags.push(msg::reversed_param_range(&d.name, lo, hi, d.span));
+            let reported = self.diags.len() > errors;
+            let range = match (min, max, &d.min, &d.max) {
+                (Some(lo), Some(hi), _, _) if lo <= hi => Some((lo, hi)),
+                (Some(lo), Some(hi), Some(a), Some(b)) => {
+                    self.diags.push(msg::reversed_param_range(&d.name, lo, hi, a.span.to(b.span)));
                     None
                 }
-                (None, None) => None,
-                _ => {
-                    self.diags.push(msg::half_param_range(&d.name, d.span));
+                (None, None, None, None) => None,
+                _ if reported => None,
+                (_, _, min, max) => {
+                    let span = min.as_ref().or(max.as_ref()).map_or(d.span, |e| e.span);
+                    self.diags.push(msg::half_param_range(&d.name, span));
                     None
                 }
             };
             let given = self.given_value(&d.name);
-            self.params.push(ir::Param { name: d.name.clone(), value: given.or(value), range, span: d.name_span, used_at: None });
+            if reported && given.is_none() {
+                // Its value was already reported; "has no value" later would say it twice.
+                self.reported.push(d.name.clone());
+            }
+            let value = given.or(value);
+            self.params.push(ir::Param { name: d.name.clone(), value, range, span: d.name_span, used_at: None });
         }
     }
 
@@ -229,7 +240,7 @@ impl<'a> Lower<'a> {
     }
 
     fn report_missing_params(&mut self) {
-        for p in &self.params {
+        for p in self.params.iter().filter(|p| !self.reported.contains(&p.name)) {
             if let (None, Some(at)) = (p.value, p.used_at) {
                 self.diags.push(msg::missing_param(&p.name, at));
             }
@@ -333,7 +344,11 @@ mod msg {
     }
 
     pub fn unknown_variable(name: &str, span: Span, robot: &str) -> Diag {
-        Diag::error("mdl::lower::unknown_variable", format!("unknown variable `{name}`"), span, format!("`{robot}` has no such sensor"))
+        let label = match name.strip_prefix(super::JOINT_PREFIX) {
+            Some(joint) => format!("`{robot}` has no joint `{joint}`"),
+            None => format!("`{robot}` has no such sensor"),
+        };
+        Diag::error("mdl::lower::unknown_variable", format!("unknown variable `{name}`"), span, label)
             .with_help("variables are `t` (s), the robot's sensors (`mdlc robot` lists them) and `joint.<name>` (°)")
     }
 
@@ -356,10 +371,22 @@ mod msg {
             span,
             format!("{given} argument{}", if given == 1 { "" } else { "s" }),
         )
+        .with_help(format!("write `{}`", signature(f)))
+    }
+
+    fn signature(f: Func) -> String {
+        let args = match f {
+            Func::Atan2 => "y, x",
+            Func::Min | Func::Max => "a, b",
+            Func::Clamp => "x, lo, hi",
+            _ => "x",
+        };
+        format!("{}({args})", f.name())
     }
 
     pub fn division_by_zero(span: Span) -> Diag {
         Diag::error("mdl::lower::division_by_zero", "division by zero", span, "this is always 0")
+            .with_help("the divisor is a constant zero; the value would be infinite or NaN")
     }
 
     pub fn not_constant(span: Span) -> Diag {

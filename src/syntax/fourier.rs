@@ -20,7 +20,7 @@ use super::xml::{
 };
 use crate::diag::Diag;
 
-const DELTA_HELP: &str = "write the cycle duration in s, for example `<delta>0.4</delta>`";
+const DELTA_HELP: &str = "the cycle duration in s, for example `<delta>0.4</delta>`";
 
 pub fn read(root: &Element, diags: &mut Vec<Diag>) -> FourierBehavior {
     let mut b = FourierBehavior { name: None, params: Vec::new(), deltas: Vec::new(), joints: Vec::new(), span: root.span };

@@ -32,7 +32,7 @@ pub fn parse_file(src: &str, lang: Option<Lang>, dialect: Option<Dialect>) -> (O
     if src.len() > MAX_FILE_BYTES {
         let d = Diag::error(
             "mdl::syntax::file_too_large",
-            format!("file is {} bytes, more than the {} bytes a behavior file may have", src.len(), MAX_FILE_BYTES),
+            format!("the file is larger than {} MiB, the most a behavior file may have", MAX_FILE_BYTES >> 20),
             Span::point(0),
             "this file",
         )
@@ -54,7 +54,7 @@ fn step_file(src: &str) -> (Option<File>, Vec<Diag>) {
 
 fn xml_file(src: &str, lang: Option<Lang>, dialect: Option<Dialect>) -> (Option<File>, Vec<Diag>) {
     let (root, mut diags) = xml::parse(src);
-    let Some(root) = root else { return (None, diags) };
+    let Some(root) = root.filter(|_| !diags.iter().any(|d| xml::is_structural(d.code))) else { return (None, diags) };
     let lang = lang.unwrap_or_else(|| match root.attr("type").map(|a| a.value.text.trim()) {
         Some("fourier") => Lang::Fourier,
         _ => Lang::Slot,

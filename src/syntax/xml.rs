@@ -93,6 +93,12 @@ const LIMIT: &str = "mdl::syntax::entity_expansion_limit";
 /// readers of slot and Fourier files).
 pub const UNKNOWN_ENTITY: &str = "mdl::syntax::unknown_entity";
 
+/// True for the errors after which the element tree is not the document the author wrote (the
+/// language readers do not read such a tree, so as not to report what follows from it).
+pub fn is_structural(code: &str) -> bool {
+    [XML, MISMATCHED, UNCLOSED, TOO_DEEP, NO_ROOT].contains(&code)
+}
+
 /// Reads a whole document; `None` if no root element could be read.
 pub fn parse(src: &str) -> (Option<Element>, Vec<Diag>) {
     let body = src.strip_prefix('\u{feff}').unwrap_or(src);
@@ -156,6 +162,18 @@ impl<'s> Parser<'s> {
                     clean_eof = true;
                     break;
                 }
+                Event::Decl(_) if before != self.base => {
+                    self.diags.push(
+                        Diag::error(XML, "malformed XML: the XML declaration must be the very first thing in the file", tag, "not at the start")
+                            .with_help("move `<?xml ...?>` to the first line, before any comment or blank"),
+                    );
+                }
+                Event::Comment(c) if c.contains("--") || c.ends_with('-') => {
+                    self.diags.push(
+                        Diag::error(XML, "malformed XML: a comment may not contain `--`", tag, "this comment")
+                            .with_help("XML comments end at the first `--`; write `-` or `- -` inside them"),
+                    );
+                }
                 Event::Decl(_) | Event::PI(_) | Event::Comment(_) => {}
                 Event::DocType(d) => {
                     if seen_doctype || !roots.is_empty() || !stack.is_empty() {
@@ -188,9 +206,9 @@ impl<'s> Parser<'s> {
                 }
                 Event::End(e) => {
                     let name: &str = e.name().0;
-                    match stack.iter().rposition(|o| o.el.name == name) {
-                        Some(i) if i + 1 == stack.len() => {}
-                        found => {
+                    match stack.last() {
+                        Some(top) if top.el.name == name => {}
+                        _ => {
                             let d = match stack.last() {
                                 Some(top) => Diag::error(
                                     MISMATCHED,
@@ -207,9 +225,8 @@ impl<'s> Parser<'s> {
                                 ),
                             };
                             self.diags.push(d);
-                            if found.is_none() {
-                                continue;
-                            }
+                            // Whatever follows a wrong end tag is mostly its consequence.
+                            break;
                         }
                     }
                     // Close up to and including the element this end tag names.
@@ -253,8 +270,8 @@ impl<'s> Parser<'s> {
                 }
             }
         }
-        // After malformed XML, unclosed elements are usually its consequence.
-        if clean_eof && !self.diags.iter().any(|d| d.code == XML) {
+        // After malformed XML or a wrong end tag, unclosed elements are usually its consequence.
+        if clean_eof && !self.diags.iter().any(|d| d.code == XML || d.code == MISMATCHED) {
             for open in stack.iter().rev() {
                 self.diags.push(Diag::error(
                     UNCLOSED,
@@ -333,6 +350,14 @@ impl<'s> Parser<'s> {
                     let key: &str = a.key.0;
                     let key_at = self.offset(key, name_at);
                     let value_at = self.offset(&a.value, key_at + key.len());
+                    // After the closing quote comes a blank, `/` or `>` (XML 1.0 §3.1).
+                    let after = value_at + a.value.len() + 1;
+                    if self.src.as_bytes().get(after).is_some_and(|b| !b" \t\r\n/>".contains(b)) {
+                        self.diags.push(
+                            Diag::error(XML, "malformed XML: no blank between two attributes", self.char_span(after), "expected a blank here")
+                                .with_help("separate attributes with a space: `id=\"1\" angle=\"5\"`"),
+                        );
+                    }
                     let errors = self.diags.len();
                     let (value, entity, undeclared) = self.attr_value(&a.value, value_at);
                     let broken = self.diags.len() > errors;
@@ -388,7 +413,8 @@ impl<'s> Parser<'s> {
     /// Expands the raw attribute value `raw` found at file offset `at`.
     fn attr_value(&mut self, raw: &str, at: usize) -> (MappedText, Option<String>, Vec<(String, Span)>) {
         let pieces = pieces(raw);
-        let mut out = MappedText::default();
+        // Starts with an empty piece at `at`, so an empty value still points between its quotes.
+        let mut out = MappedText::verbatim("", at);
         let mut undeclared = Vec::new();
         let mut value_len = 0usize;
         for (r, piece) in &pieces {
@@ -1101,9 +1127,7 @@ pub(super) fn check_attrs(el: &Element, allowed: &[&str], diags: &mut Vec<Diag>)
 
 /// Warns about text inside `el`, which takes none, and about its children, which it takes none of.
 pub(super) fn no_content(el: &Element, diags: &mut Vec<Diag>) {
-    if let Some(text) = &el.text {
-        diags.push(Diag::warning(UNEXPECTED_TEXT, format!("text inside `<{}>` is ignored", el.name), text.whole(), "ignored"));
-    }
+    no_text(el, diags);
     for c in &el.children {
         let d = Diag::warning(UNKNOWN_ELEMENT, format!("unknown element `<{}>` in `<{}>`", c.name, el.name), c.name_span, "ignored");
         diags.push(d.with_help(format!("`<{}>` holds no elements", el.name)));
@@ -1113,8 +1137,17 @@ pub(super) fn no_content(el: &Element, diags: &mut Vec<Diag>) {
 /// Warns about text inside `el`, which holds only elements.
 pub(super) fn no_text(el: &Element, diags: &mut Vec<Diag>) {
     if let Some(text) = &el.text {
-        diags.push(Diag::warning(UNEXPECTED_TEXT, format!("text inside `<{}>` is ignored", el.name), text.whole(), "ignored"));
+        diags.push(Diag::warning(UNEXPECTED_TEXT, format!("text inside `<{}>` is ignored", el.name), first_words(text), "ignored"));
     }
+}
+
+/// The span of the first non-blank line of `text` (text between child elements spans them all).
+fn first_words(text: &MappedText) -> Span {
+    let t = &text.text;
+    let start = t.len() - t.trim_start().len();
+    let line = t[start..].find('\n').map_or(t.len(), |i| start + i);
+    let end = start + t[start..line].trim_end().len();
+    text.span(start..end)
 }
 
 /// Warns about the child `el` of `parent`, which is not one of `allowed`.

@@ -14,7 +14,7 @@ fn every_fixture_produces_exactly_its_expected_diagnostics() {
     assert!(all.len() >= 20, "expected the fixture folders to hold fixtures, found {}", all.len());
     let mut failures = Vec::new();
     for path in &all {
-        let src = std::fs::read_to_string(path).unwrap_or_default();
+        let src = String::from_utf8_lossy(&std::fs::read(path).unwrap_or_default()).into_owned();
         let Some(expect) = expectation(&src) else {
             failures.push(format!("{}: no `expect:` header", rel(path)));
             continue;
@@ -39,7 +39,7 @@ fn every_fixture_produces_exactly_its_expected_diagnostics() {
 #[test]
 fn fail_fixtures_render_as_snapshotted() {
     insta::glob!("../fixtures", "*/fail/*", |path| {
-        let src = std::fs::read_to_string(path).unwrap_or_default();
+        let src = String::from_utf8_lossy(&std::fs::read(path).unwrap_or_default()).into_owned();
         let robot = expectation(&src).and_then(|e| e.robot).map_or_else(nao, |r| Robot::builtin(&r).expect("fixture robot"));
         let checked = check_file(path, &robot, &Options::default());
         let name = rel(path);
