@@ -8,3 +8,6 @@ pub mod syntax;
 pub mod ir;
 pub mod lower;
 pub mod driver;
+pub mod bc;
+pub mod math;
+pub mod vm;

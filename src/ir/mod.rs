@@ -254,13 +254,9 @@ impl Func {
         }
     }
 
-    /// Applies the function to plain numbers (the one definition of each function's meaning).
-    /// NaN propagates through every function, `min`, `max` and `clamp` included (Rust's
-    /// `f64::min` would drop it), so an undefined value is never silently replaced.
+    /// Applies the function to plain numbers: the one definition of each function's meaning
+    /// (NaN propagates everywhere, see `crate::math`).
     pub fn apply(self, a: &[f64]) -> f64 {
-        if a.iter().any(|v| v.is_nan()) {
-            return f64::NAN;
-        }
         match self {
             Func::Sin => a[0].sin(),
             Func::Cos => a[0].cos(),
@@ -271,10 +267,9 @@ impl Func {
             Func::Atan2 => a[0].atan2(a[1]),
             Func::Sqrt => a[0].sqrt(),
             Func::Abs => a[0].abs(),
-            Func::Min => a[0].min(a[1]),
-            Func::Max => a[0].max(a[1]),
-            // clamp(x, lo, hi); a reversed range gives lo, never a panic.
-            Func::Clamp => a[0].min(a[2]).max(a[1]),
+            Func::Min => crate::math::min(a[0], a[1]),
+            Func::Max => crate::math::max(a[0], a[1]),
+            Func::Clamp => crate::math::clamp(a[0], a[1], a[2]),
             Func::Exp => a[0].exp(),
             Func::Ln => a[0].ln(),
         }

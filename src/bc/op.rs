@@ -1,0 +1,159 @@
+//! The instruction set: register code over f64, straight-line within a block (there are no
+//! jumps; control flow is the phase table, run by the engine).
+//!
+//! The register file is laid out as
+//!
+//! | registers | hold | written by |
+//! |---|---|---|
+//! | `r0` | `s`, the phase's local time plus one cycle (s), clamped to the phase's duration | the engine, before each tick block |
+//! | `r1 ..= rI` | the program's inputs (`Program::inputs`: sensors, measured angles, angles at phase start, parameters) | the engine, before each block |
+//! | next `C` | the constant pool (`Program::consts`) | the engine, once, when it loads the program |
+//! | the rest | temporaries | the blocks |
+//!
+//! Every operand is a register index. The verifier checks that each index is below
+//! `Program::registers` and that no block reads a temporary it (or, for a tick block, its phase's
+//! init block) has not written.
+
+use std::fmt;
+
+/// A register index.
+pub type Reg = u16;
+
+/// One-argument functions (radians for the trigonometric ones).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum Func1 {
+    Sin,
+    Cos,
+    Tan,
+    Asin,
+    Acos,
+    Atan,
+    Sqrt,
+    Abs,
+    Exp,
+    Ln,
+}
+
+/// Two-argument functions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum Func2 {
+    Atan2,
+    Min,
+    Max,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Op {
+    /// `dst = a`
+    Mov { dst: Reg, a: Reg },
+    /// `dst = -a`
+    Neg { dst: Reg, a: Reg },
+    /// `dst = a + b`
+    Add { dst: Reg, a: Reg, b: Reg },
+    /// `dst = a - b`
+    Sub { dst: Reg, a: Reg, b: Reg },
+    /// `dst = a * b`
+    Mul { dst: Reg, a: Reg, b: Reg },
+    /// `dst = a / b`
+    Div { dst: Reg, a: Reg, b: Reg },
+    /// `dst = a ^ b` (`f64::powf`)
+    Pow { dst: Reg, a: Reg, b: Reg },
+    /// `dst = f(a)`
+    Call1 { f: Func1, dst: Reg, a: Reg },
+    /// `dst = f(a, b)`
+    Call2 { f: Func2, dst: Reg, a: Reg, b: Reg },
+    /// `dst = clamp(x, lo, hi)` = `max(min(x, hi), lo)`; NaN in any operand gives NaN.
+    Clamp { dst: Reg, x: Reg, lo: Reg, hi: Reg },
+    /// One Fourier term at `s = r0` (thesis eq. 6.7), accumulated:
+    /// `pos += amp·sin(omega·s + phase) + offset`, `vel += amp·omega·cos(omega·s + phase)`,
+    /// with `omega = 2π/T` in rad/s (computed once, shared by every term of that period).
+    FourierTerm { pos: Reg, vel: Reg, amp: Reg, omega: Reg, phase: Reg, offset: Reg },
+    /// Sine interpolation at `s = r0` over `duration` (eq. 6.4–6.6), from `from` to `to`:
+    /// `A = (to − from)/(sin φf − sin φi)`, `α = from − A·sin φi`,
+    /// `pos = A·sin((φf − φi)/δ·s + φi) + α`, `vel = A·(φf − φi)/δ·cos(...)`.
+    SineInterp { pos: Reg, vel: Reg, from: Reg, to: Reg, phasei: Reg, phasef: Reg, duration: Reg },
+    /// Linear interpolation at `s = r0` (FCPCodebase): `p = min(1, s/δ)`,
+    /// `pos = from + (to − from)·p`, `vel = (to − from)/δ` while `p < 1`, else 0.
+    LinearInterp { pos: Reg, vel: Reg, from: Reg, to: Reg, duration: Reg },
+    /// The PID step of one joint (eq. 5.8) and its output: clamps `pos` to the joint's range,
+    /// guards NaN (holds the last good values), runs the joint's PID with these gains on the
+    /// measured angle, clamps the command to the joint's speed, and marks the joint active.
+    Emit { joint: u16, pos: Reg, vel: Reg, kp: Reg, ki: Reg, kd: Reg },
+    /// A step-script move (eq. 6.3): the joint's current sub-target lies between `from` and
+    /// `to` by the engine's sub-step counter; the joint is emitted with `kp = gain` and reports
+    /// to the engine whether it is within `tol` (°) of its sub-target.
+    Step { joint: u16, from: Reg, to: Reg, tol: Reg, gain: Reg },
+}
+
+impl Func1 {
+    /// The same meaning as `ir::Func::apply`.
+    #[inline]
+    pub fn apply(self, x: f64) -> f64 {
+        match self {
+            Func1::Sin => x.sin(),
+            Func1::Cos => x.cos(),
+            Func1::Tan => x.tan(),
+            Func1::Asin => x.asin(),
+            Func1::Acos => x.acos(),
+            Func1::Atan => x.atan(),
+            Func1::Sqrt => x.sqrt(),
+            Func1::Abs => x.abs(),
+            Func1::Exp => x.exp(),
+            Func1::Ln => x.ln(),
+        }
+    }
+
+    pub const ALL: [Func1; 10] =
+        [Func1::Sin, Func1::Cos, Func1::Tan, Func1::Asin, Func1::Acos, Func1::Atan, Func1::Sqrt, Func1::Abs, Func1::Exp, Func1::Ln];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Func1::Sin => "sin",
+            Func1::Cos => "cos",
+            Func1::Tan => "tan",
+            Func1::Asin => "asin",
+            Func1::Acos => "acos",
+            Func1::Atan => "atan",
+            Func1::Sqrt => "sqrt",
+            Func1::Abs => "abs",
+            Func1::Exp => "exp",
+            Func1::Ln => "ln",
+        }
+    }
+}
+
+impl Func2 {
+    /// The same meaning as `ir::Func::apply`.
+    #[inline]
+    pub fn apply(self, a: f64, b: f64) -> f64 {
+        match self {
+            Func2::Atan2 => a.atan2(b),
+            Func2::Min => crate::math::min(a, b),
+            Func2::Max => crate::math::max(a, b),
+        }
+    }
+
+    pub const ALL: [Func2; 3] = [Func2::Atan2, Func2::Min, Func2::Max];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Func2::Atan2 => "atan2",
+            Func2::Min => "min",
+            Func2::Max => "max",
+        }
+    }
+}
+
+impl fmt::Display for Func1 {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl fmt::Display for Func2 {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}

@@ -1,0 +1,112 @@
+//! A compiled motion: pools, code, the phase table, the joint table and an optional span table.
+//! Everything the engine needs is here; it runs without the robot model or the source.
+
+use super::op::{Op, Reg};
+use crate::span::Span;
+use std::ops::Range;
+
+/// What fills an input register (`r1 ..= rI`) before a block runs.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Input {
+    /// A robot sensor by its name in expressions (`gyro.x`); the engine is given sensor values
+    /// in `Program::sensors` order.
+    Sensor(u16),
+    /// The measured angle of a joint (°), by joint id.
+    Joint(u16),
+    /// The measured angle of a joint when the current phase started (°): θi.
+    StartAngle(u16),
+    /// A parameter's value, by index into `Program::params`.
+    Param(u16),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointInfo {
+    pub name: String,
+    /// Range in degrees, raw convention.
+    pub min: f64,
+    pub max: f64,
+    /// Degrees per second.
+    pub max_speed: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PhaseKind {
+    /// A key pose reached over `duration` by `SineInterp` or `LinearInterp` moves. Joints the
+    /// slot does not move hold their last target when `hold` is set (seed), and are inactive
+    /// otherwise (FCP).
+    Slot { hold: bool },
+    /// A step-script sequence of `Step` moves with `substeps` sub-targets; ends when every
+    /// joint converged on the last sub-target, or after `timeout` seconds.
+    Steps,
+    /// Waits `duration` cycles, holding every target.
+    Wait,
+    /// Fourier oscillators; one gait cycle lasts `duration` seconds.
+    Periodic,
+}
+
+/// One phase: an init block run once when the phase starts (durations, counts), and a tick block
+/// run every cycle of the phase (targets, interpolation, PID via `Emit`/`Step`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Phase {
+    pub kind: PhaseKind,
+    /// Indices into `Program::code`.
+    pub init: Range<u32>,
+    pub tick: Range<u32>,
+    /// Written by the init block: the slot's duration (s), the periodic cycle (s), or the wait's
+    /// cycle count.
+    pub duration: Reg,
+    /// Written by the init block (steps only): the number of sub-steps N.
+    pub substeps: Option<Reg>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Program {
+    /// The robot this was compiled for (`Robot::name`), checked by the runtime.
+    pub robot: String,
+    /// By joint id.
+    pub joints: Vec<JointInfo>,
+    /// The sensor names `Input::Sensor` indexes, in the order the engine is given values.
+    pub sensors: Vec<String>,
+    /// Parameter names and values (a run may override them by name).
+    pub params: Vec<(String, f64)>,
+    /// The robot's default PID gains (kp, ki, kd), used where a move gives none; the compiler
+    /// puts them in the constant pool, so this is for display and for runtimes.
+    pub default_gains: [f64; 3],
+    pub inputs: Vec<Input>,
+    pub consts: Vec<f64>,
+    /// Total registers: 1 + inputs + consts + temporaries.
+    pub registers: u16,
+    pub code: Vec<Op>,
+    pub phases: Vec<Phase>,
+    /// Where each instruction came from, sorted by pc (empty when stripped).
+    pub spans: Vec<(u32, Span)>,
+}
+
+impl Program {
+    /// The first input register.
+    pub const TIME: Reg = 0;
+
+    pub fn input_reg(&self, i: usize) -> Reg {
+        1 + i as Reg
+    }
+
+    pub fn const_reg(&self, i: usize) -> Reg {
+        (1 + self.inputs.len() + i) as Reg
+    }
+
+    /// The first temporary register.
+    pub fn first_temp(&self) -> usize {
+        1 + self.inputs.len() + self.consts.len()
+    }
+}
+
+/// A program the loader has verified (or the compiler produced, which the tests verify too). The
+/// engine takes only this.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Verified(pub(crate) Program);
+
+impl Verified {
+    pub fn program(&self) -> &Program {
+        &self.0
+    }
+}

@@ -1,0 +1,67 @@
+//! The real-time engine: runs a verified program, one tick per 20 ms server cycle, and feeds each
+//! joint's PID. Semantics: docs/semantics.md.
+//!
+//! Architecture invariant: the engine allocates nothing per tick, and never emits a NaN, an
+//! infinite value, a target outside the joint's range or a command above its speed.
+
+pub mod engine;
+
+pub use engine::Engine;
+
+/// The cycle length of both servers, in seconds.
+pub const CYCLE: f64 = 0.02;
+
+/// What the engine reads each tick. The caller owns and refills it; `joints` is indexed by joint
+/// id (degrees, raw convention), `sensors` in `Program::sensors` order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Sensors {
+    /// Server time, seconds.
+    pub time: f64,
+    pub joints: Vec<f64>,
+    pub sensors: Vec<f64>,
+}
+
+/// One joint's output for this tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointCommand {
+    /// Whether the behavior commands this joint now.
+    pub active: bool,
+    /// Target angle, degrees, within the joint's range.
+    pub target: f64,
+    /// The target's analytic velocity, °/s (0 while the target is clamped).
+    pub velocity: f64,
+    /// The PID's velocity command ω, °/s, within ± the joint's maximum speed.
+    pub command: f64,
+}
+
+/// What the engine answers each tick.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Commands {
+    /// By joint id.
+    pub joints: Vec<JointCommand>,
+    /// Index of the phase run at this tick (into the running program's phases).
+    pub phase: usize,
+    /// True when the running behavior has finished (or the duration limit was reached).
+    pub finished: bool,
+    /// Per joint: ticks at which a computed value was NaN or infinite and the last good value
+    /// was held instead.
+    pub held: Vec<u32>,
+}
+
+/// How a behavior is run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config {
+    /// How many times the main behavior runs; `None`: once for slot and step behaviors, until
+    /// stopped for periodic ones.
+    pub repeat: Option<u32>,
+    /// Stop (and report finished) after this many seconds of behavior time.
+    pub duration: Option<f64>,
+    /// A step sequence that has not converged after this many seconds ends anyway (Table 6.1).
+    pub step_timeout: f64,
+}
+
+impl Default for Config {
+    fn default() -> Config {
+        Config { repeat: None, duration: None, step_timeout: 2.0 }
+    }
+}
