@@ -1,22 +1,413 @@
-//! STUB: the engine (being written).
+//! The engine: runs a verified program tick by tick, exactly as docs/semantics.md says.
+//!
+//! Each tick:
+//! 1. advance the clock (the server's time, or the last one plus `CYCLE` when the server's is
+//!    not finite or goes backwards);
+//! 2. if a phase starts, capture θi (the measured angles), fill the inputs and run its init block;
+//! 3. set `r0 = s` (`t + T`, clamped to a slot's δ), fill the inputs and run its tick block, whose
+//!    `Emit`/`Step` ops guard, clamp and store each moved joint's target, velocity and gains;
+//! 4. decide by the phase's kind whether it ends (the next phase, repetition or program starts
+//!    at the next tick), and whether the behavior has finished;
+//! 5. run every joint's PID on its target (the emitted one, or the held last one) and fill
+//!    `Commands`.
+//!
+//! "Reached" comparisons of time against a limit (`t + T ≥ δ`) allow `TIME_EPS` of rounding, so
+//! that server times such as 12.34 − 12.16 still end a 0.2 s slot after 10 cycles.
 
-use super::{Commands, Config, Sensors};
-use crate::bc::program::Verified;
+use super::pid::Pid;
+use super::{Commands, Config, JointCommand, Sensors, CYCLE};
+use crate::bc::op::Op;
+use crate::bc::program::{Input, JointInfo, PhaseKind, Program, Verified};
+
+/// Rounding allowed when time is compared against a duration (s).
+const TIME_EPS: f64 = 1e-6;
+
+/// True when `s` has reached `limit` (always, for a NaN limit).
+fn reached(s: f64, limit: f64) -> bool {
+    !(s + TIME_EPS < limit)
+}
 
 pub struct Engine {
-    _private: (),
+    /// The preparation behavior (if any), then the main one; `stage` indexes it.
+    progs: Vec<Loaded>,
+    stage: usize,
+    config: Config,
+    joints: Vec<Joint>,
+    start_angles: Vec<f64>,
+    commands: Commands,
+    /// The engine's clock (s) and whether it has ticked yet.
+    clock: f64,
+    started: bool,
+    main_start: f64,
+    /// The running phase: its index, whether it starts at the next tick, and what its init
+    /// block gave.
+    phase: usize,
+    starting: bool,
+    phase_start: f64,
+    duration: f64,
+    substeps: f64,
+    /// The current sub-step (1-based) of a step phase, or the ticks run by a wait.
+    count: f64,
+    /// Repetitions of the running program completed.
+    rep: u32,
+}
+
+struct Loaded {
+    program: Program,
+    regs: Vec<f64>,
+    /// How many times the program runs (periodic programs run once and repeat in their phase).
+    repeat: u32,
+    /// How many cycles a periodic phase runs (infinite: until stopped).
+    cycles: f64,
+    is_main: bool,
+}
+
+/// One joint's state. `target`, `velocity` and `gains` are the last good values.
+struct Joint {
+    min: f64,
+    max: f64,
+    max_speed: f64,
+    target: f64,
+    velocity: f64,
+    gains: [f64; 3],
+    command: f64,
+    pid: Pid,
+    /// Commanded since the engine started; moved at this tick; active at the last tick.
+    commanded: bool,
+    moved: bool,
+    active: bool,
+    /// A value was NaN or infinite at this tick.
+    bad: bool,
+}
+
+/// Which joints are active at a tick.
+#[derive(Clone, Copy, PartialEq)]
+enum Activity {
+    /// Every joint commanded so far (holding those not moved).
+    Commanded,
+    /// Only the joints moved at this tick (a linear, FCP slot).
+    Moved,
+    /// As at the last tick (the behavior has ended).
+    Frozen,
+}
+
+/// What `Emit` and `Step` see while a block runs.
+struct Cx<'a> {
+    joints: &'a mut [Joint],
+    measured: &'a [f64],
+    /// j/N for a step phase's sub-step j.
+    fraction: f64,
+    /// Every `Step` joint so far is within its tolerance.
+    within: bool,
 }
 
 impl Engine {
-    /// An engine running `main`, after `prep` if given.
+    /// An engine running `main`, after `prep` if given. Both must be for the same robot (the
+    /// joint table is the main program's, completed by the preparation's).
     pub fn new(main: Verified, prep: Option<Verified>, config: Config) -> Engine {
-        let _ = (main, prep, config);
-        todo!("engine")
+        let mut progs = Vec::with_capacity(2);
+        if let Some(p) = prep {
+            progs.push(Loaded::new(p.0, false, None));
+        }
+        progs.push(Loaded::new(main.0, true, config.repeat));
+        let main = &progs[progs.len() - 1].program;
+        let n = progs.iter().map(|p| p.program.joints.len()).max().unwrap_or(0);
+        let gains = main.default_gains.map(|g| if g.is_finite() { g } else { 0.0 });
+        let joints = (0..n)
+            .map(|j| {
+                let info = progs.iter().rev().find_map(|p| p.program.joints.get(j));
+                Joint::new(info, gains)
+            })
+            .collect();
+        Engine {
+            progs,
+            stage: 0,
+            config,
+            joints,
+            start_angles: vec![f64::NAN; n],
+            commands: Commands {
+                joints: vec![JointCommand::default(); n],
+                phase: 0,
+                finished: false,
+                held: vec![0; n],
+            },
+            clock: 0.0,
+            started: false,
+            main_start: 0.0,
+            phase: 0,
+            starting: true,
+            phase_start: 0.0,
+            duration: 0.0,
+            substeps: 1.0,
+            count: 0.0,
+            rep: 0,
+        }
     }
 
     /// One cycle: reads the sensors, advances the behavior, returns the commands.
     pub fn tick(&mut self, sensors: &Sensors) -> &Commands {
-        let _ = sensors;
-        todo!("engine")
+        let measured = |j: usize| sensors.joints.get(j).copied().unwrap_or(f64::NAN);
+        if !self.started {
+            self.started = true;
+            self.clock = if sensors.time.is_finite() { sensors.time } else { 0.0 };
+            for (j, joint) in self.joints.iter_mut().enumerate() {
+                let m = measured(j);
+                let m = if m.is_finite() { m } else { 0.0 };
+                joint.target = m.clamp(joint.min, joint.max);
+            }
+        } else if sensors.time.is_finite() && sensors.time >= self.clock {
+            self.clock = sensors.time;
+        } else {
+            self.clock += CYCLE;
+        }
+        let activity = if self.stage < self.progs.len() { self.run(sensors) } else { Activity::Frozen };
+        for (j, (joint, out)) in self.joints.iter_mut().zip(&mut self.commands.joints).enumerate() {
+            let active = match activity {
+                Activity::Commanded => joint.commanded,
+                Activity::Moved => joint.moved,
+                Activity::Frozen => joint.active,
+            };
+            if !joint.moved {
+                joint.velocity = 0.0;
+            }
+            match joint.pid.step(joint.target, measured(j), joint.gains, joint.max_speed) {
+                Some(u) => joint.command = u,
+                None => joint.bad = true,
+            }
+            *out = JointCommand { active, target: joint.target, velocity: joint.velocity, command: joint.command };
+            if joint.bad {
+                self.commands.held[j] = self.commands.held[j].saturating_add(1);
+            }
+            joint.active = active;
+            joint.moved = false;
+            joint.bad = false;
+        }
+        &self.commands
+    }
+
+    /// Steps 2–4 of the loop for the running program; says which joints are active.
+    fn run(&mut self, sensors: &Sensors) -> Activity {
+        let prog = &mut self.progs[self.stage];
+        let Some(phase) = prog.program.phases.get(self.phase).cloned() else {
+            // A program without phases ends at its first tick.
+            self.end_program();
+            return Activity::Commanded;
+        };
+        if self.starting {
+            self.starting = false;
+            if prog.is_main && self.phase == 0 && self.rep == 0 {
+                self.main_start = self.clock;
+            }
+            self.phase_start = self.clock;
+            for (j, a) in self.start_angles.iter_mut().enumerate() {
+                *a = sensors.joints.get(j).copied().unwrap_or(f64::NAN);
+            }
+            prog.fill_inputs(sensors, &self.start_angles, 0.0);
+            prog.run(phase.init, &mut Cx { joints: &mut self.joints, measured: &sensors.joints, fraction: 1.0, within: true });
+            self.duration = prog.regs[phase.duration as usize];
+            let n = phase.substeps.map_or(1.0, |r| prog.regs[r as usize]);
+            self.substeps = if n >= 1.0 { n.min(1e9).floor() } else { 1.0 };
+            self.count = if phase.kind == PhaseKind::Steps { 1.0 } else { 0.0 };
+        }
+        let kind = phase.kind;
+        let s = self.clock - self.phase_start + CYCLE;
+        let r0 = match kind {
+            PhaseKind::Slot { .. } if reached(s, self.duration) => self.duration,
+            _ => s,
+        };
+        prog.fill_inputs(sensors, &self.start_angles, r0);
+        let mut cx = Cx { joints: &mut self.joints, measured: &sensors.joints, fraction: self.count / self.substeps, within: true };
+        prog.run(phase.tick, &mut cx);
+        let within = cx.within;
+        self.commands.phase = self.phase;
+        let ended = match kind {
+            PhaseKind::Slot { .. } => reached(s, self.duration),
+            PhaseKind::Steps => {
+                if within {
+                    self.count += 1.0;
+                }
+                self.count > self.substeps || reached(s, self.config.step_timeout)
+            }
+            PhaseKind::Wait => {
+                self.count += 1.0;
+                !(self.count < self.duration)
+            }
+            PhaseKind::Periodic => {
+                if prog.is_main && reached(s, self.duration) {
+                    self.commands.finished = true;
+                }
+                prog.cycles.is_finite() && reached(s, prog.cycles * self.duration)
+            }
+        };
+        let activity = if kind == (PhaseKind::Slot { hold: false }) { Activity::Moved } else { Activity::Commanded };
+        let is_main = prog.is_main;
+        if ended {
+            self.starting = true;
+            self.phase += 1;
+            if self.phase == self.progs[self.stage].program.phases.len() {
+                self.end_program();
+            }
+        }
+        if let Some(limit) = self.config.duration {
+            if is_main && self.stage < self.progs.len() && reached(self.clock - self.main_start + CYCLE, limit) {
+                self.finish();
+            }
+        }
+        activity
+    }
+
+    /// The running program has run its last phase: repeat it, or go on to the next one.
+    fn end_program(&mut self) {
+        self.phase = 0;
+        self.starting = true;
+        self.rep += 1;
+        if self.rep >= self.progs[self.stage].repeat {
+            self.rep = 0;
+            self.stage += 1;
+            if self.stage == self.progs.len() {
+                self.finish();
+            }
+        }
+    }
+
+    fn finish(&mut self) {
+        self.stage = self.progs.len();
+        self.commands.finished = true;
     }
 }
+
+impl Loaded {
+    fn new(program: Program, is_main: bool, repeat: Option<u32>) -> Loaded {
+        let mut regs = vec![0.0; program.registers as usize];
+        let first = program.const_reg(0) as usize;
+        regs[first..first + program.consts.len()].copy_from_slice(&program.consts);
+        let periodic = program.phases.iter().any(|p| p.kind == PhaseKind::Periodic);
+        let (repeat, cycles) = match (is_main, periodic) {
+            (false, _) => (1, 1.0),
+            (true, false) => (repeat.unwrap_or(1).max(1), 1.0),
+            (true, true) => (1, repeat.map_or(f64::INFINITY, |n| f64::from(n.max(1)))),
+        };
+        Loaded { program, regs, repeat, cycles, is_main }
+    }
+
+    fn fill_inputs(&mut self, sensors: &Sensors, start_angles: &[f64], r0: f64) {
+        let get = |xs: &[f64], i: u16| xs.get(i as usize).copied().unwrap_or(f64::NAN);
+        self.regs[0] = r0;
+        for (r, input) in self.regs[1..].iter_mut().zip(&self.program.inputs) {
+            *r = match *input {
+                Input::Sensor(i) => get(&sensors.sensors, i),
+                Input::Joint(j) => get(&sensors.joints, j),
+                Input::StartAngle(j) => get(start_angles, j),
+                Input::Param(i) => self.program.params.get(i as usize).map_or(f64::NAN, |p| p.1),
+            };
+        }
+    }
+
+    fn run(&mut self, block: std::ops::Range<u32>, cx: &mut Cx) {
+        let code = &self.program.code[block.start as usize..block.end as usize];
+        let r = &mut self.regs[..];
+        for op in code {
+            match *op {
+                Op::Mov { dst, a } => r[dst as usize] = r[a as usize],
+                Op::Neg { dst, a } => r[dst as usize] = -r[a as usize],
+                Op::Add { dst, a, b } => r[dst as usize] = r[a as usize] + r[b as usize],
+                Op::Sub { dst, a, b } => r[dst as usize] = r[a as usize] - r[b as usize],
+                Op::Mul { dst, a, b } => r[dst as usize] = r[a as usize] * r[b as usize],
+                Op::Div { dst, a, b } => r[dst as usize] = r[a as usize] / r[b as usize],
+                Op::Pow { dst, a, b } => r[dst as usize] = r[a as usize].powf(r[b as usize]),
+                Op::Call1 { f, dst, a } => r[dst as usize] = f.apply(r[a as usize]),
+                Op::Call2 { f, dst, a, b } => r[dst as usize] = f.apply(r[a as usize], r[b as usize]),
+                Op::Clamp { dst, x, lo, hi } => {
+                    r[dst as usize] = crate::math::clamp(r[x as usize], r[lo as usize], r[hi as usize])
+                }
+                Op::FourierTerm { pos, vel, amp, omega, phase, offset } => {
+                    let (a, w) = (r[amp as usize], r[omega as usize]);
+                    let x = w * r[0] + r[phase as usize];
+                    r[pos as usize] += a * x.sin() + r[offset as usize];
+                    r[vel as usize] += a * w * x.cos();
+                }
+                Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => {
+                    let (from, to, pi, pf, d) =
+                        (r[from as usize], r[to as usize], r[phasei as usize], r[phasef as usize], r[duration as usize]);
+                    let a = (to - from) / (pf.sin() - pi.sin());
+                    let w = (pf - pi) / d;
+                    let x = w * r[0] + pi;
+                    // At s = δ the formula gives θf up to rounding; emit it exactly.
+                    r[pos as usize] = if r[0] >= d { to } else { a * x.sin() + (from - a * pi.sin()) };
+                    r[vel as usize] = a * w * x.cos();
+                }
+                Op::LinearInterp { pos, vel, from, to, duration } => {
+                    let (from, to, d) = (r[from as usize], r[to as usize], r[duration as usize]);
+                    let p = crate::math::min(1.0, r[0] / d);
+                    r[pos as usize] = lerp(from, to, p);
+                    r[vel as usize] = if p < 1.0 { (to - from) / d } else { 0.0 };
+                }
+                Op::Emit { joint, pos, vel, kp, ki, kd } => {
+                    let gains = [r[kp as usize], r[ki as usize], r[kd as usize]];
+                    cx.joints[joint as usize].emit(r[pos as usize], r[vel as usize], gains);
+                }
+                Op::Step { joint, from, to, tol, gain } => {
+                    let j = &mut cx.joints[joint as usize];
+                    j.emit(lerp(r[from as usize], r[to as usize], cx.fraction), 0.0, [r[gain as usize], 0.0, 0.0]);
+                    let m = cx.measured.get(joint as usize).copied().unwrap_or(f64::NAN);
+                    cx.within &= (m - j.target).abs() <= r[tol as usize];
+                }
+            }
+        }
+    }
+}
+
+/// `from + (to − from)·p`, exactly `to` from `p = 1` on.
+fn lerp(from: f64, to: f64, p: f64) -> f64 {
+    if p >= 1.0 {
+        to
+    } else {
+        from + (to - from) * p
+    }
+}
+
+impl Joint {
+    fn new(info: Option<&JointInfo>, gains: [f64; 3]) -> Joint {
+        let (min, max, max_speed) = info.map_or((0.0, 0.0, 0.0), |i| (i.min, i.max, i.max_speed));
+        Joint {
+            min,
+            max,
+            max_speed,
+            target: 0.0,
+            velocity: 0.0,
+            gains,
+            command: 0.0,
+            pid: Pid::default(),
+            commanded: false,
+            moved: false,
+            active: false,
+            bad: false,
+        }
+    }
+
+    /// Stores a moved joint's values: each NaN or infinite one is replaced by its last good
+    /// value, and a target outside the range is clamped (with velocity 0).
+    fn emit(&mut self, pos: f64, vel: f64, gains: [f64; 3]) {
+        let mut good = |v: f64, last: f64| {
+            if v.is_finite() {
+                v
+            } else {
+                self.bad = true;
+                last
+            }
+        };
+        let (pos, mut vel) = (good(pos, self.target), good(vel, self.velocity));
+        let gains = [good(gains[0], self.gains[0]), good(gains[1], self.gains[1]), good(gains[2], self.gains[2])];
+        if pos < self.min || pos > self.max {
+            vel = 0.0;
+        }
+        self.target = pos.clamp(self.min, self.max);
+        self.velocity = vel;
+        self.gains = gains;
+        self.moved = true;
+        self.commanded = true;
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -5,6 +5,7 @@
 //! infinite value, a target outside the joint's range or a command above its speed.
 
 pub mod engine;
+pub mod pid;
 
 pub use engine::Engine;
 
