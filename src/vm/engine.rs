@@ -24,7 +24,7 @@ const TIME_EPS: f64 = 1e-6;
 
 /// True when `s` has reached `limit` (always, for a NaN limit).
 fn reached(s: f64, limit: f64) -> bool {
-    !(s + TIME_EPS < limit)
+    limit.is_nan() || s + TIME_EPS >= limit
 }
 
 pub struct Engine {
@@ -230,7 +230,7 @@ impl Engine {
             }
             PhaseKind::Wait => {
                 self.count += 1.0;
-                !(self.count < self.duration)
+                self.duration.is_nan() || self.count >= self.duration
             }
             PhaseKind::Periodic => {
                 if prog.is_main && reached(s, self.duration) {

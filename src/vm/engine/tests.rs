@@ -30,6 +30,9 @@ const CONST: Reg = 0x2000;
 const TEMP: Reg = 0x3000;
 const GAINS: [f64; 3] = [3.0, 0.0, 0.1];
 
+/// Fourier terms `(amplitude, period, phase, offset)`.
+type Terms<'a> = &'a [(f64, f64, f64, f64)];
+
 impl B {
     fn new() -> B {
         B { inputs: vec![], consts: vec![], temps: 0, code: vec![], phases: vec![], sensors: 2 }
@@ -120,7 +123,7 @@ impl B {
     }
 
     /// A periodic phase of `cycle` seconds: per joint, terms `(amplitude, period, phase, offset)`.
-    fn periodic(&mut self, cycle: f64, joints: &[(u16, &[(f64, f64, f64, f64)])]) {
+    fn periodic(&mut self, cycle: f64, joints: &[(u16, Terms)]) {
         self.phase(
             PhaseKind::Periodic,
             |b| (b.set(cycle), None),
@@ -371,9 +374,9 @@ fn a_periodic_phase_repeats_continuously_and_ends_after_repeat_cycles() {
     let mut e = Engine::new(b.build(), None, Config { repeat: Some(3), ..Config::default() });
     let out = run(&mut e, 20, &[0.0, 0.0, 0.0]);
     // Continuous time: the target at tick k is f((k + 1)·T) across cycle boundaries.
-    for k in 0..15 {
+    for (k, c) in out.iter().enumerate().take(15) {
         let s = (k + 1) as f64 * CYCLE;
-        assert!((out[k].joints[0].target - 10.0 * (2.0 * PI / 0.3 * s).sin()).abs() < 1e-9, "tick {k}");
+        assert!((c.joints[0].target - 10.0 * (2.0 * PI / 0.3 * s).sin()).abs() < 1e-9, "tick {k}");
     }
     assert_eq!(out[14].phase, 0);
     assert!(out[15..].iter().all(|c| c.joints[0].target == out[14].joints[0].target && c.joints[0].velocity == 0.0));
@@ -670,5 +673,54 @@ fn the_same_sensor_sequence_gives_the_same_commands() {
     for s in &sensors {
         let ca = a.tick(s).clone();
         assert_eq!(format!("{ca:?}"), format!("{:?}", b.tick(s)));
+    }
+}
+
+/// Counts the allocations made on each thread, to check that a tick makes none.
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+// SAFETY: every call is forwarded unchanged to the system allocator.
+unsafe impl std::alloc::GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+        unsafe { std::alloc::System.realloc(ptr, layout, size) }
+    }
+}
+
+#[global_allocator]
+static COUNTING: Counting = Counting;
+
+#[test]
+fn a_tick_allocates_nothing() {
+    let mut r = Rng(0x2545_f491_4f6c_dd1d);
+    let mut b = B::new();
+    b.slot(true, 0.1, &[(0, 30.0)]);
+    b.steps(2.0, 5.0, &[(1, 20.0, 1.0)]);
+    b.wait(2.0);
+    b.slot(false, 0.1, &[(2, -30.0)]);
+    let mut prep = B::new();
+    prep.periodic(0.1, &[(0, &[(10.0, 0.1, 0.0, 0.0)])]);
+    let programs = [(b.build(), Some(prep.build())), (random_program(&mut r), None), (random_program(&mut r), None)];
+    for (main, prep) in programs {
+        let mut e = Engine::new(main, prep, Config { repeat: Some(2), ..Config::default() });
+        let sensors: Vec<Sensors> = (0..300).map(|k| at(k, &[r.value(), 1.0, 2.0])).collect();
+        let before = ALLOCATIONS.with(|n| n.get());
+        for s in &sensors {
+            e.tick(s);
+        }
+        assert_eq!(ALLOCATIONS.with(|n| n.get()), before);
     }
 }
