@@ -3,7 +3,8 @@
 //! Each tick:
 //! 1. advance the clock (the server's time, or the last one plus `CYCLE` when the server's is
 //!    not finite or goes backwards);
-//! 2. if a phase starts, capture θi (the measured angles), fill the inputs and run its init block;
+//! 2. if a phase starts, capture θi (the measured angles), fill the inputs and run its init block
+//!    (with `r0 = 0`, the phase's local time at its start);
 //! 3. set `r0 = s` (`t + T`, clamped to a slot's δ), fill the inputs and run its tick block, whose
 //!    `Emit`/`Step` ops guard, clamp and store each moved joint's target, velocity and gains;
 //! 4. decide by the phase's kind whether it ends (the next phase, repetition or program starts
@@ -11,8 +12,9 @@
 //! 5. run every joint's PID on its target (the emitted one, or the held last one) and fill
 //!    `Commands`.
 //!
-//! "Reached" comparisons of time against a limit (`t + T ≥ δ`) allow `TIME_EPS` of rounding, so
-//! that server times such as 12.34 − 12.16 still end a 0.2 s slot after 10 cycles.
+//! Every time limit is tested as `t + T ≥ limit`, like a slot's δ: the step timeout, a periodic
+//! phase's cycles, and `Config::duration` (on behavior time). These comparisons allow `TIME_EPS`
+//! of rounding, so that server times such as 12.34 − 12.16 still end a 0.2 s slot after 10 cycles.
 
 use super::pid::Pid;
 use super::{Commands, Config, JointCommand, Sensors, CYCLE};
@@ -368,7 +370,12 @@ fn lerp(from: f64, to: f64, p: f64) -> f64 {
 
 impl Joint {
     fn new(info: Option<&JointInfo>, gains: [f64; 3]) -> Joint {
-        let (min, max, max_speed) = info.map_or((0.0, 0.0, 0.0), |i| (i.min, i.max, i.max_speed));
+        // The verifier checks the joint table; this only keeps `f64::clamp` from panicking.
+        let (min, max, max_speed) = match info {
+            Some(i) if i.min <= i.max && i.min.is_finite() && i.max.is_finite() => (i.min, i.max, i.max_speed),
+            _ => (0.0, 0.0, 0.0),
+        };
+        let max_speed = if max_speed >= 0.0 && max_speed.is_finite() { max_speed } else { 0.0 };
         Joint {
             min,
             max,
