@@ -1,6 +1,7 @@
 //! The integration tests, one binary (one link) with a module per concern.
 
 mod cli;
+mod compiled;
 mod corpus;
 mod docs;
 mod examples;

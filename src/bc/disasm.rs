@@ -1,0 +1,184 @@
+//! The text form of a program, for snapshots and `mdlc disasm`: a header (robot, register
+//! layout, parameters, inputs, constants), then each phase with its init and tick blocks, one
+//! instruction per line:
+//!
+//! ```text
+//!   12: fourier r40, r41 += amp r2=$A1 omega r39 phase r3=$phi1 offset r14=$alpha1  # 23:29 <sine amplitude="$A1" ...
+//! ```
+//!
+//! Registers are written `r7`; inputs, constants and `r0` carry what they hold (`r3=gyro.x`,
+//! `r12=0.4`, `r0=s`); joints are named. With the source text, each line ends with
+//! `# line:col` of the IR node it came from and the start of that node's text. Programs that
+//! did not pass the verifier print too (an out-of-range index is printed bare).
+
+use super::op::{Op, Reg};
+use super::program::{Input, PhaseKind, Program};
+use crate::ir::pretty::{num, param_name};
+use crate::span::Span;
+use std::fmt::Write;
+
+/// How much of a node's source text a line shows.
+const SNIPPET: usize = 40;
+
+pub fn disasm(p: &Program, src: Option<&str>) -> String {
+    let d = Disasm { p };
+    let mut out = String::new();
+    let first_temp = p.first_temp();
+    let _ = writeln!(out, "program for robot {}", p.robot);
+    let _ = writeln!(
+        out,
+        "registers {}: r0 = s (the look-ahead time `t`, s), {} inputs, {} constants, {} temporaries",
+        p.registers,
+        p.inputs.len(),
+        p.consts.len(),
+        (p.registers as usize).saturating_sub(first_temp)
+    );
+    let [kp, ki, kd] = p.default_gains;
+    let _ = writeln!(out, "default gains kp {}, ki {}, kd {}", num(kp), num(ki), num(kd));
+    for (name, value) in &p.params {
+        let _ = writeln!(out, "param {} = {}", param_name(name), num(*value));
+    }
+    for i in 0..p.inputs.len() {
+        let _ = writeln!(out, "input {}", d.reg(p.input_reg(i)));
+    }
+    for i in 0..p.consts.len() {
+        let _ = writeln!(out, "const {}", d.reg(p.const_reg(i)));
+    }
+    for (i, phase) in p.phases.iter().enumerate() {
+        let what = match phase.kind {
+            PhaseKind::Slot { hold: true } => format!("slot, unmoved joints hold, duration {} s", d.reg(phase.duration)),
+            PhaseKind::Slot { hold: false } => format!("slot, unmoved joints inactive, duration {} s", d.reg(phase.duration)),
+            PhaseKind::Steps => {
+                let n = phase.substeps.map_or_else(|| "?".to_string(), |r| d.reg(r));
+                format!("steps, sub-steps {n}, until converged or the engine's timeout")
+            }
+            PhaseKind::Wait => format!("wait, {} cycles", d.reg(phase.duration)),
+            PhaseKind::Periodic => format!("periodic, cycle {} s", d.reg(phase.duration)),
+        };
+        let _ = writeln!(out, "\nphase {i}: {what}");
+        for (name, range) in [("init", &phase.init), ("tick", &phase.tick)] {
+            if range.is_empty() {
+                let _ = writeln!(out, "  {name}: (empty)");
+                continue;
+            }
+            let _ = writeln!(out, "  {name}:");
+            for pc in range.clone() {
+                let Some(op) = p.code.get(pc as usize) else {
+                    let _ = writeln!(out, "  {pc:4}: (outside the code)");
+                    continue;
+                };
+                let _ = write!(out, "  {pc:4}: {}", d.op(op));
+                if let (Some(src), Some(span)) = (src, d.span(pc)) {
+                    let (line, col) = crate::diag::line_col(src, span.start);
+                    let _ = write!(out, "  # {line}:{col} {}", snippet(src, span));
+                }
+                out.push('\n');
+            }
+        }
+    }
+    out
+}
+
+struct Disasm<'a> {
+    p: &'a Program,
+}
+
+impl Disasm<'_> {
+    /// A register with what it holds, if it is not a temporary.
+    fn reg(&self, r: Reg) -> String {
+        let p = self.p;
+        let i = r as usize;
+        if r == Program::TIME {
+            return "r0=s".to_string();
+        }
+        if let Some(input) = p.inputs.get(i.wrapping_sub(1)) {
+            return format!("r{r}={}", self.input(input));
+        }
+        if let Some(c) = p.consts.get(i.wrapping_sub(1 + p.inputs.len())) {
+            return format!("r{r}={}", num(*c));
+        }
+        format!("r{r}")
+    }
+
+    fn input(&self, input: &Input) -> String {
+        let p = self.p;
+        match *input {
+            Input::Sensor(s) => p.sensors.get(s as usize).cloned().unwrap_or_else(|| format!("sensor#{s}")),
+            Input::Joint(j) => format!("joint.{}", self.joint(j)),
+            Input::StartAngle(j) => format!("start.{}", self.joint(j)),
+            Input::Param(i) => p.params.get(i as usize).map_or_else(|| format!("param#{i}"), |(name, _)| param_name(name)),
+        }
+    }
+
+    fn joint(&self, j: u16) -> String {
+        self.p.joints.get(j as usize).map_or_else(|| format!("joint#{j}"), |info| info.name.clone())
+    }
+
+    fn span(&self, pc: u32) -> Option<Span> {
+        let spans = &self.p.spans;
+        spans.binary_search_by_key(&pc, |(at, _)| *at).ok().map(|i| spans[i].1)
+    }
+
+    fn op(&self, op: &Op) -> String {
+        let r = |r: Reg| self.reg(r);
+        match *op {
+            Op::Mov { dst, a } => format!("mov {}, {}", r(dst), r(a)),
+            Op::Neg { dst, a } => format!("neg {}, {}", r(dst), r(a)),
+            Op::Add { dst, a, b } => format!("add {}, {}, {}", r(dst), r(a), r(b)),
+            Op::Sub { dst, a, b } => format!("sub {}, {}, {}", r(dst), r(a), r(b)),
+            Op::Mul { dst, a, b } => format!("mul {}, {}, {}", r(dst), r(a), r(b)),
+            Op::Div { dst, a, b } => format!("div {}, {}, {}", r(dst), r(a), r(b)),
+            Op::Pow { dst, a, b } => format!("pow {}, {}, {}", r(dst), r(a), r(b)),
+            Op::Call1 { f, dst, a } => format!("{f} {}, {}", r(dst), r(a)),
+            Op::Call2 { f, dst, a, b } => format!("{f} {}, {}, {}", r(dst), r(a), r(b)),
+            Op::Clamp { dst, x, lo, hi } => format!("clamp {}, {}, {}, {}", r(dst), r(x), r(lo), r(hi)),
+            Op::FourierTerm { pos, vel, amp, omega, phase, offset } => format!(
+                "fourier {}, {} += amp {} omega {} phase {} offset {}",
+                r(pos),
+                r(vel),
+                r(amp),
+                r(omega),
+                r(phase),
+                r(offset)
+            ),
+            Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => format!(
+                "sine {}, {} = from {} to {} phases {} {} over {}",
+                r(pos),
+                r(vel),
+                r(from),
+                r(to),
+                r(phasei),
+                r(phasef),
+                r(duration)
+            ),
+            Op::LinearInterp { pos, vel, from, to, duration } => {
+                format!("linear {}, {} = from {} to {} over {}", r(pos), r(vel), r(from), r(to), r(duration))
+            }
+            Op::Emit { joint, pos, vel, kp, ki, kd } => format!(
+                "emit {} pos {} vel {} kp {} ki {} kd {}",
+                self.joint(joint),
+                r(pos),
+                r(vel),
+                r(kp),
+                r(ki),
+                r(kd)
+            ),
+            Op::Step { joint, from, to, tol, gain } => {
+                format!("step {} from {} to {} tol {} gain {}", self.joint(joint), r(from), r(to), r(tol), r(gain))
+            }
+        }
+    }
+}
+
+/// The start of a node's source text on one line, whitespace collapsed.
+fn snippet(src: &str, span: Span) -> String {
+    let text = src.get(span.range()).unwrap_or("");
+    let words: Vec<&str> = text.split_whitespace().collect();
+    let line = words.join(" ");
+    if line.chars().count() <= SNIPPET {
+        line
+    } else {
+        let cut: String = line.chars().take(SNIPPET - 1).collect();
+        format!("{cut}…")
+    }
+}

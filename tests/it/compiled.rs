@@ -1,0 +1,266 @@
+//! Snapshot tests of compiled behaviors: the IR pretty print and the disassembly of every example
+//! and every corpus file, and the compiler's own invariants (register bounds, no read before
+//! write, a deduplicated pool, shared and folded values).
+
+use crate::support::*;
+use mdlc::bc::compile::compile;
+use mdlc::bc::disasm::disasm;
+use mdlc::bc::{Input, Op, PhaseKind, Program, Reg};
+use mdlc::driver::{self, Options};
+use mdlc::ir::{self, BinOp, Expr, ExprKind, Motion};
+use mdlc::robot::Robot;
+use mdlc::span::Span;
+use std::collections::HashSet;
+use std::path::Path;
+
+/// The motion of a file that checks without errors.
+fn motion(src: &str, robot: &Robot, name: &str) -> Motion {
+    let checked = driver::check(src.as_bytes(), robot, &Options::default());
+    let errors: Vec<_> = checked.diags.iter().filter(|d| d.is_error()).cloned().collect();
+    assert!(errors.is_empty(), "{name}:\n{}", render(name, &checked.src, &errors));
+    checked.motion.expect("a motion")
+}
+
+fn compiled(src: &str, robot: &Robot, name: &str) -> Program {
+    let p = compile(&motion(src, robot, name), robot).unwrap_or_else(|e| panic!("{name}: {e}"));
+    assert_invariants(&p, name);
+    p
+}
+
+/// The registers an instruction reads and writes.
+fn operands(op: &Op) -> (Vec<Reg>, Vec<Reg>) {
+    match *op {
+        Op::Mov { dst, a } | Op::Neg { dst, a } | Op::Call1 { dst, a, .. } => (vec![a], vec![dst]),
+        Op::Add { dst, a, b }
+        | Op::Sub { dst, a, b }
+        | Op::Mul { dst, a, b }
+        | Op::Div { dst, a, b }
+        | Op::Pow { dst, a, b }
+        | Op::Call2 { dst, a, b, .. } => (vec![a, b], vec![dst]),
+        Op::Clamp { dst, x, lo, hi } => (vec![x, lo, hi], vec![dst]),
+        Op::FourierTerm { pos, vel, amp, omega, phase, offset } => (vec![pos, vel, amp, omega, phase, offset], vec![pos, vel]),
+        Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => (vec![from, to, phasei, phasef, duration], vec![pos, vel]),
+        Op::LinearInterp { pos, vel, from, to, duration } => (vec![from, to, duration], vec![pos, vel]),
+        Op::Emit { pos, vel, kp, ki, kd, .. } => (vec![pos, vel, kp, ki, kd], vec![]),
+        Op::Step { from, to, tol, gain, .. } => (vec![from, to, tol, gain], vec![]),
+    }
+}
+
+/// What the verifier will check, checked here directly.
+fn assert_invariants(p: &Program, name: &str) {
+    let first_temp = p.first_temp();
+    let registers = p.registers as usize;
+    assert!(first_temp <= registers, "{name}: the layout exceeds the register count");
+    let mut bits: Vec<u64> = p.consts.iter().map(|c| c.to_bits()).collect();
+    bits.sort_unstable();
+    bits.dedup();
+    assert_eq!(bits.len(), p.consts.len(), "{name}: a constant is in the pool twice");
+    for (i, input) in p.inputs.iter().enumerate() {
+        assert!(!p.inputs[..i].contains(input), "{name}: input {input:?} twice");
+    }
+    assert_eq!(p.spans.len(), p.code.len(), "{name}: every instruction has a span");
+    assert!(p.spans.iter().enumerate().all(|(i, (pc, _))| *pc as usize == i), "{name}: spans sorted by pc");
+    let mut next = 0;
+    for (k, phase) in p.phases.iter().enumerate() {
+        assert_eq!((phase.init.start, phase.init.end, phase.tick.end), (next, phase.tick.start, phase.tick.end.max(phase.tick.start)));
+        next = phase.tick.end;
+        let mut written: HashSet<Reg> = HashSet::new();
+        for (block, range) in [("init", &phase.init), ("tick", &phase.tick)] {
+            for pc in range.clone() {
+                let op = &p.code[pc as usize];
+                let (reads, writes) = operands(op);
+                for r in reads {
+                    assert!((r as usize) < registers, "{name}: pc {pc} reads r{r} of {registers}");
+                    assert!(
+                        (r as usize) < first_temp || written.contains(&r),
+                        "{name}: phase {k} {block} pc {pc} reads r{r} before writing it"
+                    );
+                    assert!(!(block == "init" && r == Program::TIME), "{name}: an init block reads the time");
+                }
+                for w in writes {
+                    assert!((w as usize) >= first_temp && (w as usize) < registers, "{name}: pc {pc} writes r{w}");
+                    written.insert(w);
+                }
+                if let Op::Emit { joint, .. } | Op::Step { joint, .. } = *op {
+                    assert!((joint as usize) < p.joints.len(), "{name}: pc {pc} emits joint {joint}");
+                }
+            }
+            if block == "init" {
+                for r in [Some(phase.duration), phase.substeps].into_iter().flatten() {
+                    assert!((r as usize) < first_temp || written.contains(&r), "{name}: phase {k}'s duration r{r} is not written by its init block");
+                }
+            }
+        }
+    }
+    assert_eq!(next as usize, p.code.len(), "{name}: the phases cover the code");
+}
+
+fn robot_for(path: &Path, src: &str) -> Robot {
+    let named = expectation(src).and_then(|e| e.robot);
+    let name = match named {
+        Some(r) => r,
+        None if path.to_string_lossy().contains("/r4/") => "nao4".to_string(),
+        None => "nao".to_string(),
+    };
+    Robot::builtin(&name).expect("a built-in robot")
+}
+
+fn snapshot_both(path: &Path, what: &str) {
+    let src = std::fs::read_to_string(path).unwrap();
+    let robot = robot_for(path, &src);
+    let name = rel(path);
+    let m = motion(&src, &robot, &name);
+    let p = compile(&m, &robot).unwrap_or_else(|e| panic!("{name}: {e}"));
+    assert_invariants(&p, &name);
+    insta::assert_snapshot!(format!("{what}_ir"), ir::pretty::print(&m, &robot));
+    insta::assert_snapshot!(format!("{what}_bytecode"), disasm(&p, Some(&src)));
+}
+
+#[test]
+fn every_example_compiles_to_the_snapshotted_ir_and_bytecode() {
+    insta::glob!("../../examples", "**/*.{xml,step}", |path| snapshot_both(path, "example"));
+}
+
+#[test]
+fn every_corpus_file_compiles_to_the_snapshotted_ir_and_bytecode() {
+    insta::glob!("../../../shared/corpus/fcpcodebase", "*/*.xml", |path| snapshot_both(path, "corpus"));
+}
+
+fn count(p: &Program, range: std::ops::Range<u32>, pred: impl Fn(&Op) -> bool) -> usize {
+    p.code[range.start as usize..range.end as usize].iter().filter(|op| pred(op)).count()
+}
+
+#[test]
+fn the_pfs_walk_computes_its_shared_omega_once_per_phase_and_its_tick_is_fused() {
+    let src = std::fs::read_to_string(root().join("examples/gaits/pfs_forward_walk.xml")).unwrap();
+    let p = compiled(&src, &nao(), "pfs_forward_walk.xml");
+    let [phase] = p.phases.as_slice() else { panic!("one periodic phase") };
+    assert_eq!(phase.kind, PhaseKind::Periodic);
+    let tick = phase.tick.clone();
+    assert_eq!(count(&p, tick.clone(), |op| matches!(op, Op::FourierTerm { .. })), 12);
+    assert_eq!(count(&p, tick.clone(), |op| matches!(op, Op::Emit { .. })), 12);
+    // The rest of the tick only zeroes the twelve position and velocity accumulators.
+    assert_eq!(count(&p, tick.clone(), |op| matches!(op, Op::Mov { .. })), 24);
+    assert_eq!(tick.len(), 48);
+    // 2π/$T once, and `$phi + pi` once per distinct phase, all in the init block.
+    assert_eq!(count(&p, phase.init.clone(), |op| matches!(op, Op::Div { .. })), 1);
+    assert_eq!(count(&p, phase.init.clone(), |op| matches!(op, Op::Add { .. })), 4);
+    assert_eq!(phase.init.len(), 5);
+    let omegas: HashSet<Reg> = p.code[tick.start as usize..tick.end as usize]
+        .iter()
+        .filter_map(|op| match *op {
+            Op::FourierTerm { omega, .. } => Some(omega),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(omegas.len(), 1, "every term shares one omega register");
+    // The parameters stay inputs (a run may override them); the cycle is the period $T itself.
+    let t = p.params.iter().position(|(n, _)| n == "T").unwrap() as u16;
+    let t_reg = p.input_reg(p.inputs.iter().position(|i| *i == Input::Param(t)).unwrap());
+    assert_eq!(phase.duration, t_reg);
+}
+
+#[test]
+fn a_value_many_joints_use_is_computed_once_per_tick() {
+    let src = r#"<behavior name="Sway" type="slot">
+        <slot name="a" delta="400">
+            <move id="&LAnkle1;" angle="10*sin(2*pi/0.4*t) + |gyro.x|/10" />
+            <move id="&RAnkle1;" angle="10*sin(2*pi/0.4*t) + |gyro.x|/10" />
+            <move id="&LKnee;" angle="-20 - 10*sin(2*pi/0.4*t)" />
+        </slot>
+    </behavior>"#;
+    let p = compiled(src, &nao(), "sway.xml");
+    let tick = p.phases[0].tick.clone();
+    // t·(2π/0.4), its sine, ·10, |gyro.x|, /10, the sum; then -20 - ... for the knee.
+    assert_eq!(count(&p, tick.clone(), |op| matches!(op, Op::Mul { .. })), 2);
+    assert_eq!(count(&p, tick.clone(), |op| matches!(op, Op::Call1 { .. })), 2);
+    assert_eq!(count(&p, tick.clone(), |op| matches!(op, Op::Div { .. } | Op::Add { .. } | Op::Sub { .. })), 3);
+    assert_eq!(count(&p, tick.clone(), |op| matches!(op, Op::SineInterp { .. })), 3);
+    assert!(p.phases[0].init.is_empty(), "nothing to compute once: the duration is the constant 0.4 s");
+    assert!(p.consts.contains(&(std::f64::consts::TAU / 0.4)), "2*pi/0.4 is folded");
+}
+
+fn num(v: f64) -> Box<Expr> {
+    Box::new(Expr::constant(v, Span::default()))
+}
+
+fn bin(op: BinOp, a: Box<Expr>, b: Box<Expr>) -> Box<Expr> {
+    Box::new(Expr { kind: ExprKind::Binary(op, a, b), span: Span::default() })
+}
+
+/// A one-slot motion moving LKnee to `target` over 0.4 s.
+fn slot_motion(target: Expr) -> Motion {
+    let mv = ir::SlotMove {
+        joint: 8,
+        target,
+        phasei: *num(-std::f64::consts::FRAC_PI_2),
+        phasef: *num(std::f64::consts::FRAC_PI_2),
+        gains: ir::Gains::default(),
+        shown_sign: 1.0,
+        span: Span::default(),
+    };
+    let slot = ir::Slot { name: None, duration: *num(0.4), interp: ir::Interp::Sine, moves: vec![mv], span: Span::default() };
+    Motion { robot: "nao".into(), params: vec![], phases: vec![ir::Phase::Slot(slot)], limits: ir::LimitPolicy::Reject, span: Span::default() }
+}
+
+#[test]
+fn a_constant_expression_folds_into_one_pool_entry() {
+    // (1 - 2^4)*5, unfolded (the lowering folds it too; this checks the compiler on its own).
+    let e = bin(BinOp::Mul, bin(BinOp::Sub, num(1.0), bin(BinOp::Pow, num(2.0), num(4.0))), num(5.0));
+    let p = compile(&slot_motion(*e), &nao()).unwrap();
+    assert_invariants(&p, "folded");
+    assert!(p.consts.contains(&-75.0));
+    assert!(!p.consts.contains(&16.0) && !p.consts.contains(&-15.0), "no intermediate value is kept: {:?}", p.consts);
+    assert_eq!(p.code.len(), 2, "one sine interpolation and one emit: {:?}", p.code);
+    let Op::SineInterp { to, .. } = p.code[0] else { panic!("{:?}", p.code[0]) };
+    assert_eq!(p.consts[to as usize - 1 - p.inputs.len()], -75.0);
+}
+
+#[test]
+fn equal_constants_share_one_register_but_minus_zero_is_its_own() {
+    let e = bin(BinOp::Add, bin(BinOp::Mul, num(0.4), Box::new(Expr { kind: ExprKind::Time, span: Span::default() })), num(-0.0));
+    let p = compile(&slot_motion(*e), &nao()).unwrap();
+    assert_invariants(&p, "constants");
+    // 0.4 is both the duration and a factor; -0 differs from the accumulator-free pool's 0 gains.
+    assert_eq!(p.consts.iter().filter(|c| **c == 0.4).count(), 1);
+    assert!(p.consts.iter().any(|c| c.to_bits() == (-0.0f64).to_bits()));
+    assert_eq!(p.phases[0].duration, p.const_reg(p.consts.iter().position(|c| *c == 0.4).unwrap()));
+}
+
+#[test]
+fn a_duration_read_from_a_sensor_is_frozen_by_the_init_block() {
+    let src = r#"<behavior name="Wait" type="slot">
+        <slot name="a" delta="200 + |gyro.x|"><move id="&LKnee;" angle="-10" /></slot>
+    </behavior>"#;
+    let p = compiled(src, &nao(), "frozen.xml");
+    let phase = &p.phases[0];
+    assert!(phase.duration as usize >= p.first_temp(), "the duration is a register the init block writes");
+    assert_eq!(phase.init.len(), 3, "|gyro.x|, + 200, ms → s: {}", disasm(&p, Some(src)));
+    let Op::SineInterp { duration, .. } = p.code[phase.tick.start as usize] else { panic!("a sine interpolation") };
+    assert_eq!(duration, phase.duration);
+}
+
+#[test]
+fn a_step_script_compiles_to_step_moves_from_the_start_angles_and_a_wait() {
+    let src = "j8 -60 2 j9 -60 2 g4 N3\nw10\nj8 0 2\n";
+    let robot = nao();
+    let p = compiled(src, &robot, "bend.step");
+    let kinds: Vec<PhaseKind> = p.phases.iter().map(|ph| ph.kind).collect();
+    assert_eq!(kinds, [PhaseKind::Steps, PhaseKind::Wait, PhaseKind::Steps]);
+    let value = |r: Reg| p.consts[r as usize - 1 - p.inputs.len()];
+    assert_eq!(p.phases[0].substeps.map(value), Some(3.0));
+    assert_eq!(p.phases[2].substeps.map(value), Some(1.0));
+    assert_eq!(value(p.phases[1].duration), 10.0);
+    assert!(p.phases[1].tick.is_empty());
+    let Op::Step { joint, from, gain, .. } = p.code[p.phases[2].tick.start as usize] else { panic!("a step") };
+    assert_eq!(joint, 8);
+    assert_eq!(p.inputs[from as usize - 1], Input::StartAngle(8));
+    assert_eq!(value(gain), robot.default_gains.kp, "no `g`: the robot's default kp");
+}
+
+#[test]
+fn a_motion_is_compiled_only_for_the_robot_it_was_resolved_against() {
+    let m = slot_motion(*num(10.0));
+    let t1 = Robot::builtin("t1").unwrap();
+    assert_eq!(compile(&m, &t1).unwrap_err(), "the motion was resolved against robot `nao`, not `t1`");
+}
