@@ -25,13 +25,18 @@ pub fn disasm(p: &Program, src: Option<&str>) -> String {
     let mut out = String::new();
     let first_temp = p.first_temp();
     let _ = writeln!(out, "program for robot {}", p.robot);
+    let range = |what: &str, start: usize, n: usize| match n {
+        0 => format!("no {what}"),
+        1 => format!("r{start} {what}"),
+        _ => format!("r{start}-r{} {what}", start + n - 1),
+    };
     let _ = writeln!(
         out,
-        "registers {}: r0 = s (the look-ahead time `t`, s), {} inputs, {} constants, {} temporaries",
+        "registers {}: r0 = s (the look-ahead time, s), {}, {}, {}",
         p.registers,
-        p.inputs.len(),
-        p.consts.len(),
-        (p.registers as usize).saturating_sub(first_temp)
+        range("inputs", 1, p.inputs.len()),
+        range("constants", 1 + p.inputs.len(), p.consts.len()),
+        range("temporaries", first_temp, (p.registers as usize).saturating_sub(first_temp))
     );
     let [kp, ki, kd] = p.default_gains;
     let _ = writeln!(out, "default gains kp {}, ki {}, kd {}", num(kp), num(ki), num(kd));
@@ -50,7 +55,7 @@ pub fn disasm(p: &Program, src: Option<&str>) -> String {
             PhaseKind::Slot { hold: false } => format!("slot, unmoved joints inactive, duration {} s", d.reg(phase.duration)),
             PhaseKind::Steps => {
                 let n = phase.substeps.map_or_else(|| "?".to_string(), |r| d.reg(r));
-                format!("steps, sub-steps {n}, until converged or the engine's timeout")
+                format!("steps, sub-steps {n}, duration {} s (the engine's timeout ends it sooner)", d.reg(phase.duration))
             }
             PhaseKind::Wait => format!("wait, {} cycles", d.reg(phase.duration)),
             PhaseKind::Periodic => format!("periodic, cycle {} s", d.reg(phase.duration)),

@@ -4,8 +4,9 @@
 //! Expressions are printed with the fewest parentheses the ArithExpression precedence table
 //! needs (`+ -` < `* /` < unary `-` < `^`, `^` right-associative), `t` for the time, sensors by
 //! name (`gyro.x`), measured angles as `joint.LKnee`, parameters as `$A1` or `p3`, `abs` as
-//! `|x|`. Numbers are printed so they read back as the same `f64`. Values equal to their
-//! defaults (sine phases −π/2 and π/2, robot gains) are not printed.
+//! `|x|`. Numbers are printed so they read back as the same `f64`; an exact multiple of π such
+//! as the folded `3*pi/2` is printed that way. Values equal to their defaults (sine phases −π/2
+//! and π/2, robot gains) are not printed.
 
 use super::{BinOp, Expr, ExprKind, Func, Gains, Interp, LimitPolicy, Motion, Oscillator, Phase, Slot, Steps};
 use crate::robot::Robot;
@@ -64,13 +65,42 @@ pub fn param_name(name: &str) -> String {
     }
 }
 
-/// A number that reads back as the same `f64`, in the shorter of plain and exponent notation.
+/// A number as an expression that reads back as the same `f64`: `n*pi/d` when it is exactly
+/// that (small n and d), else the shorter of plain and exponent notation.
 pub fn num(v: f64) -> String {
+    if let Some(form) = pi_multiple(v) {
+        return form;
+    }
     let (plain, exp) = (format!("{v}"), format!("{v:e}"));
     if exp.len() < plain.len() {
         exp
     } else {
         plain
+    }
+}
+
+/// `v` as `n*pi/d`, evaluated the way the expression reads: `(n·π)/d`.
+fn pi_multiple(v: f64) -> Option<String> {
+    for d in [1i32, 2, 3, 4, 6, 8, 12] {
+        for n in (-48i32..=48).filter(|&n| n != 0 && gcd(n.unsigned_abs(), d.unsigned_abs()) == 1) {
+            if (f64::from(n) * std::f64::consts::PI / f64::from(d)).to_bits() == v.to_bits() {
+                let n = match n {
+                    1 => "pi".to_string(),
+                    -1 => "-pi".to_string(),
+                    n => format!("{n}*pi"),
+                };
+                return Some(if d == 1 { n } else { format!("{n}/{d}") });
+            }
+        }
+    }
+    None
+}
+
+fn gcd(a: u32, b: u32) -> u32 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
     }
 }
 
@@ -98,7 +128,7 @@ impl Printer<'_> {
                 let _ = write!(out, ", phases {} .. {} rad", self.expr(&mv.phasei), self.expr(&mv.phasef));
             }
             if mv.shown_sign != 1.0 {
-                let _ = write!(out, ", shown with sign {}", num(mv.shown_sign));
+                let _ = write!(out, ", written ×{}", num(mv.shown_sign));
             }
             self.gains(out, &mv.gains);
             out.push('\n');
@@ -130,9 +160,9 @@ impl Printer<'_> {
     }
 
     fn oscillator(&self, out: &mut String, o: &Oscillator) {
-        let _ = write!(out, "  {}", self.joint(o.joint));
+        let _ = write!(out, "  {} = sum of A·sin(2π/T·t + φ) + c", self.joint(o.joint));
         self.gains(out, &o.gains);
-        out.push_str(" = sum of A·sin(2π/T·t + φ) + c\n");
+        out.push('\n');
         for t in &o.terms {
             let _ = writeln!(
                 out,
@@ -224,13 +254,14 @@ impl Printer<'_> {
     }
 }
 
-/// The precedence level at which `e` is written: 1 `+ -`, 2 `* /`, 3 unary `-` (and negative
-/// numbers, written with a sign), 4 `^`, 5 atoms.
+/// The precedence level at which `e` is written: 1 `+ -`, 2 `* /` (and `n*pi/d`), 3 unary `-`
+/// (and negative numbers, written with a sign), 4 `^`, 5 atoms.
 fn level(e: &Expr) -> u8 {
     match &e.kind {
         ExprKind::Binary(BinOp::Add | BinOp::Sub, ..) => 1,
         ExprKind::Binary(BinOp::Mul | BinOp::Div, ..) => 2,
         ExprKind::Neg(_) => 3,
+        ExprKind::Const(v) if pi_multiple(*v).is_some_and(|f| f.contains('/') || f.contains('*')) => 2,
         ExprKind::Const(v) if v.is_sign_negative() => 3,
         ExprKind::Binary(BinOp::Pow, ..) => 4,
         _ => 5,
