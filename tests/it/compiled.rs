@@ -264,3 +264,68 @@ fn a_motion_is_compiled_only_for_the_robot_it_was_resolved_against() {
     let t1 = Robot::builtin("t1").unwrap();
     assert_eq!(compile(&m, &t1).unwrap_err(), "the motion was resolved against robot `nao`, not `t1`");
 }
+
+fn leaf(kind: ExprKind) -> Box<Expr> {
+    Box::new(Expr { kind, span: Span::default() })
+}
+
+#[test]
+fn the_ir_printer_writes_the_fewest_parentheses_and_names_what_expressions_read() {
+    let robot = nao();
+    let gyro = robot.sensors.iter().position(|s| s.name == "gyro.x").unwrap() as u32;
+    // -(|gyro.x| + joint.LKnee)^2 * (t - $A) / 3*pi/2
+    let sum = bin(BinOp::Add, leaf(ExprKind::Call(ir::Func::Abs, vec![*leaf(ExprKind::Sensor(gyro))])), leaf(ExprKind::JointAngle(8)));
+    let neg = leaf(ExprKind::Neg(bin(BinOp::Pow, sum, num(2.0))));
+    let diff = bin(BinOp::Sub, leaf(ExprKind::Time), leaf(ExprKind::Param(0)));
+    let e = bin(BinOp::Div, bin(BinOp::Mul, neg, diff), num(3.0 * std::f64::consts::PI / 2.0));
+    let mut m = slot_motion(*e);
+    m.params.push(ir::Param { name: "A".into(), value: Some(0.5), range: None, span: Span::default(), used_at: None });
+    let text = ir::pretty::print(&m, &robot);
+    assert!(text.contains("LKnee -> -(|gyro.x| + joint.LKnee)^2*(t - $A)/(3*pi/2) °"), "{text}");
+    assert!(text.contains("param $A = 0.5"), "{text}");
+    // (a^3)^2 needs them, a^3^2 would not; a + (t - (a - 1)) keeps both pairs: `+ -` are
+    // left-associative.
+    let pow = bin(BinOp::Pow, bin(BinOp::Pow, leaf(ExprKind::Param(0)), num(3.0)), num(2.0));
+    let sub = bin(BinOp::Sub, leaf(ExprKind::Time), bin(BinOp::Sub, leaf(ExprKind::Param(0)), num(1.0)));
+    let mut m2 = slot_motion(*bin(BinOp::Add, pow, sub));
+    m2.params = m.params.clone();
+    assert!(ir::pretty::print(&m2, &robot).contains("LKnee -> ($A^3)^2 + (t - ($A - 1)) °"));
+}
+
+#[test]
+fn a_motion_the_checker_would_refuse_is_an_error_not_a_panic() {
+    let robot = nao();
+    let cases = [
+        (ExprKind::Sensor(999), "sensor index 999 is not a sensor of `nao`"),
+        (ExprKind::JointAngle(999), "joint id 999 is not a joint of `nao`"),
+        (ExprKind::Param(0), "parameter index 0 is not a parameter of the motion"),
+    ];
+    for (kind, message) in cases {
+        assert_eq!(compile(&slot_motion(*leaf(kind)), &robot).unwrap_err(), message);
+    }
+    let mut m = slot_motion(*leaf(ExprKind::Param(0)));
+    m.params.push(ir::Param { name: "p3".into(), value: None, range: None, span: Span::default(), used_at: None });
+    assert_eq!(compile(&m, &robot).unwrap_err(), "parameter `p3` has no value");
+}
+
+#[test]
+fn a_wait_read_from_a_sensor_and_the_time_in_a_duration_are_fixed_at_the_phase_start() {
+    let robot = nao();
+    let gyro = robot.sensors.iter().position(|s| s.name == "gyro.x").unwrap() as u32;
+    let wait = ir::Steps::Wait { cycles: *leaf(ExprKind::Sensor(gyro)), span: Span::default() };
+    let mut m = slot_motion(*num(1.0));
+    m.phases = vec![ir::Phase::Steps(wait)];
+    let p = compile(&m, &robot).unwrap();
+    assert_invariants(&p, "wait");
+    // The sensor is copied once, so the cycle count does not follow it tick by tick.
+    let phase = &p.phases[0];
+    assert!(matches!(p.code[phase.init.start as usize], Op::Mov { .. }));
+    assert_eq!((phase.init.len(), phase.tick.len()), (1, 0));
+    // `t` in a duration is the phase's local time at its start, 0: 0.4 + t is 0.4.
+    let duration = bin(BinOp::Add, num(0.4), leaf(ExprKind::Time));
+    let mut m = slot_motion(*num(1.0));
+    let ir::Phase::Slot(s) = &mut m.phases[0] else { panic!("a slot") };
+    s.duration = *duration;
+    let p = compile(&m, &robot).unwrap();
+    assert_eq!(p.phases[0].duration, p.const_reg(p.consts.iter().position(|c| *c == 0.4).unwrap()));
+}
