@@ -6,6 +6,8 @@
 //! Architecture invariant: the VM only ever sees a [`Verified`] program; instructions carry no
 //! spans (the optional side table maps pc → span).
 
+pub mod encode;
+pub mod load;
 pub mod op;
 pub mod program;
 
