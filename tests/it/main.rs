@@ -5,6 +5,7 @@ mod corpus;
 mod docs;
 mod examples;
 mod fixtures;
+mod format;
 mod hostile;
 mod schema;
 mod support;
