@@ -8,6 +8,8 @@
 
 pub mod compile;
 pub mod disasm;
+pub mod encode;
+pub mod load;
 pub mod op;
 pub mod program;
 

@@ -6,6 +6,7 @@ mod corpus;
 mod docs;
 mod examples;
 mod fixtures;
+mod format;
 mod hostile;
 mod schema;
 mod support;
