@@ -8,6 +8,7 @@
 pub mod check;
 pub mod eval;
 pub mod interval;
+pub mod reference;
 
 use crate::span::Span;
 
