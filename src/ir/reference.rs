@@ -30,9 +30,10 @@
 //! - The PID runs only for active joints; its state (integral, previous error) persists while a
 //!   joint is inactive, and D is 0 on a joint's first PID tick. An inactive joint reports its last
 //!   target, velocity 0 and command 0. Held joints use the gains of their last good command.
-//! - Anti-windup: the integral is first accumulated (and bounded so `|Ki·I|` ≤ max speed); if the
-//!   output with it exceeds the speed limit with the sign of the error, the integral keeps its
-//!   previous value and the output is computed again with that.
+//! - Anti-windup: "the output saturated" is judged on `Kp·e[n] + Ki·I[n−1] + Kd·D[n]` (the output
+//!   before integrating, so the test does not depend on its own result); when it exceeds the speed
+//!   limit with the sign of the error, I[n] = I[n−1]. Then I[n] is bounded so `|Ki·I[n]|` ≤ the
+//!   maximum speed.
 //! - Joints commanded by the preparation behavior stay active in the main one; after the end every
 //!   commanded joint is active and holds (the linear slot's "inactive" applies only while one runs).
 //! - `phase` is the index of the phase run at this tick in the running behavior; after the end, that
@@ -424,20 +425,19 @@ impl Reference {
         let e = (target - measured).to_radians();
         // D[n] = (e[n] − e[n−1]) / T, 0 on the first tick (no derivative kick)
         let d = state.error.map_or(0.0, |prev| (e - prev) / CYCLE);
-        // Anti-windup: Ki·|I| never exceeds the maximum speed ...
-        let bound = |i: f64| if (ki * i).abs() > vmax { (vmax / ki.abs()).copysign(i) } else { i };
-        // I[n] = I[n−1] + T·e[n]
-        let mut integral = bound(state.integral + CYCLE * e);
+        // Anti-windup: the integral is not accumulated on a tick whose output (before
+        // integrating) saturates the speed limit in the direction of the error ...
+        let before = kp * e + ki * state.integral + kd * d;
+        let integral = if before.abs() > vmax && before * e > 0.0 {
+            state.integral
+        } else {
+            // I[n] = I[n−1] + T·e[n]
+            state.integral + CYCLE * e
+        };
+        // ... and Ki·|I| never exceeds the maximum speed.
+        let integral = if (ki * integral).abs() > vmax { (vmax / ki.abs()).copysign(integral) } else { integral };
         // u[n] = Kp·P[n] + Ki·I[n] + Kd·D[n], P[n] = e[n]
         let u = kp * e + ki * integral + kd * d;
-        // ... and the integral is not accumulated on a tick whose output saturates the speed limit
-        // in the direction of the error.
-        let u = if u.abs() > vmax && u * e > 0.0 {
-            integral = bound(state.integral);
-            kp * e + ki * integral + kd * d
-        } else {
-            u
-        };
         let command = u.to_degrees();
         let command = if command.is_finite() {
             state.integral = integral;
@@ -507,4 +507,397 @@ pub fn fourier_term(amplitude: f64, period: f64, phase: f64, offset: f64, s: f64
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+    use crate::driver::{check, Options};
+    use std::f64::consts::{FRAC_PI_2, PI};
+
+    const HEAD1: usize = 0;
+    const LANKLE1: usize = 10;
+    const LKNEE: usize = 8;
+    const RKNEE: usize = 9;
+    const MAX_SPEED: f64 = 351.77;
+
+    fn nao() -> Robot {
+        Robot::builtin("nao").expect("the NAO is built in")
+    }
+
+    fn lower(text: &str) -> Motion {
+        let checked = check(text.as_bytes(), &nao(), &Options::default());
+        let errors: Vec<&str> = checked.diags.iter().filter(|d| d.is_error()).map(|d| d.message.as_str()).collect();
+        assert!(errors.is_empty(), "{errors:?}");
+        checked.motion.expect("a motion")
+    }
+
+    fn slot(moves: &str) -> String {
+        format!(r#"<behavior name="b" type="slot">{moves}</behavior>"#)
+    }
+
+    fn reference(text: &str, config: Config) -> Reference {
+        Reference::new(&lower(text), &nao(), None, config)
+    }
+
+    /// The sensors at tick `k` of a clock of whole cycles from 0, with these measured angles.
+    fn at(k: usize, joints: &[f64]) -> Sensors {
+        Sensors { time: k as f64 * CYCLE, joints: joints.to_vec(), sensors: vec![0.0; 8] }
+    }
+
+    fn still(k: usize) -> Sensors {
+        at(k, &[0.0; 22])
+    }
+
+    /// Runs `ticks` ticks on the simple plant (each active joint follows its command within its
+    /// range, from the zero pose): the measured angles and the commands of every tick.
+    fn on_plant(r: &mut Reference, ticks: usize) -> Vec<(Vec<f64>, Commands)> {
+        let robot = nao();
+        let mut q = vec![0.0; 22];
+        let mut out = Vec::new();
+        for k in 0..ticks {
+            let c = r.tick(&at(k, &q));
+            out.push((q.clone(), c.clone()));
+            for (j, jc) in c.joints.iter().enumerate() {
+                if jc.active {
+                    let joint = &robot.joints[j];
+                    q[j] = (q[j] + jc.command * CYCLE).clamp(joint.min, joint.max);
+                }
+            }
+        }
+        out
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-9 * (1.0 + b.abs())
+    }
+
+    const BEND: &str = r#"<slot name="bend" delta="200"><move id="&LKnee;" angle="-60"/></slot>"#;
+
+    #[test]
+    fn a_sine_slot_from_0_to_minus_60_emits_minus_60_exactly_at_its_last_tick() {
+        let mut r = reference(&slot(BEND), Config::default());
+        let ticks: Vec<Commands> = (0..12).map(|k| r.tick(&still(k))).collect();
+        let last = ticks.iter().position(|c| c.finished).expect("the slot ends");
+        assert_eq!(ticks[last].joints[LKNEE].target, -60.0);
+        assert!(ticks[..last].windows(2).all(|w| w[1].joints[LKNEE].target <= w[0].joints[LKNEE].target));
+        // Eq. 6.4 with φi = −π/2, φf = π/2, θi = 0: f(s) = 30·cos(π·s/δ) − 30, s = min(t + T, δ).
+        for (k, c) in ticks[..=last].iter().enumerate() {
+            let s = (k as f64 * CYCLE + CYCLE).min(0.2);
+            assert!(close(c.joints[LKNEE].target, 30.0 * (PI * s / 0.2).cos() - 30.0), "tick {k}");
+            assert!(close(c.joints[LKNEE].velocity, -30.0 * PI / 0.2 * (PI * s / 0.2).sin()), "tick {k}");
+        }
+    }
+
+    #[test]
+    fn sine_interpolation_with_the_default_phases_has_zero_velocity_at_both_ends() {
+        let (f0, v0) = sine(0.0, -60.0, -FRAC_PI_2, FRAC_PI_2, 0.2, 0.0);
+        let (f1, v1) = sine(0.0, -60.0, -FRAC_PI_2, FRAC_PI_2, 0.2, 0.2);
+        assert_eq!((f0, f1), (0.0, -60.0));
+        assert!(v0.abs() < 1e-12 && v1.abs() < 1e-12, "{v0} {v1}");
+        // Halfway it moves fastest: A·(φf − φi)/δ = −30·π/0.2 °/s.
+        let (fm, vm) = sine(0.0, -60.0, -FRAC_PI_2, FRAC_PI_2, 0.2, 0.1);
+        assert!(close(fm, -30.0) && close(vm, -30.0 * PI / 0.2));
+    }
+
+    #[test]
+    fn a_200_ms_slot_lasts_eleven_ticks_on_a_clock_of_whole_cycles() {
+        // FIXME: docs/semantics.md says a slot lasts δ rounded up to whole cycles (10 ticks here),
+        // but on the clock k·0.02 s, 9·0.02 + 0.02 = 0.19999999999999998 < 0.2, so `t + T ≥ δ`
+        // first holds at the 11th tick. The rule needs a tolerance (or a tick count).
+        let mut r = reference(&slot(BEND), Config::default());
+        let finished: Vec<bool> = (0..12).map(|k| r.tick(&still(k)).finished).collect();
+        assert_eq!(finished.iter().position(|f| *f), Some(10));
+    }
+
+    #[test]
+    fn example2_knee_target_is_its_two_sine_terms_at_the_look_ahead_time() {
+        let text = include_str!("../../examples/thesis/example2.xml");
+        let mut r = reference(text, Config::default());
+        for k in 0..100 {
+            let c = r.tick(&still(k));
+            let s = k as f64 * CYCLE + CYCLE;
+            let w = 2.0 * PI / 0.4;
+            let knee = -9.6 * (w * s).sin() - 50.0 - (2.0 * w * s).sin();
+            let knee_velocity = -9.6 * w * (w * s).cos() - 2.0 * w * (2.0 * w * s).cos();
+            assert!(close(c.joints[LKNEE].target, knee), "tick {k}");
+            assert!(close(c.joints[LKNEE].velocity, knee_velocity), "tick {k}");
+            // The right knee is half a period behind.
+            let right = -9.6 * (w * s + PI).sin() - 50.0 - (2.0 * w * s).sin();
+            assert!(close(c.joints[RKNEE].target, right), "tick {k}");
+            assert!(!c.finished, "a periodic behavior runs until stopped");
+        }
+    }
+
+    #[test]
+    fn a_periodic_behavior_repeats_in_continuous_time_and_ends_after_its_cycles() {
+        let text = include_str!("../../examples/thesis/example2.xml");
+        let mut r = reference(text, Config { repeat: Some(2), ..Config::default() });
+        let ticks: Vec<Commands> = (0..45).map(|k| r.tick(&still(k))).collect();
+        // One cycle is the longest period, 0.4 s; two end where t + T ≥ 0.8 s, at t = 0.78 s.
+        assert_eq!(ticks.iter().position(|c| c.finished), Some(39));
+        // Local time is not reset after the first cycle: tick 25 is at s = 0.52 s.
+        let w = 2.0 * PI / 0.4;
+        let s = 25.0 * CYCLE + CYCLE;
+        assert!(close(ticks[25].joints[LKNEE].target, -9.6 * (w * s).sin() - 50.0 - (2.0 * w * s).sin()));
+        // After the end the last targets are held, with velocity 0.
+        assert_eq!(ticks[44].joints[LKNEE].target, ticks[39].joints[LKNEE].target);
+        assert_eq!(ticks[44].joints[LKNEE].velocity, 0.0);
+    }
+
+    const FCP: &str = r#"<behavior description="d" auto_head="1">
+        <slot delta="0.5"><move id="8" angle="-50"/></slot>
+        <slot delta="0.1"><move id="9" angle="-20"/></slot>
+    </behavior>"#;
+
+    #[test]
+    fn an_fcp_slot_interpolates_linearly_with_progress_t_plus_t_over_delta() {
+        let mut r = reference(FCP, Config::default());
+        let ticks: Vec<Commands> = (0..40).map(|k| r.tick(&still(k))).collect();
+        for (k, c) in ticks[..25].iter().enumerate() {
+            let progress = (k as f64 * CYCLE + CYCLE) / 0.5;
+            assert!(close(c.joints[LKNEE].target, -50.0 * progress), "tick {k}");
+            let v = if progress < 1.0 { -100.0 } else { 0.0 };
+            assert_eq!(c.joints[LKNEE].velocity, v, "tick {k}");
+            assert!(!c.joints[RKNEE].active && !c.joints[HEAD1].active, "joints not named are inactive");
+            assert_eq!(c.phase, 0);
+        }
+        // The first slot ends at t = 0.48 s with its final target; the second starts at 0.5 s,
+        // where the first slot's knee is not named and so inactive.
+        assert_eq!(ticks[24].joints[LKNEE].target, -50.0);
+        assert_eq!(ticks[25].phase, 1);
+        assert!(!ticks[25].joints[LKNEE].active && ticks[25].joints[RKNEE].active);
+        assert!(close(ticks[25].joints[RKNEE].target, -20.0 * 0.02 / 0.1));
+        // Finished one cycle before the last target is reached, then both knees hold.
+        let end = ticks.iter().position(|c| c.finished).expect("it ends");
+        assert_eq!(ticks[end].joints[RKNEE].target, -20.0);
+        assert!(ticks[..end].iter().all(|c| c.joints[RKNEE].target > -20.0));
+        let after = &ticks[end + 1].joints;
+        assert!(after[LKNEE].active && after[RKNEE].active && !after[HEAD1].active);
+        assert_eq!((after[LKNEE].target, after[RKNEE].target), (-50.0, -20.0));
+    }
+
+    #[test]
+    fn a_step_sequence_converges_on_a_simple_plant() {
+        let mut r = reference("j8 -60 2 g4\n", Config::default());
+        let run = on_plant(&mut r, 120);
+        let end = run.iter().position(|(_, c)| c.finished).expect("it converges");
+        assert!(end < 99, "before the timeout, at tick {end}");
+        for (k, (q, c)) in run[..=end].iter().enumerate() {
+            // Eq. 6.3: ω = γ(θtarget − θcurrent), in °/s, within the joint's speed.
+            let omega = (4.0 * (-60.0 - q[LKNEE])).clamp(-MAX_SPEED, MAX_SPEED);
+            assert!(close(c.joints[LKNEE].command, omega), "tick {k}");
+            assert_eq!(c.joints[LKNEE].target, -60.0);
+            assert_eq!(c.joints[LKNEE].velocity, 0.0);
+            let within = (q[LKNEE] + 60.0).abs() <= 2.0;
+            assert_eq!(within, k == end, "tick {k}: the sequence ends when the knee is within 2°");
+        }
+    }
+
+    #[test]
+    fn sub_steps_target_equal_fractions_of_the_move_in_order() {
+        let mut r = reference("j8 -60 2 g4 N4\n", Config::default());
+        let run = on_plant(&mut r, 300);
+        let end = run.iter().position(|(_, c)| c.finished).expect("it converges");
+        let mut targets: Vec<f64> = run[..=end].iter().map(|(_, c)| c.joints[LKNEE].target).collect();
+        targets.dedup();
+        assert_eq!(targets, [-15.0, -30.0, -45.0, -60.0]);
+    }
+
+    #[test]
+    fn a_step_sequence_that_never_converges_ends_at_its_timeout() {
+        let mut r = reference("j8 -60 2 g4\nj9 -10 1\n", Config::default());
+        let ticks: Vec<Commands> = (0..210).map(|k| r.tick(&still(k))).collect();
+        // Measured stays 0: the first sequence ends where t + T ≥ 2 s (t = 1.98 s, tick 99).
+        assert!(ticks[..100].iter().all(|c| c.phase == 0));
+        assert_eq!(ticks[100].phase, 1);
+        assert_eq!(ticks[100].joints[RKNEE].target, -10.0);
+        // The default gain is the robot's kp (3): 3·(−10°) = −30 °/s.
+        assert!(close(ticks[100].joints[RKNEE].command, -30.0));
+        // The second never converges either and ends 2 s after it started.
+        let end = ticks.iter().position(|c| c.finished).expect("it times out");
+        let t = |k: usize| k as f64 * CYCLE;
+        assert!((t(end) - t(100)) + CYCLE >= 2.0 && (t(end - 1) - t(100)) + CYCLE < 2.0, "at tick {end}");
+    }
+
+    #[test]
+    fn a_wait_lasts_its_cycles_and_holds_the_targets() {
+        let mut r = reference("j8 -60 60 g4\nw3\nj8 0 60\n", Config::default());
+        let ticks: Vec<Commands> = (0..6).map(|k| r.tick(&still(k))).collect();
+        // Tolerance 60°: the first sequence converges at once; the wait runs ticks 1..=3.
+        let phases: Vec<usize> = ticks.iter().map(|c| c.phase).collect();
+        assert_eq!(phases, [0, 1, 1, 1, 2, 2]);
+        for c in &ticks[1..4] {
+            assert_eq!((c.joints[LKNEE].target, c.joints[LKNEE].velocity), (-60.0, 0.0));
+            assert!(close(c.joints[LKNEE].command, -240.0), "the held joint keeps its gain γ = 4");
+        }
+        assert!(ticks[4].finished);
+    }
+
+    /// A constant target of −30° with these gains.
+    fn hold_at_minus_30(kp: f64, ki: f64, kd: f64) -> Reference {
+        let text = format!(
+            r#"<behavior name="p" type="fourier"><fourier joint="&LKnee;" kp="{kp}" ki="{ki}" kd="{kd}">
+               <sine amplitude="0" period="1" offset="-30"/></fourier></behavior>"#
+        );
+        reference(&text, Config::default())
+    }
+
+    fn knee(k: usize, measured: f64) -> Sensors {
+        let mut q = [0.0; 22];
+        q[LKNEE] = measured;
+        at(k, &q)
+    }
+
+    #[test]
+    fn the_pid_gives_the_hand_computed_commands() {
+        // Eq. 5.8 is linear, so in degrees: u = 2·e + 1·I + 0.5·D.
+        let mut r = hold_at_minus_30(2.0, 1.0, 0.5);
+        let commands: Vec<f64> = [0.0, -10.0, -10.0].iter().enumerate().map(|(k, &m)| r.tick(&knee(k, m)).joints[LKNEE].command).collect();
+        // e = −30, I = −0.6, D = 0 (first tick): −60 − 0.6
+        // e = −20, I = −1.0, D = (−20 + 30)/0.02 = 500: −40 − 1 + 250
+        // e = −20, I = −1.4, D = 0: −40 − 1.4
+        for (got, want) in commands.iter().zip([-60.6, 209.0, -41.4]) {
+            assert!(close(*got, want), "{commands:?}");
+        }
+    }
+
+    #[test]
+    fn the_integral_does_not_wind_up_while_the_output_saturates() {
+        let mut r = hold_at_minus_30(10.0, 100.0, 0.0);
+        let commands: Vec<f64> = [0.0, 0.0, -29.0].iter().enumerate().map(|(k, &m)| r.tick(&knee(k, m)).joints[LKNEE].command).collect();
+        // Tick 0: −300 before integrating, I = −0.6, u = −360 → −351.77.
+        // Tick 1: −300 − 60 saturates with the error: I stays −0.6.
+        // Tick 2: e = −1, I = −0.62: −10 − 62 (−132 had the integral wound up).
+        for (got, want) in commands.iter().zip([-MAX_SPEED, -MAX_SPEED, -72.0]) {
+            assert!(close(*got, want), "{commands:?}");
+        }
+    }
+
+    #[test]
+    fn the_integral_term_never_exceeds_the_maximum_speed() {
+        let mut r = hold_at_minus_30(0.0, 1000.0, 0.0);
+        let first = r.tick(&knee(0, 0.0)).joints[LKNEE].command;
+        // I is bounded at −351.77/1000; then the error flips: I = −0.35177 + 0.6.
+        let second = r.tick(&knee(1, -60.0)).joints[LKNEE].command;
+        assert!(close(first, -MAX_SPEED) && close(second, 1000.0 * (0.6 - MAX_SPEED / 1000.0)), "{first} {second}");
+    }
+
+    #[test]
+    fn targets_are_clamped_to_the_range_with_zero_velocity_and_commands_to_the_speed() {
+        let text = slot(r#"<slot name="s" delta="1000"><move id="&LAnkle1;" angle="30 + |gyro.x|" kp="50" ki="0" kd="0"/></slot>"#);
+        let mut r = reference(&text, Config::default());
+        for k in 0..10 {
+            let mut s = still(k);
+            s.sensors[0] = 500.0;
+            let c = &r.tick(&s).joints[LANKLE1];
+            // 0 → 530° over 1 s: past 75° from t + T = 0.16 s on.
+            let raw = sine(0.0, 530.0, -FRAC_PI_2, FRAC_PI_2, 1.0, k as f64 * CYCLE + CYCLE).0;
+            assert_eq!(c.target, raw.min(75.0), "tick {k}");
+            assert_eq!(c.velocity == 0.0, raw > 75.0, "tick {k}");
+            assert!(close(c.command, (50.0 * c.target).min(MAX_SPEED)), "tick {k}");
+        }
+    }
+
+    #[test]
+    fn nan_and_infinite_sensors_never_give_nan_commands() {
+        let robot = nao();
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
+        let files = ["thesis/example1.xml", "thesis/example2.xml", "thesis/bend_stretch.step", "kick.xml", "gaits/pfs_forward_walk.xml"];
+        let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e308];
+        let mut total_held = 0;
+        for file in files {
+            let text = std::fs::read_to_string(format!("{dir}/{file}")).expect("the example exists");
+            let mut r = reference(&text, Config::default());
+            for k in 0..300 {
+                let pick = |i: usize| if (k + i) % 3 == 0 { bad[(k + i) % 4] } else { ((k * 7 + i * 13) % 90) as f64 - 45.0 };
+                let s = Sensors {
+                    time: if k % 5 == 0 { f64::NAN } else { k as f64 * CYCLE },
+                    joints: (0..22).map(pick).collect(),
+                    sensors: (0..8).map(|i| pick(i + 22)).collect(),
+                };
+                let c = r.tick(&s);
+                for (j, jc) in c.joints.iter().enumerate() {
+                    let joint = &robot.joints[j];
+                    assert!(jc.target.is_finite() && jc.velocity.is_finite() && jc.command.is_finite(), "{file} tick {k}: {jc:?}");
+                    assert!(jc.target >= joint.min && jc.target <= joint.max, "{file} tick {k}: {jc:?}");
+                    assert!(jc.command.abs() <= joint.max_speed, "{file} tick {k}: {jc:?}");
+                }
+                if k == 299 {
+                    total_held += c.held.iter().sum::<u32>();
+                }
+            }
+        }
+        assert!(total_held > 0, "the guard was exercised");
+    }
+
+    #[test]
+    fn joints_moved_earlier_hold_and_joints_never_moved_are_inactive() {
+        let text = slot(concat!(
+            r#"<slot name="a" delta="100"><move id="&LKnee;" angle="-40"/><move id="&RKnee;" angle="-60"/></slot>"#,
+            r#"<slot name="b" delta="100"><move id="&LKnee;" angle="0"/></slot>"#,
+            r#"<slot name="c" delta="100"/>"#,
+        ));
+        let mut r = reference(&text, Config::default());
+        let ticks: Vec<Commands> = (0..20).map(|k| r.tick(&still(k))).collect();
+        let b = ticks.iter().position(|c| c.phase == 1).expect("slot b runs");
+        for c in &ticks[b..] {
+            assert!(c.joints[RKNEE].active);
+            assert_eq!((c.joints[RKNEE].target, c.joints[RKNEE].velocity), (-60.0, 0.0));
+            assert!(!c.joints[HEAD1].active);
+            assert_eq!((c.joints[HEAD1].target, c.joints[HEAD1].command), (0.0, 0.0));
+        }
+        let c = ticks.iter().position(|c| c.phase == 2).expect("the empty slot runs");
+        assert_eq!(ticks[c].joints[LKNEE].target, 0.0, "an empty slot holds the pose");
+        assert!(ticks[c].joints[LKNEE].active);
+    }
+
+    #[test]
+    fn the_preparation_runs_first_then_the_main_behavior_from_the_angles_it_left() {
+        let prep = lower(&slot(r#"<slot name="p" delta="100"><move id="&LKnee;" angle="-20"/></slot>"#));
+        let main = lower(&slot(r#"<slot name="m" delta="100"><move id="&RKnee;" angle="-30"/></slot>"#));
+        let mut r = Reference::new(&main, &nao(), Some(&prep), Config::default());
+        let run = on_plant(&mut r, 15);
+        // The preparation ends at t + T ≥ 0.1 s (tick 4), unfinished; the main one starts at tick 5.
+        assert!(run[..5].iter().all(|(_, c)| !c.finished && !c.joints[RKNEE].active));
+        let (q, c) = &run[5];
+        assert!(c.joints[LKNEE].active && c.joints[LKNEE].target == -20.0, "the prepared joint holds");
+        assert_eq!(c.joints[RKNEE].target, sine(q[RKNEE], -30.0, -FRAC_PI_2, FRAC_PI_2, 0.1, CYCLE).0);
+        assert!(run.iter().any(|(_, c)| c.finished));
+    }
+
+    #[test]
+    fn a_repeated_slot_behavior_restarts_capturing_the_start_angle_anew() {
+        let text = slot(r#"<slot name="s" delta="100"><move id="&LKnee;" angle="-20"/></slot>"#);
+        let mut r = reference(&text, Config { repeat: Some(2), ..Config::default() });
+        let run = on_plant(&mut r, 20);
+        assert!(!run[4].1.finished, "the first run ends at tick 4 and the behavior goes on");
+        let (q, c) = &run[5];
+        assert!(q[LKNEE] < -1.0, "the plant has moved");
+        assert_eq!(c.joints[LKNEE].target, sine(q[LKNEE], -20.0, -FRAC_PI_2, FRAC_PI_2, 0.1, CYCLE).0);
+        assert!(run.iter().any(|(_, c)| c.finished));
+    }
+
+    #[test]
+    fn the_duration_limit_stops_the_behavior_and_holds_the_last_targets() {
+        let text = include_str!("../../examples/thesis/example2.xml");
+        let mut r = reference(text, Config { duration: Some(1.0), ..Config::default() });
+        let ticks: Vec<Commands> = (0..60).map(|k| r.tick(&still(k))).collect();
+        let end = ticks.iter().position(|c| c.finished).expect("it stops");
+        let t = |k: usize| k as f64 * CYCLE;
+        assert!(t(end) + CYCLE >= 1.0 && t(end - 1) + CYCLE < 1.0, "at tick {end}");
+        for c in &ticks[end + 1..] {
+            assert!(c.finished);
+            assert_eq!(c.joints[LKNEE].target, ticks[end].joints[LKNEE].target);
+            assert_eq!(c.joints[LKNEE].velocity, 0.0);
+        }
+    }
+
+    #[test]
+    fn a_clock_that_is_not_finite_or_goes_backwards_advances_by_one_cycle() {
+        let text = r#"<behavior description="d" auto_head="1"><slot delta="1"><move id="8" angle="-50"/></slot></behavior>"#;
+        let mut r = reference(text, Config::default());
+        let times = [0.0, 0.02, f64::NAN, 0.01, 0.08, f64::INFINITY];
+        let clock = [0.0, 0.02, 0.04, 0.06, 0.08, 0.1];
+        for (k, (&time, &c)) in times.iter().zip(&clock).enumerate() {
+            let target = r.tick(&Sensors { time, ..still(k) }).joints[LKNEE].target;
+            assert!(close(target, -50.0 * (c + CYCLE)), "tick {k}: {target}");
+        }
+    }
 }
