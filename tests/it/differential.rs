@@ -1,0 +1,253 @@
+//! Differential: the bytecode engine (`vm::Engine` on a compiled, verified program) against the
+//! reference interpreter (`ir::reference::Reference`), on every example and corpus file, tick by
+//! tick, on a simple joint plant with pseudo-random sensor values fed to both. Every joint
+//! command, the phase, `finished` and the held counters must agree at every tick.
+
+use crate::support::*;
+use mdlc::bc::compile::compile;
+use mdlc::bc::load::verify;
+use mdlc::bc::Verified;
+use mdlc::driver::Options;
+use mdlc::ir::reference::Reference;
+use mdlc::ir::Motion;
+use mdlc::robot::Robot;
+use mdlc::vm::{Commands, Config, Engine, Sensors, CYCLE};
+use std::path::Path;
+
+/// Deterministic pseudo-random numbers (xorshift64).
+struct XorShift(u64);
+
+impl XorShift {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+
+    /// Uniform in [0, 1).
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// True once in `n` draws on average.
+    fn one_in(&mut self, n: u64) -> bool {
+        self.next() % n == 0
+    }
+}
+
+/// How the sensors misbehave.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Noise {
+    /// A clock of whole cycles from 0, finite sensor values in their declared ranges, the
+    /// measured angles exactly the plant's.
+    Clean,
+    /// A clock from a random start that skips cycles, stalls, goes backwards or is NaN; sensors
+    /// and measured angles that are sometimes NaN or infinite.
+    Hostile,
+}
+
+struct Behavior {
+    name: String,
+    robot: Robot,
+    motion: Motion,
+}
+
+fn robot_for(path: &Path) -> Robot {
+    let name = if path.to_string_lossy().contains("/r4/") { "nao4" } else { "nao" };
+    Robot::builtin(name).expect("a built-in robot")
+}
+
+/// Every example and corpus file, lowered (each must check without errors).
+fn behaviors() -> Vec<Behavior> {
+    let mut paths = files(&root().join("examples"), &["xml", "step"]);
+    paths.extend(files(&shared().join("corpus/fcpcodebase"), &["xml"]));
+    assert!(paths.len() >= 26, "7 examples and 19 corpus files, found {}", paths.len());
+    paths
+        .into_iter()
+        .map(|path| {
+            let robot = robot_for(&path);
+            let checked = check_file(&path, &robot, &Options::default());
+            assert!(
+                !checked.diags.iter().any(|d| d.is_error()),
+                "{}:\n{}",
+                path.display(),
+                render(&rel(&path), &checked.src, &checked.diags)
+            );
+            let motion = checked.motion.expect("a motion");
+            Behavior { name: rel(&path), robot, motion }
+        })
+        .collect()
+}
+
+fn find<'a>(all: &'a [Behavior], name: &str) -> &'a Behavior {
+    all.iter().find(|b| b.name.ends_with(name)).unwrap_or_else(|| panic!("no behavior {name}"))
+}
+
+fn verified(motion: &Motion, robot: &Robot, name: &str) -> Verified {
+    let Ok(v) = verify(compile(motion, robot)) else { panic!("{name}: the compiled program does not verify") };
+    v
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * b.abs() + 1e-9
+}
+
+/// The first disagreement between the reference's commands and the engine's, if any.
+fn disagreement(robot: &Robot, want: &Commands, got: &Commands) -> Option<String> {
+    if want.phase != got.phase || want.finished != got.finished {
+        return Some(format!(
+            "phase/finished: reference {}/{}, engine {}/{}",
+            want.phase, want.finished, got.phase, got.finished
+        ));
+    }
+    if want.joints.len() != got.joints.len() {
+        return Some(format!("{} joints in the reference, {} in the engine", want.joints.len(), got.joints.len()));
+    }
+    for (j, (w, g)) in want.joints.iter().zip(&got.joints).enumerate() {
+        let same = w.active == g.active && close(g.target, w.target) && close(g.velocity, w.velocity) && close(g.command, w.command);
+        if !same {
+            return Some(format!("joint {} ({}): reference {w:?}, engine {g:?}", j, robot.joints[j].name));
+        }
+    }
+    if want.held != got.held {
+        return Some(format!("held: reference {:?}, engine {:?}", want.held, got.held));
+    }
+    None
+}
+
+/// Runs `main` (after `prep`) in both for `seconds` of ticks; the first disagreement, if any.
+fn compare(
+    name: &str,
+    robot: &Robot,
+    main: &Motion,
+    prep: Option<&Motion>,
+    config: Config,
+    noise: Noise,
+    seconds: f64,
+) -> Option<String> {
+    let mut reference = Reference::new(main, robot, prep, config.clone());
+    let program = verified(main, robot, name);
+    // The engine reads sensors in `Program::sensors` order, the reference in the robot's.
+    let order: Vec<usize> = program
+        .program()
+        .sensors
+        .iter()
+        .map(|s| robot.sensors.iter().position(|d| d.name == *s).unwrap_or_else(|| panic!("{name}: unknown sensor {s}")))
+        .collect();
+    let mut engine = Engine::new(program, prep.map(|p| verified(p, robot, name)), config);
+
+    let seed = name.bytes().fold(0x9e37_79b9_7f4a_7c15u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3));
+    let mut rng = XorShift(seed | 1);
+    let mut q: Vec<f64> = robot.joints.iter().map(|j| 0.0f64.clamp(j.min, j.max)).collect();
+    let mut time = match noise {
+        Noise::Clean => 0.0,
+        Noise::Hostile => rng.range(0.0, 1000.0),
+    };
+    let ticks = (seconds / CYCLE).round() as usize;
+    for k in 0..ticks {
+        let mut server_time = time;
+        let mut sensors: Vec<f64> = robot.sensors.iter().map(|s| rng.range(s.min, s.max)).collect();
+        let mut joints = q.clone();
+        if noise == Noise::Hostile {
+            if rng.one_in(20) {
+                server_time = f64::NAN;
+            } else if rng.one_in(20) {
+                server_time = time - rng.range(0.0, 0.1);
+            }
+            for v in sensors.iter_mut().chain(joints.iter_mut()) {
+                if rng.one_in(40) {
+                    *v = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][(rng.next() % 3) as usize];
+                }
+            }
+        }
+        let for_reference = Sensors { time: server_time, joints: joints.clone(), sensors: sensors.clone() };
+        let for_engine = Sensors { time: server_time, joints, sensors: order.iter().map(|&i| sensors[i]).collect() };
+        let want = reference.tick(&for_reference);
+        let got = engine.tick(&for_engine);
+        if let Some(d) = disagreement(robot, &want, got) {
+            return Some(format!("{name} ({noise:?}), tick {k}, server time {server_time}: {d}"));
+        }
+        // The plant: each active joint follows its velocity command within its range and speed.
+        for ((angle, c), joint) in q.iter_mut().zip(&want.joints).zip(&robot.joints) {
+            if c.active {
+                let omega = c.command.clamp(-joint.max_speed, joint.max_speed);
+                *angle = (*angle + omega * CYCLE).clamp(joint.min, joint.max);
+            }
+        }
+        time += match noise {
+            Noise::Clean => CYCLE,
+            Noise::Hostile if rng.one_in(10) => CYCLE * (1 + rng.next() % 3) as f64,
+            Noise::Hostile if rng.one_in(30) => 0.0,
+            Noise::Hostile => CYCLE,
+        };
+    }
+    None
+}
+
+fn assert_none(failures: Vec<String>) {
+    assert!(failures.is_empty(), "{} disagreement(s):\n{}", failures.len(), failures.join("\n"));
+}
+
+#[test]
+fn the_engine_agrees_with_the_reference_on_every_example_and_corpus_file() {
+    let all = behaviors();
+    let failures = all
+        .iter()
+        .filter_map(|b| compare(&b.name, &b.robot, &b.motion, None, Config::default(), Noise::Clean, 6.0))
+        .collect();
+    assert_none(failures);
+}
+
+#[test]
+fn the_engine_agrees_with_the_reference_on_hostile_sensors_and_clocks() {
+    let all = behaviors();
+    let failures = all
+        .iter()
+        .filter_map(|b| compare(&b.name, &b.robot, &b.motion, None, Config::default(), Noise::Hostile, 6.0))
+        .collect();
+    assert_none(failures);
+}
+
+#[test]
+fn the_engine_agrees_with_the_reference_under_repeat_and_duration_limits() {
+    let all = behaviors();
+    let configs = [
+        Config { repeat: Some(2), ..Config::default() },
+        Config { repeat: Some(3), duration: Some(1.5), ..Config::default() },
+        Config { duration: Some(0.7), step_timeout: 0.5, ..Config::default() },
+    ];
+    let mut failures = Vec::new();
+    for b in &all {
+        for (i, config) in configs.iter().enumerate() {
+            let name = format!("{} [config {i}]", b.name);
+            failures.extend(compare(&name, &b.robot, &b.motion, None, config.clone(), Noise::Clean, 5.0));
+        }
+    }
+    assert_none(failures);
+}
+
+#[test]
+fn the_engine_agrees_with_the_reference_after_a_preparation_behavior() {
+    let all = behaviors();
+    let pairs = [
+        ("examples/kick.xml", "examples/thesis/example1.xml"),
+        ("examples/gaits/pfs_forward_walk.xml", "examples/thesis/bend_stretch.step"),
+        ("examples/thesis/example2.xml", "examples/kick.xml"),
+        ("r0/Kick_Motion.xml", "r0/Get_Up_Front.xml"),
+    ];
+    let mut failures = Vec::new();
+    for (main, prep) in pairs {
+        let (m, p) = (find(&all, main), find(&all, prep));
+        let name = format!("{} after {}", m.name, p.name);
+        for noise in [Noise::Clean, Noise::Hostile] {
+            let config = Config { repeat: Some(2), ..Config::default() };
+            failures.extend(compare(&name, &m.robot, &m.motion, Some(&p.motion), config, noise, 8.0));
+        }
+    }
+    assert_none(failures);
+}
