@@ -9,6 +9,7 @@ pub mod check;
 pub mod eval;
 pub mod interval;
 pub mod pretty;
+pub mod reference;
 
 use crate::span::Span;
 
