@@ -11,3 +11,5 @@ pub mod driver;
 pub mod bc;
 pub mod math;
 pub mod vm;
+pub mod offline;
+pub mod plot;

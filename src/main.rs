@@ -56,12 +56,87 @@ enum Command {
         #[arg(long)]
         deny_warnings: bool,
     },
+    /// Compile a behavior to a bytecode file (`.mdlb`), after checking it.
+    ///
+    /// Examples:
+    ///   mdlc build kick.xml                 # writes kick.mdlb
+    ///   mdlc build walk.xml -o walk.mdlb --param A1=50
+    #[command(verbatim_doc_comment)]
+    Build {
+        #[command(flatten)]
+        input: Input,
+        /// Where to write the bytecode (default: FILE with the extension `.mdlb`).
+        #[arg(short, long, value_name = "FILE")]
+        output: Option<String>,
+    },
+    /// Print the bytecode of a behavior (compiled from source, or read from a `.mdlb` file).
+    Disasm {
+        #[command(flatten)]
+        input: Input,
+    },
+    /// Run a behavior offline on an ideal joint plant and write its target and actual angles.
+    ///
+    /// Each joint turns at the engine's velocity command within its range and maximum speed,
+    /// starting from the zero pose; sensors read zero. Without --duration the run stops when the
+    /// behavior finishes (at most 10 s).
+    ///
+    /// Examples:
+    ///   mdlc trace kick.xml --svg kick.svg
+    ///   mdlc trace walk.xml --duration 3 --csv walk.csv --svg walk.svg
+    #[command(verbatim_doc_comment)]
+    Trace {
+        #[command(flatten)]
+        input: Input,
+        /// Seconds of behavior time to run.
+        #[arg(long, value_name = "S", value_parser = parse_seconds)]
+        duration: Option<f64>,
+        /// How many times to run the behavior (a periodic one repeats until --duration).
+        #[arg(long, value_name = "N")]
+        repeat: Option<u32>,
+        /// Write every tick as CSV (time, and per active joint target, actual angle, command).
+        #[arg(long, value_name = "FILE")]
+        csv: Option<String>,
+        /// Draw target and actual angle per joint as an SVG figure.
+        #[arg(long, value_name = "FILE")]
+        svg: Option<String>,
+    },
     /// Show a robot model: joint ids, names, ranges, speeds and the sensors expressions may read.
     Robot {
         /// A built-in name (nao, nao0..nao4, t1, k1) or a robot TOML file.
         #[arg(default_value = "nao")]
         robot: String,
     },
+}
+
+/// A behavior file and how to read it (shared by build, disasm and trace).
+#[derive(clap::Args)]
+struct Input {
+    /// A behavior (`.xml`, `.step`, or a compiled `.mdlb`); `-` reads standard input.
+    #[arg(value_name = "FILE")]
+    file: String,
+    /// Robot model: a built-in name (nao, nao0..nao4, t1, k1) or a robot TOML file.
+    #[arg(long, default_value = "nao", value_name = "ROBOT")]
+    robot: String,
+    /// Force the language instead of detecting it.
+    #[arg(long, value_enum)]
+    lang: Option<LangArg>,
+    /// Force the slot dialect instead of detecting it.
+    #[arg(long, value_enum)]
+    dialect: Option<DialectArg>,
+    /// Give a parameter a value: `NAME=VALUE` for `$NAME`, `3=VALUE` or `p3=VALUE` for `p3`.
+    #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_param)]
+    params: Vec<Given>,
+}
+
+impl Input {
+    fn source(self) -> Result<cli::Source, i32> {
+        let robot = cli::load_robot(&self.robot).map_err(|e| {
+            report(&e);
+            exit::USAGE
+        })?;
+        let options = mdlc::driver::Options { lang: self.lang.map(LangArg::lang), dialect: self.dialect.map(DialectArg::dialect), params: self.params };
+        cli::Source::read(&self.file, robot, options)
+    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -80,6 +155,32 @@ enum DialectArg {
     Seed,
     /// FCPCodebase: delta in s, FCP joint ids, linear interpolation
     Fcp,
+}
+
+impl LangArg {
+    fn lang(self) -> Lang {
+        match self {
+            LangArg::Step => Lang::Step,
+            LangArg::Slot => Lang::Slot,
+            LangArg::Fourier => Lang::Fourier,
+        }
+    }
+}
+
+impl DialectArg {
+    fn dialect(self) -> Dialect {
+        match self {
+            DialectArg::Seed => Dialect::Seed,
+            DialectArg::Fcp => Dialect::Fcp,
+        }
+    }
+}
+
+fn parse_seconds(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 24.0 * 3600.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a duration in seconds (a positive number, at most a day)")),
+    }
 }
 
 fn parse_param(s: &str) -> Result<Given, String> {
@@ -106,16 +207,7 @@ fn main() {
         Command::Check { files, robot, lang, dialect, params, format, color, deny_warnings } => {
             match cli::load_robot(&robot) {
                 Ok(robot) => {
-                    let lang = lang.map(|l| match l {
-                        LangArg::Step => Lang::Step,
-                        LangArg::Slot => Lang::Slot,
-                        LangArg::Fourier => Lang::Fourier,
-                    });
-                    let dialect = dialect.map(|d| match d {
-                        DialectArg::Seed => Dialect::Seed,
-                        DialectArg::Fcp => Dialect::Fcp,
-                    });
-                    let options = mdlc::driver::Options { lang, dialect, params };
+                    let options = mdlc::driver::Options { lang: lang.map(LangArg::lang), dialect: dialect.map(DialectArg::dialect), params };
                     cli::check::run(cli::check::Args { files, robot, options, format, color, deny_warnings })
                 }
                 Err(e) => {
@@ -124,6 +216,18 @@ fn main() {
                 }
             }
         }
+        Command::Build { input, output } => match input.source() {
+            Ok(source) => cli::build::run(&source, output.as_deref()),
+            Err(code) => code,
+        },
+        Command::Disasm { input } => match input.source() {
+            Ok(source) => cli::disasm::run(&source),
+            Err(code) => code,
+        },
+        Command::Trace { input, duration, repeat, csv, svg } => match input.source() {
+            Ok(source) => cli::trace::run(&source, &cli::trace::Args { duration, repeat, csv, svg }),
+            Err(code) => code,
+        },
         Command::Robot { robot } => match cli::load_robot(&robot) {
             Ok(r) => cli::robot::run(&r),
             Err(e) => {

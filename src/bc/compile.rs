@@ -217,7 +217,8 @@ impl<'a> Compiler<'a> {
             let op = Op::Step { joint, from: self.reg(from)?, to: self.reg(to)?, tol: self.reg(tol)?, gain: self.reg(gain)? };
             self.tick.ops.push((op, t.span));
         }
-        Ok((PhaseKind::Steps, constant(f64::INFINITY), Some(substeps)))
+        // A steps phase has no duration (it ends by convergence or the timeout); the register is unread.
+        Ok((PhaseKind::Steps, constant(0.0), Some(substeps)))
     }
 
     fn periodic(&mut self, p: &ir::Periodic) -> Result<(PhaseKind, Val, Option<Val>), String> {

@@ -53,7 +53,7 @@ pub struct Phase {
     pub init: Range<u32>,
     pub tick: Range<u32>,
     /// Written by the init block: the slot's duration (s), the periodic cycle (s), or the wait's
-    /// cycle count.
+    /// cycle count. Unread in a steps phase, which ends by convergence or the step timeout.
     pub duration: Reg,
     /// Written by the init block (steps only): the number of sub-steps N.
     pub substeps: Option<Reg>,

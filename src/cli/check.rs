@@ -32,11 +32,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> i32 {
-    let color = match args.color {
-        Color::Always => true,
-        Color::Never => false,
-        Color::Auto => std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty()),
-    };
+    let color = stderr_color(args.color);
     let render = RenderOptions { color, ..RenderOptions::default() };
     let (mut errors, mut warnings, mut unreadable) = (0usize, 0usize, 0usize);
     let stdout = std::io::stdout();
@@ -79,7 +75,18 @@ pub fn run(args: Args) -> i32 {
     }
 }
 
-fn read(name: &str) -> std::io::Result<Vec<u8>> {
+/// Whether diagnostics on standard error are colored.
+pub fn stderr_color(choice: Color) -> bool {
+    match choice {
+        Color::Always => true,
+        Color::Never => false,
+        Color::Auto => std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty()),
+    }
+}
+
+/// Reads a file, or standard input for `-`, up to one byte past the size limit (the parser
+/// refuses larger files; reading them whole would cost memory for nothing).
+pub fn read(name: &str) -> std::io::Result<Vec<u8>> {
     let limit = mdlc::syntax::MAX_FILE_BYTES as u64 + 1;
     let mut bytes = Vec::new();
     if name == "-" {

@@ -146,6 +146,11 @@ impl Engine {
         }
     }
 
+    /// The commands of the last tick (all joints inactive before the first).
+    pub fn commands(&self) -> &Commands {
+        &self.commands
+    }
+
     /// One cycle: reads the sensors, advances the behavior, returns the commands.
     pub fn tick(&mut self, sensors: &Sensors) -> &Commands {
         let measured = |j: usize| sensors.joints.get(j).copied().unwrap_or(f64::NAN);

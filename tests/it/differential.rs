@@ -89,8 +89,8 @@ fn find<'a>(all: &'a [Behavior], name: &str) -> &'a Behavior {
 }
 
 fn verified(motion: &Motion, robot: &Robot, name: &str) -> Verified {
-    let Ok(v) = verify(compile(motion, robot)) else { panic!("{name}: the compiled program does not verify") };
-    v
+    let program = compile(motion, robot).unwrap_or_else(|e| panic!("{name}: does not compile: {e}"));
+    verify(program).unwrap_or_else(|e| panic!("{name}: the compiled program does not verify: {e}"))
 }
 
 fn close(a: f64, b: f64) -> bool {

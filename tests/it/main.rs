@@ -3,6 +3,7 @@
 mod cli;
 mod compiled;
 mod corpus;
+mod differential;
 mod docs;
 mod examples;
 mod fixtures;
