@@ -59,6 +59,31 @@ pub fn compile(m: &Motion, robot: &Robot) -> Result<Program, String> {
     c.finish()
 }
 
+/// Compiles one expression on its own, for tools and benchmarks that run the interpreter on a
+/// single formula: a program of one periodic phase, no joints commanded, whose init block
+/// computes what depends only on parameters and whose tick block computes the rest. Returns the
+/// program and the register that holds the value after both blocks ran; `t` is `r0`.
+pub fn compile_expression(e: &Expr, params: &[ir::Param], robot: &Robot) -> Result<(Program, Reg), String> {
+    let m = Motion {
+        robot: robot.name.clone(),
+        params: params.to_vec(),
+        phases: Vec::new(),
+        limits: ir::LimitPolicy::Reject,
+        span: e.span,
+    };
+    let mut c = Compiler::new(&m, robot);
+    let value = c.expr(e, Ctx::Tick)?;
+    let one = c.reg(constant(1.0))?;
+    c.reg(value)?;
+    let (init, tick) = (std::mem::take(&mut c.init), std::mem::take(&mut c.tick));
+    let (init, tick) = (c.append(init)?, c.append(tick)?);
+    c.max_temps = c.temps.len();
+    c.phases.push(Phase { kind: PhaseKind::Periodic, init, tick, duration: one, substeps: None });
+    index(1 + c.inputs.len() + c.consts.len() + c.max_temps, "register")?;
+    let result = c.physical(value);
+    Ok((c.finish()?, result))
+}
+
 /// Where a value is while compiling.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 enum Val {
@@ -458,20 +483,23 @@ impl<'a> Compiler<'a> {
         Ok(pc(start)?..pc(self.code.len())?)
     }
 
+    /// The register `v` lands in once the layout is fixed (every value `reg` has seen; the
+    /// register count was checked to fit by then).
+    fn physical(&self, v: Val) -> Reg {
+        let first_temp = 1 + self.inputs.len() + self.consts.len();
+        match v {
+            Val::Time => 0,
+            Val::Input(i) => 1 + i,
+            Val::Const(bits) => (1 + self.inputs.len()) as Reg + self.const_index[&bits],
+            Val::Temp(k) => first_temp as Reg + k,
+        }
+    }
+
     /// Lays out the registers and renumbers every operand.
     fn finish(self) -> Result<Program, String> {
         let first_temp = 1 + self.inputs.len() + self.consts.len();
         let registers = index(first_temp + self.max_temps, "register")?;
-        let phys: Vec<Reg> = self
-            .vals
-            .iter()
-            .map(|v| match *v {
-                Val::Time => 0,
-                Val::Input(i) => 1 + i,
-                Val::Const(bits) => (1 + self.inputs.len()) as Reg + self.const_index[&bits],
-                Val::Temp(k) => first_temp as Reg + k,
-            })
-            .collect();
+        let phys: Vec<Reg> = self.vals.iter().map(|&v| self.physical(v)).collect();
         let at = |r: Reg| phys[r as usize];
         let code = self.code.into_iter().map(|op| map_regs(op, at)).collect();
         let phases = self

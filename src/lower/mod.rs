@@ -44,6 +44,16 @@ pub fn lower(file: &ast::File, robot: &Robot, given: &[Given], diags: &mut Vec<D
     Motion { robot: robot.name.clone(), params: cx.params, phases, limits, span }
 }
 
+/// Lowers one expression on its own (tools and benchmarks): variables resolve against `robot`,
+/// parameters take their values from `given` and are numbered in order of first use. Errors are
+/// in `diags`.
+pub fn expression(e: &ast::Expr, robot: &Robot, given: &[Given], diags: &mut Vec<Diag>) -> (Option<Expr>, Vec<ir::Param>) {
+    let mut cx = Lower { robot, given, params: Vec::new(), reported: Vec::new(), diags };
+    let lowered = cx.expr(e);
+    cx.report_missing_params();
+    (lowered, cx.params)
+}
+
 struct Lower<'a> {
     robot: &'a Robot,
     given: &'a [Given],
