@@ -1,6 +1,7 @@
 //! The docs stay true to the code: every diagnostic code the sources can emit is documented in
 //! docs/diagnostics.md and has a fail fixture named after it, and the docs list no code that
-//! does not exist.
+//! does not exist; docs/bytecode.md documents every instruction (opcode, function id, mnemonic),
+//! every section of the file and every `LoadError` of the verifier, and nothing the code lacks.
 
 use crate::support::*;
 use std::collections::BTreeSet;
@@ -61,4 +62,194 @@ fn every_code_has_a_fail_fixture_named_after_it() {
         .filter(|c| !fixtures.contains(c.rsplit("::").next().unwrap()))
         .collect();
     assert!(missing.is_empty(), "codes without a fail fixture: {missing:?}");
+}
+
+// ---- docs/bytecode.md: every instruction, section and load error of the code is documented
+
+use mdlc::bc::disasm::disasm;
+use mdlc::bc::encode::{encode, HEADER_LEN, OP_LEN, SECTIONS, SECTION_ENTRY_LEN};
+use mdlc::bc::{Func1, Func2, JointInfo, Op, Phase, PhaseKind, Program};
+
+fn bytecode_md() -> String {
+    std::fs::read_to_string(root().join("docs/bytecode.md")).unwrap()
+}
+
+/// The text under the Markdown heading `heading` (`"### Instructions"`), up to the next heading
+/// of the same or a higher level.
+fn part<'a>(doc: &'a str, heading: &str) -> &'a str {
+    let level = heading.chars().take_while(|&c| c == '#').count();
+    let start = doc.find(&format!("\n{heading}\n")).unwrap_or_else(|| panic!("docs/bytecode.md has no `{heading}`")) + 1;
+    let body = &doc[start + heading.len()..];
+    let end = body
+        .match_indices('\n')
+        .map(|(i, _)| i + 1)
+        .find(|&i| {
+            let hashes = body[i..].chars().take_while(|&c| c == '#').count();
+            (1..=level).contains(&hashes) && body[i + hashes..].starts_with(' ')
+        })
+        .unwrap_or(body.len());
+    &body[..end]
+}
+
+/// The trimmed cells of every table row in `text` whose first cell is a number.
+fn numbered_rows(text: &str) -> Vec<Vec<String>> {
+    text.lines()
+        .filter_map(|l| l.trim().strip_prefix('|')?.strip_suffix('|'))
+        .map(|l| l.split('|').map(|c| c.trim().to_string()).collect::<Vec<_>>())
+        .filter(|cells| cells[0].parse::<u32>().is_ok())
+        .collect()
+}
+
+/// Does not compile when `Op` gains a variant, until `every_op` makes one of it.
+fn exhaustive(op: &Op) {
+    match op {
+        Op::Mov { .. }
+        | Op::Neg { .. }
+        | Op::Add { .. }
+        | Op::Sub { .. }
+        | Op::Mul { .. }
+        | Op::Div { .. }
+        | Op::Pow { .. }
+        | Op::Call1 { .. }
+        | Op::Call2 { .. }
+        | Op::Clamp { .. }
+        | Op::FourierTerm { .. }
+        | Op::SineInterp { .. }
+        | Op::LinearInterp { .. }
+        | Op::Emit { .. }
+        | Op::Step { .. } => {}
+    }
+}
+
+/// One of every instruction, `Call1` and `Call2` once per function.
+fn every_op() -> Vec<Op> {
+    let mut ops = vec![
+        Op::Mov { dst: 1, a: 2 },
+        Op::Neg { dst: 1, a: 2 },
+        Op::Add { dst: 1, a: 2, b: 3 },
+        Op::Sub { dst: 1, a: 2, b: 3 },
+        Op::Mul { dst: 1, a: 2, b: 3 },
+        Op::Div { dst: 1, a: 2, b: 3 },
+        Op::Pow { dst: 1, a: 2, b: 3 },
+        Op::Clamp { dst: 1, x: 2, lo: 3, hi: 4 },
+        Op::FourierTerm { pos: 1, vel: 2, amp: 3, omega: 4, phase: 5, offset: 6 },
+        Op::SineInterp { pos: 1, vel: 2, from: 3, to: 4, phasei: 5, phasef: 6, duration: 7 },
+        Op::LinearInterp { pos: 1, vel: 2, from: 3, to: 4, duration: 5 },
+        Op::Emit { joint: 0, pos: 1, vel: 2, kp: 3, ki: 4, kd: 5 },
+        Op::Step { joint: 0, from: 1, to: 2, tol: 3, gain: 4 },
+    ];
+    ops.extend(Func1::ALL.map(|f| Op::Call1 { f, dst: 1, a: 2 }));
+    ops.extend(Func2::ALL.map(|f| Op::Call2 { f, dst: 1, a: 2, b: 3 }));
+    ops.iter().for_each(exhaustive);
+    ops
+}
+
+/// Each instruction as the code knows it: variant name, opcode and function byte as encoded,
+/// and the first word the disassembler prints for it.
+fn instructions() -> Vec<(String, u8, u8, String)> {
+    let code = every_op();
+    let n = code.len() as u32;
+    let p = Program {
+        robot: "nao".into(),
+        joints: vec![JointInfo { name: "HeadYaw".into(), min: -90.0, max: 90.0, max_speed: 300.0 }],
+        sensors: vec![],
+        params: vec![],
+        default_gains: [1.0, 0.0, 0.0],
+        inputs: vec![],
+        consts: vec![],
+        registers: 8,
+        code: code.clone(),
+        phases: vec![Phase { kind: PhaseKind::Slot { hold: true }, init: 0..0, tick: 0..n, duration: 1, substeps: None }],
+        spans: vec![],
+    };
+    let bytes = encode(&p);
+    let entry = HEADER_LEN + SECTION_ENTRY_LEN * SECTIONS.iter().position(|s| *s == "code").unwrap();
+    let code_at = u32::from_le_bytes(bytes[entry + 2..entry + 6].try_into().unwrap()) as usize;
+    // the code section: registers (u16), count (u32), then the records
+    let record = |pc: usize| &bytes[code_at + 6 + OP_LEN * pc..][..2];
+    let listing = disasm(&p, None);
+    let mnemonic = |pc: usize| {
+        listing
+            .lines()
+            .find_map(|l| {
+                let (at, rest) = l.trim_start().split_once(": ")?;
+                (at.parse::<usize>().ok()? == pc).then(|| rest.split_whitespace().next().unwrap().to_string())
+            })
+            .unwrap_or_else(|| panic!("no line for pc {pc} in\n{listing}"))
+    };
+    code.iter()
+        .enumerate()
+        .map(|(pc, op)| {
+            let debug = format!("{op:?}");
+            let variant = debug.split(|c: char| !c.is_alphanumeric()).next().unwrap().to_string();
+            (variant, record(pc)[0], record(pc)[1], mnemonic(pc))
+        })
+        .collect()
+}
+
+#[test]
+fn every_instruction_is_documented_with_its_opcode_function_id_and_mnemonic() {
+    let doc = bytecode_md();
+    let table = numbered_rows(part(&doc, "### Instructions"));
+    let functions = numbered_rows(part(&doc, "### Functions"));
+    let ops = instructions();
+    assert_eq!(ops.len(), 15 - 2 + Func1::ALL.len() + Func2::ALL.len());
+    for (variant, opcode, func, mnemonic) in &ops {
+        let row = table
+            .iter()
+            .find(|r| r[0] == opcode.to_string())
+            .unwrap_or_else(|| panic!("docs/bytecode.md, Instructions: no row for opcode {opcode} (`{variant}`)"));
+        assert!(row.contains(&format!("`{variant}`")), "opcode {opcode} is `{variant}`, the docs say {row:?}");
+        if matches!(variant.as_str(), "Call1" | "Call2") {
+            let documented = functions.iter().any(|r| r[..3] == [opcode.to_string(), func.to_string(), format!("`{mnemonic}`")]);
+            assert!(documented, "docs/bytecode.md, Functions: no row `| {opcode} | {func} | `{mnemonic}` |`");
+        } else {
+            let shown = row.iter().any(|c| c.starts_with(&format!("`{mnemonic} ")) || *c == format!("`{mnemonic}`"));
+            assert!(shown, "opcode {opcode} disassembles as `{mnemonic}`, the docs say {row:?}");
+        }
+        assert!(doc.contains(&format!("`{mnemonic}")), "`{mnemonic}` is not in docs/bytecode.md");
+    }
+    // and the docs list no opcode or function the code does not have
+    let opcodes: BTreeSet<String> = ops.iter().map(|o| o.1.to_string()).collect();
+    let documented: BTreeSet<String> = table.iter().map(|r| r[0].clone()).collect();
+    assert_eq!(documented, opcodes, "the opcodes of docs/bytecode.md, Instructions");
+    let calls = ops.iter().filter(|o| o.0.starts_with("Call")).count();
+    assert_eq!(functions.len(), calls, "docs/bytecode.md, Functions has {} rows for {calls} functions", functions.len());
+}
+
+#[test]
+fn every_section_of_the_format_is_documented_with_its_id() {
+    let doc = bytecode_md();
+    let rows = numbered_rows(part(&doc, "### Sections"));
+    let documented: Vec<(String, String)> = rows.iter().map(|r| (r[0].clone(), r[1].clone())).collect();
+    let sections: Vec<(String, String)> = SECTIONS.iter().enumerate().map(|(i, s)| ((i + 1).to_string(), format!("`{s}`"))).collect();
+    assert_eq!(documented, sections, "docs/bytecode.md, Sections");
+}
+
+/// The variants of `LoadError`, read from its definition in src/bc/load.rs.
+fn load_error_variants() -> BTreeSet<String> {
+    let src = std::fs::read_to_string(root().join("src/bc/load.rs")).unwrap();
+    let start = src.find("pub enum LoadError {").expect("LoadError is defined in src/bc/load.rs");
+    let body = &src[start..];
+    let body = &body[body.find('{').unwrap() + 1..body.find("\n}").unwrap()];
+    body.lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with("//"))
+        .map(|l| l.split(|c: char| !c.is_alphanumeric()).next().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn the_verifier_table_names_every_load_error_and_no_other() {
+    let variants = load_error_variants();
+    assert!(variants.len() >= 30 && variants.contains("BadMagic") && variants.contains("SpanReversed"), "{variants:?}");
+    let doc = bytecode_md();
+    let documented: BTreeSet<String> = numbered_rows(part(&doc, "## The verifier"))
+        .iter()
+        .map(|r| r.last().unwrap().trim_matches('`').to_string())
+        .collect();
+    let missing: Vec<_> = variants.difference(&documented).collect();
+    let stale: Vec<_> = documented.difference(&variants).collect();
+    assert!(missing.is_empty(), "LoadError variants without a rule in docs/bytecode.md, The verifier: {missing:?}");
+    assert!(stale.is_empty(), "docs/bytecode.md, The verifier names errors that LoadError does not have: {stale:?}");
 }
