@@ -21,7 +21,7 @@
 //! | oscillator | `pos = vel = 0`, one `FourierTerm` per term with ω = 2π/T in its own register, then `Emit` with the joint's gains |
 //!
 //! Gains not written are the robot's defaults, as constants. A steps phase has no duration of its
-//! own (the engine's timeout ends it), so its duration register holds +∞.
+//! own (it ends by convergence or the engine's timeout), so its duration register holds 0, unread.
 //!
 //! # Expressions
 //! Lowered bottom-up: `t` is `r0` (the look-ahead time s of docs/semantics.md), each sensor,
@@ -517,7 +517,8 @@ impl<'a> Compiler<'a> {
                 .map(|j| JointInfo { name: j.name.clone(), min: j.min, max: j.max, max_speed: j.max_speed })
                 .collect(),
             sensors: self.robot.sensors.iter().map(|s| s.name.clone()).collect(),
-            params: self.m.params.iter().map(|p| (p.name.clone(), p.value.unwrap_or(f64::NAN))).collect(),
+            // A parameter used without a value was refused in `expr`; an unused one is never read.
+            params: self.m.params.iter().map(|p| (p.name.clone(), p.value.unwrap_or(0.0))).collect(),
             default_gains: [g.kp, g.ki, g.kd],
             inputs: self.inputs,
             consts: self.consts,

@@ -516,7 +516,7 @@ fn phase_code_ranges_are_in_bounds_forwards_and_disjoint() {
     p.phases[4].tick = 19..25;
     assert_eq!(rejected(p), LoadError::PhaseRange { phase: 4, block: "tick", start: 19, end: 25, code: 24 });
     let mut p = sample();
-    p.phases[0].init = 1..0;
+    p.phases[0].init = std::ops::Range { start: 1, end: 0 };
     let e = rejected(p);
     assert!(matches!(e, LoadError::PhaseRange { phase: 0, block: "init", .. }), "{e}");
     assert!(e.to_string().contains("backwards"), "{e}");

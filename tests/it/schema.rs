@@ -39,7 +39,7 @@ fn with_nao_entities(src: &str) -> String {
         return format!("{}<!DOCTYPE behavior [{decls}]>{}", &src[..at], &src[at..]);
     };
     let rest = &src[doctype..];
-    let open = rest.find('[').filter(|&i| rest.find('>').map_or(true, |gt| i < gt));
+    let open = rest.find('[').filter(|&i| rest.find('>').is_none_or(|gt| i < gt));
     match open {
         Some(open) => {
             let close = rest[open..]
