@@ -13,3 +13,4 @@ pub mod math;
 pub mod vm;
 pub mod offline;
 pub mod plot;
+pub mod server;

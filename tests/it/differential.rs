@@ -57,9 +57,15 @@ struct Behavior {
     motion: Motion,
 }
 
+/// The robot an example's header names (`robot: t1`), else the NAO (type 4 for the r4 corpus).
 fn robot_for(path: &Path) -> Robot {
-    let name = if path.to_string_lossy().contains("/r4/") { "nao4" } else { "nao" };
-    Robot::builtin(name).expect("a built-in robot")
+    let src = std::fs::read_to_string(path).unwrap_or_default();
+    let name = match expectation(&src).and_then(|e| e.robot) {
+        Some(r) => r,
+        None if path.to_string_lossy().contains("/r4/") => "nao4".to_string(),
+        None => "nao".to_string(),
+    };
+    Robot::builtin(&name).expect("a built-in robot")
 }
 
 /// Every example and corpus file, lowered (each must check without errors).

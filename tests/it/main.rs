@@ -10,4 +10,5 @@ mod fixtures;
 mod format;
 mod hostile;
 mod schema;
+mod server;
 mod support;
