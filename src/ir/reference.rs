@@ -4,46 +4,14 @@
 //! nothing with `vm::engine` but the types of `vm` (and `crate::math`, `Func::apply`): two
 //! independent implementations of one page.
 //!
-//! Readings of docs/semantics.md where the page leaves a choice (each is listed in the report
-//! that introduced this file, so the page can be made to say it):
-//! - Sensor values come in `Robot::sensors` order (the IR's `Sensor(i)`), not `Program::sensors`.
-//! - Time `t` in every expression is the look-ahead `s` of the running phase: `min(t + T, δ)` in
-//!   a slot, `t + T` in a periodic phase and a step sequence. What a phase evaluates once (δ, N,
-//!   a wait's count, the cycle) is evaluated at its first tick with time `s = T`.
-//! - Every time limit (slot δ, step timeout, periodic `repeat × cycle`, the `duration` limit)
-//!   ends at the first tick where `t + T ≥ limit`, compared exactly; a NaN limit never ends.
-//! - A wait `w n` ends at its k-th tick (k = 1, 2, ...) when `k ≥ n`: it lasts at least one tick.
-//! - A sub-step count N is `floor(N)` when finite and at least 1, else 1. A joint converged when
-//!   `|measured − sub-target| ≤ tolerance` with the unclamped sub-target; the check uses this
-//!   tick's measured angle and the sub-target emitted at this tick, and the next sub-step starts
-//!   at the next tick.
-//! - `finished` is set when the main behavior ended: its last phase of its last repetition (for
-//!   a periodic behavior, the phase end `t + T ≥ repeat × cycle`, so never without `repeat`), or
-//!   the `duration` limit. A preparation behavior runs once (one cycle if periodic); `Config`'s
-//!   repeat and duration apply to the main behavior only. `repeat = Some(0)` runs once.
-//! - A behavior without phases lasts one tick, holding.
-//! - NaN guard, per value: a target that is not finite is replaced by the joint's last emitted
-//!   target; a velocity that is not finite by its last emitted velocity; a command that is not
-//!   finite by its last emitted command (the PID state is then left as it was, and the gains are
-//!   not recorded). The joint's `held` counter grows by one on a tick where any was replaced. A
-//!   target is checked before it is clamped (an infinite target is held, not clamped).
-//! - The PID runs only for active joints; its state (integral, previous error) persists while a
-//!   joint is inactive, and D is 0 on a joint's first PID tick. An inactive joint reports its last
-//!   target, velocity 0 and command 0. Held joints use the gains of their last good command.
-//! - Anti-windup: "the output saturated" is judged on `Kp·e[n] + Ki·I[n−1] + Kd·D[n]` (the output
-//!   before integrating, so the test does not depend on its own result); when it exceeds the speed
-//!   limit with the sign of the error, I[n] = I[n−1]. Then I[n] is bounded so `|Ki·I[n]|` ≤ the
-//!   maximum speed.
-//! - Joints commanded by the preparation behavior stay active in the main one; after the end every
-//!   commanded joint is active and holds (the linear slot's "inactive" applies only while one runs).
-//! - `phase` is the index of the phase run at this tick in the running behavior; after the end, that
-//!   of the last phase run. A measured angle at the first tick that is not finite counts as 0.
-//! - The analytic velocity is not clamped to the joint's speed (only the command is).
+//! Where docs/semantics.md names a rule, the code below says which (the page is the spec; the
+//! readings this file first made were written into it). Sensor values come in `Robot::sensors`
+//! order (the IR's `Sensor(i)`), not `Program::sensors`.
 
 use super::eval::{eval, Env};
 use super::{Expr, Gains, Interp, Motion, Periodic, Phase, Slot, Steps};
 use crate::robot::Robot;
-use crate::vm::{Commands, Config, JointCommand, Sensors, CYCLE};
+use crate::vm::{Commands, Config, JointCommand, Sensors, CYCLE, TIME_EPS};
 
 /// The reference engine for one motion (after an optional preparation motion).
 pub struct Reference {
@@ -65,6 +33,17 @@ pub struct Reference {
     joints: Vec<JointState>,
     /// The phase reported (the last one run).
     shown_phase: usize,
+    /// The main behavior, periodic, has completed a gait cycle (Figure 6.1: it is finished).
+    cycled: bool,
+}
+
+/// "Time limits": a limit is reached at the first tick where `(t + T) + ε ≥ limit`, with
+/// ε = `TIME_EPS`; a limit that is NaN is reached at once, +∞ never.
+fn reached(s: f64, limit: f64) -> bool {
+    if limit.is_nan() {
+        return true;
+    }
+    s + TIME_EPS >= limit
 }
 
 struct Behavior {
@@ -154,6 +133,7 @@ impl Reference {
             main_start: None,
             joints: Vec::new(),
             shown_phase: 0,
+            cycled: false,
         }
     }
 
@@ -179,11 +159,11 @@ impl Reference {
             self.end_phase();
         }
         if let (Some(limit), Some(start), Stage::Main) = (self.config.duration, self.main_start, self.stage) {
-            if (now - start) + CYCLE >= limit {
+            if reached((now - start) + CYCLE, limit) {
                 self.stage = Stage::Done;
             }
         }
-        out.finished = self.stage == Stage::Done;
+        out.finished = self.stage == Stage::Done || self.cycled;
         out.held = self.joints.iter().map(|s| s.held).collect();
         out
     }
@@ -245,7 +225,11 @@ impl Reference {
         self.shown_phase = self.phase;
         let mut running = match self.running.take() {
             Some(r) => r,
-            None => Running { start: now, theta_i: measured.to_vec(), ticks: 0, init: self.start_phase(sensors) },
+            None => {
+                // θi: the measured angle, or the joint's last target where it is not finite.
+                let theta_i = measured.iter().zip(&self.joints).map(|(&m, st)| if m.is_finite() { m } else { st.target }).collect();
+                Running { start: now, theta_i, ticks: 0, init: self.start_phase(sensors) }
+            }
         };
         running.ticks = running.ticks.saturating_add(1);
         let t = now - running.start;
@@ -255,8 +239,10 @@ impl Reference {
         let ended = match (&b.motion.phases[self.phase], &mut running.init) {
             (Phase::Slot(slot), Init::Slot { delta }) => {
                 let delta = *delta;
-                // s = min(t + T, δ): every timed target is computed for the end of this cycle.
-                let s = crate::math::min(t + CYCLE, delta);
+                // A slot ends at the first tick where t + T reaches δ; every timed target is
+                // computed for the end of this cycle, s = t + T, and s = δ at that last tick.
+                let last = reached(t + CYCLE, delta);
+                let s = if last { delta } else { t + CYCLE };
                 let env = env(s);
                 if slot.interp == Interp::Linear {
                     // Joints the FCP slot does not name are inactive during it.
@@ -268,12 +254,13 @@ impl Reference {
                     let theta_f = eval(&mv.target, &env);
                     let (pos, vel) = match slot.interp {
                         Interp::Sine => sine(theta_i, theta_f, eval(&mv.phasei, &env), eval(&mv.phasef, &env), delta, s),
-                        Interp::Linear => linear(theta_i, theta_f, delta, t),
+                        Interp::Linear => linear(theta_i, theta_f, delta, s),
                     };
+                    // The last tick emits θf exactly (the formulas give it up to rounding).
+                    let pos = if last { theta_f } else { pos };
                     set(&mut drives, j, Drive::Move { pos, vel, gains: self.gains(&mv.gains, &env) });
                 }
-                // A slot ends at the first tick where t + T ≥ δ.
-                t + CYCLE >= delta
+                last
             }
             (Phase::Steps(Steps::Moves { targets, gain, .. }), Init::Steps { substeps, sub }) => {
                 let env = env(t + CYCLE);
@@ -284,10 +271,16 @@ impl Reference {
                     let j = st.joint as usize;
                     let theta_i = running.theta_i.get(j).copied().unwrap_or(f64::NAN);
                     let theta_t = eval(&st.angle, &env);
-                    // Sub-step j of N targets θi + (θt − θi)·j/N.
-                    let target = theta_i + (theta_t - theta_i) * f64::from(*sub) / f64::from(*substeps);
+                    // Sub-step j of N targets θi + (θt − θi)·j/N, exactly θt at j = N.
+                    let target = if *sub >= *substeps {
+                        theta_t
+                    } else {
+                        theta_i + (theta_t - theta_i) * (f64::from(*sub) / f64::from(*substeps))
+                    };
                     let tolerance = eval(&st.tolerance, &env);
-                    converged &= (measured.get(j).copied().unwrap_or(f64::NAN) - target).abs() <= tolerance;
+                    // Converged: within the tolerance of the sub-target as emitted (guarded, clamped).
+                    let emitted = self.emitted_target(j, target);
+                    converged &= (measured.get(j).copied().unwrap_or(f64::NAN) - emitted).abs() <= tolerance;
                     // Eq. 6.3, ω = γ(θtarget − θcurrent): a P controller with kp = γ.
                     set(&mut drives, j, Drive::Move { pos: target, vel: 0.0, gains: [gamma, 0.0, 0.0] });
                 }
@@ -296,9 +289,10 @@ impl Reference {
                     *sub += 1;
                 }
                 // The timeout (Table 6.1) ends a sequence that never converges.
-                last || t + CYCLE >= self.config.step_timeout
+                last || reached(t + CYCLE, self.config.step_timeout)
             }
-            (Phase::Steps(Steps::Wait { .. }), Init::Wait { cycles }) => f64::from(running.ticks) >= *cycles,
+            // A wait of n cycles ends at its k-th tick when k ≥ n (at once when n is NaN).
+            (Phase::Steps(Steps::Wait { .. }), Init::Wait { cycles }) => cycles.is_nan() || f64::from(running.ticks) >= *cycles,
             (Phase::Periodic(p), Init::Periodic { cycle }) => {
                 let s = t + CYCLE;
                 let env = env(s);
@@ -322,8 +316,12 @@ impl Reference {
                     Stage::Prep => Some(1),
                     _ => self.config.repeat.map(|n| n.max(1)),
                 };
-                // Continuous time; ends at the first tick where t + T ≥ repeat × cycle.
-                repeat.is_some_and(|n| t + CYCLE >= f64::from(n) * *cycle)
+                // The main behavior is finished once it has completed its first gait cycle.
+                if self.stage == Stage::Main && reached(s, *cycle) {
+                    self.cycled = true;
+                }
+                // Continuous time; ends at the first tick where t + T reaches repeat × cycle.
+                repeat.is_some_and(|n| reached(s, f64::from(n) * *cycle))
             }
             _ => unreachable!("a phase's init matches its kind"),
         };
@@ -339,7 +337,8 @@ impl Reference {
             Phase::Slot(Slot { duration, .. }) => Init::Slot { delta: eval(duration, &env) },
             Phase::Steps(Steps::Moves { substeps, .. }) => {
                 let n = substeps.as_ref().map_or(1.0, |n| eval(n, &env));
-                let substeps = if n.is_finite() && n >= 1.0 { n.min(f64::from(u32::MAX)).floor() as u32 } else { 1 };
+                // N = ⌊N⌋ when finite and at least 1 (at most 10⁹), else 1.
+                let substeps = if n.is_finite() && n >= 1.0 { n.min(1e9).floor() as u32 } else { 1 };
                 Init::Steps { substeps, sub: 1 }
             }
             Phase::Steps(Steps::Wait { cycles, .. }) => Init::Wait { cycles: eval(cycles, &env) },
@@ -386,12 +385,28 @@ impl Reference {
         }
     }
 
-    /// Clamps, guards and runs the PID for one joint.
+    /// The target joint `j` emits for `pos`: the last good target when `pos` is not finite, else
+    /// `pos` clamped to the joint's range.
+    fn emitted_target(&self, j: usize, pos: f64) -> f64 {
+        match (self.joints.get(j), self.limits.get(j)) {
+            (Some(state), _) if !pos.is_finite() => state.target,
+            (_, Some(l)) => crate::math::clamp(pos, l.min, l.max),
+            _ => pos,
+        }
+    }
+
+    /// Guards, clamps and runs the PID for one joint (docs/semantics.md, "Limits and undefined
+    /// values" and "PID").
     fn emit(&mut self, j: usize, drive: Drive, measured: f64) -> JointCommand {
         let limits = self.limits[j];
         let state = &mut self.joints[j];
         let (pos, vel, gains) = match drive {
             Drive::Inactive => {
+                // An inactive joint is not commanded; its PID starts afresh when it is again.
+                state.velocity = 0.0;
+                state.command = 0.0;
+                state.integral = 0.0;
+                state.error = None;
                 return JointCommand { active: false, target: state.target, velocity: 0.0, command: 0.0 };
             }
             Drive::Hold => (state.target, 0.0, state.gains),
@@ -400,52 +415,52 @@ impl Reference {
         state.commanded = true;
         let mut replaced = false;
 
-        // Targets are clamped to the joint's range; the velocity is 0 where the target is clamped.
-        // A value that is not finite is never emitted: the last good one is held.
-        let (target, velocity) = if pos.is_finite() {
-            let target = crate::math::clamp(pos, limits.min, limits.max);
-            (target, if target != pos { 0.0 } else { vel })
-        } else {
-            replaced = true;
-            (state.target, vel)
+        // A value that is not finite is never used: the last good one is held instead, value by
+        // value (the target, the velocity, each gain).
+        let mut good = |v: f64, last: f64| {
+            if v.is_finite() {
+                v
+            } else {
+                replaced = true;
+                last
+            }
         };
-        let velocity = if velocity.is_finite() {
-            velocity
-        } else {
-            replaced = true;
-            state.velocity
-        };
+        let pos = good(pos, state.target);
+        let vel = good(vel, state.velocity);
+        let gains = [good(gains[0], state.gains[0]), good(gains[1], state.gains[1]), good(gains[2], state.gains[2])];
+        // Then the target is clamped to the joint's range, with velocity 0 where it is clamped.
+        let target = crate::math::clamp(pos, limits.min, limits.max);
+        let velocity = if target != pos { 0.0 } else { vel };
         state.target = target;
         state.velocity = velocity;
+        state.gains = gains;
 
-        let (kp, ki, kd) = (gains[0], gains[1], gains[2]);
+        let [kp, ki, kd] = gains;
         // PID, eq. 5.8, T = 0.02 s, the error in rad and the output in rad/s.
         let vmax = limits.max_speed.to_radians();
         // e[n] = target − measured
         let e = (target - measured).to_radians();
-        // D[n] = (e[n] − e[n−1]) / T, 0 on the first tick (no derivative kick)
+        // D[n] = (e[n] − e[n−1]) / T, 0 on the joint's first active tick (no derivative kick)
         let d = state.error.map_or(0.0, |prev| (e - prev) / CYCLE);
-        // Anti-windup: the integral is not accumulated on a tick whose output (before
-        // integrating) saturates the speed limit in the direction of the error ...
+        // Anti-windup: the integral is not accumulated on a tick whose output before
+        // integrating is beyond the speed limit in the direction of the error ...
         let before = kp * e + ki * state.integral + kd * d;
-        let integral = if before.abs() > vmax && before * e > 0.0 {
-            state.integral
-        } else {
-            // I[n] = I[n−1] + T·e[n]
-            state.integral + CYCLE * e
-        };
+        let saturated = (e > 0.0 && before > vmax) || (e < 0.0 && before < -vmax);
+        // I[n] = I[n−1] + T·e[n] (kept at I[n−1] when saturated, or when the sum overflows)
+        let sum = state.integral + CYCLE * e;
+        let integral = if saturated || !sum.is_finite() { state.integral } else { sum };
         // ... and Ki·|I| never exceeds the maximum speed.
-        let integral = if (ki * integral).abs() > vmax { (vmax / ki.abs()).copysign(integral) } else { integral };
+        let integral = if ki != 0.0 && (ki * integral).abs() > vmax { (vmax / ki.abs()).copysign(integral) } else { integral };
         // u[n] = Kp·P[n] + Ki·I[n] + Kd·D[n], P[n] = e[n]
         let u = kp * e + ki * integral + kd * d;
         let command = u.to_degrees();
-        let command = if command.is_finite() {
+        let command = if e.is_finite() && command.is_finite() {
             state.integral = integral;
             state.error = Some(e);
-            state.gains = gains;
             // Commands are clamped to ± the joint's maximum speed.
             crate::math::clamp(command, -limits.max_speed, limits.max_speed)
         } else {
+            // No command can be computed: the last one is held, the PID state left as it was.
             replaced = true;
             state.command
         };
@@ -488,14 +503,14 @@ pub fn sine(theta_i: f64, theta_f: f64, phase_i: f64, phase_f: f64, delta: f64, 
     (f, df)
 }
 
-/// Linear interpolation from θi to θf over δ at local time t (FCPCodebase): target and derivative.
-pub fn linear(theta_i: f64, theta_f: f64, delta: f64, t: f64) -> (f64, f64) {
-    // progress = min(1, (t + T) / δ)
-    let progress = crate::math::min(1.0, (t + CYCLE) / delta);
-    // f = θi + (θf − θi)·progress,  f' = (θf − θi)/δ while progress < 1, else 0
+/// Linear interpolation from θi to θf over δ at s = min(t + T, δ) (FCPCodebase): the target and
+/// the ramp's slope, its velocity on every tick of the slot.
+pub fn linear(theta_i: f64, theta_f: f64, delta: f64, s: f64) -> (f64, f64) {
+    // progress = min(1, s / δ)
+    let progress = crate::math::min(1.0, s / delta);
+    // f = θi + (θf − θi)·progress,  f' = (θf − θi)/δ
     let f = theta_i + (theta_f - theta_i) * progress;
-    let df = if progress < 1.0 { (theta_f - theta_i) / delta } else { 0.0 };
-    (f, df)
+    (f, (theta_f - theta_i) / delta)
 }
 
 /// One term of a partial Fourier series at s (seed §6.3, eq. 6.7): A·sin(2π/T·s + φ) + c and its
@@ -597,13 +612,20 @@ mod tests {
     }
 
     #[test]
-    fn a_200_ms_slot_lasts_eleven_ticks_on_a_clock_of_whole_cycles() {
-        // FIXME: docs/semantics.md says a slot lasts δ rounded up to whole cycles (10 ticks here),
-        // but on the clock k·0.02 s, 9·0.02 + 0.02 = 0.19999999999999998 < 0.2, so `t + T ≥ δ`
-        // first holds at the 11th tick. The rule needs a tolerance (or a tick count).
+    fn a_200_ms_slot_lasts_ten_ticks_on_a_clock_of_whole_cycles() {
+        // On the clock k·0.02 s, 9·0.02 + 0.02 = 0.19999999999999998 < 0.2: the slot still ends
+        // at its 10th tick (δ rounded up to whole cycles) because a limit allows TIME_EPS.
         let mut r = reference(&slot(BEND), Config::default());
-        let finished: Vec<bool> = (0..12).map(|k| r.tick(&still(k)).finished).collect();
-        assert_eq!(finished.iter().position(|f| *f), Some(10));
+        let ticks: Vec<Commands> = (0..12).map(|k| r.tick(&still(k))).collect();
+        assert_eq!(ticks.iter().position(|c| c.finished), Some(9));
+        assert_eq!(ticks[9].joints[LKNEE].target, -60.0);
+        // A clock that is a microsecond late still ends it there; two microseconds do not.
+        for (late, end) in [(0.9e-6, 9), (2e-6, 10)] {
+            let mut r = reference(&slot(BEND), Config::default());
+            let ticks: Vec<Commands> =
+                (0..12).map(|k| r.tick(&Sensors { time: if k == 0 { 0.0 } else { k as f64 * CYCLE - late }, ..still(k) })).collect();
+            assert_eq!(ticks.iter().position(|c| c.finished), Some(end), "{late}");
+        }
     }
 
     #[test]
@@ -621,7 +643,8 @@ mod tests {
             // The right knee is half a period behind.
             let right = -9.6 * (w * s + PI).sin() - 50.0 - (2.0 * w * s).sin();
             assert!(close(c.joints[RKNEE].target, right), "tick {k}");
-            assert!(!c.finished, "a periodic behavior runs until stopped");
+            // Finished once a gait cycle (0.4 s) is complete, at t + T = 0.4 s; it goes on.
+            assert_eq!(c.finished, k >= 19, "tick {k}");
         }
     }
 
@@ -630,8 +653,12 @@ mod tests {
         let text = include_str!("../../examples/thesis/example2.xml");
         let mut r = reference(text, Config { repeat: Some(2), ..Config::default() });
         let ticks: Vec<Commands> = (0..45).map(|k| r.tick(&still(k))).collect();
-        // One cycle is the longest period, 0.4 s; two end where t + T ≥ 0.8 s, at t = 0.78 s.
-        assert_eq!(ticks.iter().position(|c| c.finished), Some(39));
+        // One cycle is the longest period, 0.4 s: finished after the first, at t = 0.38 s.
+        assert_eq!(ticks.iter().position(|c| c.finished), Some(19));
+        assert!(ticks[19..].iter().all(|c| c.finished));
+        // Two end where t + T ≥ 0.8 s, at t = 0.78 s: the targets move until then, then hold.
+        assert_ne!(ticks[38].joints[LKNEE].target, ticks[39].joints[LKNEE].target);
+        assert!(ticks[40..].iter().all(|c| c.joints[LKNEE].target == ticks[39].joints[LKNEE].target));
         // Local time is not reset after the first cycle: tick 25 is at s = 0.52 s.
         let w = 2.0 * PI / 0.4;
         let s = 25.0 * CYCLE + CYCLE;
@@ -653,8 +680,8 @@ mod tests {
         for (k, c) in ticks[..25].iter().enumerate() {
             let progress = (k as f64 * CYCLE + CYCLE) / 0.5;
             assert!(close(c.joints[LKNEE].target, -50.0 * progress), "tick {k}");
-            let v = if progress < 1.0 { -100.0 } else { 0.0 };
-            assert_eq!(c.joints[LKNEE].velocity, v, "tick {k}");
+            // The ramp's slope on every tick of the slot, its last one included.
+            assert_eq!(c.joints[LKNEE].velocity, -100.0, "tick {k}");
             assert!(!c.joints[RKNEE].active && !c.joints[HEAD1].active, "joints not named are inactive");
             assert_eq!(c.phase, 0);
         }
@@ -876,12 +903,13 @@ mod tests {
 
     #[test]
     fn the_duration_limit_stops_the_behavior_and_holds_the_last_targets() {
-        let text = include_str!("../../examples/thesis/example2.xml");
-        let mut r = reference(text, Config { duration: Some(1.0), ..Config::default() });
+        // A 3 s slot stopped after 1 s: at the first tick where t + T reaches 1 s, t = 0.98 s.
+        let text = slot(r#"<slot name="long" delta="3000"><move id="&LKnee;" angle="-60"/></slot>"#);
+        let mut r = reference(&text, Config { duration: Some(1.0), ..Config::default() });
         let ticks: Vec<Commands> = (0..60).map(|k| r.tick(&still(k))).collect();
         let end = ticks.iter().position(|c| c.finished).expect("it stops");
-        let t = |k: usize| k as f64 * CYCLE;
-        assert!(t(end) + CYCLE >= 1.0 && t(end - 1) + CYCLE < 1.0, "at tick {end}");
+        assert_eq!(end, 49);
+        assert!(ticks[end].joints[LKNEE].target < ticks[end - 1].joints[LKNEE].target, "it moved until then");
         for c in &ticks[end + 1..] {
             assert!(c.finished);
             assert_eq!(c.joints[LKNEE].target, ticks[end].joints[LKNEE].target);

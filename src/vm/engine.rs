@@ -3,28 +3,30 @@
 //! Each tick:
 //! 1. advance the clock (the server's time, or the last one plus `CYCLE` when the server's is
 //!    not finite or goes backwards);
-//! 2. if a phase starts, capture θi (the measured angles), fill the inputs and run its init block
-//!    (with `r0 = 0`, the phase's local time at its start);
+//! 2. if a phase starts, capture θi (the measured angles; the last target where one is not
+//!    finite), fill the inputs and run its init block (with `r0 = T`, the time the phase's first
+//!    tick sees);
 //! 3. set `r0 = s` (`t + T`, clamped to a slot's δ), fill the inputs and run its tick block, whose
 //!    `Emit`/`Step` ops guard, clamp and store each moved joint's target, velocity and gains;
 //! 4. decide by the phase's kind whether it ends (the next phase, repetition or program starts
 //!    at the next tick), and whether the behavior has finished;
-//! 5. run every joint's PID on its target (the emitted one, or the held last one) and fill
-//!    `Commands`.
+//! 5. run the PID of every active joint on its target (the emitted one, or the held last one),
+//!    reset the PID of every inactive one, and fill `Commands`.
 //!
-//! Every time limit is tested as `t + T ≥ limit`, like a slot's δ: the step timeout, a periodic
-//! phase's cycles, and `Config::duration` (on behavior time). These comparisons allow `TIME_EPS`
-//! of rounding, so that server times such as 12.34 − 12.16 still end a 0.2 s slot after 10 cycles.
+//! Every time limit is tested as `(t + T) + TIME_EPS ≥ limit` (docs/semantics.md, "Time limits"),
+//! like a slot's δ: the step timeout, a periodic phase's cycles, and `Config::duration` (on
+//! behavior time), so that server times such as 12.34 − 12.16 still end a 0.2 s slot after 10
+//! cycles.
 
 use super::pid::Pid;
-use super::{Commands, Config, JointCommand, Sensors, CYCLE};
+use super::{Commands, Config, JointCommand, Sensors, CYCLE, TIME_EPS};
 use crate::bc::op::Op;
 use crate::bc::program::{Input, JointInfo, PhaseKind, Program, Verified};
 
-/// Rounding allowed when time is compared against a duration (s).
-const TIME_EPS: f64 = 1e-6;
+/// The most sub-steps a step sequence has.
+const MAX_SUBSTEPS: f64 = 1e9;
 
-/// True when `s` has reached `limit` (always, for a NaN limit).
+/// True when `s` has reached `limit` (always, for a NaN limit; never for +∞).
 fn reached(s: f64, limit: f64) -> bool {
     limit.is_nan() || s + TIME_EPS >= limit
 }
@@ -74,10 +76,9 @@ struct Joint {
     gains: [f64; 3],
     command: f64,
     pid: Pid,
-    /// Commanded since the engine started; moved at this tick; active at the last tick.
+    /// Commanded since the engine started; moved at this tick.
     commanded: bool,
     moved: bool,
-    active: bool,
     /// A value was NaN or infinite at this tick.
     bad: bool,
 }
@@ -89,8 +90,6 @@ enum Activity {
     Commanded,
     /// Only the joints moved at this tick (a linear, FCP slot).
     Moved,
-    /// As at the last tick (the behavior has ended).
-    Frozen,
 }
 
 /// What `Emit` and `Step` see while a block runs.
@@ -167,25 +166,31 @@ impl Engine {
         } else {
             self.clock += CYCLE;
         }
-        let activity = if self.stage < self.progs.len() { self.run(sensors) } else { Activity::Frozen };
+        // After the end every commanded joint holds (docs/semantics.md, "Life cycle").
+        let activity = if self.stage < self.progs.len() { self.run(sensors) } else { Activity::Commanded };
         for (j, (joint, out)) in self.joints.iter_mut().zip(&mut self.commands.joints).enumerate() {
             let active = match activity {
                 Activity::Commanded => joint.commanded,
                 Activity::Moved => joint.moved,
-                Activity::Frozen => joint.active,
             };
-            if !joint.moved {
+            if !joint.moved || !active {
                 joint.velocity = 0.0;
             }
-            match joint.pid.step(joint.target, measured(j), joint.gains, joint.max_speed) {
-                Some(u) => joint.command = u,
-                None => joint.bad = true,
+            if active {
+                match joint.pid.step(joint.target, measured(j), joint.gains, joint.max_speed) {
+                    Some(u) => joint.command = u,
+                    None => joint.bad = true,
+                }
+            } else {
+                // An inactive joint is not commanded, and its PID starts afresh when it is again.
+                joint.pid = Pid::default();
+                joint.command = 0.0;
+                joint.bad = false;
             }
             *out = JointCommand { active, target: joint.target, velocity: joint.velocity, command: joint.command };
             if joint.bad {
                 self.commands.held[j] = self.commands.held[j].saturating_add(1);
             }
-            joint.active = active;
             joint.moved = false;
             joint.bad = false;
         }
@@ -206,14 +211,17 @@ impl Engine {
                 self.main_start = self.clock;
             }
             self.phase_start = self.clock;
-            for (j, a) in self.start_angles.iter_mut().enumerate() {
-                *a = sensors.joints.get(j).copied().unwrap_or(f64::NAN);
+            // θi: the measured angle, or the last target where that is not finite.
+            for (j, (a, joint)) in self.start_angles.iter_mut().zip(&self.joints).enumerate() {
+                let m = sensors.joints.get(j).copied().unwrap_or(f64::NAN);
+                *a = if m.is_finite() { m } else { joint.target };
             }
-            prog.fill_inputs(sensors, &self.start_angles, 0.0);
+            // What a phase evaluates once sees the time of its first tick, s = T.
+            prog.fill_inputs(sensors, &self.start_angles, CYCLE);
             prog.run(phase.init, &mut Cx { joints: &mut self.joints, measured: &sensors.joints, fraction: 1.0, within: true });
             self.duration = prog.regs[phase.duration as usize];
             let n = phase.substeps.map_or(1.0, |r| prog.regs[r as usize]);
-            self.substeps = if n >= 1.0 { n.min(1e9).floor() } else { 1.0 };
+            self.substeps = if n.is_finite() && n >= 1.0 { n.min(MAX_SUBSTEPS).floor() } else { 1.0 };
             self.count = if phase.kind == PhaseKind::Steps { 1.0 } else { 0.0 };
         }
         let kind = phase.kind;
@@ -339,15 +347,18 @@ impl Loaded {
                     let a = (to - from) / (pf.sin() - pi.sin());
                     let w = (pf - pi) / d;
                     let x = w * r[0] + pi;
-                    // At s = δ the formula gives θf up to rounding; emit it exactly.
-                    r[pos as usize] = if r[0] >= d { to } else { a * x.sin() + (from - a * pi.sin()) };
+                    // At the slot's last tick (s = δ) the formula gives θf up to rounding; emit it
+                    // exactly (also for a δ that is NaN, when every tick is the last).
+                    r[pos as usize] = if !(r[0] < d) { to } else { a * x.sin() + (from - a * pi.sin()) };
                     r[vel as usize] = a * w * x.cos();
                 }
                 Op::LinearInterp { pos, vel, from, to, duration } => {
                     let (from, to, d) = (r[from as usize], r[to as usize], r[duration as usize]);
-                    let p = crate::math::min(1.0, r[0] / d);
+                    // p = 1 at the slot's last tick (s = δ, or a δ that is NaN), where the target is
+                    // exactly θf; the velocity is the ramp's slope on every tick of the slot.
+                    let p = if r[0] < d { crate::math::min(1.0, r[0] / d) } else { 1.0 };
                     r[pos as usize] = lerp(from, to, p);
-                    r[vel as usize] = if p < 1.0 { (to - from) / d } else { 0.0 };
+                    r[vel as usize] = (to - from) / d;
                 }
                 Op::Emit { joint, pos, vel, kp, ki, kd } => {
                     let gains = [r[kp as usize], r[ki as usize], r[kd as usize]];
@@ -392,7 +403,6 @@ impl Joint {
             pid: Pid::default(),
             commanded: false,
             moved: false,
-            active: false,
             bad: false,
         }
     }

@@ -12,6 +12,11 @@ pub use engine::Engine;
 /// The cycle length of both servers, in seconds.
 pub const CYCLE: f64 = 0.02;
 
+/// The rounding allowed when a time is compared against a time limit, in seconds: a limit L is
+/// reached at the first tick where `(t + T) + TIME_EPS ≥ L`, computed in that order
+/// (docs/semantics.md, "Time limits").
+pub const TIME_EPS: f64 = 1e-6;
+
 /// What the engine reads each tick. The caller owns and refills it; `joints` is indexed by joint
 /// id (degrees, raw convention), `sensors` in `Program::sensors` order.
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -7,9 +7,11 @@
 //! u[n] = Kp·P[n] + Ki·I[n] + Kd·D[n]
 //! ```
 //!
-//! D is 0 on the controller's first step (no derivative kick). Anti-windup: I is not accumulated
-//! on a step whose output saturates the speed limit in the direction of the error, and
-//! Ki·|I| never exceeds the maximum speed. The output is clamped to ± the maximum speed.
+//! D is 0 on the controller's first step (no derivative kick; the engine resets a joint's
+//! controller while the joint is inactive). Anti-windup: I is not accumulated on a step whose
+//! output before integrating, `Kp·e[n] + Ki·I[n−1] + Kd·D[n]`, is beyond the speed limit in the
+//! direction of the error (nor when the sum would not be finite), and Ki·|I| never exceeds the
+//! maximum speed. The output is clamped to ± the maximum speed.
 
 use super::CYCLE;
 
@@ -34,23 +36,27 @@ impl Pid {
         let limit = max_speed.to_radians();
         let d = if self.has_prev { (e - self.prev_error) / CYCLE } else { 0.0 };
         let pd = kp * e + kd * d;
+        // Anti-windup, judged on the output before this tick's integration.
+        let before = pd + ki * self.integral;
+        let saturated = (before > limit && e > 0.0) || (before < -limit && e < 0.0);
         let mut integral = self.integral + CYCLE * e;
-        let trial = pd + ki * integral;
-        if (trial > limit && e > 0.0) || (trial < -limit && e < 0.0) || !integral.is_finite() {
+        if saturated || !integral.is_finite() {
             integral = self.integral;
         }
         if ki != 0.0 {
             let bound = limit / ki.abs();
             integral = integral.clamp(-bound, bound);
         }
-        let u = pd + ki * integral;
+        // The command is judged in the unit it is emitted in: one that overflows °/s is not
+        // finite, and is not emitted.
+        let u = (pd + ki * integral).to_degrees();
         if !u.is_finite() {
             return None;
         }
         self.integral = integral;
         self.prev_error = e;
         self.has_prev = true;
-        Some(u.to_degrees().clamp(-max_speed, max_speed))
+        Some(u.clamp(-max_speed, max_speed))
     }
 }
 
@@ -100,7 +106,9 @@ mod tests {
     #[test]
     fn an_overflowing_gain_gives_no_command() {
         let mut pid = Pid::default();
-        assert_eq!(pid.step(10.0, 0.0, [f64::MAX, 0.0, 0.0], NAO_SPEED).map(f64::abs), Some(NAO_SPEED));
+        // A huge gain whose command is finite in °/s saturates; one that overflows is not emitted.
+        assert_eq!(pid.step(10.0, 0.0, [1e300, 0.0, 0.0], NAO_SPEED), Some(NAO_SPEED));
+        assert_eq!(pid.step(10.0, 0.0, [f64::MAX, 0.0, 0.0], NAO_SPEED), None);
         assert_eq!(pid.step(-10.0, 10.0, [f64::MAX, 0.0, f64::MAX], NAO_SPEED), None);
     }
 
@@ -119,6 +127,27 @@ mod tests {
             ticks += 1;
             assert!(ticks < 60, "the integral wound up");
         }
+    }
+
+    #[test]
+    fn saturation_is_judged_on_the_output_before_integrating() {
+        let mut pid = Pid::default();
+        let g = [10.0, 100.0, 0.0];
+        // In degrees (eq. 5.8 is linear): e = −30, −300 before integrating: not saturated, so
+        // I = −0.6 and u = −360 → −351.77. Then −300 − 60 saturates with the error: I stays.
+        // Then e = −1: −10 − 60 does not, I = −0.62 and u = −10 − 62.
+        let commands: Vec<f64> = [0.0, 0.0, -29.0].iter().map(|&m| pid.step(-30.0, m, g, NAO_SPEED).unwrap()).collect();
+        for (got, want) in commands.iter().zip([-NAO_SPEED, -NAO_SPEED, -72.0]) {
+            assert!(close(*got, want), "{commands:?}");
+        }
+    }
+
+    #[test]
+    fn a_command_that_overflows_degrees_per_second_is_not_emitted() {
+        let mut pid = Pid::default();
+        // e ≈ 3·10³⁰⁶ rad is finite, but 2·e in °/s is not.
+        assert_eq!(pid.step(0.0, -f64::MAX, [2.0, 0.0, 0.0], NAO_SPEED), None);
+        assert_eq!(pid, Pid::default());
     }
 
     #[test]

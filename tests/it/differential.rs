@@ -47,7 +47,7 @@ enum Noise {
     /// measured angles exactly the plant's.
     Clean,
     /// A clock from a random start that skips cycles, stalls, goes backwards or is NaN; sensors
-    /// and measured angles that are sometimes NaN or infinite.
+    /// and measured angles that are sometimes NaN, infinite or huge.
     Hostile,
 }
 
@@ -161,7 +161,7 @@ fn compare(
             }
             for v in sensors.iter_mut().chain(joints.iter_mut()) {
                 if rng.one_in(40) {
-                    *v = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][(rng.next() % 3) as usize];
+                    *v = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, -f64::MAX][(rng.next() % 5) as usize];
                 }
             }
         }

@@ -296,11 +296,14 @@ fn a_linear_slot_progresses_by_t_plus_t_over_delta_and_leaves_other_joints_inact
         let progress = ((k + 1) as f64 * CYCLE / 0.1).min(1.0);
         let j = c.joints[0];
         assert!((j.target - (10.0 + 20.0 * progress)).abs() < 1e-9, "tick {k}: {}", j.target);
-        assert_eq!(j.velocity, if k < 4 { 200.0 } else { 0.0 }, "tick {k}");
+        // The slope on every tick of the ramp, its last cycle (tick 4) included.
+        assert_eq!(j.velocity, 200.0, "tick {k}");
         assert!(j.active && !c.joints[1].active);
         assert_eq!(c.finished, k == 4);
     }
     assert_eq!(out[4].joints[0].target, 30.0);
+    // After the end the joint holds, with velocity 0.
+    assert_eq!((out[5].joints[0].target, out[5].joints[0].velocity), (30.0, 0.0));
 }
 
 #[test]
@@ -436,10 +439,30 @@ fn seed_slots_hold_joints_they_do_not_move_and_fcp_slots_leave_them_inactive() {
         assert_eq!(j0.active, hold);
         assert_eq!((j0.target, j0.velocity), (30.0, 0.0));
         assert!(out[2].joints[1].active && !out[2].joints[2].active);
-        // After the end, the joints active at the last tick stay so.
-        assert_eq!(out[4].joints[0].active, hold);
-        assert!(out[4].joints[1].active);
+        // An inactive joint is not commanded.
+        assert!(hold || out[2].joints[0].command == 0.0);
+        // After the end every commanded joint holds, also those an FCP slot left inactive.
+        assert!(out[4].joints[0].active && out[4].joints[1].active && !out[4].joints[2].active);
+        assert_eq!(out[4].joints[0].target, 30.0);
     }
+}
+
+#[test]
+fn an_inactive_joint_is_not_commanded_and_its_pid_starts_afresh() {
+    let mut b = B::new();
+    b.slot(false, 0.04, &[(0, 30.0)]);
+    b.slot(false, 0.04, &[(1, 15.0)]);
+    b.slot(false, 0.04, &[(0, 30.0)]);
+    let out = run(&mut engine(b), 6, &[0.0, 0.0, 0.0]);
+    // Ticks 2 and 3: joint 0 is inactive, with command 0 (its measured angle is off target).
+    for c in &out[2..4] {
+        assert!(!c.joints[0].active);
+        assert_eq!((c.joints[0].target, c.joints[0].velocity, c.joints[0].command), (30.0, 0.0, 0.0));
+    }
+    // Tick 4: active again, target 15°: no derivative from the error it had at tick 1 (30°),
+    // so u = kp·e = 3·15 (with it, 3·15 + 0.1·(15 − 30)/0.02 = −30).
+    assert!(out[4].joints[0].active);
+    assert!((out[4].joints[0].command - 45.0).abs() < 1e-9, "{}", out[4].joints[0].command);
 }
 
 #[test]
@@ -489,12 +512,17 @@ fn missing_sensor_values_read_as_nan_and_never_index_out_of_bounds() {
     b.slot(true, 0.1, &[(0, 30.0), (2, -30.0)]);
     let mut e = engine(b);
     let c = e.tick(&Sensors::default()).clone();
-    // θi is NaN, so the target holds the fallback (0° when the first measurement is missing).
-    assert_eq!(c.joints[0].target, 0.0);
-    assert_eq!(c.held, [1, 1, 1]);
+    // The measured angles are missing: θi is the last target (0°, the fallback when the first
+    // measurement is missing), so the slot interpolates from 0° (eq. 6.4: 15 − 15·cos(π·s/δ)).
+    let expected = 15.0 - 15.0 * (std::f64::consts::PI * 0.2).cos();
+    assert!((c.joints[0].target - expected).abs() < 1e-12, "{}", c.joints[0].target);
+    // The PID of each moved joint has no measured angle: its command is held and counted; the
+    // inactive joint 1 is not commanded, so nothing of it is counted.
+    assert_eq!(c.held, [1, 0, 1]);
+    assert_eq!(c.joints[1].command, 0.0);
     let c = e.tick(&Sensors { time: 0.02, joints: vec![1.0], sensors: vec![] }).clone();
     assert!(c.joints.iter().all(|j| j.target.is_finite() && j.command.is_finite()));
-    assert_eq!(c.held, [2, 2, 2]);
+    assert_eq!(c.held, [1, 0, 2]);
 }
 
 #[test]
