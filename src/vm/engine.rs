@@ -349,7 +349,7 @@ impl Loaded {
                     let x = w * r[0] + pi;
                     // At the slot's last tick (s = δ) the formula gives θf up to rounding; emit it
                     // exactly (also for a δ that is NaN, when every tick is the last).
-                    r[pos as usize] = if !(r[0] < d) { to } else { a * x.sin() + (from - a * pi.sin()) };
+                    r[pos as usize] = if r[0] >= d || d.is_nan() { to } else { a * x.sin() + (from - a * pi.sin()) };
                     r[vel as usize] = a * w * x.cos();
                 }
                 Op::LinearInterp { pos, vel, from, to, duration } => {

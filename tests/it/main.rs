@@ -9,5 +9,6 @@ mod examples;
 mod fixtures;
 mod format;
 mod hostile;
+mod properties;
 mod schema;
 mod support;
