@@ -9,6 +9,7 @@ mod examples;
 mod fixtures;
 mod format;
 mod hostile;
+mod properties;
 mod schema;
 mod server;
 mod support;
