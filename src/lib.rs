@@ -11,6 +11,7 @@ pub mod driver;
 pub mod bc;
 pub mod math;
 pub mod vm;
+pub mod metrics;
 pub mod offline;
 pub mod plot;
 pub mod server;

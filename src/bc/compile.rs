@@ -355,6 +355,10 @@ impl<'a> Compiler<'a> {
             }
             ExprKind::Binary(op, a, b) => {
                 let (a, b) = (self.expr(a, ctx)?, self.expr(b, ctx)?);
+                // x^2 is x·x: the correctly rounded square, as rustc and LLVM also compute it.
+                if *op == BinOp::Pow && b == constant(2.0) {
+                    return self.node(Node::Bin(BinOp::Mul, a, a), e.span, ctx);
+                }
                 self.node(Node::Bin(*op, a, b), e.span, ctx)
             }
             ExprKind::Call(f, args) => {

@@ -72,10 +72,12 @@ pub enum Op {
     FourierTerm { pos: Reg, vel: Reg, amp: Reg, omega: Reg, phase: Reg, offset: Reg },
     /// Sine interpolation at `s = r0` over `duration` (eq. 6.4–6.6), from `from` to `to`:
     /// `A = (to − from)/(sin φf − sin φi)`, `α = from − A·sin φi`,
-    /// `pos = A·sin((φf − φi)/δ·s + φi) + α`, `vel = A·(φf − φi)/δ·cos(...)`.
+    /// `pos = A·sin((φf − φi)/δ·s + φi) + α`, `vel = A·(φf − φi)/δ·cos(...)`; from `s ≥ δ` on,
+    /// `pos` is exactly `to`.
     SineInterp { pos: Reg, vel: Reg, from: Reg, to: Reg, phasei: Reg, phasef: Reg, duration: Reg },
-    /// Linear interpolation at `s = r0` (FCPCodebase): `p = min(1, s/δ)`,
-    /// `pos = from + (to − from)·p`, `vel = (to − from)/δ` while `p < 1`, else 0.
+    /// Linear interpolation at `s = r0` (FCPCodebase): `p = min(1, s/δ)` (1 when δ is NaN),
+    /// `pos = from + (to − from)·p`, `vel = (to − from)/δ`, the ramp's slope, on every tick of
+    /// the slot including its last (the engine's hold after the slot commands velocity 0).
     LinearInterp { pos: Reg, vel: Reg, from: Reg, to: Reg, duration: Reg },
     /// The PID step of one joint (eq. 5.8) and its output: clamps `pos` to the joint's range,
     /// guards NaN (holds the last good values), runs the joint's PID with these gains on the

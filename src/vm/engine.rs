@@ -67,7 +67,7 @@ struct Loaded {
 }
 
 /// One joint's state. `target`, `velocity` and `gains` are the last good values.
-struct Joint {
+pub(super) struct Joint {
     min: f64,
     max: f64,
     max_speed: f64,
@@ -93,13 +93,13 @@ enum Activity {
 }
 
 /// What `Emit` and `Step` see while a block runs.
-struct Cx<'a> {
-    joints: &'a mut [Joint],
-    measured: &'a [f64],
+pub(super) struct Cx<'a> {
+    pub(super) joints: &'a mut [Joint],
+    pub(super) measured: &'a [f64],
     /// j/N for a step phase's sub-step j.
-    fraction: f64,
+    pub(super) fraction: f64,
     /// Every `Step` joint so far is within its tolerance.
-    within: bool,
+    pub(super) within: bool,
 }
 
 impl Engine {
@@ -319,57 +319,80 @@ impl Loaded {
     }
 
     fn run(&mut self, block: std::ops::Range<u32>, cx: &mut Cx) {
-        let code = &self.program.code[block.start as usize..block.end as usize];
-        let r = &mut self.regs[..];
-        for op in code {
-            match *op {
-                Op::Mov { dst, a } => r[dst as usize] = r[a as usize],
-                Op::Neg { dst, a } => r[dst as usize] = -r[a as usize],
-                Op::Add { dst, a, b } => r[dst as usize] = r[a as usize] + r[b as usize],
-                Op::Sub { dst, a, b } => r[dst as usize] = r[a as usize] - r[b as usize],
-                Op::Mul { dst, a, b } => r[dst as usize] = r[a as usize] * r[b as usize],
-                Op::Div { dst, a, b } => r[dst as usize] = r[a as usize] / r[b as usize],
-                Op::Pow { dst, a, b } => r[dst as usize] = r[a as usize].powf(r[b as usize]),
-                Op::Call1 { f, dst, a } => r[dst as usize] = f.apply(r[a as usize]),
-                Op::Call2 { f, dst, a, b } => r[dst as usize] = f.apply(r[a as usize], r[b as usize]),
-                Op::Clamp { dst, x, lo, hi } => {
-                    r[dst as usize] = crate::math::clamp(r[x as usize], r[lo as usize], r[hi as usize])
-                }
-                Op::FourierTerm { pos, vel, amp, omega, phase, offset } => {
-                    let (a, w) = (r[amp as usize], r[omega as usize]);
-                    let x = w * r[0] + r[phase as usize];
-                    r[pos as usize] += a * x.sin() + r[offset as usize];
-                    r[vel as usize] += a * w * x.cos();
-                }
-                Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => {
-                    let (from, to, pi, pf, d) =
-                        (r[from as usize], r[to as usize], r[phasei as usize], r[phasef as usize], r[duration as usize]);
-                    let a = (to - from) / (pf.sin() - pi.sin());
-                    let w = (pf - pi) / d;
-                    let x = w * r[0] + pi;
-                    // At the slot's last tick (s = δ) the formula gives θf up to rounding; emit it
-                    // exactly (also for a δ that is NaN, when every tick is the last).
-                    r[pos as usize] = if r[0] >= d || d.is_nan() { to } else { a * x.sin() + (from - a * pi.sin()) };
-                    r[vel as usize] = a * w * x.cos();
-                }
-                Op::LinearInterp { pos, vel, from, to, duration } => {
-                    let (from, to, d) = (r[from as usize], r[to as usize], r[duration as usize]);
-                    // p = 1 at the slot's last tick (s = δ, or a δ that is NaN), where the target is
-                    // exactly θf; the velocity is the ramp's slope on every tick of the slot.
-                    let p = if r[0] < d { crate::math::min(1.0, r[0] / d) } else { 1.0 };
-                    r[pos as usize] = lerp(from, to, p);
-                    r[vel as usize] = (to - from) / d;
-                }
-                Op::Emit { joint, pos, vel, kp, ki, kd } => {
-                    let gains = [r[kp as usize], r[ki as usize], r[kd as usize]];
-                    cx.joints[joint as usize].emit(r[pos as usize], r[vel as usize], gains);
-                }
-                Op::Step { joint, from, to, tol, gain } => {
-                    let j = &mut cx.joints[joint as usize];
-                    j.emit(lerp(r[from as usize], r[to as usize], cx.fraction), 0.0, [r[gain as usize], 0.0, 0.0]);
-                    let m = cx.measured.get(joint as usize).copied().unwrap_or(f64::NAN);
-                    cx.within &= (m - j.target).abs() <= r[tol as usize];
-                }
+        exec(&self.program.code[block.start as usize..block.end as usize], &mut self.regs, cx);
+    }
+}
+
+/// Runs straight-line code on a register file: the interpreter proper. The code must come from a
+/// verified program whose registers `r` holds and whose joints `cx` holds.
+///
+/// Registers are read and written without bounds checks: the verifier proved every operand of
+/// the code below the program's register count, and both callers (`Loaded::run`,
+/// `Expression::eval`) pass the register file of that program, whose length is that count.
+pub(super) fn exec(code: &[Op], r: &mut [f64], cx: &mut Cx) {
+    // SAFETY (both macros): see above; checked in debug builds.
+    macro_rules! g {
+        ($i:expr) => {{
+            let i = $i as usize;
+            debug_assert!(i < r.len());
+            unsafe { *r.get_unchecked(i) }
+        }};
+    }
+    macro_rules! w {
+        ($i:expr) => {{
+            let i = $i as usize;
+            debug_assert!(i < r.len());
+            unsafe { r.get_unchecked_mut(i) }
+        }};
+    }
+    for op in code {
+        match *op {
+            Op::Mov { dst, a } => *w!(dst) = g!(a),
+            Op::Neg { dst, a } => *w!(dst) = -g!(a),
+            Op::Add { dst, a, b } => *w!(dst) = g!(a) + g!(b),
+            Op::Sub { dst, a, b } => *w!(dst) = g!(a) - g!(b),
+            Op::Mul { dst, a, b } => *w!(dst) = g!(a) * g!(b),
+            Op::Div { dst, a, b } => *w!(dst) = g!(a) / g!(b),
+            Op::Pow { dst, a, b } => *w!(dst) = g!(a).powf(g!(b)),
+            Op::Call1 { f, dst, a } => *w!(dst) = f.apply(g!(a)),
+            Op::Call2 { f, dst, a, b } => *w!(dst) = f.apply(g!(a), g!(b)),
+            Op::Clamp { dst, x, lo, hi } => {
+                *w!(dst) = crate::math::clamp(g!(x), g!(lo), g!(hi))
+            }
+            Op::FourierTerm { pos, vel, amp, omega, phase, offset } => {
+                let (a, w) = (g!(amp), g!(omega));
+                let x = w * g!(0) + g!(phase);
+                *w!(pos) += a * x.sin() + g!(offset);
+                *w!(vel) += a * w * x.cos();
+            }
+            Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => {
+                let (from, to, pi, pf, d) =
+                    (g!(from), g!(to), g!(phasei), g!(phasef), g!(duration));
+                let a = (to - from) / (pf.sin() - pi.sin());
+                let w = (pf - pi) / d;
+                let x = w * g!(0) + pi;
+                // At the slot's last tick (s = δ) the formula gives θf up to rounding; emit it
+                // exactly (also for a δ that is NaN, when every tick is the last).
+                *w!(pos) = if g!(0) >= d || d.is_nan() { to } else { a * x.sin() + (from - a * pi.sin()) };
+                *w!(vel) = a * w * x.cos();
+            }
+            Op::LinearInterp { pos, vel, from, to, duration } => {
+                let (from, to, d) = (g!(from), g!(to), g!(duration));
+                // p = 1 at the slot's last tick (s = δ, or a δ that is NaN), where the target is
+                // exactly θf; the velocity is the ramp's slope on every tick of the slot.
+                let p = if g!(0) < d { crate::math::min(1.0, g!(0) / d) } else { 1.0 };
+                *w!(pos) = lerp(from, to, p);
+                *w!(vel) = (to - from) / d;
+            }
+            Op::Emit { joint, pos, vel, kp, ki, kd } => {
+                let gains = [g!(kp), g!(ki), g!(kd)];
+                cx.joints[joint as usize].emit(g!(pos), g!(vel), gains);
+            }
+            Op::Step { joint, from, to, tol, gain } => {
+                let j = &mut cx.joints[joint as usize];
+                j.emit(lerp(g!(from), g!(to), cx.fraction), 0.0, [g!(gain), 0.0, 0.0]);
+                let m = cx.measured.get(joint as usize).copied().unwrap_or(f64::NAN);
+                cx.within &= (m - j.target).abs() <= g!(tol);
             }
         }
     }

@@ -5,9 +5,11 @@
 //! infinite value, a target outside the joint's range or a command above its speed.
 
 pub mod engine;
+pub mod expr;
 pub mod pid;
 
 pub use engine::Engine;
+pub use expr::Expression;
 
 /// The cycle length of both servers, in seconds.
 pub const CYCLE: f64 = 0.02;

@@ -95,19 +95,10 @@ fn assert_invariants(p: &Program, name: &str) {
     assert_eq!(next as usize, p.code.len(), "{name}: the phases cover the code");
 }
 
-fn robot_for(path: &Path, src: &str) -> Robot {
-    let named = expectation(src).and_then(|e| e.robot);
-    let name = match named {
-        Some(r) => r,
-        None if path.to_string_lossy().contains("/r4/") => "nao4".to_string(),
-        None => "nao".to_string(),
-    };
-    Robot::builtin(&name).expect("a built-in robot")
-}
 
 fn snapshot_both(path: &Path, what: &str) {
     let src = std::fs::read_to_string(path).unwrap();
-    let robot = robot_for(path, &src);
+    let robot = robot_for(path);
     let name = rel(path);
     let m = motion(&src, &robot, &name);
     let p = compile(&m, &robot).unwrap_or_else(|e| panic!("{name}: {e}"));

@@ -8,7 +8,7 @@ fn every_corpus_file_checks_without_errors() {
     let all = files(&shared().join("corpus/fcpcodebase"), &["xml"]);
     assert_eq!(all.len(), 19, "the corpus has 19 files");
     for path in all {
-        let robot = if path.to_string_lossy().contains("/r4/") { mdlc::robot::Robot::builtin("nao4").unwrap() } else { nao() };
+        let robot = robot_for(&path);
         let checked = check_file(&path, &robot, &Options::default());
         let errors: Vec<_> = checked.diags.iter().filter(|d| d.is_error()).collect();
         assert!(errors.is_empty(), "{}:\n{}", path.display(), render(&rel(&path), &checked.src, &checked.diags));

@@ -12,7 +12,6 @@ use mdlc::ir::reference::Reference;
 use mdlc::ir::Motion;
 use mdlc::robot::Robot;
 use mdlc::vm::{Commands, Config, Engine, Sensors, CYCLE};
-use std::path::Path;
 
 /// Deterministic pseudo-random numbers (xorshift64).
 struct XorShift(u64);
@@ -58,15 +57,6 @@ struct Behavior {
 }
 
 /// The robot an example's header names (`robot: t1`), else the NAO (type 4 for the r4 corpus).
-fn robot_for(path: &Path) -> Robot {
-    let src = std::fs::read_to_string(path).unwrap_or_default();
-    let name = match expectation(&src).and_then(|e| e.robot) {
-        Some(r) => r,
-        None if path.to_string_lossy().contains("/r4/") => "nao4".to_string(),
-        None => "nao".to_string(),
-    };
-    Robot::builtin(&name).expect("a built-in robot")
-}
 
 /// Every example and corpus file, lowered (each must check without errors).
 fn behaviors() -> Vec<Behavior> {

@@ -17,7 +17,6 @@ use mdlc::ir::reference::Reference;
 use mdlc::ir::Motion;
 use mdlc::robot::Robot;
 use mdlc::vm::{Commands, Config, Engine, Sensors, CYCLE};
-use std::path::Path;
 
 /// Deterministic pseudo-random numbers (splitmix64).
 struct Rng(u64);
@@ -76,10 +75,6 @@ fn behaviors() -> Vec<Behavior> {
         .collect()
 }
 
-fn robot_for(path: &Path) -> Robot {
-    let name = if path.to_string_lossy().contains("/r4/") { "nao4" } else { "nao" };
-    Robot::builtin(name).expect("a built-in robot")
-}
 
 fn engine(main: &Motion, prep: Option<&Motion>, robot: &Robot, config: Config) -> (Engine, Vec<usize>) {
     let load = |m: &Motion| verify(compile(m, robot).expect("it compiles")).expect("it verifies");

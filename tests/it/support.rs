@@ -82,3 +82,15 @@ pub fn expectation(src: &str) -> Option<Expect> {
     codes.sort();
     Some(Expect { codes, robot })
 }
+
+/// The robot a behavior file is written for: its header's `robot:`, else the NAO (type 4 for the
+/// corpus's `r4/` folder, whose files use the toe joints).
+pub fn robot_for(path: &Path) -> Robot {
+    let src = std::fs::read_to_string(path).unwrap_or_default();
+    let name = match expectation(&src).and_then(|e| e.robot) {
+        Some(r) => r,
+        None if path.to_string_lossy().contains("/r4/") => "nao4".to_string(),
+        None => "nao".to_string(),
+    };
+    Robot::builtin(&name).expect("a built-in robot")
+}

@@ -1,0 +1,265 @@
+//! The measures of a run (seed Appendix B and §7.7): average velocity (eq. B.1), torso average
+//! oscillation (eq. B.2, B.3), falls (eq. 7.37) and joint tracking error. Each is fed one cycle
+//! at a time and allocates nothing.
+
+/// Average velocity (eq. B.1): the torso's displacement from where the behavior started over the
+/// time since then, split into forward and lateral components in the robot's initial heading.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AverageVelocity {
+    start: Option<([f64; 3], f64, f64)>,
+    last: Option<([f64; 3], f64)>,
+}
+
+impl AverageVelocity {
+    /// A torso position (m) at time `t` (s), and its heading (yaw, rad) the first time.
+    pub fn add(&mut self, pos: [f64; 3], yaw: f64, t: f64) {
+        if !(pos.iter().all(|v| v.is_finite()) && t.is_finite()) {
+            return;
+        }
+        if self.start.is_none() && yaw.is_finite() {
+            self.start = Some((pos, yaw, t));
+        }
+        self.last = Some((pos, t));
+    }
+
+    /// `(forward, lateral)` in m/s (lateral positive to the robot's left), once time has passed.
+    pub fn value(&self) -> Option<(f64, f64)> {
+        let ((p0, yaw, t0), (p1, t1)) = (self.start?, self.last?);
+        let dt = t1 - t0;
+        if dt <= 0.0 {
+            return None;
+        }
+        let (dx, dy) = (p1[0] - p0[0], p1[1] - p0[1]);
+        let (s, c) = yaw.sin_cos();
+        Some(((c * dx + s * dy) / dt, (-s * dx + c * dy) / dt))
+    }
+
+    /// Distance over ground from the start, m.
+    pub fn distance(&self) -> Option<f64> {
+        let ((p0, _, _), (p1, _)) = (self.start?, self.last?);
+        Some((p1[0] - p0[0]).hypot(p1[1] - p0[1]))
+    }
+}
+
+/// Torso average oscillation (eq. B.2, B.3): the root of the summed variances of the three
+/// gyroscope axes over the run, in the gyroscope's unit (deg/s on both servers). Welford's
+/// running mean and variance, so a long run loses no precision.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Oscillation {
+    n: u64,
+    mean: [f64; 3],
+    m2: [f64; 3],
+}
+
+impl Oscillation {
+    pub fn add(&mut self, gyro: [f64; 3]) {
+        if !gyro.iter().all(|v| v.is_finite()) {
+            return;
+        }
+        self.n += 1;
+        let n = self.n as f64;
+        for k in 0..3 {
+            let d = gyro[k] - self.mean[k];
+            self.mean[k] += d / n;
+            self.m2[k] += d * (gyro[k] - self.mean[k]);
+        }
+    }
+
+    /// θ̄ of eq. B.2, or `None` before the first reading.
+    pub fn value(&self) -> Option<f64> {
+        (self.n > 0).then(|| (self.m2.iter().sum::<f64>() / self.n as f64).sqrt())
+    }
+}
+
+/// Which way a fallen robot lies (eq. 7.37).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fall {
+    Face,
+    Back,
+    /// On its side: the thesis's rule names only face and back.
+    Side,
+}
+
+impl Fall {
+    pub fn name(self) -> &'static str {
+        match self {
+            Fall::Face => "on its face",
+            Fall::Back => "on its back",
+            Fall::Side => "on its side",
+        }
+    }
+}
+
+/// Fall detection. With ground truth (rcssservermj) it is eq. 7.37 — height below a threshold,
+/// and the direction by the sign of the torso's up axis along its forward axis — with the
+/// thesis's 0.15 m for the NAO scaled to the robot's standing torso height (0.15 m is 43 % of
+/// the NAO's): fallen below 43 % of the height at the start. Without ground truth (SimSpark)
+/// the accelerometer stands in: fallen when gravity's component along the torso's up axis stays
+/// under half of g (the torso tilted beyond 60°) for 10 cycles in a row.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FallDetector {
+    standing: Option<f64>,
+    tilted_cycles: u32,
+    fell: Option<(f64, Fall)>,
+}
+
+/// The share of the standing torso height below which a robot has fallen.
+pub const FALL_HEIGHT_RATIO: f64 = 0.15 / 0.35;
+/// Cycles the accelerometer must say "tilted" before the robot counts as fallen.
+pub const TILT_CYCLES: u32 = 10;
+const G: f64 = 9.81;
+
+impl FallDetector {
+    /// Ground truth: torso height (m) and orientation (w, x, y, z) at time `t`.
+    pub fn add_pose(&mut self, height: f64, quat: [f64; 4], t: f64) {
+        if self.fell.is_some() || !height.is_finite() || !quat.iter().all(|v| v.is_finite()) {
+            return;
+        }
+        let standing = *self.standing.get_or_insert(height);
+        if height < FALL_HEIGHT_RATIO * standing {
+            // The torso's up axis (its local z) in world coordinates, and its forward axis.
+            let [w, x, y, z] = quat;
+            let up = [2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y)];
+            let forward = [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z), 2.0 * (x * z - w * y)];
+            // N·forward > 0: the ground's normal points along the torso's front, so it lies on its
+            // back; < 0 on its face (eq. 7.37's N_x in the torso frame).
+            let n_forward = forward[2];
+            let kind = if n_forward.abs() < 0.5 && up[2].abs() < 0.5 {
+                Fall::Side
+            } else if n_forward > 0.0 {
+                Fall::Back
+            } else {
+                Fall::Face
+            };
+            self.fell = Some((t, kind));
+        }
+    }
+
+    /// No ground truth: the accelerometer (m/s², torso frame, about +g on z when upright).
+    pub fn add_acc(&mut self, acc: [f64; 3], t: f64) {
+        if self.fell.is_some() || !acc.iter().all(|v| v.is_finite()) {
+            return;
+        }
+        if acc[2] < 0.5 * G {
+            self.tilted_cycles += 1;
+        } else {
+            self.tilted_cycles = 0;
+        }
+        if self.tilted_cycles >= TILT_CYCLES {
+            // Lying on its back the torso's forward axis points up, so the reaction to gravity
+            // reads +g along x; on its face −g; on its side it reads along y.
+            let kind = if acc[0].abs() < acc[1].abs() {
+                Fall::Side
+            } else if acc[0] > 0.0 {
+                Fall::Back
+            } else {
+                Fall::Face
+            };
+            self.fell = Some((t, kind));
+        }
+    }
+
+    /// When and how the robot fell, if it did.
+    pub fn fell(&self) -> Option<(f64, Fall)> {
+        self.fell
+    }
+}
+
+/// The largest difference between a joint's target and its measured angle, over the active
+/// cycles of a run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrackingError {
+    worst: Option<(f64, usize, f64)>,
+}
+
+impl TrackingError {
+    /// Joint `joint`'s target and measured angle (°) at time `t`.
+    pub fn add(&mut self, joint: usize, target: f64, actual: f64, t: f64) {
+        let e = (target - actual).abs();
+        if e.is_finite() && self.worst.is_none_or(|(w, _, _)| e > w) {
+            self.worst = Some((e, joint, t));
+        }
+    }
+
+    /// `(error °, joint id, time s)` of the worst cycle.
+    pub fn worst(&self) -> Option<(f64, usize, f64)> {
+        self.worst
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_average_velocity_is_displacement_over_time_in_the_initial_heading() {
+        let mut v = AverageVelocity::default();
+        // Facing −y (yaw −90°, the rcssservermj spawn), +x is on the robot's left: 0.3 m towards
+        // −y and 0.1 m towards +x in 2 s is 0.15 m/s forward and 0.05 m/s to the left.
+        v.add([1.0, 21.0, 0.6], -std::f64::consts::FRAC_PI_2, 10.0);
+        v.add([1.1, 20.7, 0.6], f64::NAN, 12.0);
+        let (fwd, lat) = v.value().unwrap();
+        assert!((fwd - 0.15).abs() < 1e-12, "{fwd}");
+        assert!((lat - 0.05).abs() < 1e-12, "{lat}");
+        assert!((v.distance().unwrap() - 0.1f64.hypot(0.3)).abs() < 1e-12);
+        assert_eq!(AverageVelocity::default().value(), None);
+    }
+
+    #[test]
+    fn the_oscillation_is_the_root_of_the_summed_gyro_variances() {
+        let mut o = Oscillation::default();
+        assert_eq!(o.value(), None);
+        // x alternates ±3 (variance 9), y is constant (0), z is 0, 4 (variance 4): θ̄ = √13.
+        for g in [[3.0, 5.0, 0.0], [-3.0, 5.0, 4.0]].iter().cycle().take(100) {
+            o.add(*g);
+        }
+        assert!((o.value().unwrap() - 13f64.sqrt()).abs() < 1e-12);
+        o.add([f64::NAN, 0.0, 0.0]);
+        assert!((o.value().unwrap() - 13f64.sqrt()).abs() < 1e-12, "a NaN reading is skipped");
+    }
+
+    #[test]
+    fn a_fall_is_a_low_torso_and_its_direction_is_the_torso_tilt() {
+        let upright = [1.0, 0.0, 0.0, 0.0];
+        // Pitched forward by 90° about y (nose down): on its face.
+        let h = std::f64::consts::FRAC_PI_4;
+        let face = [h.cos(), 0.0, h.sin(), 0.0];
+        let back = [h.cos(), 0.0, -h.sin(), 0.0];
+        let mut d = FallDetector::default();
+        d.add_pose(0.65, upright, 0.0);
+        d.add_pose(0.40, face, 1.0);
+        assert_eq!(d.fell(), None, "0.40 m is above 43 % of 0.65 m");
+        d.add_pose(0.12, face, 2.0);
+        assert_eq!(d.fell(), Some((2.0, Fall::Face)));
+        d.add_pose(0.12, back, 3.0);
+        assert_eq!(d.fell(), Some((2.0, Fall::Face)), "the first fall is kept");
+        let mut d = FallDetector::default();
+        d.add_pose(0.65, upright, 0.0);
+        d.add_pose(0.1, back, 1.0);
+        assert_eq!(d.fell(), Some((1.0, Fall::Back)));
+    }
+
+    #[test]
+    fn without_ground_truth_the_accelerometer_must_say_tilted_for_ten_cycles() {
+        let mut d = FallDetector::default();
+        for i in 0..9 {
+            d.add_acc([-9.8, 0.0, 0.5], f64::from(i) * 0.02);
+        }
+        d.add_acc([0.0, 0.0, 9.8], 0.18);
+        assert_eq!(d.fell(), None, "a jolt is not a fall");
+        for i in 0..10 {
+            d.add_acc([-9.8, 0.0, 0.5], 1.0 + f64::from(i) * 0.02);
+        }
+        assert_eq!(d.fell().map(|f| f.1), Some(Fall::Face));
+    }
+
+    #[test]
+    fn the_tracking_error_keeps_the_worst_cycle() {
+        let mut e = TrackingError::default();
+        e.add(3, 10.0, 7.5, 0.02);
+        e.add(4, -20.0, -10.0, 0.04);
+        e.add(5, 1.0, f64::NAN, 0.06);
+        e.add(3, 10.0, 9.0, 0.08);
+        assert_eq!(e.worst(), Some((10.0, 4, 0.04)));
+    }
+}
