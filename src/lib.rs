@@ -11,5 +11,6 @@ pub mod driver;
 pub mod bc;
 pub mod math;
 pub mod vm;
+pub mod net;
 pub mod offline;
 pub mod plot;

@@ -1,0 +1,85 @@
+//! The network codec on messages from ../shared/recordings: parse one NAO (SimSpark) and one T1
+//! (rcssservermj) perception, encode one T1 cycle of 23 joint actions. Targets: ≤ 1.0 µs NAO,
+//! ≤ 1.2 µs T1, ≤ 1.0 µs encode. Baselines in the same run, so the figures read as ratios:
+//! one pass over the same bytes counting `(` (the floor of any parser), and the same 115 numbers
+//! formatted with `std::fmt` (`{:.3}`).
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use mdlc::net::action::{ActionEncoder, PdTarget};
+use mdlc::net::perception::PerceptionParser;
+use mdlc::robot::Robot;
+use std::hint::black_box;
+use std::io::Write;
+use std::path::Path;
+
+fn server_message(file: &str, index: usize) -> Vec<u8> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/recordings").join(file);
+    let text = std::fs::read_to_string(path).expect("the recording is readable");
+    let v: serde_json::Value = text
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).expect("JSON"))
+        .filter(|v| v["dir"] == "server")
+        .nth(index)
+        .expect("the message exists");
+    v["msg"].as_str().expect("a string").as_bytes().to_vec()
+}
+
+fn count_parens(bytes: &[u8]) -> usize {
+    bytes.iter().filter(|&&b| b == b'(').count()
+}
+
+fn bench(c: &mut Criterion) {
+    // Ordinary cycles without vision (the common case: See comes every 2nd / 3rd cycle), and one
+    // with vision each.
+    let cases = [
+        ("nao", "simspark_nao_bend.jsonl", 200, "nao_frp"),
+        ("nao", "simspark_nao_bend.jsonl", 120, "nao_frp_see"),
+        ("t1", "rcssservermj_t1_squat.jsonl", 149, "t1"),
+        ("t1", "rcssservermj_t1_squat.jsonl", 100, "t1_see"),
+    ];
+    let mut g = c.benchmark_group("perception");
+    for (robot, file, index, name) in cases {
+        let robot = Robot::builtin(robot).expect("built in");
+        let msg = server_message(file, index);
+        let parser = PerceptionParser::new(&robot, "Recorder");
+        let mut p = parser.perception();
+        parser.parse(&msg, &mut p).expect("a recorded perception parses");
+        g.throughput(Throughput::Bytes(msg.len() as u64));
+        g.bench_function(format!("parse_{name}"), |b| {
+            b.iter(|| {
+                parser.parse(black_box(&msg), &mut p).unwrap();
+                black_box(p.joints[0].angle)
+            })
+        });
+        g.bench_function(format!("baseline_count_parens_{name}"), |b| b.iter(|| count_parens(black_box(&msg))));
+    }
+    g.finish();
+
+    let t1 = Robot::builtin("t1").expect("built in");
+    let mut enc = ActionEncoder::new(&t1).expect("T1 effectors are valid");
+    let targets: Vec<PdTarget> = t1
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let pd = j.pd.expect("T1 joints have PD gains");
+            PdTarget { q: (j.min + j.max) / 2.0 + i as f64 * 0.123, dq: -12.345 + i as f64, kp: pd.kp, kd: pd.kd, tau: 0.0 }
+        })
+        .collect();
+    let mut g = c.benchmark_group("action");
+    g.bench_function("encode_t1_23_effectors", |b| b.iter(|| enc.rcssmj(black_box(&targets), None).unwrap().len()));
+    let mut buf = Vec::with_capacity(4096);
+    g.bench_function("baseline_std_fmt_t1_23_effectors", |b| {
+        b.iter(|| {
+            buf.clear();
+            for (j, t) in t1.joints.iter().zip(black_box(&targets)) {
+                write!(buf, "({} {:.3} {:.3} {:.3} {:.3} {:.3})", j.effector, t.q, t.dq, t.kp, t.kd, t.tau).unwrap();
+            }
+            buf.len()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,853 @@
+//! One server message → a [`Perception`], for both servers with one parser: the perceptors the
+//! two servers send differ in which appear (FRP only on SimSpark, TCH, `pos`, `quat` and joint
+//! velocities only on rcssservermj), not in how a shared one is written, and the parser reads
+//! every part by its tag, never by position (the order differs: simspark.md §4).
+//!
+//! Units are the servers' own, the same on both (simspark.md §4, rcssservermj.md §4): joint
+//! angles in degrees and joint velocities in deg/s in the raw server convention (the engine's
+//! `vm::Sensors::joints` unit), gyro in deg/s, accelerometer in m/s², position in m, quaternion
+//! (w, x, y, z), forces in N, times in s. The frame of gyro and accelerometer is the torso
+//! sensor's (NAO on SimSpark: x right, y forward; T1: x forward, y left).
+//!
+//! What is read:
+//!
+//! | part | shape | into |
+//! |---|---|---|
+//! | `time` | `(time (now 73.4))` | [`Perception::time`] |
+//! | `GS` | `(GS (t ..)(pm ..)(tl ..)(tr ..)(sl ..)(sr ..)(unum ..)(team left))`, any subset, any order | game time, play mode, scores, unum, side |
+//! | `HJ` | `(HJ (n <perceptor>)(ax <deg>)[(vx <deg/s>)])` | [`Perception::joints`] by joint id |
+//! | `GYR`, `ACC` | `(GYR (n ..) (rt x y z))`, `(ACC (n ..) (a x y z))` | the first of each (by tag; names differ between servers) |
+//! | `pos`, `quat` | `(pos (n ..) (p x y z))`, `(quat (n ..) (q w x y z))` | ground truth (rcssservermj) |
+//! | `FRP` | `(FRP (n lf) (c x y z) (f x y z))` | [`Perception::frp`]; absent = no contact |
+//! | `TCH` | `(TCH n lf val 154)` (flat) | [`Perception::touch`] |
+//! | `(error)` | rcssservermj's "encoding failed" message | an error |
+//!
+//! Everything else (`See`, `MIC`, `hear`, `(syn)`, unknown parts and unknown sub-nodes) is
+//! skipped, after checking that its parentheses balance. An `HJ` naming a perceptor the robot does
+//! not have is counted in [`Perception::unknown_joints`] and skipped; FRP/TCH names other than
+//! `lf`, `rf`, `lf1`, `rf1` are skipped.
+//!
+//! Errors: malformed syntax, a number that does not read or is not finite (`nan`, `inf`,
+//! `1e999`), a known part of the wrong shape (`(GYR (rt 1 2))`), a joint or foot reported twice.
+//! After an error the perception is cleared (every field absent), so no value of a broken message
+//! reaches the caller.
+
+use super::sexp::{self, Scanner, SexpError, SexpErrorKind, Token};
+use crate::robot::Robot;
+use std::fmt;
+
+/// Which team the agent plays on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    Left,
+    Right,
+}
+
+/// The play modes of both servers (simspark.md §8.2 and rcssservermj.md §11.3, same names and
+/// spelling; `pass_*` only on SimSpark, `penalty_*` only on rcssservermj).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[allow(non_camel_case_types)]
+pub enum PlayMode {
+    BeforeKickOff,
+    KickOff_Left,
+    KickOff_Right,
+    PlayOn,
+    KickIn_Left,
+    KickIn_Right,
+    corner_kick_left,
+    corner_kick_right,
+    goal_kick_left,
+    goal_kick_right,
+    offside_left,
+    offside_right,
+    GameOver,
+    Goal_Left,
+    Goal_Right,
+    free_kick_left,
+    free_kick_right,
+    direct_free_kick_left,
+    direct_free_kick_right,
+    pass_left,
+    pass_right,
+    penalty_kick_left,
+    penalty_kick_right,
+    penalty_shoot_left,
+    penalty_shoot_right,
+    /// A name neither server documents.
+    Unknown,
+}
+
+const PLAY_MODES: [(&str, PlayMode); 25] = {
+    use PlayMode::*;
+    [
+        ("BeforeKickOff", BeforeKickOff),
+        ("KickOff_Left", KickOff_Left),
+        ("KickOff_Right", KickOff_Right),
+        ("PlayOn", PlayOn),
+        ("KickIn_Left", KickIn_Left),
+        ("KickIn_Right", KickIn_Right),
+        ("corner_kick_left", corner_kick_left),
+        ("corner_kick_right", corner_kick_right),
+        ("goal_kick_left", goal_kick_left),
+        ("goal_kick_right", goal_kick_right),
+        ("offside_left", offside_left),
+        ("offside_right", offside_right),
+        ("GameOver", GameOver),
+        ("Goal_Left", Goal_Left),
+        ("Goal_Right", Goal_Right),
+        ("free_kick_left", free_kick_left),
+        ("free_kick_right", free_kick_right),
+        ("direct_free_kick_left", direct_free_kick_left),
+        ("direct_free_kick_right", direct_free_kick_right),
+        ("pass_left", pass_left),
+        ("pass_right", pass_right),
+        ("penalty_kick_left", penalty_kick_left),
+        ("penalty_kick_right", penalty_kick_right),
+        ("penalty_shoot_left", penalty_shoot_left),
+        ("penalty_shoot_right", penalty_shoot_right),
+    ]
+};
+
+impl PlayMode {
+    /// The mode with this exact name, or `Unknown`.
+    pub fn from_name(name: &[u8]) -> PlayMode {
+        PLAY_MODES.iter().find(|(n, _)| n.as_bytes() == name).map_or(PlayMode::Unknown, |&(_, m)| m)
+    }
+
+    /// The name as the servers write it (`"?"` for `Unknown`).
+    pub fn name(self) -> &'static str {
+        PLAY_MODES.iter().find(|&&(_, m)| m == self).map_or("?", |(n, _)| n)
+    }
+
+    /// Whether both servers accept `beam` in this mode (simspark.md §5.2, rcssservermj.md §5).
+    pub fn allows_beam(self) -> bool {
+        matches!(self, PlayMode::BeforeKickOff | PlayMode::Goal_Left | PlayMode::Goal_Right)
+    }
+}
+
+/// One value per foot sensor: `lf`, `rf` and the NAO type 4 toes `lf1`, `rf1`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Feet<T> {
+    pub left: T,
+    pub right: T,
+    pub left_toe: T,
+    pub right_toe: T,
+}
+
+impl<T> Feet<T> {
+    fn by_name(&mut self, name: &[u8]) -> Option<&mut T> {
+        match name {
+            b"lf" => Some(&mut self.left),
+            b"rf" => Some(&mut self.right),
+            b"lf1" => Some(&mut self.left_toe),
+            b"rf1" => Some(&mut self.right_toe),
+            _ => None,
+        }
+    }
+}
+
+/// A SimSpark foot pressure reading.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Frp {
+    /// Centre of pressure in the foot frame, m.
+    pub c: [f64; 3],
+    /// Force, N (z ≈ the weight on this foot standing).
+    pub f: [f64; 3],
+}
+
+/// One joint's reading. Absent when the message had no `HJ` for it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointReading {
+    /// Degrees, raw server convention.
+    pub angle: Option<f64>,
+    /// Degrees per second (rcssservermj only; SimSpark sends no joint velocity).
+    pub velocity: Option<f64>,
+}
+
+/// Everything read from one message. Each field is `Some` exactly when the message carried it;
+/// every `f64` in it is finite. Made by [`PerceptionParser::perception`] (sized for the robot)
+/// and refilled in place by [`PerceptionParser::parse`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Perception {
+    /// Server simulation time, s (`time now`). Count cycles rather than differencing it: rcssservermj
+    /// truncates it (rcssservermj.md §4).
+    pub time: Option<f64>,
+    /// Game time, s (`GS t`).
+    pub game_time: Option<f64>,
+    pub play_mode: Option<PlayMode>,
+    pub score_left: Option<u32>,
+    pub score_right: Option<u32>,
+    /// The agent's uniform number (SimSpark sends it once, shortly after init).
+    pub unum: Option<u32>,
+    /// The agent's side: SimSpark's `(team left|right)` (once), or rcssservermj's `tl`/`tr` equal
+    /// to the team name the parser was made with.
+    pub side: Option<Side>,
+    /// Torso angular velocity, deg/s.
+    pub gyro: Option<[f64; 3]>,
+    /// Torso specific force, m/s².
+    pub acc: Option<[f64; 3]>,
+    /// Ground-truth torso position, m (rcssservermj).
+    pub pos: Option<[f64; 3]>,
+    /// Ground-truth torso orientation (w, x, y, z) (rcssservermj).
+    pub quat: Option<[f64; 4]>,
+    /// By joint id (`Robot::joints` order).
+    pub joints: Vec<JointReading>,
+    /// `HJ` parts naming a perceptor the robot does not have.
+    pub unknown_joints: u32,
+    /// rcssservermj touch sensors, N (the server truncates to whole newtons).
+    pub touch: Feet<Option<f64>>,
+    /// SimSpark foot pressure; absent while the foot is off the ground.
+    pub frp: Feet<Option<Frp>>,
+}
+
+impl Perception {
+    /// Marks every field absent, keeping the joint table's size (no allocation).
+    pub fn clear(&mut self) {
+        let Perception {
+            time,
+            game_time,
+            play_mode,
+            score_left,
+            score_right,
+            unum,
+            side,
+            gyro,
+            acc,
+            pos,
+            quat,
+            joints,
+            unknown_joints,
+            touch,
+            frp,
+        } = self;
+        (*time, *game_time, *play_mode, *score_left, *score_right, *unum, *side) = (None, None, None, None, None, None, None);
+        (*gyro, *acc, *pos, *quat) = (None, None, None, None);
+        joints.iter_mut().for_each(|j| *j = JointReading::default());
+        *unknown_joints = 0;
+        *touch = Feet::default();
+        *frp = Feet::default();
+    }
+
+    /// How many of the robot's joints had no angle in this message.
+    pub fn missing_joints(&self) -> usize {
+        self.joints.iter().filter(|j| j.angle.is_none()).count()
+    }
+}
+
+/// Why a message is not a perception. `offset` is a byte offset into the message.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PerceptionError {
+    pub offset: usize,
+    pub kind: PerceptionErrorKind,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PerceptionErrorKind {
+    /// Not well-formed S-expressions.
+    Syntax(SexpErrorKind),
+    /// Something else than what a known part must hold here: the text says what was expected.
+    Expected(&'static str),
+    /// An atom that must be a finite number is not (or a count that must be a whole number ≥ 0).
+    BadNumber(&'static str),
+    /// A joint or foot reported twice in one message.
+    Duplicate(&'static str),
+    /// rcssservermj's `(error)`: the server failed to encode this cycle's perception.
+    ServerError,
+}
+
+impl fmt::Display for PerceptionError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let at = self.offset;
+        match self.kind {
+            PerceptionErrorKind::Syntax(kind) => SexpError { offset: at, kind }.fmt(f),
+            PerceptionErrorKind::Expected(what) => write!(f, "byte {at}: expected {what}"),
+            PerceptionErrorKind::BadNumber(what) => write!(f, "byte {at}: {what} is not a finite number"),
+            PerceptionErrorKind::Duplicate(what) => write!(f, "byte {at}: {what} appears twice"),
+            PerceptionErrorKind::ServerError => write!(f, "byte {at}: the server sent `(error)` instead of a perception"),
+        }
+    }
+}
+
+impl std::error::Error for PerceptionError {}
+
+impl From<SexpError> for PerceptionError {
+    fn from(e: SexpError) -> PerceptionError {
+        PerceptionError { offset: e.offset, kind: PerceptionErrorKind::Syntax(e.kind) }
+    }
+}
+
+/// Perceptor name → joint id, an open-addressing hash table built once from the robot.
+#[derive(Clone, Debug)]
+struct NameTable {
+    /// Joint id + 1 per slot; 0 is empty.
+    slots: Vec<u32>,
+    names: Vec<Box<[u8]>>,
+}
+
+/// Eight bytes at a time, one multiply per word (perceptor names are 3 to 6 bytes).
+#[inline]
+fn hash(bytes: &[u8]) -> usize {
+    let mut h = bytes.len() as u64;
+    for chunk in bytes.chunks(8) {
+        let w = chunk.iter().rev().fold(0u64, |w, &b| w << 8 | u64::from(b));
+        h = (h ^ w).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        h ^= h >> 29;
+    }
+    h as usize
+}
+
+impl NameTable {
+    fn new<'n>(names: impl Iterator<Item = &'n str>) -> NameTable {
+        let names: Vec<Box<[u8]>> = names.map(|n| n.as_bytes().into()).collect();
+        let size = (names.len() * 2).next_power_of_two().max(8);
+        let mut slots = vec![0u32; size];
+        for (id, name) in names.iter().enumerate() {
+            let mut i = hash(name) & (size - 1);
+            while slots[i] != 0 {
+                i = (i + 1) & (size - 1);
+            }
+            slots[i] = u32::try_from(id + 1).unwrap_or(u32::MAX);
+        }
+        NameTable { slots, names }
+    }
+
+    #[inline]
+    fn get(&self, name: &[u8]) -> Option<usize> {
+        let mask = self.slots.len() - 1;
+        let mut i = hash(name) & mask;
+        loop {
+            let id = self.slots[i] as usize;
+            if id == 0 {
+                return None;
+            }
+            let n = &self.names[id - 1];
+            if n.len() == name.len() && n.iter().zip(name).all(|(a, b)| a == b) {
+                return Some(id - 1);
+            }
+            i = (i + 1) & mask;
+        }
+    }
+}
+
+/// Parses perceptions of one robot. Built once; parsing allocates nothing.
+#[derive(Clone, Debug)]
+pub struct PerceptionParser {
+    table: NameTable,
+    team: Box<[u8]>,
+}
+
+impl PerceptionParser {
+    /// A parser resolving `HJ` names through `robot`'s `Joint::perceptor`s. `team` is the agent's
+    /// team name, matched against rcssservermj's `tl`/`tr` to find the side (empty: never).
+    pub fn new(robot: &Robot, team: &str) -> PerceptionParser {
+        PerceptionParser {
+            table: NameTable::new(robot.joints.iter().map(|j| j.perceptor.as_str())),
+            team: team.as_bytes().into(),
+        }
+    }
+
+    /// An empty perception sized for the robot (the one allocation).
+    pub fn perception(&self) -> Perception {
+        Perception { joints: vec![JointReading::default(); self.table.names.len()], ..Perception::default() }
+    }
+
+    /// The joint id whose perceptor is `name`.
+    pub fn joint_of(&self, name: &str) -> Option<usize> {
+        self.table.get(name.as_bytes())
+    }
+
+    /// Fills `out` from one message (the payload of one frame). On error `out` is cleared.
+    /// `out` must come from [`PerceptionParser::perception`] of this parser (its joint table is
+    /// resized otherwise, which allocates).
+    pub fn parse(&self, msg: &[u8], out: &mut Perception) -> Result<(), PerceptionError> {
+        out.clear();
+        if out.joints.len() != self.table.names.len() {
+            out.joints.resize(self.table.names.len(), JointReading::default());
+        }
+        let r = Reader { s: Scanner::new(msg), p: self }.message(out);
+        if r.is_err() {
+            out.clear();
+        }
+        r
+    }
+}
+
+/// A perceptor name of at most 7 bytes as one integer (length in the top byte), `u64::MAX` for
+/// longer names, so that dispatch compares integers.
+const fn key(name: &[u8]) -> u64 {
+    if name.len() > 7 {
+        return u64::MAX;
+    }
+    let mut k = (name.len() as u64) << 56;
+    let mut i = 0;
+    while i < name.len() {
+        k |= (name[i] as u64) << (8 * i);
+        i += 1;
+    }
+    k
+}
+
+const HJ: u64 = key(b"HJ");
+const TIME: u64 = key(b"time");
+const GS: u64 = key(b"GS");
+const GYR: u64 = key(b"GYR");
+const ACC: u64 = key(b"ACC");
+const POS: u64 = key(b"pos");
+const QUAT: u64 = key(b"quat");
+const FRP: u64 = key(b"FRP");
+const TCH: u64 = key(b"TCH");
+const ERROR: u64 = key(b"error");
+
+struct Reader<'a, 'p> {
+    s: Scanner<'a>,
+    p: &'p PerceptionParser,
+}
+
+type R<T> = Result<T, PerceptionError>;
+
+impl<'a> Reader<'a, '_> {
+    fn at(&self, kind: PerceptionErrorKind) -> PerceptionError {
+        PerceptionError { offset: self.s.last_offset(), kind }
+    }
+
+    fn expected(&self, what: &'static str) -> PerceptionError {
+        self.at(PerceptionErrorKind::Expected(what))
+    }
+
+    #[inline]
+    fn atom(&mut self, what: &'static str) -> R<&'a [u8]> {
+        match self.s.next_token()? {
+            Token::Atom(a) => Ok(a),
+            _ => Err(self.expected(what)),
+        }
+    }
+
+    #[inline]
+    fn close(&mut self, what: &'static str) -> R<()> {
+        match self.s.next_token()? {
+            Token::Close => Ok(()),
+            _ => Err(self.expected(what)),
+        }
+    }
+
+    /// After a part's head: `true` at the `(` of a sub-node, `false` at the part's `)`.
+    #[inline]
+    fn sub_node(&mut self, what: &'static str) -> R<bool> {
+        match self.s.next_token()? {
+            Token::Open => Ok(true),
+            Token::Close => Ok(false),
+            _ => Err(self.expected(what)),
+        }
+    }
+
+    #[inline]
+    fn number(&mut self, what: &'static str) -> R<f64> {
+        let a = self.atom(what)?;
+        sexp::number(a).ok_or_else(|| self.at(PerceptionErrorKind::BadNumber(what)))
+    }
+
+    fn integer(&mut self, what: &'static str) -> R<u32> {
+        let a = self.atom(what)?;
+        sexp::integer(a).ok_or_else(|| self.at(PerceptionErrorKind::BadNumber(what)))
+    }
+
+    /// `N` numbers then the `)` of their sub-node.
+    #[inline]
+    fn numbers<const N: usize>(&mut self, what: &'static str) -> R<[f64; N]> {
+        let mut v = [0.0; N];
+        for x in &mut v {
+            *x = self.number(what)?;
+        }
+        self.close(what)?;
+        Ok(v)
+    }
+
+    fn message(&mut self, out: &mut Perception) -> R<()> {
+        loop {
+            let head = match self.s.open_head() {
+                Some(head) => head,
+                None => {
+                    match self.s.next_token()? {
+                        Token::End => return Ok(()),
+                        Token::Open => {}
+                        _ => return Err(self.expected("`(` starting a perceptor")),
+                    }
+                    self.atom("a perceptor name after `(`")?
+                }
+            };
+            match key(head) {
+                HJ => self.hinge(out)?,
+                TIME => self.time(out)?,
+                GS => self.game_state(out)?,
+                GYR => {
+                    let v = self.named_vector::<3>(b"rt", "`(rt x y z)` in `GYR`")?;
+                    out.gyro = out.gyro.or(Some(v));
+                }
+                ACC => {
+                    let v = self.named_vector::<3>(b"a", "`(a x y z)` in `ACC`")?;
+                    out.acc = out.acc.or(Some(v));
+                }
+                POS => {
+                    let v = self.named_vector::<3>(b"p", "`(p x y z)` in `pos`")?;
+                    out.pos = out.pos.or(Some(v));
+                }
+                QUAT => {
+                    let v = self.named_vector::<4>(b"q", "`(q w x y z)` in `quat`")?;
+                    out.quat = out.quat.or(Some(v));
+                }
+                FRP => self.frp(out)?,
+                TCH => self.touch(out)?,
+                ERROR => return Err(self.at(PerceptionErrorKind::ServerError)),
+                _ => self.s.skip_list()?,
+            }
+        }
+    }
+
+    /// `(n <name>)(ax <deg>)[(vx <deg/s>)])` exactly as the servers print it.
+    #[inline(always)]
+    fn hinge_fast(&mut self) -> Option<(&'a [u8], f64, Option<f64>)> {
+        let mut p = self.s.probe();
+        p.open_lit(b"n ")?;
+        let name = p.atom()?;
+        p.close()?;
+        p.open_lit(b"ax ")?;
+        let angle = p.number()?;
+        p.close()?;
+        let mut velocity = None;
+        if p.peek()? == b'(' {
+            p.open_lit(b"vx ")?;
+            velocity = Some(p.number()?);
+            p.close()?;
+        }
+        p.close()?;
+        self.s.commit(&p).then_some((name, angle, velocity))
+    }
+
+    fn hinge(&mut self, out: &mut Perception) -> R<()> {
+        let start = self.s.last_offset();
+        let (name, angle, velocity) = match self.hinge_fast() {
+            Some(v) => v,
+            None => self.hinge_general(start)?,
+        };
+        match self.p.table.get(name) {
+            Some(id) => {
+                let j = &mut out.joints[id];
+                if j.angle.is_some() {
+                    return Err(PerceptionError { offset: start, kind: PerceptionErrorKind::Duplicate("this joint's `HJ`") });
+                }
+                *j = JointReading { angle: Some(angle), velocity };
+            }
+            None => out.unknown_joints = out.unknown_joints.saturating_add(1),
+        }
+        Ok(())
+    }
+
+    #[inline(never)]
+    fn hinge_general(&mut self, start: usize) -> R<(&'a [u8], f64, Option<f64>)> {
+        let (mut name, mut angle, mut velocity) = (None, None, None);
+        while self.sub_node("a sub-node `(n ..)`, `(ax ..)` or `(vx ..)` in `HJ`")? {
+            match self.atom("a sub-node name in `HJ`")? {
+                b"n" => {
+                    name = Some(self.atom("a perceptor name in `(n ..)` of `HJ`")?);
+                    self.close("`)` after the name in `HJ`")?;
+                }
+                b"ax" => angle = Some(self.numbers::<1>("the angle `ax` of `HJ`")?[0]),
+                b"vx" => velocity = Some(self.numbers::<1>("the velocity `vx` of `HJ`")?[0]),
+                _ => self.s.skip_list()?,
+            }
+        }
+        let err = |kind| PerceptionError { offset: start, kind };
+        let name = name.ok_or(err(PerceptionErrorKind::Expected("`(n <name>)` in `HJ`")))?;
+        let angle = angle.ok_or(err(PerceptionErrorKind::Expected("`(ax <degrees>)` in `HJ`")))?;
+        Ok((name, angle, velocity))
+    }
+
+    fn time(&mut self, out: &mut Perception) -> R<()> {
+        let mut p = self.s.probe();
+        let fast = (|| {
+            p.open_word(b"now")?;
+            let t = p.number()?;
+            p.close()?;
+            p.close()?;
+            Some(t)
+        })();
+        if let Some(t) = fast {
+            if self.s.commit(&p) {
+                out.time = Some(t);
+                return Ok(());
+            }
+        }
+        while self.sub_node("a sub-node `(now ..)` in `time`")? {
+            match self.atom("a sub-node name in `time`")? {
+                b"now" => out.time = Some(self.numbers::<1>("the time `now`")?[0]),
+                _ => self.s.skip_list()?,
+            }
+        }
+        Ok(())
+    }
+
+    fn game_state(&mut self, out: &mut Perception) -> R<()> {
+        while self.sub_node("a sub-node in `GS`")? {
+            match self.atom("a sub-node name in `GS`")? {
+                b"t" => out.game_time = Some(self.numbers::<1>("the game time `t` of `GS`")?[0]),
+                b"pm" => {
+                    out.play_mode = Some(PlayMode::from_name(self.atom("a play mode name in `(pm ..)`")?));
+                    self.close("`)` after the play mode")?;
+                }
+                b"sl" => {
+                    out.score_left = Some(self.integer("the score `sl` of `GS`")?);
+                    self.close("`)` after the score")?;
+                }
+                b"sr" => {
+                    out.score_right = Some(self.integer("the score `sr` of `GS`")?);
+                    self.close("`)` after the score")?;
+                }
+                b"unum" => {
+                    out.unum = Some(self.integer("the uniform number `unum` of `GS`")?);
+                    self.close("`)` after the uniform number")?;
+                }
+                b"team" => {
+                    out.side = Some(match self.atom("`left` or `right` in `(team ..)`")? {
+                        b"left" => Side::Left,
+                        b"right" => Side::Right,
+                        _ => return Err(self.expected("`left` or `right` in `(team ..)`")),
+                    });
+                    self.close("`)` after the side")?;
+                }
+                tag @ (b"tl" | b"tr") => {
+                    let name = self.atom("a team name")?;
+                    if !self.p.team.is_empty() && name == &*self.p.team {
+                        out.side = Some(if tag == b"tl" { Side::Left } else { Side::Right });
+                    }
+                    self.close("`)` after the team name")?;
+                }
+                _ => self.s.skip_list()?,
+            }
+        }
+        Ok(())
+    }
+
+    /// `(<head> (n <name>) (<tag> x y z ..))` with exactly `N` numbers; other sub-nodes skipped.
+    #[inline(always)]
+    fn named_vector<const N: usize>(&mut self, tag: &[u8], what: &'static str) -> R<[f64; N]> {
+        let mut p = self.s.probe();
+        let fast = (|| {
+            p.open_word(b"n")?;
+            p.atom()?;
+            p.close()?;
+            p.open_word(tag)?;
+            let mut v = [0.0; N];
+            for x in &mut v {
+                *x = p.number()?;
+            }
+            p.close()?;
+            p.close()?;
+            Some(v)
+        })();
+        match fast {
+            Some(v) if self.s.commit(&p) => Ok(v),
+            _ => self.named_vector_general(tag, what),
+        }
+    }
+
+    #[inline(never)]
+    fn named_vector_general<const N: usize>(&mut self, tag: &[u8], what: &'static str) -> R<[f64; N]> {
+        let start = self.s.last_offset();
+        let mut v = None;
+        while self.sub_node(what)? {
+            let t = self.atom(what)?;
+            if t == tag {
+                v = Some(self.numbers::<N>(what)?);
+            } else {
+                self.s.skip_list()?;
+            }
+        }
+        v.ok_or(PerceptionError { offset: start, kind: PerceptionErrorKind::Expected(what) })
+    }
+
+    fn frp(&mut self, out: &mut Perception) -> R<()> {
+        let start = self.s.last_offset();
+        let mut p = self.s.probe();
+        let fast = (|| {
+            p.open_word(b"n")?;
+            let name = p.atom()?;
+            p.close()?;
+            p.open_word(b"c")?;
+            let c = [p.number()?, p.number()?, p.number()?];
+            p.close()?;
+            p.open_word(b"f")?;
+            let f = [p.number()?, p.number()?, p.number()?];
+            p.close()?;
+            p.close()?;
+            Some((name, c, f))
+        })();
+        let (name, c, f) = match fast {
+            Some(v) if self.s.commit(&p) => v,
+            _ => self.frp_general(start)?,
+        };
+        if let Some(slot) = out.frp.by_name(name) {
+            if slot.is_some() {
+                return Err(PerceptionError { offset: start, kind: PerceptionErrorKind::Duplicate("this foot's `FRP`") });
+            }
+            *slot = Some(Frp { c, f });
+        }
+        Ok(())
+    }
+
+    #[inline(never)]
+    fn frp_general(&mut self, start: usize) -> R<(&'a [u8], [f64; 3], [f64; 3])> {
+        let (mut name, mut c, mut f) = (None, None, None);
+        while self.sub_node("a sub-node `(n ..)`, `(c ..)` or `(f ..)` in `FRP`")? {
+            match self.atom("a sub-node name in `FRP`")? {
+                b"n" => {
+                    name = Some(self.atom("a foot name in `(n ..)` of `FRP`")?);
+                    self.close("`)` after the foot name in `FRP`")?;
+                }
+                b"c" => c = Some(self.numbers::<3>("the centre of pressure `(c x y z)` of `FRP`")?),
+                b"f" => f = Some(self.numbers::<3>("the force `(f x y z)` of `FRP`")?),
+                _ => self.s.skip_list()?,
+            }
+        }
+        let err = |what| PerceptionError { offset: start, kind: PerceptionErrorKind::Expected(what) };
+        let name = name.ok_or(err("`(n <foot>)` in `FRP`"))?;
+        let c = c.ok_or(err("`(c x y z)` in `FRP`"))?;
+        let f = f.ok_or(err("`(f x y z)` in `FRP`"))?;
+        Ok((name, c, f))
+    }
+
+    /// The flat `(TCH n <name> val <newtons>)`.
+    fn touch(&mut self, out: &mut Perception) -> R<()> {
+        let start = self.s.last_offset();
+        let (mut name, mut val) = (None, None);
+        loop {
+            match self.s.next_token()? {
+                Token::Close => break,
+                Token::Atom(b"n") => name = Some(self.atom("a sensor name after `n` in `TCH`")?),
+                Token::Atom(b"val") => val = Some(self.number("the force after `val` in `TCH`")?),
+                Token::Atom(_) => return Err(self.expected("`n` or `val` in `TCH`")),
+                Token::Open => self.s.skip_list()?,
+                Token::End => return Err(self.expected("`)` closing `TCH`")),
+            }
+        }
+        let err = |what| PerceptionError { offset: start, kind: PerceptionErrorKind::Expected(what) };
+        let name = name.ok_or(err("`n <name>` in `TCH`"))?;
+        let val = val.ok_or(err("`val <newtons>` in `TCH`"))?;
+        if let Some(slot) = out.touch.by_name(name) {
+            if slot.is_some() {
+                return Err(PerceptionError { offset: start, kind: PerceptionErrorKind::Duplicate("this touch sensor's `TCH`") });
+            }
+            *slot = Some(val);
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn t1() -> (PerceptionParser, Perception) {
+        let p = PerceptionParser::new(&Robot::builtin("t1").unwrap(), "Recorder");
+        let out = p.perception();
+        (p, out)
+    }
+
+    const T1_MSG: &str = "(time (now 817.15))(GS (t 0.0)(pm BeforeKickOff)(tl Recorder)(sl 0)(sr 0))\
+        (quat (n torso_quat) (q 0.707 0.0 0.0 -0.707))(pos (n torso_pos) (p -7.0 21.0 0.673))\
+        (GYR (n torso_gyro) (rt 0.0 1.61 0.0))(ACC (n torso_acc) (a 0.29 0.0 9.8))\
+        (HJ (n q_llj4)(ax 25.03)(vx -0.59))(TCH n lf val 154)(TCH n rf val 155)\
+        (MIC hear (89 aGkgQQ==))(See (B (pol 1.33 0.0 -48.12)))";
+
+    #[test]
+    fn an_rcssservermj_perception_fills_every_field_it_carries() {
+        let (p, mut out) = t1();
+        p.parse(T1_MSG.as_bytes(), &mut out).unwrap();
+        assert_eq!(out.time, Some(817.15));
+        assert_eq!(out.game_time, Some(0.0));
+        assert_eq!(out.play_mode, Some(PlayMode::BeforeKickOff));
+        assert_eq!((out.score_left, out.score_right), (Some(0), Some(0)));
+        assert_eq!(out.side, Some(Side::Left));
+        assert_eq!(out.quat, Some([0.707, 0.0, 0.0, -0.707]));
+        assert_eq!(out.pos, Some([-7.0, 21.0, 0.673]));
+        assert_eq!(out.gyro, Some([0.0, 1.61, 0.0]));
+        assert_eq!(out.acc, Some([0.29, 0.0, 9.8]));
+        let knee = p.joint_of("q_llj4").unwrap();
+        assert_eq!(out.joints[knee], JointReading { angle: Some(25.03), velocity: Some(-0.59) });
+        assert_eq!(out.missing_joints(), 22);
+        assert_eq!((out.touch.left, out.touch.right), (Some(154.0), Some(155.0)));
+        assert_eq!(out.frp, Feet::default());
+        assert_eq!(out.unum, None);
+    }
+
+    #[test]
+    fn a_simspark_perception_fills_frp_unum_and_side() {
+        let p = PerceptionParser::new(&Robot::builtin("nao").unwrap(), "Recorder");
+        let mut out = p.perception();
+        let msg = b"(time (now 28.84))(GS (unum 3) (team right) (sl 1) (sr 2) (t 12.50) (pm PlayOn))\
+            (GYR (n torso) (rt -0.11 -0.09 -0.13))(ACC (n torso) (a 0.00 0.00 9.81))(HJ (n hj1) (ax 17.19))\
+            (FRP (n lf) (c 0.00 -0.01 -0.01) (f 0.00 -0.10 106.87))(hear Recorder 12.3 self hi)";
+        p.parse(msg, &mut out).unwrap();
+        assert_eq!(out.time, Some(28.84));
+        assert_eq!((out.unum, out.side), (Some(3), Some(Side::Right)));
+        assert_eq!((out.score_left, out.score_right, out.game_time), (Some(1), Some(2), Some(12.5)));
+        assert_eq!(out.play_mode, Some(PlayMode::PlayOn));
+        assert_eq!(out.joints[p.joint_of("hj1").unwrap()], JointReading { angle: Some(17.19), velocity: None });
+        assert_eq!(out.frp.left, Some(Frp { c: [0.0, -0.01, -0.01], f: [0.0, -0.1, 106.87] }));
+        assert_eq!(out.frp.right, None);
+        assert_eq!((out.pos, out.quat), (None, None));
+    }
+
+    #[test]
+    fn unknown_perceptors_are_skipped_and_counted() {
+        let (p, mut out) = t1();
+        p.parse(b"(HJ (n hj1) (ax 3))(XYZ (a b) c)(HJ (n q_hj1)(ax 1)(extra 2 3))(syn)", &mut out).unwrap();
+        assert_eq!(out.unknown_joints, 1);
+        assert_eq!(out.joints[0].angle, Some(1.0));
+    }
+
+    #[test]
+    fn the_side_comes_from_the_own_team_name() {
+        let (p, mut out) = t1();
+        p.parse(b"(GS (tl Other)(tr Recorder))", &mut out).unwrap();
+        assert_eq!(out.side, Some(Side::Right));
+        p.parse(b"(GS (tl Other)(tr Third))", &mut out).unwrap();
+        assert_eq!(out.side, None);
+    }
+
+    #[test]
+    fn malformed_values_are_errors_and_clear_the_perception() {
+        let (p, mut out) = t1();
+        let cases: [(&[u8], PerceptionErrorKind); 11] = [
+            (b"(HJ (n q_hj1)(ax nan))", PerceptionErrorKind::BadNumber("the angle `ax` of `HJ`")),
+            (b"(HJ (n q_hj1)(ax 1)(vx inf))", PerceptionErrorKind::BadNumber("the velocity `vx` of `HJ`")),
+            (b"(GYR (n torso_gyro) (rt 0.0 1e999 0.0))", PerceptionErrorKind::BadNumber("`(rt x y z)` in `GYR`")),
+            (b"(GYR (n torso_gyro) (rt 0.0 1.0))", PerceptionErrorKind::Expected("`(rt x y z)` in `GYR`")),
+            (b"(ACC (n a) (a 1 2 3 4))", PerceptionErrorKind::Expected("`(a x y z)` in `ACC`")),
+            (b"(HJ (n q_hj1))", PerceptionErrorKind::Expected("`(ax <degrees>)` in `HJ`")),
+            (b"(HJ (n q_hj1)(ax 1))(HJ (n q_hj1)(ax 2))", PerceptionErrorKind::Duplicate("this joint's `HJ`")),
+            (b"(GS (sl -1))", PerceptionErrorKind::BadNumber("the score `sl` of `GS`")),
+            (b"(TCH n lf val x)", PerceptionErrorKind::BadNumber("the force after `val` in `TCH`")),
+            (b"(error)", PerceptionErrorKind::ServerError),
+            (b"(time (now 1.0)", PerceptionErrorKind::Syntax(SexpErrorKind::Unclosed)),
+        ];
+        for (msg, kind) in cases {
+            p.parse(b"(time (now 5))(HJ (n q_hj2)(ax 4))", &mut out).unwrap();
+            let e = p.parse(msg, &mut out).unwrap_err();
+            assert_eq!(e.kind, kind, "{}", String::from_utf8_lossy(msg));
+            assert_eq!(out, p.perception(), "cleared after {}", String::from_utf8_lossy(msg));
+        }
+        let e = p.parse(b"(time (now 1.0))(HJ (n q_hj1)(ax 1.2.3))", &mut out).unwrap_err();
+        assert_eq!(e.offset, 33);
+        assert_eq!(e.to_string(), "byte 33: the angle `ax` of `HJ` is not a finite number");
+    }
+
+    #[test]
+    fn play_mode_names_round_trip() {
+        for (name, mode) in PLAY_MODES {
+            assert_eq!(PlayMode::from_name(name.as_bytes()), mode);
+            assert_eq!(mode.name(), name);
+        }
+        assert_eq!(PlayMode::from_name(b"beforekickoff"), PlayMode::Unknown);
+        assert!(PlayMode::BeforeKickOff.allows_beam() && !PlayMode::PlayOn.allows_beam());
+    }
+}

@@ -1,0 +1,713 @@
+//! A zero-copy S-expression scanner over one message's bytes: [`Scanner::next_token`] yields `(`,
+//! `)` and atoms that borrow the input. It allocates nothing, keeps its open-parenthesis stack in
+//! a fixed array ([`MAX_DEPTH`]), and never panics.
+//!
+//! What it accepts, from the protocol docs and the recordings in ../shared/recordings:
+//! - Several top-level expressions back to back, with or without separators: rcssservermj
+//!   concatenates its parts with none (rcssservermj.md §4), SimSpark likewise.
+//! - Sub-expressions with or without a space between them: `(HJ (n q_llj4)(ax 25.03)(vx -0.59))`
+//!   (rcssservermj) and `(HJ (n hj1) (ax 17.19))` (SimSpark).
+//! - Any ASCII whitespace (space, tab, CR, LF) between tokens. The servers emit only spaces;
+//!   rcssservermj's own parser treats tabs and newlines as part of a token (§2), which matters for
+//!   what the agent writes (`action` writes only spaces), not for what it reads.
+//! - Atoms are runs of any other bytes except control bytes: numbers (`73.4`, `-0.0`, `0.00`,
+//!   `154`), names (`torso_gyro`, `BeforeKickOff`), base64 payloads (`aGkgQQ==`), and bytes
+//!   ≥ 0x80 (a UTF-8 team name).
+//!
+//! What it refuses, with the byte offset: a `)` with no open list, a list still open at the end
+//! of the message (a truncated frame; rcssservermj's parser tolerates that in what it reads, the
+//! agent does not), nesting deeper than [`MAX_DEPTH`], and control bytes (NUL, DEL, …).
+
+use std::fmt;
+
+/// The deepest nesting accepted. Perceptions nest at most 4 deep (`(See (P (head (pol …))))`).
+pub const MAX_DEPTH: usize = 32;
+
+/// One token. Atoms borrow the scanned message.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Token<'a> {
+    Open,
+    Close,
+    Atom(&'a [u8]),
+    /// The end of the message (every list closed).
+    End,
+}
+
+/// A malformed message: what and at which byte.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SexpError {
+    /// Byte offset into the message.
+    pub offset: usize,
+    pub kind: SexpErrorKind,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SexpErrorKind {
+    /// A `)` that closes nothing.
+    UnexpectedClose,
+    /// The message ends inside the list opened at `offset`.
+    Unclosed,
+    /// Nesting deeper than [`MAX_DEPTH`].
+    TooDeep,
+    /// A control byte (below 0x20 other than tab, LF, CR; or 0x7F).
+    ControlByte(u8),
+}
+
+impl fmt::Display for SexpError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let at = self.offset;
+        match self.kind {
+            SexpErrorKind::UnexpectedClose => write!(f, "byte {at}: `)` closes no list"),
+            SexpErrorKind::Unclosed => write!(f, "byte {at}: this `(` is never closed (truncated message?)"),
+            SexpErrorKind::TooDeep => write!(f, "byte {at}: lists nest deeper than {MAX_DEPTH}"),
+            SexpErrorKind::ControlByte(b) => write!(f, "byte {at}: control byte 0x{b:02x}"),
+        }
+    }
+}
+
+impl std::error::Error for SexpError {}
+
+const WS: u8 = 1;
+const OPEN: u8 = 2;
+const CLOSE: u8 = 3;
+const CTRL: u8 = 4;
+// 0: an atom byte.
+
+static CLASS: [u8; 256] = {
+    let mut t = [0u8; 256];
+    let mut i = 0;
+    while i < 0x20 {
+        t[i] = CTRL;
+        i += 1;
+    }
+    t[0x7f] = CTRL;
+    t[b' ' as usize] = WS;
+    t[b'\t' as usize] = WS;
+    t[b'\n' as usize] = WS;
+    t[b'\r' as usize] = WS;
+    t[b'(' as usize] = OPEN;
+    t[b')' as usize] = CLOSE;
+    t
+};
+
+const ONES: u64 = 0x0101_0101_0101_0101;
+const HIGHS: u64 = 0x8080_8080_8080_8080;
+
+/// Whether any byte of `v` is zero (exact).
+#[inline(always)]
+fn zero_byte_in(v: u64) -> bool {
+    v.wrapping_sub(ONES) & !v & HIGHS != 0
+}
+
+/// Whether any byte of the word `x` may be `(`, `)`, below 0x20 or 0x7F: never false when one
+/// is (the caller then looks at each byte).
+#[inline(always)]
+fn special_in(x: u64) -> bool {
+    // `(` and `)` are 0x28 and 0x29: equal to 0x28 once the low bit is cleared.
+    let parens = zero_byte_in((x ^ (0x28 * ONES)) & (0xfe * ONES));
+    let del = zero_byte_in(x ^ (0x7f * ONES));
+    // A byte below 0x20 borrows in `x − 0x20…`; bytes ≥ 0x80 are excluded by `!x`.
+    let control = x.wrapping_sub(0x20 * ONES) & !x & HIGHS != 0;
+    parens | del | control
+}
+
+/// A cursor over one message.
+#[derive(Clone, Debug)]
+pub struct Scanner<'a> {
+    src: &'a [u8],
+    pos: usize,
+    depth: usize,
+    /// Offset of each open `(`, for `Unclosed` errors.
+    opened: [u32; MAX_DEPTH],
+    /// Offset where the last token started.
+    last: usize,
+}
+
+impl<'a> Scanner<'a> {
+    pub fn new(src: &'a [u8]) -> Scanner<'a> {
+        Scanner { src, pos: 0, depth: 0, opened: [0; MAX_DEPTH], last: 0 }
+    }
+
+    /// How many lists are open.
+    pub fn depth(&self) -> usize {
+        self.depth
+    }
+
+    /// The offset where the last token returned by [`Scanner::next_token`] started.
+    pub fn last_offset(&self) -> usize {
+        self.last
+    }
+
+    /// The offset of the next unread byte.
+    pub fn offset(&self) -> usize {
+        self.pos
+    }
+
+    fn err(&self, offset: usize, kind: SexpErrorKind) -> SexpError {
+        SexpError { offset, kind }
+    }
+
+    fn unclosed(&self) -> SexpError {
+        let open = self.opened[self.depth.saturating_sub(1).min(MAX_DEPTH - 1)] as usize;
+        self.err(open, SexpErrorKind::Unclosed)
+    }
+
+    /// The next token. After an error the scanner should not be used further.
+    #[inline]
+    pub fn next_token(&mut self) -> Result<Token<'a>, SexpError> {
+        let src = self.src;
+        let mut pos = self.pos;
+        while pos < src.len() {
+            let b = src[pos];
+            match CLASS[b as usize] {
+                WS => pos += 1,
+                OPEN => {
+                    self.last = pos;
+                    if self.depth == MAX_DEPTH {
+                        self.pos = pos;
+                        return Err(self.err(pos, SexpErrorKind::TooDeep));
+                    }
+                    // Offsets beyond u32 only occur in messages far over any frame limit; they
+                    // saturate, which only blurs an error offset.
+                    self.opened[self.depth] = u32::try_from(pos).unwrap_or(u32::MAX);
+                    self.depth += 1;
+                    self.pos = pos + 1;
+                    return Ok(Token::Open);
+                }
+                CLOSE => {
+                    self.last = pos;
+                    self.pos = pos;
+                    if self.depth == 0 {
+                        return Err(self.err(pos, SexpErrorKind::UnexpectedClose));
+                    }
+                    self.depth -= 1;
+                    self.pos = pos + 1;
+                    return Ok(Token::Close);
+                }
+                CTRL => {
+                    self.pos = pos;
+                    return Err(self.err(pos, SexpErrorKind::ControlByte(b)));
+                }
+                _ => {
+                    let start = pos;
+                    pos += 1;
+                    while pos < src.len() && CLASS[src[pos] as usize] == 0 {
+                        pos += 1;
+                    }
+                    self.last = start;
+                    self.pos = pos;
+                    return Ok(Token::Atom(&src[start..pos]));
+                }
+            }
+        }
+        self.pos = pos;
+        self.last = pos;
+        if self.depth > 0 {
+            return Err(self.unclosed());
+        }
+        Ok(Token::End)
+    }
+
+    /// Skips to just after the `)` that closes the innermost open list. Looks only at
+    /// parentheses and control bytes, so it is the fast path for parts nobody reads (`See`).
+    pub fn skip_list(&mut self) -> Result<(), SexpError> {
+        if self.depth == 0 {
+            return Ok(());
+        }
+        let target = self.depth - 1;
+        let src = self.src;
+        let mut pos = self.pos;
+        // Bytes before `plain` hold no parenthesis or control byte (checked eight at a time).
+        let mut plain = pos;
+        while pos < src.len() {
+            if pos >= plain {
+                if let Some(word) = src.get(pos..pos + 8) {
+                    let x = u64::from_le_bytes([word[0], word[1], word[2], word[3], word[4], word[5], word[6], word[7]]);
+                    if !special_in(x) {
+                        pos += 8;
+                        plain = pos;
+                        continue;
+                    }
+                    // Look at these eight one by one before testing a word again.
+                    plain = pos + 8;
+                }
+            }
+            let b = src[pos];
+            match CLASS[b as usize] {
+                OPEN => {
+                    if self.depth == MAX_DEPTH {
+                        self.pos = pos;
+                        return Err(self.err(pos, SexpErrorKind::TooDeep));
+                    }
+                    self.opened[self.depth] = u32::try_from(pos).unwrap_or(u32::MAX);
+                    self.depth += 1;
+                }
+                CLOSE => {
+                    self.depth -= 1;
+                    if self.depth == target {
+                        self.pos = pos + 1;
+                        self.last = pos;
+                        return Ok(());
+                    }
+                }
+                CTRL => {
+                    self.pos = pos;
+                    return Err(self.err(pos, SexpErrorKind::ControlByte(b)));
+                }
+                _ => {}
+            }
+            pos += 1;
+        }
+        self.pos = pos;
+        Err(self.unclosed())
+    }
+}
+
+/// A speculative reader for the exact layout the servers print (single spaces or none between
+/// tokens), made by [`Scanner::probe`]. Every method returns `None` as soon as the bytes differ
+/// from the expected layout (or are malformed); the caller then drops the probe and reads the
+/// same bytes with [`Scanner::next_token`], which accepts every layout and reports errors. A
+/// probe that matched is adopted with [`Scanner::commit`].
+#[derive(Clone, Copy, Debug)]
+pub struct Probe<'a> {
+    src: &'a [u8],
+    pos: usize,
+    /// Lists opened minus lists closed since the probe was made.
+    rel: isize,
+}
+
+impl<'a> Probe<'a> {
+    #[inline(always)]
+    fn spaces(&mut self) {
+        while self.pos < self.src.len() && self.src[self.pos] == b' ' {
+            self.pos += 1;
+        }
+    }
+
+    /// The next byte after spaces, not consumed.
+    #[inline(always)]
+    pub fn peek(&mut self) -> Option<u8> {
+        self.spaces();
+        self.src.get(self.pos).copied()
+    }
+
+    #[inline(always)]
+    fn byte(&mut self, b: u8) -> Option<()> {
+        if self.peek()? == b {
+            self.pos += 1;
+            Some(())
+        } else {
+            None
+        }
+    }
+
+    /// Spaces, then `(`.
+    #[inline(always)]
+    pub fn open(&mut self) -> Option<()> {
+        self.byte(b'(')?;
+        self.rel += 1;
+        Some(())
+    }
+
+    /// Spaces, then `)`.
+    #[inline(always)]
+    pub fn close(&mut self) -> Option<()> {
+        self.byte(b')')?;
+        self.rel -= 1;
+        Some(())
+    }
+
+    /// Spaces, then an atom followed by a space or a parenthesis.
+    #[inline(always)]
+    pub fn atom(&mut self) -> Option<&'a [u8]> {
+        self.spaces();
+        let start = self.pos;
+        while self.pos < self.src.len() && CLASS[self.src[self.pos] as usize] == 0 {
+            self.pos += 1;
+        }
+        let next = *self.src.get(self.pos)?;
+        (self.pos > start && matches!(next, b' ' | b'(' | b')')).then(|| &self.src[start..self.pos])
+    }
+
+    /// Spaces, `(`, then exactly the bytes `rest` (no parentheses in it): `open_lit(b"ax ")`.
+    #[inline(always)]
+    pub fn open_lit(&mut self, rest: &[u8]) -> Option<()> {
+        self.byte(b'(')?;
+        if self.src.get(self.pos..self.pos + rest.len())? != rest || rest.contains(&b'(') || rest.contains(&b')') {
+            return None;
+        }
+        self.pos += rest.len();
+        self.rel += 1;
+        Some(())
+    }
+
+    /// `(` then the atom `word`.
+    #[inline(always)]
+    pub fn open_word(&mut self, word: &[u8]) -> Option<()> {
+        self.open()?;
+        (self.atom()? == word).then_some(())
+    }
+
+    /// An atom that reads as a finite number ([`number`]). Plain decimals (`-12.34`) are read in
+    /// the same pass that finds the atom's end.
+    #[inline(always)]
+    pub fn number(&mut self) -> Option<f64> {
+        self.spaces();
+        let start = self.pos;
+        let src = self.src;
+        let mut pos = start;
+        let neg = src.get(pos) == Some(&b'-');
+        pos += usize::from(neg);
+        let (mut mantissa, mut count, mut decimals, mut dot) = (0u64, 0u32, 0usize, false);
+        while pos < src.len() {
+            let b = src[pos];
+            if b.is_ascii_digit() {
+                mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
+                count += 1;
+                decimals += usize::from(dot);
+            } else if b == b'.' && !dot {
+                dot = true;
+            } else {
+                break;
+            }
+            pos += 1;
+        }
+        let plain = count > 0 && count <= 15 && matches!(src.get(pos), Some(b' ' | b')'));
+        if !plain {
+            // Exponents, long digit strings, other atoms: the general reading.
+            return number(self.atom()?);
+        }
+        self.pos = pos;
+        // At most 15 digits: below 2^53, and at most 15 decimals: an exact power of ten.
+        let v = mantissa as f64 / POW10[decimals];
+        Some(if neg { -v } else { v })
+    }
+}
+
+impl<'a> Scanner<'a> {
+    /// The fast path of `next_token` twice: if, after spaces, the input holds `(` and an atom
+    /// ended by a space or a parenthesis, consumes both (as `next_token` would) and returns the
+    /// atom. Otherwise consumes nothing and returns `None`.
+    #[inline(always)]
+    pub fn open_head(&mut self) -> Option<&'a [u8]> {
+        let src = self.src;
+        let mut pos = self.pos;
+        while pos < src.len() && src[pos] == b' ' {
+            pos += 1;
+        }
+        if src.get(pos) != Some(&b'(') || self.depth == MAX_DEPTH {
+            return None;
+        }
+        let open = pos;
+        let start = pos + 1;
+        pos = start;
+        while pos < src.len() && CLASS[src[pos] as usize] == 0 {
+            pos += 1;
+        }
+        if pos == start || !matches!(src.get(pos), Some(b' ' | b'(' | b')')) {
+            return None;
+        }
+        self.opened[self.depth] = u32::try_from(open).unwrap_or(u32::MAX);
+        self.depth += 1;
+        self.pos = pos;
+        self.last = start;
+        Some(&src[start..pos])
+    }
+
+    /// A probe starting at the scanner's position.
+    #[inline(always)]
+    pub fn probe(&self) -> Probe<'a> {
+        Probe { src: self.src, pos: self.pos, rel: 0 }
+    }
+
+    /// Moves the scanner to where `probe` stopped, if the probe closed at least as many lists as
+    /// it opened and no more than are open; otherwise returns `false` and changes nothing.
+    #[inline(always)]
+    pub fn commit(&mut self, probe: &Probe<'a>) -> bool {
+        if probe.rel > 0 || probe.rel.unsigned_abs() > self.depth {
+            return false;
+        }
+        self.depth -= probe.rel.unsigned_abs();
+        self.last = probe.pos.saturating_sub(1);
+        self.pos = probe.pos;
+        true
+    }
+}
+
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Reads a decimal number atom (`73.4`, `-0.0`, `154`, `1e-3`): `None` if it is not one or is not
+/// finite (`nan`, `inf`, `1e999`). Gives exactly the value of `str::parse::<f64>`: the common form
+/// (at most 19 digits, no exponent) is computed as one correctly rounded division of two exactly
+/// representable numbers when the digits fit in 53 bits and the decimals in 22 (the fast path
+/// every server number takes); anything else goes to `str::parse`.
+#[inline]
+pub fn number(atom: &[u8]) -> Option<f64> {
+    let (neg, digits) = match atom.first() {
+        Some(b'-') => (true, &atom[1..]),
+        Some(b'+') => (false, &atom[1..]),
+        _ => (false, atom),
+    };
+    let mut mantissa: u64 = 0;
+    let mut count = 0u32;
+    let mut decimals = 0usize;
+    let mut dot = false;
+    for &b in digits {
+        if b.is_ascii_digit() {
+            if count == 19 {
+                return number_slow(atom);
+            }
+            mantissa = mantissa * 10 + u64::from(b - b'0');
+            count += 1;
+            decimals += usize::from(dot);
+        } else if b == b'.' && !dot {
+            dot = true;
+        } else {
+            return number_slow(atom);
+        }
+    }
+    if count == 0 {
+        return None;
+    }
+    if mantissa > 1 << 53 || decimals >= POW10.len() {
+        return number_slow(atom);
+    }
+    let v = mantissa as f64 / POW10[decimals];
+    Some(if neg { -v } else { v })
+}
+
+#[cold]
+fn number_slow(atom: &[u8]) -> Option<f64> {
+    // `str::parse` also reads `inf`, `NaN` and `infinity`: only digits, signs, dots and
+    // exponents may reach it.
+    if !atom.iter().all(|b| b.is_ascii_digit() || matches!(b, b'.' | b'-' | b'+' | b'e' | b'E')) {
+        return None;
+    }
+    let v: f64 = std::str::from_utf8(atom).ok()?.parse().ok()?;
+    v.is_finite().then_some(v)
+}
+
+/// Reads a non-negative integer atom (`0`, `154`; also an integral decimal like `3.0`), up to
+/// `u32::MAX`.
+pub fn integer(atom: &[u8]) -> Option<u32> {
+    if !atom.is_empty() && atom.len() <= 9 && atom.iter().all(u8::is_ascii_digit) {
+        return Some(atom.iter().fold(0u32, |n, &b| n * 10 + u32::from(b - b'0')));
+    }
+    let v = number(atom)?;
+    (v >= 0.0 && v <= f64::from(u32::MAX) && v.fract() == 0.0).then_some(v as u32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tokens(src: &[u8]) -> Result<Vec<String>, SexpError> {
+        let mut s = Scanner::new(src);
+        let mut out = Vec::new();
+        loop {
+            match s.next_token()? {
+                Token::Open => out.push("(".to_string()),
+                Token::Close => out.push(")".to_string()),
+                Token::Atom(a) => out.push(String::from_utf8_lossy(a).into_owned()),
+                Token::End => return Ok(out),
+            }
+        }
+    }
+
+    #[test]
+    fn both_servers_spacing_gives_the_same_tokens() {
+        let mj = tokens(b"(HJ (n q_llj4)(ax 25.03)(vx -0.59))(time (now 1))").unwrap();
+        let ss = tokens(b"(HJ  (n q_llj4) (ax 25.03)\t(vx -0.59) ) (time (now 1))").unwrap();
+        assert_eq!(mj, ss);
+        assert_eq!(mj[..6], ["(", "HJ", "(", "n", "q_llj4", ")"]);
+    }
+
+    #[test]
+    fn atoms_keep_base64_signs_and_utf8() {
+        let t = tokens("(MIC hear (89 aGkgQQ==)) (GS (tl Équipe) (x -0.0))".as_bytes()).unwrap();
+        assert!(t.contains(&"aGkgQQ==".to_string()));
+        assert!(t.contains(&"Équipe".to_string()));
+        assert!(t.contains(&"-0.0".to_string()));
+    }
+
+    #[test]
+    fn errors_say_what_and_where() {
+        let e = tokens(b"(a (b c)").unwrap_err();
+        assert_eq!(e, SexpError { offset: 0, kind: SexpErrorKind::Unclosed });
+        let e = tokens(b"(a) b)").unwrap_err();
+        assert_eq!(e, SexpError { offset: 5, kind: SexpErrorKind::UnexpectedClose });
+        let e = tokens(b"(a\x00)").unwrap_err();
+        assert_eq!(e, SexpError { offset: 2, kind: SexpErrorKind::ControlByte(0) });
+        assert_eq!(e.to_string(), "byte 2: control byte 0x00");
+        let deep = [b'('; MAX_DEPTH + 1];
+        let e = tokens(&deep).unwrap_err();
+        assert_eq!(e, SexpError { offset: MAX_DEPTH, kind: SexpErrorKind::TooDeep });
+        let ok = [&[b'('; MAX_DEPTH][..], &[b')'; MAX_DEPTH][..]].concat();
+        assert_eq!(tokens(&ok).unwrap().len(), 2 * MAX_DEPTH);
+    }
+
+    #[test]
+    fn skip_list_resumes_after_the_matching_close() {
+        let src = b"(See (B (pol 1 2 3)) (L (pol 1 2 3) (pol 4 5 6)))(time (now 2))";
+        let mut s = Scanner::new(src);
+        assert_eq!(s.next_token().unwrap(), Token::Open);
+        assert_eq!(s.next_token().unwrap(), Token::Atom(b"See"));
+        s.skip_list().unwrap();
+        assert_eq!(s.depth(), 0);
+        assert_eq!(s.next_token().unwrap(), Token::Open);
+        assert_eq!(s.next_token().unwrap(), Token::Atom(b"time"));
+        let mut s = Scanner::new(b"(See (B (pol 1 2 3)");
+        s.next_token().unwrap();
+        s.next_token().unwrap();
+        assert_eq!(s.skip_list().unwrap_err(), SexpError { offset: 5, kind: SexpErrorKind::Unclosed });
+        let mut s = Scanner::new(b"(See (B\x01))");
+        s.next_token().unwrap();
+        assert_eq!(s.skip_list().unwrap_err().kind, SexpErrorKind::ControlByte(1));
+    }
+
+    #[test]
+    fn every_byte_string_of_a_small_alphabet_scans_without_panicking() {
+        // All strings up to length 6 over an alphabet with every token class.
+        let alphabet = [b'(', b')', b' ', b'a', 0u8, b'\n'];
+        let mut buf = Vec::new();
+        for len in 0..=6u32 {
+            for mut n in 0..alphabet.len().pow(len) {
+                buf.clear();
+                for _ in 0..len {
+                    buf.push(alphabet[n % alphabet.len()]);
+                    n /= alphabet.len();
+                }
+                let balanced = {
+                    let mut d = 0i32;
+                    buf.iter().all(|&b| {
+                        d += i32::from(b == b'(') - i32::from(b == b')');
+                        d >= 0
+                    }) && d == 0
+                };
+                let ok = tokens(&buf).is_ok();
+                assert_eq!(ok, balanced && !buf.contains(&0), "{buf:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn numbers_match_the_standard_parser_exactly() {
+        let cases = [
+            "0", "0.0", "-0.0", "73.4", "817.15", "-11.500", "0.999", "-0.015", "154", "9.8", "29.42",
+            "106.87", "1900.29", "0.1927", "-0.3854", "12345678901234567", "123456789012345678901",
+            "0.0000000000000000000000001", "1e-3", "2.5E+2", ".5", "5.", "+7", "-90", "9007199254740993",
+        ];
+        for c in cases {
+            let want: f64 = c.parse().unwrap();
+            let got = number(c.as_bytes()).unwrap_or_else(|| panic!("{c} refused"));
+            assert_eq!(got.to_bits(), want.to_bits(), "{c}");
+        }
+        // Every value with 2 or 3 decimals that the servers print in a range that covers them.
+        for i in -200_000i64..200_000 {
+            for text in [format!("{}.{:02}", i / 100, (i % 100).abs()), format!("{:.3}", i as f64 / 997.0)] {
+                let text = if i < 0 && i > -100 && !text.starts_with('-') { format!("-{text}") } else { text };
+                assert_eq!(number(text.as_bytes()).map(f64::to_bits), Some(text.parse::<f64>().unwrap().to_bits()), "{text}");
+            }
+        }
+        for bad in ["", "-", ".", "nan", "NaN", "inf", "-inf", "infinity", "1e999", "-1e400", "1.2.3", "1-2", "0x10", "1,5", "--1", "e5", "1e"] {
+            assert_eq!(number(bad.as_bytes()), None, "{bad}");
+        }
+        assert_eq!(integer(b"154"), Some(154));
+        assert_eq!(integer(b"3.0"), Some(3));
+        assert_eq!(integer(b"4294967295"), Some(u32::MAX));
+        for bad in ["-1", "1.5", "4294967296", "x", ""] {
+            assert_eq!(integer(bad.as_bytes()), None, "{bad}");
+        }
+    }
+
+
+    #[test]
+    fn a_probe_matches_the_exact_layout_and_defers_everything_else() {
+        let src = b"(HJ (n q_llj4)(ax 25.03)(vx -0.59))(time (now 1))";
+        let mut s = Scanner::new(src);
+        s.next_token().unwrap();
+        s.next_token().unwrap();
+        let mut p = s.probe();
+        p.open_word(b"n").unwrap();
+        assert_eq!(p.atom(), Some(&b"q_llj4"[..]));
+        p.close().unwrap();
+        p.open_word(b"ax").unwrap();
+        assert_eq!(p.number(), Some(25.03));
+        p.close().unwrap();
+        // Not yet balanced: the probe cannot be adopted with a list still open.
+        let mut open = p;
+        open.open().unwrap();
+        assert!(!s.clone().commit(&open));
+        p.open_word(b"vx").unwrap();
+        assert_eq!(p.number(), Some(-0.59));
+        p.close().unwrap();
+        p.close().unwrap();
+        assert!(s.commit(&p));
+        assert_eq!(s.depth(), 0);
+        assert_eq!(s.next_token().unwrap(), Token::Open);
+        assert_eq!(s.next_token().unwrap(), Token::Atom(b"time"));
+        // Tabs, control bytes, a bad number and the end of the input stop a probe.
+        for bad in [&b"\t(n x)"[..], b"(n\x00x)", b"(n 1.2.3)", b"(n x"] {
+            let s = Scanner::new(bad);
+            let mut p = s.probe();
+            let ok = p.open_word(b"n").and_then(|()| p.number()).and_then(|_| p.close());
+            assert!(ok.is_none(), "{bad:?}");
+        }
+    }
+
+
+    #[test]
+    fn the_word_test_never_misses_a_special_byte() {
+        let special = |b: u8| b < 0x20 || b == 0x7f || b == b'(' || b == b')';
+        // Every byte value at every position, among fillers that are not special.
+        for filler in [b' ', b'a', 0x80, 0xff, b'9'] {
+            for b in 0..=255u8 {
+                for at in 0..8 {
+                    let mut w = [filler; 8];
+                    w[at] = b;
+                    let x = u64::from_le_bytes(w);
+                    if special(b) {
+                        assert!(special_in(x), "{b:#x} at {at} among {filler:#x}");
+                    }
+                    if !special(b) {
+                        assert!(!special_in(x), "{b:#x} at {at} among {filler:#x} flagged");
+                    }
+                }
+            }
+        }
+    }
+
+
+    #[test]
+    fn skipping_a_list_agrees_with_scanning_it() {
+        let alphabet = [b'(', b')', b' ', b'a', b'1', 0u8, b'\n', 0x7f, 0xc3];
+        let mut x: u64 = 0x1234_5678_9abc_def1;
+        for _ in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let len = (x % 48) as usize;
+            let mut src = b"(s ".to_vec();
+            let mut y = x;
+            for _ in 0..len {
+                y = y.rotate_left(7) ^ 0x9e37_79b9_7f4a_7c15;
+                // Mostly atom bytes, so that whole words without specials occur.
+                let b = if y % 3 == 0 { alphabet[(y >> 8) as usize % alphabet.len()] } else { b'a' };
+                src.push(b);
+            }
+            let mut s = Scanner::new(&src);
+            let skipped = (|| {
+                s.next_token()?;
+                s.next_token()?;
+                s.skip_list()?;
+                while s.next_token()? != Token::End {}
+                Ok::<(), SexpError>(())
+            })();
+            assert_eq!(skipped.is_ok(), tokens(&src).is_ok(), "{src:?}");
+        }
+    }
+
+}

@@ -1,0 +1,105 @@
+//! The codec allocates nothing once warm: reading a frame, parsing a perception and encoding an
+//! action, for both servers, on messages from ../shared/recordings. A separate test binary
+//! because it installs a counting global allocator; one test function, so no other test thread
+//! allocates while it counts.
+
+use mdlc::net::action::{ActionEncoder, PdTarget};
+use mdlc::net::frame::{FrameReader, FrameWriter};
+use mdlc::net::perception::PerceptionParser;
+use mdlc::robot::Robot;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::io::Cursor;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_during(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    f();
+    ALLOCATIONS.load(Ordering::Relaxed) - before
+}
+
+fn server_messages(name: &str) -> Vec<String> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/recordings").join(name);
+    std::fs::read_to_string(path)
+        .expect("the recording is readable")
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+        .filter(|v| v["dir"] == "server")
+        .map(|v| v["msg"].as_str().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn a_warm_codec_allocates_nothing() {
+    for (robot, file) in [("t1", "rcssservermj_t1_squat.jsonl"), ("nao", "simspark_nao_bend.jsonl")] {
+        let robot = Robot::builtin(robot).unwrap();
+        let msgs = server_messages(file);
+        let parser = PerceptionParser::new(&robot, "Recorder");
+        let mut p = parser.perception();
+        let mut enc = ActionEncoder::new(&robot).unwrap();
+        let n = robot.joints.len();
+        let targets = vec![PdTarget { q: 11.5, dq: -3.25, kp: 150.0, kd: 3.0, tau: 0.0 }; n];
+        let omega = vec![12.5; n];
+
+        let mut w = FrameWriter::new(Vec::new());
+        for m in &msgs {
+            w.write_frame(m.as_bytes()).unwrap();
+        }
+        let stream = w.into_inner();
+        let mut reader = FrameReader::new(Cursor::new(stream.as_slice()), 1 << 16);
+        // Warm: the frame buffer grows to the largest message; the first cycle sizes the action.
+        let largest = msgs.iter().map(String::len).max().unwrap();
+        let warm = msgs.iter().position(|m| m.len() == largest).unwrap();
+        for _ in 0..=warm {
+            reader.read_frame().unwrap();
+        }
+        let _ = enc.rcssmj(&targets, None).is_ok() || enc.simspark(&omega, None).is_ok();
+        let mut out = FrameWriter::new(Vec::with_capacity(1 << 16));
+        out.write_frame(&[b'x'; 4096]).unwrap();
+        out.get_mut().clear();
+
+        let mut frames = 0;
+        let count = allocations_during(|| {
+            for m in &msgs {
+                parser.parse(m.as_bytes(), &mut p).unwrap();
+                assert!(p.time.is_some());
+            }
+            // Failing parses allocate nothing either.
+            assert!(parser.parse(b"(HJ (n hj1) (ax nan))", &mut p).is_err());
+            while let Ok(frame) = reader.read_frame() {
+                parser.parse(frame, &mut p).unwrap();
+                frames += 1;
+            }
+            for _ in 0..50 {
+                let msg = match enc.protocol() {
+                    mdlc::robot::Protocol::Rcssmj => enc.rcssmj(&targets, None).unwrap(),
+                    mdlc::robot::Protocol::Simspark => enc.simspark(&omega, None).unwrap(),
+                };
+                out.write_frame(msg).unwrap();
+                out.get_mut().clear();
+            }
+        });
+        assert_eq!(frames, msgs.len() - warm - 1);
+        assert_eq!(count, 0, "{file}: allocations in the warm loop");
+    }
+}
