@@ -12,6 +12,7 @@ pub mod bc;
 pub mod math;
 pub mod vm;
 pub mod metrics;
+pub mod net;
 pub mod offline;
 pub mod plot;
 pub mod server;
