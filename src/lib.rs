@@ -11,6 +11,7 @@ pub mod driver;
 pub mod bc;
 pub mod math;
 pub mod vm;
+pub mod agent;
 pub mod metrics;
 pub mod net;
 pub mod offline;

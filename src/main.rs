@@ -100,6 +100,65 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         svg: Option<String>,
     },
+    /// Run a behavior against a simulation server, in real time, and summarise what the robot did.
+    ///
+    /// Without --server, mdlc starts a local rcssservermj itself (from the project's Python
+    /// environment, made by scripts/setup-python), runs the behavior on it and stops it. With
+    /// --server, it connects to a server you run (rcssservermj, or SimSpark rcssserver3d for the
+    /// NAO). The robot defaults to the T1 (rcssservermj's) or, with --protocol simspark, the NAO.
+    ///
+    /// Exit status: 0 done, 1 the behavior has errors, 2 bad usage or a robot the server does not
+    /// run, 3 the server could not be started or reached, or died; 130 stopped by Ctrl-C.
+    ///
+    /// Examples:
+    ///   mdlc run examples/t1/stand.xml --duration 10
+    ///   mdlc run examples/t1/wave.xml --control velocity --record wave.csv --plot wave.svg
+    ///   mdlc run walk.xml --robot nao --server 127.0.0.1:3100 --prep stand.xml
+    #[command(verbatim_doc_comment)]
+    Run {
+        #[command(flatten)]
+        input: Input,
+        /// Connect to this server instead of starting one.
+        #[arg(long, value_name = "HOST:PORT")]
+        server: Option<String>,
+        /// The server's protocol (default: the robot's: rcssmj for t1/k1, simspark for the NAO).
+        #[arg(long, value_enum)]
+        protocol: Option<ProtocolArg>,
+        /// Run the managed server in real time (20 ms per cycle) instead of as fast as it goes.
+        #[arg(long)]
+        realtime: bool,
+        /// A behavior to run first (e.g. a stand that brings the robot to the walk's first pose).
+        #[arg(long, value_name = "FILE")]
+        prep: Option<String>,
+        /// How many times to run the behavior (a gait: how many cycles).
+        #[arg(long, value_name = "N")]
+        repeat: Option<u32>,
+        /// Seconds of behavior time to run; after the behavior ends the robot holds its pose.
+        #[arg(long, value_name = "S", value_parser = parse_seconds)]
+        duration: Option<f64>,
+        #[arg(long, default_value = "mdlc")]
+        team: String,
+        /// Uniform number (rcssservermj 1..99, SimSpark 0..11, 0 lets SimSpark choose).
+        #[arg(long, default_value_t = 1)]
+        unum: u32,
+        /// Place the robot before kick-off: x, y in metres, θ in degrees.
+        #[arg(long, num_args = 3, value_names = ["X", "Y", "THETA"], allow_negative_numbers = true)]
+        beam: Option<Vec<f64>>,
+        /// position: the server's PD tracks the target and its velocity; velocity: the agent's PID
+        /// (eq. 5.8) output ω as the target velocity (kp = 0). SimSpark takes velocities only.
+        #[arg(long, value_enum, default_value = "position")]
+        control: ControlArg,
+        /// No perception for this many seconds means the server is gone.
+        #[arg(long, value_name = "S", default_value = "10", value_parser = parse_seconds)]
+        timeout: f64,
+        /// Write every cycle: time, per joint target, angle and command, gyro, acc, torso pose,
+        /// foot forces (`.csv` or `.jsonl`).
+        #[arg(long, value_name = "FILE")]
+        record: Option<String>,
+        /// Draw target and measured angle per joint as an SVG figure.
+        #[arg(long, value_name = "FILE.svg")]
+        plot: Option<String>,
+    },
     /// Show a robot model: joint ids, names, ranges, speeds and the sensors expressions may read.
     Robot {
         /// A built-in name (nao, nao0..nao4, t1, k1) or a robot TOML file.
@@ -114,9 +173,10 @@ struct Input {
     /// A behavior (`.xml`, `.step`, or a compiled `.mdlb`); `-` reads standard input.
     #[arg(value_name = "FILE")]
     file: String,
-    /// Robot model: a built-in name (nao, nao0..nao4, t1, k1) or a robot TOML file.
-    #[arg(long, default_value = "nao", value_name = "ROBOT")]
-    robot: String,
+    /// Robot model: a built-in name (nao, nao0..nao4, t1, k1) or a robot TOML file [default: nao;
+    /// for run: t1, or nao with --protocol simspark].
+    #[arg(long, value_name = "ROBOT")]
+    robot: Option<String>,
     /// Force the language instead of detecting it.
     #[arg(long, value_enum)]
     lang: Option<LangArg>,
@@ -129,14 +189,72 @@ struct Input {
 }
 
 impl Input {
-    fn source(self) -> Result<cli::Source, i32> {
-        let robot = cli::load_robot(&self.robot).map_err(|e| {
+    fn source(&self, default_robot: &str) -> Result<cli::Source, i32> {
+        let robot = cli::load_robot(self.robot.as_deref().unwrap_or(default_robot)).map_err(|e| {
             report(&e);
             exit::USAGE
         })?;
-        let options = mdlc::driver::Options { lang: self.lang.map(LangArg::lang), dialect: self.dialect.map(DialectArg::dialect), params: self.params };
-        cli::Source::read(&self.file, robot, options)
+        self.source_for(&self.file, robot)
     }
+
+    /// Another file read the same way, for the same robot.
+    fn source_for(&self, file: &str, robot: mdlc::robot::Robot) -> Result<cli::Source, i32> {
+        let options = mdlc::driver::Options {
+            lang: self.lang.map(LangArg::lang),
+            dialect: self.dialect.map(DialectArg::dialect),
+            params: self.params.clone(),
+        };
+        cli::Source::read(file, robot, options)
+    }
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ProtocolArg {
+    /// rcssservermj (MuJoCo; T1, K1)
+    Rcssmj,
+    /// SimSpark rcssserver3d (the NAO)
+    Simspark,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ControlArg {
+    Position,
+    Velocity,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_command(
+    input: Input,
+    server: Option<String>,
+    protocol: Option<ProtocolArg>,
+    realtime: bool,
+    prep: Option<String>,
+    repeat: Option<u32>,
+    duration: Option<f64>,
+    options: mdlc::agent::Options,
+    record: Option<String>,
+    plot: Option<String>,
+) -> i32 {
+    let default_robot = match protocol {
+        Some(ProtocolArg::Simspark) => "nao",
+        _ => "t1",
+    };
+    let mut source = match input.source(default_robot) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    if let Some(p) = protocol {
+        source.robot.server.protocol = match p {
+            ProtocolArg::Rcssmj => mdlc::robot::Protocol::Rcssmj,
+            ProtocolArg::Simspark => mdlc::robot::Protocol::Simspark,
+        };
+    }
+    let prep = match prep.map(|f| input.source_for(&f, source.robot.clone())).transpose() {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let args = cli::run::Args { server, realtime, repeat, duration, options, record, plot };
+    cli::run::run(&source, prep.as_ref(), args)
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -216,15 +334,44 @@ fn main() {
                 }
             }
         }
-        Command::Build { input, output } => match input.source() {
+        Command::Run {
+            input,
+            server,
+            protocol,
+            realtime,
+            prep,
+            repeat,
+            duration,
+            team,
+            unum,
+            beam,
+            control,
+            timeout,
+            record,
+            plot,
+        } => {
+            let options = mdlc::agent::Options {
+                team,
+                unum,
+                beam: beam.map(|b| mdlc::net::Beam { x: b[0], y: b[1], theta: b[2] }),
+                control: match control {
+                    ControlArg::Position => mdlc::agent::Control::Position,
+                    ControlArg::Velocity => mdlc::agent::Control::Velocity,
+                },
+                duration,
+                timeout: std::time::Duration::from_secs_f64(timeout),
+            };
+            run_command(input, server, protocol, realtime, prep, repeat, duration, options, record, plot)
+        }
+        Command::Build { input, output } => match input.source("nao") {
             Ok(source) => cli::build::run(&source, output.as_deref()),
             Err(code) => code,
         },
-        Command::Disasm { input } => match input.source() {
+        Command::Disasm { input } => match input.source("nao") {
             Ok(source) => cli::disasm::run(&source),
             Err(code) => code,
         },
-        Command::Trace { input, duration, repeat, csv, svg } => match input.source() {
+        Command::Trace { input, duration, repeat, csv, svg } => match input.source("nao") {
             Ok(source) => cli::trace::run(&source, &cli::trace::Args { duration, repeat, csv, svg }),
             Err(code) => code,
         },

@@ -4,6 +4,7 @@ pub mod build;
 pub mod check;
 pub mod disasm;
 pub mod robot;
+pub mod run;
 pub mod trace;
 
 use mdlc::robot::Robot;
@@ -16,8 +17,10 @@ pub mod exit {
     pub const OK: i32 = 0;
     /// A file has errors (or warnings with `--deny-warnings`).
     pub const ERRORS: i32 = 1;
-    /// Bad command line, unreadable file, unknown robot.
+    /// Bad command line, unreadable file, unknown robot (or one the server does not run).
     pub const USAGE: i32 = 2;
+    /// `mdlc run`: the server could not be started or reached, died, or stopped answering.
+    pub const SERVER: i32 = 3;
 }
 
 /// `--robot nao|t1|k1|<path>`: a built-in name, else a robot TOML file.

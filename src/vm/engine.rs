@@ -145,6 +145,18 @@ impl Engine {
         }
     }
 
+    /// Whether the behavior is over (its last phase ran, or a limit stopped it); the engine then
+    /// holds every commanded joint. A gait (periodic phase) is over only by its repeat count or
+    /// the duration limit; its `finished` flag says when its first cycle ended.
+    pub fn ended(&self) -> bool {
+        self.started && self.stage >= self.progs.len()
+    }
+
+    /// Whether the main behavior is periodic (a gait, which runs until stopped).
+    pub fn is_periodic(&self) -> bool {
+        self.progs.last().is_some_and(|p| p.program.phases.iter().any(|ph| ph.kind == PhaseKind::Periodic))
+    }
+
     /// The commands of the last tick (all joints inactive before the first).
     pub fn commands(&self) -> &Commands {
         &self.commands

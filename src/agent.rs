@@ -1,0 +1,422 @@
+//! The agent of `mdlc run`: one engine tick per perception, against rcssservermj or SimSpark.
+//!
+//! Each cycle: read one frame (the only wait), parse it in place, turn it into the engine's
+//! [`Sensors`], tick, turn the commands into the server's action, send it. Nothing else blocks
+//! and nothing allocates once the first cycle ran (the observer, which records and plots, is the
+//! caller's). What the servers need, from ../shared/protocols/:
+//! - rcssservermj: `(init …)` straight after connecting; from the first perception on, every
+//!   effector with its gains every cycle (a join or leave anywhere resets gains); one message per
+//!   perception in sync mode, also when a perception was malformed (the last action again).
+//! - SimSpark: `(scene …)`, then `(init …)` after the first perception; hinge velocities within
+//!   the joint's speed and `(syn)` every cycle.
+//!
+//! The behavior clock counts cycles (rcssservermj truncates its time stamps): a cycle the server
+//! stepped without us, seen as a jump of the stamp against the count, is counted missed and
+//! advances the clock.
+
+use crate::metrics::{AverageVelocity, Fall, FallDetector, Oscillation, TrackingError};
+use crate::net::{ActionEncoder, Beam, Feet, FrameError, FrameReader, FrameWriter, PdTarget, Perception, PerceptionParser};
+use crate::robot::{Protocol, Robot};
+use crate::vm::{Commands, Engine, Sensors, CYCLE};
+use std::fmt;
+use std::net::TcpStream;
+use std::time::{Duration, Instant};
+
+/// How joint commands reach rcssservermj (SimSpark takes velocities only).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Control {
+    /// The target angle and its analytic velocity, tracked by the server's PD loop at 200 Hz
+    /// with the robot file's per-joint gains.
+    Position,
+    /// The thesis's PID output ω as the target velocity, `kp = 0`, the robot file's `kd`.
+    Velocity,
+}
+
+#[derive(Clone, Debug)]
+pub struct Options {
+    pub team: String,
+    pub unum: u32,
+    /// Sent with the first action (the servers take it only before kick-off).
+    pub beam: Option<Beam>,
+    pub control: Control,
+    /// Stop after this much behavior time (s), holding the final pose after the behavior
+    /// ended; `None`: stop when the behavior ends.
+    pub duration: Option<f64>,
+    /// No perception for this long means the server is gone.
+    pub timeout: Duration,
+}
+
+impl Default for Options {
+    fn default() -> Options {
+        Options {
+            team: "mdlc".into(),
+            unum: 1,
+            beam: None,
+            control: Control::Position,
+            duration: None,
+            timeout: Duration::from_secs(10),
+        }
+    }
+}
+
+/// What went wrong, by what the user can do about it.
+#[derive(Debug)]
+pub enum RunError {
+    /// The connection failed or closed, or the server stopped sending (`mdlc run` exits 3).
+    ServerGone(String),
+    /// The server's robot is not the robot file's: found before the first command.
+    RobotMismatch(String),
+    /// The robot file cannot be driven as asked (names, gains), or the stream is unusable.
+    Setup(String),
+}
+
+impl fmt::Display for RunError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RunError::ServerGone(m) | RunError::RobotMismatch(m) | RunError::Setup(m) => f.write_str(m),
+        }
+    }
+}
+
+impl std::error::Error for RunError {}
+
+/// One cycle as the observer sees it.
+pub struct Cycle<'a> {
+    /// Behavior time, s.
+    pub time: f64,
+    pub perception: &'a Perception,
+    pub sensors: &'a Sensors,
+    pub commands: &'a Commands,
+}
+
+/// The measures of a run.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Summary {
+    /// Perceptions answered with an engine tick.
+    pub cycles: u64,
+    /// Cycles the server stepped without a perception reaching us.
+    pub missed: u64,
+    /// Cycles whose action left more than half a cycle after their perception arrived.
+    pub late: u64,
+    /// Perceptions that did not parse (skipped; the last action was sent again).
+    pub malformed: u64,
+    /// Non-finite values the engine replaced by the last good one.
+    pub held: u64,
+    /// Behavior time at the end, s.
+    pub time: f64,
+    /// The run stopped because the behavior ended (not at `--duration` or by the user).
+    pub ended: bool,
+    /// Stopped by the caller (Ctrl-C).
+    pub interrupted: bool,
+    /// (forward, lateral) m/s, eq. B.1; where the server gives the torso position.
+    pub velocity: Option<(f64, f64)>,
+    /// Torso average oscillation, deg/s (eq. B.2).
+    pub oscillation: Option<f64>,
+    pub fell: Option<(f64, Fall)>,
+    /// Torso height range (m) where the server gives it.
+    pub height: Option<(f64, f64)>,
+    /// (error °, joint id, time s) of the worst tracking error of an active joint.
+    pub tracking: Option<(f64, usize, f64)>,
+    /// Time from a perception's arrival to its action's departure: mean and max, µs.
+    pub cycle_cost_us: (f64, f64),
+}
+
+/// Where each of the robot's sensors comes from in a perception.
+#[derive(Clone, Copy, Debug)]
+enum Source {
+    Gyro(usize),
+    Acc(usize),
+    Pos(usize),
+    /// Foot force (z) on SimSpark, touch on rcssservermj; 0 without contact.
+    Foot(FootName),
+}
+
+#[derive(Clone, Copy, Debug)]
+enum FootName {
+    Left,
+    Right,
+    LeftToe,
+    RightToe,
+}
+
+fn sources(robot: &Robot) -> Result<Vec<Source>, RunError> {
+    let axis = |c: &str| match c {
+        "x" => Some(0),
+        "y" => Some(1),
+        "z" => Some(2),
+        _ => None,
+    };
+    robot
+        .sensors
+        .iter()
+        .map(|s| {
+            let (group, part) = s.name.split_once('.').unwrap_or((&s.name, ""));
+            let source = match group {
+                "gyro" => axis(part).map(Source::Gyro),
+                "acc" => axis(part).map(Source::Acc),
+                "pos" => axis(part).map(Source::Pos),
+                "frp" | "touch" => match part {
+                    "lf" => Some(Source::Foot(FootName::Left)),
+                    "rf" => Some(Source::Foot(FootName::Right)),
+                    "lf1" => Some(Source::Foot(FootName::LeftToe)),
+                    "rf1" => Some(Source::Foot(FootName::RightToe)),
+                    _ => None,
+                },
+                _ => None,
+            };
+            source.ok_or_else(|| {
+                RunError::Setup(format!(
+                    "robot `{}` declares sensor `{}`, which no server perception supplies (known: gyro.x|y|z, acc.x|y|z, pos.x|y|z, frp.lf|rf|lf1|rf1, touch.lf|rf)",
+                    robot.name, s.name
+                ))
+            })
+        })
+        .collect()
+}
+
+/// Updates the sensor values present in `p`; absent ones keep their last value (0 at first).
+fn read_sensors(p: &Perception, sources: &[Source], out: &mut [f64]) {
+    for (v, s) in out.iter_mut().zip(sources) {
+        let value = match *s {
+            Source::Gyro(k) => p.gyro.map(|g| g[k]),
+            Source::Acc(k) => p.acc.map(|a| a[k]),
+            Source::Pos(k) => p.pos.map(|a| a[k]),
+            // SimSpark sends FRP only while in contact: absent is 0 N.
+            Source::Foot(f) => Some(foot(&p.touch, f).unwrap_or_else(|| foot(&p.frp, f).map_or(0.0, |r| r.f[2]))),
+        };
+        if let Some(x) = value.filter(|x| x.is_finite()) {
+            *v = x;
+        }
+    }
+}
+
+fn foot<T: Copy>(feet: &Feet<T>, f: FootName) -> T {
+    match f {
+        FootName::Left => feet.left,
+        FootName::Right => feet.right,
+        FootName::LeftToe => feet.left_toe,
+        FootName::RightToe => feet.right_toe,
+    }
+}
+
+/// The torso's heading (yaw, rad) from a (w, x, y, z) orientation.
+fn yaw(q: [f64; 4]) -> f64 {
+    let [w, x, y, z] = q;
+    (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z))
+}
+
+fn gone(e: FrameError) -> RunError {
+    RunError::ServerGone(match e {
+        FrameError::Io(ref io) if matches!(io.kind(), std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut) => {
+            "the server sent nothing for too long; it stopped or froze".to_string()
+        }
+        e => format!("the connection to the server failed: {e}"),
+    })
+}
+
+/// Runs `engine` against the server at the other end of `stream` until the behavior ends (or
+/// `opts.duration` passes, or `stop` says so), calling `observe` after every tick.
+pub fn run(
+    stream: TcpStream,
+    robot: &Robot,
+    engine: &mut Engine,
+    opts: &Options,
+    stop: &dyn Fn() -> bool,
+    observe: &mut dyn FnMut(&Cycle),
+) -> Result<Summary, RunError> {
+    let protocol = robot.server.protocol;
+    let pd: Vec<(f64, f64)> = match protocol {
+        Protocol::Rcssmj => robot
+            .joints
+            .iter()
+            .map(|j| {
+                j.pd.map(|g| (g.kp, g.kd)).ok_or_else(|| {
+                    RunError::Setup(format!(
+                        "joint `{}` of robot `{}` has no `pd` gains, which rcssservermj control needs",
+                        j.name, robot.name
+                    ))
+                })
+            })
+            .collect::<Result<_, _>>()?,
+        Protocol::Simspark => Vec::new(),
+    };
+    let sources = sources(robot)?;
+    let setup = |e: std::io::Error| RunError::Setup(format!("cannot use the connection: {e}"));
+    stream.set_read_timeout(Some(opts.timeout)).map_err(setup)?;
+    stream.set_write_timeout(Some(opts.timeout)).map_err(setup)?;
+    stream.set_nodelay(true).map_err(setup)?;
+    let mut reader = FrameReader::new(stream.try_clone().map_err(setup)?, crate::net::frame::DEFAULT_MAX_FRAME);
+    let mut writer = FrameWriter::new(stream);
+    let mut encoder = ActionEncoder::new(robot).map_err(|e| RunError::Setup(format!("robot `{}`: {e}", robot.name)))?;
+    let parser = PerceptionParser::new(robot, &opts.team);
+    let mut perception = parser.perception();
+    let hello = match protocol {
+        Protocol::Rcssmj => encoder.init(&opts.team, opts.unum),
+        Protocol::Simspark => encoder.scene(),
+    }
+    .map_err(|e| RunError::Setup(e.to_string()))?
+    .to_vec();
+    writer.write_frame(&hello).map_err(gone)?;
+
+    let n = robot.joints.len();
+    let mut sensors = Sensors { time: 0.0, joints: vec![0.0; n], sensors: vec![0.0; robot.sensors.len()] };
+    let mut targets = vec![PdTarget::default(); n];
+    let mut omega = vec![0.0; n];
+    // What an inactive joint holds on rcssservermj: its last target, or where it was at the start.
+    let mut hold = vec![f64::NAN; n];
+    let mut last_action: Vec<u8> = Vec::with_capacity(64 + 48 * n);
+    let mut summary = Summary::default();
+    let (mut velocity, mut oscillation, mut falls, mut tracking) =
+        (AverageVelocity::default(), Oscillation::default(), FallDetector::default(), TrackingError::default());
+    let mut first_stamp: Option<f64> = None;
+    let mut seen = 0u64;
+    let mut beam = opts.beam;
+    let mut cost_sum = 0.0;
+    let mut initialised = protocol == Protocol::Rcssmj;
+    let limit = opts.duration.unwrap_or(f64::INFINITY);
+    loop {
+        if stop() {
+            summary.interrupted = true;
+            break;
+        }
+        let frame = reader.read_frame().map_err(gone)?;
+        let arrived = Instant::now();
+        perception.clear();
+        if parser.parse(frame, &mut perception).is_err() {
+            summary.malformed += 1;
+            // Keep the server's cycle: the last action again (nothing before the first).
+            if !last_action.is_empty() {
+                writer.write_frame(&last_action).map_err(gone)?;
+            }
+            continue;
+        }
+        if !initialised {
+            // SimSpark: the robot exists now; join a team, then command from the next cycle.
+            let mut msg = encoder.init(&opts.team, opts.unum).map_err(|e| RunError::Setup(e.to_string()))?.to_vec();
+            msg.extend_from_slice(b"(syn)");
+            writer.write_frame(&msg).map_err(gone)?;
+            initialised = true;
+            continue;
+        }
+        if seen == 0 {
+            check_joints(robot, &perception)?;
+        }
+        // The clock: cycles counted, plus those the server stepped without us.
+        if let Some(now) = perception.time {
+            let t0 = *first_stamp.get_or_insert(now);
+            let lag = now - (t0 + (seen + summary.missed) as f64 * CYCLE);
+            let behind = (lag / CYCLE).round();
+            if behind >= 1.0 {
+                summary.missed += behind as u64;
+            }
+        }
+        let time = (seen + summary.missed) as f64 * CYCLE;
+        seen += 1;
+        sensors.time = time;
+        for (q, r) in sensors.joints.iter_mut().zip(&perception.joints) {
+            if let Some(a) = r.angle {
+                *q = a;
+            }
+        }
+        read_sensors(&perception, &sources, &mut sensors.sensors);
+        let commands = engine.tick(&sensors);
+        let action = match protocol {
+            Protocol::Rcssmj => {
+                for (j, c) in commands.joints.iter().enumerate() {
+                    if hold[j].is_nan() {
+                        hold[j] = sensors.joints[j];
+                    }
+                    let (kp, kd) = pd[j];
+                    targets[j] = match (c.active, opts.control) {
+                        (true, Control::Position) => {
+                            hold[j] = c.target;
+                            PdTarget { q: c.target, dq: c.velocity, kp, kd, tau: 0.0 }
+                        }
+                        (true, Control::Velocity) => PdTarget { q: 0.0, dq: c.command, kp: 0.0, kd, tau: 0.0 },
+                        (false, Control::Position) => PdTarget { q: hold[j], dq: 0.0, kp, kd, tau: 0.0 },
+                        (false, Control::Velocity) => PdTarget { q: 0.0, dq: 0.0, kp: 0.0, kd, tau: 0.0 },
+                    };
+                }
+                encoder.rcssmj(&targets, beam.take())
+            }
+            Protocol::Simspark => {
+                for (w, c) in omega.iter_mut().zip(&commands.joints) {
+                    *w = if c.active { c.command } else { 0.0 };
+                }
+                encoder.simspark(&omega, beam.take())
+            }
+        }
+        .map_err(|e| RunError::Setup(format!("refused to send a command: {e} (this is a bug in mdlc; please report it)")))?;
+        last_action.clear();
+        last_action.extend_from_slice(action);
+        writer.write_frame(&last_action).map_err(gone)?;
+        let cost = arrived.elapsed().as_secs_f64();
+        cost_sum += cost;
+        summary.cycle_cost_us.1 = summary.cycle_cost_us.1.max(cost * 1e6);
+        if cost > CYCLE / 2.0 {
+            summary.late += 1;
+        }
+
+        if let (Some(p), Some(q)) = (perception.pos, perception.quat) {
+            velocity.add(p, yaw(q), time);
+            falls.add_pose(p[2], q, time);
+            let (lo, hi) = summary.height.unwrap_or((p[2], p[2]));
+            summary.height = Some((lo.min(p[2]), hi.max(p[2])));
+        } else if let Some(a) = perception.acc {
+            falls.add_acc(a, time);
+        }
+        if let Some(g) = perception.gyro {
+            oscillation.add(g);
+        }
+        for (j, c) in commands.joints.iter().enumerate() {
+            if c.active {
+                tracking.add(j, c.target, sensors.joints[j], time);
+            }
+        }
+        summary.cycles += 1;
+        summary.time = time;
+        summary.held = commands.held.iter().map(|&h| u64::from(h)).sum();
+        observe(&Cycle { time, perception: &perception, sensors: &sensors, commands });
+        if time + CYCLE > limit + 1e-9 {
+            break;
+        }
+        if opts.duration.is_none() && engine.ended() {
+            summary.ended = true;
+            break;
+        }
+    }
+    summary.velocity = velocity.value();
+    summary.oscillation = oscillation.value();
+    summary.fell = falls.fell();
+    summary.tracking = tracking.worst();
+    if summary.cycles > 0 {
+        summary.cycle_cost_us.0 = cost_sum / summary.cycles as f64 * 1e6;
+    }
+    Ok(summary)
+}
+
+/// The first perception must report every joint of the robot file and no other.
+fn check_joints(robot: &Robot, p: &Perception) -> Result<(), RunError> {
+    let missing: Vec<String> = robot
+        .joints
+        .iter()
+        .zip(&p.joints)
+        .filter(|(_, r)| r.angle.is_none())
+        .map(|(j, _)| format!("{} (perceptor `{}`)", j.name, j.perceptor))
+        .collect();
+    if !missing.is_empty() || p.unknown_joints > 0 {
+        let mut m = format!("the server's robot is not `{}`:", robot.name);
+        if !missing.is_empty() {
+            m.push_str(&format!(" it reports no angle for {}", missing.join(", ")));
+        }
+        if p.unknown_joints > 0 {
+            if !missing.is_empty() {
+                m.push(';');
+            }
+            m.push_str(&format!(" it reports {} joints the robot file does not have", p.unknown_joints));
+        }
+        m.push_str("; choose the robot the server runs with --robot");
+        return Err(RunError::RobotMismatch(m));
+    }
+    Ok(())
+}

@@ -1,0 +1,318 @@
+//! `mdlc run`: a behavior against a simulation server, on a managed local rcssservermj by default.
+
+use super::{exit, report, say, Source};
+use mdlc::agent::{self, Cycle, RunError, Summary};
+use mdlc::offline::Trace;
+use mdlc::robot::{Protocol, Robot};
+use mdlc::server::{self, ManagedServer, Pacing, ServerOptions};
+use mdlc::vm::{Config, Engine};
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::net::{SocketAddr, TcpStream, ToSocketAddrs};
+use std::time::Duration;
+
+pub struct Args {
+    pub server: Option<String>,
+    pub realtime: bool,
+    pub repeat: Option<u32>,
+    pub duration: Option<f64>,
+    pub options: agent::Options,
+    pub record: Option<String>,
+    pub plot: Option<String>,
+}
+
+/// Without `--duration`, a gait (which never ends by itself) runs this long.
+const GAIT_DEFAULT_DURATION: f64 = 10.0;
+
+pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
+    let robot = &source.robot;
+    let Some(main) = source.verified() else { return exit::ERRORS };
+    let prep = match prep.map(Source::verified) {
+        Some(None) => return exit::ERRORS,
+        Some(Some(p)) => Some(p),
+        None => None,
+    };
+    if main.program().robot != robot.name {
+        report(&format!("`{}` was built for robot `{}`, not `{}`", source.name, main.program().robot, robot.name));
+        return exit::USAGE;
+    }
+    let mut recorder = match args.record.as_deref().map(|p| Recorder::create(p, robot)).transpose() {
+        Ok(r) => r,
+        Err(e) => {
+            report(&e);
+            return exit::USAGE;
+        }
+    };
+    let config = Config { repeat: args.repeat, duration: args.duration, ..Config::default() };
+    let mut engine = Engine::new(main, prep, config);
+    let mut options = args.options.clone();
+    options.duration = args.duration;
+    if options.duration.is_none() && engine.is_periodic() && args.repeat.is_none() {
+        options.duration = Some(GAIT_DEFAULT_DURATION);
+        say(&format!("a gait runs until stopped: running {GAIT_DEFAULT_DURATION} s (give --duration or --repeat)"));
+    }
+    if let Err(e) = server::install_interrupt_handler() {
+        report(&e.to_string());
+        return exit::USAGE;
+    }
+
+    // The managed server lives until the end of this function (its Drop stops it by pid).
+    let mut managed = None;
+    let addr = match &args.server {
+        Some(spec) => match resolve(spec) {
+            Ok(a) => a,
+            Err(e) => {
+                report(&e);
+                return exit::USAGE;
+            }
+        },
+        None => {
+            if robot.server.protocol != Protocol::Rcssmj {
+                report(&format!(
+                    "robot `{}` runs on SimSpark, which mdlc does not start itself: start rcssserver3d and give --server 127.0.0.1:3100 (see docs/servers.md), or choose --robot t1 or k1",
+                    robot.name
+                ));
+                return exit::USAGE;
+            }
+            let pacing = if args.realtime { Pacing::RealTime } else { Pacing::Fast };
+            match ManagedServer::start(&ServerOptions { pacing, ..ServerOptions::default() }) {
+                Ok(s) => {
+                    say(&format!(
+                        "started rcssservermj (pid {}, {}) on {}",
+                        s.pid(),
+                        if args.realtime { "real time" } else { "sync, as fast as it goes" },
+                        s.agent_addr()
+                    ));
+                    let a = s.agent_addr();
+                    managed = Some(s);
+                    a
+                }
+                Err(e) => {
+                    report(&e.to_string());
+                    return exit::SERVER;
+                }
+            }
+        }
+    };
+    let stream = match TcpStream::connect_timeout(&addr, Duration::from_secs(5)) {
+        Ok(s) => s,
+        Err(e) => {
+            report(&format!("cannot connect to the server at {addr}: {e}"));
+            return exit::SERVER;
+        }
+    };
+
+    let names: Vec<String> = robot.joints.iter().map(|j| j.name.clone()).collect();
+    let mut trace = Trace::default();
+    let keep_trace = args.plot.is_some();
+    let mut record_error = None;
+    let mut observe = |c: &Cycle| {
+        if keep_trace {
+            trace.time.push(c.time);
+            trace.active.push(c.commands.joints.iter().map(|j| j.active).collect());
+            trace.target.push(c.commands.joints.iter().map(|j| j.target).collect());
+            trace.command.push(c.commands.joints.iter().map(|j| j.command).collect());
+            trace.actual.push(c.sensors.joints.clone());
+        }
+        if let Some(r) = recorder.as_mut() {
+            if let Err(e) = r.cycle(c) {
+                record_error.get_or_insert(e);
+            }
+        }
+    };
+    let result = agent::run(stream, robot, &mut engine, &options, &server::interrupted, &mut observe);
+    let server_cpu = managed.as_ref().and_then(|s| process_cpu(s.pid()));
+    let server_died = match managed.as_mut() {
+        Some(s) => {
+            let died = s.check_running().err();
+            if let Err(e) = s.stop() {
+                report(&format!("stopping the server: {e}"));
+            }
+            died
+        }
+        None => None,
+    };
+    if let Some(r) = recorder.as_mut() {
+        if let Err(e) = r.finish() {
+            record_error.get_or_insert(e);
+        }
+    }
+    if let Some(e) = record_error {
+        report(&e);
+    }
+    match result {
+        Ok(summary) => {
+            print_summary(&source.name, robot, &summary, server_cpu, &names);
+            if let Some(path) = &args.plot {
+                match mdlc::plot::svg(&trace, &names, &source.name, 12) {
+                    Ok(svg) => {
+                        if let Err(e) = std::fs::write(path, svg) {
+                            report(&format!("cannot write `{path}`: {e}"));
+                        }
+                    }
+                    Err(e) => report(&format!("cannot draw `{path}`: {e}")),
+                }
+            }
+            if summary.interrupted {
+                130
+            } else {
+                exit::OK
+            }
+        }
+        Err(e) => {
+            report(&e.to_string());
+            if let Some(d) = server_died {
+                report(&d.to_string());
+            }
+            match e {
+                RunError::ServerGone(_) => exit::SERVER,
+                RunError::RobotMismatch(_) | RunError::Setup(_) => exit::USAGE,
+            }
+        }
+    }
+}
+
+fn resolve(spec: &str) -> Result<SocketAddr, String> {
+    let mut addrs = spec.to_socket_addrs().map_err(|e| format!("`{spec}` is not a server address HOST:PORT: {e}"))?;
+    addrs.next().ok_or_else(|| format!("`{spec}` names no address"))
+}
+
+fn print_summary(name: &str, robot: &Robot, s: &Summary, server_cpu: Option<f64>, names: &[String]) {
+    let how = if s.interrupted {
+        "stopped by Ctrl-C"
+    } else if s.ended {
+        "behavior ended"
+    } else {
+        "duration reached"
+    };
+    say(&format!("ran {name} on `{}`: {} cycles, {:.2} s of behavior time ({how})", robot.name, s.cycles, s.time));
+    say(&format!("  cycles missed {}, late {}, malformed perceptions {}, non-finite values held {}", s.missed, s.late, s.malformed, s.held));
+    match s.fell {
+        Some((t, how)) => say(&format!("  the robot fell {} at {t:.2} s (eq. 7.37)", how.name())),
+        None => say("  the robot did not fall"),
+    }
+    if let Some((lo, hi)) = s.height {
+        say(&format!("  torso height {lo:.3}–{hi:.3} m"));
+    }
+    if let Some((f, l)) = s.velocity {
+        // `+ 0.0` turns a -0.000 into 0.000.
+        say(&format!("  average velocity {:.3} m/s forward, {:.3} m/s lateral (eq. B.1)", f + 0.0, l + 0.0));
+    }
+    if let Some(o) = s.oscillation {
+        say(&format!("  torso average oscillation {o:.2} deg/s (eq. B.2)"));
+    }
+    if let Some((e, j, t)) = s.tracking {
+        say(&format!("  largest tracking error {e:.2}° ({} at {t:.2} s)", names.get(j).map_or("?", String::as_str)));
+    }
+    let mut cost = format!("  per cycle: mean {:.1} µs, max {:.1} µs from perception to action", s.cycle_cost_us.0, s.cycle_cost_us.1);
+    if let (Some(agent), Some(server)) = (process_cpu(std::process::id()), server_cpu) {
+        cost.push_str(&format!("; CPU agent {agent:.2} s, server {server:.2} s"));
+    }
+    say(&cost);
+}
+
+/// User + system CPU seconds of a process (Linux `/proc`), if readable.
+fn process_cpu(pid: u32) -> Option<f64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // Fields after the command name (which may hold spaces, in parentheses): state is field 3,
+    // utime 14, stime 15.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split(' ').collect();
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    // SAFETY: sysconf has no preconditions.
+    let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) };
+    (hz > 0).then(|| ticks / hz as f64)
+}
+
+/// `--record`: one line per cycle, CSV or JSON lines by the file's extension.
+struct Recorder {
+    out: BufWriter<File>,
+    path: String,
+    json: bool,
+    names: Vec<String>,
+}
+
+impl Recorder {
+    fn create(path: &str, robot: &Robot) -> Result<Recorder, String> {
+        let json = if path.ends_with(".jsonl") {
+            true
+        } else if path.ends_with(".csv") {
+            false
+        } else {
+            return Err(format!("`--record {path}`: the file must end in .csv or .jsonl"));
+        };
+        let file = File::create(path).map_err(|e| format!("cannot create `{path}`: {e}"))?;
+        let names: Vec<String> = robot.joints.iter().map(|j| j.name.clone()).collect();
+        let mut r = Recorder { out: BufWriter::with_capacity(1 << 16, file), path: path.to_string(), json, names };
+        if !json {
+            let mut header = String::from("time_s");
+            for n in &r.names {
+                header.push_str(&format!(",{n}_target_deg,{n}_actual_deg,{n}_command_deg_s"));
+            }
+            header.push_str(",gyro_x,gyro_y,gyro_z,acc_x,acc_y,acc_z,pos_x,pos_y,pos_z,quat_w,quat_x,quat_y,quat_z,foot_left_n,foot_right_n\n");
+            r.write(header.as_bytes())?;
+        }
+        Ok(r)
+    }
+
+    fn write(&mut self, bytes: &[u8]) -> Result<(), String> {
+        self.out.write_all(bytes).map_err(|e| format!("cannot write `{}`: {e}", self.path))
+    }
+
+    fn cycle(&mut self, c: &Cycle) -> Result<(), String> {
+        let p = c.perception;
+        let feet = [
+            p.touch.left.or(p.frp.left.map(|f| f.f[2])),
+            p.touch.right.or(p.frp.right.map(|f| f.f[2])),
+        ];
+        let line = if self.json {
+            let joints: serde_json::Map<String, serde_json::Value> = self
+                .names
+                .iter()
+                .zip(&c.commands.joints)
+                .zip(&c.sensors.joints)
+                .map(|((n, j), a)| {
+                    (n.clone(), serde_json::json!({ "active": j.active, "target": j.target, "actual": a, "command": j.command }))
+                })
+                .collect();
+            let v = serde_json::json!({
+                "time": c.time,
+                "server_time": p.time,
+                "joints": joints,
+                "gyro": p.gyro, "acc": p.acc, "pos": p.pos, "quat": p.quat,
+                "foot_force": feet,
+            });
+            format!("{v}\n")
+        } else {
+            let mut s = format!("{:.3}", c.time);
+            for (j, a) in c.commands.joints.iter().zip(&c.sensors.joints) {
+                s.push_str(&format!(",{:.4},{a:.4},{:.4}", j.target, j.command));
+            }
+            let cells = |s: &mut String, v: Option<&[f64]>, n: usize| {
+                for k in 0..n {
+                    match v {
+                        Some(v) => s.push_str(&format!(",{}", v[k])),
+                        None => s.push(','),
+                    }
+                }
+            };
+            cells(&mut s, p.gyro.as_ref().map(|v| &v[..]), 3);
+            cells(&mut s, p.acc.as_ref().map(|v| &v[..]), 3);
+            cells(&mut s, p.pos.as_ref().map(|v| &v[..]), 3);
+            cells(&mut s, p.quat.as_ref().map(|v| &v[..]), 4);
+            for f in feet {
+                match f {
+                    Some(f) => s.push_str(&format!(",{f}")),
+                    None => s.push(','),
+                }
+            }
+            s.push('\n');
+            s
+        };
+        self.write(line.as_bytes())
+    }
+
+    fn finish(&mut self) -> Result<(), String> {
+        self.out.flush().map_err(|e| format!("cannot write `{}`: {e}", self.path))
+    }
+}
