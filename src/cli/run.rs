@@ -75,6 +75,11 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
                 return exit::USAGE;
             }
             let pacing = if args.realtime { Pacing::RealTime } else { Pacing::Fast };
+            if let Err(e @ server::ServerError::NotInstalled { .. }) = server::locate_executable() {
+                if !set_up_python(&e) {
+                    return exit::SERVER;
+                }
+            }
             match ManagedServer::start(&ServerOptions { pacing, ..ServerOptions::default() }) {
                 Ok(s) => {
                     say(&format!(
@@ -168,6 +173,29 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
                 RunError::ServerGone(_) => exit::SERVER,
                 RunError::RobotMismatch(_) | RunError::Setup(_) => exit::USAGE,
             }
+        }
+    }
+}
+
+/// The first `mdlc run` on a machine: creates the project's Python environment with the pinned
+/// server (scripts/setup-python, from the source tree mdlc was built from), as the README's
+/// set-up promises. Says what it does; false (after reporting) if it cannot.
+fn set_up_python(missing: &server::ServerError) -> bool {
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/setup-python");
+    if !script.is_file() {
+        report(&missing.to_string());
+        return false;
+    }
+    say("rcssservermj is not installed yet: creating the project's Python environment (.venv, rcsssmj 0.2.1; once, about 180 MB from PyPI)");
+    match std::process::Command::new("bash").arg(&script).status() {
+        Ok(status) if status.success() => true,
+        Ok(status) => {
+            report(&format!("scripts/setup-python failed ({status}); run it yourself to see why"));
+            false
+        }
+        Err(e) => {
+            report(&format!("cannot run scripts/setup-python: {e}"));
+            false
         }
     }
 }

@@ -1,11 +1,12 @@
 //! The managed rcssservermj against the real server: a minimal T1 agent (framing and
 //! S-expression reading written here, independent of the runtime) stands for 3 s of simulated
 //! time and checks what the server sends against robots/t1.toml and
-//! shared/protocols/rcssservermj.md. Needs `scripts/setup-python` (it fails, never skips, when
-//! the server is missing).
+//! shared/protocols/rcssservermj.md. Creates the project's Python environment when it is missing
+//! (`support::server_executable`).
 
 use mdlc::robot::Robot;
-use mdlc::server::{locate_executable, ManagedServer, ServerOptions};
+use crate::support::server_executable;
+use mdlc::server::{ManagedServer, ServerOptions};
 use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::time::Duration;
@@ -129,7 +130,7 @@ fn node<'a>(perception: &'a [Sx], head: &str) -> &'a Sx {
 }
 
 fn start() -> ManagedServer {
-    let exe = locate_executable().unwrap_or_else(|e| panic!("{e}"));
+    let exe = server_executable();
     ManagedServer::start(&ServerOptions { executable: Some(exe), ..ServerOptions::default() }).unwrap_or_else(|e| panic!("{e}"))
 }
 

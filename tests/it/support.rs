@@ -94,3 +94,20 @@ pub fn robot_for(path: &Path) -> Robot {
     };
     Robot::builtin(&name).expect("a built-in robot")
 }
+
+/// The rcssservermj executable, creating the project's Python environment first if it is missing
+/// (scripts/setup-python, as `.ci/run` and the first `mdlc run` do), so `cargo test` works on a
+/// fresh machine. Fails, never skips, when that is impossible.
+pub fn server_executable() -> PathBuf {
+    static SETUP: std::sync::Once = std::sync::Once::new();
+    SETUP.call_once(|| {
+        if mdlc::server::locate_executable().is_err() {
+            let status = std::process::Command::new("bash")
+                .arg(root().join("scripts/setup-python"))
+                .status()
+                .expect("bash runs scripts/setup-python");
+            assert!(status.success(), "scripts/setup-python failed ({status})");
+        }
+    });
+    mdlc::server::locate_executable().unwrap_or_else(|e| panic!("{e}"))
+}
