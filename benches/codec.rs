@@ -81,5 +81,49 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// One whole rcssservermj cycle as `mdlc run` does it: parse the T1 perception, tick the engine
+/// on examples/t1/squat.xml (repeating, so every tick computes targets), fill all 23 joint
+/// actions and encode them (target ≤ 5 µs). The glue between the three is the agent's.
+fn cycle(c: &mut Criterion) {
+    let robot = Robot::builtin("t1").expect("the built-in T1");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/t1/squat.xml");
+    let checked = mdlc::driver::check(&std::fs::read(path).expect("the squat"), &robot, &Default::default());
+    let motion = checked.motion.expect("the squat lowers");
+    let program = mdlc::bc::load::verify(mdlc::bc::compile::compile(&motion, &robot).expect("compiles")).expect("verifies");
+    let config = mdlc::vm::Config { repeat: Some(u32::MAX), ..Default::default() };
+    let mut engine = mdlc::vm::Engine::new(program, None, config);
+    let msg = server_message("rcssservermj_t1_squat.jsonl", 149);
+    let parser = PerceptionParser::new(&robot, "Recorder");
+    let mut p = parser.perception();
+    let mut encoder = ActionEncoder::new(&robot).expect("an encoder");
+    let n = robot.joints.len();
+    let gains: Vec<(f64, f64)> = robot.joints.iter().map(|j| j.pd.map_or((0.0, 0.0), |g| (g.kp, g.kd))).collect();
+    let gyro = ["gyro.x", "gyro.y", "gyro.z"].map(|s| robot.sensors.iter().position(|d| d.name == s).expect("a gyro"));
+    let mut sensors = mdlc::vm::Sensors { time: 0.0, joints: vec![0.0; n], sensors: vec![0.0; robot.sensors.len()] };
+    let mut targets = vec![PdTarget::default(); n];
+    let mut tick = 0u64;
+    c.bench_function("cycle/t1_parse_tick_encode", |b| {
+        b.iter(|| {
+            p.clear();
+            parser.parse(black_box(&msg), &mut p).expect("a perception");
+            tick += 1;
+            sensors.time = tick as f64 * mdlc::vm::CYCLE;
+            for (q, r) in sensors.joints.iter_mut().zip(&p.joints) {
+                *q = r.angle.unwrap_or(*q);
+            }
+            if let Some(g) = p.gyro {
+                for (k, &i) in gyro.iter().enumerate() {
+                    sensors.sensors[i] = g[k];
+                }
+            }
+            let commands = engine.tick(&sensors);
+            for ((t, cmd), &(kp, kd)) in targets.iter_mut().zip(&commands.joints).zip(&gains) {
+                *t = PdTarget { q: cmd.target, dq: cmd.velocity, kp, kd, tau: 0.0 };
+            }
+            black_box(encoder.rcssmj(&targets, None).expect("encodes").len())
+        })
+    });
+}
+
+criterion_group!(benches, bench, cycle);
 criterion_main!(benches);

@@ -23,17 +23,29 @@ pub mod exit {
     pub const SERVER: i32 = 3;
 }
 
-/// `--robot nao|t1|k1|<path>`: a built-in name, else a robot TOML file.
+/// The robot file inside a custom rcssservermj model directory (beside its `robot.xml`).
+pub const MODEL_DIR_ROBOT: &str = "robot.toml";
+
+/// `--robot nao|t1|k1|<file>|<dir>`: a built-in name, a robot TOML file, or a custom
+/// rcssservermj model directory (its `robot.xml` for the server, its `robot.toml` for mdlc; the
+/// server is told the directory's absolute path, rcssservermj.md §13).
 pub fn load_robot(spec: &str) -> Result<Robot, String> {
     if let Some(r) = Robot::builtin(spec) {
         return Ok(r);
     }
     let path = Path::new(spec);
+    if path.is_dir() {
+        let file = path.join(MODEL_DIR_ROBOT);
+        let mut robot = Robot::load(&file).map_err(|e| format!("cannot load robot `{}`: {e}", file.display()))?;
+        let dir = path.canonicalize().map_err(|e| format!("cannot resolve `{spec}`: {e}"))?;
+        robot.server.model = dir.to_string_lossy().into_owned();
+        return Ok(robot);
+    }
     if path.exists() {
         return Robot::load(path).map_err(|e| format!("cannot load robot `{spec}`: {e}"));
     }
     Err(format!(
-        "unknown robot `{spec}`: the built-in robots are {}, or give the path of a robot TOML file",
+        "unknown robot `{spec}`: the built-in robots are {}, or give the path of a robot TOML file or of a model directory holding robot.xml and {MODEL_DIR_ROBOT}",
         Robot::builtin_names().join(", ")
     ))
 }

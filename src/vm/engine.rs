@@ -18,6 +18,7 @@
 //! behavior time), so that server times such as 12.34 − 12.16 still end a 0.2 s slot after 10
 //! cycles.
 
+use super::fuse::{fuse, Inst};
 use super::pid::Pid;
 use super::{Commands, Config, JointCommand, Sensors, CYCLE, TIME_EPS};
 use crate::bc::op::Op;
@@ -58,6 +59,10 @@ pub struct Engine {
 
 struct Loaded {
     program: Program,
+    /// The program's code as the interpreter runs it, and per phase its init and tick blocks
+    /// in it (`fuse`).
+    code: Vec<Inst>,
+    blocks: Vec<(std::ops::Range<u32>, std::ops::Range<u32>)>,
     regs: Vec<f64>,
     /// How many times the program runs (periodic programs run once and repeat in their phase).
     repeat: u32,
@@ -230,7 +235,8 @@ impl Engine {
             }
             // What a phase evaluates once sees the time of its first tick, s = T.
             prog.fill_inputs(sensors, &self.start_angles, CYCLE);
-            prog.run(phase.init, &mut Cx { joints: &mut self.joints, measured: &sensors.joints, fraction: 1.0, within: true });
+            let init = prog.blocks[self.phase].0.clone();
+            prog.run(init, &mut Cx { joints: &mut self.joints, measured: &sensors.joints, fraction: 1.0, within: true });
             self.duration = prog.regs[phase.duration as usize];
             let n = phase.substeps.map_or(1.0, |r| prog.regs[r as usize]);
             self.substeps = if n.is_finite() && n >= 1.0 { n.min(MAX_SUBSTEPS).floor() } else { 1.0 };
@@ -244,7 +250,8 @@ impl Engine {
         };
         prog.fill_inputs(sensors, &self.start_angles, r0);
         let mut cx = Cx { joints: &mut self.joints, measured: &sensors.joints, fraction: self.count / self.substeps, within: true };
-        prog.run(phase.tick, &mut cx);
+        let tick = prog.blocks[self.phase].1.clone();
+        prog.run(tick, &mut cx);
         let within = cx.within;
         self.commands.phase = self.phase;
         let ended = match kind {
@@ -314,7 +321,8 @@ impl Loaded {
             (true, false) => (repeat.unwrap_or(1).max(1), 1.0),
             (true, true) => (1, repeat.map_or(f64::INFINITY, |n| f64::from(n.max(1)))),
         };
-        Loaded { program, regs, repeat, cycles, is_main }
+        let (code, blocks) = translate(&program);
+        Loaded { program, code, blocks, regs, repeat, cycles, is_main }
     }
 
     fn fill_inputs(&mut self, sensors: &Sensors, start_angles: &[f64], r0: f64) {
@@ -331,8 +339,20 @@ impl Loaded {
     }
 
     fn run(&mut self, block: std::ops::Range<u32>, cx: &mut Cx) {
-        exec(&self.program.code[block.start as usize..block.end as usize], &mut self.regs, cx);
+        exec(&self.code[block.start as usize..block.end as usize], &mut self.regs, cx);
     }
+}
+
+/// The program's code with superinstructions, and each phase's blocks in it.
+pub(super) fn translate(p: &Program) -> (Vec<Inst>, Vec<(std::ops::Range<u32>, std::ops::Range<u32>)>) {
+    let mut code = Vec::with_capacity(p.code.len());
+    let block = |r: &std::ops::Range<u32>, code: &mut Vec<Inst>| {
+        let start = code.len() as u32;
+        fuse(&p.code[r.start as usize..r.end as usize], code);
+        start..code.len() as u32
+    };
+    let blocks = p.phases.iter().map(|ph| (block(&ph.init, &mut code), block(&ph.tick, &mut code))).collect();
+    (code, blocks)
 }
 
 /// Runs straight-line code on a register file: the interpreter proper. The code must come from a
@@ -341,7 +361,7 @@ impl Loaded {
 /// Registers are read and written without bounds checks: the verifier proved every operand of
 /// the code below the program's register count, and both callers (`Loaded::run`,
 /// `Expression::eval`) pass the register file of that program, whose length is that count.
-pub(super) fn exec(code: &[Op], r: &mut [f64], cx: &mut Cx) {
+pub(super) fn exec(code: &[Inst], r: &mut [f64], cx: &mut Cx) {
     // SAFETY (both macros): see above; checked in debug builds.
     macro_rules! g {
         ($i:expr) => {{
@@ -357,8 +377,23 @@ pub(super) fn exec(code: &[Op], r: &mut [f64], cx: &mut Cx) {
             unsafe { r.get_unchecked_mut(i) }
         }};
     }
-    for op in code {
-        match *op {
+    for inst in code {
+        let op = match *inst {
+            Inst::Op(op) => op,
+            Inst::MulAdd { t, d, a, b, c } => {
+                let p = g!(a) * g!(b);
+                *w!(t) = p;
+                *w!(d) = p + g!(c);
+                continue;
+            }
+            Inst::CallMul { t, d, f, x, k } => {
+                let v = f.apply(g!(x));
+                *w!(t) = v;
+                *w!(d) = g!(k) * v;
+                continue;
+            }
+        };
+        match op {
             Op::Mov { dst, a } => *w!(dst) = g!(a),
             Op::Neg { dst, a } => *w!(dst) = -g!(a),
             Op::Add { dst, a, b } => *w!(dst) = g!(a) + g!(b),

@@ -2,7 +2,8 @@
 //! measure of the interpreter against native code (benches/vm.rs) and a way for tools to
 //! evaluate a formula as the engine would.
 
-use super::engine::{exec, Cx};
+use super::engine::{exec, translate, Cx};
+use super::fuse::Inst;
 use crate::bc::load::verify;
 use crate::bc::program::{Input, Program};
 use crate::diag::Diag;
@@ -11,6 +12,8 @@ use crate::robot::Robot;
 /// A compiled expression with its register file.
 pub struct Expression {
     program: Program,
+    /// Both blocks, init then tick, as the interpreter runs them.
+    code: Vec<Inst>,
     regs: Vec<f64>,
     result: usize,
 }
@@ -39,7 +42,9 @@ impl Expression {
         let mut regs = vec![0.0; program.registers as usize];
         let first = program.const_reg(0) as usize;
         regs[first..first + program.consts.len()].copy_from_slice(&program.consts);
-        Ok(Expression { program, regs, result: result as usize })
+        let (blocks, ranges) = translate(&program);
+        debug_assert_eq!(ranges.len(), 1);
+        Ok(Expression { program, code: blocks, regs, result: result as usize })
     }
 
     /// The value at time `t` (s) with sensor values by the robot's sensor index and parameter
@@ -55,10 +60,8 @@ impl Expression {
             };
         }
         let mut cx = Cx { joints: &mut [], measured: &[], fraction: 1.0, within: true };
-        let phase = &self.program.phases[0];
-        for block in [phase.init.clone(), phase.tick.clone()] {
-            exec(&self.program.code[block.start as usize..block.end as usize], &mut self.regs, &mut cx);
-        }
+        // The one phase's init block, then its tick block: they are the whole code, in order.
+        exec(&self.code, &mut self.regs, &mut cx);
         self.regs[self.result]
     }
 }

@@ -6,6 +6,7 @@
 
 pub mod engine;
 pub mod expr;
+mod fuse;
 pub mod pid;
 
 pub use engine::Engine;
