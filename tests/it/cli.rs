@@ -107,3 +107,59 @@ fn the_robot_subcommand_lists_joints_and_sensors() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("LKnee") && out.contains("gyro.x"), "{out}");
 }
+
+/// Every example and corpus file, with the robot it is written for.
+fn behaviors() -> Vec<(std::path::PathBuf, String)> {
+    let mut all = files(&root().join("examples"), &["xml", "step"]);
+    all.extend(files(&shared().join("corpus/fcpcodebase"), &["xml"]));
+    all.into_iter().map(|p| (p.clone(), robot_for(&p).name)).collect()
+}
+
+#[test]
+fn build_disasm_and_trace_work_on_every_example_and_corpus_file() {
+    let dir = std::env::temp_dir().join(format!("mdlc-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (path, robot) in behaviors() {
+        let file = path.to_str().unwrap();
+        let name = rel(&path);
+        let out = dir.join("b.mdlb");
+        let o = mdlc(&["build", file, "--robot", &robot, "-o", out.to_str().unwrap()], None);
+        assert!(o.status.success(), "{name}: build failed: {}", stderr(&o));
+        assert!(stderr(&o).contains("wrote"), "{name}: {}", stderr(&o));
+        // The file disassembles to exactly what the source compiles to (without source lines).
+        let from_file = mdlc(&["disasm", out.to_str().unwrap()], None);
+        assert!(from_file.status.success(), "{name}: disasm of the .mdlb failed: {}", stderr(&from_file));
+        let listing = String::from_utf8(from_file.stdout).unwrap();
+        assert!(listing.starts_with(&format!("program for robot {robot}\n")), "{name}: {listing}");
+        let from_source = mdlc(&["disasm", file, "--robot", &robot], None);
+        assert!(from_source.status.success(), "{name}: disasm failed: {}", stderr(&from_source));
+        let strip = |s: &str| s.lines().map(|l| l.split("  # ").next().unwrap().trim_end().to_string()).collect::<Vec<_>>();
+        assert_eq!(strip(&listing), strip(&String::from_utf8(from_source.stdout).unwrap()), "{name}");
+        let (csv, svg) = (dir.join("t.csv"), dir.join("t.svg"));
+        let o = mdlc(
+            &["trace", file, "--robot", &robot, "--duration", "1", "--csv", csv.to_str().unwrap(), "--svg", svg.to_str().unwrap()],
+            None,
+        );
+        assert!(o.status.success(), "{name}: trace failed: {}", stderr(&o));
+        let rows = std::fs::read_to_string(&csv).unwrap().lines().count();
+        assert_eq!(rows, 1 + 51, "{name}: a header and one row per tick of 1 s");
+        assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"), "{name}: an SVG");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_damaged_bytecode_file_is_refused_with_the_reason() {
+    let dir = std::env::temp_dir().join(format!("mdlc-damaged-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("kick.mdlb");
+    assert!(mdlc(&["build", "examples/kick.xml", "-o", out.to_str().unwrap()], None).status.success());
+    let mut bytes = std::fs::read(&out).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 0x40;
+    std::fs::write(&out, &bytes).unwrap();
+    let o = mdlc(&["disasm", out.to_str().unwrap()], None);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("checksum mismatch"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
