@@ -223,8 +223,9 @@ fn print_summary(name: &str, robot: &Robot, s: &Summary, server_cpu: Option<f64>
         say(&format!("  torso height {lo:.3}–{hi:.3} m"));
     }
     if let Some((f, l)) = s.velocity {
-        // `+ 0.0` turns a -0.000 into 0.000.
-        say(&format!("  average velocity {:.3} m/s forward, {:.3} m/s lateral (eq. B.1)", f + 0.0, l + 0.0));
+        // What rounds to zero is shown as 0.000, not -0.000.
+        let shown = |v: f64| if v.abs() < 5e-4 { 0.0 } else { v };
+        say(&format!("  average velocity {:.3} m/s forward, {:.3} m/s lateral (eq. B.1)", shown(f), shown(l)));
     }
     if let Some(o) = s.oscillation {
         say(&format!("  torso average oscillation {o:.2} deg/s (eq. B.2)"));

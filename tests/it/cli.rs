@@ -110,9 +110,7 @@ fn the_robot_subcommand_lists_joints_and_sensors() {
 
 /// Every example and corpus file, with the robot it is written for.
 fn behaviors() -> Vec<(std::path::PathBuf, String)> {
-    let mut all = files(&root().join("examples"), &["xml", "step"]);
-    all.extend(files(&shared().join("corpus/fcpcodebase"), &["xml"]));
-    all.into_iter().map(|p| (p.clone(), robot_for(&p).name)).collect()
+    behavior_files().into_iter().map(|p| (p.clone(), robot_for(&p).name)).collect()
 }
 
 #[test]

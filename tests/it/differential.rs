@@ -7,37 +7,11 @@ use crate::support::*;
 use mdlc::bc::compile::compile;
 use mdlc::bc::load::verify;
 use mdlc::bc::Verified;
-use mdlc::driver::Options;
 use mdlc::ir::reference::Reference;
 use mdlc::ir::Motion;
 use mdlc::robot::Robot;
 use mdlc::vm::{Commands, Config, Engine, Sensors, CYCLE};
 
-/// Deterministic pseudo-random numbers (xorshift64).
-struct XorShift(u64);
-
-impl XorShift {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-
-    /// True once in `n` draws on average.
-    fn one_in(&mut self, n: u64) -> bool {
-        self.next() % n == 0
-    }
-}
 
 /// How the sensors misbehave.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,35 +24,6 @@ enum Noise {
     Hostile,
 }
 
-struct Behavior {
-    name: String,
-    robot: Robot,
-    motion: Motion,
-}
-
-/// The robot an example's header names (`robot: t1`), else the NAO (type 4 for the r4 corpus).
-
-/// Every example and corpus file, lowered (each must check without errors).
-fn behaviors() -> Vec<Behavior> {
-    let mut paths = files(&root().join("examples"), &["xml", "step"]);
-    paths.extend(files(&shared().join("corpus/fcpcodebase"), &["xml"]));
-    assert!(paths.len() >= 26, "7 examples and 19 corpus files, found {}", paths.len());
-    paths
-        .into_iter()
-        .map(|path| {
-            let robot = robot_for(&path);
-            let checked = check_file(&path, &robot, &Options::default());
-            assert!(
-                !checked.diags.iter().any(|d| d.is_error()),
-                "{}:\n{}",
-                path.display(),
-                render(&rel(&path), &checked.src, &checked.diags)
-            );
-            let motion = checked.motion.expect("a motion");
-            Behavior { name: rel(&path), robot, motion }
-        })
-        .collect()
-}
 
 fn find<'a>(all: &'a [Behavior], name: &str) -> &'a Behavior {
     all.iter().find(|b| b.name.ends_with(name)).unwrap_or_else(|| panic!("no behavior {name}"))
@@ -138,7 +83,7 @@ fn compare(
     let mut engine = Engine::new(program, prep.map(|p| verified(p, robot, name)), config);
 
     let seed = name.bytes().fold(0x9e37_79b9_7f4a_7c15u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3));
-    let mut rng = XorShift(seed | 1);
+    let mut rng = Rng(seed | 1);
     let mut q: Vec<f64> = robot.joints.iter().map(|j| 0.0f64.clamp(j.min, j.max)).collect();
     let mut time = match noise {
         Noise::Clean => 0.0,

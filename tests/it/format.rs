@@ -1,6 +1,7 @@
 //! The `.mdlb` file format (docs/bytecode.md): round trips, the checked-in golden file, every
 //! rejection of the loader and verifier, and garbage that must be refused without a panic.
 
+use crate::support::Rng;
 use mdlc::bc::encode::{crc32, encode, FLAG_SPANS, HEADER_LEN, SECTIONS, SECTION_ENTRY_LEN};
 use mdlc::bc::load::{load, verify, LoadError};
 use mdlc::bc::{Func1, Func2, Input, JointInfo, Op, Phase, PhaseKind, Program};
@@ -653,21 +654,6 @@ fn spans_are_for_existing_pcs_in_increasing_order() {
 
 // ---- garbage
 
-/// xorshift64: deterministic noise without a dependency.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-}
 
 /// Loads `bytes`; if they load, their program must survive another round trip.
 fn load_or_refuse(bytes: &[u8]) -> bool {

@@ -12,68 +12,22 @@
 use crate::support::*;
 use mdlc::bc::compile::compile;
 use mdlc::bc::load::verify;
-use mdlc::driver::Options;
 use mdlc::ir::reference::Reference;
 use mdlc::ir::Motion;
 use mdlc::robot::Robot;
 use mdlc::vm::{Commands, Config, Engine, Sensors, CYCLE};
 
-/// Deterministic pseudo-random numbers (splitmix64).
-struct Rng(u64);
+trait Hostile {
+    fn hostile(&mut self) -> f64;
+}
 
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-
-    fn one_in(&mut self, n: u64) -> bool {
-        self.next() % n == 0
-    }
-
-    fn pick<T: Copy>(&mut self, xs: &[T]) -> T {
-        xs[(self.next() % xs.len() as u64) as usize]
-    }
-
+impl Hostile for Rng {
     /// A hostile value: not finite, huge, tiny or merely far out of range.
     fn hostile(&mut self) -> f64 {
         self.pick(&[f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MAX, -f64::MAX, 1e300, -1e300, 1e-310, 1e6, -1e6])
     }
 }
 
-struct Behavior {
-    name: String,
-    robot: Robot,
-    motion: Motion,
-}
-
-/// Every example and corpus file, lowered (each must check without errors).
-fn behaviors() -> Vec<Behavior> {
-    let mut paths = files(&root().join("examples"), &["xml", "step"]);
-    paths.extend(files(&shared().join("corpus/fcpcodebase"), &["xml"]));
-    assert!(paths.len() >= 26, "7 examples and 19 corpus files, found {}", paths.len());
-    paths
-        .into_iter()
-        .map(|path: std::path::PathBuf| {
-            let robot = robot_for(&path);
-            let checked = check_file(&path, &robot, &Options::default());
-            assert!(!checked.diags.iter().any(|d| d.is_error()), "{}: does not check", rel(&path));
-            Behavior { name: rel(&path), robot, motion: checked.motion.expect("a motion") }
-        })
-        .collect()
-}
 
 
 fn engine(main: &Motion, prep: Option<&Motion>, robot: &Robot, config: Config) -> (Engine, Vec<usize>) {

@@ -2,6 +2,7 @@
 
 use mdlc::diag::{self, Diag, RenderOptions};
 use mdlc::driver::{self, Checked, Options};
+use mdlc::ir::Motion;
 use mdlc::robot::Robot;
 use std::path::{Path, PathBuf};
 
@@ -110,4 +111,74 @@ pub fn server_executable() -> PathBuf {
         }
     });
     mdlc::server::locate_executable().unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Every example and every corpus file.
+pub fn behavior_files() -> Vec<PathBuf> {
+    let mut paths = files(&root().join("examples"), &["xml", "step"]);
+    paths.extend(files(&shared().join("corpus/fcpcodebase"), &["xml"]));
+    assert!(paths.len() >= 26, "7 examples and 19 corpus files, found {}", paths.len());
+    paths
+}
+
+/// A behavior file, lowered for its robot.
+pub struct Behavior {
+    pub name: String,
+    pub robot: Robot,
+    pub motion: Motion,
+}
+
+/// Every example and corpus file, lowered (each must check without errors).
+pub fn behaviors() -> Vec<Behavior> {
+    behavior_files()
+        .into_iter()
+        .map(|path| {
+            let robot = robot_for(&path);
+            let checked = check_file(&path, &robot, &Options::default());
+            assert!(
+                !checked.diags.iter().any(|d| d.is_error()),
+                "{}:\n{}",
+                path.display(),
+                render(&rel(&path), &checked.src, &checked.diags)
+            );
+            let motion = checked.motion.expect("a motion");
+            Behavior { name: rel(&path), robot, motion }
+        })
+        .collect()
+}
+
+/// Deterministic pseudo-random numbers (splitmix64), without a dependency.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// True once in `n` draws on average.
+    pub fn one_in(&mut self, n: u64) -> bool {
+        self.next() % n == 0
+    }
+
+    /// Uniform in 0..n.
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+
+    pub fn pick<T: Copy>(&mut self, xs: &[T]) -> T {
+        xs[self.below(xs.len())]
+    }
 }
