@@ -34,18 +34,8 @@ enum Command {
         /// Files to check; `-` reads standard input.
         #[arg(required = true, value_name = "FILE")]
         files: Vec<String>,
-        /// Robot model: a built-in name (nao, nao0..nao4, t1, k1) or a robot TOML file.
-        #[arg(long, default_value = "nao", value_name = "ROBOT")]
-        robot: String,
-        /// Force the language instead of detecting it (XML root `type`, else step script).
-        #[arg(long, value_enum)]
-        lang: Option<LangArg>,
-        /// Force the slot dialect instead of detecting it from the root element.
-        #[arg(long, value_enum)]
-        dialect: Option<DialectArg>,
-        /// Give a parameter a value: `NAME=VALUE` for `$NAME`, `3=VALUE` or `p3=VALUE` for `p3`.
-        #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_param)]
-        params: Vec<Given>,
+        #[command(flatten)]
+        reading: Reading,
         /// Output format.
         #[arg(long, value_enum, default_value_t = cli::check::Format::Human)]
         format: cli::check::Format,
@@ -167,20 +157,18 @@ enum Command {
     },
 }
 
-/// A behavior file and how to read it (shared by build, disasm and trace).
+/// How to read behavior files (shared by every subcommand that reads them).
 #[derive(clap::Args)]
-struct Input {
-    /// A behavior (`.xml`, `.step`, or a compiled `.mdlb`); `-` reads standard input.
-    #[arg(value_name = "FILE")]
-    file: String,
-    /// Robot model: a built-in name (nao, nao0..nao4, t1, k1) or a robot TOML file [default: nao;
-    /// for run: t1, or nao with --protocol simspark].
+struct Reading {
+    /// Robot model: a built-in name (nao, nao0..nao4, t1, k1), a robot TOML file, or a custom
+    /// rcssservermj model directory (robot.xml and robot.toml) [default: nao; for run: t1, or nao
+    /// with --protocol simspark].
     #[arg(long, value_name = "ROBOT")]
     robot: Option<String>,
-    /// Force the language instead of detecting it.
+    /// Force the language instead of detecting it (XML root `type`, else step script).
     #[arg(long, value_enum)]
     lang: Option<LangArg>,
-    /// Force the slot dialect instead of detecting it.
+    /// Force the slot dialect instead of detecting it from the root element.
     #[arg(long, value_enum)]
     dialect: Option<DialectArg>,
     /// Give a parameter a value: `NAME=VALUE` for `$NAME`, `3=VALUE` or `p3=VALUE` for `p3`.
@@ -188,23 +176,42 @@ struct Input {
     params: Vec<Given>,
 }
 
-impl Input {
-    fn source(&self, default_robot: &str) -> Result<cli::Source, i32> {
-        let robot = cli::load_robot(self.robot.as_deref().unwrap_or(default_robot)).map_err(|e| {
+impl Reading {
+    fn robot(&self, default_robot: &str) -> Result<mdlc::robot::Robot, i32> {
+        cli::load_robot(self.robot.as_deref().unwrap_or(default_robot)).map_err(|e| {
             report(&e);
             exit::USAGE
-        })?;
+        })
+    }
+
+    fn options(&self) -> mdlc::driver::Options {
+        mdlc::driver::Options {
+            lang: self.lang.map(LangArg::lang),
+            dialect: self.dialect.map(DialectArg::dialect),
+            params: self.params.clone(),
+        }
+    }
+}
+
+/// A behavior file and how to read it (shared by build, disasm, trace and run).
+#[derive(clap::Args)]
+struct Input {
+    /// A behavior (`.xml`, `.step`, or a compiled `.mdlb`); `-` reads standard input.
+    #[arg(value_name = "FILE")]
+    file: String,
+    #[command(flatten)]
+    reading: Reading,
+}
+
+impl Input {
+    fn source(&self, default_robot: &str) -> Result<cli::Source, i32> {
+        let robot = self.reading.robot(default_robot)?;
         self.source_for(&self.file, robot)
     }
 
     /// Another file read the same way, for the same robot.
     fn source_for(&self, file: &str, robot: mdlc::robot::Robot) -> Result<cli::Source, i32> {
-        let options = mdlc::driver::Options {
-            lang: self.lang.map(LangArg::lang),
-            dialect: self.dialect.map(DialectArg::dialect),
-            params: self.params.clone(),
-        };
-        cli::Source::read(file, robot, options)
+        cli::Source::read(file, robot, self.reading.options())
     }
 }
 
@@ -322,18 +329,10 @@ fn report(e: &str) {
 fn main() {
     let cli = Cli::parse();
     let code = match cli.command {
-        Command::Check { files, robot, lang, dialect, params, format, color, deny_warnings } => {
-            match cli::load_robot(&robot) {
-                Ok(robot) => {
-                    let options = mdlc::driver::Options { lang: lang.map(LangArg::lang), dialect: dialect.map(DialectArg::dialect), params };
-                    cli::check::run(cli::check::Args { files, robot, options, format, color, deny_warnings })
-                }
-                Err(e) => {
-                    report(&e);
-                    exit::USAGE
-                }
-            }
-        }
+        Command::Check { files, reading, format, color, deny_warnings } => match reading.robot("nao") {
+            Ok(robot) => cli::check::run(cli::check::Args { files, robot, options: reading.options(), format, color, deny_warnings }),
+            Err(code) => code,
+        },
         Command::Run {
             input,
             server,
