@@ -193,9 +193,9 @@ impl NativeWalk {
             self.target[j] = pos.clamp(lo, hi);
         }
         let [kp, ki, kd] = self.gains;
-        for j in 0..self.limits.len() {
+        for (j, &q) in measured.iter().enumerate().take(self.limits.len()) {
             let limit = self.limits[j].2.to_radians();
-            let e = (self.target[j] - measured[j]).to_radians();
+            let e = (self.target[j] - q).to_radians();
             let d = if self.started { (e - self.prev[j]) / CYCLE } else { 0.0 };
             let pd = kp * e + kd * d;
             let mut integral = self.integral[j] + CYCLE * e;

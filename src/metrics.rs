@@ -58,10 +58,10 @@ impl Oscillation {
         }
         self.n += 1;
         let n = self.n as f64;
-        for k in 0..3 {
-            let d = gyro[k] - self.mean[k];
-            self.mean[k] += d / n;
-            self.m2[k] += d * (gyro[k] - self.mean[k]);
+        for ((&x, mean), m2) in gyro.iter().zip(&mut self.mean).zip(&mut self.m2) {
+            let d = x - *mean;
+            *mean += d / n;
+            *m2 += d * (x - *mean);
         }
     }
 

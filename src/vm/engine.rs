@@ -62,7 +62,7 @@ struct Loaded {
     /// The program's code as the interpreter runs it, and per phase its init and tick blocks
     /// in it (`fuse`).
     code: Vec<Inst>,
-    blocks: Vec<(std::ops::Range<u32>, std::ops::Range<u32>)>,
+    blocks: Vec<Blocks>,
     regs: Vec<f64>,
     /// How many times the program runs (periodic programs run once and repeat in their phase).
     repeat: u32,
@@ -343,8 +343,11 @@ impl Loaded {
     }
 }
 
+/// A phase's init and tick blocks, as ranges of the translated code.
+pub(super) type Blocks = (std::ops::Range<u32>, std::ops::Range<u32>);
+
 /// The program's code with superinstructions, and each phase's blocks in it.
-pub(super) fn translate(p: &Program) -> (Vec<Inst>, Vec<(std::ops::Range<u32>, std::ops::Range<u32>)>) {
+pub(super) fn translate(p: &Program) -> (Vec<Inst>, Vec<Blocks>) {
     let mut code = Vec::with_capacity(p.code.len());
     let block = |r: &std::ops::Range<u32>, code: &mut Vec<Inst>| {
         let start = code.len() as u32;
