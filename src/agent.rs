@@ -12,7 +12,9 @@
 //!
 //! The behavior clock counts cycles (rcssservermj truncates its time stamps): a cycle the server
 //! stepped without us, seen as a jump of the stamp against the count, is counted missed and
-//! advances the clock.
+//! advances the clock. The stamps are quantised to 0.01 s, half a cycle (rcssservermj
+//! truncates, SimSpark rounds): [`StampClock`] tells a missed cycle from a stamp that crossed a
+//! 0.01 s step.
 
 use crate::metrics::{AverageVelocity, Fall, FallDetector, Oscillation, TrackingError};
 use crate::net::{ActionEncoder, Beam, Feet, FrameError, FrameReader, FrameWriter, PdTarget, Perception, PerceptionParser};
@@ -98,7 +100,8 @@ pub struct Summary {
     pub missed: u64,
     /// Cycles whose action left more than half a cycle after their perception arrived.
     pub late: u64,
-    /// Perceptions that did not parse (skipped; the last action was sent again).
+    /// Perceptions that did not parse (no tick; the last action was sent again, `(syn)` before
+    /// the first; the clock still advanced by their cycle, which is not counted missed).
     pub malformed: u64,
     /// Non-finite values the engine replaced by the last good one.
     pub held: u64,
@@ -268,8 +271,10 @@ pub fn run(
     let mut summary = Summary::default();
     let (mut velocity, mut oscillation, mut falls, mut tracking) =
         (AverageVelocity::default(), Oscillation::default(), FallDetector::default(), TrackingError::default());
-    let mut first_stamp: Option<f64> = None;
+    let mut clock = StampClock::default();
     let mut seen = 0u64;
+    let mut skipped = 0u64;
+    let mut checked = false;
     let mut beam = opts.beam;
     let mut cost_sum = 0.0;
     let mut initialised = protocol == Protocol::Rcssmj;
@@ -284,11 +289,20 @@ pub fn run(
         perception.clear();
         if parser.parse(frame, &mut perception).is_err() {
             summary.malformed += 1;
-            // Keep the server's cycle: the last action again (nothing before the first).
-            if !last_action.is_empty() {
-                writer.write_frame(&last_action).map_err(gone)?;
+            // The server stepped: the clock moves on, but the cycle is not a missed one.
+            if clock.started() {
+                skipped += 1;
             }
+            // Keep the server's cycle: the last action again, or before the first a bare
+            // `(syn)` (any frame counts on rcssservermj; SimSpark in sync mode waits for it).
+            let answer: &[u8] = if last_action.is_empty() { b"(syn)" } else { &last_action };
+            writer.write_frame(answer).map_err(gone)?;
             continue;
+        }
+        if !checked {
+            // Before anything is said to the robot (SimSpark: before joining a team).
+            check_joints(robot, &perception)?;
+            checked = true;
         }
         if !initialised {
             // SimSpark: the robot exists now; join a team, then command from the next cycle.
@@ -298,19 +312,12 @@ pub fn run(
             initialised = true;
             continue;
         }
-        if seen == 0 {
-            check_joints(robot, &perception)?;
-        }
-        // The clock: cycles counted, plus those the server stepped without us.
+        // The clock: cycles counted, plus those the server stepped without us, plus the
+        // malformed perceptions since the first stamp.
         if let Some(now) = perception.time {
-            let t0 = *first_stamp.get_or_insert(now);
-            let lag = now - (t0 + (seen + summary.missed) as f64 * CYCLE);
-            let behind = (lag / CYCLE).round();
-            if behind >= 1.0 {
-                summary.missed += behind as u64;
-            }
+            summary.missed += clock.behind(now, seen + summary.missed + skipped);
         }
-        let time = (seen + summary.missed) as f64 * CYCLE;
+        let time = (seen + summary.missed + skipped) as f64 * CYCLE;
         seen += 1;
         sensors.time = time;
         for (q, r) in sensors.joints.iter_mut().zip(&perception.joints) {
@@ -395,6 +402,52 @@ pub fn run(
     Ok(summary)
 }
 
+/// Tells cycles the server stepped without us from the quantisation of its time stamps.
+///
+/// Stamps have 0.01 s steps, a cycle is 2 of them. The residual r = stamp − first stamp −
+/// 2 · cycles counted (in 0.01 s) of an on-time perception is constant where the true time's
+/// fraction of 0.01 s is not near 0, and otherwise, as the server's clock drifts across a step,
+/// takes two neighbouring values {m − 1, m}; n missed cycles add 2n. So r above the highest
+/// on-time residual by 2 or more is a miss, by 1 a miss once both on-time values were seen
+/// (before that it is the upper one showing up: on time), and anything lower is on time.
+#[derive(Clone, Copy, Debug, Default)]
+struct StampClock {
+    /// The first stamp (0.01 s units) and the range of on-time residuals.
+    first: Option<i64>,
+    lo: i64,
+    hi: i64,
+}
+
+impl StampClock {
+    fn started(&self) -> bool {
+        self.first.is_some()
+    }
+
+    /// How many cycles were missed before the perception stamped `now` (s), given the cycles
+    /// counted before it (ticks, missed and malformed ones).
+    fn behind(&mut self, now: f64, counted: u64) -> u64 {
+        if !now.is_finite() || now.abs() > 1e12 {
+            return 0;
+        }
+        let c = (now * 100.0).round() as i64;
+        let Some(first) = self.first else {
+            self.first = Some(c);
+            return 0;
+        };
+        let r = c - first - 2 * counted as i64;
+        let ahead = r - self.hi;
+        let missed = if ahead >= 2 || (ahead == 1 && self.hi > self.lo) { (ahead + 1) / 2 } else { 0 };
+        let r = r - 2 * missed;
+        // Widen the on-time range only to two neighbouring values.
+        if r > self.hi && r - self.lo <= 1 {
+            self.hi = r;
+        } else if r < self.lo && self.hi - r <= 1 {
+            self.lo = r;
+        }
+        missed as u64
+    }
+}
+
 /// The first perception must report every joint of the robot file and no other.
 fn check_joints(robot: &Robot, p: &Perception) -> Result<(), RunError> {
     let missing: Vec<String> = robot
@@ -419,4 +472,41 @@ fn check_joints(robot: &Robot, p: &Perception) -> Result<(), RunError> {
         return Err(RunError::RobotMismatch(m));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::StampClock;
+
+    /// Which perceptions the clock finds missed cycles before, for stamps in 0.01 s units.
+    fn misses(stamps: &[i64]) -> Vec<u64> {
+        let mut clock = StampClock::default();
+        let mut counted = 0;
+        stamps
+            .iter()
+            .map(|&c| {
+                let m = clock.behind(c as f64 / 100.0 + 1800.0, counted);
+                counted += 1 + m;
+                m
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_stamp_crossing_a_truncation_step_is_not_a_missed_cycle() {
+        // rcssservermj: 36.05 then 36.08 as the clock's drift crosses a 0.01 s step (measured),
+        // and back; and a first stamp just under a step, the upper value showing up later.
+        assert_eq!(misses(&[3, 5, 8, 10, 12, 13, 16]), [0; 7]);
+        assert_eq!(misses(&[4, 6, 7, 10, 12]), [0; 5]);
+    }
+
+    #[test]
+    fn missed_cycles_are_counted_whatever_the_truncation() {
+        // 2 cycles missed before the fourth perception, one before the sixth.
+        assert_eq!(misses(&[0, 2, 4, 10, 12, 16]), [0, 0, 0, 2, 0, 1]);
+        // Both on-time residuals seen (0 and 1): one step above them is a miss.
+        assert_eq!(misses(&[0, 3, 4, 8]), [0, 0, 0, 1]);
+        // SimSpark's exact stamps.
+        assert_eq!(misses(&[0, 2, 4, 6, 10]), [0, 0, 0, 0, 1]);
+    }
 }

@@ -11,6 +11,7 @@ mod fixtures;
 mod format;
 mod hostile;
 mod properties;
+mod run;
 mod schema;
 mod server;
 mod support;

@@ -1,0 +1,643 @@
+//! `mdlc run`, the acceptance tests of issue 4: the T1 examples on real rcssservermj servers
+//! (each test starts its own, on loopback ports, and they run one at a time), the `mdlc` binary
+//! end to end (managed server, `--record`, `--plot`, a server killed mid-run), and the agent
+//! against fake SimSpark and rcssservermj servers that replay the recorded sessions of
+//! ../shared/recordings and check every message the agent sends. The real-server tests need
+//! `scripts/setup-python` (they fail, never skip, when the server is missing).
+
+use super::support::{root, shared};
+use mdlc::agent::{self, Control, Cycle, Options, RunError, Summary};
+use mdlc::bc::Verified;
+use mdlc::robot::Robot;
+use mdlc::server::{ManagedServer, ServerOptions};
+use mdlc::vm::{Config, Engine, CYCLE};
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpListener, TcpStream};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::{Mutex, MutexGuard};
+use std::thread::{self, JoinHandle};
+use std::time::{Duration, Instant};
+
+// ---- behaviors and robots ----
+
+fn robot(name: &str) -> Robot {
+    Robot::builtin(name).unwrap_or_else(|| panic!("no built-in robot {name}"))
+}
+
+/// A behavior file of the repository, checked, compiled and verified for `robot`.
+fn program(rel: &str, robot: &Robot) -> Verified {
+    let (rel, params) = rel.split_once(' ').unwrap_or((rel, ""));
+    let params = params
+        .split_whitespace()
+        .map(|p| {
+            let (name, value) = p.split_once('=').expect("NAME=VALUE");
+            mdlc::lower::Given { name: name.into(), value: value.parse().expect("a number") }
+        })
+        .collect();
+    let bytes = std::fs::read(root().join(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"));
+    let checked = mdlc::driver::check(&bytes, robot, &mdlc::driver::Options { params, ..Default::default() });
+    assert!(!checked.diags.iter().any(|d| d.is_error()), "{rel} has errors: {:?}", checked.diags);
+    let motion = checked.motion.unwrap_or_else(|| panic!("{rel}: no motion"));
+    let p = mdlc::bc::compile::compile(&motion, robot).unwrap_or_else(|e| panic!("{rel}: {e}"));
+    mdlc::bc::load::verify(p).unwrap_or_else(|e| panic!("{rel}: {e}"))
+}
+
+fn engine(main: &str, prep: Option<&str>, robot: &Robot) -> Engine {
+    Engine::new(program(main, robot), prep.map(|p| program(p, robot)), Config::default())
+}
+
+fn joint(robot: &Robot, name: &str) -> usize {
+    robot.joints.iter().position(|j| j.name == name).unwrap_or_else(|| panic!("no joint {name}"))
+}
+
+// ---- what the observer keeps of a run ----
+
+#[derive(Default)]
+struct Trace {
+    time: Vec<f64>,
+    /// The server's time stamp.
+    stamp: Vec<f64>,
+    /// Ground-truth torso height, m.
+    z: Vec<f64>,
+    /// Torso up axis, z component (1 upright).
+    up: Vec<f64>,
+    angle: Vec<Vec<f64>>,
+    target: Vec<Vec<f64>>,
+    active: Vec<Vec<bool>>,
+}
+
+impl Trace {
+    fn add(&mut self, c: &Cycle) {
+        self.time.push(c.time);
+        self.stamp.push(c.perception.time.unwrap_or(f64::NAN));
+        self.z.push(c.perception.pos.map_or(f64::NAN, |p| p[2]));
+        self.up.push(c.perception.quat.map_or(f64::NAN, |[_, x, y, _]| 1.0 - 2.0 * (x * x + y * y)));
+        self.angle.push(c.sensors.joints.clone());
+        self.target.push(c.commands.joints.iter().map(|j| j.target).collect());
+        self.active.push(c.commands.joints.iter().map(|j| j.active).collect());
+    }
+
+    /// Cycle indices with `from ≤ time ≤ to`.
+    fn between(&self, from: f64, to: f64) -> impl Iterator<Item = usize> + '_ {
+        (0..self.time.len()).filter(move |&i| self.time[i] >= from - 1e-9 && self.time[i] <= to + 1e-9)
+    }
+
+    fn at(&self, t: f64) -> usize {
+        self.between(t, f64::INFINITY).next().unwrap_or_else(|| panic!("no cycle at {t} s"))
+    }
+
+    fn min_z(&self, from: f64, to: f64) -> (f64, f64) {
+        self.between(from, to).map(|i| (self.z[i], self.time[i])).fold((f64::INFINITY, 0.0), |a, b| if b.0 < a.0 { b } else { a })
+    }
+}
+
+// ---- real servers ----
+
+/// The real-server tests run one at a time: each server takes about a core, the machine has two.
+static REAL_SERVER: Mutex<()> = Mutex::new(());
+
+fn one_server_at_a_time() -> MutexGuard<'static, ()> {
+    REAL_SERVER.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn start_server() -> ManagedServer {
+    ManagedServer::start(&ServerOptions::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn t1_options(control: Control, duration: Option<f64>) -> Options {
+    Options {
+        team: "MdlcRun".into(),
+        unum: 1,
+        beam: None,
+        control,
+        duration,
+        // A server that stops answering fails the run after this long: no test hangs.
+        timeout: Duration::from_secs(10),
+    }
+}
+
+/// `main` (after `prep`) on the T1 on a fresh real rcssservermj, the whole run observed.
+fn on_real_server(main: &str, prep: Option<&str>, control: Control, duration: Option<f64>) -> (Summary, Trace) {
+    let _one = one_server_at_a_time();
+    let t1 = robot("t1");
+    let mut engine = engine(main, prep, &t1);
+    let mut server = start_server();
+    let stream = TcpStream::connect_timeout(&server.agent_addr(), Duration::from_secs(5)).expect("connect to the agent port");
+    let mut trace = Trace::default();
+    let wall = Instant::now();
+    let summary = agent::run(stream, &t1, &mut engine, &t1_options(control, duration), &|| false, &mut |c| trace.add(c))
+        .unwrap_or_else(|e| panic!("{main}: {e}\n{}", server.log_tail(20)));
+    let wall = wall.elapsed().as_secs_f64();
+    server.check_running().unwrap_or_else(|e| panic!("the server died during {main}: {e}"));
+    eprintln!(
+        "{main} ({control:?}): {} cycles in {wall:.2} s wall ({:.1}x real time), missed {} late {} malformed {}; height {:?} m; fell {:?}; tracking {:?}; cost per cycle mean {:.0} µs max {:.0} µs",
+        summary.cycles,
+        summary.time / wall,
+        summary.missed,
+        summary.late,
+        summary.malformed,
+        summary.height,
+        summary.fell,
+        summary.tracking,
+        summary.cycle_cost_us.0,
+        summary.cycle_cost_us.1
+    );
+    assert!(server.stop().unwrap_or_else(|e| panic!("{e}")).success(), "a clean shutdown");
+    // Every perception was answered with a tick; the sync server never stepped without us.
+    assert_eq!(trace.time.len() as u64, summary.cycles);
+    let jumps: Vec<(usize, f64, f64)> = (1..trace.stamp.len())
+        .filter(|&i| (trace.stamp[i] - trace.stamp[i - 1] - CYCLE).abs() > 0.005)
+        .map(|i| (i, trace.stamp[i - 1], trace.stamp[i]))
+        .collect();
+    assert_eq!((summary.missed, summary.malformed, summary.held), (0, 0, 0), "{summary:?}; stamp steps other than 0.02 s: {jumps:?}");
+    for (i, t) in trace.time.iter().enumerate() {
+        assert!((t - i as f64 * CYCLE).abs() < 1e-9, "cycle {i} at {t} s");
+    }
+    (summary, trace)
+}
+
+/// Stand: 10 s of simulated time, the torso never below 0.6 m, upright at the end.
+#[test]
+fn the_t1_stands_for_ten_simulated_seconds_on_the_real_server() {
+    let (s, tr) = on_real_server("examples/t1/stand.xml", None, Control::Position, Some(10.0));
+    assert_eq!(s.cycles, 501, "0 to 10 s at 20 ms");
+    assert!((s.time - 10.0).abs() < 1e-9 && !s.ended && !s.interrupted, "{s:?}");
+    assert_eq!(s.fell, None, "the summary says it fell");
+    let (lo, at) = tr.min_z(0.0, 10.0);
+    eprintln!("stand: torso z {:.3} at 0 s, lowest {lo:.3} at {at:.2} s, {:.3} at 10 s; up_z at 10 s {:.4}", tr.z[0], tr.z[500], tr.up[500]);
+    assert!(lo > 0.6, "the torso went down to {lo} m at {at} s");
+    let (slo, shi) = s.height.expect("rcssservermj gives the torso height");
+    assert!((slo - lo).abs() < 1e-12 && shi >= tr.z[0], "the summary's range {slo}..{shi} is the observed one");
+    // Still, upright, at the standing height of rcssservermj.md §10.1 for the last 5 s.
+    let last: Vec<f64> = tr.between(5.0, 10.0).map(|i| tr.z[i]).collect();
+    let spread = last.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - last.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(spread < 0.005 && (0.63..0.67).contains(&tr.z[500]), "torso {:.3} m, moved {spread:.4} m in the last 5 s", tr.z[500]);
+    assert!(tr.up[500] > 5f64.to_radians().cos(), "tilted: up_z {}", tr.up[500]);
+    let t1 = robot("t1");
+    for knee in ["LKnee", "RKnee"] {
+        let a = tr.angle[500][joint(&t1, knee)];
+        assert!((a - 22.9).abs() < 3.0, "{knee} at {a}° for 22.9°");
+    }
+}
+
+/// Largest |target − angle| of joint `j` over `cycles`, comparing the angle `lag` cycles later
+/// with the target (rcssservermj's parallel loop shows an action two perceptions later, §6).
+fn worst_error(tr: &Trace, j: usize, cycles: impl Iterator<Item = usize>, lag: usize) -> (f64, f64) {
+    cycles
+        .filter(|&i| i + lag < tr.time.len())
+        .map(|i| ((tr.target[i][j] - tr.angle[i + lag][j]).abs(), tr.time[i]))
+        .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a })
+}
+
+/// Squat after stand (default depth 15°: knee 22.9 → 52.9 → 22.9° in 1 s each, hip and ankle
+/// half as much). The knee follows its target and the torso goes down and comes back up; then,
+/// at the end of the rise, the T1 falls on its back. Measured cause: each slot starts from θi,
+/// the measured angles at its first tick (docs/semantics.md), and under load the server's PD
+/// leaves the knee 7° below its target at the bottom (60.3° for 52.9°), so the rise starts from
+/// a pose that is not the squat's and extends the knee 37° against 13–14° of hip and ankle; the
+/// same squat sent open loop from the nominal poses (θi = the previous slot's targets) stays up
+/// (torso 0.653 → 0.602 → 0.652 m). The fall is asserted so that this test fails, and is
+/// revisited, when the start of a slot changes.
+#[test]
+fn the_t1_squat_tracks_the_knee_and_goes_down_and_up_then_falls_back_from_the_sagged_start() {
+    let (s, tr) = on_real_server("examples/t1/squat.xml", Some("examples/t1/stand.xml"), Control::Position, Some(4.6));
+    let t1 = robot("t1");
+    let knee = joint(&t1, "LKnee");
+    // The squat's down slot ends at 3 s on the knee's target 52.9°; the up slot starts there from
+    // the measured angle and ends at 4 s on 22.9°.
+    let bottom = tr.at(2.98);
+    assert!((tr.target[bottom][knee] - 52.9).abs() < 0.5, "the knee's target at 2.98 s is {}", tr.target[bottom][knee]);
+    assert!((tr.target[tr.at(4.0)][knee] - 22.9).abs() < 1e-6);
+    // Tracking while standing on its feet (to 3.9 s): raw, and two cycles late (an action shows
+    // in the perception two cycles later, rcssservermj.md §6).
+    let (raw, raw_at) = worst_error(&tr, knee, tr.between(2.3, 3.9), 0);
+    let (lagged, lagged_at) = worst_error(&tr, knee, tr.between(2.3, 3.9), 2);
+    eprintln!("squat: LKnee worst |target − angle| 2.3–3.9 s: {raw:.2}° at {raw_at:.2} s; against the target 2 cycles earlier {lagged:.2}° at {lagged_at:.2} s");
+    assert!(lagged < 13.0 && raw < 15.0, "the knee does not follow: {raw}°, lagged {lagged}°");
+    // Down and up.
+    let z0 = tr.z[tr.at(2.0)];
+    let (zmin, zmin_at) = tr.min_z(2.0, 3.5);
+    let up = tr.z[tr.at(3.8)];
+    eprintln!("squat: torso {z0:.3} m at 2 s, lowest {zmin:.3} m at {zmin_at:.2} s, {up:.3} m at 3.8 s; summary fell {:?}", s.fell);
+    assert!(z0 - zmin > 0.06, "the torso went down only {:.3} m", z0 - zmin);
+    assert!(up - zmin > 0.03, "the torso did not come back up: {zmin} → {up} m");
+    let (t, how) = s.fell.expect("measured: the T1 falls at 4.3 s");
+    assert!((4.0..4.6).contains(&t) && how == mdlc::metrics::Fall::Back, "{t} s, {how:?}");
+}
+
+/// Wave after stand: the elbow swings by about its ±30° amplitude and the T1 keeps standing.
+#[test]
+fn the_t1_waves_on_the_real_server_and_the_elbow_really_swings() {
+    let (s, tr) = on_real_server("examples/t1/wave.xml", Some("examples/t1/stand.xml"), Control::Position, Some(5.0));
+    assert_eq!(s.fell, None);
+    let (lowest, _) = tr.min_z(0.0, 5.0);
+    assert!(lowest > 0.6, "torso down to {lowest} m");
+    let t1 = robot("t1");
+    let elbow = joint(&t1, "RElbowYaw");
+    let span = |v: Vec<f64>| (v.iter().cloned().fold(f64::INFINITY, f64::min), v.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
+    // Two whole periods after the arm came up (the wave starts at 2 s).
+    let (tlo, thi) = span(tr.between(3.0, 5.0).map(|i| tr.target[i][elbow]).collect());
+    let (lo, hi) = span(tr.between(3.0, 5.0).map(|i| tr.angle[i][elbow]).collect());
+    let (lagged, _) = worst_error(&tr, elbow, tr.between(3.0, 5.0), 2);
+    eprintln!("wave: RElbowYaw target {tlo:.2}..{thi:.2}°, measured {lo:.2}..{hi:.2}° (peak-to-peak {:.2}° of 60°), worst error two cycles late {lagged:.2}°", hi - lo);
+    assert!(thi - tlo > 59.0, "the target swings {tlo}..{thi}");
+    assert!((0.9 * 60.0..1.15 * 60.0).contains(&(hi - lo)), "measured peak-to-peak {}° for ±30°", hi - lo);
+    assert!((lo + hi) / 2.0 > 85.0 && (lo + hi) / 2.0 < 95.0, "centred on 90°: {lo}..{hi}");
+    assert!(lagged < 4.0, "{lagged}°");
+}
+
+/// Velocity control (`kp = 0`, `dq = ω`, the robot file's kd) drives the joints, but cannot hold
+/// the T1 up: the torque it gives is kd·(ω − dq) with ω = kp·e of the agent's PID (robots/t1.toml
+/// [gains] kp = 3), an ankle stiffness of kd·kp = 2 × 3 = 6 Nm/rad, and at most kd·ω_max =
+/// 2 × 6.14 = 12 Nm, where standing needs about 186 Nm/rad over both ankles (rcssservermj.md
+/// §10.1). Measured: the knees bend past their target, the T1 falls on its back at 1.36 s.
+#[test]
+fn velocity_control_moves_the_t1_joints_but_cannot_hold_it_up_with_the_robot_files_kd() {
+    let (s, tr) = on_real_server("examples/t1/stand.xml", None, Control::Velocity, Some(3.0));
+    let t1 = robot("t1");
+    let knee = joint(&t1, "LKnee");
+    // The commands reach the joints: the knees bend towards their target from the spawn's 0°.
+    let half = tr.at(0.5);
+    eprintln!("velocity: at 0.5 s knee {:.2}° for {:.2}°, torso {:.3} m; summary fell {:?}, height {:?}", tr.angle[half][knee], tr.target[half][knee], tr.z[half], s.fell, s.height);
+    assert!(tr.angle[half][knee] > 2.0 && tr.target[half][knee] > tr.angle[half][knee], "{} / {}", tr.angle[half][knee], tr.target[half][knee]);
+    let (t, how) = s.fell.expect("measured: velocity control cannot hold the T1");
+    assert!((1.0..2.0).contains(&t) && how == mdlc::metrics::Fall::Back, "{t} s, {how:?}");
+    let (lo, _) = s.height.unwrap();
+    assert!(lo < 0.2, "on the ground: {lo} m");
+}
+
+// ---- the binary ----
+
+/// A scratch directory of this test process, removed when dropped.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(name: &str) -> Scratch {
+        let dir = std::env::temp_dir().join(format!("mdlc-run-test-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+        Scratch(dir)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn mdlc_run(args: &[&str], dir: &Path) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_mdlc"))
+        .arg("run")
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("mdlc starts")
+}
+
+/// Waits at most `limit` for `child`; kills it (by its own handle) and fails if it is still running.
+fn wait_bounded(child: &mut Child, limit: Duration, what: &str) -> (ExitStatus, Duration) {
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().expect("wait for mdlc") {
+            return (status, start.elapsed());
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{what}: mdlc still running after {limit:?}");
+        }
+        thread::sleep(Duration::from_millis(10));
+    }
+}
+
+fn output(child: &mut Child) -> (String, String) {
+    let (mut out, mut err) = (String::new(), String::new());
+    child.stdout.take().unwrap().read_to_string(&mut out).unwrap();
+    child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+    (out, err)
+}
+
+/// `mdlc run stand.xml --duration 2 --record out.csv --plot out.svg` on the managed server.
+#[test]
+fn mdlc_run_on_the_managed_server_prints_the_summary_and_writes_the_record_and_the_plot() {
+    let _one = one_server_at_a_time();
+    let dir = Scratch::new("cli");
+    let stand = root().join("examples/t1/stand.xml");
+    let mut child = mdlc_run(&[stand.to_str().unwrap(), "--duration", "2", "--record", "out.csv", "--plot", "out.svg"], &dir.0);
+    let (status, took) = wait_bounded(&mut child, Duration::from_secs(60), "a 2 s stand");
+    let (_, err) = output(&mut child);
+    eprintln!("mdlc run (took {:.2} s):\n{err}", took.as_secs_f64());
+    assert_eq!(status.code(), Some(0), "{err}");
+    assert!(err.contains("started rcssservermj (pid "), "{err}");
+    assert!(err.contains("ran ") && err.contains(": 101 cycles, 2.00 s of behavior time (duration reached)"), "{err}");
+    assert!(err.contains("cycles missed 0, late 0, malformed perceptions 0"), "{err}");
+    assert!(err.contains("the robot did not fall"), "{err}");
+    assert!(err.contains("per cycle: mean ") && err.contains("; CPU agent "), "{err}");
+
+    let csv = std::fs::read_to_string(dir.0.join("out.csv")).expect("the record");
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().expect("a header").split(',').collect();
+    let t1 = robot("t1");
+    assert_eq!(header.len(), 1 + 3 * t1.joints.len() + 15, "{header:?}");
+    assert_eq!(header[0], "time_s");
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 101, "one row per cycle, 0 to 2 s");
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let (z, knee_t, knee_a) = (col("pos_z"), col("LKnee_target_deg"), col("LKnee_actual_deg"));
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r.len(), header.len(), "row {i}");
+        let num = |k: usize| r[k].parse::<f64>().unwrap_or_else(|_| panic!("row {i} column {}: `{}`", header[k], r[k]));
+        assert!((num(0) - i as f64 * CYCLE).abs() < 1e-9, "row {i} at {}", r[0]);
+        assert!(num(z) > 0.6, "row {i}: torso at {} m", r[z]);
+        assert!(num(knee_t).is_finite() && num(knee_a).is_finite());
+    }
+    let last = &rows[100];
+    let knee = last[knee_a].parse::<f64>().unwrap();
+    assert!((knee - 22.9).abs() < 3.0, "the knee at 2 s: {knee}°");
+
+    let svg = std::fs::read_to_string(dir.0.join("out.svg")).expect("the plot");
+    assert!(svg.contains("<svg") && svg.trim_end().ends_with("</svg>"), "{}", &svg[..svg.len().min(200)]);
+    // One panel per active joint, at most 12 (`mdlc run` draws the first 12 by id).
+    assert!(svg.contains("HeadYaw") && svg.contains("LHipPitch") && !svg.contains("RAnkleRoll"), "the plot's panels");
+}
+
+/// A server killed in the middle of a run: mdlc exits with 3 at once and says why.
+#[test]
+fn a_server_killed_mid_run_makes_mdlc_exit_3_promptly() {
+    let _one = one_server_at_a_time();
+    let dir = Scratch::new("kill");
+    let mut server = start_server();
+    let addr = server.agent_addr().to_string();
+    let stand = root().join("examples/t1/stand.xml");
+    let mut child = mdlc_run(&[stand.to_str().unwrap(), "--server", &addr, "--duration", "3600"], &dir.0);
+    // Wait until the robot is in the game and a few hundred cycles have run.
+    let console = server.workdir().join("console.log");
+    let joined = Instant::now();
+    while !std::fs::read_to_string(&console).unwrap_or_default().contains("Player mdlc #1 joined the game.") {
+        assert!(joined.elapsed() < Duration::from_secs(20), "mdlc never joined:\n{}", server.log_tail(20));
+        assert!(child.try_wait().unwrap().is_none(), "mdlc ended early: {:?}", output(&mut child));
+        thread::sleep(Duration::from_millis(20));
+    }
+    thread::sleep(Duration::from_millis(500));
+    assert!(child.try_wait().unwrap().is_none(), "mdlc must still be running: {:?}", output(&mut child));
+    let pid = libc::pid_t::try_from(server.pid()).unwrap();
+    // SAFETY: kill(2) on the pid of the server this test started and has not reaped.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGKILL) }, 0);
+    let (status, took) = wait_bounded(&mut child, Duration::from_secs(15), "after the server was killed");
+    let (_, err) = output(&mut child);
+    eprintln!("mdlc exited {:?} {:.3} s after the SIGKILL:\n{err}", status.code(), took.as_secs_f64());
+    assert_eq!(status.code(), Some(3), "{err}");
+    assert!(took < Duration::from_secs(2), "took {took:?}");
+    assert!(err.contains("error: the connection to the server failed"), "{err}");
+    assert!(!err.contains("ran "), "no summary after a lost server: {err}");
+    // The server is gone (the socket closes a moment before the process can be reaped).
+    let status = server.stop().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(std::os::unix::process::ExitStatusExt::signal(&status), Some(libc::SIGKILL), "{status}");
+}
+
+// ---- fake servers replaying the recorded sessions ----
+
+/// The server's messages of a recording, in order.
+fn server_messages(name: &str) -> Vec<String> {
+    let text = std::fs::read_to_string(shared().join("recordings").join(name)).expect("the recording is readable");
+    text.lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).expect("one JSON object per line"))
+        .filter(|v| v["dir"] == "server")
+        .map(|v| v["msg"].as_str().expect("a msg string").to_string())
+        .collect()
+}
+
+fn read_frame(sock: &mut TcpStream) -> Option<Vec<u8>> {
+    let mut len = [0u8; 4];
+    sock.read_exact(&mut len).ok()?;
+    let mut body = vec![0u8; u32::from_be_bytes(len) as usize];
+    sock.read_exact(&mut body).ok()?;
+    Some(body)
+}
+
+/// A fake server on 127.0.0.1: for each message the agent sends it answers with the next of
+/// `replies`, and closes the connection after the agent's message that follows the last one.
+/// The thread returns every message the agent sent.
+fn fake_server(replies: Vec<String>) -> (SocketAddr, JoinHandle<Vec<String>>) {
+    let listener = TcpListener::bind("127.0.0.1:0").expect("bind a loopback port");
+    let addr = listener.local_addr().unwrap();
+    let handle = thread::spawn(move || {
+        let (mut sock, _) = listener.accept().expect("the agent connects");
+        sock.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+        let mut got = Vec::new();
+        let mut replies = replies.into_iter();
+        while let Some(msg) = read_frame(&mut sock) {
+            assert!(!msg.is_empty(), "the agent sent an empty frame");
+            got.push(String::from_utf8(msg).expect("agent messages are ASCII"));
+            let Some(reply) = replies.next() else { break };
+            let mut frame = (reply.len() as u32).to_be_bytes().to_vec();
+            frame.extend_from_slice(reply.as_bytes());
+            if sock.write_all(&frame).is_err() {
+                break;
+            }
+        }
+        got
+    });
+    (addr, handle)
+}
+
+/// The agent against a fake server: its result, what it sent, the observed cycles.
+fn against_fake(robot: &Robot, main: &str, replies: Vec<String>, opts: &Options) -> (Result<Summary, RunError>, Vec<String>, usize) {
+    let mut engine = engine(main, None, robot);
+    let (addr, server) = fake_server(replies);
+    let stream = TcpStream::connect_timeout(&addr, Duration::from_secs(5)).expect("connect to the fake server");
+    let mut ticks = 0;
+    let result = agent::run(stream, robot, &mut engine, opts, &|| false, &mut |_| ticks += 1);
+    let sent = server.join().expect("the fake server ran");
+    (result, sent, ticks)
+}
+
+/// The nodes of an agent message, each as its tokens (no nesting in actions except `init`).
+fn nodes(msg: &str) -> Vec<Vec<String>> {
+    let mut out = Vec::new();
+    let mut depth = 0;
+    let mut current = String::new();
+    for c in msg.chars() {
+        match c {
+            '(' if depth == 0 => {
+                depth = 1;
+                current.clear();
+            }
+            '(' => {
+                depth += 1;
+                current.push(' ');
+            }
+            ')' if depth == 1 => {
+                depth = 0;
+                out.push(current.split(' ').filter(|t| !t.is_empty()).map(String::from).collect());
+            }
+            ')' => {
+                depth -= 1;
+                current.push(' ');
+            }
+            c if depth > 0 => current.push(c),
+            c => panic!("`{c}` outside a node in {msg}"),
+        }
+    }
+    assert_eq!(depth, 0, "unbalanced: {msg}");
+    out
+}
+
+fn nao_options() -> Options {
+    Options { team: "MdlcFake".into(), unum: 3, beam: None, control: Control::Position, duration: Some(3.0), timeout: Duration::from_secs(10) }
+}
+
+const BEND: &str = "examples/thesis/bend_stretch.step";
+
+/// Every message after the handshake: a hinge velocity for each of the 22 NAO joints, in the
+/// robot file's order, finite and within its speed in rad/s, then `(syn)`.
+fn check_simspark_cycle(nao: &Robot, msg: &str) -> Vec<f64> {
+    let nodes = nodes(msg);
+    assert_eq!(nodes.len(), nao.joints.len() + 1, "{msg}");
+    assert_eq!(nodes.last().unwrap(), &["syn"], "{msg}");
+    nao.joints
+        .iter()
+        .zip(&nodes)
+        .map(|(j, n)| {
+            assert_eq!((n.len(), n[0].as_str()), (2, j.effector.as_str()), "{msg}");
+            let w: f64 = n[1].parse().unwrap_or_else(|_| panic!("`{}` in {msg}", n[1]));
+            // 351.77°/s = 6.13955 rad/s, written with 4 decimals.
+            assert!(w.is_finite() && w.abs() <= j.max_speed.to_radians() + 5e-5, "{} at {w} rad/s", j.effector);
+            w
+        })
+        .collect()
+}
+
+#[test]
+fn the_nao_runs_bend_stretch_against_a_fake_simspark_replaying_the_recording() {
+    let nao = robot("nao");
+    let replies = server_messages("simspark_nao_bend.jsonl");
+    assert_eq!(replies.len(), 201);
+    let (result, sent, ticks) = against_fake(&nao, BEND, replies, &nao_options());
+    let s = result.unwrap_or_else(|e| panic!("{e}"));
+    // Handshake: the robot file's scene, then after the first perception the team.
+    assert_eq!(nao.server.model, "rsg/agent/nao/nao_hetero.rsg 0");
+    assert_eq!(sent[0], "(scene rsg/agent/nao/nao_hetero.rsg 0)");
+    assert_eq!(sent[1], "(init (unum 3)(teamname MdlcFake))(syn)");
+    // 3 s: 151 ticks, one message each; the recording's clock steps by exactly 0.02 s.
+    assert_eq!((s.cycles, ticks, sent.len()), (151, 151, 153), "{s:?}");
+    assert_eq!((s.missed, s.malformed, s.late), (0, 0, 0), "{s:?}");
+    assert!((s.time - 3.0).abs() < 1e-9);
+    let first = check_simspark_cycle(&nao, &sent[2]);
+    for m in &sent[3..] {
+        check_simspark_cycle(&nao, m);
+    }
+    // The bend moves only hip pitch, knee and ankle pitch (ids 6–11), with the script's sign:
+    // thigh forward +, knee bending −, toes up +; every other joint is inactive (0).
+    for (j, w) in first.iter().enumerate() {
+        match j {
+            6 | 7 | 10 | 11 => assert!(*w > 0.1, "joint {j}: {w}"),
+            8 | 9 => assert!(*w < -0.1, "joint {j}: {w}"),
+            _ => assert_eq!(*w, 0.0, "joint {j}"),
+        }
+    }
+}
+
+/// A perception the parser refuses (cut in half) in the middle of the run.
+#[test]
+fn a_malformed_perception_is_counted_and_answered_with_the_last_action_without_a_tick() {
+    let nao = robot("nao");
+    let mut replies = server_messages("simspark_nao_bend.jsonl");
+    // Reply k answers agent message k: the scene (0), the init (1), then tick k − 1's action.
+    let bad = 60;
+    let cut = replies[bad].len() / 2;
+    replies[bad].truncate(cut);
+    let (result, sent, ticks) = against_fake(&nao, BEND, replies, &nao_options());
+    let s = result.unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s.malformed, 1);
+    assert_eq!(s.missed, 0, "the server stepped; no cycle was missed");
+    // The same 3 s of server time, one perception without a tick.
+    assert_eq!((s.cycles, ticks, sent.len()), (150, 150, 153), "{s:?}");
+    assert_eq!(sent[bad + 1], sent[bad], "the answer to the malformed perception is the last action again");
+    assert_ne!(sent[bad], sent[bad - 1], "(the actions around it differ, so the repeat is not a coincidence)");
+    for m in &sent[2..] {
+        check_simspark_cycle(&nao, m);
+    }
+}
+
+/// The first perception lacks the left knee: the robot is not the robot file's.
+#[test]
+fn a_perception_missing_a_joint_at_the_start_is_a_robot_mismatch_before_any_command() {
+    let nao = robot("nao");
+    let mut replies = server_messages("simspark_nao_bend.jsonl");
+    let knee = "(HJ (n llj4) (ax -0.00))";
+    assert!(replies[0].contains(knee));
+    replies[0] = replies[0].replace(knee, "");
+    let (result, sent, ticks) = against_fake(&nao, BEND, replies, &nao_options());
+    match result {
+        Err(RunError::RobotMismatch(m)) => assert!(m.contains("LKnee (perceptor `llj4`)"), "{m}"),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(ticks, 0);
+    assert_eq!(sent, ["(scene rsg/agent/nao/nao_hetero.rsg 0)"], "nothing but the scene was sent");
+}
+
+#[test]
+fn the_server_closing_the_connection_is_server_gone() {
+    let nao = robot("nao");
+    let replies: Vec<String> = server_messages("simspark_nao_bend.jsonl").into_iter().take(40).collect();
+    let start = Instant::now();
+    let (result, sent, ticks) = against_fake(&nao, BEND, replies, &nao_options());
+    match result {
+        Err(RunError::ServerGone(m)) => assert!(m.contains("the server closed the connection"), "{m}"),
+        other => panic!("{other:?}"),
+    }
+    // 40 perceptions: the init's and 39 ticks; then the close, seen at once.
+    assert_eq!((ticks, sent.len()), (39, 41));
+    assert!(start.elapsed() < Duration::from_secs(5));
+}
+
+/// The agent against a fake rcssservermj replaying the recorded T1 squat.
+#[test]
+fn the_t1_agent_sends_init_then_one_full_joint_action_per_perception_to_a_fake_rcssservermj() {
+    let t1 = robot("t1");
+    let replies = server_messages("rcssservermj_t1_squat.jsonl");
+    assert_eq!(replies.len(), 250);
+    let opts = Options { duration: Some(4.0), ..t1_options(Control::Position, None) };
+    let (result, sent, ticks) = against_fake(&t1, "examples/t1/squat.xml", replies, &opts);
+    let s = result.unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(sent[0], "(init T1 MdlcRun 1)");
+    assert_eq!((s.cycles, ticks, sent.len()), (201, 201, 202), "{s:?}");
+    assert_eq!((s.missed, s.malformed), (0, 0), "the recording's truncated stamps are not missed cycles");
+    let effectors: Vec<&str> = t1.joints.iter().map(|j| j.effector.as_str()).collect();
+    for (k, msg) in sent[1..].iter().enumerate() {
+        assert!(!msg.is_empty(), "an empty frame at cycle {k}");
+        let nodes = nodes(msg);
+        // Exactly the 23 effectors, once each, in order; every node is a 6-element joint action.
+        let heads: Vec<&str> = nodes.iter().map(|n| n[0].as_str()).collect();
+        assert_eq!(heads, effectors, "cycle {k}: {msg}");
+        for (n, j) in nodes.iter().zip(&t1.joints) {
+            assert_eq!(n.len(), 6, "cycle {k}: {n:?}");
+            let v: Vec<f64> = n[1..].iter().map(|x| x.parse().unwrap_or_else(|_| panic!("cycle {k}: `{x}`"))).collect();
+            assert!(v.iter().all(|x| x.is_finite()), "cycle {k}: {n:?}");
+            let pd = j.pd.unwrap();
+            assert_eq!((v[2], v[3], v[4]), (pd.kp, pd.kd, 0.0), "cycle {k}: the robot file's gains, no torque: {n:?}");
+            assert!(v[0] >= j.min - 1e-3 && v[0] <= j.max + 1e-3, "cycle {k}: {n:?} outside {}..{}", j.min, j.max);
+        }
+    }
+}
+
+/// A malformed first perception on rcssservermj: in sync mode the server needs one message per
+/// cycle, so the agent answers `(syn)` (there is no action yet), then runs normally.
+#[test]
+fn a_malformed_first_perception_is_answered_with_syn() {
+    let t1 = robot("t1");
+    let mut replies = server_messages("rcssservermj_t1_squat.jsonl");
+    replies[0] = "(time (now 817.15))(GS (t 0.0)(pm BeforeKickOff)(HJ (n q_hj1)(ax".into();
+    let opts = Options { duration: Some(1.0), ..t1_options(Control::Position, None) };
+    let (result, sent, ticks) = against_fake(&t1, "examples/t1/stand.xml", replies, &opts);
+    let s = result.unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(&sent[..2], ["(init T1 MdlcRun 1)", "(syn)"]);
+    assert_eq!((s.malformed, s.missed, s.cycles, ticks), (1, 0, 51, 51), "{s:?}");
+    assert!(sent[2..].iter().all(|m| nodes(m).len() == t1.joints.len()));
+}
