@@ -24,13 +24,26 @@ use std::fmt;
 use std::net::TcpStream;
 use std::time::{Duration, Instant};
 
+/// Where phases start joints from on a server (`vm::Start`). On rcssservermj, whose stiff
+/// position loop (or the velocity loop made as stiff) lags its targets under load, from the last
+/// target: starting from the lagging angle makes each phase's target jump back, and a T1 squat
+/// then falls (measured). On SimSpark, as in the thesis, from the measured angle.
+pub fn start_for(protocol: Protocol) -> crate::vm::Start {
+    match protocol {
+        Protocol::Rcssmj => crate::vm::Start::Target,
+        Protocol::Simspark => crate::vm::Start::Measured,
+    }
+}
+
 /// How joint commands reach rcssservermj (SimSpark takes velocities only).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Control {
     /// The target angle and its analytic velocity, tracked by the server's PD loop at 200 Hz
     /// with the robot file's per-joint gains.
     Position,
-    /// The thesis's PID output ω as the target velocity, `kp = 0`, the robot file's `kd`.
+    /// The thesis's PID output ω (eq. 5.8) as the target velocity with `kp = 0`; the server's
+    /// velocity gain is the joint's `pd.kp` over the agent's default Kp, so that the loop is as
+    /// stiff as position control.
     Velocity,
 }
 
@@ -228,12 +241,16 @@ pub fn run(
     observe: &mut dyn FnMut(&Cycle),
 ) -> Result<Summary, RunError> {
     let protocol = robot.server.protocol;
-    let pd: Vec<(f64, f64)> = match protocol {
+    // Per joint (kp, kd) for position control, and the velocity gain for velocity control: the
+    // server applies kd·(ω − dq) with the agent's ω = Kp·e (eq. 5.8), so kd = kp / Kp gives the
+    // loop the stiffness of position control (kd·Kp = kp) with the robot's default Kp.
+    let agent_kp = robot.default_gains.kp;
+    let pd: Vec<(f64, f64, f64)> = match protocol {
         Protocol::Rcssmj => robot
             .joints
             .iter()
             .map(|j| {
-                j.pd.map(|g| (g.kp, g.kd)).ok_or_else(|| {
+                j.pd.map(|g| (g.kp, g.kd, if agent_kp > 0.0 { g.kp / agent_kp } else { g.kd })).ok_or_else(|| {
                     RunError::Setup(format!(
                         "joint `{}` of robot `{}` has no `pd` gains, which rcssservermj control needs",
                         j.name, robot.name
@@ -333,15 +350,15 @@ pub fn run(
                     if hold[j].is_nan() {
                         hold[j] = sensors.joints[j];
                     }
-                    let (kp, kd) = pd[j];
+                    let (kp, kd, kv) = pd[j];
                     targets[j] = match (c.active, opts.control) {
                         (true, Control::Position) => {
                             hold[j] = c.target;
                             PdTarget { q: c.target, dq: c.velocity, kp, kd, tau: 0.0 }
                         }
-                        (true, Control::Velocity) => PdTarget { q: 0.0, dq: c.command, kp: 0.0, kd, tau: 0.0 },
+                        (true, Control::Velocity) => PdTarget { q: 0.0, dq: c.command, kp: 0.0, kd: kv, tau: 0.0 },
                         (false, Control::Position) => PdTarget { q: hold[j], dq: 0.0, kp, kd, tau: 0.0 },
-                        (false, Control::Velocity) => PdTarget { q: 0.0, dq: 0.0, kp: 0.0, kd, tau: 0.0 },
+                        (false, Control::Velocity) => PdTarget { q: 0.0, dq: 0.0, kp: 0.0, kd: kv, tau: 0.0 },
                     };
                 }
                 encoder.rcssmj(&targets, beam.take())

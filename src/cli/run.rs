@@ -43,7 +43,8 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
             return exit::USAGE;
         }
     };
-    let config = Config { repeat: args.repeat, duration: args.duration, ..Config::default() };
+    let start = agent::start_for(robot.server.protocol);
+    let config = Config { repeat: args.repeat, duration: args.duration, start, ..Config::default() };
     let mut engine = Engine::new(main, prep, config);
     let mut options = args.options.clone();
     options.duration = args.duration;

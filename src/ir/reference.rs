@@ -226,8 +226,14 @@ impl Reference {
         let mut running = match self.running.take() {
             Some(r) => r,
             None => {
-                // θi: the measured angle, or the joint's last target where it is not finite.
-                let theta_i = measured.iter().zip(&self.joints).map(|(&m, st)| if m.is_finite() { m } else { st.target }).collect();
+                // θi: the measured angle, or the joint's last target where it is not finite (or
+                // where the configuration starts commanded joints from their targets).
+                let from_target = self.config.start == crate::vm::Start::Target;
+                let theta_i = measured
+                    .iter()
+                    .zip(&self.joints)
+                    .map(|(&m, st)| if m.is_finite() && !(from_target && st.commanded) { m } else { st.target })
+                    .collect();
                 Running { start: now, theta_i, ticks: 0, init: self.start_phase(sensors) }
             }
         };

@@ -20,7 +20,7 @@
 
 use super::fuse::{fuse, Inst};
 use super::pid::Pid;
-use super::{Commands, Config, JointCommand, Sensors, CYCLE, TIME_EPS};
+use super::{Commands, Config, JointCommand, Sensors, Start, CYCLE, TIME_EPS};
 use crate::bc::op::Op;
 use crate::bc::program::{Input, JointInfo, PhaseKind, Program, Verified};
 
@@ -228,10 +228,12 @@ impl Engine {
                 self.main_start = self.clock;
             }
             self.phase_start = self.clock;
-            // θi: the measured angle, or the last target where that is not finite.
+            // θi: the measured angle, or the last target where that is not finite (or where the
+            // configuration starts commanded joints from their targets).
+            let from_target = self.config.start == Start::Target;
             for (j, (a, joint)) in self.start_angles.iter_mut().zip(&self.joints).enumerate() {
                 let m = sensors.joints.get(j).copied().unwrap_or(f64::NAN);
-                *a = if m.is_finite() { m } else { joint.target };
+                *a = if m.is_finite() && !(from_target && joint.commanded) { m } else { joint.target };
             }
             // What a phase evaluates once sees the time of its first tick, s = T.
             prog.fill_inputs(sensors, &self.start_angles, CYCLE);

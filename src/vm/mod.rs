@@ -67,10 +67,25 @@ pub struct Config {
     pub duration: Option<f64>,
     /// A step sequence that has not converged after this many seconds ends anyway (Table 6.1).
     pub step_timeout: f64,
+    /// Where a phase starts each joint from (θi).
+    pub start: Start,
+}
+
+/// θi, where a phase's interpolation starts a joint (docs/semantics.md, "Start angles").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Start {
+    /// The angle measured at the phase's first tick (the thesis; right when the agent's PID
+    /// drives the joint, as on SimSpark).
+    #[default]
+    Measured,
+    /// The joint's last target, where it has one (else the measured angle): right when the
+    /// server tracks targets itself (rcssservermj position control), whose lag would otherwise
+    /// make every phase's target jump back towards where the joint lags.
+    Target,
 }
 
 impl Default for Config {
     fn default() -> Config {
-        Config { repeat: None, duration: None, step_timeout: 2.0 }
+        Config { repeat: None, duration: None, step_timeout: 2.0, start: Start::Measured }
     }
 }

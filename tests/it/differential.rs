@@ -10,7 +10,7 @@ use mdlc::bc::Verified;
 use mdlc::ir::reference::Reference;
 use mdlc::ir::Motion;
 use mdlc::robot::Robot;
-use mdlc::vm::{Commands, Config, Engine, Sensors, CYCLE};
+use mdlc::vm::{Commands, Config, Engine, Sensors, Start, CYCLE};
 
 
 /// How the sensors misbehave.
@@ -161,6 +161,7 @@ fn the_engine_agrees_with_the_reference_under_repeat_and_duration_limits() {
         Config { repeat: Some(2), ..Config::default() },
         Config { repeat: Some(3), duration: Some(1.5), ..Config::default() },
         Config { duration: Some(0.7), step_timeout: 0.5, ..Config::default() },
+        Config { repeat: Some(2), start: Start::Target, ..Config::default() },
     ];
     let mut failures = Vec::new();
     for b in &all {
@@ -185,8 +186,8 @@ fn the_engine_agrees_with_the_reference_after_a_preparation_behavior() {
     for (main, prep) in pairs {
         let (m, p) = (find(&all, main), find(&all, prep));
         let name = format!("{} after {}", m.name, p.name);
-        for noise in [Noise::Clean, Noise::Hostile] {
-            let config = Config { repeat: Some(2), ..Config::default() };
+        for (noise, start) in [(Noise::Clean, Start::Measured), (Noise::Hostile, Start::Measured), (Noise::Hostile, Start::Target)] {
+            let config = Config { repeat: Some(2), start, ..Config::default() };
             failures.extend(compare(&name, &m.robot, &m.motion, Some(&p.motion), config, noise, 8.0));
         }
     }

@@ -43,8 +43,10 @@ fn program(rel: &str, robot: &Robot) -> Verified {
     mdlc::bc::load::verify(p).unwrap_or_else(|e| panic!("{rel}: {e}"))
 }
 
+/// The engine as `mdlc run` configures it for the robot's server.
 fn engine(main: &str, prep: Option<&str>, robot: &Robot) -> Engine {
-    Engine::new(program(main, robot), prep.map(|p| program(p, robot)), Config::default())
+    let config = Config { start: agent::start_for(robot.server.protocol), ..Config::default() };
+    Engine::new(program(main, robot), prep.map(|p| program(p, robot)), config)
 }
 
 fn joint(robot: &Robot, name: &str) -> usize {
@@ -190,40 +192,32 @@ fn worst_error(tr: &Trace, j: usize, cycles: impl Iterator<Item = usize>, lag: u
         .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a })
 }
 
-/// Squat after stand (default depth 15°: knee 22.9 → 52.9 → 22.9° in 1 s each, hip and ankle
-/// half as much). The knee follows its target and the torso goes down and comes back up; then,
-/// at the end of the rise, the T1 falls on its back. Measured cause: each slot starts from θi,
-/// the measured angles at its first tick (docs/semantics.md), and under load the server's PD
-/// leaves the knee 7° below its target at the bottom (60.3° for 52.9°), so the rise starts from
-/// a pose that is not the squat's and extends the knee 37° against 13–14° of hip and ankle; the
-/// same squat sent open loop from the nominal poses (θi = the previous slot's targets) stays up
-/// (torso 0.653 → 0.602 → 0.652 m). The fall is asserted so that this test fails, and is
-/// revisited, when the start of a slot changes.
+/// Squat after stand, in position control: the knee follows its target, the torso goes down
+/// and back up, and the T1 stays on its feet (each slot starts from the last targets:
+/// `agent::start_for`; from the measured, sagged angles it fell on its back at 4.3 s).
 #[test]
-fn the_t1_squat_tracks_the_knee_and_goes_down_and_up_then_falls_back_from_the_sagged_start() {
-    let (s, tr) = on_real_server("examples/t1/squat.xml", Some("examples/t1/stand.xml"), Control::Position, Some(4.6));
+fn the_t1_squats_down_and_up_and_stays_on_its_feet() {
+    let (s, tr) = on_real_server("examples/t1/squat.xml", Some("examples/t1/stand.xml"), Control::Position, Some(6.0));
     let t1 = robot("t1");
     let knee = joint(&t1, "LKnee");
-    // The squat's down slot ends at 3 s on the knee's target 52.9°; the up slot starts there from
-    // the measured angle and ends at 4 s on 22.9°.
+    // The squat's down slot ends at 3 s on the knee's target 52.9°, the up slot at 4 s on 22.9°.
     let bottom = tr.at(2.98);
     assert!((tr.target[bottom][knee] - 52.9).abs() < 0.5, "the knee's target at 2.98 s is {}", tr.target[bottom][knee]);
     assert!((tr.target[tr.at(4.0)][knee] - 22.9).abs() < 1e-6);
-    // Tracking while standing on its feet (to 3.9 s): raw, and two cycles late (an action shows
-    // in the perception two cycles later, rcssservermj.md §6).
-    let (raw, raw_at) = worst_error(&tr, knee, tr.between(2.3, 3.9), 0);
-    let (lagged, lagged_at) = worst_error(&tr, knee, tr.between(2.3, 3.9), 2);
-    eprintln!("squat: LKnee worst |target − angle| 2.3–3.9 s: {raw:.2}° at {raw_at:.2} s; against the target 2 cycles earlier {lagged:.2}° at {lagged_at:.2} s");
+    // Tracking over the squat: raw, and two cycles late (an action shows in the perception two
+    // cycles later, rcssservermj.md §6).
+    let (raw, raw_at) = worst_error(&tr, knee, tr.between(2.3, 5.0), 0);
+    let (lagged, lagged_at) = worst_error(&tr, knee, tr.between(2.3, 5.0), 2);
+    eprintln!("squat: LKnee worst |target − angle| 2.3–5 s: {raw:.2}° at {raw_at:.2} s; against the target 2 cycles earlier {lagged:.2}° at {lagged_at:.2} s");
     assert!(lagged < 13.0 && raw < 15.0, "the knee does not follow: {raw}°, lagged {lagged}°");
     // Down and up.
     let z0 = tr.z[tr.at(2.0)];
     let (zmin, zmin_at) = tr.min_z(2.0, 3.5);
-    let up = tr.z[tr.at(3.8)];
-    eprintln!("squat: torso {z0:.3} m at 2 s, lowest {zmin:.3} m at {zmin_at:.2} s, {up:.3} m at 3.8 s; summary fell {:?}", s.fell);
-    assert!(z0 - zmin > 0.06, "the torso went down only {:.3} m", z0 - zmin);
-    assert!(up - zmin > 0.03, "the torso did not come back up: {zmin} → {up} m");
-    let (t, how) = s.fell.expect("measured: the T1 falls at 4.3 s");
-    assert!((4.0..4.6).contains(&t) && how == mdlc::metrics::Fall::Back, "{t} s, {how:?}");
+    let (up, _) = tr.min_z(5.0, 6.0);
+    eprintln!("squat: torso {z0:.3} m at 2 s, lowest {zmin:.3} m at {zmin_at:.2} s, at least {up:.3} m over 5–6 s");
+    assert!(z0 - zmin > 0.04, "the torso went down only {:.3} m", z0 - zmin);
+    assert!(up - zmin > 0.03 && up > 0.63, "the torso did not come back up: {zmin} → {up} m");
+    assert_eq!(s.fell, None, "the T1 fell");
 }
 
 /// Wave after stand: the elbow swings by about its ±30° amplitude and the T1 keeps standing.
@@ -247,24 +241,23 @@ fn the_t1_waves_on_the_real_server_and_the_elbow_really_swings() {
     assert!(lagged < 4.0, "{lagged}°");
 }
 
-/// Velocity control (`kp = 0`, `dq = ω`, the robot file's kd) drives the joints, but cannot hold
-/// the T1 up: the torque it gives is kd·(ω − dq) with ω = kp·e of the agent's PID (robots/t1.toml
-/// [gains] kp = 3), an ankle stiffness of kd·kp = 2 × 3 = 6 Nm/rad, and at most kd·ω_max =
-/// 2 × 6.14 = 12 Nm, where standing needs about 186 Nm/rad over both ankles (rcssservermj.md
-/// §10.1). Measured: the knees bend past their target, the T1 falls on its back at 1.36 s.
+/// Velocity control (`kp = 0`, `dq = ω` of the agent's PID, the server's gain pd.kp / Kp) holds
+/// the T1 up as position control does: stand for 5 s, then the squat.
 #[test]
-fn velocity_control_moves_the_t1_joints_but_cannot_hold_it_up_with_the_robot_files_kd() {
-    let (s, tr) = on_real_server("examples/t1/stand.xml", None, Control::Velocity, Some(3.0));
+fn velocity_control_stands_and_squats_the_t1() {
+    let (s, tr) = on_real_server("examples/t1/squat.xml", Some("examples/t1/stand.xml"), Control::Velocity, Some(6.0));
     let t1 = robot("t1");
     let knee = joint(&t1, "LKnee");
     // The commands reach the joints: the knees bend towards their target from the spawn's 0°.
     let half = tr.at(0.5);
-    eprintln!("velocity: at 0.5 s knee {:.2}° for {:.2}°, torso {:.3} m; summary fell {:?}, height {:?}", tr.angle[half][knee], tr.target[half][knee], tr.z[half], s.fell, s.height);
-    assert!(tr.angle[half][knee] > 2.0 && tr.target[half][knee] > tr.angle[half][knee], "{} / {}", tr.angle[half][knee], tr.target[half][knee]);
-    let (t, how) = s.fell.expect("measured: velocity control cannot hold the T1");
-    assert!((1.0..2.0).contains(&t) && how == mdlc::metrics::Fall::Back, "{t} s, {how:?}");
+    eprintln!("velocity: at 0.5 s knee {:.2}° for {:.2}°; summary fell {:?}, height {:?}", tr.angle[half][knee], tr.target[half][knee], s.fell, s.height);
+    assert!(tr.angle[half][knee] > 2.0, "the knee has not moved: {}", tr.angle[half][knee]);
+    let (lagged, at) = worst_error(&tr, knee, tr.between(1.5, 5.0), 2);
+    eprintln!("velocity: LKnee worst error two cycles late over 1.5–5 s: {lagged:.2}° at {at:.2} s");
+    assert!(lagged < 15.0, "the knee does not follow: {lagged}°");
+    assert_eq!(s.fell, None, "the T1 fell");
     let (lo, _) = s.height.unwrap();
-    assert!(lo < 0.2, "on the ground: {lo} m");
+    assert!(lo > 0.55, "the torso went down to {lo} m");
 }
 
 // ---- the binary ----

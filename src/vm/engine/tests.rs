@@ -665,6 +665,7 @@ fn random_programs_and_sensors_never_emit_nan_out_of_range_or_over_speed() {
             repeat: [None, Some(0), Some(2)][r.below(3)],
             duration: [None, Some(0.3), Some(f64::NAN)][r.below(3)],
             step_timeout: [2.0, 0.1, f64::NAN][r.below(3)],
+            start: [Start::Measured, Start::Target][r.below(2)],
         };
         let mut e = Engine::new(main, prep, config);
         let mut time = 0.0;
