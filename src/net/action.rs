@@ -110,6 +110,19 @@ impl std::error::Error for ActionError {}
 /// least [`MAX_MAGNITUDE`] are refused and nothing is appended.
 #[inline]
 pub fn write_number(out: &mut Vec<u8>, v: f64, decimals: usize, trim: bool) -> Result<(), NumberError> {
+    let mut text = [0u8; TEXT_MAX];
+    let len = format_number(&mut text, 0, v, decimals, trim, false)?;
+    out.extend_from_slice(&text[..len]);
+    Ok(())
+}
+
+/// Room for the longest number text: a space, a sign, ten integer digits (a value just below
+/// [`MAX_MAGNITUDE`] can round up to 10⁹), a point and six decimals, with spare bytes.
+const TEXT_MAX: usize = 24;
+
+/// [`write_number`] into `out` at `at`, after a space if `space`; returns where the text ends.
+/// `out` has room for [`TEXT_MAX`] bytes from `at`.
+fn format_number(out: &mut [u8], at: usize, v: f64, decimals: usize, trim: bool, space: bool) -> Result<usize, NumberError> {
     if !v.is_finite() {
         return Err(NumberError::NotFinite);
     }
@@ -117,93 +130,44 @@ pub fn write_number(out: &mut Vec<u8>, v: f64, decimals: usize, trim: bool) -> R
         return Err(NumberError::TooLarge);
     }
     // One instance per precision, so the divisions are by constants.
-    match decimals {
-        0 => fixed::<0, 1>(out, v, trim, false),
-        1 => fixed::<1, 10>(out, v, trim, false),
-        2 => fixed::<2, 100>(out, v, trim, false),
-        3 => fixed::<3, 1_000>(out, v, trim, false),
-        4 => fixed::<4, 10_000>(out, v, trim, false),
-        5 => fixed::<5, 100_000>(out, v, trim, false),
-        _ => fixed::<6, 1_000_000>(out, v, trim, false),
-    }
-    Ok(())
+    Ok(match decimals {
+        0 => fixed::<0, 1>(out, at, v, trim, space),
+        1 => fixed::<1, 10>(out, at, v, trim, space),
+        2 => fixed::<2, 100>(out, at, v, trim, space),
+        3 => fixed::<3, 1_000>(out, at, v, trim, space),
+        4 => fixed::<4, 10_000>(out, at, v, trim, space),
+        5 => fixed::<5, 100_000>(out, at, v, trim, space),
+        _ => fixed::<6, 1_000_000>(out, at, v, trim, space),
+    })
 }
 
-/// `write_number` for a finite `v` with |v| < [`MAX_MAGNITUDE`], after a space if `space`.
-#[inline(always)]
-fn fixed<const D: usize, const SCALE: u64>(out: &mut Vec<u8>, v: f64, trim: bool, space: bool) {
+/// The general writer behind [`format_number`], for a finite `v` with |v| < [`MAX_MAGNITUDE`].
+fn fixed<const D: usize, const SCALE: u64>(out: &mut [u8], at: usize, v: f64, trim: bool, space: bool) -> usize {
     // |v|·SCALE < 1e15 < 2^53. Adding ½ and truncating rounds half up without a libm call.
     let n = (v.abs() * SCALE as f64 + 0.5) as u64;
-    // The text is built last character first in a 16-byte register (each new character shifts
-    // the others up), so it is stored with one write, not byte by byte.
     let (mut int, mut frac) = (n / SCALE, n % SCALE);
-    let (mut acc, mut len) = (0u128, 0usize);
-    let mut put = |acc: &mut u128, c: u8| {
-        *acc = *acc << 8 | u128::from(c);
-        len += 1;
-    };
-    if D > 0 {
-        let mut digits = D;
-        if trim {
-            while digits > 0 && frac % 10 == 0 {
-                frac /= 10;
-                digits -= 1;
-            }
-        }
-        if digits > 0 {
-            for _ in 0..digits {
-                put(&mut acc, b'0' + (frac % 10) as u8);
-                frac /= 10;
-            }
-            put(&mut acc, b'.');
-        }
-    }
-    loop {
-        put(&mut acc, b'0' + (int % 10) as u8);
-        int /= 10;
-        if int == 0 {
-            break;
-        }
-    }
-    if n != 0 && v < 0.0 {
-        put(&mut acc, b'-');
-    }
+    let mut pos = at;
     if space {
-        put(&mut acc, b' ');
+        out[pos] = b' ';
+        pos += 1;
     }
-    if len <= 16 {
-        let end = out.len() + len;
-        out.extend_from_slice(&acc.to_le_bytes());
-        out.truncate(end);
-    } else {
-        fixed_long::<D, SCALE>(out, v, n, trim, space);
-    }
-}
-
-/// `fixed` for texts over 16 bytes (nine integer digits and six decimals).
-#[cold]
-fn fixed_long<const D: usize, const SCALE: u64>(out: &mut Vec<u8>, v: f64, n: u64, trim: bool, space: bool) {
-    let mut buf = [0u8; 24];
-    let mut len = usize::from(space);
-    buf[0] = b' ';
     if n != 0 && v < 0.0 {
-        buf[len] = b'-';
-        len += 1;
+        out[pos] = b'-';
+        pos += 1;
     }
-    let (mut int, mut frac) = (n / SCALE, n % SCALE);
     let mut digits = [0u8; 10];
     let mut k = 0;
     loop {
         digits[k] = b'0' + (int % 10) as u8;
         int /= 10;
         k += 1;
-        if int == 0 {
+        if int == 0 || k == digits.len() {
             break;
         }
     }
-    for i in (0..k).rev() {
-        buf[len] = digits[i];
-        len += 1;
+    for &d in digits[..k].iter().rev() {
+        out[pos] = d;
+        pos += 1;
     }
     if D > 0 {
         let mut fd = [b'0'; 6];
@@ -218,15 +182,104 @@ fn fixed_long<const D: usize, const SCALE: u64>(out: &mut Vec<u8>, v: f64, n: u6
             }
         }
         if flen > 0 {
-            buf[len] = b'.';
-            buf[len + 1..len + 1 + flen].copy_from_slice(&fd[..flen]);
-            len += 1 + flen;
+            out[pos] = b'.';
+            out[pos + 1..pos + 1 + flen].copy_from_slice(&fd[..flen]);
+            pos += 1 + flen;
         }
     }
-    // A fixed-size copy (two moves) and a truncate: cheaper than a variable-length copy.
-    let end = out.len() + len;
-    out.extend_from_slice(&buf);
-    out.truncate(end);
+    pos
+}
+
+/// The two ASCII digits of 0..=99, first digit in the low byte.
+static PAIRS: [u16; 100] = {
+    let mut t = [0u16; 100];
+    let mut i = 0;
+    while i < 100 {
+        t[i] = (b'0' + (i / 10) as u8) as u16 | ((b'0' + (i % 10) as u8) as u16) << 8;
+        i += 1;
+    }
+    t
+};
+
+/// Magnitudes below this take the fast writers ([`mj_fast`], [`ss_fast`]): at most three
+/// integer digits after rounding.
+const FAST_LIMIT: f64 = 999.0;
+
+/// 0..=999 as text without leading zeros in the low three bytes (first digit lowest), and the
+/// digit count in the top byte.
+static INT3: [u32; 1000] = {
+    let mut t = [0u32; 1000];
+    let mut i = 0;
+    while i < 1000 {
+        let (a, b, c) = ((b'0' + (i / 100) as u8) as u32, (b'0' + (i / 10 % 10) as u8) as u32, (b'0' + (i % 10) as u8) as u32);
+        t[i] = if i >= 100 {
+            a | b << 8 | c << 16 | 3 << 24
+        } else if i >= 10 {
+            b | c << 8 | 2 << 24
+        } else {
+            c | 1 << 24
+        };
+        i += 1;
+    }
+    t
+};
+
+/// Three decimals 0..=999 as `.ddd` with trailing zeros dropped (bytes past the length are
+/// digits, overwritten by what follows), and the length (0 for none: no point either).
+static FRAC3: [(u32, u8); 1000] = {
+    let mut t = [(0u32, 0u8); 1000];
+    let mut i = 0;
+    while i < 1000 {
+        let text = b'.' as u32
+            | ((b'0' + (i / 100) as u8) as u32) << 8
+            | ((b'0' + (i / 10 % 10) as u8) as u32) << 16
+            | ((b'0' + (i % 10) as u8) as u32) << 24;
+        let len = if i == 0 {
+            0
+        } else if i % 100 == 0 {
+            2
+        } else if i % 10 == 0 {
+            3
+        } else {
+            4
+        };
+        t[i] = (text, len);
+        i += 1;
+    }
+    t
+};
+
+/// `fixed::<3, 1000>` with `trim` and `space` for |v| < [`FAST_LIMIT`] (the same text): the
+/// integer and the decimals from tables, joined in a register and stored as one word. Returns
+/// the end; writes at most 10 bytes from `at`.
+#[inline(always)]
+fn mj_fast(out: &mut [u8], at: usize, v: f64) -> usize {
+    let n = (v.abs() * 1000.0 + 0.5) as u32;
+    let (int, frac) = (n / 1000, n % 1000);
+    out[at..at + 2].copy_from_slice(b" -");
+    let pos = at + 1 + usize::from(n != 0 && v < 0.0);
+    let i = INT3[(int as usize).min(999)];
+    let k = (i >> 24) as usize;
+    let (f, flen) = FRAC3[frac as usize];
+    let w = u64::from(i & 0xff_ffff) | u64::from(f) << (8 * k);
+    out[pos..pos + 8].copy_from_slice(&w.to_le_bytes());
+    pos + k + usize::from(flen)
+}
+
+/// `fixed::<4, 10000>` without `trim`, after a space, for |v| < [`FAST_LIMIT`] (the same text).
+/// Writes at most 10 bytes from `at`.
+#[inline(always)]
+fn ss_fast(out: &mut [u8], at: usize, v: f64) -> usize {
+    let n = (v.abs() * 10_000.0 + 0.5) as u32;
+    let (int, frac) = (n / 10_000, n % 10_000);
+    out[at..at + 2].copy_from_slice(b" -");
+    let pos = at + 1 + usize::from(n != 0 && v < 0.0);
+    let i = INT3[(int as usize).min(999)];
+    let k = (i >> 24) as usize;
+    let f = u64::from(b'.') | u64::from(PAIRS[(frac / 100) as usize]) << 8 | u64::from(PAIRS[(frac % 100) as usize]) << 24;
+    let w = u64::from(i & 0xff_ffff) | f << (8 * k);
+    out[pos..pos + 8].copy_from_slice(&w.to_le_bytes());
+    pos + k + 5
 }
 
 #[derive(Clone, Debug)]
@@ -247,7 +300,11 @@ pub struct ActionEncoder {
     protocol: Protocol,
     model: Box<str>,
     effectors: Vec<Effector>,
+    /// Handshakes and `(syn)`.
     buf: Vec<u8>,
+    /// Cycle messages, written in place: sized once for the longest cycle message of this robot
+    /// (every effector's longest node, a beam, `(syn)`) and spare bytes for word stores.
+    cycle: Box<[u8]>,
 }
 
 fn check_token(what: &'static str, name: &str, allow_space: bool) -> Result<(), ActionError> {
@@ -295,7 +352,12 @@ impl ActionEncoder {
             effectors.push(Effector { head, head_len, name, min: j.min, max: j.max, max_speed: j.max_speed });
         }
         let buf = Vec::with_capacity(64 + 48 * effectors.len());
-        Ok(ActionEncoder { protocol, model: robot.server.model.as_str().into(), effectors, buf })
+        // Per effector: the head (16 bytes stored even when shorter), five numbers and `)`; then
+        // a beam, `(syn)` and room for the widest store past the end.
+        let node = |e: &Effector| e.head_len.max(16) + 5 * TEXT_MAX + 1;
+        let longest = effectors.iter().map(node).sum::<usize>() + 6 + 3 * TEXT_MAX + 3 + 5 + 16;
+        let cycle = vec![0u8; longest].into_boxed_slice();
+        Ok(ActionEncoder { protocol, model: robot.server.model.as_str().into(), effectors, buf, cycle })
     }
 
     pub fn protocol(&self) -> Protocol {
@@ -370,116 +432,139 @@ impl ActionEncoder {
     /// `beam` if given.
     pub fn rcssmj(&mut self, targets: &[PdTarget], beam: Option<Beam>) -> Result<&[u8], ActionError> {
         self.need(Protocol::Rcssmj, "joint action")?;
-        self.buf.clear();
-        let r = self.write_rcssmj(targets, beam);
-        self.finish(r)
+        let len = self.write_rcssmj(targets, beam)?;
+        Ok(&self.cycle[..len])
     }
 
     /// One SimSpark cycle: a hinge velocity for every effector (`omega` by joint id, in deg/s,
     /// sent in rad/s), then `beam` if given, then `(syn)`.
     pub fn simspark(&mut self, omega: &[f64], beam: Option<Beam>) -> Result<&[u8], ActionError> {
         self.need(Protocol::Simspark, "hinge velocity")?;
-        self.buf.clear();
-        let r = self.write_simspark(omega, beam);
-        self.finish(r)
+        let len = self.write_simspark(omega, beam)?;
+        Ok(&self.cycle[..len])
     }
 
-    fn finish(&mut self, r: Result<(), ActionError>) -> Result<&[u8], ActionError> {
-        match r {
-            Ok(()) => Ok(&self.buf),
-            Err(e) => {
-                self.buf.clear();
-                Err(e)
-            }
-        }
-    }
-
-    fn write_rcssmj(&mut self, targets: &[PdTarget], beam: Option<Beam>) -> Result<(), ActionError> {
+    /// Writes the message into `cycle` and returns its length (`cycle` is sized for it).
+    fn write_rcssmj(&mut self, targets: &[PdTarget], beam: Option<Beam>) -> Result<usize, ActionError> {
         if targets.len() != self.effectors.len() {
             return Err(ActionError::WrongCount { expected: self.effectors.len(), got: targets.len() });
         }
-        let buf = &mut self.buf;
+        let out = &mut self.cycle[..];
+        let mut pos = 0;
         for (id, (e, t)) in self.effectors.iter().zip(targets).enumerate() {
-            for (what, v) in [("the gain kp", t.kp), ("the gain kd", t.kd)] {
-                if v < 0.0 {
-                    return Err(ActionError::BadValue { what, joint: Some(id), value: v, reason: "a gain must be ≥ 0" });
+            let q = t.q.clamp(e.min, e.max);
+            let dq = t.dq.clamp(-e.max_speed, e.max_speed);
+            let small = |v: f64| v.abs() < FAST_LIMIT;
+            // Every check of the general path at once (false for NaN), and short enough for the
+            // fast writer: then the same text, written without loops.
+            let fast = t.q.is_finite()
+                & t.dq.is_finite()
+                & (t.kp >= 0.0)
+                & (t.kd >= 0.0)
+                & small(q)
+                & small(dq)
+                & small(t.kp)
+                & small(t.kd)
+                & small(t.tau)
+                & (e.head_len <= e.head.len());
+            if fast {
+                out[pos..pos + 16].copy_from_slice(&e.head);
+                pos += e.head_len;
+                for v in [q, dq, t.kp, t.kd, t.tau] {
+                    pos = mj_fast(out, pos, v);
                 }
+                out[pos] = b')';
+                pos += 1;
+            } else {
+                pos = rcssmj_node(out, pos, e, t, id)?;
             }
-            for (what, v) in [("the target angle", t.q), ("the target velocity", t.dq)] {
-                finite(v, what, id)?;
-            }
-            e.write_head(buf);
-            let fields = [
-                ("the target angle", t.q.clamp(e.min, e.max)),
-                ("the target velocity", t.dq.clamp(-e.max_speed, e.max_speed)),
-                ("the gain kp", t.kp),
-                ("the gain kd", t.kd),
-                ("the torque", t.tau),
-            ];
-            for (what, v) in fields {
-                rcssmj_num(buf, v, what, id)?;
-            }
-            buf.push(b')');
         }
         if let Some(b) = beam {
-            write_beam(buf, b, RCSSMJ_DECIMALS, true)?;
+            pos = write_beam(out, pos, b, RCSSMJ_DECIMALS, true)?;
         }
-        Ok(())
+        Ok(pos)
     }
 
-    fn write_simspark(&mut self, omega: &[f64], beam: Option<Beam>) -> Result<(), ActionError> {
+    fn write_simspark(&mut self, omega: &[f64], beam: Option<Beam>) -> Result<usize, ActionError> {
         if omega.len() != self.effectors.len() {
             return Err(ActionError::WrongCount { expected: self.effectors.len(), got: omega.len() });
         }
-        let buf = &mut self.buf;
+        let out = &mut self.cycle[..];
+        let mut pos = 0;
         for (id, (e, &w)) in self.effectors.iter().zip(omega).enumerate() {
             finite(w, "the hinge velocity", id)?;
-            e.write_head(buf);
-            buf.push(b' ');
+            pos = e.write_head(out, pos);
             let rad = w.clamp(-e.max_speed, e.max_speed).to_radians();
-            if rad.abs() < MAX_MAGNITUDE {
-                fixed::<SIMSPARK_DECIMALS, 10_000>(buf, rad, false, false);
+            pos = if rad.abs() < FAST_LIMIT {
+                ss_fast(out, pos, rad)
             } else {
-                num(buf, rad, SIMSPARK_DECIMALS, false, "the hinge velocity", Some(id))?;
-            }
-            buf.push(b')');
+                num(out, pos, rad, SIMSPARK_DECIMALS, false, true, "the hinge velocity", Some(id))?
+            };
+            out[pos] = b')';
+            pos += 1;
         }
         if let Some(b) = beam {
-            write_beam(buf, b, SIMSPARK_DECIMALS, false)?;
+            pos = write_beam(out, pos, b, SIMSPARK_DECIMALS, false)?;
         }
-        buf.extend_from_slice(b"(syn)");
-        Ok(())
+        out[pos..pos + 5].copy_from_slice(b"(syn)");
+        Ok(pos + 5)
     }
 }
 
 impl Effector {
+    /// `(<name>` at `at`; returns the end.
     #[inline(always)]
-    fn write_head(&self, buf: &mut Vec<u8>) {
+    fn write_head(&self, out: &mut [u8], at: usize) -> usize {
         if self.head_len <= self.head.len() {
-            let end = buf.len() + self.head_len;
-            buf.extend_from_slice(&self.head);
-            buf.truncate(end);
+            out[at..at + 16].copy_from_slice(&self.head);
         } else {
-            buf.push(b'(');
-            buf.extend_from_slice(&self.name);
+            out[at] = b'(';
+            out[at + 1..at + self.head_len].copy_from_slice(&self.name);
+        }
+        at + self.head_len
+    }
+}
+
+/// One rcssservermj joint action node, with every check and the general number writer: the
+/// path of values the fast one does not take (errors among them).
+#[cold]
+fn rcssmj_node(out: &mut [u8], at: usize, e: &Effector, t: &PdTarget, id: usize) -> Result<usize, ActionError> {
+    for (what, v) in [("the gain kp", t.kp), ("the gain kd", t.kd)] {
+        if v < 0.0 {
+            return Err(ActionError::BadValue { what, joint: Some(id), value: v, reason: "a gain must be ≥ 0" });
         }
     }
-}
-
-/// A space and an rcssservermj number ([`RCSSMJ_DECIMALS`], trimmed).
-#[inline(always)]
-fn rcssmj_num(buf: &mut Vec<u8>, v: f64, what: &'static str, joint: usize) -> Result<(), ActionError> {
-    if v.is_finite() && v.abs() < MAX_MAGNITUDE {
-        fixed::<RCSSMJ_DECIMALS, 1_000>(buf, v, true, true);
-        Ok(())
-    } else {
-        num(buf, v, RCSSMJ_DECIMALS, true, what, Some(joint))
+    for (what, v) in [("the target angle", t.q), ("the target velocity", t.dq)] {
+        finite(v, what, id)?;
     }
+    let mut pos = e.write_head(out, at);
+    let fields = [
+        ("the target angle", t.q.clamp(e.min, e.max)),
+        ("the target velocity", t.dq.clamp(-e.max_speed, e.max_speed)),
+        ("the gain kp", t.kp),
+        ("the gain kd", t.kd),
+        ("the torque", t.tau),
+    ];
+    for (what, v) in fields {
+        pos = num(out, pos, v, RCSSMJ_DECIMALS, true, true, what, Some(id))?;
+    }
+    out[pos] = b')';
+    Ok(pos + 1)
 }
 
-#[cold]
-fn num(buf: &mut Vec<u8>, v: f64, decimals: usize, trim: bool, what: &'static str, joint: Option<usize>) -> Result<(), ActionError> {
-    write_number(buf, v, decimals, trim).map_err(|e| ActionError::BadValue {
+/// [`format_number`] with the error told as which value of which joint.
+#[allow(clippy::too_many_arguments)]
+fn num(
+    out: &mut [u8],
+    at: usize,
+    v: f64,
+    decimals: usize,
+    trim: bool,
+    space: bool,
+    what: &'static str,
+    joint: Option<usize>,
+) -> Result<usize, ActionError> {
+    format_number(out, at, v, decimals, trim, space).map_err(|e| ActionError::BadValue {
         what,
         joint,
         value: v,
@@ -499,15 +584,14 @@ fn finite(v: f64, what: &'static str, joint: usize) -> Result<(), ActionError> {
     }
 }
 
-fn write_beam(buf: &mut Vec<u8>, b: Beam, decimals: usize, trim: bool) -> Result<(), ActionError> {
-    buf.extend_from_slice(b"(beam ");
-    num(buf, b.x, decimals, trim, "the beam x", None)?;
-    buf.push(b' ');
-    num(buf, b.y, decimals, trim, "the beam y", None)?;
-    buf.push(b' ');
-    num(buf, b.theta, decimals, trim, "the beam angle", None)?;
-    buf.push(b')');
-    Ok(())
+fn write_beam(out: &mut [u8], at: usize, b: Beam, decimals: usize, trim: bool) -> Result<usize, ActionError> {
+    out[at..at + 5].copy_from_slice(b"(beam");
+    let mut pos = at + 5;
+    for (what, v) in [("the beam x", b.x), ("the beam y", b.y), ("the beam angle", b.theta)] {
+        pos = num(out, pos, v, decimals, trim, true, what, None)?;
+    }
+    out[pos] = b')';
+    Ok(pos + 1)
 }
 
 fn push_uint(buf: &mut Vec<u8>, n: u32) {
@@ -567,6 +651,37 @@ mod tests {
                 assert!(!s.contains('e'), "{s}");
                 assert!(back != 0.0 || !s.starts_with('-'), "{s}");
             }
+        }
+    }
+
+    #[test]
+    fn the_fast_writers_write_what_the_general_one_does() {
+        let general = |v: f64, d: usize, trim: bool| {
+            let mut out = [0u8; TEXT_MAX];
+            let len = format_number(&mut out, 0, v, d, trim, true).unwrap();
+            out[..len].to_vec()
+        };
+        let fast = |f: fn(&mut [u8], usize, f64) -> usize, v: f64| {
+            let mut out = [0u8; TEXT_MAX];
+            let len = f(&mut out, 0, v);
+            out[..len].to_vec()
+        };
+        let mut x: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut values = vec![0.0, -0.0, 0.0004, -0.0004, -0.0005, 0.0005, 9.9995, -9.9995, 99.99951, 998.9996, -998.99951];
+        for _ in 0..200_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let scale = 10f64.powi((x % 4) as i32);
+            values.push((x as f64 / u64::MAX as f64 - 0.5) * 2.0 * scale);
+            // Values on and next to the rounding boundaries of both precisions.
+            let k = (x >> 20) % 4_000_000;
+            let base = (k as f64 - 2_000_000.0) / 2000.0 + 0.00005;
+            values.extend([base, f64::from_bits(base.to_bits() + 1), f64::from_bits(base.to_bits() - 1)]);
+        }
+        for v in values.into_iter().filter(|v| v.abs() < FAST_LIMIT) {
+            assert_eq!(fast(mj_fast, v), general(v, 3, true), "{v}");
+            assert_eq!(fast(ss_fast, v), general(v, 4, false), "{v}");
         }
     }
 
