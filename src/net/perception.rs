@@ -276,53 +276,83 @@ impl From<SexpError> for PerceptionError {
     }
 }
 
-/// Perceptor name → joint id, an open-addressing hash table built once from the robot.
+/// Perceptor name → joint id, built once from the robot: names of at most 7 bytes by their
+/// [`key`] in an open-addressing table with a multiplier chosen so that every name sits in its
+/// home slot (one probe), longer ones by a list.
 #[derive(Clone, Debug)]
 struct NameTable {
-    /// Joint id + 1 per slot; 0 is empty.
-    slots: Vec<u32>,
-    names: Vec<Box<[u8]>>,
-}
-
-/// Eight bytes at a time, one multiply per word (perceptor names are 3 to 6 bytes).
-#[inline]
-fn hash(bytes: &[u8]) -> usize {
-    let mut h = bytes.len() as u64;
-    for chunk in bytes.chunks(8) {
-        let w = chunk.iter().rev().fold(0u64, |w, &b| w << 8 | u64::from(b));
-        h = (h ^ w).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-        h ^= h >> 29;
-    }
-    h as usize
+    /// (key, joint id) per slot; key 0 (no atom has it) is empty.
+    slots: Vec<(u64, u32)>,
+    /// `slots.len()` is `1 << (64 - shift)`.
+    shift: u32,
+    mul: u64,
+    /// Names over 7 bytes (and an empty one), with their joint ids.
+    long: Vec<(Box<[u8]>, usize)>,
+    count: usize,
 }
 
 impl NameTable {
     fn new<'n>(names: impl Iterator<Item = &'n str>) -> NameTable {
-        let names: Vec<Box<[u8]>> = names.map(|n| n.as_bytes().into()).collect();
-        let size = (names.len() * 2).next_power_of_two().max(8);
-        let mut slots = vec![0u32; size];
-        for (id, name) in names.iter().enumerate() {
-            let mut i = hash(name) & (size - 1);
-            while slots[i] != 0 {
-                i = (i + 1) & (size - 1);
+        let names: Vec<&[u8]> = names.map(str::as_bytes).collect();
+        let short: Vec<(u64, usize)> =
+            names.iter().enumerate().filter(|(_, n)| (1..=7).contains(&n.len())).map(|(id, n)| (key(n), id)).collect();
+        let long = names.iter().enumerate().filter(|(_, n)| !(1..=7).contains(&n.len())).map(|(id, &n)| (n.into(), id)).collect();
+        let size = (short.len() * 4).next_power_of_two().max(16);
+        let shift = 64 - size.trailing_zeros();
+        let build = |mul: u64| {
+            let mut slots = vec![(0u64, 0u32); size];
+            let mut displaced = 0;
+            for &(k, id) in &short {
+                let mut i = (k.wrapping_mul(mul) >> shift) as usize;
+                // A name given twice keeps its first joint (the first one found).
+                while slots[i].0 != 0 && slots[i].0 != k {
+                    i = (i + 1) & (size - 1);
+                    displaced += 1;
+                }
+                if slots[i].0 == 0 {
+                    slots[i] = (k, u32::try_from(id).unwrap_or(u32::MAX));
+                }
             }
-            slots[i] = u32::try_from(id + 1).unwrap_or(u32::MAX);
+            (displaced, slots)
+        };
+        // A few odd multipliers from a fixed sequence; the first that displaces nothing, or the
+        // best one.
+        let mut best = None;
+        let mut mul: u64 = 0x9e37_79b9_7f4a_7c15;
+        for _ in 0..64 {
+            let (displaced, slots) = build(mul);
+            if best.as_ref().is_none_or(|(d, _, _)| displaced < *d) {
+                best = Some((displaced, mul, slots));
+            }
+            if displaced == 0 {
+                break;
+            }
+            mul = mul.wrapping_mul(0x5851_f42d_4c95_7f2d).wrapping_add(0x1405_7b7e_f767_814f) | 1;
         }
-        NameTable { slots, names }
+        let (_, mul, slots) = best.unwrap_or_else(|| (0, 1, vec![(0, 0); size]));
+        NameTable { slots, shift, mul, long, count: names.len() }
     }
 
     #[inline]
     fn get(&self, name: &[u8]) -> Option<usize> {
+        self.get_keyed(name, key(name))
+    }
+
+    /// `get` with the name's [`key`] already known.
+    #[inline(always)]
+    fn get_keyed(&self, name: &[u8], k: u64) -> Option<usize> {
+        if k == u64::MAX || k == 0 {
+            return self.long.iter().find(|(n, _)| **n == *name).map(|&(_, id)| id);
+        }
         let mask = self.slots.len() - 1;
-        let mut i = hash(name) & mask;
+        let mut i = (k.wrapping_mul(self.mul) >> self.shift) as usize;
         loop {
-            let id = self.slots[i] as usize;
-            if id == 0 {
-                return None;
+            let (sk, id) = *self.slots.get(i)?;
+            if sk == k {
+                return Some(id as usize);
             }
-            let n = &self.names[id - 1];
-            if n.len() == name.len() && n.iter().zip(name).all(|(a, b)| a == b) {
-                return Some(id - 1);
+            if sk == 0 {
+                return None;
             }
             i = (i + 1) & mask;
         }
@@ -348,7 +378,7 @@ impl PerceptionParser {
 
     /// An empty perception sized for the robot (the one allocation).
     pub fn perception(&self) -> Perception {
-        Perception { joints: vec![JointReading::default(); self.table.names.len()], ..Perception::default() }
+        Perception { joints: vec![JointReading::default(); self.table.count], ..Perception::default() }
     }
 
     /// The joint id whose perceptor is `name`.
@@ -361,8 +391,8 @@ impl PerceptionParser {
     /// resized otherwise, which allocates).
     pub fn parse(&self, msg: &[u8], out: &mut Perception) -> Result<(), PerceptionError> {
         out.clear();
-        if out.joints.len() != self.table.names.len() {
-            out.joints.resize(self.table.names.len(), JointReading::default());
+        if out.joints.len() != self.table.count {
+            out.joints.resize(self.table.count, JointReading::default());
         }
         let r = Reader { s: Scanner::new(msg), p: self }.message(out);
         if r.is_err() {
@@ -372,20 +402,7 @@ impl PerceptionParser {
     }
 }
 
-/// A perceptor name of at most 7 bytes as one integer (length in the top byte), `u64::MAX` for
-/// longer names, so that dispatch compares integers.
-const fn key(name: &[u8]) -> u64 {
-    if name.len() > 7 {
-        return u64::MAX;
-    }
-    let mut k = (name.len() as u64) << 56;
-    let mut i = 0;
-    while i < name.len() {
-        k |= (name[i] as u64) << (8 * i);
-        i += 1;
-    }
-    k
-}
+use sexp::atom_key as key;
 
 const HJ: u64 = key(b"HJ");
 const TIME: u64 = key(b"time");
@@ -464,18 +481,27 @@ impl<'a> Reader<'a, '_> {
 
     fn message(&mut self, out: &mut Perception) -> R<()> {
         loop {
-            let head = match self.s.open_head() {
-                Some(head) => head,
+            let (src, at) = (self.s.src(), self.s.offset());
+            if sexp::word_at(src, at) & 0x00ff_ffff_ffff_ffff == u64::from_le_bytes(*b"(HJ (n \0") {
+                if let Some((name, angle, velocity, end)) = Self::hinge_exact(src, at) {
+                    if self.s.skip_to(end) {
+                        self.store_joint(out, at + 1, name, angle, velocity)?;
+                        continue;
+                    }
+                }
+            }
+            let head = match self.s.open_head_keyed() {
+                Some((_, k)) => k,
                 None => {
                     match self.s.next_token()? {
                         Token::End => return Ok(()),
                         Token::Open => {}
                         _ => return Err(self.expected("`(` starting a perceptor")),
                     }
-                    self.atom("a perceptor name after `(`")?
+                    key(self.atom("a perceptor name after `(`")?)
                 }
             };
-            match key(head) {
+            match head {
                 HJ => self.hinge(out)?,
                 TIME => self.time(out)?,
                 GS => self.game_state(out)?,
@@ -503,33 +529,61 @@ impl<'a> Reader<'a, '_> {
         }
     }
 
-    /// `(n <name>)(ax <deg>)[(vx <deg/s>)])` exactly as the servers print it.
+    /// A whole `(HJ (n <name>) (ax <deg>))` (SimSpark) or `(HJ (n <name>)(ax <deg>)(vx <deg/s>))`
+    /// (rcssservermj) at `at`, exactly as the servers print it (names under 8 bytes, plain
+    /// decimals): read at fixed offsets and a word at a time, so that only a few operations per
+    /// token lie on the path from one token to the next; what is only checked feeds a branch.
+    /// Returns the part's end; `None` for anything else (the general reading takes over).
     #[inline(always)]
-    fn hinge_fast(&mut self) -> Option<(&'a [u8], f64, Option<f64>)> {
-        let mut p = self.s.probe();
-        p.open_lit(b"n ")?;
-        let name = p.atom()?;
-        p.close()?;
-        p.open_lit(b"ax ")?;
-        let angle = p.number()?;
-        p.close()?;
-        let mut velocity = None;
-        if p.peek()? == b'(' {
-            p.open_lit(b"vx ")?;
-            velocity = Some(p.number()?);
-            p.close()?;
+    fn hinge_exact(src: &'a [u8], at: usize) -> Option<((&'a [u8], u64), f64, Option<f64>, usize)> {
+        let start = at + 7;
+        let w = sexp::word_at(src, start);
+        let len = sexp::first_equal(w, b')').trailing_zeros() / 8;
+        // 1 to 7 atom bytes before the `)`.
+        if len == 0 || len > 7 || sexp::non_atom_bytes(w) & (u64::MAX >> (64 - 8 * len)) != 0 {
+            return None;
         }
-        p.close()?;
-        self.s.commit(&p).then_some((name, angle, velocity))
+        let name = src.get(start..start + len as usize)?;
+        let k = sexp::key_of_word(w, len);
+        let mut pos = start + len as usize + 1;
+        if src.get(pos) == Some(&b' ') {
+            pos += 1;
+        }
+        if src.get(pos..pos + 4)? != b"(ax " {
+            return None;
+        }
+        pos += 4;
+        let (angle, n) = sexp::short_decimal(src.get(pos..)?)?;
+        pos += n;
+        // `)` after the angle, then `)` closing the part or `(vx ` and a velocity.
+        let w = sexp::word_at(src, pos);
+        let velocity = if w as u16 == u16::from_le_bytes(*b"))") {
+            pos += 2;
+            None
+        } else if (w & 0xff_ffff_ffff) == u64::from_le_bytes(*b")(vx \0\0\0") {
+            pos += 5;
+            let (v, n) = sexp::short_decimal(src.get(pos..)?)?;
+            pos += n;
+            if src.get(pos..pos + 2)? != b"))" {
+                return None;
+            }
+            pos += 2;
+            Some(v)
+        } else {
+            return None;
+        };
+        Some(((name, k), angle, velocity, pos))
     }
 
     fn hinge(&mut self, out: &mut Perception) -> R<()> {
         let start = self.s.last_offset();
-        let (name, angle, velocity) = match self.hinge_fast() {
-            Some(v) => v,
-            None => self.hinge_general(start)?,
-        };
-        match self.p.table.get(name) {
+        let (name, angle, velocity) = self.hinge_general(start)?;
+        self.store_joint(out, start, (name, key(name)), angle, velocity)
+    }
+
+    #[inline(always)]
+    fn store_joint(&mut self, out: &mut Perception, start: usize, (name, k): (&[u8], u64), angle: f64, velocity: Option<f64>) -> R<()> {
+        match self.p.table.get_keyed(name, k) {
             Some(id) => {
                 let j = &mut out.joints[id];
                 if j.angle.is_some() {

@@ -320,13 +320,18 @@ impl<'a> Probe<'a> {
     /// Spaces, then an atom followed by a space or a parenthesis.
     #[inline(always)]
     pub fn atom(&mut self) -> Option<&'a [u8]> {
+        self.atom_keyed().map(|(a, _)| a)
+    }
+
+    /// [`Probe::atom`] and its [`atom_key`].
+    #[inline(always)]
+    pub(crate) fn atom_keyed(&mut self) -> Option<(&'a [u8], u64)> {
         self.spaces();
         let start = self.pos;
-        while self.pos < self.src.len() && CLASS[self.src[self.pos] as usize] == 0 {
-            self.pos += 1;
-        }
-        let next = *self.src.get(self.pos)?;
-        (self.pos > start && matches!(next, b' ' | b'(' | b')')).then(|| &self.src[start..self.pos])
+        let (end, key) = atom_at(self.src, start);
+        self.pos = end;
+        let next = *self.src.get(end)?;
+        (end > start && matches!(next, b' ' | b'(' | b')')).then(|| (&self.src[start..end], key))
     }
 
     /// Spaces, `(`, then exactly the bytes `rest` (no parentheses in it): `open_lit(b"ax ")`.
@@ -355,6 +360,10 @@ impl<'a> Probe<'a> {
         self.spaces();
         let start = self.pos;
         let src = self.src;
+        if let Some((v, len)) = short_decimal(src.get(start..)?) {
+            self.pos = start + len;
+            return Some(v);
+        }
         let mut pos = start;
         let neg = src.get(pos) == Some(&b'-');
         pos += usize::from(neg);
@@ -390,6 +399,12 @@ impl<'a> Scanner<'a> {
     /// atom. Otherwise consumes nothing and returns `None`.
     #[inline(always)]
     pub fn open_head(&mut self) -> Option<&'a [u8]> {
+        self.open_head_keyed().map(|(a, _)| a)
+    }
+
+    /// [`Scanner::open_head`] and the atom's [`atom_key`].
+    #[inline(always)]
+    pub(crate) fn open_head_keyed(&mut self) -> Option<(&'a [u8], u64)> {
         let src = self.src;
         let mut pos = self.pos;
         while pos < src.len() && src[pos] == b' ' {
@@ -400,18 +415,35 @@ impl<'a> Scanner<'a> {
         }
         let open = pos;
         let start = pos + 1;
-        pos = start;
-        while pos < src.len() && CLASS[src[pos] as usize] == 0 {
-            pos += 1;
-        }
-        if pos == start || !matches!(src.get(pos), Some(b' ' | b'(' | b')')) {
+        let (end, key) = atom_at(src, start);
+        if end == start || !matches!(src.get(end), Some(b' ' | b'(' | b')')) {
             return None;
         }
         self.opened[self.depth] = u32::try_from(open).unwrap_or(u32::MAX);
         self.depth += 1;
-        self.pos = pos;
+        self.pos = end;
         self.last = start;
-        Some(&src[start..pos])
+        Some((&src[start..end], key))
+    }
+
+    /// The whole message.
+    #[inline(always)]
+    pub(crate) fn src(&self) -> &'a [u8] {
+        self.src
+    }
+
+    /// Moves to `end`, past one whole list that the caller has read and checked to be
+    /// well-formed and to nest at most two deep (the scanner at its `(`, `end` just after its
+    /// `)`). `false` and no change if that would nest deeper than [`MAX_DEPTH`] or `end` is out
+    /// of range.
+    #[inline(always)]
+    pub(crate) fn skip_to(&mut self, end: usize) -> bool {
+        if self.depth + 2 > MAX_DEPTH || end <= self.pos || end > self.src.len() {
+            return false;
+        }
+        self.pos = end;
+        self.last = end - 1;
+        true
     }
 
     /// A probe starting at the scanner's position.
@@ -438,6 +470,146 @@ const POW10: [f64; 23] = [
     1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
+
+/// The eight bytes of `src` from `at`, little-endian (first byte lowest); bytes past the end read
+/// as 0 (a control byte, which no token holds).
+#[inline(always)]
+pub(crate) fn word_at(src: &[u8], at: usize) -> u64 {
+    match src.get(at..).and_then(|r| r.get(..8)) {
+        Some(b) => <[u8; 8]>::try_from(b).map_or(0, u64::from_le_bytes),
+        None => word_at_end(src, at),
+    }
+}
+
+#[cold]
+fn word_at_end(src: &[u8], at: usize) -> u64 {
+    let rest = src.get(at..).unwrap_or(&[]);
+    let mut b = [0u8; 8];
+    for (d, &s) in b.iter_mut().zip(rest) {
+        *d = s;
+    }
+    u64::from_le_bytes(b)
+}
+
+/// The high bit of each byte of `w` that is below 0x80 and, in 7 bits, at least `lo` (exact per
+/// byte: no carry crosses a byte).
+#[inline(always)]
+fn at_least(w: u64, lo: u8) -> u64 {
+    ((w & (0x7f * ONES)) + u64::from(0x80 - lo) * ONES) & !w & HIGHS
+}
+
+/// The high bit of each byte of `w` equal to `b` (< 0x80; exact per byte).
+#[inline(always)]
+fn equal(w: u64, b: u8) -> u64 {
+    let t = w ^ (u64::from(b) * ONES);
+    !(((t & (0x7f * ONES)) + 0x7f * ONES) | t) & HIGHS
+}
+
+/// The high bit of each byte of `w` that cannot be inside an atom: ASCII whitespace or another
+/// control byte, a space, `(`, `)` or DEL (exact per byte, the same set as [`CLASS`] ≠ 0).
+#[inline(always)]
+pub(crate) fn non_atom_bytes(w: u64) -> u64 {
+    let low = !at_least(w, 0x21) & !w & HIGHS;
+    low | equal(w, b'(') | equal(w, b')') | equal(w, 0x7f)
+}
+
+/// The high bit of the first byte of `w` equal to `b` (exact); bits above it may be set too.
+#[inline(always)]
+pub(crate) fn first_equal(w: u64, b: u8) -> u64 {
+    let v = w ^ (u64::from(b) * ONES);
+    v.wrapping_sub(ONES) & !v & HIGHS
+}
+
+/// A plain decimal `[-]ddd[.ddd]` at the start of `src`, ended by a space or `)` within its
+/// first 8 bytes (so at most 7 bytes of sign, digits and point): its value (exactly
+/// `str::parse`'s) and length. `None` for anything else; the caller then reads the atom the
+/// general way.
+///
+/// Only the search for the end lies on the path from one token to the next (a few operations on
+/// one word); the checks and the value are computed beside it.
+#[inline(always)]
+pub(crate) fn short_decimal(src: &[u8]) -> Option<(f64, usize)> {
+    let w = word_at(src, 0);
+    let end = (first_equal(w, b' ') | first_equal(w, b')')).trailing_zeros() / 8;
+    if end >= 8 {
+        return None;
+    }
+    let neg = w as u8 == b'-';
+    let body = w >> (8 * u32::from(neg));
+    let n = end - u32::from(neg);
+    let inside = below(n) & HIGHS;
+    let digit = at_least(body, b'0') & !at_least(body, b'0' + 10) & inside;
+    let point = equal(body, b'.') & inside;
+    // Digits and at most one point, at least one digit.
+    if (digit | point) != inside || point & point.wrapping_sub(1) != 0 || digit == 0 {
+        return None;
+    }
+    let a = if point == 0 { n } else { point.trailing_zeros() / 8 };
+    let count = n - u32::from(point != 0);
+    // The digit values with the point squeezed out, most significant first, then moved to the
+    // top bytes (leading zeros below), and combined pairwise: up to 8 digits in three multiplies.
+    let d = body & (0x0f * ONES);
+    let v = (d & below(a)) | ((d >> 8) & below(count) & !below(a));
+    let mut v = v << (8 * (8 - count));
+    v = (v & (0x0f * ONES)).wrapping_mul(10 * 256 + 1) >> 8;
+    v = (v & 0x00ff_00ff_00ff_00ff).wrapping_mul(100 * 65_536 + 1) >> 16;
+    v = (v & 0x0000_ffff_0000_ffff).wrapping_mul(10_000 * (1 << 32) + 1) >> 32;
+    let x = v as f64 / POW10[(n - a).saturating_sub(1) as usize];
+    // The sign as a bit, not a branch: half the servers' numbers are negative, at random.
+    Some((f64::from_bits(x.to_bits() | u64::from(neg) << 63), end as usize))
+}
+
+/// The low `n` bytes (0..=8) set.
+#[inline(always)]
+fn below(n: u32) -> u64 {
+    if n == 0 {
+        0
+    } else {
+        u64::MAX >> (64 - 8 * n.min(8))
+    }
+}
+
+/// An atom of at most 7 bytes as one integer (bytes from the lowest, the length in the top byte),
+/// `u64::MAX` for longer ones: equal keys are equal atoms.
+pub(crate) const fn atom_key(atom: &[u8]) -> u64 {
+    if atom.len() > 7 {
+        return u64::MAX;
+    }
+    let mut k = (atom.len() as u64) << 56;
+    let mut i = 0;
+    while i < atom.len() {
+        k |= (atom[i] as u64) << (8 * i);
+        i += 1;
+    }
+    k
+}
+
+/// The atom of `len` bytes (1..=8) at the start of the word `w`, as [`atom_key`].
+#[inline(always)]
+pub(crate) fn key_of_word(w: u64, len: u32) -> u64 {
+    if len > 7 {
+        return u64::MAX;
+    }
+    (w & ((1u64 << (8 * len)) - 1)) | u64::from(len) << 56
+}
+
+/// The end of the atom starting at `start`, and its key: found in one word when the atom is
+/// shorter than 8 bytes.
+#[inline(always)]
+fn atom_at(src: &[u8], start: usize) -> (usize, u64) {
+    let w = word_at(src, start);
+    let m = non_atom_bytes(w);
+    if m != 0 {
+        // The end of the input reads as a 0 byte, which ends the atom there too.
+        let len = m.trailing_zeros() / 8;
+        return (start + len as usize, key_of_word(w, len));
+    }
+    let mut pos = start;
+    while pos < src.len() && CLASS[src[pos] as usize] == 0 {
+        pos += 1;
+    }
+    (pos, src.get(start..pos).map_or(u64::MAX, atom_key))
+}
 
 /// Reads a decimal number atom (`73.4`, `-0.0`, `154`, `1e-3`): `None` if it is not one or is not
 /// finite (`nan`, `inf`, `1e999`). Gives exactly the value of `str::parse::<f64>`: the common form
@@ -623,6 +795,50 @@ mod tests {
         }
     }
 
+
+    #[test]
+    fn the_word_at_a_time_decimal_reader_matches_the_standard_parser() {
+        let mut texts: Vec<String> = ["0", "-0", "0.0", "-0.0", ".5", "5.", "-.5", "12345678", "1234567.8", "-1.2345678", "0.0000001", "99999999"]
+            .iter()
+            .map(|t| t.to_string())
+            .collect();
+        for i in -200_000i64..200_000 {
+            texts.push(format!("{}.{:02}", i / 100, (i % 100).abs()));
+            texts.push(format!("{:.3}", i as f64 / 997.0));
+            texts.push(format!("{:.1}", i as f64 / 7.0));
+            texts.push(i.to_string());
+        }
+        for t in &texts {
+            for end in [" 1.0)", ")))))))))", ")(vx 1)"] {
+                let src = format!("{t}{end}");
+                let want: f64 = t.parse().unwrap();
+                match short_decimal(src.as_bytes()) {
+                    Some((v, len)) => {
+                        assert_eq!(v.to_bits(), want.to_bits(), "{src}");
+                        assert_eq!(len, t.len(), "{src}");
+                    }
+                    // Only when the number and its end do not fit in one word.
+                    None => assert!(t.len() > 7, "{src} refused"),
+                }
+            }
+        }
+        // Not plain decimals, or not ended by a space or `)`: left to the general reading.
+        for bad in ["-)        ", ".)        ", "1.2.3)    ", "1e5)      ", "--1)      ", "+1)       ", "1(        ", "12\t)      ", "1a)       ", "123456789)", "1.5"] {
+            assert_eq!(short_decimal(bad.as_bytes()), None, "{bad}");
+        }
+        // Every byte after a digit and before the end.
+        for b in 0..=255u8 {
+            let src = [b'7', b, b'1', b')', b' ', b' ', b' ', b' ', b' ', b' '];
+            let got = short_decimal(&src);
+            let want = match b {
+                b'0'..=b'9' => Some((f64::from(u32::from(b - b'0') * 10 + 701), 3)),
+                b'.' => Some((7.1, 3)),
+                b' ' | b')' => Some((7.0, 1)),
+                _ => None,
+            };
+            assert_eq!(got, want, "{b:#x}");
+        }
+    }
 
     #[test]
     fn a_probe_matches_the_exact_layout_and_defers_everything_else() {
