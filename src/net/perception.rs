@@ -415,6 +415,94 @@ const FRP: u64 = key(b"FRP");
 const TCH: u64 = key(b"TCH");
 const ERROR: u64 = key(b"error");
 
+/// A cursor for the exact layouts the servers print: each step checks fixed bytes, or reads one
+/// token a word at a time, and gives `None` on any difference (the caller then reads the same
+/// bytes the general way).
+struct Exact<'a> {
+    src: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Exact<'a> {
+    /// Exactly the bytes `l`.
+    #[inline(always)]
+    fn lit(&mut self, l: &[u8]) -> Option<()> {
+        (self.src.get(self.pos..self.pos + l.len())? == l).then(|| self.pos += l.len())
+    }
+
+    /// One space, if there is one.
+    #[inline(always)]
+    fn space(&mut self) {
+        if self.src.get(self.pos) == Some(&b' ') {
+            self.pos += 1;
+        }
+    }
+
+    /// An atom ended by `)`, and the `)`.
+    #[inline(always)]
+    fn name(&mut self) -> Option<&'a [u8]> {
+        let start = self.pos;
+        let mut p = start;
+        loop {
+            let w = sexp::word_at(self.src, p);
+            let close = sexp::first_equal(w, b')');
+            let bad = sexp::non_atom_bytes(w);
+            if close != 0 {
+                let len = close.trailing_zeros() / 8;
+                if bad & sexp::below(len) != 0 {
+                    return None;
+                }
+                p += len as usize;
+                break;
+            }
+            // The end of the input reads as 0 bytes, which are never atom bytes.
+            if bad != 0 {
+                return None;
+            }
+            p += 8;
+        }
+        if p == start {
+            return None;
+        }
+        self.pos = p + 1;
+        self.src.get(start..p)
+    }
+
+    /// A plain decimal followed by exactly the byte `end`, which is consumed.
+    #[inline(always)]
+    fn num(&mut self, end: u8) -> Option<f64> {
+        let (v, n) = sexp::short_decimal(self.src.get(self.pos..)?)?;
+        if self.src.get(self.pos + n) != Some(&end) {
+            return None;
+        }
+        self.pos += n + 1;
+        Some(v)
+    }
+
+    /// ` (n <name>)`, then ` (<tag> x y ..)` with `N` numbers (spaces before `(` optional).
+    #[inline(always)]
+    fn named<const N: usize>(&mut self, tag: &[u8]) -> Option<(&'a [u8], [f64; N])> {
+        self.lit(b" (n ")?;
+        let name = self.name()?;
+        let v = self.vector::<N>(tag)?;
+        Some((name, v))
+    }
+
+    /// `[ ](<tag> x y ..)` with `N` numbers.
+    #[inline(always)]
+    fn vector<const N: usize>(&mut self, tag: &[u8]) -> Option<[f64; N]> {
+        self.space();
+        self.lit(b"(")?;
+        self.lit(tag)?;
+        self.lit(b" ")?;
+        let mut v = [0.0; N];
+        for (i, x) in v.iter_mut().enumerate() {
+            *x = self.num(if i + 1 == N { b')' } else { b' ' })?;
+        }
+        Some(v)
+    }
+}
+
 struct Reader<'a, 'p> {
     s: Scanner<'a>,
     p: &'p PerceptionParser,
@@ -617,6 +705,19 @@ impl<'a> Reader<'a, '_> {
     }
 
     fn time(&mut self, out: &mut Perception) -> R<()> {
+        let mut e = Exact { src: self.s.src(), pos: self.s.offset() };
+        let exact = (|| {
+            e.lit(b" (now ")?;
+            let t = e.num(b')')?;
+            e.lit(b")")?;
+            Some(t)
+        })();
+        if let Some(t) = exact {
+            if self.s.close_at(e.pos) {
+                out.time = Some(t);
+                return Ok(());
+            }
+        }
         let mut p = self.s.probe();
         let fast = (|| {
             p.open_word(b"now")?;
@@ -684,6 +785,12 @@ impl<'a> Reader<'a, '_> {
     /// `(<head> (n <name>) (<tag> x y z ..))` with exactly `N` numbers; other sub-nodes skipped.
     #[inline(always)]
     fn named_vector<const N: usize>(&mut self, tag: &[u8], what: &'static str) -> R<[f64; N]> {
+        let mut e = Exact { src: self.s.src(), pos: self.s.offset() };
+        if let Some((_, v)) = e.named::<N>(tag) {
+            if e.lit(b")").is_some() && self.s.close_at(e.pos) {
+                return Ok(v);
+            }
+        }
         let mut p = self.s.probe();
         let fast = (|| {
             p.open_word(b"n")?;
@@ -721,6 +828,27 @@ impl<'a> Reader<'a, '_> {
 
     fn frp(&mut self, out: &mut Perception) -> R<()> {
         let start = self.s.last_offset();
+        let mut e = Exact { src: self.s.src(), pos: self.s.offset() };
+        let exact = (|| {
+            let (name, c) = e.named::<3>(b"c")?;
+            let f = e.vector::<3>(b"f")?;
+            e.lit(b")")?;
+            Some((name, c, f))
+        })();
+        let (name, c, f) = match exact {
+            Some(v) if self.s.close_at(e.pos) => v,
+            _ => self.frp_probe(start)?,
+        };
+        if let Some(slot) = out.frp.by_name(name) {
+            if slot.is_some() {
+                return Err(PerceptionError { offset: start, kind: PerceptionErrorKind::Duplicate("this foot's `FRP`") });
+            }
+            *slot = Some(Frp { c, f });
+        }
+        Ok(())
+    }
+
+    fn frp_probe(&mut self, start: usize) -> R<(&'a [u8], [f64; 3], [f64; 3])> {
         let mut p = self.s.probe();
         let fast = (|| {
             p.open_word(b"n")?;
@@ -735,17 +863,10 @@ impl<'a> Reader<'a, '_> {
             p.close()?;
             Some((name, c, f))
         })();
-        let (name, c, f) = match fast {
-            Some(v) if self.s.commit(&p) => v,
-            _ => self.frp_general(start)?,
-        };
-        if let Some(slot) = out.frp.by_name(name) {
-            if slot.is_some() {
-                return Err(PerceptionError { offset: start, kind: PerceptionErrorKind::Duplicate("this foot's `FRP`") });
-            }
-            *slot = Some(Frp { c, f });
+        match fast {
+            Some(v) if self.s.commit(&p) => Ok(v),
+            _ => self.frp_general(start),
         }
-        Ok(())
     }
 
     #[inline(never)]

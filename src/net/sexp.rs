@@ -446,6 +446,20 @@ impl<'a> Scanner<'a> {
         true
     }
 
+    /// Moves to `end`, just after the `)` of the innermost open list, past bytes that the caller
+    /// has read and checked to be well-formed. `false` and no change if no list is open or `end`
+    /// is out of range.
+    #[inline(always)]
+    pub(crate) fn close_at(&mut self, end: usize) -> bool {
+        if self.depth == 0 || end <= self.pos || end > self.src.len() {
+            return false;
+        }
+        self.depth -= 1;
+        self.pos = end;
+        self.last = end - 1;
+        true
+    }
+
     /// A probe starting at the scanner's position.
     #[inline(always)]
     pub fn probe(&self) -> Probe<'a> {
@@ -561,7 +575,7 @@ pub(crate) fn short_decimal(src: &[u8]) -> Option<(f64, usize)> {
 
 /// The low `n` bytes (0..=8) set.
 #[inline(always)]
-fn below(n: u32) -> u64 {
+pub(crate) fn below(n: u32) -> u64 {
     if n == 0 {
         0
     } else {
