@@ -441,11 +441,17 @@ impl<'a> Exact<'a> {
     /// An atom ended by `)`, and the `)`.
     #[inline(always)]
     fn name(&mut self) -> Option<&'a [u8]> {
+        self.atom_then(b')')
+    }
+
+    /// An atom ended by the byte `end` (a space or `)`), and that byte.
+    #[inline(always)]
+    fn atom_then(&mut self, end: u8) -> Option<&'a [u8]> {
         let start = self.pos;
         let mut p = start;
         loop {
             let w = sexp::word_at(self.src, p);
-            let close = sexp::first_equal(w, b')');
+            let close = sexp::first_equal(w, end);
             let bad = sexp::non_atom_bytes(w);
             if close != 0 {
                 let len = close.trailing_zeros() / 8;
@@ -741,7 +747,51 @@ impl<'a> Reader<'a, '_> {
         Ok(())
     }
 
+    /// `(GS ..)` with every sub-node `(<tag> <atom>)` of a known tag, spaces between them or not,
+    /// read a word at a time; `false` (nothing consumed, maybe some fields set that the general
+    /// reading then sets again, to the same values) for anything else.
+    #[inline(always)]
+    fn game_state_exact(&mut self, out: &mut Perception) -> bool {
+        let mut e = Exact { src: self.s.src(), pos: self.s.offset() };
+        let team = &*self.p.team;
+        let ok = (|| {
+            loop {
+                e.space();
+                if e.lit(b")").is_some() {
+                    return Some(());
+                }
+                e.lit(b"(")?;
+                let tag = e.atom_then(b' ')?;
+                let value = e.atom_then(b')')?;
+                match tag {
+                    b"t" => out.game_time = Some(sexp::number(value)?),
+                    b"pm" => out.play_mode = Some(PlayMode::from_name(value)),
+                    b"sl" => out.score_left = Some(sexp::integer(value)?),
+                    b"sr" => out.score_right = Some(sexp::integer(value)?),
+                    b"unum" => out.unum = Some(sexp::integer(value)?),
+                    b"team" => {
+                        out.side = Some(match value {
+                            b"left" => Side::Left,
+                            b"right" => Side::Right,
+                            _ => return None,
+                        })
+                    }
+                    b"tl" | b"tr" => {
+                        if !team.is_empty() && value == team {
+                            out.side = Some(if tag == b"tl" { Side::Left } else { Side::Right });
+                        }
+                    }
+                    _ => return None,
+                }
+            }
+        })();
+        ok.is_some() && self.s.close_at(e.pos)
+    }
+
     fn game_state(&mut self, out: &mut Perception) -> R<()> {
+        if self.game_state_exact(out) {
+            return Ok(());
+        }
         while self.sub_node("a sub-node in `GS`")? {
             match self.atom("a sub-node name in `GS`")? {
                 b"t" => out.game_time = Some(self.numbers::<1>("the game time `t` of `GS`")?[0]),
