@@ -509,6 +509,9 @@ impl<'a> Exact<'a> {
     }
 }
 
+/// An `HJ` read by [`Reader::hinge_exact`]: the name and its key, angle, velocity, end.
+type Hinge<'a> = ((&'a [u8], u64), f64, Option<f64>, usize);
+
 struct Reader<'a, 'p> {
     s: Scanner<'a>,
     p: &'p PerceptionParser,
@@ -629,7 +632,7 @@ impl<'a> Reader<'a, '_> {
     /// token lie on the path from one token to the next; what is only checked feeds a branch.
     /// Returns the part's end; `None` for anything else (the general reading takes over).
     #[inline(always)]
-    fn hinge_exact(src: &'a [u8], at: usize) -> Option<((&'a [u8], u64), f64, Option<f64>, usize)> {
+    fn hinge_exact(src: &'a [u8], at: usize) -> Option<Hinge<'a>> {
         let start = at + 7;
         let w = sexp::word_at(src, start);
         let len = sexp::first_equal(w, b')').trailing_zeros() / 8;
@@ -1064,6 +1067,31 @@ mod tests {
         let e = p.parse(b"(time (now 1.0))(HJ (n q_hj1)(ax 1.2.3))", &mut out).unwrap_err();
         assert_eq!(e.offset, 33);
         assert_eq!(e.to_string(), "byte 33: the angle `ax` of `HJ` is not a finite number");
+    }
+
+    #[test]
+    fn the_exact_layouts_and_any_other_spacing_read_the_same() {
+        let nao = PerceptionParser::new(&Robot::builtin("nao").unwrap(), "Recorder");
+        let exact = "(time (now 28.84))(GS (unum 3) (team right) (sl 1) (sr 2) (t 12.50) (pm PlayOn))\
+            (GYR (n torso) (rt -0.11 -0.09 -0.13))(ACC (n torso) (a 0.00 0.00 9.81))(HJ (n hj1) (ax 17.19))\
+            (FRP (n lf) (c 0.00 -0.01 -0.01) (f 0.00 -0.10 106.87))(HJ (n hj2) (ax -0.5))";
+        let (t1, _) = t1();
+        for (p, msg) in [(&nao, exact), (&t1, T1_MSG)] {
+            let mut want = p.perception();
+            p.parse(msg.as_bytes(), &mut want).unwrap();
+            // The general reading: tabs and doubled spaces everywhere a space may be.
+            let spaced = msg.replace(' ', " \t ").replace(")(", ")  (");
+            let mut got = p.perception();
+            p.parse(spaced.as_bytes(), &mut got).unwrap();
+            assert_eq!(got, want, "{spaced}");
+            assert!(want.time.is_some() && want.gyro.is_some() && want.missing_joints() < want.joints.len());
+        }
+        // A part cut short inside a word-at-a-time read is an error, never a value.
+        for cut in [20, 41, 60, 120, 200] {
+            let mut out = nao.perception();
+            assert!(nao.parse(&exact.as_bytes()[..cut], &mut out).is_err(), "{cut}");
+            assert_eq!(out, nao.perception());
+        }
     }
 
     #[test]
