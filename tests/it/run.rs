@@ -5,7 +5,7 @@
 //! ../shared/recordings and check every message the agent sends. The real-server tests need
 //! `scripts/setup-python` (they fail, never skip, when the server is missing).
 
-use super::support::{root, shared};
+use super::support::{one_server_at_a_time, root, shared};
 use mdlc::agent::{self, Control, Cycle, Options, RunError, Summary};
 use mdlc::bc::Verified;
 use mdlc::robot::Robot;
@@ -15,7 +15,6 @@ use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
-use std::sync::{Mutex, MutexGuard};
 use std::thread::{self, JoinHandle};
 use std::time::{Duration, Instant};
 
@@ -95,13 +94,6 @@ impl Trace {
 }
 
 // ---- real servers ----
-
-/// The real-server tests run one at a time: each server takes about a core, the machine has two.
-static REAL_SERVER: Mutex<()> = Mutex::new(());
-
-fn one_server_at_a_time() -> MutexGuard<'static, ()> {
-    REAL_SERVER.lock().unwrap_or_else(|e| e.into_inner())
-}
 
 fn start_server() -> ManagedServer {
     ManagedServer::start(&ServerOptions::default()).unwrap_or_else(|e| panic!("{e}"))

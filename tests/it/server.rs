@@ -5,7 +5,7 @@
 //! (`support::server_executable`).
 
 use mdlc::robot::Robot;
-use crate::support::server_executable;
+use crate::support::{one_server_at_a_time, server_executable};
 use mdlc::server::{ManagedServer, ServerOptions};
 use std::io::{Read, Write};
 use std::net::TcpStream;
@@ -151,6 +151,7 @@ fn hj_names(perception: &[Sx]) -> Vec<&str> {
 
 #[test]
 fn a_t1_holding_the_standing_gains_stands_for_three_simulated_seconds_on_the_real_server() {
+    let _one = one_server_at_a_time();
     let robot = Robot::builtin("t1").unwrap();
     let mut server = start();
     let (mut sock, first) = join(&server, "(init T1 MdlcTest 3)");
@@ -228,6 +229,7 @@ fn a_t1_holding_the_standing_gains_stands_for_three_simulated_seconds_on_the_rea
 
 #[test]
 fn the_k1_file_names_every_joint_as_the_real_server_does() {
+    let _one = one_server_at_a_time();
     let robot = Robot::builtin("k1").unwrap();
     let mut server = start();
     let (mut sock, first) = join(&server, "(init K1 MdlcTest 2)");

@@ -182,3 +182,10 @@ impl Rng {
         xs[self.below(xs.len())]
     }
 }
+
+/// The real-server tests (run.rs, server.rs) run one at a time: each server takes about a core,
+/// the machine has two, and a server starting beside another one starts slowly.
+pub fn one_server_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    static REAL_SERVER: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    REAL_SERVER.lock().unwrap_or_else(|e| e.into_inner())
+}
