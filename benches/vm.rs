@@ -10,7 +10,8 @@
 //! - tick: `Engine::tick` on examples/gaits/pfs_forward_walk.xml (Table 7.11), 12 oscillators,
 //!   clamps and the PID of all 22 NAO joints, against a hand-written native walk + PID.
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::measurement::WallTime;
+use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use mdlc::bc::{compile::compile, load::verify};
 use mdlc::driver::{self, Options};
 use mdlc::robot::{Robot, SensorDecl};
@@ -59,6 +60,17 @@ impl Inputs {
     }
 }
 
+/// `text` on the interpreter, its inputs changing every iteration.
+fn interpreted(group: &mut BenchmarkGroup<WallTime>, name: &str, text: &str, robot: &Robot, input: &mut Inputs) {
+    let mut vm = Expression::new(text, robot).unwrap_or_else(|e| panic!("{name}: {e}"));
+    group.bench_function(format!("{name}/vm"), |bench| {
+        bench.iter(|| {
+            input.next();
+            black_box(vm.eval(input.t, &input.sensors, &input.params))
+        })
+    });
+}
+
 fn expressions(c: &mut Criterion) {
     let robot = robot();
     let gyro = robot.sensors.iter().position(|s| s.name == "gyro.x").unwrap();
@@ -66,14 +78,8 @@ fn expressions(c: &mut Criterion) {
     let [a, b, cc, d, e, f, g, h, i, j, k, l, w] = LETTERS.map(letter);
     let mut group = c.benchmark_group("expr");
 
-    let mut vm = Expression::new(E1, &robot).expect("E1 compiles");
     let mut input = Inputs::new(robot.sensors.len());
-    group.bench_function("E1/vm", |bench| {
-        bench.iter(|| {
-            input.next();
-            black_box(vm.eval(input.t, &input.sensors, &input.params))
-        })
-    });
+    interpreted(&mut group, "E1", E1, &robot, &mut input);
     group.bench_function("E1/native", |bench| {
         bench.iter(|| {
             input.next();
@@ -82,13 +88,7 @@ fn expressions(c: &mut Criterion) {
         })
     });
 
-    let mut vm = Expression::new(E2, &robot).expect("E2 compiles");
-    group.bench_function("E2/vm", |bench| {
-        bench.iter(|| {
-            input.next();
-            black_box(vm.eval(input.t, &input.sensors, &input.params))
-        })
-    });
+    interpreted(&mut group, "E2", E2, &robot, &mut input);
     group.bench_function("E2/native", |bench| {
         bench.iter(|| {
             input.next();
@@ -97,13 +97,7 @@ fn expressions(c: &mut Criterion) {
         })
     });
 
-    let mut vm = Expression::new(E3, &robot).expect("E3 compiles");
-    group.bench_function("E3/vm", |bench| {
-        bench.iter(|| {
-            input.next();
-            black_box(vm.eval(input.t, &input.sensors, &input.params))
-        })
-    });
+    interpreted(&mut group, "E3", E3, &robot, &mut input);
     group.bench_function("E3/native", |bench| {
         bench.iter(|| {
             input.next();
@@ -112,13 +106,7 @@ fn expressions(c: &mut Criterion) {
         })
     });
 
-    let mut vm = Expression::new(E4, &robot).expect("E4 compiles");
-    group.bench_function("E4/vm", |bench| {
-        bench.iter(|| {
-            input.next();
-            black_box(vm.eval(input.t, &input.sensors, &input.params))
-        })
-    });
+    interpreted(&mut group, "E4", E4, &robot, &mut input);
     group.bench_function("E4/native", |bench| {
         bench.iter(|| {
             input.next();

@@ -134,24 +134,23 @@ fn assert_none(failures: Vec<String>) {
     assert!(failures.is_empty(), "{} disagreement(s):\n{}", failures.len(), failures.join("\n"));
 }
 
-#[test]
-fn the_engine_agrees_with_the_reference_on_every_example_and_corpus_file() {
-    let all = behaviors();
-    let failures = all
+/// Every example and corpus file for 6 s under `noise`, with the default configuration.
+fn every_file(noise: Noise) {
+    let failures = behaviors()
         .iter()
-        .filter_map(|b| compare(&b.name, &b.robot, &b.motion, None, Config::default(), Noise::Clean, 6.0))
+        .filter_map(|b| compare(&b.name, &b.robot, &b.motion, None, Config::default(), noise, 6.0))
         .collect();
     assert_none(failures);
 }
 
 #[test]
+fn the_engine_agrees_with_the_reference_on_every_example_and_corpus_file() {
+    every_file(Noise::Clean);
+}
+
+#[test]
 fn the_engine_agrees_with_the_reference_on_hostile_sensors_and_clocks() {
-    let all = behaviors();
-    let failures = all
-        .iter()
-        .filter_map(|b| compare(&b.name, &b.robot, &b.motion, None, Config::default(), Noise::Hostile, 6.0))
-        .collect();
-    assert_none(failures);
+    every_file(Noise::Hostile);
 }
 
 #[test]
