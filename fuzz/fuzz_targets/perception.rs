@@ -1,6 +1,7 @@
 //! The perception parser on arbitrary bytes, for a T1 (rcssservermj) and a NAO (SimSpark): it
 //! parses or refuses, never panics; a refused message leaves the perception cleared, an accepted
-//! one holds only finite numbers. The frame reader on the same bytes never panics either.
+//! one holds only finite numbers; the one-pass reading and the token-by-token one agree. The
+//! frame reader on the same bytes never panics either.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -29,8 +30,11 @@ fn finite(p: &Perception) -> bool {
 
 fuzz_target!(|data: &[u8]| {
     for parser in parsers() {
-        let mut p = parser.perception();
-        match parser.parse(data, &mut p) {
+        let (mut p, mut general) = (parser.perception(), parser.perception());
+        let r = parser.parse(data, &mut p);
+        assert_eq!(r, parser.parse_general(data, &mut general), "the two readings disagree");
+        assert_eq!(p, general, "the two readings disagree");
+        match r {
             Ok(()) => assert!(finite(&p), "a non-finite value was accepted"),
             Err(e) => {
                 assert!(e.offset <= data.len(), "error offset past the end");

@@ -32,4 +32,4 @@ pub use frame::{FrameError, FrameReader, FrameWriter, DEFAULT_MAX_FRAME};
 pub use perception::{
     Feet, Frp, JointReading, Perception, PerceptionError, PerceptionErrorKind, PerceptionParser, PlayMode, Side,
 };
-pub use sexp::{Probe, Scanner, SexpError, SexpErrorKind, Token};
+pub use sexp::{Scanner, SexpError, SexpErrorKind, Token};

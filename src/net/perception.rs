@@ -27,6 +27,11 @@
 //! not have is counted in [`Perception::unknown_joints`] and skipped; FRP/TCH names other than
 //! `lf`, `rf`, `lf1`, `rf1` are skipped.
 //!
+//! Two readers give one result: a one-pass reader of the layout the servers print (parts back to
+//! back, one space or none between sub-nodes, short numbers, known joints), which runs every
+//! cycle, and the token-by-token [`PerceptionParser::parse_general`], which reads any layout and
+//! reports errors; the first takes the second over at the first byte outside its layout.
+//!
 //! Errors: malformed syntax, a number that does not read or is not finite (`nan`, `inf`,
 //! `1e999`), a known part of the wrong shape (`(GYR (rt 1 2))`), a joint or foot reported twice.
 //! After an error the perception is cleared (every field absent), so no value of a broken message
@@ -276,7 +281,7 @@ impl From<SexpError> for PerceptionError {
     }
 }
 
-/// Perceptor name → joint id, built once from the robot: names of at most 7 bytes by their
+/// Perceptor name → joint id, built once from the robot: atoms of at most 7 bytes by their
 /// [`key`] in an open-addressing table with a multiplier chosen so that every name sits in its
 /// home slot (one probe), longer ones by a list.
 #[derive(Clone, Debug)]
@@ -286,7 +291,7 @@ struct NameTable {
     /// `slots.len()` is `1 << (64 - shift)`.
     shift: u32,
     mul: u64,
-    /// Names over 7 bytes (and an empty one), with their joint ids.
+    /// The other names (over 7 bytes, empty, or not an atom), with their joint ids.
     long: Vec<(Box<[u8]>, usize)>,
     count: usize,
 }
@@ -295,8 +300,8 @@ impl NameTable {
     fn new<'n>(names: impl Iterator<Item = &'n str>) -> NameTable {
         let names: Vec<&[u8]> = names.map(str::as_bytes).collect();
         let short: Vec<(u64, usize)> =
-            names.iter().enumerate().filter(|(_, n)| (1..=7).contains(&n.len())).map(|(id, n)| (key(n), id)).collect();
-        let long = names.iter().enumerate().filter(|(_, n)| !(1..=7).contains(&n.len())).map(|(id, &n)| (n.into(), id)).collect();
+            names.iter().enumerate().filter(|(_, n)| held_by_key(n)).map(|(id, n)| (key(n), id)).collect();
+        let long = names.iter().enumerate().filter(|(_, n)| !held_by_key(n)).map(|(id, &n)| (n.into(), id)).collect();
         let size = (short.len() * 4).next_power_of_two().max(16);
         let shift = 64 - size.trailing_zeros();
         let build = |mul: u64| {
@@ -333,30 +338,37 @@ impl NameTable {
         NameTable { slots, shift, mul, long, count: names.len() }
     }
 
-    #[inline]
     fn get(&self, name: &[u8]) -> Option<usize> {
-        self.get_keyed(name, key(name))
+        if held_by_key(name) {
+            self.get_short(key(name))
+        } else {
+            self.long.iter().find(|(n, _)| **n == *name).map(|&(_, id)| id)
+        }
     }
 
-    /// `get` with the name's [`key`] already known.
+    /// The joint of the name whose [`key`] is `k`, if the table holds it by key; `None` for any
+    /// other key, also for 0 and `u64::MAX`.
     #[inline(always)]
-    fn get_keyed(&self, name: &[u8], k: u64) -> Option<usize> {
-        if k == u64::MAX || k == 0 {
-            return self.long.iter().find(|(n, _)| **n == *name).map(|&(_, id)| id);
-        }
+    fn get_short(&self, k: u64) -> Option<usize> {
         let mask = self.slots.len() - 1;
         let mut i = (k.wrapping_mul(self.mul) >> self.shift) as usize;
         loop {
             let (sk, id) = *self.slots.get(i)?;
-            if sk == k {
-                return Some(id as usize);
-            }
             if sk == 0 {
                 return None;
+            }
+            if sk == k {
+                return Some(id as usize);
             }
             i = (i + 1) & mask;
         }
     }
+}
+
+/// Whether [`NameTable`] holds `name` by its key: an atom of 1 to 7 bytes. So a key found in the
+/// table is always an atom's (what [`Exact::hinge`] relies on).
+fn held_by_key(name: &[u8]) -> bool {
+    (1..=7).contains(&name.len()) && name.iter().all(|&b| sexp::is_atom_byte(b))
 }
 
 /// Parses perceptions of one robot. Built once; parsing allocates nothing.
@@ -389,16 +401,36 @@ impl PerceptionParser {
     /// Fills `out` from one message (the payload of one frame). On error `out` is cleared.
     /// `out` must come from [`PerceptionParser::perception`] of this parser (its joint table is
     /// resized otherwise, which allocates).
+    ///
+    /// A message in the exact layout the servers print is read in one pass over its bytes, a word
+    /// at a time. At the first byte that differs from that layout (other spacing, a long number,
+    /// an unknown joint, a duplicate, a malformed part) the message is read again from the start
+    /// by [`PerceptionParser::parse_general`], which gives the same result for every message the
+    /// one-pass reader accepts, accepts every spacing and says what is wrong and where.
     pub fn parse(&self, msg: &[u8], out: &mut Perception) -> Result<(), PerceptionError> {
-        out.clear();
-        if out.joints.len() != self.table.count {
-            out.joints.resize(self.table.count, JointReading::default());
+        self.reset(out);
+        if (Exact { src: msg, pos: 0, p: self }).message(out).is_some() {
+            return Ok(());
         }
+        self.parse_general(msg, out)
+    }
+
+    /// [`PerceptionParser::parse`] token by token, for any layout: the reading that defines the
+    /// result, and the one that reports errors.
+    pub fn parse_general(&self, msg: &[u8], out: &mut Perception) -> Result<(), PerceptionError> {
+        self.reset(out);
         let r = Reader { s: Scanner::new(msg), p: self }.message(out);
         if r.is_err() {
             out.clear();
         }
         r
+    }
+
+    fn reset(&self, out: &mut Perception) {
+        out.clear();
+        if out.joints.len() != self.table.count {
+            out.joints.resize(self.table.count, JointReading::default());
+        }
     }
 }
 
@@ -415,19 +447,32 @@ const FRP: u64 = key(b"FRP");
 const TCH: u64 = key(b"TCH");
 const ERROR: u64 = key(b"error");
 
-/// A cursor for the exact layouts the servers print: each step checks fixed bytes, or reads one
-/// token a word at a time, and gives `None` on any difference (the caller then reads the same
-/// bytes the general way).
-struct Exact<'a> {
+/// The one-pass reader of [`PerceptionParser::parse`]: each step checks fixed bytes or reads one
+/// token a word at a time, and gives `None` where the bytes differ from the layout the servers
+/// print (one space or none where rcssservermj and SimSpark differ, parts back to back, numbers
+/// of at most 7 bytes or plain decimals, known joints, no duplicates). It accepts nothing that
+/// [`Reader`] refuses and stores exactly what [`Reader`] would.
+struct Exact<'a, 'p> {
     src: &'a [u8],
     pos: usize,
+    p: &'p PerceptionParser,
 }
 
-impl<'a> Exact<'a> {
-    /// Exactly the bytes `l`.
+impl<'a> Exact<'a, '_> {
+    #[inline(always)]
+    fn word(&self) -> u64 {
+        sexp::word_at(self.src, self.pos)
+    }
+
+    /// Exactly the bytes `l` (at most 8, none of them 0).
     #[inline(always)]
     fn lit(&mut self, l: &[u8]) -> Option<()> {
-        (self.src.get(self.pos..self.pos + l.len())? == l).then(|| self.pos += l.len())
+        let mut want = 0u64;
+        for (i, &b) in l.iter().enumerate().take(8) {
+            want |= u64::from(b) << (8 * i);
+        }
+        // Bytes past the end read as 0, which no literal holds.
+        (l.len() <= 8 && self.word() & sexp::below(l.len() as u32) == want).then(|| self.pos += l.len())
     }
 
     /// One space, if there is one.
@@ -438,60 +483,23 @@ impl<'a> Exact<'a> {
         }
     }
 
-    /// An atom ended by `)`, and the `)`.
-    #[inline(always)]
-    fn name(&mut self) -> Option<&'a [u8]> {
-        self.atom_then(b')')
-    }
-
     /// An atom ended by the byte `end` (a space or `)`), and that byte.
     #[inline(always)]
     fn atom_then(&mut self, end: u8) -> Option<&'a [u8]> {
-        let start = self.pos;
-        let mut p = start;
-        loop {
-            let w = sexp::word_at(self.src, p);
-            let close = sexp::first_equal(w, end);
-            let bad = sexp::non_atom_bytes(w);
-            if close != 0 {
-                let len = close.trailing_zeros() / 8;
-                if bad & sexp::below(len) != 0 {
-                    return None;
-                }
-                p += len as usize;
-                break;
-            }
-            // The end of the input reads as 0 bytes, which are never atom bytes.
-            if bad != 0 {
-                return None;
-            }
-            p += 8;
-        }
-        if p == start {
-            return None;
-        }
-        self.pos = p + 1;
-        self.src.get(start..p)
+        let atom = atom_ended(self.src, self.pos, end)?;
+        self.pos += atom.len() + 1;
+        Some(atom)
     }
 
-    /// A plain decimal followed by exactly the byte `end`, which is consumed.
+    /// A number followed by exactly the byte `end`, which is consumed.
     #[inline(always)]
     fn num(&mut self, end: u8) -> Option<f64> {
-        let (v, n) = sexp::short_decimal(self.src.get(self.pos..)?)?;
-        if self.src.get(self.pos + n) != Some(&end) {
-            return None;
-        }
+        let (v, n) = match sexp::short_decimal(self.word(), end) {
+            Some(read) => read,
+            None => long_number(self.src, self.pos, end)?,
+        };
         self.pos += n + 1;
         Some(v)
-    }
-
-    /// ` (n <name>)`, then ` (<tag> x y ..)` with `N` numbers (spaces before `(` optional).
-    #[inline(always)]
-    fn named<const N: usize>(&mut self, tag: &[u8]) -> Option<(&'a [u8], [f64; N])> {
-        self.lit(b" (n ")?;
-        let name = self.name()?;
-        let v = self.vector::<N>(tag)?;
-        Some((name, v))
     }
 
     /// `[ ](<tag> x y ..)` with `N` numbers.
@@ -507,11 +515,194 @@ impl<'a> Exact<'a> {
         }
         Some(v)
     }
+
+    /// ` (n <name>)`, then `[ ](<tag> x y ..)` with `N` numbers.
+    #[inline(always)]
+    fn named<const N: usize>(&mut self, tag: &[u8]) -> Option<(&'a [u8], [f64; N])> {
+        self.lit(b" (n ")?;
+        let name = self.atom_then(b')')?;
+        let v = self.vector::<N>(tag)?;
+        Some((name, v))
+    }
+
+    /// [`Exact::named`] and the `)` closing the part.
+    #[inline(always)]
+    fn sensor<const N: usize>(&mut self, tag: &[u8]) -> Option<[f64; N]> {
+        let (_, v) = self.named::<N>(tag)?;
+        self.lit(b")")?;
+        Some(v)
+    }
+
+    // Inlined into `parse`, so that the cursor lives in registers.
+    #[inline(always)]
+    fn message(&mut self, out: &mut Perception) -> Option<()> {
+        while self.pos < self.src.len() {
+            let w = self.word();
+            if w & 0x00ff_ffff_ffff_ffff == u64::from_le_bytes(*b"(HJ (n \0") {
+                self.pos += 7;
+                self.hinge(out)?;
+                continue;
+            }
+            // `(`, a head of 1 to 6 bytes, then whatever ends it.
+            let head = w >> 8;
+            let len = sexp::non_atom_bytes(head).trailing_zeros() / 8;
+            if w as u8 != b'(' || len == 0 {
+                return None;
+            }
+            let start = self.pos;
+            self.pos += 1 + len as usize;
+            match sexp::key_of_word(head, len) {
+                TIME => {
+                    self.lit(b" (now ")?;
+                    out.time = Some(self.num(b')')?);
+                    self.lit(b")")?;
+                }
+                GS => self.game_state(out)?,
+                GYR => out.gyro = out.gyro.or(Some(self.sensor::<3>(b"rt")?)),
+                ACC => out.acc = out.acc.or(Some(self.sensor::<3>(b"a")?)),
+                POS => out.pos = out.pos.or(Some(self.sensor::<3>(b"p")?)),
+                QUAT => out.quat = out.quat.or(Some(self.sensor::<4>(b"q")?)),
+                FRP => self.frp(out)?,
+                TCH => self.touch(out)?,
+                // Not in the exact layout (`HJ`), or an error to report.
+                HJ | ERROR => return None,
+                _ => self.pos = sexp::list_end(self.src, start)?,
+            }
+        }
+        Some(())
+    }
+
+    /// After `(HJ (n `: `<name>)(ax <deg>)(vx <deg/s>))` (rcssservermj) or `<name>) (ax <deg>))`
+    /// (SimSpark), the name one of the robot's perceptors.
+    #[inline(always)]
+    fn hinge(&mut self, out: &mut Perception) -> Option<()> {
+        let w = self.word();
+        let len = sexp::first_equal(w, b')').trailing_zeros() / 8;
+        // Only atoms are in the table, so a name found is an atom.
+        let id = self.p.table.get_short(sexp::key_of_word(w, len))?;
+        self.pos += len as usize + 1;
+        self.space();
+        self.lit(b"(ax ")?;
+        let angle = self.num(b')')?;
+        let velocity = if self.lit(b")").is_some() {
+            None
+        } else {
+            self.lit(b"(vx ")?;
+            let v = self.num(b')')?;
+            self.lit(b")")?;
+            Some(v)
+        };
+        let j = out.joints.get_mut(id)?;
+        if j.angle.is_some() {
+            return None;
+        }
+        *j = JointReading { angle: Some(angle), velocity };
+        Some(())
+    }
+
+    /// After `(GS`: sub-nodes `(<tag> <atom>)` of known tags, one space or none between them.
+    #[inline(always)]
+    fn game_state(&mut self, out: &mut Perception) -> Option<()> {
+        loop {
+            self.space();
+            if self.lit(b")").is_some() {
+                return Some(());
+            }
+            self.lit(b"(")?;
+            let tag = self.atom_then(b' ')?;
+            let value = self.atom_then(b')')?;
+            match tag {
+                b"t" => out.game_time = Some(sexp::number(value)?),
+                b"pm" => out.play_mode = Some(PlayMode::from_name(value)),
+                b"sl" => out.score_left = Some(sexp::integer(value)?),
+                b"sr" => out.score_right = Some(sexp::integer(value)?),
+                b"unum" => out.unum = Some(sexp::integer(value)?),
+                b"team" => {
+                    out.side = Some(match value {
+                        b"left" => Side::Left,
+                        b"right" => Side::Right,
+                        _ => return None,
+                    })
+                }
+                b"tl" | b"tr" => {
+                    if !self.p.team.is_empty() && value == &*self.p.team {
+                        out.side = Some(if tag == b"tl" { Side::Left } else { Side::Right });
+                    }
+                }
+                _ => return None,
+            }
+        }
+    }
+
+    /// After `(FRP`: ` (n <foot>) (c x y z) (f x y z))`.
+    #[inline(always)]
+    fn frp(&mut self, out: &mut Perception) -> Option<()> {
+        let (name, c) = self.named::<3>(b"c")?;
+        let f = self.vector::<3>(b"f")?;
+        self.lit(b")")?;
+        if let Some(slot) = out.frp.by_name(name) {
+            if slot.is_some() {
+                return None;
+            }
+            *slot = Some(Frp { c, f });
+        }
+        Some(())
+    }
+
+    /// After `(TCH`: ` n <name> val <newtons>)`.
+    #[inline(always)]
+    fn touch(&mut self, out: &mut Perception) -> Option<()> {
+        self.lit(b" n ")?;
+        let name = self.atom_then(b' ')?;
+        self.lit(b"val ")?;
+        let val = self.num(b')')?;
+        if let Some(slot) = out.touch.by_name(name) {
+            if slot.is_some() {
+                return None;
+            }
+            *slot = Some(val);
+        }
+        Some(())
+    }
 }
 
-/// An `HJ` read by [`Reader::hinge_exact`]: the name and its key, angle, velocity, end.
-type Hinge<'a> = ((&'a [u8], u64), f64, Option<f64>, usize);
+/// The atom at `start` if the byte `end` ends it, read a word at a time.
+#[inline(always)]
+fn atom_ended(src: &[u8], start: usize, end: u8) -> Option<&[u8]> {
+    let mut p = start;
+    loop {
+        let w = sexp::word_at(src, p);
+        let close = sexp::first_equal(w, end);
+        let bad = sexp::non_atom_bytes(w);
+        if close != 0 {
+            let len = close.trailing_zeros() / 8;
+            if bad & sexp::below(len) != 0 {
+                return None;
+            }
+            p += len as usize;
+            break;
+        }
+        // The end of the input reads as 0 bytes, which are never atom bytes.
+        if bad != 0 {
+            return None;
+        }
+        p += 8;
+    }
+    if p == start {
+        return None;
+    }
+    src.get(start..p)
+}
 
+/// A number of more than 7 bytes (`10000.00`) or with an exponent at `at`, ended by the byte `end`:
+/// its value and length.
+#[inline(never)]
+fn long_number(src: &[u8], at: usize, end: u8) -> Option<(f64, usize)> {
+    let atom = atom_ended(src, at, end)?;
+    Some((sexp::number(atom)?, atom.len()))
+}
+
+/// The token-by-token reader of [`PerceptionParser::parse_general`].
 struct Reader<'a, 'p> {
     s: Scanner<'a>,
     p: &'p PerceptionParser,
@@ -528,7 +719,6 @@ impl<'a> Reader<'a, '_> {
         self.at(PerceptionErrorKind::Expected(what))
     }
 
-    #[inline]
     fn atom(&mut self, what: &'static str) -> R<&'a [u8]> {
         match self.s.next_token()? {
             Token::Atom(a) => Ok(a),
@@ -536,7 +726,6 @@ impl<'a> Reader<'a, '_> {
         }
     }
 
-    #[inline]
     fn close(&mut self, what: &'static str) -> R<()> {
         match self.s.next_token()? {
             Token::Close => Ok(()),
@@ -545,7 +734,6 @@ impl<'a> Reader<'a, '_> {
     }
 
     /// After a part's head: `true` at the `(` of a sub-node, `false` at the part's `)`.
-    #[inline]
     fn sub_node(&mut self, what: &'static str) -> R<bool> {
         match self.s.next_token()? {
             Token::Open => Ok(true),
@@ -554,7 +742,6 @@ impl<'a> Reader<'a, '_> {
         }
     }
 
-    #[inline]
     fn number(&mut self, what: &'static str) -> R<f64> {
         let a = self.atom(what)?;
         sexp::number(a).ok_or_else(|| self.at(PerceptionErrorKind::BadNumber(what)))
@@ -566,7 +753,6 @@ impl<'a> Reader<'a, '_> {
     }
 
     /// `N` numbers then the `)` of their sub-node.
-    #[inline]
     fn numbers<const N: usize>(&mut self, what: &'static str) -> R<[f64; N]> {
         let mut v = [0.0; N];
         for x in &mut v {
@@ -578,27 +764,12 @@ impl<'a> Reader<'a, '_> {
 
     fn message(&mut self, out: &mut Perception) -> R<()> {
         loop {
-            let (src, at) = (self.s.src(), self.s.offset());
-            if sexp::word_at(src, at) & 0x00ff_ffff_ffff_ffff == u64::from_le_bytes(*b"(HJ (n \0") {
-                if let Some((name, angle, velocity, end)) = Self::hinge_exact(src, at) {
-                    if self.s.skip_to(end) {
-                        self.store_joint(out, at + 1, name, angle, velocity)?;
-                        continue;
-                    }
-                }
+            match self.s.next_token()? {
+                Token::End => return Ok(()),
+                Token::Open => {}
+                _ => return Err(self.expected("`(` starting a perceptor")),
             }
-            let head = match self.s.open_head_keyed() {
-                Some((_, k)) => k,
-                None => {
-                    match self.s.next_token()? {
-                        Token::End => return Ok(()),
-                        Token::Open => {}
-                        _ => return Err(self.expected("`(` starting a perceptor")),
-                    }
-                    key(self.atom("a perceptor name after `(`")?)
-                }
-            };
-            match head {
+            match key(self.atom("a perceptor name after `(`")?) {
                 HJ => self.hinge(out)?,
                 TIME => self.time(out)?,
                 GS => self.game_state(out)?,
@@ -626,75 +797,8 @@ impl<'a> Reader<'a, '_> {
         }
     }
 
-    /// A whole `(HJ (n <name>) (ax <deg>))` (SimSpark) or `(HJ (n <name>)(ax <deg>)(vx <deg/s>))`
-    /// (rcssservermj) at `at`, exactly as the servers print it (names under 8 bytes, plain
-    /// decimals): read at fixed offsets and a word at a time, so that only a few operations per
-    /// token lie on the path from one token to the next; what is only checked feeds a branch.
-    /// Returns the part's end; `None` for anything else (the general reading takes over).
-    #[inline(always)]
-    fn hinge_exact(src: &'a [u8], at: usize) -> Option<Hinge<'a>> {
-        let start = at + 7;
-        let w = sexp::word_at(src, start);
-        let len = sexp::first_equal(w, b')').trailing_zeros() / 8;
-        // 1 to 7 atom bytes before the `)`.
-        if len == 0 || len > 7 || sexp::non_atom_bytes(w) & (u64::MAX >> (64 - 8 * len)) != 0 {
-            return None;
-        }
-        let name = src.get(start..start + len as usize)?;
-        let k = sexp::key_of_word(w, len);
-        let mut pos = start + len as usize + 1;
-        if src.get(pos) == Some(&b' ') {
-            pos += 1;
-        }
-        if src.get(pos..pos + 4)? != b"(ax " {
-            return None;
-        }
-        pos += 4;
-        let (angle, n) = sexp::short_decimal(src.get(pos..)?)?;
-        pos += n;
-        // `)` after the angle, then `)` closing the part or `(vx ` and a velocity.
-        let w = sexp::word_at(src, pos);
-        let velocity = if w as u16 == u16::from_le_bytes(*b"))") {
-            pos += 2;
-            None
-        } else if (w & 0xff_ffff_ffff) == u64::from_le_bytes(*b")(vx \0\0\0") {
-            pos += 5;
-            let (v, n) = sexp::short_decimal(src.get(pos..)?)?;
-            pos += n;
-            if src.get(pos..pos + 2)? != b"))" {
-                return None;
-            }
-            pos += 2;
-            Some(v)
-        } else {
-            return None;
-        };
-        Some(((name, k), angle, velocity, pos))
-    }
-
     fn hinge(&mut self, out: &mut Perception) -> R<()> {
         let start = self.s.last_offset();
-        let (name, angle, velocity) = self.hinge_general(start)?;
-        self.store_joint(out, start, (name, key(name)), angle, velocity)
-    }
-
-    #[inline(always)]
-    fn store_joint(&mut self, out: &mut Perception, start: usize, (name, k): (&[u8], u64), angle: f64, velocity: Option<f64>) -> R<()> {
-        match self.p.table.get_keyed(name, k) {
-            Some(id) => {
-                let j = &mut out.joints[id];
-                if j.angle.is_some() {
-                    return Err(PerceptionError { offset: start, kind: PerceptionErrorKind::Duplicate("this joint's `HJ`") });
-                }
-                *j = JointReading { angle: Some(angle), velocity };
-            }
-            None => out.unknown_joints = out.unknown_joints.saturating_add(1),
-        }
-        Ok(())
-    }
-
-    #[inline(never)]
-    fn hinge_general(&mut self, start: usize) -> R<(&'a [u8], f64, Option<f64>)> {
         let (mut name, mut angle, mut velocity) = (None, None, None);
         while self.sub_node("a sub-node `(n ..)`, `(ax ..)` or `(vx ..)` in `HJ`")? {
             match self.atom("a sub-node name in `HJ`")? {
@@ -710,37 +814,20 @@ impl<'a> Reader<'a, '_> {
         let err = |kind| PerceptionError { offset: start, kind };
         let name = name.ok_or(err(PerceptionErrorKind::Expected("`(n <name>)` in `HJ`")))?;
         let angle = angle.ok_or(err(PerceptionErrorKind::Expected("`(ax <degrees>)` in `HJ`")))?;
-        Ok((name, angle, velocity))
+        match self.p.table.get(name) {
+            Some(id) => {
+                let j = &mut out.joints[id];
+                if j.angle.is_some() {
+                    return Err(err(PerceptionErrorKind::Duplicate("this joint's `HJ`")));
+                }
+                *j = JointReading { angle: Some(angle), velocity };
+            }
+            None => out.unknown_joints = out.unknown_joints.saturating_add(1),
+        }
+        Ok(())
     }
 
     fn time(&mut self, out: &mut Perception) -> R<()> {
-        let mut e = Exact { src: self.s.src(), pos: self.s.offset() };
-        let exact = (|| {
-            e.lit(b" (now ")?;
-            let t = e.num(b')')?;
-            e.lit(b")")?;
-            Some(t)
-        })();
-        if let Some(t) = exact {
-            if self.s.close_at(e.pos) {
-                out.time = Some(t);
-                return Ok(());
-            }
-        }
-        let mut p = self.s.probe();
-        let fast = (|| {
-            p.open_word(b"now")?;
-            let t = p.number()?;
-            p.close()?;
-            p.close()?;
-            Some(t)
-        })();
-        if let Some(t) = fast {
-            if self.s.commit(&p) {
-                out.time = Some(t);
-                return Ok(());
-            }
-        }
         while self.sub_node("a sub-node `(now ..)` in `time`")? {
             match self.atom("a sub-node name in `time`")? {
                 b"now" => out.time = Some(self.numbers::<1>("the time `now`")?[0]),
@@ -750,51 +837,7 @@ impl<'a> Reader<'a, '_> {
         Ok(())
     }
 
-    /// `(GS ..)` with every sub-node `(<tag> <atom>)` of a known tag, spaces between them or not,
-    /// read a word at a time; `false` (nothing consumed, maybe some fields set that the general
-    /// reading then sets again, to the same values) for anything else.
-    #[inline(always)]
-    fn game_state_exact(&mut self, out: &mut Perception) -> bool {
-        let mut e = Exact { src: self.s.src(), pos: self.s.offset() };
-        let team = &*self.p.team;
-        let ok = (|| {
-            loop {
-                e.space();
-                if e.lit(b")").is_some() {
-                    return Some(());
-                }
-                e.lit(b"(")?;
-                let tag = e.atom_then(b' ')?;
-                let value = e.atom_then(b')')?;
-                match tag {
-                    b"t" => out.game_time = Some(sexp::number(value)?),
-                    b"pm" => out.play_mode = Some(PlayMode::from_name(value)),
-                    b"sl" => out.score_left = Some(sexp::integer(value)?),
-                    b"sr" => out.score_right = Some(sexp::integer(value)?),
-                    b"unum" => out.unum = Some(sexp::integer(value)?),
-                    b"team" => {
-                        out.side = Some(match value {
-                            b"left" => Side::Left,
-                            b"right" => Side::Right,
-                            _ => return None,
-                        })
-                    }
-                    b"tl" | b"tr" => {
-                        if !team.is_empty() && value == team {
-                            out.side = Some(if tag == b"tl" { Side::Left } else { Side::Right });
-                        }
-                    }
-                    _ => return None,
-                }
-            }
-        })();
-        ok.is_some() && self.s.close_at(e.pos)
-    }
-
     fn game_state(&mut self, out: &mut Perception) -> R<()> {
-        if self.game_state_exact(out) {
-            return Ok(());
-        }
         while self.sub_node("a sub-node in `GS`")? {
             match self.atom("a sub-node name in `GS`")? {
                 b"t" => out.game_time = Some(self.numbers::<1>("the game time `t` of `GS`")?[0]),
@@ -836,36 +879,7 @@ impl<'a> Reader<'a, '_> {
     }
 
     /// `(<head> (n <name>) (<tag> x y z ..))` with exactly `N` numbers; other sub-nodes skipped.
-    #[inline(always)]
     fn named_vector<const N: usize>(&mut self, tag: &[u8], what: &'static str) -> R<[f64; N]> {
-        let mut e = Exact { src: self.s.src(), pos: self.s.offset() };
-        if let Some((_, v)) = e.named::<N>(tag) {
-            if e.lit(b")").is_some() && self.s.close_at(e.pos) {
-                return Ok(v);
-            }
-        }
-        let mut p = self.s.probe();
-        let fast = (|| {
-            p.open_word(b"n")?;
-            p.atom()?;
-            p.close()?;
-            p.open_word(tag)?;
-            let mut v = [0.0; N];
-            for x in &mut v {
-                *x = p.number()?;
-            }
-            p.close()?;
-            p.close()?;
-            Some(v)
-        })();
-        match fast {
-            Some(v) if self.s.commit(&p) => Ok(v),
-            _ => self.named_vector_general(tag, what),
-        }
-    }
-
-    #[inline(never)]
-    fn named_vector_general<const N: usize>(&mut self, tag: &[u8], what: &'static str) -> R<[f64; N]> {
         let start = self.s.last_offset();
         let mut v = None;
         while self.sub_node(what)? {
@@ -881,49 +895,6 @@ impl<'a> Reader<'a, '_> {
 
     fn frp(&mut self, out: &mut Perception) -> R<()> {
         let start = self.s.last_offset();
-        let mut e = Exact { src: self.s.src(), pos: self.s.offset() };
-        let exact = (|| {
-            let (name, c) = e.named::<3>(b"c")?;
-            let f = e.vector::<3>(b"f")?;
-            e.lit(b")")?;
-            Some((name, c, f))
-        })();
-        let (name, c, f) = match exact {
-            Some(v) if self.s.close_at(e.pos) => v,
-            _ => self.frp_probe(start)?,
-        };
-        if let Some(slot) = out.frp.by_name(name) {
-            if slot.is_some() {
-                return Err(PerceptionError { offset: start, kind: PerceptionErrorKind::Duplicate("this foot's `FRP`") });
-            }
-            *slot = Some(Frp { c, f });
-        }
-        Ok(())
-    }
-
-    fn frp_probe(&mut self, start: usize) -> R<(&'a [u8], [f64; 3], [f64; 3])> {
-        let mut p = self.s.probe();
-        let fast = (|| {
-            p.open_word(b"n")?;
-            let name = p.atom()?;
-            p.close()?;
-            p.open_word(b"c")?;
-            let c = [p.number()?, p.number()?, p.number()?];
-            p.close()?;
-            p.open_word(b"f")?;
-            let f = [p.number()?, p.number()?, p.number()?];
-            p.close()?;
-            p.close()?;
-            Some((name, c, f))
-        })();
-        match fast {
-            Some(v) if self.s.commit(&p) => Ok(v),
-            _ => self.frp_general(start),
-        }
-    }
-
-    #[inline(never)]
-    fn frp_general(&mut self, start: usize) -> R<(&'a [u8], [f64; 3], [f64; 3])> {
         let (mut name, mut c, mut f) = (None, None, None);
         while self.sub_node("a sub-node `(n ..)`, `(c ..)` or `(f ..)` in `FRP`")? {
             match self.atom("a sub-node name in `FRP`")? {
@@ -940,7 +911,13 @@ impl<'a> Reader<'a, '_> {
         let name = name.ok_or(err("`(n <foot>)` in `FRP`"))?;
         let c = c.ok_or(err("`(c x y z)` in `FRP`"))?;
         let f = f.ok_or(err("`(f x y z)` in `FRP`"))?;
-        Ok((name, c, f))
+        if let Some(slot) = out.frp.by_name(name) {
+            if slot.is_some() {
+                return Err(PerceptionError { offset: start, kind: PerceptionErrorKind::Duplicate("this foot's `FRP`") });
+            }
+            *slot = Some(Frp { c, f });
+        }
+        Ok(())
     }
 
     /// The flat `(TCH n <name> val <newtons>)`.
@@ -1091,6 +1068,57 @@ mod tests {
             let mut out = nao.perception();
             assert!(nao.parse(&exact.as_bytes()[..cut], &mut out).is_err(), "{cut}");
             assert_eq!(out, nao.perception());
+        }
+    }
+
+    /// Reads `msg` with the one-pass reader alone; where it accepts, the general reading must give
+    /// the same perception. Returns whether it accepted.
+    fn one_pass_agrees(p: &PerceptionParser, msg: &[u8]) -> bool {
+        let (mut fast, mut general) = (p.perception(), p.perception());
+        let taken = (Exact { src: msg, pos: 0, p }).message(&mut fast).is_some();
+        if taken {
+            p.parse_general(msg, &mut general).unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(msg)));
+            assert_eq!(fast, general, "{}", String::from_utf8_lossy(msg));
+        }
+        taken
+    }
+
+    #[test]
+    fn the_servers_layouts_take_the_one_pass_reading_and_odd_ones_the_general() {
+        let (t1, _) = t1();
+        let nao = PerceptionParser::new(&Robot::builtin("nao").unwrap(), "Recorder");
+        let taken: [(&PerceptionParser, &[u8]); 7] = [
+            (&t1, T1_MSG.as_bytes()),
+            (&t1, b"(time (now 12345.678))(HJ (n q_hj1)(ax 10000.25)(vx 1e2))(syn)"),
+            (&t1, b"(GS (tr Recorder)(pm PlayOn))(TCH n lf val 1)(TCH n rf1 val 2)(TCH n xx val 3)"),
+            (&nao, b"(GS (unum 3) (team right) (t 0.00) (pm BeforeKickOff))(hear 1.5 self hi)"),
+            (&nao, b"(FRP (n lf) (c 0.00 -0.01 -0.01) (f -0.00 0.02 22.72))(FRP (n xx) (c 1 2 3) (f 4 5 6))"),
+            (&nao, b"(See (G1L (pol 1 2 3)) (P (team a) (id 1) (head (pol 4 5 6))))(HJ (n hj1) (ax -0.5))"),
+            (&nao, b""),
+        ];
+        for (p, msg) in taken {
+            assert!(one_pass_agrees(p, msg), "{}", String::from_utf8_lossy(msg));
+        }
+        let general: [(&PerceptionParser, &[u8]); 14] = [
+            // Other spacing.
+            (&t1, b"(HJ  (n q_hj1)(ax 1))"),
+            (&t1, b"( time (now 1))"),
+            (&t1, b"(time (now 1)) (GS (t 1))"),
+            (&t1, b"(GYR (n torso_gyro)(rt 1 2 3 ))"),
+            // Not what the one-pass reader takes, or errors the general one reports.
+            (&t1, b"(HJ (n hj1)(ax 1))"),
+            (&t1, b"(HJ (n q_hj1)(ax 1))(HJ (n q_hj1)(ax 2))"),
+            (&t1, b"(TCH n lf val 1)(TCH n lf val 2)"),
+            (&t1, b"(GS (t 1)(xx 2))"),
+            (&t1, b"(HJ (n q_hj1)(ax 1)(vx nan))"),
+            (&t1, b"(error)"),
+            (&t1, b"()"),
+            (&t1, b"(See (B (pol 1 2 3))"),
+            (&nao, b"(FRP (n lf) (c 1 2 3) (f 4 5 6))(FRP (n lf) (c 1 2 3) (f 4 5 6))"),
+            (&nao, b"(HJ (n hj1) (ax 1) (ax 2))"),
+        ];
+        for (p, msg) in general {
+            assert!(!one_pass_agrees(p, msg), "{}", String::from_utf8_lossy(msg));
         }
     }
 

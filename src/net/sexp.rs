@@ -111,6 +111,11 @@ fn special_in(x: u64) -> bool {
     parens | del | control
 }
 
+/// Whether `b` may be part of an atom.
+pub(crate) fn is_atom_byte(b: u8) -> bool {
+    CLASS[b as usize] == 0
+}
+
 /// A cursor over one message.
 #[derive(Clone, Debug)]
 pub struct Scanner<'a> {
@@ -263,221 +268,19 @@ impl<'a> Scanner<'a> {
     }
 }
 
-/// A speculative reader for the exact layout the servers print (single spaces or none between
-/// tokens), made by [`Scanner::probe`]. Every method returns `None` as soon as the bytes differ
-/// from the expected layout (or are malformed); the caller then drops the probe and reads the
-/// same bytes with [`Scanner::next_token`], which accepts every layout and reports errors. A
-/// probe that matched is adopted with [`Scanner::commit`].
-#[derive(Clone, Copy, Debug)]
-pub struct Probe<'a> {
-    src: &'a [u8],
-    pos: usize,
-    /// Lists opened minus lists closed since the probe was made.
-    rel: isize,
-}
-
-impl<'a> Probe<'a> {
-    #[inline(always)]
-    fn spaces(&mut self) {
-        while self.pos < self.src.len() && self.src[self.pos] == b' ' {
-            self.pos += 1;
-        }
+/// The end of the list whose `(` is at `open` (just after its `)`), if it is well-formed: every
+/// list closed, nesting within [`MAX_DEPTH`], no control byte. `None` otherwise (a [`Scanner`]
+/// over the same bytes says what is wrong and where). Looks only at parentheses and control
+/// bytes, eight bytes at a time.
+pub(crate) fn list_end(src: &[u8], open: usize) -> Option<usize> {
+    if src.get(open) != Some(&b'(') {
+        return None;
     }
-
-    /// The next byte after spaces, not consumed.
-    #[inline(always)]
-    pub fn peek(&mut self) -> Option<u8> {
-        self.spaces();
-        self.src.get(self.pos).copied()
-    }
-
-    #[inline(always)]
-    fn byte(&mut self, b: u8) -> Option<()> {
-        if self.peek()? == b {
-            self.pos += 1;
-            Some(())
-        } else {
-            None
-        }
-    }
-
-    /// Spaces, then `(`.
-    #[inline(always)]
-    pub fn open(&mut self) -> Option<()> {
-        self.byte(b'(')?;
-        self.rel += 1;
-        Some(())
-    }
-
-    /// Spaces, then `)`.
-    #[inline(always)]
-    pub fn close(&mut self) -> Option<()> {
-        self.byte(b')')?;
-        self.rel -= 1;
-        Some(())
-    }
-
-    /// Spaces, then an atom followed by a space or a parenthesis.
-    #[inline(always)]
-    pub fn atom(&mut self) -> Option<&'a [u8]> {
-        self.atom_keyed().map(|(a, _)| a)
-    }
-
-    /// [`Probe::atom`] and its [`atom_key`].
-    #[inline(always)]
-    pub(crate) fn atom_keyed(&mut self) -> Option<(&'a [u8], u64)> {
-        self.spaces();
-        let start = self.pos;
-        let (end, key) = atom_at(self.src, start);
-        self.pos = end;
-        let next = *self.src.get(end)?;
-        (end > start && matches!(next, b' ' | b'(' | b')')).then(|| (&self.src[start..end], key))
-    }
-
-    /// Spaces, `(`, then exactly the bytes `rest` (no parentheses in it): `open_lit(b"ax ")`.
-    #[inline(always)]
-    pub fn open_lit(&mut self, rest: &[u8]) -> Option<()> {
-        self.byte(b'(')?;
-        if self.src.get(self.pos..self.pos + rest.len())? != rest || rest.contains(&b'(') || rest.contains(&b')') {
-            return None;
-        }
-        self.pos += rest.len();
-        self.rel += 1;
-        Some(())
-    }
-
-    /// `(` then the atom `word`.
-    #[inline(always)]
-    pub fn open_word(&mut self, word: &[u8]) -> Option<()> {
-        self.open()?;
-        (self.atom()? == word).then_some(())
-    }
-
-    /// An atom that reads as a finite number ([`number`]). Plain decimals (`-12.34`) are read in
-    /// the same pass that finds the atom's end.
-    #[inline(always)]
-    pub fn number(&mut self) -> Option<f64> {
-        self.spaces();
-        let start = self.pos;
-        let src = self.src;
-        if let Some((v, len)) = short_decimal(src.get(start..)?) {
-            self.pos = start + len;
-            return Some(v);
-        }
-        let mut pos = start;
-        let neg = src.get(pos) == Some(&b'-');
-        pos += usize::from(neg);
-        let (mut mantissa, mut count, mut decimals, mut dot) = (0u64, 0u32, 0usize, false);
-        while pos < src.len() {
-            let b = src[pos];
-            if b.is_ascii_digit() {
-                mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
-                count += 1;
-                decimals += usize::from(dot);
-            } else if b == b'.' && !dot {
-                dot = true;
-            } else {
-                break;
-            }
-            pos += 1;
-        }
-        let plain = count > 0 && count <= 15 && matches!(src.get(pos), Some(b' ' | b')'));
-        if !plain {
-            // Exponents, long digit strings, other atoms: the general reading.
-            return number(self.atom()?);
-        }
-        self.pos = pos;
-        // At most 15 digits: below 2^53, and at most 15 decimals: an exact power of ten.
-        let v = mantissa as f64 / POW10[decimals];
-        Some(if neg { -v } else { v })
-    }
-}
-
-impl<'a> Scanner<'a> {
-    /// The fast path of `next_token` twice: if, after spaces, the input holds `(` and an atom
-    /// ended by a space or a parenthesis, consumes both (as `next_token` would) and returns the
-    /// atom. Otherwise consumes nothing and returns `None`.
-    #[inline(always)]
-    pub fn open_head(&mut self) -> Option<&'a [u8]> {
-        self.open_head_keyed().map(|(a, _)| a)
-    }
-
-    /// [`Scanner::open_head`] and the atom's [`atom_key`].
-    #[inline(always)]
-    pub(crate) fn open_head_keyed(&mut self) -> Option<(&'a [u8], u64)> {
-        let src = self.src;
-        let mut pos = self.pos;
-        while pos < src.len() && src[pos] == b' ' {
-            pos += 1;
-        }
-        if src.get(pos) != Some(&b'(') || self.depth == MAX_DEPTH {
-            return None;
-        }
-        let open = pos;
-        let start = pos + 1;
-        let (end, key) = atom_at(src, start);
-        if end == start || !matches!(src.get(end), Some(b' ' | b'(' | b')')) {
-            return None;
-        }
-        self.opened[self.depth] = u32::try_from(open).unwrap_or(u32::MAX);
-        self.depth += 1;
-        self.pos = end;
-        self.last = start;
-        Some((&src[start..end], key))
-    }
-
-    /// The whole message.
-    #[inline(always)]
-    pub(crate) fn src(&self) -> &'a [u8] {
-        self.src
-    }
-
-    /// Moves to `end`, past one whole list that the caller has read and checked to be
-    /// well-formed and to nest at most two deep (the scanner at its `(`, `end` just after its
-    /// `)`). `false` and no change if that would nest deeper than [`MAX_DEPTH`] or `end` is out
-    /// of range.
-    #[inline(always)]
-    pub(crate) fn skip_to(&mut self, end: usize) -> bool {
-        if self.depth + 2 > MAX_DEPTH || end <= self.pos || end > self.src.len() {
-            return false;
-        }
-        self.pos = end;
-        self.last = end - 1;
-        true
-    }
-
-    /// Moves to `end`, just after the `)` of the innermost open list, past bytes that the caller
-    /// has read and checked to be well-formed. `false` and no change if no list is open or `end`
-    /// is out of range.
-    #[inline(always)]
-    pub(crate) fn close_at(&mut self, end: usize) -> bool {
-        if self.depth == 0 || end <= self.pos || end > self.src.len() {
-            return false;
-        }
-        self.depth -= 1;
-        self.pos = end;
-        self.last = end - 1;
-        true
-    }
-
-    /// A probe starting at the scanner's position.
-    #[inline(always)]
-    pub fn probe(&self) -> Probe<'a> {
-        Probe { src: self.src, pos: self.pos, rel: 0 }
-    }
-
-    /// Moves the scanner to where `probe` stopped, if the probe closed at least as many lists as
-    /// it opened and no more than are open; otherwise returns `false` and changes nothing.
-    #[inline(always)]
-    pub fn commit(&mut self, probe: &Probe<'a>) -> bool {
-        if probe.rel > 0 || probe.rel.unsigned_abs() > self.depth {
-            return false;
-        }
-        self.depth -= probe.rel.unsigned_abs();
-        self.last = probe.pos.saturating_sub(1);
-        self.pos = probe.pos;
-        true
-    }
+    let mut s = Scanner::new(src);
+    s.pos = open + 1;
+    s.depth = 1;
+    s.skip_list().ok()?;
+    Some(s.pos)
 }
 
 const POW10: [f64; 23] = [
@@ -489,7 +292,7 @@ const POW10: [f64; 23] = [
 /// as 0 (a control byte, which no token holds).
 #[inline(always)]
 pub(crate) fn word_at(src: &[u8], at: usize) -> u64 {
-    match src.get(at..).and_then(|r| r.get(..8)) {
+    match src.get(at..at.wrapping_add(8)) {
         Some(b) => <[u8; 8]>::try_from(b).map_or(0, u64::from_le_bytes),
         None => word_at_end(src, at),
     }
@@ -534,43 +337,45 @@ pub(crate) fn first_equal(w: u64, b: u8) -> u64 {
     v.wrapping_sub(ONES) & !v & HIGHS
 }
 
-/// A plain decimal `[-]ddd[.ddd]` at the start of `src`, ended by a space or `)` within its
-/// first 8 bytes (so at most 7 bytes of sign, digits and point): its value (exactly
-/// `str::parse`'s) and length. `None` for anything else; the caller then reads the atom the
-/// general way.
+/// A plain decimal `[-]ddd[.ddd]` at the start of the word `w` (bytes from the lowest), ended by
+/// the byte `end` within the word (so at most 7 bytes of sign, digits and point): its value
+/// (exactly `str::parse`'s) and length. `None` for anything else; the caller then reads the atom
+/// the general way.
 ///
-/// Only the search for the end lies on the path from one token to the next (a few operations on
-/// one word); the checks and the value are computed beside it.
+/// Branch-free but for the checks: the digits, the point and the end are found with a few
+/// operations on the word, and the digits are combined pairwise in three multiplies.
 #[inline(always)]
-pub(crate) fn short_decimal(src: &[u8]) -> Option<(f64, usize)> {
-    let w = word_at(src, 0);
-    let end = (first_equal(w, b' ') | first_equal(w, b')')).trailing_zeros() / 8;
-    if end >= 8 {
+pub(crate) fn short_decimal(w: u64, end: u8) -> Option<(f64, usize)> {
+    let neg = u32::from(w as u8 == b'-');
+    // A negative number's body has a 0 top byte: never a digit, a point or an end.
+    let body = w >> (8 * neg);
+    // Digits become 0..=9; every other byte is ≥ 10 and gets its high bit set in `other`.
+    let x = body ^ (0x30 * ONES);
+    let other = (((x & (0x7f * ONES)) + 0x76 * ONES) | x) & HIGHS;
+    if other == 0 {
         return None;
     }
-    let neg = w as u8 == b'-';
-    let body = w >> (8 * u32::from(neg));
-    let n = end - u32::from(neg);
-    let inside = below(n) & HIGHS;
-    let digit = at_least(body, b'0') & !at_least(body, b'0' + 10) & inside;
-    let point = equal(body, b'.') & inside;
-    // Digits and at most one point, at least one digit.
-    if (digit | point) != inside || point & point.wrapping_sub(1) != 0 || digit == 0 {
+    // Digits before the first other byte; if that one is a point, the digits after it up to the
+    // next other byte, which must end the number.
+    let a = other.trailing_zeros() / 8;
+    let point = u32::from((x >> (8 * a)) as u8 == b'.' ^ 0x30);
+    let len = (other & other.wrapping_sub(u64::from(point))).trailing_zeros() / 8;
+    let count = len - point;
+    if len >= 8 || (body >> (8 * len)) as u8 != end || count == 0 {
         return None;
     }
-    let a = if point == 0 { n } else { point.trailing_zeros() / 8 };
-    let count = n - u32::from(point != 0);
-    // The digit values with the point squeezed out, most significant first, then moved to the
-    // top bytes (leading zeros below), and combined pairwise: up to 8 digits in three multiplies.
-    let d = body & (0x0f * ONES);
-    let v = (d & below(a)) | ((d >> 8) & below(count) & !below(a));
-    let mut v = v << (8 * (8 - count));
-    v = (v & (0x0f * ONES)).wrapping_mul(10 * 256 + 1) >> 8;
+    // The digit values with the point squeezed out, most significant first, moved to the top
+    // bytes (leading zeros below, the bytes after the number shifted out), combined pairwise.
+    let below_point = (1u64 << (8 * a)) - 1;
+    let digits = (x & below_point) | ((x >> 8) & !below_point);
+    let mut v = digits << (8 * (8 - count));
+    v = v.wrapping_mul(10 * 256 + 1) >> 8;
     v = (v & 0x00ff_00ff_00ff_00ff).wrapping_mul(100 * 65_536 + 1) >> 16;
     v = (v & 0x0000_ffff_0000_ffff).wrapping_mul(10_000 * (1 << 32) + 1) >> 32;
-    let x = v as f64 / POW10[(n - a).saturating_sub(1) as usize];
+    // At most 7 decimals (the mask only spares a bounds check).
+    let x = v as f64 / POW10[(count - a) as usize & 15];
     // The sign as a bit, not a branch: half the servers' numbers are negative, at random.
-    Some((f64::from_bits(x.to_bits() | u64::from(neg) << 63), end as usize))
+    Some((f64::from_bits(x.to_bits() | u64::from(neg) << 63), (len + neg) as usize))
 }
 
 /// The low `n` bytes (0..=8) set.
@@ -605,24 +410,6 @@ pub(crate) fn key_of_word(w: u64, len: u32) -> u64 {
         return u64::MAX;
     }
     (w & ((1u64 << (8 * len)) - 1)) | u64::from(len) << 56
-}
-
-/// The end of the atom starting at `start`, and its key: found in one word when the atom is
-/// shorter than 8 bytes.
-#[inline(always)]
-fn atom_at(src: &[u8], start: usize) -> (usize, u64) {
-    let w = word_at(src, start);
-    let m = non_atom_bytes(w);
-    if m != 0 {
-        // The end of the input reads as a 0 byte, which ends the atom there too.
-        let len = m.trailing_zeros() / 8;
-        return (start + len as usize, key_of_word(w, len));
-    }
-    let mut pos = start;
-    while pos < src.len() && CLASS[src[pos] as usize] == 0 {
-        pos += 1;
-    }
-    (pos, src.get(start..pos).map_or(u64::MAX, atom_key))
 }
 
 /// Reads a decimal number atom (`73.4`, `-0.0`, `154`, `1e-3`): `None` if it is not one or is not
@@ -826,7 +613,10 @@ mod tests {
             for end in [" 1.0)", ")))))))))", ")(vx 1)"] {
                 let src = format!("{t}{end}");
                 let want: f64 = t.parse().unwrap();
-                match short_decimal(src.as_bytes()) {
+                let (w, term) = (word_at(src.as_bytes(), 0), end.as_bytes()[0]);
+                // Ended by anything but the expected byte: not the number.
+                assert_eq!(short_decimal(w, if term == b' ' { b')' } else { b' ' }), None, "{src}");
+                match short_decimal(w, term) {
                     Some((v, len)) => {
                         assert_eq!(v.to_bits(), want.to_bits(), "{src}");
                         assert_eq!(len, t.len(), "{src}");
@@ -838,56 +628,37 @@ mod tests {
         }
         // Not plain decimals, or not ended by a space or `)`: left to the general reading.
         for bad in ["-)        ", ".)        ", "1.2.3)    ", "1e5)      ", "--1)      ", "+1)       ", "1(        ", "12\t)      ", "1a)       ", "123456789)", "1.5"] {
-            assert_eq!(short_decimal(bad.as_bytes()), None, "{bad}");
+            for end in [b' ', b')'] {
+                assert_eq!(short_decimal(word_at(bad.as_bytes(), 0), end), None, "{bad}");
+            }
         }
         // Every byte after a digit and before the end.
         for b in 0..=255u8 {
-            let src = [b'7', b, b'1', b')', b' ', b' ', b' ', b' ', b' ', b' '];
-            let got = short_decimal(&src);
+            let w = u64::from_le_bytes([b'7', b, b'1', b')', b' ', b' ', b' ', b' ']);
             let want = match b {
                 b'0'..=b'9' => Some((f64::from(u32::from(b - b'0') * 10 + 701), 3)),
                 b'.' => Some((7.1, 3)),
-                b' ' | b')' => Some((7.0, 1)),
+                b')' => Some((7.0, 1)),
                 _ => None,
             };
-            assert_eq!(got, want, "{b:#x}");
+            assert_eq!(short_decimal(w, b')'), want, "{b:#x}");
+            assert_eq!(short_decimal(w, b' '), (b == b' ').then_some((7.0, 1)), "{b:#x}");
         }
     }
 
     #[test]
-    fn a_probe_matches_the_exact_layout_and_defers_everything_else() {
-        let src = b"(HJ (n q_llj4)(ax 25.03)(vx -0.59))(time (now 1))";
-        let mut s = Scanner::new(src);
-        s.next_token().unwrap();
-        s.next_token().unwrap();
-        let mut p = s.probe();
-        p.open_word(b"n").unwrap();
-        assert_eq!(p.atom(), Some(&b"q_llj4"[..]));
-        p.close().unwrap();
-        p.open_word(b"ax").unwrap();
-        assert_eq!(p.number(), Some(25.03));
-        p.close().unwrap();
-        // Not yet balanced: the probe cannot be adopted with a list still open.
-        let mut open = p;
-        open.open().unwrap();
-        assert!(!s.clone().commit(&open));
-        p.open_word(b"vx").unwrap();
-        assert_eq!(p.number(), Some(-0.59));
-        p.close().unwrap();
-        p.close().unwrap();
-        assert!(s.commit(&p));
-        assert_eq!(s.depth(), 0);
-        assert_eq!(s.next_token().unwrap(), Token::Open);
-        assert_eq!(s.next_token().unwrap(), Token::Atom(b"time"));
-        // Tabs, control bytes, a bad number and the end of the input stop a probe.
-        for bad in [&b"\t(n x)"[..], b"(n\x00x)", b"(n 1.2.3)", b"(n x"] {
-            let s = Scanner::new(bad);
-            let mut p = s.probe();
-            let ok = p.open_word(b"n").and_then(|()| p.number()).and_then(|_| p.close());
-            assert!(ok.is_none(), "{bad:?}");
+    fn list_end_finds_the_close_of_well_formed_lists_only() {
+        let src = b"(See (B (pol 1 2 3)) (L (pol 1 2 3)))(time (now 2))";
+        assert_eq!(list_end(src, 0), Some(37));
+        assert_eq!(list_end(src, 37), Some(src.len()));
+        assert_eq!(list_end(src, 5), Some(20));
+        for bad in [&b"(See (B"[..], b"(See\x01)", b"See)", b""] {
+            assert_eq!(list_end(bad, 0), None, "{bad:?}");
         }
+        let deep = [&[b'('; MAX_DEPTH + 1][..], &[b')'; MAX_DEPTH + 1][..]].concat();
+        assert_eq!(list_end(&deep, 0), None);
+        assert_eq!(list_end(&deep, 1), Some(2 * MAX_DEPTH + 1));
     }
-
 
     #[test]
     fn the_word_test_never_misses_a_special_byte() {

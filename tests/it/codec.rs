@@ -142,13 +142,16 @@ fn expected(robot: &Robot, team: &str, msg: &str) -> Perception {
     p
 }
 
+/// Every message parsed, also token by token (`parse_general`), which must agree.
 fn parse_all(robot: &Robot, team: &str, msgs: &[String]) -> Vec<Perception> {
     let parser = PerceptionParser::new(robot, team);
-    let mut p = parser.perception();
+    let (mut p, mut general) = (parser.perception(), parser.perception());
     msgs.iter()
         .enumerate()
         .map(|(i, m)| {
             parser.parse(m.as_bytes(), &mut p).unwrap_or_else(|e| panic!("message {i}: {e}"));
+            parser.parse_general(m.as_bytes(), &mut general).unwrap_or_else(|e| panic!("message {i}: {e}"));
+            assert_eq!(p, general, "message {i}");
             p.clone()
         })
         .collect()
@@ -470,7 +473,7 @@ fn random_damage_to_real_messages_never_panics_nor_leaks_non_finite_values() {
     for (robot, rec) in [("t1", t1_squat()), ("nao", nao_bend())] {
         let robot = Robot::builtin(robot).unwrap();
         let parser = PerceptionParser::new(&robot, "Recorder");
-        let mut p = parser.perception();
+        let (mut p, mut general) = (parser.perception(), parser.perception());
         let (mut ok, mut err) = (0, 0);
         for round in 0..4000 {
             let mut msg = rec.server[round % rec.server.len()].as_bytes().to_vec();
@@ -493,7 +496,11 @@ fn random_damage_to_real_messages_never_panics_nor_leaks_non_finite_values() {
                     }
                 }
             }
-            match parser.parse(&msg, &mut p) {
+            let r = parser.parse(&msg, &mut p);
+            // The one-pass reading, where it accepts, and the token-by-token one agree.
+            assert_eq!(r, parser.parse_general(&msg, &mut general));
+            assert_eq!(p, general);
+            match r {
                 Ok(()) => {
                     ok += 1;
                     assert!(all_finite(&p));
