@@ -346,22 +346,22 @@ pub(crate) fn first_equal(w: u64, b: u8) -> u64 {
 /// operations on the word, and the digits are combined pairwise in three multiplies.
 #[inline(always)]
 pub(crate) fn short_decimal(w: u64, end: u8) -> Option<(f64, usize)> {
+    // The end first: it is all that the next token waits for.
+    let len = first_equal(w, end).trailing_zeros() / 8;
     let neg = u32::from(w as u8 == b'-');
-    // A negative number's body has a 0 top byte: never a digit, a point or an end.
-    let body = w >> (8 * neg);
-    // Digits become 0..=9; every other byte is ≥ 10 and gets its high bit set in `other`.
-    let x = body ^ (0x30 * ONES);
-    let other = (((x & (0x7f * ONES)) + 0x76 * ONES) | x) & HIGHS;
-    if other == 0 {
+    let n = len.wrapping_sub(neg);
+    if len >= 8 || n == 0 {
         return None;
     }
-    // Digits before the first other byte; if that one is a point, the digits after it up to the
-    // next other byte, which must end the number.
-    let a = other.trailing_zeros() / 8;
-    let point = u32::from((x >> (8 * a)) as u8 == b'.' ^ 0x30);
-    let len = (other & other.wrapping_sub(u64::from(point))).trailing_zeros() / 8;
-    let count = len - point;
-    if len >= 8 || (body >> (8 * len)) as u8 != end || count == 0 {
+    // The body after the sign: digits become 0..=9, every other byte is ≥ 10 and gets its high
+    // bit set in `other`, which must be one point at most.
+    let x = (w >> (8 * neg)) ^ (0x30 * ONES);
+    let other = (((x & (0x7f * ONES)) + 0x76 * ONES) | x) & HIGHS & below(n);
+    let point = u32::from(other != 0);
+    // Digits before the point (all of them without one).
+    let a = (other | 0x80 << (8 * n)).trailing_zeros() / 8;
+    let count = n - point;
+    if other & other.wrapping_sub(1) != 0 || (point != 0 && (x >> (8 * a)) as u8 != b'.' ^ 0x30) || count == 0 {
         return None;
     }
     // The digit values with the point squeezed out, most significant first, moved to the top
@@ -375,7 +375,7 @@ pub(crate) fn short_decimal(w: u64, end: u8) -> Option<(f64, usize)> {
     // At most 7 decimals (the mask only spares a bounds check).
     let x = v as f64 / POW10[(count - a) as usize & 15];
     // The sign as a bit, not a branch: half the servers' numbers are negative, at random.
-    Some((f64::from_bits(x.to_bits() | u64::from(neg) << 63), (len + neg) as usize))
+    Some((f64::from_bits(x.to_bits() | u64::from(neg) << 63), len as usize))
 }
 
 /// The low `n` bytes (0..=8) set.
