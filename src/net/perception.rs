@@ -28,9 +28,9 @@
 //! `lf`, `rf`, `lf1`, `rf1` are skipped.
 //!
 //! Two readers give one result: a one-pass reader of the layout the servers print (parts back to
-//! back, one space or none between sub-nodes, short numbers, known joints), which runs every
-//! cycle, and the token-by-token [`PerceptionParser::parse_general`], which reads any layout and
-//! reports errors; the first takes the second over at the first byte outside its layout.
+//! back, one space or none between sub-nodes, known joints), which runs every cycle, and the
+//! token-by-token [`PerceptionParser::parse_general`], which reads any layout and reports errors;
+//! the second takes over from the first at the first byte outside that layout.
 //!
 //! Errors: malformed syntax, a number that does not read or is not finite (`nan`, `inf`,
 //! `1e999`), a known part of the wrong shape (`(GYR (rt 1 2))`), a joint or foot reported twice.
@@ -403,9 +403,9 @@ impl PerceptionParser {
     /// resized otherwise, which allocates).
     ///
     /// A message in the exact layout the servers print is read in one pass over its bytes, a word
-    /// at a time. At the first byte that differs from that layout (other spacing, a long number,
-    /// an unknown joint, a duplicate, a malformed part) the message is read again from the start
-    /// by [`PerceptionParser::parse_general`], which gives the same result for every message the
+    /// at a time. At the first byte that differs from that layout (other spacing, an unknown
+    /// joint, a duplicate, a malformed part) the message is read again from the start by
+    /// [`PerceptionParser::parse_general`], which gives the same result for every message the
     /// one-pass reader accepts, accepts every spacing and says what is wrong and where.
     pub fn parse(&self, msg: &[u8], out: &mut Perception) -> Result<(), PerceptionError> {
         self.reset(out);
@@ -449,8 +449,8 @@ const ERROR: u64 = key(b"error");
 
 /// The one-pass reader of [`PerceptionParser::parse`]: each step checks fixed bytes or reads one
 /// token a word at a time, and gives `None` where the bytes differ from the layout the servers
-/// print (one space or none where rcssservermj and SimSpark differ, parts back to back, numbers
-/// of at most 7 bytes or plain decimals, known joints, no duplicates). It accepts nothing that
+/// print (one space or none where rcssservermj and SimSpark differ, parts back to back, known
+/// joints, no duplicates). It accepts nothing that
 /// [`Reader`] refuses and stores exactly what [`Reader`] would.
 struct Exact<'a, 'p> {
     src: &'a [u8],
@@ -543,7 +543,7 @@ impl<'a> Exact<'a, '_> {
                 self.hinge(out)?;
                 continue;
             }
-            // `(`, a head of 1 to 6 bytes, then whatever ends it.
+            // `(` and a head (the first 7 bytes of it: every known head is shorter).
             let head = w >> 8;
             let len = sexp::non_atom_bytes(head).trailing_zeros() / 8;
             if w as u8 != b'(' || len == 0 {
