@@ -61,6 +61,15 @@ pub struct Options {
     pub timeout: Duration,
 }
 
+impl Options {
+    /// What [`run`] would refuse before its first message, found without a server: a team name
+    /// or uniform number that `robot`'s server cannot take.
+    pub fn check(&self, robot: &Robot) -> Result<(), String> {
+        let mut encoder = ActionEncoder::new(robot).map_err(|e| format!("robot `{}`: {e}", robot.name))?;
+        encoder.init(&self.team, self.unum).map(drop).map_err(|e| e.to_string())
+    }
+}
+
 impl Default for Options {
     fn default() -> Options {
         Options {

@@ -126,6 +126,8 @@ enum Command {
         /// Seconds of behavior time to run; after the behavior ends the robot holds its pose.
         #[arg(long, value_name = "S", value_parser = parse_seconds)]
         duration: Option<f64>,
+        /// Team name to join with (one token: no spaces or parentheses). The first team to join
+        /// plays on the left; a server takes at most two.
         #[arg(long, default_value = "mdlc")]
         team: String,
         /// Uniform number (rcssservermj 1..99, SimSpark 0..11, 0 lets SimSpark choose).

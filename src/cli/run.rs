@@ -43,6 +43,10 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
             return exit::USAGE;
         }
     };
+    if let Err(e) = args.options.check(robot) {
+        report(&e);
+        return exit::USAGE;
+    }
     let start = agent::start_for(robot.server.protocol);
     let config = Config { repeat: args.repeat, duration: args.duration, start, ..Config::default() };
     let mut engine = Engine::new(main, prep, config);

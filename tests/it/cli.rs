@@ -161,3 +161,18 @@ fn a_damaged_bytecode_file_is_refused_with_the_reason() {
     assert!(stderr(&o).contains("checksum mismatch"), "{}", stderr(&o));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_team_name_or_uniform_number_no_server_takes_is_refused_before_any_server_starts() {
+    for (args, says) in [
+        (&["examples/t1/stand.xml", "--team", "a b"][..], "team name `a b` may hold only printable ASCII without spaces or parentheses"),
+        (&["examples/t1/stand.xml", "--unum", "100"][..], "100"),
+        (&["examples/kick.xml", "--robot", "nao", "--server", "127.0.0.1:1", "--unum", "12"][..], "12"),
+    ] {
+        let o = mdlc(&[&["run"][..], args].concat(), None);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+        assert!(!err.contains("started rcssservermj") && !err.contains("connect"), "{args:?}: {err}");
+    }
+}
