@@ -62,11 +62,20 @@ pub struct Options {
 }
 
 impl Options {
-    /// What [`run`] would refuse before its first message, found without a server: a team name
-    /// or uniform number that `robot`'s server cannot take.
+    /// What [`run`] would refuse to send, found without a server: a team name, uniform number or
+    /// beam that `robot`'s server cannot take.
     pub fn check(&self, robot: &Robot) -> Result<(), String> {
         let mut encoder = ActionEncoder::new(robot).map_err(|e| format!("robot `{}`: {e}", robot.name))?;
-        encoder.init(&self.team, self.unum).map(drop).map_err(|e| e.to_string())
+        encoder.init(&self.team, self.unum).map_err(|e| e.to_string())?;
+        if let Some(beam) = self.beam {
+            let n = robot.joints.len();
+            match robot.server.protocol {
+                Protocol::Rcssmj => encoder.rcssmj(&vec![PdTarget::default(); n], Some(beam)).map(drop),
+                Protocol::Simspark => encoder.simspark(&vec![0.0; n], Some(beam)).map(drop),
+            }
+            .map_err(|e| format!("--beam: {e}"))?;
+        }
+        Ok(())
     }
 }
 

@@ -80,8 +80,8 @@ enum Command {
         /// Seconds of behavior time to run.
         #[arg(long, value_name = "S", value_parser = parse_seconds)]
         duration: Option<f64>,
-        /// How many times to run the behavior (a periodic one repeats until --duration).
-        #[arg(long, value_name = "N")]
+        /// How many times to run the behavior, at least 1 (a periodic one repeats until --duration).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
         repeat: Option<u32>,
         /// Write every tick as CSV (time, and per active joint target, actual angle, command).
         #[arg(long, value_name = "FILE")]
@@ -120,8 +120,8 @@ enum Command {
         /// A behavior to run first (e.g. a stand that brings the robot to the walk's first pose).
         #[arg(long, value_name = "FILE")]
         prep: Option<String>,
-        /// How many times to run the behavior (a gait: how many cycles).
-        #[arg(long, value_name = "N")]
+        /// How many times to run the behavior, at least 1 (a gait: how many cycles).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
         repeat: Option<u32>,
         /// Seconds of behavior time to run; after the behavior ends the robot holds its pose.
         #[arg(long, value_name = "S", value_parser = parse_seconds)]

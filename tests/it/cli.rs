@@ -163,8 +163,11 @@ fn a_damaged_bytecode_file_is_refused_with_the_reason() {
 }
 
 #[test]
-fn a_team_name_or_uniform_number_no_server_takes_is_refused_before_any_server_starts() {
+fn run_options_no_server_takes_are_refused_before_any_server_starts() {
     for (args, says) in [
+        (&["examples/t1/stand.xml", "--repeat", "0"][..], "0 is not in 1.."),
+        (&["examples/t1/stand.xml", "--beam", "nan", "0", "0"][..], "--beam: the beam x is NaN"),
+        (&["examples/t1/stand.xml", "--beam", "0", "1e12", "0"][..], "--beam: the beam y"),
         (&["examples/t1/stand.xml", "--team", "a b"][..], "team name `a b` may hold only printable ASCII without spaces or parentheses"),
         (&["examples/t1/stand.xml", "--unum", "100"][..], "100"),
         (&["examples/kick.xml", "--robot", "nao", "--server", "127.0.0.1:1", "--unum", "12"][..], "12"),
