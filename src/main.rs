@@ -97,8 +97,9 @@ enum Command {
     /// --server, it connects to a server you run (rcssservermj, or SimSpark rcssserver3d for the
     /// NAO). The robot defaults to the T1 (rcssservermj's) or, with --protocol simspark, the NAO.
     ///
-    /// Exit status: 0 done, 1 the behavior has errors, 2 bad usage or a robot the server does not
-    /// run, 3 the server could not be started or reached, or died; 130 stopped by Ctrl-C.
+    /// Exit status: 0 done, 1 the behavior has errors, 2 bad usage, an output file that cannot be
+    /// written, or a robot the server does not run, 3 the server could not be started or reached,
+    /// or died; 130 stopped by Ctrl-C.
     ///
     /// Examples:
     ///   mdlc run examples/t1/stand.xml --duration 10

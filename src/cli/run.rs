@@ -36,8 +36,16 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
         report(&format!("`{}` was built for robot `{}`, not `{}`", source.name, main.program().robot, robot.name));
         return exit::USAGE;
     }
+    // Output files are made before the run, so that a path that cannot be written costs no run.
     let mut recorder = match args.record.as_deref().map(|p| Recorder::create(p, robot)).transpose() {
         Ok(r) => r,
+        Err(e) => {
+            report(&e);
+            return exit::USAGE;
+        }
+    };
+    let plot = match args.plot.as_deref().map(create_plot).transpose() {
+        Ok(p) => p,
         Err(e) => {
             report(&e);
             return exit::USAGE;
@@ -147,24 +155,26 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
             record_error.get_or_insert(e);
         }
     }
+    let mut output_failed = record_error.is_some();
     if let Some(e) = record_error {
         report(&e);
     }
     match result {
         Ok(summary) => {
             print_summary(&source.name, robot, &summary, server_cpu, &names);
-            if let Some(path) = &args.plot {
-                match mdlc::plot::svg(&trace, &names, &source.name, 12) {
-                    Ok(svg) => {
-                        if let Err(e) = std::fs::write(path, svg) {
-                            report(&format!("cannot write `{path}`: {e}"));
-                        }
-                    }
-                    Err(e) => report(&format!("cannot draw `{path}`: {e}")),
+            if let Some((path, mut file)) = plot {
+                let written = mdlc::plot::svg(&trace, &names, &source.name, 12)
+                    .map_err(|e| format!("cannot draw `{path}`: {e}"))
+                    .and_then(|svg| file.write_all(svg.as_bytes()).map_err(|e| format!("cannot write `{path}`: {e}")));
+                if let Err(e) = written {
+                    report(&e);
+                    output_failed = true;
                 }
             }
             if summary.interrupted {
                 130
+            } else if output_failed {
+                exit::USAGE
             } else {
                 exit::OK
             }
@@ -180,6 +190,15 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
             }
         }
     }
+}
+
+/// `--plot FILE.svg`, created (empty) before the run.
+fn create_plot(path: &str) -> Result<(String, File), String> {
+    if !path.ends_with(".svg") {
+        return Err(format!("`--plot {path}`: the file must end in .svg"));
+    }
+    let file = File::create(path).map_err(|e| format!("cannot create `{path}`: {e}"))?;
+    Ok((path.to_string(), file))
 }
 
 /// The first `mdlc run` on a machine: creates the project's Python environment with the pinned

@@ -166,6 +166,9 @@ fn a_damaged_bytecode_file_is_refused_with_the_reason() {
 fn run_options_no_server_takes_are_refused_before_any_server_starts() {
     for (args, says) in [
         (&["examples/t1/stand.xml", "--repeat", "0"][..], "0 is not in 1.."),
+        (&["examples/t1/stand.xml", "--plot", "no-such-dir/run.svg"][..], "cannot create `no-such-dir/run.svg`"),
+        (&["examples/t1/stand.xml", "--plot", "run.png"][..], "must end in .svg"),
+        (&["examples/t1/stand.xml", "--record", "no-such-dir/run.csv"][..], "cannot create `no-such-dir/run.csv`"),
         (&["examples/t1/stand.xml", "--beam", "nan", "0", "0"][..], "--beam: the beam x is NaN"),
         (&["examples/t1/stand.xml", "--beam", "0", "1e12", "0"][..], "--beam: the beam y"),
         (&["examples/t1/stand.xml", "--team", "a b"][..], "team name `a b` may hold only printable ASCII without spaces or parentheses"),
