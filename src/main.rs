@@ -112,7 +112,8 @@ enum Command {
         /// Connect to this server instead of starting one.
         #[arg(long, value_name = "HOST:PORT")]
         server: Option<String>,
-        /// The server's protocol (default: the robot's: rcssmj for t1/k1, simspark for the NAO).
+        /// The server's protocol. Each robot runs on one (rcssmj: t1, k1, model directories;
+        /// simspark: the NAOs), so this only picks the robot when --robot is not given.
         #[arg(long, value_enum)]
         protocol: Option<ProtocolArg>,
         /// Run the managed server in real time (20 ms per cycle) instead of as fast as it goes.
@@ -249,15 +250,23 @@ fn run_command(
         Some(ProtocolArg::Simspark) => "nao",
         _ => "t1",
     };
-    let mut source = match input.source(default_robot) {
+    let source = match input.source(default_robot) {
         Ok(s) => s,
         Err(code) => return code,
     };
+    // A robot runs on one server (its file says which): --protocol picks the default robot and
+    // must agree with a robot given by --robot.
     if let Some(p) = protocol {
-        source.robot.server.protocol = match p {
-            ProtocolArg::Rcssmj => mdlc::robot::Protocol::Rcssmj,
-            ProtocolArg::Simspark => mdlc::robot::Protocol::Simspark,
+        let (wanted, name) = match p {
+            ProtocolArg::Rcssmj => (mdlc::robot::Protocol::Rcssmj, "rcssmj"),
+            ProtocolArg::Simspark => (mdlc::robot::Protocol::Simspark, "simspark"),
         };
+        if source.robot.server.protocol != wanted {
+            let robot = &source.robot.name;
+            let other = if wanted == mdlc::robot::Protocol::Rcssmj { "t1, k1 or a model directory" } else { "nao or nao0..nao4" };
+            cli::report(&format!("robot `{robot}` does not run on --protocol {name}: choose --robot {other}, or leave --protocol out"));
+            return cli::exit::USAGE;
+        }
     }
     let prep = match prep.map(|f| input.source_for(&f, source.robot.clone())).transpose() {
         Ok(p) => p,

@@ -166,6 +166,7 @@ fn a_damaged_bytecode_file_is_refused_with_the_reason() {
 fn run_options_no_server_takes_are_refused_before_any_server_starts() {
     for (args, says) in [
         (&["examples/t1/stand.xml", "--repeat", "0"][..], "0 is not in 1.."),
+        (&["examples/kick.xml", "--robot", "nao", "--protocol", "rcssmj"][..], "robot `nao` does not run on --protocol rcssmj"),
         (&["examples/t1/stand.xml", "--plot", "no-such-dir/run.svg"][..], "cannot create `no-such-dir/run.svg`"),
         (&["examples/t1/stand.xml", "--plot", "run.png"][..], "must end in .svg"),
         (&["examples/t1/stand.xml", "--record", "no-such-dir/run.csv"][..], "cannot create `no-such-dir/run.csv`"),
