@@ -175,7 +175,8 @@ struct Reading {
     /// Force the slot dialect instead of detecting it from the root element.
     #[arg(long, value_enum)]
     dialect: Option<DialectArg>,
-    /// Give a parameter a value: `NAME=VALUE` for `$NAME`, `3=VALUE` or `p3=VALUE` for `p3`.
+    /// Give a parameter a value: `NAME=VALUE` for `$NAME`, `3=VALUE` or `p3=VALUE` for `p3`. A
+    /// name the behavior does not have is an error.
     #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_param)]
     params: Vec<Given>,
 }

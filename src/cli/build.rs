@@ -8,7 +8,10 @@ pub fn run(source: &Source, output: Option<&str>) -> i32 {
         report(&format!("`{}` is already bytecode; `mdlc disasm` shows it", source.name));
         return exit::USAGE;
     }
-    let Some(verified) = source.verified() else { return exit::ERRORS };
+    let verified = match super::check_params(&[source]).and_then(|()| source.verified()) {
+        Ok(v) => v,
+        Err(code) => return code,
+    };
     let out = match output {
         Some(o) => o.to_string(),
         None if source.name == "-" => {

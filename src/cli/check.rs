@@ -35,6 +35,9 @@ pub fn run(args: Args) -> i32 {
     let color = stderr_color(args.color);
     let render = RenderOptions { color, ..RenderOptions::default() };
     let (mut errors, mut warnings, mut unreadable) = (0usize, 0usize, 0usize);
+    // Which `--param`s name a parameter of some file, and whether every file could say.
+    let mut named = vec![false; args.options.params.len()];
+    let mut all_lowered = true;
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     for name in &args.files {
@@ -48,6 +51,14 @@ pub fn run(args: Args) -> i32 {
         };
         let shown = if name == "-" { "<stdin>" } else { name.as_str() };
         let checked = driver::check(&bytes, &args.robot, &args.options);
+        match &checked.motion {
+            Some(m) => {
+                for (n, given) in named.iter_mut().zip(&args.options.params) {
+                    *n |= m.params.iter().any(|p| mdlc::lower::same_param(&p.name, &given.name));
+                }
+            }
+            None => all_lowered = false,
+        }
         errors += checked.diags.iter().filter(|d| d.severity == Severity::Error).count();
         warnings += checked.diags.iter().filter(|d| d.severity == Severity::Warning).count();
         let written = match args.format {
@@ -65,6 +76,12 @@ pub fn run(args: Args) -> i32 {
     }
     if args.format == Format::Human {
         let _ = writeln!(std::io::stderr(), "{}", summary(args.files.len() - unreadable, unreadable, errors, warnings));
+    }
+    let typos: Vec<&str> =
+        named.iter().zip(&args.options.params).filter(|(n, _)| !**n).map(|(_, g)| g.name.as_str()).collect();
+    if all_lowered && unreadable == 0 && !typos.is_empty() {
+        let _ = writeln!(std::io::stderr(), "error: --param {}: no file checked has such a parameter", typos.join(", --param "));
+        return exit::USAGE;
     }
     if unreadable > 0 {
         exit::USAGE

@@ -79,48 +79,80 @@ impl Source {
         String::from_utf8_lossy(&self.bytes).into_owned()
     }
 
-    /// Checks and compiles the source; prints its diagnostics (warnings too) and returns `None`
-    /// if it has errors.
-    pub fn compile(&self) -> Option<mdlc::bc::Program> {
+    /// Checks and compiles the source; prints its diagnostics (warnings too). The error is the
+    /// exit status ([`exit::ERRORS`]: the source has errors).
+    pub fn compile(&self) -> Result<mdlc::bc::Program, i32> {
         let checked = mdlc::driver::check(&self.bytes, &self.robot, &self.options);
         let render = mdlc::diag::RenderOptions { color: check::stderr_color(check::Color::Auto), ..Default::default() };
         let shown = if self.name == "-" { "<stdin>" } else { self.name.as_str() };
         let text = mdlc::diag::render_human(shown, &checked.src, &checked.diags, render);
         let _ = std::io::Write::write_all(&mut std::io::stderr(), text.as_bytes());
-        let motion = checked.motion.filter(|_| !checked.diags.iter().any(|d| d.is_error()))?;
-        match mdlc::bc::compile::compile(&motion, &self.robot) {
-            Ok(p) => Some(p),
-            Err(e) => {
-                report(&format!("cannot compile `{shown}`: {e} (this is a bug in mdlc; please report it)"));
-                None
-            }
-        }
+        let motion = checked.motion.filter(|_| !checked.diags.iter().any(|d| d.is_error())).ok_or(exit::ERRORS)?;
+        mdlc::bc::compile::compile(&motion, &self.robot).map_err(|e| {
+            report(&format!("cannot compile `{shown}`: {e} (this is a bug in mdlc; please report it)"));
+            exit::ERRORS
+        })
     }
 
-    /// Loads and verifies a `.mdlb` file.
-    pub fn load(&self) -> Option<mdlc::bc::Verified> {
-        match mdlc::bc::load::load(&self.bytes) {
-            Ok(v) => Some(v),
-            Err(e) => {
-                report(&format!("`{}` is not a valid bytecode file: {e}", self.name));
-                None
-            }
+    /// Loads and verifies a `.mdlb` file. The error is the exit status.
+    pub fn load(&self) -> Result<mdlc::bc::Verified, i32> {
+        if let Some(given) = self.options.params.first() {
+            report(&format!("--param {}: `{}` is compiled, with its parameters fixed; give --param to `mdlc build`", given.name, self.name));
+            return Err(exit::USAGE);
         }
+        mdlc::bc::load::load(&self.bytes).map_err(|e| {
+            report(&format!("`{}` is not a valid bytecode file: {e}", self.name));
+            exit::ERRORS
+        })
     }
 
-    /// A verified program from either kind of file.
-    pub fn verified(&self) -> Option<mdlc::bc::Verified> {
+    /// The parameters the source declares or uses (`$depth`, `p3`), if it lowers.
+    fn parameters(&self) -> Option<Vec<String>> {
+        let checked = mdlc::driver::check(&self.bytes, &self.robot, &self.options);
+        Some(checked.motion?.params.into_iter().map(|p| p.name).collect())
+    }
+
+    /// A verified program from either kind of file. The error is the exit status.
+    pub fn verified(&self) -> Result<mdlc::bc::Verified, i32> {
         if self.is_bytecode() {
             return self.load();
         }
-        match mdlc::bc::load::verify(self.compile()?) {
-            Ok(v) => Some(v),
-            Err(e) => {
-                report(&format!("the compiled program does not verify: {e} (this is a bug in mdlc; please report it)"));
-                None
-            }
+        mdlc::bc::load::verify(self.compile()?).map_err(|e| {
+            report(&format!("the compiled program does not verify: {e} (this is a bug in mdlc; please report it)"));
+            exit::ERRORS
+        })
+    }
+}
+
+/// A `--param` that names no parameter of `sources` (the behavior and its preparation) is a
+/// typo that would run the defaults: an error with the exit status. Sources that do not lower
+/// say so themselves when compiled.
+pub fn check_params(sources: &[&Source]) -> Result<(), i32> {
+    let Some(first) = sources.first() else { return Ok(()) };
+    if first.options.params.is_empty() || sources.iter().any(|s| s.is_bytecode()) {
+        // A compiled file refuses `--param` itself when it is loaded.
+        return Ok(());
+    }
+    let mut has = Vec::new();
+    for s in sources {
+        match s.parameters() {
+            Some(names) => has.extend(names),
+            None => return Ok(()),
         }
     }
+    for given in &first.options.params {
+        if !has.iter().any(|p| mdlc::lower::same_param(p, &given.name)) {
+            let shown: Vec<String> = has.iter().map(|p| mdlc::lower::shown_param(p)).collect();
+            let shown = if shown.is_empty() { "none".to_string() } else { shown.join(", ") };
+            let whose = match sources {
+                [one] => format!("`{}` has no such parameter", one.name),
+                _ => format!("neither `{}` nor its --prep `{}` has such a parameter", first.name, sources[1].name),
+            };
+            report(&format!("--param {}: {whose} (parameters: {shown})", given.name));
+            return Err(exit::USAGE);
+        }
+    }
+    Ok(())
 }
 
 /// An error line on standard error (a closed stream is not worth a panic).

@@ -26,11 +26,17 @@ const GAIT_DEFAULT_DURATION: f64 = 10.0;
 
 pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
     let robot = &source.robot;
-    let Some(main) = source.verified() else { return exit::ERRORS };
-    let prep = match prep.map(Source::verified) {
-        Some(None) => return exit::ERRORS,
-        Some(Some(p)) => Some(p),
-        None => None,
+    let sources: Vec<&Source> = std::iter::once(source).chain(prep).collect();
+    if let Err(code) = super::check_params(&sources) {
+        return code;
+    }
+    let main = match source.verified() {
+        Ok(v) => v,
+        Err(code) => return code,
+    };
+    let prep = match prep.map(Source::verified).transpose() {
+        Ok(p) => p,
+        Err(code) => return code,
     };
     if main.program().robot != robot.name {
         report(&format!("`{}` was built for robot `{}`, not `{}`", source.name, main.program().robot, robot.name));

@@ -18,7 +18,10 @@ const UNTIL_FINISHED_LIMIT: f64 = 10.0;
 const MAX_PANELS: usize = 12;
 
 pub fn run(source: &Source, args: &Args) -> i32 {
-    let Some(verified) = source.verified() else { return exit::ERRORS };
+    let verified = match super::check_params(&[source]).and_then(|()| source.verified()) {
+        Ok(v) => v,
+        Err(code) => return code,
+    };
     let program = verified.program();
     let names: Vec<String> = program.joints.iter().map(|j| j.name.clone()).collect();
     let limits = program.joints.iter().map(|j| (j.min, j.max, j.max_speed)).collect();

@@ -258,6 +258,20 @@ impl<'a> Lower<'a> {
     }
 }
 
+/// Whether two spellings name the same parameter (`3`, `p3`; `A1`, `$A1`).
+pub fn same_param(a: &str, b: &str) -> bool {
+    param_key(a) == param_key(b)
+}
+
+/// A parameter as a file writes it: `p3`, `$depth`.
+pub fn shown_param(name: &str) -> String {
+    let key = param_key(name);
+    match key.strip_prefix('p').filter(|i| !i.is_empty() && i.bytes().all(|b| b.is_ascii_digit())) {
+        Some(_) => key,
+        None => format!("${key}"),
+    }
+}
+
 /// Positional parameters may be given as `3`, `p3`; named ones as `A1` or `$A1`.
 fn param_key(name: &str) -> String {
     let name = name.strip_prefix('$').unwrap_or(name);
