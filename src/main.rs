@@ -176,7 +176,7 @@ struct Reading {
     #[arg(long, value_enum)]
     dialect: Option<DialectArg>,
     /// Give a parameter a value: `NAME=VALUE` for `$NAME`, `3=VALUE` or `p3=VALUE` for `p3`. A
-    /// name the behavior does not have is an error.
+    /// name the behavior does not have, or a value outside its declared range, is an error.
     #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_param)]
     params: Vec<Given>,
 }

@@ -35,8 +35,8 @@ pub fn run(args: Args) -> i32 {
     let color = stderr_color(args.color);
     let render = RenderOptions { color, ..RenderOptions::default() };
     let (mut errors, mut warnings, mut unreadable) = (0usize, 0usize, 0usize);
-    // Which `--param`s name a parameter of some file, and whether every file could say.
-    let mut named = vec![false; args.options.params.len()];
+    // The parameters of every file, and whether every file could say.
+    let mut params = Vec::new();
     let mut all_lowered = true;
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
@@ -52,11 +52,7 @@ pub fn run(args: Args) -> i32 {
         let shown = if name == "-" { "<stdin>" } else { name.as_str() };
         let checked = driver::check(&bytes, &args.robot, &args.options);
         match &checked.motion {
-            Some(m) => {
-                for (n, given) in named.iter_mut().zip(&args.options.params) {
-                    *n |= m.params.iter().any(|p| mdlc::lower::same_param(&p.name, &given.name));
-                }
-            }
+            Some(m) => params.extend(m.params.iter().cloned()),
             None => all_lowered = false,
         }
         errors += checked.diags.iter().filter(|d| d.severity == Severity::Error).count();
@@ -77,11 +73,12 @@ pub fn run(args: Args) -> i32 {
     if args.format == Format::Human {
         let _ = writeln!(std::io::stderr(), "{}", summary(args.files.len() - unreadable, unreadable, errors, warnings));
     }
-    let typos: Vec<&str> =
-        named.iter().zip(&args.options.params).filter(|(n, _)| !**n).map(|(_, g)| g.name.as_str()).collect();
-    if all_lowered && unreadable == 0 && !typos.is_empty() {
-        let _ = writeln!(std::io::stderr(), "error: --param {}: no file checked has such a parameter", typos.join(", --param "));
-        return exit::USAGE;
+    // A `--param` must fit some file checked (a file with errors may not say what it has).
+    if all_lowered && unreadable == 0 {
+        if let Some(e) = args.options.params.iter().find_map(|g| mdlc::lower::check_given(g, &params).err()) {
+            let _ = writeln!(std::io::stderr(), "error: {e}");
+            return exit::USAGE;
+        }
     }
     if unreadable > 0 {
         exit::USAGE

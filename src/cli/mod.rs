@@ -107,9 +107,9 @@ impl Source {
     }
 
     /// The parameters the source declares or uses (`$depth`, `p3`), if it lowers.
-    fn parameters(&self) -> Option<Vec<String>> {
+    fn parameters(&self) -> Option<Vec<mdlc::ir::Param>> {
         let checked = mdlc::driver::check(&self.bytes, &self.robot, &self.options);
-        Some(checked.motion?.params.into_iter().map(|p| p.name).collect())
+        Some(checked.motion?.params)
     }
 
     /// A verified program from either kind of file. The error is the exit status.
@@ -125,8 +125,9 @@ impl Source {
 }
 
 /// A `--param` that names no parameter of `sources` (the behavior and its preparation) is a
-/// typo that would run the defaults: an error with the exit status. Sources that do not lower
-/// say so themselves when compiled.
+/// typo that would run the defaults, and one outside its declared range breaks what the file's
+/// checks assumed: an error with the exit status. Sources that do not lower say so themselves
+/// when compiled.
 pub fn check_params(sources: &[&Source]) -> Result<(), i32> {
     let Some(first) = sources.first() else { return Ok(()) };
     if first.options.params.is_empty() || sources.iter().any(|s| s.is_bytecode()) {
@@ -141,14 +142,12 @@ pub fn check_params(sources: &[&Source]) -> Result<(), i32> {
         }
     }
     for given in &first.options.params {
-        if !has.iter().any(|p| mdlc::lower::same_param(p, &given.name)) {
-            let shown: Vec<String> = has.iter().map(|p| mdlc::lower::shown_param(p)).collect();
-            let shown = if shown.is_empty() { "none".to_string() } else { shown.join(", ") };
+        if let Err(e) = mdlc::lower::check_given(given, &has) {
             let whose = match sources {
-                [one] => format!("`{}` has no such parameter", one.name),
-                _ => format!("neither `{}` nor its --prep `{}` has such a parameter", first.name, sources[1].name),
+                [one] => format!("`{}`", one.name),
+                _ => format!("`{}` and its --prep `{}`", first.name, sources[1].name),
             };
-            report(&format!("--param {}: {whose} (parameters: {shown})", given.name));
+            report(&format!("{e} ({whose})"));
             return Err(exit::USAGE);
         }
     }

@@ -258,13 +258,28 @@ impl<'a> Lower<'a> {
     }
 }
 
-/// Whether two spellings name the same parameter (`3`, `p3`; `A1`, `$A1`).
-pub fn same_param(a: &str, b: &str) -> bool {
-    param_key(a) == param_key(b)
+/// Whether `--param` `given` fits the parameters of the files it is given to: it names one, and
+/// its value lies in that one's declared range. The error says why not.
+pub fn check_given(given: &Given, params: &[ir::Param]) -> Result<(), String> {
+    let key = param_key(&given.name);
+    let Some(p) = params.iter().find(|p| param_key(&p.name) == key) else {
+        let names: Vec<String> = params.iter().map(|p| shown_param(&p.name)).collect();
+        let names = if names.is_empty() { "none".to_string() } else { names.join(", ") };
+        return Err(format!("--param {}: no such parameter (parameters: {names})", given.name));
+    };
+    match p.range {
+        Some((lo, hi)) if !(lo..=hi).contains(&given.value) => Err(format!(
+            "--param {}={}: outside the range {lo} to {hi} declared for `{}`",
+            given.name,
+            given.value,
+            shown_param(&p.name)
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// A parameter as a file writes it: `p3`, `$depth`.
-pub fn shown_param(name: &str) -> String {
+fn shown_param(name: &str) -> String {
     let key = param_key(name);
     match key.strip_prefix('p').filter(|i| !i.is_empty() && i.bytes().all(|b| b.is_ascii_digit())) {
         Some(_) => key,
@@ -415,5 +430,33 @@ mod msg {
 
     pub fn not_constant(span: Span) -> Diag {
         Diag::error("mdl::lower::not_constant", "a parameter's value and range must be constants", span, "this reads a sensor, the time or a parameter")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn param(name: &str, range: Option<(f64, f64)>) -> ir::Param {
+        ir::Param { name: name.into(), value: None, range, span: Span::default(), used_at: None }
+    }
+
+    #[test]
+    fn a_given_parameter_must_name_one_and_stay_in_its_range() {
+        let params = [param("p3", None), param("depth", Some((0.0, 20.0)))];
+        let given = |name: &str, value| Given { name: name.into(), value };
+        for ok in [given("3", 1e6), given("p3", -1.0), given("depth", 0.0), given("$depth", 20.0)] {
+            assert_eq!(check_given(&ok, &params), Ok(()), "{ok:?}");
+        }
+        assert_eq!(
+            check_given(&given("dept", 1.0), &params),
+            Err("--param dept: no such parameter (parameters: p3, $depth)".to_string())
+        );
+        assert_eq!(
+            check_given(&given("depth", 20.5), &params),
+            Err("--param depth=20.5: outside the range 0 to 20 declared for `$depth`".to_string())
+        );
+        assert!(check_given(&given("p4", 1.0), &params).is_err());
+        assert_eq!(check_given(&given("x", 1.0), &[]), Err("--param x: no such parameter (parameters: none)".to_string()));
     }
 }

@@ -185,12 +185,14 @@ fn run_options_no_server_takes_are_refused_before_any_server_starts() {
 }
 
 #[test]
-fn a_param_that_names_no_parameter_is_refused_not_silently_ignored() {
-    let cases: [(&[&str], i32, &str); 6] = [
-        (&["trace", "examples/t1/squat.xml", "--robot", "t1", "--param", "dept=5"], 2, "--param dept: `examples/t1/squat.xml` has no such parameter (parameters: $depth)"),
-        (&["build", "examples/kick.xml", "--param", "3=1", "-o", "-"], 2, "has no such parameter (parameters: none)"),
-        (&["check", "examples/kick.xml", "--param", "zz=1"], 2, "--param zz: no file checked has such a parameter"),
-        (&["run", "examples/t1/stand.xml", "--prep", "examples/t1/squat.xml", "--param", "deph=1"], 2, "neither `examples/t1/stand.xml` nor its --prep `examples/t1/squat.xml` has such a parameter"),
+fn a_param_that_names_no_parameter_or_leaves_its_range_is_refused_not_silently_run() {
+    let cases: [(&[&str], i32, &str); 8] = [
+        (&["trace", "examples/t1/squat.xml", "--robot", "t1", "--param", "dept=5"], 2, "--param dept: no such parameter (parameters: $depth) (`examples/t1/squat.xml`)"),
+        (&["trace", "examples/t1/squat.xml", "--robot", "t1", "--param", "depth=50"], 2, "--param depth=50: outside the range 0 to 20 declared for `$depth`"),
+        (&["check", "examples/t1/squat.xml", "--robot", "t1", "--param", "depth=-1"], 2, "--param depth=-1: outside the range 0 to 20"),
+        (&["build", "examples/kick.xml", "--param", "3=1", "-o", "-"], 2, "--param 3: no such parameter (parameters: none)"),
+        (&["check", "examples/kick.xml", "--param", "zz=1"], 2, "--param zz: no such parameter (parameters: none)"),
+        (&["run", "examples/t1/stand.xml", "--prep", "examples/t1/squat.xml", "--param", "deph=1"], 2, "(`examples/t1/stand.xml` and its --prep `examples/t1/squat.xml`)"),
         (&["trace", "tests/golden/v1.mdlb", "--param", "x=1"], 2, "is compiled, with its parameters fixed"),
         // Given to the preparation, a parameter is no typo (and the run goes on to connect).
         (&["run", "examples/t1/stand.xml", "--prep", "examples/t1/squat.xml", "--param", "depth=1", "--server", "127.0.0.1:1"], 3, "cannot connect"),
