@@ -1123,6 +1123,25 @@ mod tests {
     }
 
     #[test]
+    fn every_recorded_server_message_takes_the_one_pass_reading() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/recordings");
+        for (robot, file, count) in [("t1", "rcssservermj_t1_squat.jsonl", 250), ("nao", "simspark_nao_bend.jsonl", 201)] {
+            let p = PerceptionParser::new(&Robot::builtin(robot).unwrap(), "Recorder");
+            let text = std::fs::read_to_string(dir.join(file)).unwrap();
+            let server: Vec<String> = text
+                .lines()
+                .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+                .filter(|v| v["dir"] == "server")
+                .map(|v| v["msg"].as_str().unwrap().to_string())
+                .collect();
+            assert_eq!(server.len(), count, "{file}");
+            for (i, msg) in server.iter().enumerate() {
+                assert!(one_pass_agrees(&p, msg.as_bytes()), "{file}, server message {i}: {msg}");
+            }
+        }
+    }
+
+    #[test]
     fn play_mode_names_round_trip() {
         for (name, mode) in PLAY_MODES {
             assert_eq!(PlayMode::from_name(name.as_bytes()), mode);
