@@ -17,3 +17,5 @@ pub mod net;
 pub mod offline;
 pub mod plot;
 pub mod server;
+#[cfg(test)]
+mod test_rng;

@@ -236,6 +236,7 @@ pub fn range(e: &Expr, r: &Ranges) -> Interval {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Rng;
 
     fn i(lo: f64, hi: f64) -> Interval {
         Interval::new(lo, hi)
@@ -282,26 +283,6 @@ mod tests {
         assert!(!Interval::new(f64::NAN, 1.0).lo.is_nan());
     }
 
-    /// A tiny deterministic generator (xorshift64*).
-    struct Rng(u64);
-
-    impl Rng {
-        fn next(&mut self) -> u64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-        }
-
-        fn below(&mut self, n: u64) -> u64 {
-            self.next() % n
-        }
-
-        fn unit(&mut self) -> f64 {
-            (self.next() >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
-
     fn random_expr(rng: &mut Rng, depth: u32) -> Expr {
         let s = crate::span::Span::default();
         let leaf = depth == 0 || rng.below(4) == 0;
@@ -317,11 +298,11 @@ mod tests {
             match rng.below(4) {
                 0 => ExprKind::Neg(sub(rng)),
                 1 => {
-                    let op = [BinOp::Add, BinOp::Sub, BinOp::Mul, BinOp::Div, BinOp::Pow][rng.below(5) as usize];
+                    let op = [BinOp::Add, BinOp::Sub, BinOp::Mul, BinOp::Div, BinOp::Pow][rng.below(5)];
                     ExprKind::Binary(op, sub(rng), sub(rng))
                 }
                 _ => {
-                    let f = Func::ALL[rng.below(Func::ALL.len() as u64) as usize];
+                    let f = Func::ALL[rng.below(Func::ALL.len())];
                     ExprKind::Call(f, (0..f.arity()).map(|_| random_expr(rng, depth - 1)).collect())
                 }
             }

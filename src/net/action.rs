@@ -611,6 +611,7 @@ fn push_uint(buf: &mut Vec<u8>, n: u32) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Rng;
 
     fn text(v: f64, d: usize, trim: bool) -> Result<String, NumberError> {
         let mut out = Vec::new();
@@ -638,11 +639,9 @@ mod tests {
 
     #[test]
     fn written_numbers_read_back_within_half_a_unit_of_the_last_digit() {
-        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
         for _ in 0..20_000 {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
+            let x = rng.next();
             let v = (x as f64 / u64::MAX as f64 - 0.5) * 2.0 * 10f64.powi((x % 9) as i32);
             for d in 0..=6 {
                 let s = text(v, d, x % 2 == 0).unwrap();
@@ -666,12 +665,10 @@ mod tests {
             let len = f(&mut out, 0, v);
             out[..len].to_vec()
         };
-        let mut x: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut rng = Rng(0x2545_f491_4f6c_dd1d);
         let mut values = vec![0.0, -0.0, 0.0004, -0.0004, -0.0005, 0.0005, 9.9995, -9.9995, 99.99951, 998.9996, -998.99951];
         for _ in 0..200_000 {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
+            let x = rng.next();
             let scale = 10f64.powi((x % 4) as i32);
             values.push((x as f64 / u64::MAX as f64 - 0.5) * 2.0 * scale);
             // Values on and next to the rounding boundaries of both precisions.

@@ -151,6 +151,21 @@ impl<T> Feet<T> {
     }
 }
 
+impl<T> Feet<Option<T>> {
+    /// Stores `v` for the foot sensor `name`: `false` if that one already holds a value. Other
+    /// names are no foot sensor of the robots and are ignored.
+    fn set_once(&mut self, name: &[u8], v: T) -> bool {
+        match self.by_name(name) {
+            Some(Some(_)) => false,
+            Some(slot) => {
+                *slot = Some(v);
+                true
+            }
+            None => true,
+        }
+    }
+}
+
 /// A SimSpark foot pressure reading.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Frp {
@@ -167,6 +182,17 @@ pub struct JointReading {
     pub angle: Option<f64>,
     /// Degrees per second (rcssservermj only; SimSpark sends no joint velocity).
     pub velocity: Option<f64>,
+}
+
+impl JointReading {
+    /// Stores this message's reading: `false` if the joint already has one.
+    fn set_once(&mut self, angle: f64, velocity: Option<f64>) -> bool {
+        let first = self.angle.is_none();
+        if first {
+            *self = JointReading { angle: Some(angle), velocity };
+        }
+        first
+    }
 }
 
 /// Everything read from one message. Each field is `Some` exactly when the message carried it;
@@ -592,12 +618,7 @@ impl<'a> Exact<'a, '_> {
             self.lit(b")")?;
             Some(v)
         };
-        let j = out.joints.get_mut(id)?;
-        if j.angle.is_some() {
-            return None;
-        }
-        *j = JointReading { angle: Some(angle), velocity };
-        Some(())
+        out.joints.get_mut(id)?.set_once(angle, velocity).then_some(())
     }
 
     /// After `(GS`: sub-nodes `(<tag> <atom>)` of known tags, one space or none between them.
@@ -640,13 +661,7 @@ impl<'a> Exact<'a, '_> {
         let (name, c) = self.named::<3>(b"c")?;
         let f = self.vector::<3>(b"f")?;
         self.lit(b")")?;
-        if let Some(slot) = out.frp.by_name(name) {
-            if slot.is_some() {
-                return None;
-            }
-            *slot = Some(Frp { c, f });
-        }
-        Some(())
+        out.frp.set_once(name, Frp { c, f }).then_some(())
     }
 
     /// After `(TCH`: ` n <name> val <newtons>)`.
@@ -656,13 +671,7 @@ impl<'a> Exact<'a, '_> {
         let name = self.atom_then(b' ')?;
         self.lit(b"val ")?;
         let val = self.num(b')')?;
-        if let Some(slot) = out.touch.by_name(name) {
-            if slot.is_some() {
-                return None;
-            }
-            *slot = Some(val);
-        }
-        Some(())
+        out.touch.set_once(name, val).then_some(())
     }
 }
 
@@ -816,11 +825,9 @@ impl<'a> Reader<'a, '_> {
         let angle = angle.ok_or(err(PerceptionErrorKind::Expected("`(ax <degrees>)` in `HJ`")))?;
         match self.p.table.get(name) {
             Some(id) => {
-                let j = &mut out.joints[id];
-                if j.angle.is_some() {
+                if !out.joints[id].set_once(angle, velocity) {
                     return Err(err(PerceptionErrorKind::Duplicate("this joint's `HJ`")));
                 }
-                *j = JointReading { angle: Some(angle), velocity };
             }
             None => out.unknown_joints = out.unknown_joints.saturating_add(1),
         }
@@ -911,11 +918,8 @@ impl<'a> Reader<'a, '_> {
         let name = name.ok_or(err("`(n <foot>)` in `FRP`"))?;
         let c = c.ok_or(err("`(c x y z)` in `FRP`"))?;
         let f = f.ok_or(err("`(f x y z)` in `FRP`"))?;
-        if let Some(slot) = out.frp.by_name(name) {
-            if slot.is_some() {
-                return Err(PerceptionError { offset: start, kind: PerceptionErrorKind::Duplicate("this foot's `FRP`") });
-            }
-            *slot = Some(Frp { c, f });
+        if !out.frp.set_once(name, Frp { c, f }) {
+            return Err(PerceptionError { offset: start, kind: PerceptionErrorKind::Duplicate("this foot's `FRP`") });
         }
         Ok(())
     }
@@ -937,11 +941,8 @@ impl<'a> Reader<'a, '_> {
         let err = |what| PerceptionError { offset: start, kind: PerceptionErrorKind::Expected(what) };
         let name = name.ok_or(err("`n <name>` in `TCH`"))?;
         let val = val.ok_or(err("`val <newtons>` in `TCH`"))?;
-        if let Some(slot) = out.touch.by_name(name) {
-            if slot.is_some() {
-                return Err(PerceptionError { offset: start, kind: PerceptionErrorKind::Duplicate("this touch sensor's `TCH`") });
-            }
-            *slot = Some(val);
+        if !out.touch.set_once(name, val) {
+            return Err(PerceptionError { offset: start, kind: PerceptionErrorKind::Duplicate("this touch sensor's `TCH`") });
         }
         Ok(())
     }

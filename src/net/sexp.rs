@@ -476,6 +476,7 @@ pub fn integer(atom: &[u8]) -> Option<u32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Rng;
 
     fn tokens(src: &[u8]) -> Result<Vec<String>, SexpError> {
         let mut s = Scanner::new(src);
@@ -685,11 +686,9 @@ mod tests {
     #[test]
     fn skipping_a_list_agrees_with_scanning_it() {
         let alphabet = [b'(', b')', b' ', b'a', b'1', 0u8, b'\n', 0x7f, 0xc3];
-        let mut x: u64 = 0x1234_5678_9abc_def1;
+        let mut rng = Rng(0x1234_5678_9abc_def1);
         for _ in 0..20_000 {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
+            let x = rng.next();
             let len = (x % 48) as usize;
             let mut src = b"(s ".to_vec();
             let mut y = x;

@@ -431,6 +431,7 @@ fn unclosed(src: &str) -> Option<(Range<usize>, char)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Rng;
     use crate::span::Span;
 
     fn parsed(src: &str) -> Expr {
@@ -739,22 +740,6 @@ mod tests {
         assert_eq!(print(&pow), "(-2)^-2");
     }
 
-    /// xorshift64: a deterministic source of pseudo-random trees.
-    struct Rng(u64);
-
-    impl Rng {
-        fn next(&mut self) -> u64 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            self.0
-        }
-
-        fn below(&mut self, n: u64) -> u64 {
-            self.next() % n
-        }
-    }
-
     fn random_tree(rng: &mut Rng, depth: u32) -> Expr {
         let b = |rng: &mut Rng| Box::new(random_tree(rng, depth - 1));
         let kind = if depth == 0 || rng.below(4) == 0 {
@@ -763,9 +748,9 @@ mod tests {
                     let bits = f64::from_bits(rng.next()).abs();
                     ExprKind::Number(if bits.is_finite() { bits } else { 1.0 })
                 }
-                1 => ExprKind::Number([0.0, 1.0, 0.5, 2.5e4, 1e-3, 1e21, 360.0][rng.below(7) as usize]),
+                1 => ExprKind::Number([0.0, 1.0, 0.5, 2.5e4, 1e-3, 1e21, 360.0][rng.below(7)]),
                 2 => ExprKind::Pi,
-                3 => ExprKind::Var(["t", "gyro.x", "joint.LKnee", "_a1"][rng.below(4) as usize].into()),
+                3 => ExprKind::Var(["t", "gyro.x", "joint.LKnee", "_a1"][rng.below(4)].into()),
                 4 => ExprKind::PosParam(rng.below(20) as u32),
                 _ => ExprKind::NamedParam("A1".into()),
             }
@@ -778,7 +763,7 @@ mod tests {
                     ExprKind::Call { name: "f".into(), name_span: Span::default(), args }
                 }
                 _ => {
-                    let op = [BinOp::Add, BinOp::Sub, BinOp::Mul, BinOp::Div, BinOp::Pow][rng.below(5) as usize];
+                    let op = [BinOp::Add, BinOp::Sub, BinOp::Mul, BinOp::Div, BinOp::Pow][rng.below(5)];
                     ExprKind::Binary(op, b(rng), b(rng))
                 }
             }

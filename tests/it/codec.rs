@@ -3,7 +3,7 @@
 //! actions re-encoded from the recorded agent messages read back to the same numbers, frames
 //! round-trip through a dribbling reader, and damaged messages give errors, never panics.
 
-use super::support::shared;
+use super::support::{shared, Rng};
 use mdlc::net::action::{ActionEncoder, Beam, PdTarget};
 use mdlc::net::frame::{FrameError, FrameReader, FrameWriter};
 use mdlc::net::perception::{Frp, Perception, PerceptionErrorKind, PerceptionParser, PlayMode, Side};
@@ -371,13 +371,6 @@ fn recordings_round_trip_through_frames_read_in_dribbles() {
 
 // ---- damaged messages ----
 
-fn xorshift(x: &mut u64) -> u64 {
-    *x ^= *x << 13;
-    *x ^= *x >> 7;
-    *x ^= *x << 17;
-    *x
-}
-
 /// Every present value of `part` equals the same field of `full` (a truncated message read up to
 /// a part boundary holds a prefix of the parts).
 fn is_subset(part: &Perception, full: &Perception) -> bool {
@@ -468,7 +461,7 @@ fn a_bad_number_anywhere_in_a_known_part_is_an_error_at_its_offset() {
 
 #[test]
 fn random_damage_to_real_messages_never_panics_nor_leaks_non_finite_values() {
-    let mut x = 0x2545_f491_4f6c_dd1du64;
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
     let damage: &[&[u8]] = &[b"(", b")", b" ", b"x", b"\0", b"-", b".", b"9", b"e", b"\xff", b"nan", b"(HJ", b"(n q_hj1)", b"1e999"];
     for (robot, rec) in [("t1", t1_squat()), ("nao", nao_bend())] {
         let robot = Robot::builtin(robot).unwrap();
@@ -477,19 +470,19 @@ fn random_damage_to_real_messages_never_panics_nor_leaks_non_finite_values() {
         let (mut ok, mut err) = (0, 0);
         for round in 0..4000 {
             let mut msg = rec.server[round % rec.server.len()].as_bytes().to_vec();
-            for _ in 0..1 + xorshift(&mut x) % 3 {
-                let at = (xorshift(&mut x) as usize) % (msg.len() + 1);
-                match xorshift(&mut x) % 4 {
+            for _ in 0..1 + rng.next() % 3 {
+                let at = (rng.next() as usize) % (msg.len() + 1);
+                match rng.next() % 4 {
                     0 => {
-                        let d = damage[(xorshift(&mut x) as usize) % damage.len()];
+                        let d = damage[(rng.next() as usize) % damage.len()];
                         msg.splice(at..at, d.iter().copied());
                     }
                     1 if at < msg.len() => {
                         msg.remove(at);
                     }
-                    2 if at < msg.len() => msg[at] = xorshift(&mut x) as u8,
+                    2 if at < msg.len() => msg[at] = rng.next() as u8,
                     _ => {
-                        let len = (xorshift(&mut x) as usize) % 40;
+                        let len = (rng.next() as usize) % 40;
                         let end = (at + len).min(msg.len());
                         let copy = msg[at..end].to_vec();
                         msg.splice(at..at, copy);

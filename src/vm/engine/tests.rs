@@ -3,6 +3,7 @@
 use super::*;
 use crate::bc::op::{Func1, Func2, Reg};
 use crate::bc::program::Phase;
+use crate::test_rng::Rng;
 use std::f64::consts::PI;
 
 const MAX_SPEED: f64 = 351.77;
@@ -562,21 +563,7 @@ fn functions_and_arithmetic_follow_the_ir_meaning() {
     assert!((c.joints[1].target - 5.4).abs() < 1e-12, "{}", c.joints[1].target);
 }
 
-/// xorshift64*: deterministic pseudo-random numbers.
-struct Rng(u64);
-
 impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-
     /// A value that is often awkward: NaN, ±inf, huge, tiny, zero, or ordinary.
     fn value(&mut self) -> f64 {
         match self.below(10) {
