@@ -35,17 +35,7 @@ pub fn start_for(protocol: Protocol) -> crate::vm::Start {
     }
 }
 
-/// How joint commands reach rcssservermj (SimSpark takes velocities only).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Control {
-    /// The target angle and its analytic velocity, tracked by the server's PD loop at 200 Hz
-    /// with the robot file's per-joint gains.
-    Position,
-    /// The thesis's PID output ω (eq. 5.8) as the target velocity with `kp = 0`; the server's
-    /// velocity gain is the joint's `pd.kp` over the agent's default Kp, so that the loop is as
-    /// stiff as position control.
-    Velocity,
-}
+pub use crate::robot::Control;
 
 #[derive(Clone, Debug)]
 pub struct Options {
@@ -53,7 +43,8 @@ pub struct Options {
     pub unum: u32,
     /// Sent with the first action (the servers take it only before kick-off).
     pub beam: Option<Beam>,
-    pub control: Control,
+    /// `None`: the robot's server says (`control` in the robot file).
+    pub control: Option<Control>,
     /// Stop after this much behavior time (s), holding the final pose after the behavior
     /// ended; `None`: stop when the behavior ends.
     pub duration: Option<f64>,
@@ -62,10 +53,15 @@ pub struct Options {
 }
 
 impl Options {
+    /// How joints are driven on `robot`'s server: as asked, or as its robot file says.
+    pub fn control(&self, robot: &Robot) -> Control {
+        self.control.unwrap_or(robot.server.control)
+    }
+
     /// What [`run`] would refuse to send, found without a server: a team name, uniform number or
     /// beam that `robot`'s server cannot take.
     pub fn check(&self, robot: &Robot) -> Result<(), String> {
-        fit_for_control(robot, self.control)?;
+        fit_for_control(robot, self.control(robot))?;
         let mut encoder = ActionEncoder::new(robot).map_err(|e| format!("robot `{}`: {e}", robot.name))?;
         encoder.init(&self.team, self.unum).map_err(|e| e.to_string())?;
         if let Some(beam) = self.beam {
@@ -84,7 +80,7 @@ impl Options {
 /// gains (position control sends kp and kd, velocity control kd = kp over the agent's `[gains]`
 /// kp). SimSpark takes velocities from the agent's PID only, whose `[gains]` every robot has.
 pub fn fit_for_control(robot: &Robot, control: Control) -> Result<(), String> {
-    if robot.server.protocol != Protocol::Rcssmj {
+    if robot.server.protocol != Protocol::Rcssmj || (control == Control::Velocity && robot.server.velocity_gain.is_some()) {
         return Ok(());
     }
     let Some(j) = robot.joints.iter().find(|j| j.pd.is_none()) else { return Ok(()) };
@@ -110,7 +106,7 @@ impl Default for Options {
             team: "mdlc".into(),
             unum: 1,
             beam: None,
-            control: Control::Position,
+            control: None,
             duration: None,
             timeout: Duration::from_secs(10),
         }
@@ -177,6 +173,9 @@ pub struct Summary {
     /// Torso average oscillation, deg/s (eq. B.2).
     pub oscillation: Option<f64>,
     pub fell: Option<(f64, Fall)>,
+    /// The fall was judged from the accelerometer, without ground truth: its time is an
+    /// estimate ([`FallDetector::estimated`]).
+    pub fall_estimated: bool,
     /// Torso height range (m) where the server gives it.
     pub height: Option<(f64, f64)>,
     /// (error °, joint id, time s) of the worst tracking error of an active joint, from
@@ -296,14 +295,22 @@ pub fn run(
     // server applies kd·(ω − dq) with the agent's ω = Kp·e (eq. 5.8), so kd = kp / Kp gives the
     // loop the stiffness of position control (kd·Kp = kp) with the robot's default Kp.
     let agent_kp = robot.default_gains.kp;
-    fit_for_control(robot, opts.control).map_err(RunError::Setup)?;
-    // On rcssservermj every joint has its gains (just checked); SimSpark needs none.
+    let chosen = opts.control(robot);
+    fit_for_control(robot, chosen).map_err(RunError::Setup)?;
+    // On rcssservermj every joint has what the control needs (just checked); SimSpark needs none.
     let pd: Vec<(f64, f64, f64)> = match protocol {
         Protocol::Rcssmj => robot
             .joints
             .iter()
-            .filter_map(|j| j.pd)
-            .map(|g| (g.kp, g.kd, if agent_kp > 0.0 { g.kp / agent_kp } else { g.kd }))
+            .map(|j| {
+                let (kp, kd) = j.pd.map_or((0.0, 0.0), |g| (g.kp, g.kd));
+                let kv = match robot.server.velocity_gain {
+                    Some(g) => g,
+                    None if agent_kp > 0.0 => kp / agent_kp,
+                    None => kd,
+                };
+                (kp, kd, kv)
+            })
             .collect(),
         Protocol::Simspark => Vec::new(),
     };
@@ -395,7 +402,7 @@ pub fn run(
         // --control says for PID behaviors (docs/servers.md).
         let control = match engine.control() {
             crate::bc::Control::FcpStep => Control::Velocity,
-            crate::bc::Control::Pid => opts.control,
+            crate::bc::Control::Pid => chosen,
         };
         let commands = engine.commands();
         let action = match protocol {
@@ -469,6 +476,7 @@ pub fn run(
     summary.velocity = velocity.value();
     summary.oscillation = oscillation.value();
     summary.fell = falls.fell();
+    summary.fall_estimated = falls.estimated();
     summary.tracking = tracking.worst();
     summary.tracking_rms = tracking.rms();
     if summary.cycles > 0 {
@@ -477,23 +485,34 @@ pub fn run(
     Ok(summary)
 }
 
-/// Tells cycles the server stepped without us from the quantisation of its time stamps.
+/// Tells cycles the server stepped without us from the quantisation and drift of its time
+/// stamps.
 ///
 /// Stamps have 0.01 s steps, a cycle is 2 of them. The residual r = stamp − first stamp −
-/// 2 · cycles counted (in 0.01 s) of an on-time perception is constant where the true time's
-/// fraction of 0.01 s is not near 0, and otherwise, as the server's clock drifts across a step,
-/// takes two neighbouring values {m − 1, m}; n missed cycles add 2n. So r above the highest
-/// on-time residual by 2 or more is a miss, by 1 a miss once both on-time values were seen
-/// (before that it is the upper one showing up: on time), and anything lower is on time.
+/// 2 · cycles counted (in 0.01 s) of an on-time perception stays within two neighbouring values
+/// {lo, lo + 1}: rcssservermj truncates, so where the true time's fraction of 0.01 s is near 0
+/// its stamps alternate between the two. And the window moves: SimSpark's clock gains 0.01 s
+/// about every 512 cycles (measured), so r steps up by 1 for good. n missed cycles add 2n.
+///
+/// So r two or more above the window is a miss, and one above it moves the window up (a drift,
+/// never a miss). One case is ambiguous at first: from the window's lower value, a miss lands
+/// one above the window too. It shows later, when r climbs one more soon after (within
+/// [`StampClock::DRIFT_CYCLES`]): no clock drifts that fast, so the first step was a miss, which
+/// is counted then.
 #[derive(Clone, Copy, Debug, Default)]
 struct StampClock {
-    /// The first stamp (0.01 s units) and the range of on-time residuals.
+    /// The first stamp (0.01 s units) and the window of on-time residuals.
     first: Option<i64>,
     lo: i64,
     hi: i64,
+    /// When the window last moved up (cycles counted then), and where it was before.
+    moved: Option<(u64, i64)>,
 }
 
 impl StampClock {
+    /// Fewer cycles than this between two upward steps of the residual cannot both be drift.
+    const DRIFT_CYCLES: u64 = 128;
+
     fn started(&self) -> bool {
         self.first.is_some()
     }
@@ -511,15 +530,40 @@ impl StampClock {
         };
         let r = c - first - 2 * counted as i64;
         let ahead = r - self.hi;
-        let missed = if ahead >= 2 || (ahead == 1 && self.hi > self.lo) { (ahead + 1) / 2 } else { 0 };
-        let r = r - 2 * missed;
-        // Widen the on-time range only to two neighbouring values.
-        if r > self.hi && r - self.lo <= 1 {
+        if ahead >= 2 {
+            // Whole cycles missed; an odd remainder is one step up, handled as below.
+            let missed = ahead / 2;
+            self.step(r - 2 * missed, counted);
+            return missed as u64;
+        }
+        if ahead == 1 {
+            if let Some((_, lo)) = self.moved.filter(|&(at, _)| counted - at < Self::DRIFT_CYCLES) {
+                // The window moved up a moment ago and would move again: that first step was a
+                // cycle missed from the window's lower value, counted now.
+                self.moved = None;
+                self.lo = lo;
+                self.hi = lo + 1;
+                return 1;
+            }
+        }
+        self.step(r, counted);
+        0
+    }
+
+    /// Takes an on-time residual `r` into the window, widening it to two values or moving it.
+    fn step(&mut self, r: i64, counted: u64) {
+        if r > self.hi {
+            if self.hi > self.lo {
+                self.moved = Some((counted, self.lo));
+                self.lo = self.hi;
+            }
             self.hi = r;
-        } else if r < self.lo && self.hi - r <= 1 {
+        } else if r < self.lo {
+            if self.hi > self.lo {
+                self.hi = self.lo;
+            }
             self.lo = r;
         }
-        missed as u64
     }
 }
 
@@ -579,9 +623,33 @@ mod tests {
     fn missed_cycles_are_counted_whatever_the_truncation() {
         // 2 cycles missed before the fourth perception, one before the sixth.
         assert_eq!(misses(&[0, 2, 4, 10, 12, 16]), [0, 0, 0, 2, 0, 1]);
-        // Both on-time residuals seen (0 and 1): one step above them is a miss.
-        assert_eq!(misses(&[0, 3, 4, 8]), [0, 0, 0, 1]);
+        // Both on-time residuals seen (0 and 1), then a miss from the lower one: one step above
+        // the window, like a drift, until the residual climbs again two cycles later.
+        assert_eq!(misses(&[0, 3, 4, 8, 10, 13]), [0, 0, 0, 0, 0, 1]);
         // SimSpark's exact stamps.
         assert_eq!(misses(&[0, 2, 4, 6, 10]), [0, 0, 0, 0, 1]);
+    }
+
+    /// SimSpark's stamps, 0.02 s a cycle, gaining 0.01 s every `every` cycles, with cycles
+    /// missed before the perceptions at `missed` (indices into the perceptions).
+    fn drifting(n: usize, every: usize, missed: &[usize]) -> Vec<i64> {
+        let mut cycle = 0;
+        (0..n)
+            .map(|i| {
+                cycle += 1 + usize::from(missed.contains(&i));
+                (2 * cycle + cycle / every) as i64
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_clock_that_drifts_is_not_a_missed_cycle() {
+        // Drifting twice and more (0.01 s at cycles 512, 1024, 1536): nothing missed.
+        assert_eq!(misses(&drifting(2000, 512, &[])), vec![0; 2000]);
+        // Missed cycles between and right after the drift steps are still counted, once each.
+        let stamps = drifting(2000, 512, &[300, 513, 1030, 1600]);
+        let found: Vec<usize> = misses(&stamps).iter().enumerate().filter(|(_, &m)| m > 0).map(|(i, _)| i).collect();
+        assert_eq!(found, [300, 513, 1030, 1600]);
+        assert_eq!(misses(&stamps).iter().sum::<u64>(), 4);
     }
 }

@@ -131,9 +131,10 @@ enum Command {
     /// Without --server, mdlc starts a local rcssservermj itself (from the project's Python
     /// environment, made by scripts/setup-python), runs the behavior on it as fast as the
     /// server goes (not in real time; --realtime paces it) and stops it. With --server, it
-    /// connects to a server you run (rcssservermj, or SimSpark rcssserver3d for the NAO).
-    /// The robot is the one the file names (robot="t1"), else the NAO, which only SimSpark
-    /// runs; --robot overrides it.
+    /// connects to a server you run (rcssservermj, or SimSpark rcssserver3d for the NAO with
+    /// --protocol simspark). The robot is the one the file names (robot="t1"), else the NAO
+    /// (on rcssservermj its MJCF model, robots/nao0, which mdlc hands to the server);
+    /// --robot overrides it.
     ///
     /// Exit status: 0 done, 1 the behavior has errors, 2 bad usage, an output file that cannot be
     /// written, or a robot the server does not run, 3 the server could not be started or reached,
@@ -143,21 +144,14 @@ enum Command {
     ///   mdlc run examples/t1/stand.xml --duration 10
     ///   mdlc run examples/t1/wave.xml --control velocity --record wave.csv --plot wave.svg
     ///   mdlc run examples/k1/stand.xml --robot k1 --format json
-    ///   mdlc run walk.xml --robot nao --server 127.0.0.1:3100 --prep stand.xml
+    ///   mdlc run examples/gaits/pfs_forward_walk.xml --duration 12
+    ///   mdlc run walk.xml --robot nao --server 127.0.0.1:3100 --protocol simspark --prep stand.xml
     #[command(verbatim_doc_comment)]
     Run {
         #[command(flatten)]
         input: Input,
-        /// Connect to this server instead of starting one.
-        #[arg(long, value_name = "HOST:PORT")]
-        server: Option<String>,
-        /// The server's protocol. Each robot runs on one (rcssmj: t1, k1, model directories;
-        /// simspark: the NAOs); the robot must agree with it.
-        #[arg(long, value_enum)]
-        protocol: Option<ProtocolArg>,
-        /// Run the managed server in real time (20 ms per cycle) instead of as fast as it goes.
-        #[arg(long)]
-        realtime: bool,
+        #[command(flatten)]
+        on: On,
         /// A behavior to run first (e.g. a stand that brings the robot to the walk's first pose).
         #[arg(long, value_name = "FILE")]
         prep: Option<String>,
@@ -167,23 +161,9 @@ enum Command {
         /// Seconds of behavior time to run; after the behavior ends the robot holds its pose.
         #[arg(long, value_name = "S", value_parser = parse_seconds)]
         duration: Option<f64>,
-        /// Team name to join with (one token: no spaces or parentheses). The first team to join
-        /// plays on the left; a server takes at most two.
-        #[arg(long, default_value = "mdlc")]
-        team: String,
-        /// Uniform number (rcssservermj 1..99, SimSpark 0..11, 0 lets SimSpark choose).
-        #[arg(long, default_value_t = 1)]
-        unum: u32,
         /// Place the robot before kick-off: x, y in metres, θ in degrees.
         #[arg(long, num_args = 3, value_names = ["X", "Y", "THETA"], allow_negative_numbers = true)]
         beam: Option<Vec<f64>>,
-        /// position: the server's PD tracks the target and its velocity; velocity: the agent's PID
-        /// (eq. 5.8) output ω as the target velocity (kp = 0). SimSpark takes velocities only.
-        #[arg(long, value_enum, default_value = "position")]
-        control: ControlArg,
-        /// No perception for this many seconds means the server is gone.
-        #[arg(long, value_name = "S", default_value = "10", value_parser = parse_seconds)]
-        timeout: f64,
         /// Write every cycle: time, per joint target, angle and command, gyro, acc, torso pose,
         /// foot forces (`.csv` or `.jsonl`).
         #[arg(long, value_name = "FILE")]
@@ -322,11 +302,78 @@ impl Input {
     }
 }
 
+/// Which server, and how the agent takes part in it: the options `run` and `eval` share.
+#[derive(clap::Args)]
+struct On {
+    /// Connect to this server instead of starting one.
+    #[arg(long, value_name = "HOST:PORT")]
+    server: Option<String>,
+    /// The server's protocol: rcssmj (the default, and the server mdlc starts itself; every
+    /// built-in robot) or simspark (the NAOs, on a rcssserver3d you run, with --server).
+    #[arg(long, value_enum)]
+    protocol: Option<ProtocolArg>,
+    /// Run the managed server in real time (20 ms per cycle) instead of as fast as it goes.
+    #[arg(long)]
+    realtime: bool,
+    /// Team name to join with (one token: no spaces or parentheses). The first team to join
+    /// plays on the left; a server takes at most two.
+    #[arg(long, default_value = "mdlc")]
+    team: String,
+    /// Uniform number (rcssservermj 1..99, SimSpark 0..11, 0 lets SimSpark choose).
+    #[arg(long, default_value_t = 1)]
+    unum: u32,
+    /// position: the server's PD tracks the target and its velocity; velocity: the agent's PID
+    /// (eq. 5.8) output ω as the target velocity (kp = 0). Default: as the robot file says
+    /// (the T1 and K1: position; the NAO: velocity, as SimSpark drives it). SimSpark takes
+    /// velocities only.
+    #[arg(long, value_enum)]
+    control: Option<ControlArg>,
+    /// No perception for this many seconds means the server is gone.
+    #[arg(long, value_name = "S", default_value = "10", value_parser = parse_seconds)]
+    timeout: f64,
+}
+
+impl On {
+    fn options(&self) -> mdlc::agent::Options {
+        mdlc::agent::Options {
+            team: self.team.clone(),
+            unum: self.unum,
+            beam: None,
+            control: self.control.map(|c| match c {
+                ControlArg::Position => mdlc::agent::Control::Position,
+                ControlArg::Velocity => mdlc::agent::Control::Velocity,
+            }),
+            duration: None,
+            timeout: std::time::Duration::from_secs_f64(self.timeout),
+        }
+    }
+
+    /// The file's robot on the server asked for (the robot's default server without
+    /// --protocol).
+    fn robot_for(&self, source: &mut cli::Source) -> Result<(), i32> {
+        let Some(p) = self.protocol else { return Ok(()) };
+        let wanted = match p {
+            ProtocolArg::Rcssmj => mdlc::robot::Protocol::Rcssmj,
+            ProtocolArg::Simspark => mdlc::robot::Protocol::Simspark,
+        };
+        match source.robot.on(wanted) {
+            Ok(r) => {
+                source.robot = r;
+                Ok(())
+            }
+            Err(e) => {
+                cli::report(&format!("{e}: name another robot in the file or with --robot, or leave --protocol out"));
+                Err(cli::exit::USAGE)
+            }
+        }
+    }
+}
+
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum ProtocolArg {
-    /// rcssservermj (MuJoCo; T1, K1)
+    /// rcssservermj (MuJoCo): every built-in robot
     Rcssmj,
-    /// SimSpark rcssserver3d (the NAO)
+    /// SimSpark rcssserver3d: the NAOs
     Simspark,
 }
 
@@ -339,40 +386,31 @@ enum ControlArg {
 #[allow(clippy::too_many_arguments)]
 fn run_command(
     input: Input,
-    server: Option<String>,
-    protocol: Option<ProtocolArg>,
-    realtime: bool,
+    on: On,
+    beam: Option<Vec<f64>>,
     prep: Option<String>,
     repeat: Option<u32>,
     duration: Option<f64>,
-    options: mdlc::agent::Options,
     record: Option<String>,
     plot: Option<String>,
     joints: Vec<String>,
     format: cli::run::Format,
 ) -> i32 {
-    let source = match input.source() {
+    let mut source = match input.source() {
         Ok(s) => s,
         Err(code) => return code,
     };
-    // A robot runs on one server (its file says which): --protocol must agree with it.
-    if let Some(p) = protocol {
-        let (wanted, name) = match p {
-            ProtocolArg::Rcssmj => (mdlc::robot::Protocol::Rcssmj, "rcssmj"),
-            ProtocolArg::Simspark => (mdlc::robot::Protocol::Simspark, "simspark"),
-        };
-        if source.robot.server.protocol != wanted {
-            let robot = &source.robot.name;
-            let other = if wanted == mdlc::robot::Protocol::Rcssmj { "t1, k1 or a model directory" } else { "nao or nao0..nao4" };
-            cli::report(&format!("robot `{robot}` does not run on --protocol {name}: name another robot in the file or with --robot ({other}), or leave --protocol out"));
-            return cli::exit::USAGE;
-        }
+    if let Err(code) = on.robot_for(&mut source) {
+        return code;
     }
     let prep = match prep.map(|f| input.source_for(&f, source.robot.clone())).transpose() {
         Ok(p) => p,
         Err(code) => return code,
     };
-    let args = cli::run::Args { server, realtime, repeat, duration, options, record, plot, format, joints };
+    let mut options = on.options();
+    options.beam = beam.map(|b| mdlc::net::Beam { x: b[0], y: b[1], theta: b[2] });
+    options.duration = duration;
+    let args = cli::run::Args { server: on.server, realtime: on.realtime, repeat, duration, options, record, plot, format, joints };
     cli::run::run(&source, prep.as_ref(), args)
 }
 
@@ -445,36 +483,8 @@ fn main() {
             Ok((robot, options)) => cli::check::run(cli::check::Args { files, robot, options, format, color: reading.color }),
             Err(code) => code,
         },
-        Command::Run {
-            input,
-            server,
-            protocol,
-            realtime,
-            prep,
-            repeat,
-            duration,
-            team,
-            unum,
-            beam,
-            control,
-            timeout,
-            record,
-            plot,
-            joints,
-            format,
-        } => {
-            let options = mdlc::agent::Options {
-                team,
-                unum,
-                beam: beam.map(|b| mdlc::net::Beam { x: b[0], y: b[1], theta: b[2] }),
-                control: match control {
-                    ControlArg::Position => mdlc::agent::Control::Position,
-                    ControlArg::Velocity => mdlc::agent::Control::Velocity,
-                },
-                duration,
-                timeout: std::time::Duration::from_secs_f64(timeout),
-            };
-            run_command(input, server, protocol, realtime, prep, repeat, duration, options, record, plot, joints, format)
+        Command::Run { input, on, prep, repeat, duration, beam, record, plot, joints, format } => {
+            run_command(input, on, beam, prep, repeat, duration, record, plot, joints, format)
         }
         Command::Build { file, reading, output } => match (Input { file, reading }).source() {
             Ok(source) => cli::build::run(&source, output.as_deref()),

@@ -97,14 +97,20 @@ impl Fall {
 /// thesis's 0.15 m for the NAO scaled to the robot's standing torso height (0.15 m is 43 % of
 /// the NAO's): fallen below 43 % of the height at the start. Without ground truth (SimSpark)
 /// the accelerometer stands in: fallen when gravity's component along the torso's up axis stays
-/// under half of g (the torso tilted beyond 60°) for 10 cycles in a row.
+/// under half of g (the torso tilted beyond 60°) for 10 cycles in a row, from the first of them.
+/// That time is an estimate ([`FallDetector::estimated`]): on SimSpark it came 0.12–0.28 s after
+/// the torso's height fell below 0.2 m, measured from the monitor's ground truth when the fall
+/// time was the streak's last cycle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FallDetector {
     /// The torso's forward axis in its own frame (`Robot::torso_forward`).
     forward: [f64; 3],
     standing: Option<f64>,
     tilted_cycles: u32,
+    /// When the current streak of tilted cycles began.
+    tilted_since: f64,
     fell: Option<(f64, Fall)>,
+    estimated: bool,
 }
 
 /// The share of the standing torso height below which a robot has fallen.
@@ -130,7 +136,7 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 impl FallDetector {
     /// A detector for a torso whose forward axis is `forward`.
     pub fn new(forward: Axis) -> FallDetector {
-        FallDetector { forward: forward.unit(), standing: None, tilted_cycles: 0, fell: None }
+        FallDetector { forward: forward.unit(), standing: None, tilted_cycles: 0, tilted_since: 0.0, fell: None, estimated: false }
     }
 
     /// The torso axis to its left: up × forward.
@@ -169,6 +175,9 @@ impl FallDetector {
             return;
         }
         if acc[2] < 0.5 * G {
+            if self.tilted_cycles == 0 {
+                self.tilted_since = t;
+            }
             self.tilted_cycles += 1;
         } else {
             self.tilted_cycles = 0;
@@ -184,13 +193,20 @@ impl FallDetector {
             } else {
                 Fall::Face
             };
-            self.fell = Some((t, kind));
+            self.fell = Some((self.tilted_since, kind));
+            self.estimated = true;
         }
     }
 
     /// When and how the robot fell, if it did.
     pub fn fell(&self) -> Option<(f64, Fall)> {
         self.fell
+    }
+
+    /// Whether the fall was judged from the accelerometer (an estimate of its time) rather than
+    /// from ground truth.
+    pub fn estimated(&self) -> bool {
+        self.estimated
     }
 }
 
@@ -285,6 +301,7 @@ mod tests {
         d.add_pose(0.65, upright, 0.0);
         d.add_pose(0.1, back, 1.0);
         assert_eq!(d.fell(), Some((1.0, Fall::Back)));
+        assert!(!d.estimated(), "ground truth");
     }
 
     #[test]
@@ -298,7 +315,9 @@ mod tests {
         for i in 0..10 {
             d.add_acc([-9.8, 0.0, 0.5], 1.0 + f64::from(i) * 0.02);
         }
-        assert_eq!(d.fell().map(|f| f.1), Some(Fall::Face));
+        // Fallen since the streak's first cycle, not its tenth; and said to be an estimate.
+        assert_eq!(d.fell(), Some((1.0, Fall::Face)));
+        assert!(d.estimated());
     }
 
     /// Whether a robot lying as `acc` says, read for ten cycles, fell on its face, back or side.

@@ -388,6 +388,27 @@ fn free_port_pair() -> Result<(u16, u16), ServerError> {
     Ok((port(&a)?, port(&m)?))
 }
 
+/// A private directory under the system temp directory, removed when dropped: where mdlc writes
+/// a built-in robot model for a server it did not start (`Server::init_model`).
+#[derive(Debug)]
+pub struct Scratch(PathBuf);
+
+impl Scratch {
+    pub fn new() -> Result<Scratch, ServerError> {
+        make_workdir().map(Scratch)
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = fs::remove_dir_all(&self.0);
+    }
+}
+
 /// A new private directory under the system temp directory.
 fn make_workdir() -> Result<PathBuf, ServerError> {
     static COUNTER: AtomicU32 = AtomicU32::new(0);

@@ -9,7 +9,7 @@ pub mod run;
 pub mod timeouts;
 pub mod trace;
 
-use mdlc::robot::Robot;
+use mdlc::robot::{Protocol, Robot};
 use std::io::Write;
 use std::path::Path;
 
@@ -40,7 +40,14 @@ pub fn load_robot(spec: &str) -> Result<Robot, String> {
         let file = path.join(MODEL_DIR_ROBOT);
         let mut robot = Robot::load(&file).map_err(|e| format!("cannot load robot `{}`: {e}", file.display()))?;
         let dir = path.canonicalize().map_err(|e| format!("cannot resolve `{spec}`: {e}"))?;
-        robot.server.model = dir.to_string_lossy().into_owned();
+        // The directory is the rcssservermj model, whatever the robot file (or its base) says.
+        let dir = dir.to_string_lossy().into_owned();
+        let Some(server) = robot.servers.iter_mut().find(|s| s.protocol == Protocol::Rcssmj) else {
+            return Err(format!("robot `{}` of `{}` names no rcssmj server, which a model directory is for", robot.name, file.display()));
+        };
+        server.model = dir;
+        server.mjcf = None;
+        robot.server = server.clone();
         return Ok(robot);
     }
     if path.exists() {

@@ -3,7 +3,7 @@
 use super::exit;
 use mdlc::ir::check::num;
 use mdlc::lower::JOINT_PREFIX;
-use mdlc::robot::{Protocol, Robot};
+use mdlc::robot::{Protocol, Robot, Server};
 use std::fmt::Write as _;
 use std::io::Write as _;
 
@@ -28,11 +28,19 @@ pub fn run(robot: &Robot, format: Format) -> i32 {
     exit::OK
 }
 
-fn protocol(robot: &Robot) -> &'static str {
-    match robot.server.protocol {
-        Protocol::Rcssmj => "rcssmj",
-        Protocol::Simspark => "simspark",
+/// One server of the robot, for a reader: `rcssmj: model nao0 (built in), velocity control, …`.
+fn server_line(s: &Server) -> String {
+    let mut line = format!("{}: model {}", s.protocol.name(), s.model);
+    if s.mjcf.is_some() {
+        line.push_str(" (built-in MJCF)");
     }
+    if s.protocol == Protocol::Rcssmj {
+        line.push_str(&format!(", {} control", s.control.name()));
+        if let Some(g) = s.velocity_gain {
+            line.push_str(&format!(", velocity servo {} N·m·s/rad", num(g)));
+        }
+    }
+    line
 }
 
 /// The joints as rows of cells, each column as wide as its widest cell.
@@ -51,6 +59,9 @@ fn table(robot: &Robot) -> String {
     let w: Vec<usize> = (0..7).map(width).collect();
     let mut out = String::new();
     let _ = writeln!(out, "{}: {}", robot.name, robot.description);
+    for (i, server) in robot.servers.iter().enumerate() {
+        let _ = writeln!(out, "{} {}", if i == 0 { "runs on" } else { "     or" }, server_line(server));
+    }
     let _ = writeln!(out);
     for r in &rows {
         // Numbers right-aligned, names left-aligned; the fcp column keeps its digits aligned
@@ -123,7 +134,14 @@ fn json(robot: &Robot) -> serde_json::Value {
     serde_json::json!({
         "name": robot.name,
         "description": robot.description,
-        "protocol": protocol(robot),
+        "protocol": robot.server.protocol.name(),
+        "servers": robot.servers.iter().map(|s| serde_json::json!({
+            "protocol": s.protocol.name(),
+            "model": s.model,
+            "builtin_mjcf": s.mjcf.is_some(),
+            "control": (s.protocol == Protocol::Rcssmj).then(|| s.control.name()),
+            "velocity_gain": s.velocity_gain,
+        })).collect::<Vec<_>>(),
         "default_gains": { "kp": g.kp, "ki": g.ki, "kd": g.kd },
         "torso_forward": robot.torso_forward.name(),
         "joints": joints,

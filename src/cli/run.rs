@@ -41,7 +41,7 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
     // Usage errors first, before the file's diagnostics and before any server starts.
     if args.server.is_none() && robot.server.protocol != Protocol::Rcssmj {
         report(&format!(
-            "robot `{}` runs on SimSpark, which mdlc does not start itself: start rcssserver3d and give --server 127.0.0.1:3100 (see docs/servers.md), or choose --robot t1 or k1",
+            "robot `{}` on SimSpark needs a server you run, which mdlc does not start itself: start rcssserver3d and give --server 127.0.0.1:3100 (see docs/servers.md), or leave --protocol simspark out to run it on the rcssservermj mdlc starts",
             robot.name
         ));
         return exit::USAGE;
@@ -138,6 +138,23 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
             }
         }
     };
+    // A built-in MJCF model goes to a file the server can read: in the managed server's scratch
+    // directory, or in one of our own for a server we did not start.
+    let mut scratch = None;
+    let model_dir = match &managed {
+        Some(s) => Ok(s.workdir().to_path_buf()),
+        None if robot.server.mjcf.is_some() => server::Scratch::new().map(|d| scratch.insert(d).path().to_path_buf()).map_err(|e| e.to_string()),
+        None => Ok(std::env::temp_dir()),
+    };
+    let mut on_server = robot.clone();
+    match model_dir.and_then(|d| robot.server.init_model(&d)) {
+        Ok(model) => on_server.server.model = model,
+        Err(e) => {
+            report(&e);
+            return exit::SERVER;
+        }
+    }
+    let robot = &on_server;
     let stream = match TcpStream::connect_timeout(&addr, Duration::from_secs(5)) {
         Ok(s) => s,
         Err(e) => {
@@ -360,12 +377,14 @@ fn human_summary(name: &str, robot: &Robot, s: &Summary, cpu: &Cpu, names: &[Str
     if let Some(m) = after_prep {
         line(format!("times count from the start of --prep; the main behavior started at {m:.2} s"));
     }
+    // Without ground truth the time is the accelerometer's estimate.
+    let (about, how_known) = if s.fall_estimated { ("about ", "judged from the accelerometer, an estimate") } else { ("", "eq. 7.37") };
     line(match (s.fell, after_prep) {
         (Some((t, how)), Some(m)) if t >= m => {
-            format!("the robot fell {} at {t:.2} s, {:.2} s into the main behavior (eq. 7.37)", how.name(), t - m)
+            format!("the robot fell {} at {about}{t:.2} s, {:.2} s into the main behavior ({how_known})", how.name(), t - m)
         }
-        (Some((t, how)), Some(_)) => format!("the robot fell {} at {t:.2} s, during --prep (eq. 7.37)", how.name()),
-        (Some((t, how)), None) => format!("the robot fell {} at {t:.2} s (eq. 7.37)", how.name()),
+        (Some((t, how)), Some(_)) => format!("the robot fell {} at {about}{t:.2} s, during --prep ({how_known})", how.name()),
+        (Some((t, how)), None) => format!("the robot fell {} at {about}{t:.2} s ({how_known})", how.name()),
         (None, _) => "the robot did not fall".to_string(),
     });
     if let Some((lo, hi)) = s.height {
@@ -418,6 +437,7 @@ fn json_summary(name: &str, robot: &Robot, s: &Summary, cpu: &Cpu, names: &[Stri
         "fell": s.fell.map(|(t, how)| serde_json::json!({
             "time_s": t,
             "how": match how { mdlc::metrics::Fall::Face => "face", mdlc::metrics::Fall::Back => "back", mdlc::metrics::Fall::Side => "side" },
+            "estimate": s.fall_estimated,
         })),
         "torso_height_m": s.height.map(|(lo, hi)| serde_json::json!({ "min": lo, "max": hi })),
         "velocity_m_s": s.velocity.map(|(f, l)| serde_json::json!({ "forward": shown(f), "lateral": shown(l) })),

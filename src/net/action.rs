@@ -702,7 +702,8 @@ mod tests {
 
     #[test]
     fn simspark_handshake_and_cycle() {
-        let mut enc = ActionEncoder::new(&Robot::builtin("nao").unwrap()).unwrap();
+        let nao = Robot::builtin("nao").unwrap().on(crate::robot::Protocol::Simspark).unwrap();
+        let mut enc = ActionEncoder::new(&nao).unwrap();
         assert_eq!(enc.scene().unwrap(), b"(scene rsg/agent/nao/nao_hetero.rsg 0)");
         assert_eq!(enc.init("Recorder", 3).unwrap(), b"(init (unum 3)(teamname Recorder))");
         assert_eq!(enc.init("Recorder", 12), Err(ActionError::BadUnum { unum: 12, min: 0, max: 11 }));

@@ -12,8 +12,7 @@
 //! | `name` | string | short name (`nao`, `t1`); letters, digits, `_` |
 //! | `description` | string | one line for humans |
 //! | `base` | string, optional | a built-in robot to start from (see below) |
-//! | `server.protocol` | `"simspark"` or `"rcssmj"` | which server speaks to this robot |
-//! | `server.model` | string | SimSpark scene argument (`rsg/agent/nao/nao_hetero.rsg 2`) or the rcssservermj `init` model (`T1`, or an absolute path) |
+//! | `server` | table, or array of tables (`[[server]]`) | the servers this robot runs on; the first is the default (below) |
 //! | `gains.kp`, `.ki`, `.kd` | numbers ≥ 0 | agent-side PID (thesis eq. 5.8: error in rad, output a joint velocity in rad/s), used where a behavior gives none |
 //! | `torso_forward` | `"+x"`, `"-x"`, `"+y"` or `"-y"`, default `"+x"` | the torso's forward axis in the frame of its accelerometer, gyroscope and pose (which way a fallen robot lies) |
 //! | `joint` | array of tables | the joints; a joint's id is its position in this array |
@@ -32,6 +31,15 @@
 //! | `fcp_id` | integer, optional | id in the FCPCodebase dialect |
 //! | `fcp_sign` | `1` or `-1`, default `1`, only with `fcp_id` | FCP angle = `fcp_sign` × raw angle |
 //! | `pd` | `{ kp, kd }`, optional | server-side PD gains for rcssservermj position mode, kp in N·m/rad, kd in N·m·s/rad |
+//!
+//! A `server` entry (one table, or several as `[[server]]`, at most one per protocol):
+//!
+//! | key | type | meaning |
+//! |---|---|---|
+//! | `protocol` | `"simspark"` or `"rcssmj"` | which server speaks to this robot |
+//! | `model` | string | SimSpark scene argument (`rsg/agent/nao/nao_hetero.rsg 2`); for rcssservermj the `init` model (`T1`, an absolute path), or `"robot.xml"`: the MJCF file beside the robot file (a built-in robot carries it embedded) |
+//! | `control` | `"position"` or `"velocity"`, rcssmj only, default `"position"` | how `mdlc run` drives the joints when `--control` is not given |
+//! | `velocity_gain` | N·m·s/rad > 0, rcssmj only, optional | the velocity servo's gain for velocity control, for every joint (without it: each joint's `pd.kp` over `gains.kp`) |
 //!
 //! A `sensor` entry: `name` as written in expressions (dotted identifiers: `gyro.x`), `unit`
 //! (`deg/s`), `min ≤ max` in that unit (the range interval analysis assumes), `doc` (one line).
@@ -56,8 +64,11 @@ pub struct Robot {
     /// Short name: `nao`, `nao2`, `t1`, `k1`.
     pub name: String,
     pub description: String,
-    /// How to reach and spawn this robot.
+    /// How to reach and spawn this robot on the server it runs on now: one of `servers`, the
+    /// first unless [`Robot::on`] chose another.
     pub server: Server,
+    /// Every server the robot runs on, the default first; one per protocol.
+    pub servers: Vec<Server>,
     pub joints: Vec<Joint>,
     /// Variables an expression may read besides time and parameters, with declared ranges.
     pub sensors: Vec<SensorDecl>,
@@ -106,9 +117,61 @@ impl Axis {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Server {
     pub protocol: Protocol,
-    /// `rsg/agent/nao/nao_hetero.rsg N` for SimSpark's `(scene ...)`, `T1` for rcssservermj's
-    /// `(init T1 ...)`.
+    /// `rsg/agent/nao/nao_hetero.rsg N` for SimSpark's `(scene ...)`; `T1` or a model
+    /// directory's absolute path for rcssservermj's `(init <model> ...)`. With `mjcf` set, the
+    /// name of the built-in model directory (`nao0`), which [`Server::init_model`] writes out.
     pub model: String,
+    /// The MJCF text of a built-in model (`robots/<name>/robot.xml`, embedded at build time).
+    pub mjcf: Option<&'static str>,
+    /// How joints are driven on rcssservermj when the command line does not say.
+    pub control: Control,
+    /// The velocity servo gain of velocity control (N·m·s/rad) for every joint, if the robot
+    /// file gives one.
+    pub velocity_gain: Option<f64>,
+}
+
+impl Server {
+    /// The model argument of rcssservermj's `(init …)`: the name or path as given, or for a
+    /// built-in MJCF model the absolute path of a copy written to `dir/<model>/robot.xml`.
+    /// The server reads the path as an S-expression token, so it may hold no space or
+    /// parenthesis.
+    pub fn init_model(&self, dir: &Path) -> Result<String, String> {
+        let Some(mjcf) = self.mjcf else { return Ok(self.model.clone()) };
+        let here = dir.join(&self.model);
+        let write = std::fs::create_dir_all(&here).and_then(|()| std::fs::write(here.join("robot.xml"), mjcf));
+        write.map_err(|e| format!("cannot write the robot model to `{}`: {e}", here.display()))?;
+        let path = here.canonicalize().map_err(|e| format!("cannot resolve `{}`: {e}", here.display()))?;
+        let path = path.to_string_lossy().into_owned();
+        if path.contains([' ', '(', ')']) || path.chars().any(char::is_control) {
+            return Err(format!(
+                "the robot model's path `{path}` holds a space or a parenthesis, which rcssservermj cannot read in `(init …)`: set TMPDIR to a directory without them"
+            ));
+        }
+        Ok(path)
+    }
+}
+
+/// How joint commands reach rcssservermj (SimSpark takes velocities only).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Control {
+    /// The target angle and its analytic velocity, tracked by the server's PD loop at 200 Hz
+    /// with the robot file's per-joint gains.
+    #[default]
+    Position,
+    /// The thesis's PID output ω (eq. 5.8) as the target velocity with `kp = 0`, into a velocity
+    /// servo: the server's `velocity_gain`, or else the joint's `pd.kp` over the agent's default
+    /// Kp, so that the loop is as stiff as position control.
+    Velocity,
+}
+
+impl Control {
+    pub fn name(self) -> &'static str {
+        match self {
+            Control::Position => "position",
+            Control::Velocity => "velocity",
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
@@ -119,6 +182,16 @@ pub enum Protocol {
     /// rcssservermj: `(eff q dq kp kd tau)` with the PD inside MuJoCo
     /// (docs/protocols/rcssservermj.md).
     Rcssmj,
+}
+
+impl Protocol {
+    /// As in robot files and `--protocol`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Protocol::Simspark => "simspark",
+            Protocol::Rcssmj => "rcssmj",
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -169,16 +242,40 @@ pub struct PdGains {
     pub kd: f64,
 }
 
-const BUILTINS: &[(&str, &str)] = &[
-    ("nao", include_str!("../../robots/nao.toml")),
-    ("nao0", include_str!("../../robots/nao.toml")),
-    ("nao1", include_str!("../../robots/nao1.toml")),
-    ("nao2", include_str!("../../robots/nao2.toml")),
-    ("nao3", include_str!("../../robots/nao3.toml")),
-    ("nao4", include_str!("../../robots/nao4.toml")),
-    ("t1", include_str!("../../robots/t1.toml")),
-    ("k1", include_str!("../../robots/k1.toml")),
+/// A built-in model directory: its name and its `robot.xml`.
+type Mjcf = Option<(&'static str, &'static str)>;
+
+/// The built-in robots: name, robot file, and the MJCF model beside it (robots/<dir>/).
+const BUILTINS: &[(&str, &str, Mjcf)] = &[
+    ("nao", include_str!("../../robots/nao0/robot.toml"), NAO0),
+    ("nao0", include_str!("../../robots/nao0/robot.toml"), NAO0),
+    ("nao1", include_str!("../../robots/nao1/robot.toml"), NAO1),
+    ("nao2", include_str!("../../robots/nao2/robot.toml"), NAO2),
+    ("nao3", include_str!("../../robots/nao3/robot.toml"), NAO3),
+    ("nao4", include_str!("../../robots/nao4/robot.toml"), NAO4),
+    ("t1", include_str!("../../robots/t1.toml"), None),
+    ("k1", include_str!("../../robots/k1.toml"), None),
 ];
+
+const NAO0: Mjcf = Some(("nao0", include_str!("../../robots/nao0/robot.xml")));
+const NAO1: Mjcf = Some(("nao1", include_str!("../../robots/nao1/robot.xml")));
+const NAO2: Mjcf = Some(("nao2", include_str!("../../robots/nao2/robot.xml")));
+const NAO3: Mjcf = Some(("nao3", include_str!("../../robots/nao3/robot.xml")));
+const NAO4: Mjcf = Some(("nao4", include_str!("../../robots/nao4/robot.xml")));
+
+/// The rcssservermj `model` that names the MJCF file beside the robot file.
+const MJCF_BESIDE: &str = "robot.xml";
+
+/// Where a robot file came from, which says what `model = "robot.xml"` is.
+#[derive(Clone, Copy)]
+enum Origin<'a> {
+    /// Built in, with its embedded model directory (name, MJCF text) if it has one.
+    Builtin(Mjcf),
+    /// Read from this file.
+    File(&'a Path),
+    /// Text with no place.
+    Text,
+}
 
 const BUILTIN_NAMES: &[&str] = &["nao", "nao0", "nao1", "nao2", "nao3", "nao4", "t1", "k1"];
 
@@ -186,7 +283,8 @@ impl Robot {
     /// A built-in model by name (ASCII case ignored), or `None`.
     pub fn builtin(name: &str) -> Option<Robot> {
         // The embedded files are validated by the tests, so a failure here is a build defect.
-        builtin_text(name).and_then(|text| Robot::from_toml(text).ok())
+        let (_, text, mjcf) = BUILTINS.iter().find(|(n, _, _)| n.eq_ignore_ascii_case(name))?;
+        Robot::from_file(parse(text).ok()?, Origin::Builtin(*mjcf)).ok()
     }
 
     /// The names `builtin` accepts.
@@ -196,14 +294,30 @@ impl Robot {
 
     /// Parses and validates a robot TOML file (schema in the module docs).
     pub fn from_toml(text: &str) -> Result<Robot, String> {
-        Robot::from_file(parse(text)?)
+        Robot::from_file(parse(text)?, Origin::Text)
     }
 
     /// Reads and parses a robot TOML file.
     pub fn load(path: &Path) -> Result<Robot, String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
-        Robot::from_toml(&text).map_err(|e| format!("`{}`: {e}", path.display()))
+        parse(&text)
+            .and_then(|file| Robot::from_file(file, Origin::File(path)))
+            .map_err(|e| format!("`{}`: {e}", path.display()))
+    }
+
+    /// This robot on the server of `protocol`, if it runs on one.
+    pub fn on(&self, protocol: Protocol) -> Result<Robot, String> {
+        let Some(server) = self.servers.iter().find(|s| s.protocol == protocol) else {
+            let runs_on: Vec<&str> = self.servers.iter().map(|s| s.protocol.name()).collect();
+            return Err(format!(
+                "robot `{}` does not run on {} (its robot file names {})",
+                self.name,
+                protocol.name(),
+                runs_on.join(" and ")
+            ));
+        };
+        Ok(Robot { server: server.clone(), ..self.clone() })
     }
 
     /// The joint with this seed id.
@@ -239,22 +353,26 @@ impl Robot {
         self.sensors.iter().find(|s| s.name == name)
     }
 
-    fn from_file(file: RobotFile) -> Result<Robot, String> {
+    fn from_file(file: RobotFile, origin: Origin) -> Result<Robot, String> {
+        let servers = match &file.server {
+            Some(s) => Some(servers(s, origin)?),
+            None => None,
+        };
         let mut robot = match &file.base {
             Some(base) => {
-                let text = builtin_text(base).ok_or_else(|| {
-                    format!(
+                let Some((_, text, mjcf)) = BUILTINS.iter().find(|(n, _, _)| n.eq_ignore_ascii_case(base)) else {
+                    return Err(format!(
                         "unknown `base` robot `{base}`; built-in robots are {}",
                         BUILTIN_NAMES.join(", ")
-                    )
-                })?;
+                    ));
+                };
                 let base_file = parse(text).map_err(|e| format!("base `{base}`: {e}"))?;
                 if base_file.base.is_some() {
                     return Err(format!(
                         "`base` robot `{base}` has a `base` itself; name a robot without one"
                     ));
                 }
-                Robot::from_file(base_file).map_err(|e| format!("base `{base}`: {e}"))?
+                Robot::from_file(base_file, Origin::Builtin(*mjcf)).map_err(|e| format!("base `{base}`: {e}"))?
             }
             None => {
                 let missing =
@@ -265,11 +383,11 @@ impl Robot {
                         .description
                         .clone()
                         .ok_or_else(|| missing("description"))?,
-                    server: file
-                        .server
+                    server: servers
                         .as_ref()
-                        .map(ServerFile::to_server)
+                        .and_then(|s| s.first().cloned())
                         .ok_or_else(|| missing("server"))?,
+                    servers: Vec::new(),
                     joints: Vec::new(),
                     sensors: Vec::new(),
                     default_gains: file
@@ -284,8 +402,11 @@ impl Robot {
         if let Some(d) = file.description {
             robot.description = d;
         }
-        if let Some(s) = &file.server {
-            robot.server = s.to_server();
+        if let Some(s) = servers {
+            robot.server = s[0].clone();
+            robot.servers = s;
+        } else if robot.servers.is_empty() {
+            robot.servers = vec![robot.server.clone()];
         }
         if let Some(g) = file.gains {
             robot.default_gains = g.to_gains();
@@ -358,14 +479,16 @@ impl Robot {
                 self.name
             ));
         }
-        let model = &self.server.model;
-        if model.trim().is_empty()
-            || model.contains(['(', ')'])
-            || model.chars().any(char::is_control)
-        {
-            return Err(format!(
-                "`server.model` `{model}` must be non-empty and contain no parentheses or control characters"
-            ));
+        for server in &self.servers {
+            let model = &server.model;
+            if model.trim().is_empty()
+                || model.contains(['(', ')'])
+                || model.chars().any(char::is_control)
+            {
+                return Err(format!(
+                    "`server.model` `{model}` must be non-empty and contain no parentheses or control characters"
+                ));
+            }
         }
         let g = self.default_gains;
         for (key, v) in [("kp", g.kp), ("ki", g.ki), ("kd", g.kd)] {
@@ -508,11 +631,72 @@ impl Joint {
     }
 }
 
+#[cfg(test)]
 fn builtin_text(name: &str) -> Option<&'static str> {
     BUILTINS
         .iter()
-        .find(|(n, _)| n.eq_ignore_ascii_case(name))
-        .map(|(_, text)| *text)
+        .find(|(n, _, _)| n.eq_ignore_ascii_case(name))
+        .map(|(_, text, _)| *text)
+}
+
+/// The `server` entries of a robot file: one table or an array of them, at most one per
+/// protocol, with `model = "robot.xml"` resolved for where the file came from.
+fn servers(value: &toml::Value, origin: Origin) -> Result<Vec<Server>, String> {
+    let entries = match value {
+        toml::Value::Array(a) => a.iter().collect(),
+        other => vec![other],
+    };
+    if entries.is_empty() {
+        return Err("`server` is an empty list: name at least one server".to_string());
+    }
+    let mut out: Vec<Server> = Vec::new();
+    for (i, entry) in entries.into_iter().enumerate() {
+        let here = if matches!(value, toml::Value::Array(_)) { format!("`server` {}", i + 1) } else { "`server`".to_string() };
+        let f = ServerFile::deserialize(entry.clone()).map_err(|e| format!("{here}: {}", e.message().trim_end()))?;
+        if out.iter().any(|s| s.protocol == f.protocol) {
+            return Err(format!("{here}: a second server for protocol `{}`; give each protocol once", f.protocol.name()));
+        }
+        let rcssmj_only = |key: &str| format!("{here}: `{key}` is for rcssmj servers (SimSpark takes velocities only)");
+        if f.protocol == Protocol::Simspark && f.control.is_some() {
+            return Err(rcssmj_only("control"));
+        }
+        if f.protocol == Protocol::Simspark && f.velocity_gain.is_some() {
+            return Err(rcssmj_only("velocity_gain"));
+        }
+        if let Some(g) = f.velocity_gain {
+            if !g.is_finite() || g <= 0.0 {
+                return Err(format!("{here}: `velocity_gain` must be a finite number > 0 (N·m·s/rad), got {g}"));
+            }
+        }
+        let mut server = Server {
+            protocol: f.protocol,
+            model: f.model,
+            mjcf: None,
+            control: f.control.unwrap_or_default(),
+            velocity_gain: f.velocity_gain,
+        };
+        if server.protocol == Protocol::Rcssmj && server.model == MJCF_BESIDE {
+            match origin {
+                Origin::Builtin(Some((dir, mjcf))) => {
+                    server.model = dir.to_string();
+                    server.mjcf = Some(mjcf);
+                }
+                Origin::File(path) => {
+                    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+                    let dir = dir.canonicalize().map_err(|e| format!("{here}: cannot resolve the directory of `{}`: {e}", path.display()))?;
+                    if !dir.join(MJCF_BESIDE).is_file() {
+                        return Err(format!("{here}: `model = \"{MJCF_BESIDE}\"` names the MJCF file beside the robot file, and `{}` has none", dir.display()));
+                    }
+                    server.model = dir.to_string_lossy().into_owned();
+                }
+                Origin::Builtin(None) | Origin::Text => {
+                    return Err(format!("{here}: `model = \"{MJCF_BESIDE}\"` names the MJCF file beside the robot file, and this robot file has no place (load it from a file)"));
+                }
+            }
+        }
+        out.push(server);
+    }
+    Ok(out)
 }
 
 fn joint_label(j: Option<&Joint>) -> String {
@@ -549,7 +733,7 @@ struct RobotFile {
     name: String,
     base: Option<String>,
     description: Option<String>,
-    server: Option<ServerFile>,
+    server: Option<toml::Value>,
     gains: Option<GainsFile>,
     torso_forward: Option<Axis>,
     #[serde(default, rename = "joint")]
@@ -565,15 +749,8 @@ struct RobotFile {
 struct ServerFile {
     protocol: Protocol,
     model: String,
-}
-
-impl ServerFile {
-    fn to_server(&self) -> Server {
-        Server {
-            protocol: self.protocol,
-            model: self.model.clone(),
-        }
-    }
+    control: Option<Control>,
+    velocity_gain: Option<f64>,
 }
 
 #[derive(Clone, Copy, Deserialize)]

@@ -95,29 +95,66 @@ fn builtin_lookup_ignores_case_and_nao_is_nao0() {
 }
 
 #[test]
-fn nao_types_select_their_hetero_scene() {
+fn nao_types_run_their_mjcf_model_by_default_and_their_hetero_scene_on_simspark() {
     for n in 0..5 {
         let robot = builtin(&format!("nao{n}"));
-        assert_eq!(robot.server.protocol, Protocol::Simspark);
-        assert_eq!(
-            robot.server.model,
-            format!("rsg/agent/nao/nao_hetero.rsg {n}")
-        );
+        let protocols: Vec<Protocol> = robot.servers.iter().map(|s| s.protocol).collect();
+        assert_eq!(protocols, [Protocol::Rcssmj, Protocol::Simspark]);
+        assert_eq!(robot.server, robot.servers[0]);
+        let mj = &robot.servers[0];
+        assert_eq!((mj.model.as_str(), mj.control, mj.velocity_gain), (format!("nao{n}").as_str(), Control::Velocity, Some(15.0)));
+        let mjcf = mj.mjcf.unwrap_or_else(|| panic!("nao{n} embeds no MJCF model"));
+        assert!(mjcf.contains(&format!("model=\"nao{n}\"")), "nao{n} embeds another model");
+        let simspark = robot.on(Protocol::Simspark).unwrap();
+        assert_eq!(simspark.server.model, format!("rsg/agent/nao/nao_hetero.rsg {n}"));
+        assert_eq!(simspark.server.mjcf, None);
+        assert_eq!(simspark.on(Protocol::Rcssmj).unwrap(), robot);
     }
-    assert_eq!(
-        builtin("t1").server,
-        Server {
-            protocol: Protocol::Rcssmj,
-            model: "T1".into()
-        }
-    );
-    assert_eq!(
-        builtin("k1").server,
-        Server {
-            protocol: Protocol::Rcssmj,
-            model: "K1".into()
-        }
-    );
+    for (name, model) in [("t1", "T1"), ("k1", "K1")] {
+        let robot = builtin(name);
+        let server = Server { protocol: Protocol::Rcssmj, model: model.into(), mjcf: None, control: Control::Position, velocity_gain: None };
+        assert_eq!(robot.servers, std::slice::from_ref(&server));
+        assert_eq!(robot.server, server);
+        assert_eq!(robot.on(Protocol::Simspark).unwrap_err(), format!("robot `{name}` does not run on simspark (its robot file names rcssmj)"));
+    }
+}
+
+#[test]
+fn an_mjcf_model_beside_a_robot_file_is_its_directory() {
+    let dir = std::env::temp_dir().join(format!("mdlc-robot-mjcf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = MINIMAL.replacen("[server]\nprotocol = \"simspark\"\nmodel = \"rsg/agent/nao/nao_hetero.rsg 0\"", "[server]\nprotocol = \"rcssmj\"\nmodel = \"robot.xml\"", 1);
+    assert_ne!(text, MINIMAL, "the minimal robot file changed");
+    std::fs::write(dir.join("robot.toml"), &text).unwrap();
+    let e = error_of(Robot::load(&dir.join("robot.toml")));
+    assert!(e.contains("names the MJCF file beside the robot file") && e.contains("has none"), "{e}");
+    std::fs::write(dir.join("robot.xml"), "<mujoco/>").unwrap();
+    let robot = Robot::load(&dir.join("robot.toml")).unwrap();
+    assert_eq!(Path::new(&robot.server.model), dir.canonicalize().unwrap());
+    assert_eq!(robot.server.mjcf, None);
+    let e = error_of(Robot::from_toml(&text));
+    assert!(e.contains("this robot file has no place"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_server_list_takes_each_protocol_once_and_its_keys_where_they_apply() {
+    let two = |extra: &str| MINIMAL.replacen("[server]\nprotocol = \"simspark\"\nmodel = \"rsg/agent/nao/nao_hetero.rsg 0\"", &format!("[[server]]\nprotocol = \"rcssmj\"\nmodel = \"T1\"\n\n[[server]]\n{extra}"), 1);
+    assert_ne!(two(""), MINIMAL, "the minimal robot file changed");
+    let e = error_of(Robot::from_toml(&two("protocol = \"rcssmj\"\nmodel = \"K1\"")));
+    assert_eq!(e, "`server` 2: a second server for protocol `rcssmj`; give each protocol once");
+    let e = error_of(Robot::from_toml(&two("protocol = \"simspark\"\nmodel = \"x\"\ncontrol = \"velocity\"")));
+    assert_eq!(e, "`server` 2: `control` is for rcssmj servers (SimSpark takes velocities only)");
+    let e = error_of(Robot::from_toml(&two("protocol = \"simspark\"\nmodel = \"x\"\nvelocity_gain = 3")));
+    assert_eq!(e, "`server` 2: `velocity_gain` is for rcssmj servers (SimSpark takes velocities only)");
+    let one = |extra: &str| MINIMAL.replacen("[server]\nprotocol = \"simspark\"\nmodel = \"rsg/agent/nao/nao_hetero.rsg 0\"", &format!("[server]\nprotocol = \"rcssmj\"\nmodel = \"T1\"\n{extra}"), 1);
+    let e = error_of(Robot::from_toml(&one("velocity_gain = -1")));
+    assert_eq!(e, "`server`: `velocity_gain` must be a finite number > 0 (N·m·s/rad), got -1");
+    let e = error_of(Robot::from_toml(&one("speed = 1")));
+    assert!(e.starts_with("`server`: unknown field `speed`"), "{e}");
+    let robot = Robot::from_toml(&two("protocol = \"simspark\"\nmodel = \"rsg/x\"")).unwrap();
+    assert_eq!(robot.servers.len(), 2);
+    assert_eq!(robot.server.model, "T1");
 }
 
 #[test]

@@ -154,7 +154,7 @@ fn a_damaged_bytecode_file_is_refused_with_the_reason() {
 fn run_options_no_server_takes_are_refused_before_any_server_starts() {
     for (args, says) in [
         (&["examples/t1/stand.xml", "--repeat", "0"][..], "0 is not in 1.."),
-        (&["examples/kick.xml", "--robot", "nao", "--protocol", "rcssmj"][..], "robot `nao` does not run on --protocol rcssmj"),
+        (&["examples/t1/stand.xml", "--protocol", "simspark"][..], "robot `t1` does not run on simspark (its robot file names rcssmj)"),
         (&["examples/t1/stand.xml", "--plot", "no-such-dir/run.svg"][..], "cannot create `no-such-dir/run.svg`"),
         (&["examples/t1/stand.xml", "--plot", "run.png"][..], "must end in .svg"),
         (&["examples/t1/stand.xml", "--record", "no-such-dir/run.csv"][..], "cannot create `no-such-dir/run.csv`"),
@@ -162,7 +162,7 @@ fn run_options_no_server_takes_are_refused_before_any_server_starts() {
         (&["examples/t1/stand.xml", "--beam", "0", "1e12", "0"][..], "--beam: the beam y"),
         (&["examples/t1/stand.xml", "--team", "a b"][..], "team name `a b` may hold only printable ASCII without spaces or parentheses"),
         (&["examples/t1/stand.xml", "--unum", "100"][..], "100"),
-        (&["examples/kick.xml", "--robot", "nao", "--server", "127.0.0.1:1", "--unum", "12"][..], "12"),
+        (&["examples/kick.xml", "--robot", "nao", "--server", "127.0.0.1:1", "--protocol", "simspark", "--unum", "12"][..], "12"),
     ] {
         let o = mdlc(&[&["run"][..], args].concat(), None);
         let err = stderr(&o);

@@ -172,7 +172,7 @@ fn every_t1_perception_matches_an_independent_reading() {
 
 #[test]
 fn every_nao_perception_matches_an_independent_reading() {
-    let nao = Robot::builtin("nao").unwrap();
+    let nao = crate::support::nao_on_simspark();
     let rec = nao_bend();
     assert_eq!(rec.server.len(), 201);
     for (i, (got, msg)) in parse_all(&nao, "Recorder", &rec.server).iter().zip(&rec.server).enumerate() {
@@ -216,7 +216,7 @@ fn t1_values_at_hand_checked_cycles() {
 
 #[test]
 fn nao_values_at_hand_checked_cycles() {
-    let nao = Robot::builtin("nao").unwrap();
+    let nao = crate::support::nao_on_simspark();
     let all = parse_all(&nao, "Recorder", &nao_bend().server);
     let id = |name: &str| nao.joints.iter().position(|j| j.perceptor == name).unwrap();
     assert_eq!(all[0].time, Some(1900.29));
@@ -279,7 +279,7 @@ fn recorded_t1_actions_re_encode_to_the_same_numbers() {
 
 #[test]
 fn recorded_nao_actions_re_encode_to_the_same_velocities() {
-    let nao = Robot::builtin("nao").unwrap();
+    let nao = crate::support::nao_on_simspark();
     let mut enc = ActionEncoder::new(&nao).unwrap();
     let rec = nao_bend();
     assert_eq!(enc.scene().unwrap(), b"(scene rsg/agent/nao/nao_hetero.rsg 0)");

@@ -216,8 +216,8 @@ fn hinge_angles(msg: &str) -> std::collections::HashMap<String, f64> {
 
 #[test]
 fn fcps_kick_sends_what_fcps_runtime_sends_on_the_angles_of_a_real_simspark_session() {
-    use crate::run::{against_fake, nao_options, nodes, robot, server_messages};
-    let nao = robot("nao");
+    use crate::run::{against_fake, nao_options, nodes, server_messages};
+    let nao = crate::support::nao_on_simspark();
     let path = "tests/data/fcpcodebase/r0/Kick_Motion.xml";
     let src = std::fs::read_to_string(root().join(path)).unwrap();
     // The recording's perceptions, replayed whatever the agent sends: real angles, with the

@@ -104,7 +104,7 @@ fn t1_options(control: Control, duration: Option<f64>) -> Options {
         team: "MdlcRun".into(),
         unum: 1,
         beam: None,
-        control,
+        control: Some(control),
         duration,
         // A server that stops answering fails the run after this long: no test hangs.
         timeout: Duration::from_secs(10),
@@ -612,7 +612,7 @@ fn against_fake_after(
 
 #[test]
 fn the_summary_says_when_the_main_behavior_started_after_its_preparation() {
-    let nao = robot("nao");
+    let nao = crate::support::nao_on_simspark();
     let replies = server_messages("simspark_nao_bend.jsonl");
     // Without --prep the main behavior starts at the run's first cycle.
     let (result, _, times) = against_fake_after(&nao, None, BEND, replies.clone(), &nao_options());
@@ -658,7 +658,7 @@ pub(crate) fn nodes(msg: &str) -> Vec<Vec<String>> {
 }
 
 pub(crate) fn nao_options() -> Options {
-    Options { team: "MdlcFake".into(), unum: 3, beam: None, control: Control::Position, duration: Some(3.0), timeout: Duration::from_secs(10) }
+    Options { team: "MdlcFake".into(), unum: 3, beam: None, control: Some(Control::Position), duration: Some(3.0), timeout: Duration::from_secs(10) }
 }
 
 const BEND: &str = "examples/thesis/bend_stretch.step";
@@ -684,7 +684,7 @@ fn check_simspark_cycle(nao: &Robot, msg: &str) -> Vec<f64> {
 
 #[test]
 fn the_nao_runs_bend_stretch_against_a_fake_simspark_replaying_the_recording() {
-    let nao = robot("nao");
+    let nao = crate::support::nao_on_simspark();
     let replies = server_messages("simspark_nao_bend.jsonl");
     assert_eq!(replies.len(), 201);
     let (result, sent, ticks) = against_fake(&nao, BEND, replies, &nao_options());
@@ -715,7 +715,7 @@ fn the_nao_runs_bend_stretch_against_a_fake_simspark_replaying_the_recording() {
 /// A perception the parser refuses (cut in half) in the middle of the run.
 #[test]
 fn a_malformed_perception_is_counted_and_answered_with_the_last_action_without_a_tick() {
-    let nao = robot("nao");
+    let nao = crate::support::nao_on_simspark();
     let mut replies = server_messages("simspark_nao_bend.jsonl");
     // Reply k answers agent message k: the scene (0), the init (1), then tick k − 1's action.
     let bad = 60;
@@ -737,7 +737,7 @@ fn a_malformed_perception_is_counted_and_answered_with_the_last_action_without_a
 /// The first perception lacks the left knee: the robot is not the robot file's.
 #[test]
 fn a_perception_missing_a_joint_at_the_start_is_a_robot_mismatch_before_any_command() {
-    let nao = robot("nao");
+    let nao = crate::support::nao_on_simspark();
     let mut replies = server_messages("simspark_nao_bend.jsonl");
     let knee = "(HJ (n llj4) (ax -0.00))";
     assert!(replies[0].contains(knee));
@@ -753,7 +753,7 @@ fn a_perception_missing_a_joint_at_the_start_is_a_robot_mismatch_before_any_comm
 
 #[test]
 fn the_server_closing_the_connection_is_server_gone() {
-    let nao = robot("nao");
+    let nao = crate::support::nao_on_simspark();
     let replies: Vec<String> = server_messages("simspark_nao_bend.jsonl").into_iter().take(40).collect();
     let start = Instant::now();
     let (result, sent, ticks) = against_fake(&nao, BEND, replies, &nao_options());

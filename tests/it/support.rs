@@ -67,6 +67,11 @@ pub fn nao() -> Robot {
     Robot::builtin("nao").expect("the NAO is built in")
 }
 
+/// The NAO as SimSpark runs it (its second server; the default is rcssservermj).
+pub fn nao_on_simspark() -> Robot {
+    nao().on(mdlc::robot::Protocol::Simspark).expect("the NAO runs on SimSpark")
+}
+
 /// Checks a file as `mdlc check` does, which gives the driver the file's name.
 pub fn check_file(path: &Path, robot: &Robot, opts: &Options) -> Checked {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
