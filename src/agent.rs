@@ -19,7 +19,7 @@
 use crate::metrics::{AverageVelocity, Fall, FallDetector, Oscillation, TrackingError};
 use crate::net::{ActionEncoder, Beam, Feet, FrameError, FrameReader, FrameWriter, PdTarget, Perception, PerceptionParser};
 use crate::robot::{Protocol, Robot};
-use crate::vm::{Commands, Engine, Sensors, CYCLE};
+use crate::vm::{Commands, Engine, JointCommand, Sensors, CYCLE};
 use std::fmt;
 use std::net::TcpStream;
 use std::time::{Duration, Instant};
@@ -265,12 +265,6 @@ fn foot<T: Copy>(feet: &Feet<T>, f: FootName) -> T {
     }
 }
 
-/// The torso's heading (yaw, rad) from a (w, x, y, z) orientation.
-fn yaw(q: [f64; 4]) -> f64 {
-    let [w, x, y, z] = q;
-    (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z))
-}
-
 fn gone(e: FrameError) -> RunError {
     RunError::ServerGone(match e {
         FrameError::Io(ref io) if matches!(io.kind(), std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut) => {
@@ -290,199 +284,345 @@ pub fn run(
     stop: &dyn Fn() -> bool,
     observe: &mut dyn FnMut(&Cycle),
 ) -> Result<Summary, RunError> {
-    let protocol = robot.server.protocol;
-    // Per joint (kp, kd) for position control, and the velocity gain for velocity control: the
-    // server applies kd·(ω − dq) with the agent's ω = Kp·e (eq. 5.8), so kd = kp / Kp gives the
-    // loop the stiffness of position control (kd·Kp = kp) with the robot's default Kp.
-    let agent_kp = robot.default_gains.kp;
-    let chosen = opts.control(robot);
-    fit_for_control(robot, chosen).map_err(RunError::Setup)?;
-    // On rcssservermj every joint has what the control needs (just checked); SimSpark needs none.
-    let pd: Vec<(f64, f64, f64)> = match protocol {
-        Protocol::Rcssmj => robot
-            .joints
-            .iter()
-            .map(|j| {
-                let (kp, kd) = j.pd.map_or((0.0, 0.0), |g| (g.kp, g.kd));
-                let kv = match robot.server.velocity_gain {
-                    Some(g) => g,
-                    None if agent_kp > 0.0 => kp / agent_kp,
-                    None => kd,
-                };
-                (kp, kd, kv)
-            })
-            .collect(),
-        Protocol::Simspark => Vec::new(),
-    };
-    let sources = sources(robot)?;
-    let setup = |e: std::io::Error| RunError::Setup(format!("cannot use the connection: {e}"));
-    stream.set_read_timeout(Some(opts.timeout)).map_err(setup)?;
-    stream.set_write_timeout(Some(opts.timeout)).map_err(setup)?;
-    stream.set_nodelay(true).map_err(setup)?;
-    let mut reader = FrameReader::new(stream.try_clone().map_err(setup)?, crate::net::frame::DEFAULT_MAX_FRAME);
-    let mut writer = FrameWriter::new(stream);
-    let mut encoder = ActionEncoder::new(robot).map_err(|e| RunError::Setup(format!("robot `{}`: {e}", robot.name)))?;
-    let parser = PerceptionParser::new(robot, &opts.team);
-    let mut perception = parser.perception();
-    let hello = match protocol {
-        Protocol::Rcssmj => encoder.init(&opts.team, opts.unum),
-        Protocol::Simspark => encoder.scene(),
-    }
-    .map_err(|e| RunError::Setup(e.to_string()))?
-    .to_vec();
-    writer.write_frame(&hello).map_err(gone)?;
+    Session::connect(stream, robot, opts)?.episode(engine, opts.duration, stop, observe)
+}
 
-    let n = robot.joints.len();
-    let mut sensors = Sensors { time: 0.0, joints: vec![0.0; n], sensors: vec![0.0; robot.sensors.len()] };
-    let mut targets = vec![PdTarget::default(); n];
-    let mut omega = vec![0.0; n];
-    // What an inactive joint holds on rcssservermj: its last target, or where it was at the start.
-    let mut hold = vec![f64::NAN; n];
-    let mut last_action: Vec<u8> = Vec::with_capacity(64 + 48 * n);
-    let mut summary = Summary::default();
-    let (mut velocity, mut oscillation, mut falls, mut tracking) =
-        (AverageVelocity::default(), Oscillation::default(), FallDetector::new(robot.torso_forward), TrackingError::default());
-    let mut clock = StampClock::default();
-    let mut seen = 0u64;
-    let mut skipped = 0u64;
-    let mut checked = false;
-    let mut beam = opts.beam;
-    let mut cost_sum = 0.0;
-    let mut initialised = protocol == Protocol::Rcssmj;
-    let limit = opts.duration.unwrap_or(f64::INFINITY);
-    loop {
-        if stop() {
-            summary.interrupted = true;
-            break;
+/// One agent on a server, for as many episodes as the caller runs (`mdlc eval` runs several on
+/// one connection: every join or leave disturbs the server, rcssservermj.md §5.3). Between
+/// episodes [`Session::hold`] keeps the server's cycle going while the robot is placed.
+pub struct Session {
+    robot: Robot,
+    team: String,
+    unum: u32,
+    control: Control,
+    beam: Option<Beam>,
+    reader: FrameReader<TcpStream>,
+    writer: FrameWriter<TcpStream>,
+    encoder: ActionEncoder,
+    parser: PerceptionParser,
+    perception: Perception,
+    /// Per joint (kp, kd) for position control and the velocity gain for velocity control.
+    pd: Vec<(f64, f64, f64)>,
+    sources: Vec<Source>,
+    sensors: Sensors,
+    targets: Vec<PdTarget>,
+    omega: Vec<f64>,
+    /// What an inactive joint holds on rcssservermj: its last target, or where it was at first.
+    hold: Vec<f64>,
+    /// The joint commands of [`Session::hold`].
+    pose: Vec<JointCommand>,
+    last_action: Vec<u8>,
+    clock: StampClock,
+    /// Perceptions answered, cycles missed, and malformed perceptions since the first stamp.
+    seen: u64,
+    missed: u64,
+    skipped: u64,
+    checked: bool,
+    initialised: bool,
+}
+
+/// What one read of the server gave.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Read {
+    /// A perception to answer with an action, after this many missed cycles.
+    Perception { missed: u64 },
+    /// Did not parse: answered with the last action.
+    Malformed,
+    /// SimSpark's first perception: answered by joining the team.
+    Joined,
+}
+
+impl Session {
+    /// Says hello to the server at the other end of `stream` (`(init …)` or SimSpark's
+    /// `(scene …)`); the robot joins with the first perception.
+    pub fn connect(stream: TcpStream, robot: &Robot, opts: &Options) -> Result<Session, RunError> {
+        let protocol = robot.server.protocol;
+        let control = opts.control(robot);
+        fit_for_control(robot, control).map_err(RunError::Setup)?;
+        // Per joint (kp, kd) for position control, and the velocity gain for velocity control:
+        // the robot file's servo gain, or kd = kp / Kp, which gives the loop the stiffness of
+        // position control (kd·Kp = kp) with the robot's default Kp (eq. 5.8: ω = Kp·e).
+        let agent_kp = robot.default_gains.kp;
+        let pd: Vec<(f64, f64, f64)> = match protocol {
+            Protocol::Rcssmj => robot
+                .joints
+                .iter()
+                .map(|j| {
+                    let (kp, kd) = j.pd.map_or((0.0, 0.0), |g| (g.kp, g.kd));
+                    let kv = match robot.server.velocity_gain {
+                        Some(g) => g,
+                        None if agent_kp > 0.0 => kp / agent_kp,
+                        None => kd,
+                    };
+                    (kp, kd, kv)
+                })
+                .collect(),
+            Protocol::Simspark => Vec::new(),
+        };
+        let sources = sources(robot)?;
+        let setup = |e: std::io::Error| RunError::Setup(format!("cannot use the connection: {e}"));
+        stream.set_read_timeout(Some(opts.timeout)).map_err(setup)?;
+        stream.set_write_timeout(Some(opts.timeout)).map_err(setup)?;
+        stream.set_nodelay(true).map_err(setup)?;
+        let reader = FrameReader::new(stream.try_clone().map_err(setup)?, crate::net::frame::DEFAULT_MAX_FRAME);
+        let mut writer = FrameWriter::new(stream);
+        let mut encoder = ActionEncoder::new(robot).map_err(|e| RunError::Setup(format!("robot `{}`: {e}", robot.name)))?;
+        let parser = PerceptionParser::new(robot, &opts.team);
+        let perception = parser.perception();
+        let hello = match protocol {
+            Protocol::Rcssmj => encoder.init(&opts.team, opts.unum),
+            Protocol::Simspark => encoder.scene(),
         }
-        let frame = reader.read_frame().map_err(gone)?;
-        let arrived = Instant::now();
-        perception.clear();
-        if parser.parse(frame, &mut perception).is_err() {
-            summary.malformed += 1;
+        .map_err(|e| RunError::Setup(e.to_string()))?;
+        writer.write_frame(hello).map_err(gone)?;
+        let n = robot.joints.len();
+        Ok(Session {
+            robot: robot.clone(),
+            team: opts.team.clone(),
+            unum: opts.unum,
+            control,
+            beam: opts.beam,
+            reader,
+            writer,
+            encoder,
+            parser,
+            perception,
+            pd,
+            sources,
+            sensors: Sensors { time: 0.0, joints: vec![0.0; n], sensors: vec![0.0; robot.sensors.len()] },
+            targets: vec![PdTarget::default(); n],
+            omega: vec![0.0; n],
+            hold: vec![f64::NAN; n],
+            pose: vec![JointCommand::default(); n],
+            last_action: Vec::with_capacity(64 + 48 * n),
+            clock: StampClock::default(),
+            seen: 0,
+            missed: 0,
+            skipped: 0,
+            checked: false,
+            initialised: protocol == Protocol::Rcssmj,
+        })
+    }
+
+    /// The latest perception.
+    pub fn perception(&self) -> &Perception {
+        &self.perception
+    }
+
+    /// Cycles since the first stamped perception: answered, missed and malformed.
+    fn counted(&self) -> u64 {
+        self.seen + self.missed + self.skipped
+    }
+
+    /// Reads the next frame into `self.perception`, and answers it here when it needs no action
+    /// from the caller.
+    fn read(&mut self) -> Result<Read, RunError> {
+        let frame = self.reader.read_frame().map_err(gone)?;
+        self.perception.clear();
+        if self.parser.parse(frame, &mut self.perception).is_err() {
             // The server stepped: the clock moves on, but the cycle is not a missed one.
-            if clock.started() {
-                skipped += 1;
+            if self.clock.started() {
+                self.skipped += 1;
             }
             // Keep the server's cycle: the last action again, or before the first a bare
             // `(syn)` (any frame counts on rcssservermj; SimSpark in sync mode waits for it).
-            let answer: &[u8] = if last_action.is_empty() { b"(syn)" } else { &last_action };
-            writer.write_frame(answer).map_err(gone)?;
-            continue;
+            let answer: &[u8] = if self.last_action.is_empty() { b"(syn)" } else { &self.last_action };
+            self.writer.write_frame(answer).map_err(gone)?;
+            return Ok(Read::Malformed);
         }
-        if !checked {
+        if !self.checked {
             // Before anything is said to the robot (SimSpark: before joining a team).
-            check_joints(robot, &perception)?;
-            checked = true;
+            check_joints(&self.robot, &self.perception)?;
+            self.checked = true;
         }
-        if !initialised {
+        if !self.initialised {
             // SimSpark: the robot exists now; join a team, then command from the next cycle.
-            let mut msg = encoder.init(&opts.team, opts.unum).map_err(|e| RunError::Setup(e.to_string()))?.to_vec();
+            let mut msg = self.encoder.init(&self.team, self.unum).map_err(|e| RunError::Setup(e.to_string()))?.to_vec();
             msg.extend_from_slice(b"(syn)");
-            writer.write_frame(&msg).map_err(gone)?;
-            initialised = true;
-            continue;
+            self.writer.write_frame(&msg).map_err(gone)?;
+            self.initialised = true;
+            return Ok(Read::Joined);
         }
         // The clock: cycles counted, plus those the server stepped without us, plus the
         // malformed perceptions since the first stamp.
-        if let Some(now) = perception.time {
-            summary.missed += clock.behind(now, seen + summary.missed + skipped);
+        let mut missed = 0;
+        if let Some(now) = self.perception.time {
+            missed = self.clock.behind(now, self.counted());
+            self.missed += missed;
         }
-        let time = (seen + summary.missed + skipped) as f64 * CYCLE;
-        seen += 1;
-        sensors.time = time;
-        for (q, r) in sensors.joints.iter_mut().zip(&perception.joints) {
+        self.seen += 1;
+        for (q, r) in self.sensors.joints.iter_mut().zip(&self.perception.joints) {
             if let Some(a) = r.angle {
                 *q = a;
             }
         }
-        read_sensors(&perception, &sources, &mut sensors.sensors);
-        engine.tick(&sensors);
-        // FCP's step rule is a velocity law: its commands go to the velocity servo, whatever
-        // --control says for PID behaviors (docs/servers.md).
-        let control = match engine.control() {
-            crate::bc::Control::FcpStep => Control::Velocity,
-            crate::bc::Control::Pid => chosen,
-        };
-        let commands = engine.commands();
-        let action = match protocol {
+        read_sensors(&self.perception, &self.sources, &mut self.sensors.sensors);
+        Ok(Read::Perception { missed })
+    }
+
+    /// Sends the action for `joints` under `control`.
+    fn act(&mut self, joints: &[JointCommand], control: Control) -> Result<(), RunError> {
+        let action = match self.robot.server.protocol {
             Protocol::Rcssmj => {
-                for (j, c) in commands.joints.iter().enumerate() {
-                    if hold[j].is_nan() {
-                        hold[j] = sensors.joints[j];
+                for (j, c) in joints.iter().enumerate() {
+                    if self.hold[j].is_nan() {
+                        self.hold[j] = self.sensors.joints[j];
                     }
-                    let (kp, kd, kv) = pd[j];
-                    targets[j] = match (c.active, control) {
+                    let (kp, kd, kv) = self.pd[j];
+                    self.targets[j] = match (c.active, control) {
                         (true, Control::Position) => {
-                            hold[j] = c.target;
+                            self.hold[j] = c.target;
                             PdTarget { q: c.target, dq: c.velocity, kp, kd, tau: 0.0 }
                         }
                         (true, Control::Velocity) => PdTarget { q: 0.0, dq: c.command, kp: 0.0, kd: kv, tau: 0.0 },
-                        (false, Control::Position) => PdTarget { q: hold[j], dq: 0.0, kp, kd, tau: 0.0 },
+                        (false, Control::Position) => PdTarget { q: self.hold[j], dq: 0.0, kp, kd, tau: 0.0 },
                         (false, Control::Velocity) => PdTarget { q: 0.0, dq: 0.0, kp: 0.0, kd: kv, tau: 0.0 },
                     };
                 }
-                encoder.rcssmj(&targets, beam.take())
+                self.encoder.rcssmj(&self.targets, self.beam.take())
             }
             Protocol::Simspark => {
-                for (w, c) in omega.iter_mut().zip(&commands.joints) {
+                for (w, c) in self.omega.iter_mut().zip(joints) {
                     *w = if c.active { c.command } else { 0.0 };
                 }
-                encoder.simspark(&omega, beam.take())
+                self.encoder.simspark(&self.omega, self.beam.take())
             }
         }
         .map_err(|e| RunError::Setup(format!("refused to send a command: {e} (this is a bug in mdlc; please report it)")))?;
-        last_action.clear();
-        last_action.extend_from_slice(action);
-        writer.write_frame(&last_action).map_err(gone)?;
-        let cost = arrived.elapsed().as_secs_f64();
-        cost_sum += cost;
-        summary.cycle_cost_us.1 = summary.cycle_cost_us.1.max(cost * 1e6);
-        if cost > CYCLE / 2.0 {
-            summary.late += 1;
-        }
+        self.last_action.clear();
+        self.last_action.extend_from_slice(action);
+        self.writer.write_frame(&self.last_action).map_err(gone)
+    }
 
-        if let (Some(p), Some(q)) = (perception.pos, perception.quat) {
-            velocity.add(p, yaw(q), time);
-            falls.add_pose(p[2], q, time);
-            let (lo, hi) = summary.height.unwrap_or((p[2], p[2]));
-            summary.height = Some((lo.min(p[2]), hi.max(p[2])));
-        } else if let Some(a) = perception.acc {
-            falls.add_acc(a, time);
+    /// Keeps the server's cycle for `cycles` perceptions without a behavior, calling `each`
+    /// after every answered one (where the caller places robot and ball by the monitor port).
+    /// The first `still` cycles hold every joint where it is (a placement resets the joints,
+    /// and the perceptions right after it still show the old posture, rcssservermj.md §12);
+    /// then the robot's default PID drives every joint to `pose` (degrees by joint id, 0 where
+    /// short).
+    pub fn hold(&mut self, pose: &[f64], cycles: u64, still: u64, each: &mut dyn FnMut(&Perception)) -> Result<(), RunError> {
+        let kp = self.robot.default_gains.kp;
+        let mut answered = 0;
+        let mut joints = std::mem::take(&mut self.pose);
+        while answered < cycles {
+            let Read::Perception { .. } = self.read()? else { continue };
+            let moving = answered >= still;
+            for (j, c) in joints.iter_mut().enumerate() {
+                let target = pose.get(j).copied().unwrap_or(0.0);
+                let limit = self.robot.joints[j].max_speed;
+                // Still: inactive, so position control holds the measured angle, velocity
+                // control sends 0.
+                self.hold[j] = self.sensors.joints[j];
+                *c = JointCommand {
+                    active: moving,
+                    target,
+                    velocity: 0.0,
+                    command: (kp * (target - self.sensors.joints[j]).to_radians()).to_degrees().clamp(-limit, limit),
+                };
+            }
+            let control = self.control;
+            let sent = self.act(&joints, control);
+            if sent.is_err() {
+                self.pose = joints;
+                return sent;
+            }
+            answered += 1;
+            each(&self.perception);
         }
-        if let Some(g) = perception.gyro {
-            oscillation.add(g);
-        }
-        for (j, c) in commands.joints.iter().enumerate() {
-            if c.active {
-                tracking.add(j, c.target, sensors.joints[j], time);
+        self.pose = joints;
+        Ok(())
+    }
+
+    /// Runs `engine` until the behavior ends (or `duration` passes, or `stop` says so), calling
+    /// `observe` after every tick. Times count from this episode's first perception.
+    pub fn episode(&mut self, engine: &mut Engine, duration: Option<f64>, stop: &dyn Fn() -> bool, observe: &mut dyn FnMut(&Cycle)) -> Result<Summary, RunError> {
+        let mut summary = Summary::default();
+        let (mut velocity, mut oscillation, mut falls, mut tracking) =
+            (AverageVelocity::default(), Oscillation::default(), FallDetector::new(self.robot.torso_forward), TrackingError::default());
+        let mut cost_sum = 0.0;
+        let limit = duration.unwrap_or(f64::INFINITY);
+        // The cycle index of the episode's first perception.
+        let mut first: Option<u64> = None;
+        loop {
+            if stop() {
+                summary.interrupted = true;
+                break;
+            }
+            let read = self.read()?;
+            let arrived = Instant::now();
+            let missed = match read {
+                Read::Perception { missed } => missed,
+                Read::Malformed => {
+                    summary.malformed += 1;
+                    continue;
+                }
+                Read::Joined => continue,
+            };
+            let index = self.counted() - 1;
+            if first.is_some() {
+                summary.missed += missed;
+            }
+            let time = (index - *first.get_or_insert(index)) as f64 * CYCLE;
+            self.sensors.time = time;
+            engine.tick(&self.sensors);
+            // FCP's step rule is a velocity law: its commands go to the velocity servo, whatever
+            // --control says for PID behaviors (docs/servers.md).
+            let control = match engine.control() {
+                crate::bc::Control::FcpStep => Control::Velocity,
+                crate::bc::Control::Pid => self.control,
+            };
+            let commands = engine.commands();
+            self.act(&commands.joints, control)?;
+            let cost = arrived.elapsed().as_secs_f64();
+            cost_sum += cost;
+            summary.cycle_cost_us.1 = summary.cycle_cost_us.1.max(cost * 1e6);
+            if cost > CYCLE / 2.0 {
+                summary.late += 1;
+            }
+
+            let perception = &self.perception;
+            if let (Some(p), Some(q)) = (perception.pos, perception.quat) {
+                velocity.add(p, crate::metrics::heading(q, self.robot.torso_forward), time);
+                falls.add_pose(p[2], q, time);
+                let (lo, hi) = summary.height.unwrap_or((p[2], p[2]));
+                summary.height = Some((lo.min(p[2]), hi.max(p[2])));
+            } else if let Some(a) = perception.acc {
+                falls.add_acc(a, time);
+            }
+            if let Some(g) = perception.gyro {
+                oscillation.add(g);
+            }
+            for (j, c) in commands.joints.iter().enumerate() {
+                if c.active {
+                    tracking.add(j, c.target, self.sensors.joints[j], time);
+                }
+            }
+            summary.cycles += 1;
+            summary.time = time;
+            if summary.main_start.is_none() && engine.main_begun() {
+                summary.main_start = Some(time);
+            }
+            summary.held = commands.held.iter().map(|&h| u64::from(h)).sum();
+            observe(&Cycle { time, perception, sensors: &self.sensors, commands, fell: falls.fell() });
+            if time + CYCLE > limit + 1e-9 {
+                break;
+            }
+            if duration.is_none() && engine.ended() {
+                summary.ended = true;
+                break;
             }
         }
-        summary.cycles += 1;
-        summary.time = time;
-        if summary.main_start.is_none() && engine.main_begun() {
-            summary.main_start = Some(time);
+        summary.velocity = velocity.value();
+        summary.oscillation = oscillation.value();
+        summary.fell = falls.fell();
+        summary.fall_estimated = falls.estimated();
+        summary.tracking = tracking.worst();
+        summary.tracking_rms = tracking.rms();
+        if summary.cycles > 0 {
+            summary.cycle_cost_us.0 = cost_sum / summary.cycles as f64 * 1e6;
         }
-        summary.held = commands.held.iter().map(|&h| u64::from(h)).sum();
-        observe(&Cycle { time, perception: &perception, sensors: &sensors, commands, fell: falls.fell() });
-        if time + CYCLE > limit + 1e-9 {
-            break;
-        }
-        if opts.duration.is_none() && engine.ended() {
-            summary.ended = true;
-            break;
-        }
+        Ok(summary)
     }
-    summary.velocity = velocity.value();
-    summary.oscillation = oscillation.value();
-    summary.fell = falls.fell();
-    summary.fall_estimated = falls.estimated();
-    summary.tracking = tracking.worst();
-    summary.tracking_rms = tracking.rms();
-    if summary.cycles > 0 {
-        summary.cycle_cost_us.0 = cost_sum / summary.cycles as f64 * 1e6;
-    }
-    Ok(summary)
 }
 
 /// Tells cycles the server stepped without us from the quantisation and drift of its time

@@ -15,6 +15,7 @@ pub mod math;
 pub mod vm;
 pub mod agent;
 pub mod metrics;
+pub mod eval;
 pub mod net;
 pub mod offline;
 pub mod plot;

@@ -120,13 +120,20 @@ pub const TILT_CYCLES: u32 = 10;
 const G: f64 = 9.81;
 
 /// `q` (w, x, y, z) applied to the vector `v`.
-fn rotate([w, x, y, z]: [f64; 4], v: [f64; 3]) -> [f64; 3] {
+pub fn rotate([w, x, y, z]: [f64; 4], v: [f64; 3]) -> [f64; 3] {
     // v + 2w(u × v) + 2u × (u × v), u = (x, y, z).
     let u = [x, y, z];
     let cross = |a: [f64; 3], b: [f64; 3]| [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
     let t = cross(u, v).map(|c| 2.0 * c);
     let ut = cross(u, t);
     [v[0] + w * t[0] + ut[0], v[1] + w * t[1] + ut[1], v[2] + w * t[2] + ut[2]]
+}
+
+/// The heading (rad, counter-clockwise from world +x) of a torso oriented `q` whose forward axis
+/// is `forward` in its own frame.
+pub fn heading(q: [f64; 4], forward: Axis) -> f64 {
+    let f = rotate(q, forward.unit());
+    f[1].atan2(f[0])
 }
 
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -137,6 +144,11 @@ impl FallDetector {
     /// A detector for a torso whose forward axis is `forward`.
     pub fn new(forward: Axis) -> FallDetector {
         FallDetector { forward: forward.unit(), standing: None, tilted_cycles: 0, tilted_since: 0.0, fell: None, estimated: false }
+    }
+
+    /// A detector that knows the standing torso height (m) instead of taking the first pose's.
+    pub fn with_standing(forward: Axis, height: f64) -> FallDetector {
+        FallDetector { standing: (height.is_finite() && height > 0.0).then_some(height), ..FallDetector::new(forward) }
     }
 
     /// The torso axis to its left: up × forward.

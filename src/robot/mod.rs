@@ -14,6 +14,7 @@
 //! | `base` | string, optional | a built-in robot to start from (see below) |
 //! | `server` | table, or array of tables (`[[server]]`) | the servers this robot runs on; the first is the default (below) |
 //! | `gains.kp`, `.ki`, `.kd` | numbers ≥ 0 | agent-side PID (thesis eq. 5.8: error in rad, output a joint velocity in rad/s), used where a behavior gives none |
+//! | `torso_height` | m > 0, optional | the torso centre's height above the ground standing in the zero pose: where `mdlc eval` places the robot, and what its falls and get-ups are judged against |
 //! | `torso_forward` | `"+x"`, `"-x"`, `"+y"` or `"-y"`, default `"+x"` | the torso's forward axis in the frame of its accelerometer, gyroscope and pose (which way a fallen robot lies) |
 //! | `joint` | array of tables | the joints; a joint's id is its position in this array |
 //! | `sensor` | array of tables | variables expressions may read besides time and parameters |
@@ -77,6 +78,8 @@ pub struct Robot {
     /// The torso's forward axis in the frame its accelerometer, gyroscope and pose are given
     /// in (`torso_forward`; the NAO on SimSpark: `+y`, the T1 and K1: `+x`, the default).
     pub torso_forward: Axis,
+    /// The torso centre's height standing in the zero pose, m (`torso_height`), if known.
+    pub torso_height: Option<f64>,
 }
 
 /// An axis of the torso frame, with its direction.
@@ -395,6 +398,7 @@ impl Robot {
                         .map(GainsFile::to_gains)
                         .ok_or_else(|| missing("gains"))?,
                     torso_forward: Axis::default(),
+                    torso_height: None,
                 }
             }
         };
@@ -413,6 +417,12 @@ impl Robot {
         }
         if let Some(a) = file.torso_forward {
             robot.torso_forward = a;
+        }
+        if let Some(h) = file.torso_height {
+            if !h.is_finite() || h <= 0.0 {
+                return Err(format!("`torso_height` must be a finite number > 0 (m), got {h}"));
+            }
+            robot.torso_height = Some(h);
         }
         if !file.overrides.is_empty() && file.base.is_none() {
             return Err("`override` needs a `base` robot whose joints it changes".to_string());
@@ -736,6 +746,7 @@ struct RobotFile {
     server: Option<toml::Value>,
     gains: Option<GainsFile>,
     torso_forward: Option<Axis>,
+    torso_height: Option<f64>,
     #[serde(default, rename = "joint")]
     joints: Vec<JointFile>,
     #[serde(default, rename = "sensor")]

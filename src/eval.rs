@@ -1,0 +1,366 @@
+//! The measures of `mdlc eval` (thesis §7.9, Appendix B): what one run of a behavior achieved,
+//! computed from its ground truth, and mean ± sd over runs. Pure functions of recorded samples,
+//! so that they are tested without a server; docs/eval.md states every equation, window and
+//! threshold.
+
+use crate::metrics::{self, Fall, FallDetector, Oscillation};
+use crate::robot::Axis;
+
+/// What is measured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Metric {
+    /// Average forward velocity (eq. B.1) once the gait is stable, m/s.
+    Walk,
+    /// Average lateral velocity (eq. B.1), m/s, positive to the robot's left.
+    Side,
+    /// Average angular velocity about the vertical, deg/s, positive counter-clockwise (left).
+    Turn,
+    /// Distance the ball travelled from where it was placed to where it stopped, m.
+    Kick,
+    /// Time from the start of the behavior to the fall (eq. 7.37), s.
+    Catch,
+    /// Time from the start of the behavior, lying, to standing, s.
+    Getup,
+}
+
+impl Metric {
+    pub const ALL: [Metric; 6] = [Metric::Walk, Metric::Side, Metric::Turn, Metric::Kick, Metric::Catch, Metric::Getup];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::Walk => "walk",
+            Metric::Side => "side",
+            Metric::Turn => "turn",
+            Metric::Kick => "kick",
+            Metric::Catch => "catch",
+            Metric::Getup => "getup",
+        }
+    }
+
+    pub fn unit(self) -> &'static str {
+        match self {
+            Metric::Walk | Metric::Side => "m/s",
+            Metric::Turn => "deg/s",
+            Metric::Kick => "m",
+            Metric::Catch | Metric::Getup => "s",
+        }
+    }
+
+    /// What the value is, for a reader.
+    pub fn what(self) -> &'static str {
+        match self {
+            Metric::Walk => "forward velocity",
+            Metric::Side => "lateral velocity",
+            Metric::Turn => "angular velocity",
+            Metric::Kick => "ball distance",
+            Metric::Catch => "time to fall",
+            Metric::Getup => "time to stand",
+        }
+    }
+
+    /// How long a run lasts when `--duration` is not given, s of behavior time: the thesis's
+    /// gait runs (velocity from 2 s to 12 s), long enough for a kicked ball to stop, for a
+    /// catch to fall and for a get-up to stand.
+    pub fn default_duration(self) -> f64 {
+        match self {
+            Metric::Walk | Metric::Side | Metric::Turn => 12.0,
+            Metric::Kick => 8.0,
+            Metric::Catch => 5.0,
+            Metric::Getup => 15.0,
+        }
+    }
+
+    /// Gaits are measured from this time after the main behavior started (s): their first
+    /// steps from the standing start are not their stable gait.
+    pub fn default_stable_from(self) -> f64 {
+        match self {
+            Metric::Walk | Metric::Side | Metric::Turn => 2.0,
+            _ => 0.0,
+        }
+    }
+}
+
+/// A torso pose from ground truth: position (m, world) and orientation (w, x, y, z) of the frame
+/// its forward axis is given in (`Robot::torso_forward`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    pub pos: [f64; 3],
+    pub quat: [f64; 4],
+}
+
+/// One cycle of a run, as recorded: what is known then.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sample {
+    /// Time since the episode started, s.
+    pub t: f64,
+    pub torso: Option<Pose>,
+    /// The whole body's centre of mass, world, m (from the joint angles and the torso pose).
+    pub com: Option<[f64; 3]>,
+    /// Torso angular velocity, deg/s.
+    pub gyro: Option<[f64; 3]>,
+    /// The ball's world position, m.
+    pub ball: Option<[f64; 3]>,
+}
+
+/// A run as recorded, and what the measures need to know of the robot.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Episode {
+    pub samples: Vec<Sample>,
+    /// When the main behavior started (after `--prep`), s.
+    pub main_start: f64,
+    pub forward: Axis,
+    /// Torso height standing in the zero pose (m): the fall and stand thresholds scale with it.
+    pub standing_height: f64,
+}
+
+/// A torso that stands: at least this share of the standing height…
+pub const STAND_HEIGHT_RATIO: f64 = 0.85;
+/// …and tilted at most this much from upright (deg)…
+pub const STAND_TILT_DEG: f64 = 15.0;
+/// …for this long (s).
+pub const STAND_HOLD_S: f64 = 0.5;
+/// A ball that moves less than this over [`BALL_REST_S`] is at rest (m/s).
+pub const BALL_REST_SPEED: f64 = 0.02;
+pub const BALL_REST_S: f64 = 0.5;
+
+/// What one run achieved.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Outcome {
+    /// The metric's value; `None` with `note` saying why (no fall in a catch, never stood up…).
+    pub value: Option<f64>,
+    pub note: Option<String>,
+    /// The measuring window, s since the episode started.
+    pub window: (f64, f64),
+    /// Average velocity over the window in the heading at its start (eq. B.1), m/s.
+    pub forward: Option<f64>,
+    pub lateral: Option<f64>,
+    /// Change of heading over the window per second, deg/s (a walk's curving; a turn's value).
+    pub drift: Option<f64>,
+    /// Torso average oscillation over the main behavior (eq. B.2), deg/s.
+    pub oscillation: Option<f64>,
+    /// When and how the robot fell (for a get-up: after it stood).
+    pub fell: Option<(f64, Fall)>,
+}
+
+/// The torso's tilt from upright, degrees.
+pub fn tilt(quat: [f64; 4]) -> f64 {
+    let up = metrics::rotate(quat, [0.0, 0.0, 1.0]);
+    up[2].clamp(-1.0, 1.0).acos().to_degrees()
+}
+
+/// Measures `metric` on `run`; gaits from `stable_from` s after the main behavior started.
+pub fn measure(metric: Metric, run: &Episode, stable_from: f64) -> Outcome {
+    let main: Vec<&Sample> = run.samples.iter().filter(|s| s.t >= run.main_start).collect();
+    let mut out = Outcome::default();
+    let mut osc = Oscillation::default();
+    for g in main.iter().filter_map(|s| s.gyro) {
+        osc.add(g);
+    }
+    out.oscillation = osc.value();
+    let end = main.last().map_or(run.main_start, |s| s.t);
+    out.window = (run.main_start, end);
+
+    // Falls, from ground truth; a get-up counts only a fall after it stood.
+    let stood = first_standing(&main, run.standing_height);
+    let mut falls = FallDetector::with_standing(run.forward, run.standing_height);
+    for s in &main {
+        if let (Some(p), true) = (s.torso, metric != Metric::Getup || stood.is_some_and(|t| s.t >= t)) {
+            falls.add_pose(p.pos[2], p.quat, s.t);
+        }
+    }
+    out.fell = falls.fell();
+
+    match metric {
+        Metric::Walk | Metric::Side | Metric::Turn => {
+            let from = run.main_start + stable_from;
+            let posed: Vec<(f64, Pose)> = main.iter().filter(|s| s.t >= from - 1e-9).filter_map(|s| s.torso.map(|p| (s.t, p))).collect();
+            match (posed.first(), posed.last()) {
+                (Some(&(t0, p0)), Some(&(t1, p1))) if t1 - t0 > 0.0 => {
+                    out.window = (t0, t1);
+                    let dt = t1 - t0;
+                    let h0 = metrics::heading(p0.quat, run.forward);
+                    let (dx, dy) = (p1.pos[0] - p0.pos[0], p1.pos[1] - p0.pos[1]);
+                    let (s, c) = h0.sin_cos();
+                    out.forward = Some((c * dx + s * dy) / dt);
+                    out.lateral = Some((-s * dx + c * dy) / dt);
+                    // The heading's change, unwrapped cycle by cycle.
+                    let mut turned = 0.0;
+                    for w in posed.windows(2) {
+                        let d = metrics::heading(w[1].1.quat, run.forward) - metrics::heading(w[0].1.quat, run.forward);
+                        turned += (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+                    }
+                    out.drift = Some(turned.to_degrees() / dt);
+                    out.value = match metric {
+                        Metric::Walk => out.forward,
+                        Metric::Side => out.lateral,
+                        _ => out.drift,
+                    };
+                }
+                _ => {
+                    out.note = Some(format!("no torso pose after the gait's first {stable_from} s: give a longer --duration"));
+                }
+            }
+        }
+        Metric::Kick => {
+            let balls: Vec<(f64, [f64; 3])> = main.iter().filter_map(|s| s.ball.map(|b| (s.t, b))).collect();
+            match (balls.first(), balls.last()) {
+                (Some(&(_, b0)), Some(&(t1, b1))) => {
+                    out.value = Some((b1[0] - b0[0]).hypot(b1[1] - b0[1]));
+                    // Still rolling at the end? The speed over the last BALL_REST_S.
+                    if let Some(&(ta, ba)) = balls.iter().find(|(t, _)| *t >= t1 - BALL_REST_S) {
+                        let dt = t1 - ta;
+                        let speed = if dt > 0.0 { (b1[0] - ba[0]).hypot(b1[1] - ba[1]) / dt } else { 0.0 };
+                        if speed > BALL_REST_SPEED {
+                            out.note = Some(format!("the ball was still rolling at {speed:.2} m/s at the end: give a longer --duration"));
+                        }
+                    }
+                }
+                _ => out.note = Some("the ball was never seen (no monitor data)".to_string()),
+            }
+        }
+        Metric::Catch => match out.fell {
+            Some((t, _)) => out.value = Some(t - run.main_start),
+            None => out.note = Some("the robot did not fall".to_string()),
+        },
+        Metric::Getup => match stood {
+            Some(t) => out.value = Some(t - run.main_start),
+            None => out.note = Some("the robot did not stand up".to_string()),
+        },
+    }
+    out
+}
+
+/// The first time from which the torso stands ([`STAND_HEIGHT_RATIO`], [`STAND_TILT_DEG`]) for
+/// [`STAND_HOLD_S`].
+fn first_standing(samples: &[&Sample], standing_height: f64) -> Option<f64> {
+    let mut since: Option<f64> = None;
+    for s in samples {
+        let Some(p) = s.torso else { continue };
+        if p.pos[2] >= STAND_HEIGHT_RATIO * standing_height && tilt(p.quat) <= STAND_TILT_DEG {
+            let t0 = *since.get_or_insert(s.t);
+            if s.t - t0 >= STAND_HOLD_S - 1e-9 {
+                return Some(t0);
+            }
+        } else {
+            since = None;
+        }
+    }
+    None
+}
+
+/// Mean and sample standard deviation (0 for one value), or `None` for none.
+pub fn mean_sd(values: &[f64]) -> Option<(f64, f64)> {
+    let n = values.len();
+    if n == 0 {
+        return None;
+    }
+    let mean = values.iter().sum::<f64>() / n as f64;
+    let sd = if n > 1 { (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt() } else { 0.0 };
+    Some((mean, sd))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const UPRIGHT: [f64; 4] = [1.0, 0.0, 0.0, 0.0];
+
+    /// A quaternion turning by `deg` about the vertical.
+    fn yawed(deg: f64) -> [f64; 4] {
+        let h = deg.to_radians() / 2.0;
+        [h.cos(), 0.0, 0.0, h.sin()]
+    }
+
+    fn episode(samples: Vec<Sample>) -> Episode {
+        Episode { samples, main_start: 0.0, forward: Axis::PlusX, standing_height: 0.4 }
+    }
+
+    /// 50 Hz samples for `secs` s of a torso at `pose(t)`.
+    fn moving(secs: f64, pose: impl Fn(f64) -> Pose) -> Vec<Sample> {
+        (0..=(secs * 50.0).round() as usize)
+            .map(|i| {
+                let t = i as f64 * 0.02;
+                Sample { t, torso: Some(pose(t)), gyro: Some([0.0; 3]), ..Sample::default() }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_walk_is_its_displacement_over_the_window_in_the_heading_at_its_start() {
+        // Facing +y (yaw 90°), moving 0.5 m/s forward and 0.1 m/s to its left (−x) after a
+        // 2 s start that moved it elsewhere.
+        let run = episode(moving(12.0, |t| {
+            let w = (t - 2.0).max(0.0);
+            Pose { pos: [-0.1 * w + if t < 2.0 { 3.0 * t } else { 6.0 }, 0.5 * w, 0.38], quat: yawed(90.0) }
+        }));
+        let o = measure(Metric::Walk, &run, 2.0);
+        assert_eq!(o.window, (2.0, 12.0));
+        assert!((o.forward.unwrap() - 0.5).abs() < 1e-9, "{o:?}");
+        assert!((o.lateral.unwrap() - 0.1).abs() < 1e-9, "{o:?}");
+        assert!(o.drift.unwrap().abs() < 1e-9);
+        assert_eq!(o.value, o.forward);
+        assert_eq!(measure(Metric::Side, &run, 2.0).value, o.lateral);
+        assert_eq!(o.fell, None);
+    }
+
+    #[test]
+    fn a_turn_is_the_unwrapped_heading_change_per_second() {
+        // 36 deg/s counter-clockwise through ±180°.
+        let run = episode(moving(12.0, |t| Pose { pos: [0.0, 0.0, 0.38], quat: yawed(150.0 + 36.0 * t) }));
+        let o = measure(Metric::Turn, &run, 2.0);
+        assert!((o.value.unwrap() - 36.0).abs() < 1e-6, "{o:?}");
+    }
+
+    #[test]
+    fn a_kick_is_the_balls_travel_to_where_it_stopped() {
+        let mut samples = moving(8.0, |_| Pose { pos: [0.0, 0.0, 0.38], quat: UPRIGHT });
+        for s in &mut samples {
+            // Rolls 3 m along x and 4 m along y from 1 s to 3 s, then lies still.
+            let f = ((s.t - 1.0) / 2.0).clamp(0.0, 1.0);
+            s.ball = Some([1.0 + 3.0 * f, 4.0 * f, 0.11]);
+        }
+        let o = measure(Metric::Kick, &episode(samples.clone()), 0.0);
+        assert!((o.value.unwrap() - 5.0).abs() < 1e-9, "{o:?}");
+        assert_eq!(o.note, None);
+        // Cut off while rolling: the value, and a note saying so.
+        let o = measure(Metric::Kick, &episode(samples[..100].to_vec()), 0.0);
+        assert!(o.note.unwrap().contains("still rolling"));
+        // An untouched ball travels 0 m.
+        let still: Vec<Sample> = samples.iter().map(|s| Sample { ball: Some([1.0, 0.0, 0.11]), ..*s }).collect();
+        assert_eq!(measure(Metric::Kick, &episode(still), 0.0).value, Some(0.0));
+    }
+
+    #[test]
+    fn a_catch_is_the_time_to_fall_and_a_getup_the_time_to_stand() {
+        // Face down (pitched 90° forward about y) from 1.5 s.
+        let face_down = [std::f64::consts::FRAC_1_SQRT_2, 0.0, std::f64::consts::FRAC_1_SQRT_2, 0.0];
+        let mut run = episode(moving(5.0, |t| if t < 1.5 { Pose { pos: [0.0, 0.0, 0.4], quat: UPRIGHT } } else { Pose { pos: [0.0, 0.0, 0.06], quat: face_down } }));
+        run.main_start = 0.5;
+        let o = measure(Metric::Catch, &run, 0.0);
+        assert_eq!(o.fell, Some((1.5, Fall::Face)));
+        assert!((o.value.unwrap() - 1.0).abs() < 1e-9);
+        // Lying until 2 s, up at 3 s (height 0.36 ≥ 0.85 × 0.4 and upright), standing on.
+        let run = episode(moving(6.0, |t| match t {
+            t if t < 2.0 => Pose { pos: [0.0, 0.0, 0.06], quat: face_down },
+            t if t < 3.0 => Pose { pos: [0.0, 0.0, 0.2], quat: UPRIGHT },
+            _ => Pose { pos: [0.0, 0.0, 0.36], quat: UPRIGHT },
+        }));
+        let o = measure(Metric::Getup, &run, 0.0);
+        assert!((o.value.unwrap() - 3.0).abs() < 1e-9, "{o:?}");
+        assert_eq!(o.fell, None, "lying at the start is no fall");
+        let lying = episode(moving(6.0, |_| Pose { pos: [0.0, 0.0, 0.06], quat: face_down }));
+        let o = measure(Metric::Getup, &lying, 0.0);
+        assert_eq!((o.value, o.note.as_deref()), (None, Some("the robot did not stand up")));
+        let o = measure(Metric::Catch, &lying, 0.0);
+        assert_eq!(o.value, Some(0.0), "placed lying, fallen at once");
+    }
+
+    #[test]
+    fn mean_and_sample_sd() {
+        assert_eq!(mean_sd(&[]), None);
+        assert_eq!(mean_sd(&[2.0]), Some((2.0, 0.0)));
+        let (m, sd) = mean_sd(&[1.0, 2.0, 3.0, 4.0]).unwrap();
+        assert_eq!(m, 2.5);
+        assert!((sd - 1.290_994_448_735_805_6).abs() < 1e-12);
+    }
+}
