@@ -8,6 +8,9 @@
 //! | [`sexp`] | a zero-copy S-expression scanner over `&[u8]`: tokens borrow the message |
 //! | [`perception`] | one server message → a [`Perception`] filled in place (both servers, one parser) |
 //! | [`action`] | effector commands, handshakes and beams → bytes in a reused buffer |
+//! | [`scene`] | a monitor frame of either server → ball and torso world poses, play mode, time |
+//! | [`trainer`] | placements and other trainer commands, one API in world terms, both dialects |
+//! | [`monitor`] | [`MonitorClient`]: a monitor-port connection with a reader thread and history |
 //!
 //! Architecture invariant: once warm (buffers grown to the largest message seen), reading a frame,
 //! parsing a perception and encoding an action allocate nothing (checked by `tests/alloc.rs`).
@@ -24,12 +27,18 @@
 
 pub mod action;
 pub mod frame;
+pub mod monitor;
 pub mod perception;
+pub mod scene;
 pub mod sexp;
+pub mod trainer;
 
 pub use action::{write_number, ActionEncoder, ActionError, Beam, NumberError, PdTarget};
 pub use frame::{FrameError, FrameReader, FrameWriter, DEFAULT_MAX_FRAME};
 pub use perception::{
     Feet, Frp, JointReading, Perception, PerceptionError, PerceptionErrorKind, PerceptionParser, PlayMode, Side,
 };
+pub use monitor::{MonitorClient, MonitorError, MonitorOptions, Sample, TorsoSample};
+pub use scene::{FrameKind, RobotPose, Scene, SceneError, SceneErrorKind, SceneTracker};
 pub use sexp::{Scanner, SexpError, SexpErrorKind, Token};
+pub use trainer::{RobotId, Trainer, TrainerError};

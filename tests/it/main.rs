@@ -13,6 +13,7 @@ mod docs;
 mod examples;
 mod fcp;
 mod fixtures;
+mod monitor;
 mod format;
 mod hostile;
 mod properties;

@@ -1,0 +1,891 @@
+//! Ground truth from a server's monitor stream: a scene-graph tracker per server dialect, fed one
+//! frame (one length-prefixed payload) at a time.
+//!
+//! - SimSpark (docs/protocols/simspark.md §8): an environment list (the header on connect and
+//!   before every full scene, `((time 0))` before a diff), then `(RSG 0 1)(<nodes>)` for a full
+//!   scene or `(RDS 0 1)(<nodes>)` for a diff. A diff repeats the node structure depth first, with
+//!   `(nd)` or `(nd <Type>)` for unchanged nodes and `(nd (SLT …))` for a changed transform.
+//!   The ball is the transform holding the mesh `models/soccerball.obj`; a torso is the transform
+//!   above the one holding `models/naobody<type>.obj`, whose `resetMaterials` carries
+//!   `matNum<unum>` and `matLeft` / `matRight`.
+//! - rcssservermj (docs/protocols/rcssservermj.md §11): one list
+//!   `((RSMP 1 0)((gt 1 0)<t>)((sg 1 0)full|diff <root node>)((gs 1 0)…)[((ge 1 0)…)])`; the ball
+//!   is the child of `(nd DSC(ball) …)`, a torso the child of `(nd DSC(agent <team> <unum>) …)`.
+//!
+//! A full scene teaches the tracker the structure (nodes in depth-first order, each with its
+//! parent and its local column-major 4 × 4 transform); a diff must have exactly that structure and
+//! only replaces transforms. A frame is applied whole or not at all: on any error the tracked
+//! state is the one before the frame. A diff allocates nothing once the buffers are warm.
+//!
+//! Poses are given in world terms, one convention for both servers: x forward along the field
+//! towards the right team's goal, y left, z up; a robot's orientation as the world directions of
+//! its own forward, left and up axes (SimSpark's torso frame is x right, y forward, z up,
+//! simspark.md §9; rcssservermj's T1 torso frame is x forward, y left, z up).
+
+use super::perception::Side;
+use super::sexp::{self, Scanner, SexpError, SexpErrorKind, Token};
+use crate::robot::Protocol;
+use std::fmt;
+
+/// The most nodes a full scene may have (SimSpark with one NAO has 61, rcssservermj with one T1
+/// about 80; 22 robots stay far below).
+pub const MAX_NODES: usize = 1 << 16;
+
+/// The largest magnitude accepted in a transform: anything larger is a broken stream, not a
+/// position on a field.
+pub const MAX_COORD: f64 = 1e6;
+
+/// The play modes of SimSpark, in index order (simspark.md §8.2), used until the header names
+/// them.
+pub const SIMSPARK_PLAY_MODES: [&str; 21] = [
+    "BeforeKickOff", "KickOff_Left", "KickOff_Right", "PlayOn", "KickIn_Left", "KickIn_Right",
+    "corner_kick_left", "corner_kick_right", "goal_kick_left", "goal_kick_right", "offside_left",
+    "offside_right", "GameOver", "Goal_Left", "Goal_Right", "free_kick_left", "free_kick_right",
+    "direct_free_kick_left", "direct_free_kick_right", "pass_left", "pass_right",
+];
+
+/// The play modes of rcssservermj, in index order (rcssservermj.md §11.3), used until a `ge`
+/// part names them.
+pub const RCSSMJ_PLAY_MODES: [&str; 23] = [
+    "BeforeKickOff", "KickOff_Left", "KickOff_Right", "PlayOn", "KickIn_Left", "KickIn_Right",
+    "corner_kick_left", "corner_kick_right", "goal_kick_left", "goal_kick_right", "offside_left",
+    "offside_right", "GameOver", "Goal_Left", "Goal_Right", "free_kick_left", "free_kick_right",
+    "direct_free_kick_left", "direct_free_kick_right", "penalty_kick_left", "penalty_kick_right",
+    "penalty_shoot_left", "penalty_shoot_right",
+];
+
+/// A frame the tracker refused: what and at which byte. The tracked state is unchanged.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneError {
+    pub offset: usize,
+    pub kind: SceneErrorKind,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum SceneErrorKind {
+    /// Not a well-formed S-expression.
+    Sexp(SexpErrorKind),
+    /// A diff arrived before any full scene.
+    DiffBeforeFull,
+    /// A diff whose node structure is not the one learnt from the last full scene: `at` is the
+    /// depth-first index of the first node that differs, `nodes` the count in the full scene.
+    StructureMismatch { at: usize, nodes: usize },
+    /// A number that does not parse, is not finite, or exceeds [`MAX_COORD`].
+    BadNumber,
+    /// A transform without exactly 16 numbers.
+    BadTransform,
+    /// More than [`MAX_NODES`] nodes.
+    TooManyNodes,
+    /// Not the dialect's layout; says what was expected.
+    Unexpected(&'static str),
+}
+
+impl SceneError {
+    /// True when a fresh full scene would resynchronise the tracker (on SimSpark, send
+    /// `(reqfullstate)`; rcssservermj sends one every 250 frames and after every join or leave).
+    pub fn needs_full_scene(&self) -> bool {
+        matches!(self.kind, SceneErrorKind::DiffBeforeFull | SceneErrorKind::StructureMismatch { .. })
+    }
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let at = self.offset;
+        match &self.kind {
+            SceneErrorKind::Sexp(k) => write!(f, "{}", SexpError { offset: at, kind: *k }),
+            SceneErrorKind::DiffBeforeFull => write!(f, "byte {at}: a scene diff before any full scene"),
+            SceneErrorKind::StructureMismatch { at: node, nodes } => write!(
+                f,
+                "byte {at}: the diff's node {node} does not match the structure of the last full scene ({nodes} nodes)"
+            ),
+            SceneErrorKind::BadNumber => write!(f, "byte {at}: not a finite number within ±{MAX_COORD}"),
+            SceneErrorKind::BadTransform => write!(f, "byte {at}: a transform needs exactly 16 numbers"),
+            SceneErrorKind::TooManyNodes => write!(f, "byte {at}: more than {MAX_NODES} scene nodes"),
+            SceneErrorKind::Unexpected(what) => write!(f, "byte {at}: expected {what}"),
+        }
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+impl From<SexpError> for SceneError {
+    fn from(e: SexpError) -> SceneError {
+        SceneError { offset: e.offset, kind: SceneErrorKind::Sexp(e.kind) }
+    }
+}
+
+/// What a frame held.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameKind {
+    /// A full scene: the structure was (re)learnt.
+    Full,
+    /// A diff applied to the known structure.
+    Diff,
+    /// Only game state (no scene graph).
+    StateOnly,
+}
+
+/// One robot's torso in world terms.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotPose {
+    /// From `matLeft` / `matRight` (SimSpark) or the team name against `team_left` /
+    /// `team_right` (rcssservermj); `None` while unknown.
+    pub side: Option<Side>,
+    /// rcssservermj's team name (empty on SimSpark, which names no team in the scene).
+    pub team: String,
+    pub unum: u32,
+    /// The torso's world position, metres.
+    pub pos: [f64; 3],
+    /// The world directions of the robot's forward, left and up axes (unit vectors).
+    pub forward: [f64; 3],
+    pub left: [f64; 3],
+    pub up: [f64; 3],
+}
+
+impl RobotPose {
+    /// Heading in degrees, (−180, 180]: 0 faces +x, 90 faces +y (world terms, both servers).
+    pub fn yaw_deg(&self) -> f64 {
+        self.forward[1].atan2(self.forward[0]).to_degrees()
+    }
+
+    /// The angle between the torso's up axis and the world's, degrees (0 upright, 90 lying).
+    pub fn tilt_deg(&self) -> f64 {
+        self.up[2].clamp(-1.0, 1.0).acos().to_degrees()
+    }
+}
+
+/// The tracked state after the last frame applied.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Scene {
+    /// Frames applied (full scenes, diffs and state-only frames).
+    pub frames: u64,
+    /// Full scenes applied.
+    pub full_scenes: u64,
+    /// rcssservermj's simulation time `gt` (SimSpark's monitor stream gives none).
+    pub sim_time: Option<f64>,
+    /// The game clock (`time`; frozen in BeforeKickOff on both servers).
+    pub play_time: Option<f64>,
+    /// The play mode's index into [`Scene::play_modes`].
+    pub play_mode: Option<u32>,
+    /// The play-mode names in index order: from the stream, else the dialect's documented list.
+    pub play_modes: Vec<String>,
+    pub team_left: Option<String>,
+    pub team_right: Option<String>,
+    pub score_left: Option<u32>,
+    pub score_right: Option<u32>,
+    /// The ball's centre in world coordinates, once a full scene has shown it.
+    pub ball: Option<[f64; 3]>,
+    /// Every robot of the last full scene, in scene order.
+    pub robots: Vec<RobotPose>,
+}
+
+impl Scene {
+    /// The play mode's name, when its index is in the list.
+    pub fn play_mode_name(&self) -> Option<&str> {
+        self.play_modes.get(self.play_mode? as usize).map(String::as_str)
+    }
+
+    /// The robot with this side and uniform number.
+    pub fn robot(&self, side: Side, unum: u32) -> Option<&RobotPose> {
+        self.robots.iter().find(|r| r.side == Some(side) && r.unum == unum)
+    }
+}
+
+const IDENTITY: [f64; 16] = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+
+/// No parent: the scene's virtual root, node 0.
+const NO_PARENT: u32 = u32::MAX;
+
+/// What a node is, learnt from a full scene.
+#[derive(Clone, Debug, PartialEq)]
+enum Role {
+    Plain,
+    /// A mesh `models/soccerball.obj` (SimSpark).
+    BallMesh,
+    /// A mesh `models/naobody<type>.obj` with its materials (SimSpark).
+    NaoBody { unum: Option<u32>, side: Option<Side> },
+    /// `(nd DSC(ball) …)` (rcssservermj).
+    BallDsc,
+    /// `(nd DSC(agent <team> <unum>) …)` (rcssservermj).
+    AgentDsc { team: String, unum: u32 },
+}
+
+/// A tracked robot: the node of its torso transform.
+#[derive(Clone, Debug)]
+struct Tracked {
+    node: u32,
+    /// SimSpark's torso frame is x right, y forward: columns reorder.
+    simspark_axes: bool,
+}
+
+/// The staged game state of one frame, applied only when the whole frame is good.
+#[derive(Clone, Debug, Default)]
+struct StagedState {
+    sim_time: Option<f64>,
+    play_time: Option<f64>,
+    play_mode: Option<u32>,
+    score_left: Option<u32>,
+    score_right: Option<u32>,
+    play_modes: Option<Vec<String>>,
+    team_left: Option<String>,
+    team_right: Option<String>,
+}
+
+/// A full scene being read.
+#[derive(Debug, Default)]
+struct Building {
+    parent: Vec<u32>,
+    local: Vec<[f64; 16]>,
+    roles: Vec<Role>,
+    /// Each node's first child, for the DSC nodes of rcssservermj.
+    first_child: Vec<u32>,
+}
+
+/// Tracks one server's monitor stream. See the module documentation.
+#[derive(Debug)]
+pub struct SceneTracker {
+    dialect: Protocol,
+    /// Learnt structure: parent of each node (depth-first order; node 0 is the virtual root).
+    parent: Vec<u32>,
+    local: Vec<[f64; 16]>,
+    ball: Option<u32>,
+    tracked: Vec<Tracked>,
+    /// A diff's new transforms, committed when the whole diff is good.
+    pending: Vec<(u32, [f64; 16])>,
+    /// The open nodes while reading a diff.
+    stack: Vec<u32>,
+    staged: StagedState,
+    scene: Scene,
+}
+
+impl SceneTracker {
+    pub fn new(dialect: Protocol) -> SceneTracker {
+        let modes: &[&str] = match dialect {
+            Protocol::Simspark => &SIMSPARK_PLAY_MODES,
+            Protocol::Rcssmj => &RCSSMJ_PLAY_MODES,
+        };
+        SceneTracker {
+            dialect,
+            parent: Vec::new(),
+            local: Vec::new(),
+            ball: None,
+            tracked: Vec::new(),
+            pending: Vec::new(),
+            stack: Vec::new(),
+            staged: StagedState::default(),
+            scene: Scene { play_modes: modes.iter().map(|m| m.to_string()).collect(), ..Scene::default() },
+        }
+    }
+
+    pub fn dialect(&self) -> Protocol {
+        self.dialect
+    }
+
+    /// The state after the last frame applied.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// Whether a full scene has been learnt (diffs can be applied).
+    pub fn has_structure(&self) -> bool {
+        !self.parent.is_empty()
+    }
+
+    /// Applies one frame's payload. On error nothing changes.
+    pub fn apply(&mut self, frame: &[u8]) -> Result<FrameKind, SceneError> {
+        self.staged = StagedState::default();
+        self.pending.clear();
+        let mut sc = Scanner::new(frame);
+        let result = match self.dialect {
+            Protocol::Simspark => self.read_simspark(&mut sc),
+            Protocol::Rcssmj => self.read_rcssmj(&mut sc),
+        };
+        let (kind, built) = result?;
+        // Commit.
+        match built {
+            Some(b) => self.learn(b),
+            None => {
+                for (i, m) in self.pending.drain(..) {
+                    self.local[i as usize] = m;
+                }
+            }
+        }
+        let st = std::mem::take(&mut self.staged);
+        let s = &mut self.scene;
+        s.frames += 1;
+        if kind == FrameKind::Full {
+            s.full_scenes += 1;
+        }
+        if st.sim_time.is_some() {
+            s.sim_time = st.sim_time;
+        }
+        if st.play_time.is_some() {
+            s.play_time = st.play_time;
+        }
+        if st.play_mode.is_some() {
+            s.play_mode = st.play_mode;
+        }
+        if st.score_left.is_some() {
+            s.score_left = st.score_left;
+        }
+        if st.score_right.is_some() {
+            s.score_right = st.score_right;
+        }
+        if let Some(m) = st.play_modes {
+            s.play_modes = m;
+        }
+        if st.team_left.is_some() {
+            s.team_left = st.team_left;
+        }
+        if st.team_right.is_some() {
+            s.team_right = st.team_right;
+        }
+        if kind != FrameKind::StateOnly {
+            self.update_poses();
+        }
+        if kind == FrameKind::Full {
+            self.resolve_sides();
+        }
+        Ok(kind)
+    }
+
+    fn learn(&mut self, b: Building) {
+        self.parent = b.parent;
+        self.local = b.local;
+        self.ball = None;
+        self.tracked.clear();
+        self.scene.robots.clear();
+        for (i, role) in b.roles.iter().enumerate() {
+            match role {
+                Role::Plain => {}
+                Role::BallMesh => self.ball = Some(i as u32),
+                Role::BallDsc => {
+                    if b.first_child[i] != NO_PARENT {
+                        self.ball = Some(b.first_child[i]);
+                    }
+                }
+                Role::NaoBody { unum, side } => {
+                    // The mesh's transform, then the torso above it.
+                    let p = self.parent[i];
+                    let torso = if p == NO_PARENT { NO_PARENT } else { self.parent[p as usize] };
+                    if torso != NO_PARENT && torso != 0 {
+                        self.tracked.push(Tracked { node: torso, simspark_axes: true });
+                        self.scene.robots.push(RobotPose {
+                            side: *side,
+                            team: String::new(),
+                            unum: unum.unwrap_or(0),
+                            pos: [0.0; 3],
+                            forward: [0.0; 3],
+                            left: [0.0; 3],
+                            up: [0.0; 3],
+                        });
+                    }
+                }
+                Role::AgentDsc { team, unum } => {
+                    let c = b.first_child[i];
+                    if c != NO_PARENT {
+                        self.tracked.push(Tracked { node: c, simspark_axes: false });
+                        self.scene.robots.push(RobotPose {
+                            side: None,
+                            team: team.clone(),
+                            unum: *unum,
+                            pos: [0.0; 3],
+                            forward: [0.0; 3],
+                            left: [0.0; 3],
+                            up: [0.0; 3],
+                        });
+                    }
+                }
+            }
+        }
+        if self.ball.is_none() {
+            self.scene.ball = None;
+        }
+    }
+
+    fn resolve_sides(&mut self) {
+        let (l, r) = (self.scene.team_left.clone(), self.scene.team_right.clone());
+        for robot in &mut self.scene.robots {
+            if robot.team.is_empty() {
+                continue;
+            }
+            robot.side = if robot.team == "Left" || l.as_deref() == Some(robot.team.as_str()) {
+                Some(Side::Left)
+            } else if robot.team == "Right" || r.as_deref() == Some(robot.team.as_str()) {
+                Some(Side::Right)
+            } else {
+                None
+            };
+        }
+    }
+
+    /// The world transform of node `i`: the product of the local transforms from the root down.
+    fn world(&self, i: u32) -> [f64; 16] {
+        let mut chain = [0u32; sexp::MAX_DEPTH + 1];
+        let mut n = 0;
+        let mut at = i;
+        while at != NO_PARENT && n < chain.len() {
+            chain[n] = at;
+            n += 1;
+            at = self.parent[at as usize];
+        }
+        let mut m = IDENTITY;
+        for &c in chain[..n].iter().rev() {
+            m = mul(&m, &self.local[c as usize]);
+        }
+        m
+    }
+
+    fn update_poses(&mut self) {
+        if let Some(b) = self.ball {
+            let w = self.world(b);
+            self.scene.ball = Some([w[12], w[13], w[14]]);
+        }
+        for k in 0..self.tracked.len() {
+            let t = &self.tracked[k];
+            let w = self.world(t.node);
+            let col = |c: usize| normalise([w[4 * c], w[4 * c + 1], w[4 * c + 2]]);
+            let (forward, left) = if t.simspark_axes {
+                let right = col(0);
+                (col(1), [-right[0], -right[1], -right[2]])
+            } else {
+                (col(0), col(1))
+            };
+            let r = &mut self.scene.robots[k];
+            r.pos = [w[12], w[13], w[14]];
+            r.forward = forward;
+            r.left = left;
+            r.up = col(2);
+        }
+    }
+
+    // ---- SimSpark ----
+
+    fn read_simspark(&mut self, sc: &mut Scanner<'_>) -> Result<(FrameKind, Option<Building>), SceneError> {
+        let mut kind = None;
+        let mut built = None;
+        let mut any = false;
+        loop {
+            match sc.next_token()? {
+                Token::End => break,
+                Token::Open => {}
+                _ => return Err(unexpected(sc, "`(` of an environment list or of `(RSG 0 1)` / `(RDS 0 1)`")),
+            }
+            any = true;
+            match sc.next_token()? {
+                Token::Open => {
+                    // The environment list: `((FieldLength 30)…(play_mode 0))`, its first item
+                    // opened already.
+                    self.read_pairs(sc, true)?;
+                }
+                Token::Atom(a @ (b"RSG" | b"RDS")) => {
+                    if kind.is_some() {
+                        return Err(unexpected(sc, "one scene per frame"));
+                    }
+                    let full = a == b"RSG";
+                    sc.skip_list()?;
+                    if sc.next_token()? != Token::Open {
+                        return Err(unexpected(sc, "the scene's node list after the scene header"));
+                    }
+                    let open = sc.last_offset();
+                    if full {
+                        let mut b = Building::default();
+                        b.push(NO_PARENT, open)?;
+                        // The root's children, then its close.
+                        loop {
+                            match sc.next_token()? {
+                                Token::Open => self.full_child(sc, &mut b, 0)?,
+                                Token::Close => break,
+                                _ => return Err(unexpected(sc, "`(nd …)` in the scene")),
+                            }
+                        }
+                        built = Some(b);
+                        kind = Some(FrameKind::Full);
+                    } else {
+                        self.diff_root(sc, open)?;
+                        kind = Some(FrameKind::Diff);
+                    }
+                }
+                _ => return Err(unexpected(sc, "an environment list or a scene header `(RSG 0 1)` / `(RDS 0 1)`")),
+            }
+        }
+        if !any {
+            return Err(unexpected(sc, "a monitor frame"));
+        }
+        Ok((kind.unwrap_or(FrameKind::StateOnly), built))
+    }
+
+    // ---- rcssservermj ----
+
+    fn read_rcssmj(&mut self, sc: &mut Scanner<'_>) -> Result<(FrameKind, Option<Building>), SceneError> {
+        if sc.next_token()? != Token::Open || sc.next_token()? != Token::Open || sc.next_token()? != Token::Atom(b"RSMP") {
+            return Err(unexpected(sc, "`((RSMP 1 0)…)`"));
+        }
+        sc.skip_list()?;
+        let mut kind = FrameKind::StateOnly;
+        let mut built = None;
+        loop {
+            match sc.next_token()? {
+                Token::Close => break,
+                Token::Open => {}
+                _ => return Err(unexpected(sc, "a part `((<tag> 1 0) …)`")),
+            }
+            if sc.next_token()? != Token::Open {
+                return Err(unexpected(sc, "a part's header `(<tag> 1 0)`"));
+            }
+            let tag = match sc.next_token()? {
+                Token::Atom(a) => a,
+                _ => return Err(unexpected(sc, "a part's tag")),
+            };
+            sc.skip_list()?;
+            match tag {
+                b"gt" => {
+                    let t = number_token(sc)?;
+                    self.staged.sim_time = Some(t);
+                    close(sc)?;
+                }
+                b"sg" => {
+                    if kind != FrameKind::StateOnly {
+                        return Err(unexpected(sc, "one scene graph per frame"));
+                    }
+                    let full = match sc.next_token()? {
+                        Token::Atom(b"full") => true,
+                        Token::Atom(b"diff") => false,
+                        _ => return Err(unexpected(sc, "`full` or `diff`")),
+                    };
+                    let open = sc.offset();
+                    if full {
+                        let mut b = Building::default();
+                        b.push(NO_PARENT, open)?;
+                        loop {
+                            match sc.next_token()? {
+                                Token::Open => self.full_child(sc, &mut b, 0)?,
+                                Token::Close => break,
+                                _ => return Err(unexpected(sc, "`(nd …)` in the scene graph")),
+                            }
+                        }
+                        built = Some(b);
+                        kind = FrameKind::Full;
+                    } else {
+                        // The root's children run to the part's close.
+                        self.diff_root(sc, open)?;
+                        kind = FrameKind::Diff;
+                    }
+                }
+                b"gs" | b"ge" => {
+                    self.read_pairs(sc, false)?;
+                }
+                _ => sc.skip_list()?,
+            }
+        }
+        if sc.next_token()? != Token::End {
+            return Err(unexpected(sc, "the end of the frame after the RSMP list"));
+        }
+        Ok((kind, built))
+    }
+
+    // ---- shared ----
+
+    /// Reads `(key values…)` items up to the close of the list holding them. With `first_open`,
+    /// the first item's `(` has been read.
+    fn read_pairs(&mut self, sc: &mut Scanner<'_>, mut first_open: bool) -> Result<(), SceneError> {
+        loop {
+            if !first_open {
+                match sc.next_token()? {
+                    Token::Open => {}
+                    Token::Close => return Ok(()),
+                    _ => return Err(unexpected(sc, "`(<key> <value>…)`")),
+                }
+            }
+            first_open = false;
+            let key = match sc.next_token()? {
+                Token::Atom(a) => a,
+                _ => return Err(unexpected(sc, "a key")),
+            };
+            match key {
+                b"time" => self.staged.play_time = Some(number_token(sc)?),
+                b"play_mode" => self.staged.play_mode = Some(integer_token(sc)?),
+                b"score_left" => self.staged.score_left = Some(integer_token(sc)?),
+                b"score_right" => self.staged.score_right = Some(integer_token(sc)?),
+                b"team_left" | b"team_right" => {
+                    let name = match sc.next_token()? {
+                        Token::Atom(a) => String::from_utf8_lossy(a).into_owned(),
+                        // An empty name (no team yet) reads as `(team_left)`.
+                        Token::Close => {
+                            continue;
+                        }
+                        _ => return Err(unexpected(sc, "a team name")),
+                    };
+                    let known = if key == b"team_left" { &self.scene.team_left } else { &self.scene.team_right };
+                    if known.as_deref() != Some(name.as_str()) {
+                        if key == b"team_left" {
+                            self.staged.team_left = Some(name);
+                        } else {
+                            self.staged.team_right = Some(name);
+                        }
+                    }
+                }
+                b"play_modes" => {
+                    let mut names = Vec::new();
+                    loop {
+                        match sc.next_token()? {
+                            Token::Atom(a) => names.push(String::from_utf8_lossy(a).into_owned()),
+                            Token::Close => break,
+                            _ => return Err(unexpected(sc, "play-mode names")),
+                        }
+                    }
+                    if names != self.scene.play_modes {
+                        self.staged.play_modes = Some(names);
+                    }
+                    continue;
+                }
+                _ => {
+                    sc.skip_list()?;
+                    continue;
+                }
+            }
+            sc.skip_list()?;
+        }
+    }
+
+    /// A node of a full scene, its `(` read: `nd`, an optional type, attributes and children.
+    fn full_child(&self, sc: &mut Scanner<'_>, b: &mut Building, parent: u32) -> Result<(), SceneError> {
+        let open = sc.last_offset();
+        if sc.next_token()? != Token::Atom(b"nd") {
+            return Err(unexpected(sc, "`nd`"));
+        }
+        let me = b.push(parent, open)?;
+        self.full_body(sc, b, me)
+    }
+
+    /// The rest of a node whose `(nd` was read by its parent and which is already pushed.
+    fn full_body(&self, sc: &mut Scanner<'_>, b: &mut Building, me: u32) -> Result<(), SceneError> {
+        let mut first = true;
+        let mut dsc = false;
+        loop {
+            match sc.next_token()? {
+                Token::Close => return Ok(()),
+                Token::Atom(t) if first => dsc = t == b"DSC",
+                Token::Atom(_) => return Err(unexpected(sc, "`(` or `)` after the node type")),
+                Token::Open => self.full_item(sc, b, me, dsc)?,
+                Token::End => return Err(unexpected(sc, "`)`")),
+            }
+            first = false;
+        }
+    }
+
+    fn full_item(&self, sc: &mut Scanner<'_>, b: &mut Building, me: u32, dsc: bool) -> Result<(), SceneError> {
+        let item_open = sc.last_offset();
+        match sc.next_token()? {
+            Token::Atom(b"nd") => {
+                let child = b.push(me, item_open)?;
+                self.full_body(sc, b, child)
+            }
+            Token::Atom(b"SLT") => {
+                b.local[me as usize] = read_slt(sc)?;
+                Ok(())
+            }
+            Token::Atom(b"load") => {
+                match sc.next_token()? {
+                    Token::Atom(path) => {
+                        if path == b"models/soccerball.obj" {
+                            b.roles[me as usize] = Role::BallMesh;
+                        } else if path.starts_with(b"models/naobody") && path.ends_with(b".obj") {
+                            // `load` comes before `resetMaterials` in the servers' output.
+                            b.roles[me as usize] = Role::NaoBody { unum: None, side: None };
+                        }
+                        sc.skip_list()?;
+                    }
+                    Token::Close => {}
+                    _ => return Err(unexpected(sc, "a mesh name")),
+                }
+                Ok(())
+            }
+            Token::Atom(b"resetMaterials") => {
+                let (mut unum, mut side) = (None, None);
+                loop {
+                    match sc.next_token()? {
+                        Token::Atom(b"matLeft") => side = Some(Side::Left),
+                        Token::Atom(b"matRight") => side = Some(Side::Right),
+                        Token::Atom(m) if m.starts_with(b"matNum") => unum = sexp::integer(&m[6..]),
+                        Token::Atom(_) => {}
+                        Token::Close => break,
+                        _ => return Err(unexpected(sc, "material names")),
+                    }
+                }
+                b.materials(me, unum, side);
+                Ok(())
+            }
+            Token::Atom(b"ball") if dsc => {
+                b.roles[me as usize] = Role::BallDsc;
+                sc.skip_list()?;
+                Ok(())
+            }
+            Token::Atom(b"agent") if dsc => {
+                let team = match sc.next_token()? {
+                    Token::Atom(a) => String::from_utf8_lossy(a).into_owned(),
+                    _ => return Err(unexpected(sc, "a team name in `(agent <team> <unum>)`")),
+                };
+                let unum = integer_token(sc)?;
+                close(sc)?;
+                b.roles[me as usize] = Role::AgentDsc { team, unum };
+                Ok(())
+            }
+            Token::Atom(_) => {
+                sc.skip_list()?;
+                Ok(())
+            }
+            _ => Err(unexpected(sc, "an attribute or `(nd …)`")),
+        }
+    }
+
+    /// Reads a diff against the learnt structure into `pending`. The root's `(` (SimSpark's node
+    /// list) or the part's `full|diff` atom (rcssservermj) has been read.
+    fn diff_root(&mut self, sc: &mut Scanner<'_>, open: usize) -> Result<(), SceneError> {
+        if self.parent.is_empty() {
+            return Err(SceneError { offset: open, kind: SceneErrorKind::DiffBeforeFull });
+        }
+        let nodes = self.parent.len();
+        let mut next: usize = 1;
+        self.stack.clear();
+        self.stack.push(0);
+        let mismatch = |sc: &Scanner<'_>, at: usize| SceneError {
+            offset: sc.last_offset(),
+            kind: SceneErrorKind::StructureMismatch { at, nodes },
+        };
+        // Inside a node (or the root): items until its close.
+        let mut first = false;
+        loop {
+            match sc.next_token()? {
+                Token::Close => {
+                    self.stack.pop();
+                    if self.stack.is_empty() {
+                        break;
+                    }
+                    first = false;
+                }
+                Token::Atom(_) if first => first = false,
+                Token::Atom(_) => return Err(unexpected(sc, "`(` or `)` in a diff node")),
+                Token::Open => {
+                    first = false;
+                    let top = *self.stack.last().unwrap_or(&0);
+                    match sc.next_token()? {
+                        Token::Atom(b"nd") => {
+                            if next >= nodes || self.parent[next] != top {
+                                return Err(mismatch(sc, next));
+                            }
+                            self.stack.push(next as u32);
+                            next += 1;
+                            first = true;
+                        }
+                        Token::Atom(b"SLT") if self.stack.len() > 1 => {
+                            let m = read_slt(sc)?;
+                            self.pending.push((top, m));
+                        }
+                        Token::Atom(_) if self.stack.len() > 1 => sc.skip_list()?,
+                        _ => return Err(unexpected(sc, "`(nd …)` or an attribute")),
+                    }
+                }
+                Token::End => return Err(unexpected(sc, "`)`")),
+            }
+        }
+        if next != nodes {
+            return Err(SceneError { offset: sc.last_offset(), kind: SceneErrorKind::StructureMismatch { at: next, nodes } });
+        }
+        Ok(())
+    }
+}
+
+impl Building {
+    fn push(&mut self, parent: u32, open: usize) -> Result<u32, SceneError> {
+        if self.parent.len() >= MAX_NODES {
+            return Err(SceneError { offset: open, kind: SceneErrorKind::TooManyNodes });
+        }
+        let me = self.parent.len() as u32;
+        if parent != NO_PARENT && self.first_child[parent as usize] == NO_PARENT {
+            self.first_child[parent as usize] = me;
+        }
+        self.parent.push(parent);
+        self.local.push(IDENTITY);
+        self.roles.push(Role::Plain);
+        self.first_child.push(NO_PARENT);
+        Ok(me)
+    }
+
+    fn materials(&mut self, me: u32, unum: Option<u32>, side: Option<Side>) {
+        if let Role::NaoBody { unum: u, side: s } = &mut self.roles[me as usize] {
+            *u = unum.or(*u);
+            *s = side.or(*s);
+        }
+    }
+}
+
+fn unexpected(sc: &Scanner<'_>, what: &'static str) -> SceneError {
+    SceneError { offset: sc.last_offset(), kind: SceneErrorKind::Unexpected(what) }
+}
+
+fn close(sc: &mut Scanner<'_>) -> Result<(), SceneError> {
+    match sc.next_token()? {
+        Token::Close => Ok(()),
+        _ => Err(unexpected(sc, "`)`")),
+    }
+}
+
+fn number_token(sc: &mut Scanner<'_>) -> Result<f64, SceneError> {
+    match sc.next_token()? {
+        Token::Atom(a) => match sexp::number(a) {
+            Some(v) if v.abs() <= MAX_COORD => Ok(v),
+            _ => Err(SceneError { offset: sc.last_offset(), kind: SceneErrorKind::BadNumber }),
+        },
+        _ => Err(unexpected(sc, "a number")),
+    }
+}
+
+fn integer_token(sc: &mut Scanner<'_>) -> Result<u32, SceneError> {
+    match sc.next_token()? {
+        Token::Atom(a) => sexp::integer(a).ok_or(SceneError { offset: sc.last_offset(), kind: SceneErrorKind::BadNumber }),
+        _ => Err(unexpected(sc, "a whole number")),
+    }
+}
+
+/// The 16 numbers of `(SLT …)` and its close, `SLT` read.
+fn read_slt(sc: &mut Scanner<'_>) -> Result<[f64; 16], SceneError> {
+    let mut m = [0.0; 16];
+    for v in &mut m {
+        match sc.next_token()? {
+            Token::Atom(a) => match sexp::number(a) {
+                Some(x) if x.abs() <= MAX_COORD => *v = x,
+                _ => return Err(SceneError { offset: sc.last_offset(), kind: SceneErrorKind::BadNumber }),
+            },
+            _ => return Err(SceneError { offset: sc.last_offset(), kind: SceneErrorKind::BadTransform }),
+        }
+    }
+    match sc.next_token()? {
+        Token::Close => Ok(m),
+        _ => Err(SceneError { offset: sc.last_offset(), kind: SceneErrorKind::BadTransform }),
+    }
+}
+
+/// `a · b` for column-major 4 × 4 matrices.
+fn mul(a: &[f64; 16], b: &[f64; 16]) -> [f64; 16] {
+    let mut c = [0.0; 16];
+    for col in 0..4 {
+        for row in 0..4 {
+            let mut s = 0.0;
+            for k in 0..4 {
+                s += a[4 * k + row] * b[4 * col + k];
+            }
+            c[4 * col + row] = s;
+        }
+    }
+    c
+}
+
+fn normalise(v: [f64; 3]) -> [f64; 3] {
+    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if n > 0.0 && n.is_finite() {
+        [v[0] / n, v[1] / n, v[2] / n]
+    } else {
+        [0.0; 3]
+    }
+}
