@@ -242,7 +242,7 @@ struct Building {
 }
 
 /// Tracks one server's monitor stream. See the module documentation.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct SceneTracker {
     dialect: Protocol,
     /// Learnt structure: parent of each node (depth-first order; node 0 is the virtual root).

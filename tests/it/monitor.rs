@@ -5,7 +5,6 @@
 //! placement read back, the monitor's torso against the agent's own `pos`), and hostile streams.
 
 use super::support::{one_server_at_a_time, recordings, server_executable, Rng};
-use mdlc::net::frame::{FrameReader, FrameWriter};
 use mdlc::net::monitor::{MonitorClient, MonitorError, MonitorOptions};
 use mdlc::net::perception::Side;
 use mdlc::net::scene::{FrameKind, SceneErrorKind, SceneTracker};
@@ -14,7 +13,7 @@ use mdlc::robot::{Protocol, Robot};
 use mdlc::server::{ManagedServer, ServerOptions};
 use std::io::{Read, Write};
 use std::net::{TcpListener, TcpStream};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 struct Line {
     from_server: bool,
@@ -273,4 +272,335 @@ fn a_monitor_client_on_a_fake_simspark_port_tracks_the_recording_and_sends_what_
     drop(client);
     let sent = server.join().unwrap();
     assert_eq!(sent, expected_sent, "byte for byte, and nothing more");
+}
+
+// ---- the real rcssservermj ----
+
+/// The standing posture of rcssservermj.md §10.1, in degrees, by T1 effector.
+fn standing_angle(effector: &str) -> f64 {
+    match effector {
+        "lle1" | "rle1" | "lle5" | "rle5" => -11.5,
+        "lle4" | "rle4" => 22.9,
+        "lae1" | "rae1" => 11.5,
+        "lae2" => -77.0,
+        "rae2" => 77.0,
+        "lae4" => -28.6,
+        "rae4" => 28.6,
+        _ => 0.0,
+    }
+}
+
+/// The numbers after `key` up to the next `)`, e.g. `(p ` → x y z.
+fn numbers_after(text: &str, key: &str) -> Vec<f64> {
+    let at = text.find(key).unwrap_or_else(|| panic!("no `{key}` in {text}")) + key.len();
+    text[at..].split(')').next().unwrap().split(' ').filter(|s| !s.is_empty()).map(|s| s.parse().unwrap()).collect()
+}
+
+/// A minimal T1 agent: every effector with the standing gains every cycle (rcssservermj.md §7).
+struct Agent {
+    sock: TcpStream,
+    action: Vec<u8>,
+    /// (server time, torso ground truth) of every perception.
+    seen: Vec<(f64, [f64; 3])>,
+}
+
+impl Agent {
+    fn join(server: &ManagedServer) -> Agent {
+        let robot = Robot::builtin("t1").unwrap();
+        let mut sock = TcpStream::connect(server.agent_addr()).unwrap();
+        sock.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+        sock.set_nodelay(true).unwrap();
+        send_frame(&mut sock, b"(init T1 MdlcMon 1)");
+        let mut action = String::new();
+        for j in &robot.joints {
+            let pd = j.pd.expect("standing gains");
+            action.push_str(&format!("({} {} 0 {} {} 0)", j.effector, standing_angle(&j.effector), pd.kp, pd.kd));
+        }
+        let mut a = Agent { sock, action: action.into_bytes(), seen: Vec::new() };
+        a.perceive();
+        a
+    }
+
+    fn perceive(&mut self) {
+        let p = read_frame(&mut self.sock).expect("a perception");
+        let t = numbers_after(&p, "(now ")[0];
+        let pos = numbers_after(&p[p.find("(pos").unwrap()..], "(p ");
+        self.seen.push((t, [pos[0], pos[1], pos[2]]));
+    }
+
+    /// One cycle: the action, then the next perception.
+    fn cycle(&mut self) -> [f64; 3] {
+        let action = std::mem::take(&mut self.action);
+        send_frame(&mut self.sock, &action);
+        self.action = action;
+        self.perceive();
+        self.seen.last().unwrap().1
+    }
+
+    /// The torso ground truth of the perception stamped nearest to `t`.
+    fn pos_at(&self, t: f64) -> (f64, [f64; 3]) {
+        *self.seen.iter().min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs())).unwrap()
+    }
+}
+
+/// Cycles the agent until `done` holds for the monitor's latest scene; the number of cycles.
+fn cycle_until(agent: &mut Agent, mon: &MonitorClient, max: usize, done: impl Fn(&mdlc::net::scene::Scene) -> bool) -> Option<usize> {
+    for i in 0..max {
+        if mon.with_scene(&done).unwrap() {
+            return Some(i);
+        }
+        agent.cycle();
+        // The monitor's reader thread runs beside the agent; give it the frame of this cycle.
+        std::thread::yield_now();
+    }
+    None
+}
+
+#[test]
+fn on_the_real_rcssservermj_the_monitor_places_the_ball_and_a_t1_and_reads_them_back() {
+    let _one = one_server_at_a_time();
+    let exe = server_executable();
+    let mut server = ManagedServer::start(&ServerOptions { executable: Some(exe), ..ServerOptions::default() }).unwrap_or_else(|e| panic!("{e}"));
+    let mon = MonitorClient::connect(server.monitor_addr(), Protocol::Rcssmj, &MonitorOptions::default()).unwrap();
+    let mut agent = Agent::join(&server);
+    let me = RobotId { side: Side::Left, unum: 1 };
+
+    // The robot appears in a full scene after the join (a recompile): team, side, number.
+    let n = cycle_until(&mut agent, &mon, 200, |s| s.robot(Side::Left, 1).is_some()).expect("the robot shows");
+    let s = mon.scene().unwrap();
+    eprintln!("robot in the monitor after {n} cycles; play mode {:?}, gt {:?}", s.play_mode_name(), s.sim_time);
+    assert_eq!(s.play_mode_name(), Some("BeforeKickOff"));
+    assert_eq!(s.team_left.as_deref(), Some("MdlcMon"));
+    assert_eq!(s.robots.len(), 1);
+    assert_eq!(s.robots[0].team, "MdlcMon");
+    assert!(s.sim_time.is_some() && s.ball.is_some());
+
+    // The ball: placed at (1, 2, 0.11) at rest, read back within 1 cm.
+    mon.place_ball([1.0, 2.0, 0.11], Some([0.0; 3])).unwrap();
+    let want = [1.0, 2.0, 0.11];
+    let n = cycle_until(&mut agent, &mon, 100, |s| s.ball.is_some_and(|b| close(b, want, 0.01))).expect("the ball shows where it was placed");
+    for _ in 0..25 {
+        agent.cycle();
+    }
+    let ball = mon.scene().unwrap().ball.unwrap();
+    eprintln!("ball placed: seen after {n} cycles, {ball:?} half a second later");
+    assert!(close(ball, want, 0.01), "{ball:?}");
+
+    // The robot: `move` to (−2, 1, 0.6735) facing +y, then settle for 1.5 s.
+    mon.place_robot(me, [-2.0, 1.0, 0.6735], 90.0).unwrap();
+    let n = cycle_until(&mut agent, &mon, 100, |s| s.robot(Side::Left, 1).is_some_and(|r| (r.pos[0] + 2.0).abs() < 0.05)).expect("the placement shows");
+    eprintln!("move shows in the monitor after {n} cycles");
+    for _ in 0..75 {
+        agent.cycle();
+    }
+    // Monitor against the agent's own ground truth at the same server time, over 0.5 s.
+    let mut worst: f64 = 0.0;
+    for _ in 0..25 {
+        agent.cycle();
+        let s = mon.scene().unwrap();
+        let r = s.robot(Side::Left, 1).unwrap();
+        let (t, p) = agent.pos_at(s.sim_time.unwrap());
+        assert!((t - s.sim_time.unwrap()).abs() < 0.025, "no perception near gt {:?}", s.sim_time);
+        let d = ((r.pos[0] - p[0]).powi(2) + (r.pos[1] - p[1]).powi(2) + (r.pos[2] - p[2]).powi(2)).sqrt();
+        worst = worst.max(d);
+        assert!((r.yaw_deg() - 90.0).abs() < 5.0 && r.tilt_deg() < 10.0, "yaw {} tilt {}", r.yaw_deg(), r.tilt_deg());
+    }
+    let r = mon.scene().unwrap().robot(Side::Left, 1).unwrap().clone();
+    eprintln!("settled at {:?}, yaw {:.1}°; monitor vs agent pos: at most {:.1} mm", r.pos, r.yaw_deg(), worst * 1000.0);
+    assert!(worst < 0.005, "monitor and agent differ by {worst} m");
+    assert!(close(r.pos, [-2.0, 1.0, 0.65], 0.05), "{:?}", r.pos);
+
+    // `move3d` lying face up (the torso's forward axis to the sky): torso below 0.2 m.
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    mon.place_robot_3d(me, [-4.0, 1.0, 0.25], [h, 0.0, -h, 0.0]).unwrap();
+    cycle_until(&mut agent, &mon, 100, |s| s.robot(Side::Left, 1).is_some_and(|r| (r.pos[0] + 4.0).abs() < 0.1)).expect("the placement shows");
+    for _ in 0..50 {
+        agent.cycle();
+    }
+    let r = mon.scene().unwrap().robot(Side::Left, 1).unwrap().clone();
+    let own = agent.seen.last().unwrap().1;
+    eprintln!("lying: monitor torso {:?} (forward {:?}, tilt {:.0}°), agent pos {own:?}", r.pos, r.forward, r.tilt_deg());
+    assert!(r.pos[2] < 0.2 && own[2] < 0.2, "{:?} / {own:?}", r.pos);
+    assert!(r.forward[2] > 0.8 && r.tilt_deg() > 70.0, "face up: {:?}", r.forward);
+
+    let (errors, last) = mon.frame_errors().unwrap();
+    assert_eq!(errors, 0, "{last:?}");
+    server.check_running().unwrap_or_else(|e| panic!("{e}"));
+    drop(agent);
+    drop(mon);
+    assert!(server.stop().unwrap().success());
+}
+
+// ---- rcssservermj frames by hand: composition, sides, diffs ----
+
+/// A world rotated 90° about z and shifted by (1, 0, 0); under it the ball at local (0, 2, 0.11)
+/// and a T1 torso at local (1, 0, 0.6), unrotated (so facing world +y).
+const MJ_FULL: &str = "((RSMP 1 0)((gt 1 0)12.34)((sg 1 0)full(nd TRF(SLT 0.0000 1.0000 0.0000 0.0000 -1.0000 0.0000 0.0000 0.0000 0.0000 0.0000 1.0000 0.0000 1.0000 0.0000 0.0000 1.0000)(nd SMN (setVisible 1)(load StdUnitBox)(sMat grass))(nd DSC(ball)(nd TRF(SLT 1.0000 0.0000 0.0000 0.0000 0.0000 1.0000 0.0000 0.0000 0.0000 0.0000 1.0000 0.0000 0.0000 2.0000 0.1100 1.0000)(nd SMN (setVisible 1)(load StdUnitSphere)(sMat ball))))(nd DSC(agent Blue 7)(nd TRF(SLT 1.0000 0.0000 0.0000 0.0000 0.0000 1.0000 0.0000 0.0000 0.0000 0.0000 1.0000 0.0000 1.0000 0.0000 0.6000 1.0000)(nd TRF(SLT 1.0000 0.0000 0.0000 0.0000 0.0000 1.0000 0.0000 0.0000 0.0000 0.0000 1.0000 0.0000 0.0000 0.0000 0.2000 1.0000))))))((gs 1 0)(time 0)(half 1)(score_left 0)(score_right 2)(play_mode 3)(team_left Red)(team_right Blue))((ge 1 0)(FieldLength 55)(play_modes BeforeKickOff KickOff_Left KickOff_Right PlayOn)))";
+
+/// The same structure; only the torso moved (local (1, 0.5, 0.3)).
+const MJ_DIFF: &str = "((RSMP 1 0)((gt 1 0)12.38)((sg 1 0)diff(nd(nd)(nd(nd(nd)))(nd(nd TRF(SLT 1.0000 0.0000 0.0000 0.0000 0.0000 1.0000 0.0000 0.0000 0.0000 0.0000 1.0000 0.0000 1.0000 0.5000 0.3000 1.0000)(nd)))))((gs 1 0)(time 0)(half 1)(score_left 0)(score_right 2)(play_mode 0)))";
+
+#[test]
+fn the_rcssservermj_tracker_composes_transforms_and_applies_diffs() {
+    let mut t = SceneTracker::new(Protocol::Rcssmj);
+    assert_eq!(t.scene().play_modes.len(), 23, "the documented list until the stream names them");
+    assert_eq!(t.apply(MJ_FULL.as_bytes()).unwrap(), FrameKind::Full);
+    let s = t.scene();
+    assert_eq!(s.sim_time, Some(12.34));
+    assert_eq!(s.play_mode_name(), Some("PlayOn"));
+    assert_eq!(s.play_modes.len(), 4, "the stream's list");
+    assert_eq!((s.score_left, s.score_right), (Some(0), Some(2)));
+    // World = shift(1, 0, 0) · rot90z · local: (0, 2, 0.11) → (−1, 0, 0.11).
+    assert!(close(s.ball.unwrap(), [-1.0, 0.0, 0.11], 1e-12), "{:?}", s.ball);
+    let r = &s.robots[0];
+    assert_eq!((r.side, r.team.as_str(), r.unum), (Some(Side::Right), "Blue", 7));
+    assert!(close(r.pos, [1.0, 1.0, 0.6], 1e-12), "{:?}", r.pos);
+    assert!((r.yaw_deg() - 90.0).abs() < 1e-9 && r.tilt_deg().abs() < 1e-9);
+    assert!(close(r.left, [-1.0, 0.0, 0.0], 1e-12) && close(r.up, [0.0, 0.0, 1.0], 1e-12));
+    assert!(t.scene().robot(Side::Right, 7).is_some() && t.scene().robot(Side::Left, 7).is_none());
+
+    assert_eq!(t.apply(MJ_DIFF.as_bytes()).unwrap(), FrameKind::Diff);
+    let s = t.scene();
+    assert_eq!(s.sim_time, Some(12.38));
+    assert_eq!(s.play_mode_name(), Some("BeforeKickOff"));
+    assert!(close(s.robots[0].pos, [0.5, 1.0, 0.3], 1e-12), "{:?}", s.robots[0].pos);
+    assert!(close(s.ball.unwrap(), [-1.0, 0.0, 0.11], 1e-12), "unchanged");
+    assert_eq!(s.robots[0].team, "Blue", "names survive diffs");
+}
+
+// ---- hostile streams ----
+
+fn learnt_simspark() -> (SceneTracker, Vec<String>) {
+    let frames = server_frames();
+    let mut t = SceneTracker::new(Protocol::Simspark);
+    t.apply(frames[0].as_bytes()).unwrap();
+    t.apply(frames[1].as_bytes()).unwrap();
+    (t, frames)
+}
+
+/// Applies `bad`, expects an error, and checks that nothing changed.
+fn refused(t: &mut SceneTracker, bad: &[u8]) -> SceneErrorKind {
+    let before = t.scene().clone();
+    let e = t.apply(bad).expect_err("a hostile frame is refused");
+    assert_eq!(t.scene(), &before, "a refused frame changes nothing ({e})");
+    e.kind
+}
+
+#[test]
+fn a_diff_before_any_full_scene_asks_for_one() {
+    let frames = server_frames();
+    let mut t = SceneTracker::new(Protocol::Simspark);
+    let e = t.apply(frames[2].as_bytes()).unwrap_err();
+    assert_eq!(e.kind, SceneErrorKind::DiffBeforeFull);
+    assert!(e.needs_full_scene());
+    assert!(e.to_string().contains("before any full scene"), "{e}");
+    let mut t = SceneTracker::new(Protocol::Rcssmj);
+    assert_eq!(t.apply(MJ_DIFF.as_bytes()).unwrap_err().kind, SceneErrorKind::DiffBeforeFull);
+    // Then a full scene and the same diff work.
+    t.apply(MJ_FULL.as_bytes()).unwrap();
+    t.apply(MJ_DIFF.as_bytes()).unwrap();
+}
+
+#[test]
+fn a_diff_with_another_structure_is_a_mismatch_and_changes_nothing() {
+    let (mut t, frames) = learnt_simspark();
+    let diff = &frames[2];
+    let one = diff.find("(nd)").unwrap();
+    let fewer = format!("{}{}", &diff[..one], &diff[one + 4..]);
+    let more = format!("{}(nd){}", &diff[..one], &diff[one..]);
+    let nested = format!("{}(nd(nd)){}", &diff[..one], &diff[one + 4..]);
+    for bad in [&fewer, &more, &nested] {
+        let k = refused(&mut t, bad.as_bytes());
+        assert!(matches!(k, SceneErrorKind::StructureMismatch { nodes: 113, .. }), "{k:?}");
+    }
+    // The field-only scene of the header, then a diff with the robot: a mismatch, as after a join.
+    let mut t = SceneTracker::new(Protocol::Simspark);
+    t.apply(frames[0].as_bytes()).unwrap();
+    let e = t.apply(diff.as_bytes()).unwrap_err();
+    assert!(e.needs_full_scene(), "{e}");
+    // A good diff still applies after the refusals.
+    let (mut t, _) = learnt_simspark();
+    refused(&mut t, fewer.as_bytes());
+    assert_eq!(t.apply(diff.as_bytes()).unwrap(), FrameKind::Diff);
+}
+
+#[test]
+fn truncated_frames_huge_numbers_and_garbage_are_errors() {
+    let (mut t, frames) = learnt_simspark();
+    for f in [&frames[1], &frames[2]] {
+        // Cut anywhere after the scene header: inside the scene list.
+        let scene = f.find("(R").unwrap() + 10;
+        for cut in (scene..f.len()).step_by(37) {
+            refused(&mut t, &f.as_bytes()[..cut]);
+        }
+    }
+    let diff = &frames[2];
+    for number in ["1e300", "-1e7", "nan", "inf", "1e999", "--1", "0x10"] {
+        let bad = diff.replacen("-14.2 ", &format!("{number} "), 1);
+        assert_ne!(&bad, diff);
+        assert_eq!(refused(&mut t, bad.as_bytes()), SceneErrorKind::BadNumber, "{number}");
+    }
+    let short = diff.replacen("-14.2 9.19812 0.380765 1)", "-14.2 9.19812 0.380765)", 1);
+    assert_eq!(refused(&mut t, short.as_bytes()), SceneErrorKind::BadTransform);
+    let long = diff.replacen("-14.2 9.19812 0.380765 1)", "-14.2 9.19812 0.380765 1 1)", 1);
+    assert_eq!(refused(&mut t, long.as_bytes()), SceneErrorKind::BadTransform);
+    for garbage in [&b""[..], b"   ", b"hello", b"(RDS 0 1)", b"(RDS 0 1)x", b")(", b"((time 0)", b"(nd)", b"\x00\x01\x02", &[0xff; 64]] {
+        refused(&mut t, garbage);
+    }
+    let mut mj = SceneTracker::new(Protocol::Rcssmj);
+    mj.apply(MJ_FULL.as_bytes()).unwrap();
+    for bad in ["", "(RSMP 1 0)", "((RSMP 1 0)((sg 1 0)half(nd)))", "((RSMP 1 0)((gt 1 0)nan))", "((RSMP 1 0)((gt 1 0)1)", "((RSMP 1 0))x"] {
+        refused(&mut mj, bad.as_bytes());
+    }
+    // Too deep for the scanner: an error, no stack overflow.
+    let deep = format!("(RSG 0 1)({}{})", "(nd ".repeat(100), ")".repeat(100));
+    refused(&mut t, deep.as_bytes());
+}
+
+#[test]
+fn randomly_damaged_recorded_frames_never_panic_and_leave_no_partial_state() {
+    let (learnt, frames) = learnt_simspark();
+    let mut mj = SceneTracker::new(Protocol::Rcssmj);
+    mj.apply(MJ_FULL.as_bytes()).unwrap();
+    let mut sources: Vec<(bool, Vec<u8>)> = frames.iter().map(|f| (true, f.clone().into_bytes())).collect();
+    sources.push((false, MJ_FULL.as_bytes().to_vec()));
+    sources.push((false, MJ_DIFF.as_bytes().to_vec()));
+    let pieces: [&[u8]; 12] = [b"(", b")", b"(nd)", b"(nd ", b"(SLT ", b"1e308 ", b"nan", b" ", b"\x00", b"(RSG 0 1)", b"(RDS 0 1)", b"((sg 1 0)full"];
+    let mut rng = Rng(0x6d6f_6e69_746f_72);
+    let (mut ok, mut refused_count) = (0, 0);
+    for _ in 0..3000 {
+        let (simspark, src) = &sources[rng.below(sources.len())];
+        let mut bytes = src.clone();
+        for _ in 0..1 + rng.below(4) {
+            let at = rng.below(bytes.len() + 1);
+            match rng.below(4) {
+                0 if at < bytes.len() => bytes[at] = rng.next() as u8,
+                1 => {
+                    let end = (at + rng.below(40)).min(bytes.len());
+                    bytes.drain(at..end);
+                }
+                2 => {
+                    let p = rng.pick(&pieces);
+                    bytes.splice(at..at, p.iter().copied());
+                }
+                _ => bytes.truncate(at),
+            }
+        }
+        let mut t = if *simspark { learnt.clone() } else { mj.clone() };
+        let before = t.scene().clone();
+        match t.apply(&bytes) {
+            Ok(_) => {
+                ok += 1;
+                let s = t.scene();
+                let finite = s.ball.iter().flatten().chain(s.robots.iter().flat_map(|r| r.pos.iter().chain(&r.forward).chain(&r.up))).all(|v| v.is_finite());
+                assert!(finite, "{}", String::from_utf8_lossy(&bytes));
+            }
+            Err(_) => {
+                refused_count += 1;
+                assert_eq!(t.scene(), &before);
+            }
+        }
+    }
+    eprintln!("damaged frames: {ok} still applied, {refused_count} refused");
+    assert!(refused_count > 1000 && ok > 30, "{ok} / {refused_count}");
 }
