@@ -1,7 +1,7 @@
 //! The codec allocates nothing once warm: reading a frame, parsing a perception and encoding an
-//! action, for both servers, on messages from tests/data/recordings. A separate test binary
-//! because it installs a counting global allocator; one test function, so no other test thread
-//! allocates while it counts.
+//! action, for both servers, and applying a monitor diff, on messages from tests/data/recordings.
+//! A separate test binary because it installs a counting global allocator; one test function, so
+//! no other test thread allocates while it counts.
 
 use mdlc::net::action::{ActionEncoder, PdTarget};
 use mdlc::net::frame::{FrameReader, FrameWriter};
@@ -102,4 +102,20 @@ fn a_warm_codec_allocates_nothing() {
         assert_eq!(frames, msgs.len() - warm - 1);
         assert_eq!(count, 0, "{file}: allocations in the warm loop");
     }
+
+    // The monitor's scene tracker: once a full scene is learnt and one diff has sized the
+    // buffers, every diff of the SimSpark monitor recording applies without allocating.
+    let msgs = server_messages("simspark_monitor_nao_walk.jsonl");
+    let mut tracker = mdlc::net::scene::SceneTracker::new(mdlc::robot::Protocol::Simspark);
+    for m in &msgs[..3] {
+        tracker.apply(m.as_bytes()).unwrap();
+    }
+    let count = allocations_during(|| {
+        for m in &msgs[3..] {
+            assert_eq!(tracker.apply(m.as_bytes()).unwrap(), mdlc::net::scene::FrameKind::Diff);
+        }
+        // Refused diffs allocate nothing either.
+        assert!(tracker.apply(&msgs[3].as_bytes()[..2000]).is_err());
+    });
+    assert_eq!(count, 0, "monitor diffs: allocations once warm");
 }

@@ -604,3 +604,75 @@ fn randomly_damaged_recorded_frames_never_panic_and_leave_no_partial_state() {
     eprintln!("damaged frames: {ok} still applied, {refused_count} refused");
     assert!(refused_count > 1000 && ok > 30, "{ok} / {refused_count}");
 }
+
+/// A fake monitor port that sends `stream` (raw bytes, framing included) to the client, closes
+/// its sending side, and returns what the client sent until it closed.
+fn fake_port(stream: Vec<u8>) -> (std::net::SocketAddr, std::thread::JoinHandle<Vec<String>>) {
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = listener.local_addr().unwrap();
+    let t = std::thread::spawn(move || {
+        let (mut sock, _) = listener.accept().unwrap();
+        sock.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+        sock.write_all(&stream).unwrap();
+        sock.shutdown(std::net::Shutdown::Write).unwrap();
+        let mut got = Vec::new();
+        while let Some(m) = read_frame(&mut sock) {
+            got.push(m);
+        }
+        got
+    });
+    (addr, t)
+}
+
+fn framed(payloads: &[&[u8]]) -> Vec<u8> {
+    let mut out = Vec::new();
+    for p in payloads {
+        out.extend_from_slice(&(p.len() as u32).to_be_bytes());
+        out.extend_from_slice(p);
+    }
+    out
+}
+
+#[test]
+fn a_monitor_client_reports_broken_streams_and_asks_simspark_again_after_a_mismatch() {
+    let frames = server_frames();
+    let opts = MonitorOptions { max_frame: 1 << 16, ..MonitorOptions::default() };
+
+    // A frame announcing more than the limit: the stream is broken, the methods say so.
+    let mut stream = framed(&[frames[0].as_bytes()]);
+    stream.extend_from_slice(&(1u32 << 20).to_be_bytes());
+    let (addr, port) = fake_port(stream);
+    let mon = MonitorClient::connect(addr, Protocol::Simspark, &opts).unwrap();
+    let e = mon.wait_for(Duration::from_secs(10), |_| false).unwrap_err();
+    assert!(matches!(&e, MonitorError::BadStream(m) if m.contains("1048576")), "{e}");
+    assert_eq!(mon.place_robot(RobotId { side: Side::Left, unum: 1 }, [0.0; 3], 0.0).unwrap_err(), e);
+    drop(mon);
+    assert_eq!(port.join().unwrap(), ["(reqfullstate)"]);
+
+    // Garbage frames in a row: skipped and counted up to the limit, then the stream is broken.
+    let opts3 = MonitorOptions { max_bad_frames: 3, ..opts.clone() };
+    let (addr, port) = fake_port(framed(&[b"(RDS 0 1)((nd))", b"((RSMP 1 0)", b"\x00", b"(x", b"y)"]));
+    let mon = MonitorClient::connect(addr, Protocol::Rcssmj, &opts3).unwrap();
+    let e = mon.wait_for(Duration::from_secs(10), |_| false).unwrap_err();
+    assert!(matches!(&e, MonitorError::BadStream(m) if m.contains("4 malformed frames in a row")), "{e}");
+    drop(mon);
+    assert!(port.join().unwrap().is_empty(), "nothing is sent to rcssservermj unasked");
+
+    // The header's field-only scene, then diffs with the robot: a mismatch each, so the client
+    // asks for a full scene (once per 25 frames); the full scene then resyncs it. Then the
+    // connection closes inside a frame.
+    let mut payloads: Vec<&[u8]> = vec![frames[0].as_bytes()];
+    payloads.extend(frames[2..32].iter().map(|f| f.as_bytes()));
+    payloads.push(frames[1].as_bytes());
+    payloads.extend(frames[2..5].iter().map(|f| f.as_bytes()));
+    let mut stream = framed(&payloads);
+    stream.extend_from_slice(&framed(&[frames[5].as_bytes()])[..100]);
+    let (addr, port) = fake_port(stream);
+    let mon = MonitorClient::connect(addr, Protocol::Simspark, &MonitorOptions { max_bad_frames: 40, ..opts }).unwrap();
+    let e = mon.wait_for(Duration::from_secs(10), |_| false).unwrap_err();
+    assert!(matches!(&e, MonitorError::BadStream(m) if m.contains("inside a frame")), "{e}");
+    drop(mon);
+    // After the first frame (frame 0), then at a mismatch 25 frames later (frame 25): the
+    // mismatches of frames 1–24 wait for the answer to the first request.
+    assert_eq!(port.join().unwrap(), ["(reqfullstate)", "(reqfullstate)"]);
+}
