@@ -889,3 +889,46 @@ fn normalise(v: [f64; 3]) -> [f64; 3] {
         [0.0; 3]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // The seed scenes of the `monitor` fuzz target (fuzz/fuzz_targets/monitor.rs).
+    const SIMSPARK_FULL: &[u8] = b"((time 0)(play_mode 0))(RSG 0 1)((nd TRF (SLT 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0.042 1)(nd StaticMesh (load models/soccerball.obj)))(nd TRF (SLT 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1)(nd TRF (SLT 0 -1 0 0 1 0 0 0 0 0 1 0 -3 1 0.38 1)(nd TRF (SLT 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1)(nd StaticMesh (load models/naobody0.obj) (resetMaterials matNum2 matLeft))))))";
+    const RCSSMJ_FULL: &[u8] = b"((RSMP 1 0)((gt 1 0)1.00)((sg 1 0)full(nd TRF(SLT 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1)(nd DSC(ball)(nd TRF(SLT 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0.11 1)))(nd DSC(agent A 1)(nd TRF(SLT 1 0 0 0 0 1 0 0 0 0 1 0 -2 1 0.67 1)(nd)))))((gs 1 0)(time 0)(play_mode 0)(team_left A)(team_right B)))";
+
+    #[test]
+    fn simspark_torso_axes_are_read_as_right_forward_up() {
+        let mut t = SceneTracker::new(Protocol::Simspark);
+        assert_eq!(t.apply(SIMSPARK_FULL).unwrap(), FrameKind::Full);
+        let r = &t.scene().robots[0];
+        assert_eq!((r.side, r.unum), (Some(Side::Left), 2));
+        assert_eq!(r.pos, [-3.0, 1.0, 0.38]);
+        // Column 0 (the model's right) is −y, column 1 (forward) is +x: facing +x, left is +y.
+        assert_eq!((r.forward, r.left, r.up), ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]));
+        assert_eq!(r.yaw_deg(), 0.0);
+        assert_eq!(t.scene().ball, Some([0.0, 0.0, 0.042]));
+    }
+
+    #[test]
+    fn rcssservermj_seed_scene_resolves_the_side_from_the_team_name() {
+        let mut t = SceneTracker::new(Protocol::Rcssmj);
+        assert_eq!(t.apply(RCSSMJ_FULL).unwrap(), FrameKind::Full);
+        let s = t.scene();
+        assert_eq!(s.robot(Side::Left, 1).map(|r| r.pos), Some([-2.0, 1.0, 0.67]));
+        assert_eq!(s.ball, Some([0.0, 0.0, 0.11]));
+        assert_eq!((s.sim_time, s.play_mode_name()), (Some(1.0), Some("BeforeKickOff")));
+        assert_eq!(t.parent.len(), 7, "the root and six nodes");
+    }
+
+    #[test]
+    fn matrices_compose_column_major() {
+        // A translation by (1, 2, 3) after a rotation of 90° about z: (1, 0, 0) → (1, 3, 3).
+        let shift = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 2.0, 3.0, 1.0];
+        let rot = [0.0, 1.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+        let point = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 1.0];
+        let m = mul(&mul(&shift, &rot), &point);
+        assert_eq!([m[12], m[13], m[14]], [1.0, 3.0, 3.0]);
+    }
+}

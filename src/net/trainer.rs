@@ -127,7 +127,8 @@ impl Trainer {
             check(q, "quaternion component", 1e6)?;
         }
         let n = quat.iter().map(|q| q * q).sum::<f64>().sqrt();
-        if !(n > 1e-6) {
+        // Quaternion components are checked finite above, so `n` is a number.
+        if n <= 1e-6 {
             return Err(TrainerError::ZeroQuaternion);
         }
         let q = quat.map(|c| c / n);
