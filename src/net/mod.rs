@@ -1,6 +1,7 @@
 //! The network codec of `mdlc run`: what crosses the socket between the agent and a RoboCup 3D
 //! server (SimSpark rcssserver3d, docs/protocols/simspark.md; rcssservermj,
-//! docs/protocols/rcssservermj.md). Four layers, each usable alone:
+//! docs/protocols/rcssservermj.md). Four codec layers, each usable alone, and the monitor port on
+//! top of them:
 //!
 //! | module | does |
 //! |---|---|
