@@ -566,7 +566,7 @@ fn randomly_damaged_recorded_frames_never_panic_and_leave_no_partial_state() {
     sources.push((false, MJ_FULL.as_bytes().to_vec()));
     sources.push((false, MJ_DIFF.as_bytes().to_vec()));
     let pieces: [&[u8]; 12] = [b"(", b")", b"(nd)", b"(nd ", b"(SLT ", b"1e308 ", b"nan", b" ", b"\x00", b"(RSG 0 1)", b"(RDS 0 1)", b"((sg 1 0)full"];
-    let mut rng = Rng(0x6d6f_6e69_746f_72);
+    let mut rng = Rng(0x006d_6f6e_6974_6f72);
     let (mut ok, mut refused_count) = (0, 0);
     for _ in 0..3000 {
         let (simspark, src) = &sources[rng.below(sources.len())];
