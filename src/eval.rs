@@ -142,6 +142,23 @@ pub struct Outcome {
     pub fell: Option<(f64, Fall)>,
 }
 
+/// The orientation (w, x, y, z) of a torso whose forward, left and up axes point along the
+/// given world directions, in the frame whose forward axis is `forward` (a SimSpark NAO's frame
+/// has x right, y forward: `Axis::PlusY`).
+pub fn quat_from_axes(f: [f64; 3], l: [f64; 3], u: [f64; 3], forward: Axis) -> [f64; 4] {
+    let neg = |v: [f64; 3]| v.map(|c| -c);
+    // The frame's x and y axes in world terms (z is up).
+    let (x, y) = match forward {
+        Axis::PlusX => (f, l),
+        Axis::MinusX => (neg(f), neg(l)),
+        Axis::PlusY => (neg(l), f),
+        Axis::MinusY => (l, neg(f)),
+    };
+    let r = nalgebra::Matrix3::new(x[0], y[0], u[0], x[1], y[1], u[1], x[2], y[2], u[2]);
+    let q = nalgebra::UnitQuaternion::from_matrix(&r);
+    [q.w, q.i, q.j, q.k]
+}
+
 /// The torso's tilt from upright, degrees.
 pub fn tilt(quat: [f64; 4]) -> f64 {
     let up = metrics::rotate(quat, [0.0, 0.0, 1.0]);
@@ -353,6 +370,18 @@ mod tests {
         assert_eq!((o.value, o.note.as_deref()), (None, Some("the robot did not stand up")));
         let o = measure(Metric::Catch, &lying, 0.0);
         assert_eq!(o.value, Some(0.0), "placed lying, fallen at once");
+    }
+
+    #[test]
+    fn a_pose_from_axes_keeps_each_frames_forward_axis() {
+        // Facing +y, upright: forward (0, 1, 0), left (−1, 0, 0), up (0, 0, 1).
+        let (f, l, u) = ([0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]);
+        for axis in [Axis::PlusX, Axis::MinusX, Axis::PlusY, Axis::MinusY] {
+            let q = quat_from_axes(f, l, u, axis);
+            let h = metrics::heading(q, axis).to_degrees();
+            assert!((h - 90.0).abs() < 1e-9, "{axis:?}: {h}");
+            assert!(tilt(q).abs() < 1e-6);
+        }
     }
 
     #[test]

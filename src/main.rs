@@ -178,6 +178,84 @@ enum Command {
         #[arg(long, value_enum, default_value_t = cli::run::Format::Human)]
         format: cli::run::Format,
     },
+    /// Measure what a behavior achieves: run it N times from a defined start and report the
+    /// thesis's measures (§7.9) as mean ± sd, with every run's value.
+    ///
+    /// Metrics (docs/eval.md says how each is computed):
+    ///   walk   forward velocity (eq. B.1), m/s, from --from s (default 2) to the end
+    ///   side   lateral velocity (eq. B.1), m/s, positive to the robot's left
+    ///   turn   angular velocity, deg/s, positive counter-clockwise
+    ///   kick   distance the ball travels from the foot to where it stops, m
+    ///   catch  time to fall (eq. 7.37), s
+    ///   getup  time from lying (placed face down, or face up) to standing, s
+    /// Every run also reports falls, the torso average oscillation (eq. B.2) and its start.
+    ///
+    /// Without --server, mdlc starts --jobs local rcssservermj servers (default: one per core)
+    /// and runs the runs on them in parallel; each server keeps one agent connection for its
+    /// runs, and its monitor port places the robot (and the ball) before each. Runs differ by
+    /// their seed: the start's yaw (±2°) and how long the robot stands first (0.5–0.7 s).
+    /// Ground truth is the server's own torso pose and its monitor stream (the ball); on
+    /// SimSpark (--protocol simspark --server HOST:3100 --monitor HOST:3200) the monitor's
+    /// scene graph.
+    ///
+    /// Exit status: 0 measured, 1 the behavior has errors, 2 bad usage, 3 a server could not be
+    /// started, reached or died; 130 stopped by Ctrl-C.
+    ///
+    /// Examples:
+    ///   mdlc eval examples/gaits/pfs_forward_walk.xml --metric walk --runs 10
+    ///   mdlc eval examples/gaits/pfs_forward_walk.xml --metric walk --param kp=4 --format json
+    ///   mdlc eval examples/gaits/turn.xml --metric turn --plot turn.svg
+    ///   mdlc eval walk.xml --metric walk --protocol simspark --server 127.0.0.1:3100 --monitor 127.0.0.1:3200
+    #[command(verbatim_doc_comment)]
+    Eval {
+        #[command(flatten)]
+        input: Input,
+        /// What to measure.
+        #[arg(long, value_enum)]
+        metric: MetricArg,
+        /// How many runs.
+        #[arg(long, value_name = "N", default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=10000))]
+        runs: u32,
+        /// How many servers run at once (default: the number of cores); 1 with --server.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=64))]
+        jobs: Option<u64>,
+        #[command(flatten)]
+        on: On,
+        /// The server's monitor (trainer) port: needed with --server.
+        #[arg(long, value_name = "HOST:PORT")]
+        monitor: Option<String>,
+        /// A behavior to run first in every run (e.g. a stand that brings the robot to the
+        /// walk's first pose, or a fall before a get-up).
+        #[arg(long, value_name = "FILE")]
+        prep: Option<String>,
+        /// Seconds of behavior time per run (default: walk, side, turn 12; kick 8; catch 5;
+        /// getup 15). After the behavior ends the robot holds its pose.
+        #[arg(long, value_name = "S", value_parser = parse_seconds)]
+        duration: Option<f64>,
+        /// Gaits are measured from this many seconds into the behavior (default 2).
+        #[arg(long, value_name = "S", value_parser = parse_nonnegative_seconds)]
+        from: Option<f64>,
+        /// How each run starts (default: stand; getup: face-down).
+        #[arg(long, value_enum)]
+        start: Option<cli::eval::Start>,
+        /// Where the robot starts: x, y in metres (world) and its heading in degrees.
+        #[arg(long, num_args = 3, value_names = ["X", "Y", "YAW"], allow_negative_numbers = true, default_values_t = [-2.0, 0.0, 0.0])]
+        at: Vec<f64>,
+        /// Where the ball starts for a kick, in the robot's frame at its start: metres forward
+        /// and to the left of the torso centre (default: before the NAO's right foot, 0.24 -0.055
+        /// on rcssservermj, whose ball has a 0.11 m radius; 0.17 -0.055 on SimSpark).
+        #[arg(long, num_args = 2, value_names = ["FORWARD", "LEFT"], allow_negative_numbers = true)]
+        ball: Option<Vec<f64>>,
+        /// The first run's seed; run k has seed + k - 1.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// How to print the result: a table, or one JSON object (fields in docs/eval.md).
+        #[arg(long, value_enum, default_value_t = cli::eval::Format::Human)]
+        format: cli::eval::Format,
+        /// Draw every run: the path in the ground plane and the measure over time (SVG).
+        #[arg(long, value_name = "FILE.svg")]
+        plot: Option<String>,
+    },
     /// Show a robot model: joint ids, names, ranges, speeds and the sensors expressions may read.
     ///
     /// Examples:
@@ -370,6 +448,30 @@ impl On {
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
+enum MetricArg {
+    Walk,
+    Side,
+    Turn,
+    Kick,
+    Catch,
+    Getup,
+}
+
+impl MetricArg {
+    fn metric(self) -> mdlc::eval::Metric {
+        use mdlc::eval::Metric;
+        match self {
+            MetricArg::Walk => Metric::Walk,
+            MetricArg::Side => Metric::Side,
+            MetricArg::Turn => Metric::Turn,
+            MetricArg::Kick => Metric::Kick,
+            MetricArg::Catch => Metric::Catch,
+            MetricArg::Getup => Metric::Getup,
+        }
+    }
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
 enum ProtocolArg {
     /// rcssservermj (MuJoCo): every built-in robot
     Rcssmj,
@@ -451,6 +553,13 @@ impl DialectArg {
     }
 }
 
+fn parse_nonnegative_seconds(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && (0.0..=24.0 * 3600.0).contains(&v) => Ok(v),
+        _ => Err(format!("`{s}` is not a time in seconds (a number ≥ 0, at most a day)")),
+    }
+}
+
 fn parse_seconds(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 && v <= 24.0 * 3600.0 => Ok(v),
@@ -485,6 +594,39 @@ fn main() {
         },
         Command::Run { input, on, prep, repeat, duration, beam, record, plot, joints, format } => {
             run_command(input, on, beam, prep, repeat, duration, record, plot, joints, format)
+        }
+        Command::Eval { input, metric, runs, jobs, on, monitor, prep, duration, from, start, at, ball, seed, format, plot } => {
+            let mut source = match input.source() {
+                Ok(s) => s,
+                Err(code) => std::process::exit(code),
+            };
+            if let Err(code) = on.robot_for(&mut source) {
+                std::process::exit(code);
+            }
+            let prep = match prep.map(|f| input.source_for(&f, source.robot.clone())).transpose() {
+                Ok(p) => p,
+                Err(code) => std::process::exit(code),
+            };
+            let simspark = source.robot.server.protocol == mdlc::robot::Protocol::Simspark;
+            let ball = ball.map_or(if simspark { [0.17, -0.055] } else { [0.24, -0.055] }, |b| [b[0], b[1]]);
+            let args = cli::eval::Args {
+                metric: metric.metric(),
+                runs,
+                jobs: jobs.map(|j| j as usize),
+                server: on.server.clone(),
+                monitor,
+                realtime: on.realtime,
+                options: on.options(),
+                duration,
+                from,
+                start,
+                at: [at[0], at[1], at[2]],
+                ball,
+                seed,
+                format,
+                plot,
+            };
+            cli::eval::run(&source, prep.as_ref(), args)
         }
         Command::Build { file, reading, output } => match (Input { file, reading }).source() {
             Ok(source) => cli::build::run(&source, output.as_deref()),

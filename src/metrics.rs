@@ -83,6 +83,15 @@ pub enum Fall {
 }
 
 impl Fall {
+    /// One word, as in JSON output: `face`, `back`, `side`.
+    pub fn short(self) -> &'static str {
+        match self {
+            Fall::Face => "face",
+            Fall::Back => "back",
+            Fall::Side => "side",
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Fall::Face => "on its face",

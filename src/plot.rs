@@ -1,6 +1,7 @@
 //! SVG figures of a run, like the thesis's Figures 6.5, 6.8, 6.11 and 7.36: per joint, the target
 //! and the actual angle over time.
 
+use crate::eval::{Episode, Metric, Outcome};
 use crate::offline::Trace;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -145,6 +146,137 @@ fn note_lines(panels: &Panels, names: &[String]) -> Vec<String> {
         }
     }
     lines
+}
+
+/// The figure of `mdlc eval`, one panel per measure the thesis draws, every run a line: the
+/// path in the ground plane (Figure 7.21: the centre of mass where known, else the torso), and
+/// over time the forward velocity for walks (7.22, over a 1 s window), the lateral velocity for
+/// side walks, the heading for turns, the ball's distance from its start for kicks (7.61), the
+/// torso height for catches and get-ups.
+pub fn eval_svg(metric: Metric, runs: &[(&Episode, &Outcome)], title: &str) -> Result<String, String> {
+    let (width, height) = (1000u32, 860u32);
+    let colors = [RGBColor(200, 30, 30), RGBColor(30, 80, 200), RGBColor(20, 140, 60), RGBColor(180, 110, 0), RGBColor(120, 40, 160)];
+    let paths: Vec<Vec<(f64, f64)>> = runs
+        .iter()
+        .map(|(e, _)| e.samples.iter().filter_map(|s| s.com.or(s.torso.map(|p| p.pos))).map(|p| (p[0], p[1])).collect())
+        .collect();
+    let uses_com = runs.iter().any(|(e, _)| e.samples.iter().any(|s| s.com.is_some()));
+    let (over_time, y_label): (Vec<Vec<(f64, f64)>>, &str) = match metric {
+        Metric::Walk | Metric::Side => (
+            runs.iter().map(|(e, _)| windowed_velocity(e, metric == Metric::Side)).collect(),
+            if metric == Metric::Walk { "forward velocity (m/s, 1 s window)" } else { "lateral velocity (m/s, 1 s window)" },
+        ),
+        Metric::Turn => (
+            runs.iter()
+                .map(|(e, _)| {
+                    let mut turned = 0.0;
+                    let mut last: Option<f64> = None;
+                    e.samples
+                        .iter()
+                        .filter_map(|s| s.torso.map(|p| (s.t, crate::metrics::heading(p.quat, e.forward))))
+                        .map(|(t, h)| {
+                            if let Some(l) = last {
+                                turned += (h - l + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+                            }
+                            last = Some(h);
+                            (t, turned.to_degrees())
+                        })
+                        .collect()
+                })
+                .collect(),
+            "heading turned (°)",
+        ),
+        Metric::Kick => (
+            runs.iter()
+                .map(|(e, _)| {
+                    let first = e.samples.iter().filter(|s| s.t >= e.main_start).find_map(|s| s.ball);
+                    e.samples
+                        .iter()
+                        .filter_map(|s| Some((s.t, s.ball?, first?)))
+                        .map(|(t, b, b0)| (t, (b[0] - b0[0]).hypot(b[1] - b0[1])))
+                        .collect()
+                })
+                .collect(),
+            "ball distance from its start (m)",
+        ),
+        Metric::Catch | Metric::Getup => (
+            runs.iter().map(|(e, _)| e.samples.iter().filter_map(|s| s.torso.map(|p| (s.t, p.pos[2]))).collect()).collect(),
+            "torso height (m)",
+        ),
+    };
+    let bounds = |series: &[Vec<(f64, f64)>]| {
+        let pts = series.iter().flatten().filter(|(a, b)| a.is_finite() && b.is_finite());
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        for &(x, y) in pts {
+            (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+        }
+        if !x0.is_finite() {
+            return (0.0, 1.0, 0.0, 1.0);
+        }
+        let pad = |lo: f64, hi: f64| ((hi - lo) * 0.05).max(0.05);
+        (x0 - pad(x0, x1), x1 + pad(x0, x1), y0 - pad(y0, y1), y1 + pad(y0, y1))
+    };
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (head, body) = root.split_vertically(44);
+        let left = Pos::new(HPos::Left, VPos::Center);
+        head.draw(&Text::new(title.to_string(), (12, 22), ("sans-serif", 20.0).into_font().color(&BLACK).pos(left))).map_err(|e| e.to_string())?;
+        let (top, bottom) = body.split_vertically(430);
+        let xy = if uses_com { "centre of mass in the ground plane (m)" } else { "torso in the ground plane (m)" };
+        for (area, series, caption, square) in [(&top, &paths, xy, true), (&bottom, &over_time, y_label, false)] {
+            let (x0, x1, y0, y1) = bounds(series);
+            let (x0, x1, y0, y1) = if square {
+                // Equal scales on both axes, as a map.
+                let (cx, cy, r) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0, ((x1 - x0).max(y1 - y0) / 2.0).max(0.1));
+                (cx - r * 2.2, cx + r * 2.2, cy - r, cy + r)
+            } else {
+                (x0, x1, y0, y1)
+            };
+            let mut chart = ChartBuilder::on(area)
+                .caption(caption, ("sans-serif", 16))
+                .margin(10)
+                .x_label_area_size(28)
+                .y_label_area_size(56)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(|e| e.to_string())?;
+            chart
+                .configure_mesh()
+                .x_desc(if square { "x (m)" } else { "time (s)" })
+                .bold_line_style(RGBColor(215, 215, 215))
+                .light_line_style(RGBColor(245, 245, 245))
+                .draw()
+                .map_err(|e| e.to_string())?;
+            for (k, s) in series.iter().enumerate() {
+                let c = colors[k % colors.len()];
+                chart.draw_series(LineSeries::new(s.iter().copied(), c.stroke_width(2))).map_err(|e| e.to_string())?;
+            }
+        }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
+/// The forward (or lateral) velocity over the last second, in the heading at its start.
+fn windowed_velocity(e: &Episode, lateral: bool) -> Vec<(f64, f64)> {
+    let posed: Vec<(f64, crate::eval::Pose)> = e.samples.iter().filter_map(|s| s.torso.map(|p| (s.t, p))).collect();
+    let mut out = Vec::new();
+    let mut j = 0;
+    for &(t, p) in &posed {
+        while posed[j].0 < t - 1.0 {
+            j += 1;
+        }
+        let (t0, p0) = posed[j];
+        if t - t0 < 0.5 {
+            continue;
+        }
+        let (s, c) = crate::metrics::heading(p0.quat, e.forward).sin_cos();
+        let (dx, dy) = (p.pos[0] - p0.pos[0], p.pos[1] - p0.pos[1]);
+        let v = if lateral { -s * dx + c * dy } else { c * dx + s * dy };
+        out.push((t, v / (t - t0)));
+    }
+    out
 }
 
 #[cfg(test)]

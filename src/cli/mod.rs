@@ -3,6 +3,7 @@
 pub mod build;
 pub mod check;
 pub mod disasm;
+pub mod eval;
 pub mod explain;
 pub mod robot;
 pub mod run;

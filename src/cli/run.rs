@@ -309,7 +309,7 @@ fn self_cpu() -> Option<f64> {
 }
 
 /// `--plot FILE.svg`, created (empty) before the run.
-fn create_plot(path: &str) -> Result<(String, File), String> {
+pub(super) fn create_plot(path: &str) -> Result<(String, File), String> {
     if !path.ends_with(".svg") {
         return Err(format!("`--plot {path}`: the file must end in .svg"));
     }
@@ -320,7 +320,7 @@ fn create_plot(path: &str) -> Result<(String, File), String> {
 /// The first `mdlc run` on a machine: creates the project's Python environment with the pinned
 /// server (scripts/setup-python, from the source tree mdlc was built from), as the README's
 /// set-up promises. Says what it does; false (after reporting) if it cannot.
-fn set_up_python(missing: &server::ServerError) -> bool {
+pub(super) fn set_up_python(missing: &server::ServerError) -> bool {
     let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/setup-python");
     if !script.is_file() {
         report(&missing.to_string());
@@ -340,7 +340,7 @@ fn set_up_python(missing: &server::ServerError) -> bool {
     }
 }
 
-fn resolve(spec: &str) -> Result<SocketAddr, String> {
+pub(super) fn resolve(spec: &str) -> Result<SocketAddr, String> {
     let mut addrs = spec.to_socket_addrs().map_err(|e| format!("`{spec}` is not a server address HOST:PORT: {e}"))?;
     addrs.next().ok_or_else(|| format!("`{spec}` names no address"))
 }
@@ -436,7 +436,7 @@ fn json_summary(name: &str, robot: &Robot, s: &Summary, cpu: &Cpu, names: &[Stri
         "held": s.held,
         "fell": s.fell.map(|(t, how)| serde_json::json!({
             "time_s": t,
-            "how": match how { mdlc::metrics::Fall::Face => "face", mdlc::metrics::Fall::Back => "back", mdlc::metrics::Fall::Side => "side" },
+            "how": how.short(),
             "estimate": s.fall_estimated,
         })),
         "torso_height_m": s.height.map(|(lo, hi)| serde_json::json!({ "min": lo, "max": hi })),
