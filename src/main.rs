@@ -233,7 +233,7 @@ enum Command {
         #[arg(long, value_name = "S", value_parser = parse_seconds)]
         duration: Option<f64>,
         /// Gaits are measured from this many seconds into the behavior (default 2).
-        #[arg(long, value_name = "S", value_parser = parse_nonnegative_seconds)]
+        #[arg(long, value_name = "S", value_parser = parse_nonnegative_seconds, allow_negative_numbers = true)]
         from: Option<f64>,
         /// How each run starts (default: stand; getup: face-down).
         #[arg(long, value_enum)]
@@ -516,6 +516,25 @@ fn run_command(
     cli::run::run(&source, prep.as_ref(), args)
 }
 
+fn eval_command(input: Input, on: &On, prep: Option<String>, ball: Option<Vec<f64>>, mut args: cli::eval::Args) -> i32 {
+    let mut source = match input.source() {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    if let Err(code) = on.robot_for(&mut source) {
+        return code;
+    }
+    let prep = match prep.map(|f| input.source_for(&f, source.robot.clone())).transpose() {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    // Before the NAO's right foot; the balls differ (rcssservermj.md §6: 0.11 m radius; SimSpark
+    // 0.042 m).
+    let simspark = source.robot.server.protocol == mdlc::robot::Protocol::Simspark;
+    args.ball = ball.map_or(if simspark { [0.17, -0.055] } else { [0.24, -0.055] }, |b| [b[0], b[1]]);
+    cli::eval::run(&source, prep.as_ref(), args)
+}
+
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum LangArg {
     /// step script (seed Appendix C.1)
@@ -596,19 +615,6 @@ fn main() {
             run_command(input, on, beam, prep, repeat, duration, record, plot, joints, format)
         }
         Command::Eval { input, metric, runs, jobs, on, monitor, prep, duration, from, start, at, ball, seed, format, plot } => {
-            let mut source = match input.source() {
-                Ok(s) => s,
-                Err(code) => std::process::exit(code),
-            };
-            if let Err(code) = on.robot_for(&mut source) {
-                std::process::exit(code);
-            }
-            let prep = match prep.map(|f| input.source_for(&f, source.robot.clone())).transpose() {
-                Ok(p) => p,
-                Err(code) => std::process::exit(code),
-            };
-            let simspark = source.robot.server.protocol == mdlc::robot::Protocol::Simspark;
-            let ball = ball.map_or(if simspark { [0.17, -0.055] } else { [0.24, -0.055] }, |b| [b[0], b[1]]);
             let args = cli::eval::Args {
                 metric: metric.metric(),
                 runs,
@@ -621,12 +627,12 @@ fn main() {
                 from,
                 start,
                 at: [at[0], at[1], at[2]],
-                ball,
+                ball: [0.0; 2],
                 seed,
                 format,
                 plot,
             };
-            cli::eval::run(&source, prep.as_ref(), args)
+            eval_command(input, &on, prep, ball, args)
         }
         Command::Build { file, reading, output } => match (Input { file, reading }).source() {
             Ok(source) => cli::build::run(&source, output.as_deref()),

@@ -144,9 +144,9 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
         ));
     }
     if protocol == Protocol::Simspark && start != Start::Stand {
+        let why = if args.start.is_some() { format!("--start {}", start.name()) } else { format!("--metric getup starts the robot lying ({})", start.name()) };
         return usage(format!(
-            "--start {}: SimSpark's monitor cannot place a robot lying; start standing and fall by a --prep behavior (docs/eval.md)",
-            start.name()
+            "{why}: SimSpark's monitor cannot place a robot lying; give --start stand and a --prep behavior that falls (docs/eval.md)"
         ));
     }
     if args.server.is_some() && args.jobs.is_some_and(|j| j > 1) {
