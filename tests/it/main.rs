@@ -15,6 +15,7 @@ mod fcp;
 mod fixtures;
 mod format;
 mod hostile;
+mod nao_model;
 mod properties;
 mod run;
 mod schema;
