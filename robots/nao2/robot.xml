@@ -44,7 +44,7 @@
         </body>
       </body>
       <body name="rhip1" pos="-0.01 -0.055 -0.115">
-        <joint name="rlj1" type="hinge" pos="0 0 0" axis="0 0.7071 0.7071" range="-90 1" armature="0.05" actuatorfrcrange="-10 10"/>
+        <joint name="rlj1" type="hinge" pos="0 0 0" axis="0 0.707106781 0.707106781" range="-90 1" armature="0.05" actuatorfrcrange="-10 10"/>
         <geom name="rhip1" type="sphere" size="0.01" mass="0.09" material="joint" contype="0" conaffinity="0"/>
         <body name="rhip2" pos="0 0 0">
           <joint name="rlj2" type="hinge" pos="0 0 0" axis="1 0 0" range="-45 25" armature="0.05" actuatorfrcrange="-10 10"/>
@@ -87,7 +87,7 @@
         </body>
       </body>
       <body name="lhip1" pos="-0.01 0.055 -0.115">
-        <joint name="llj1" type="hinge" pos="0 0 0" axis="0 0.7071 -0.7071" range="-90 1" armature="0.05" actuatorfrcrange="-10 10"/>
+        <joint name="llj1" type="hinge" pos="0 0 0" axis="0 0.707106781 -0.707106781" range="-90 1" armature="0.05" actuatorfrcrange="-10 10"/>
         <geom name="lhip1" type="sphere" size="0.01" mass="0.09" material="joint" contype="0" conaffinity="0"/>
         <body name="lhip2" pos="0 0 0">
           <joint name="llj2" type="hinge" pos="0 0 0" axis="1 0 0" range="-25 45" armature="0.05" actuatorfrcrange="-10 10"/>

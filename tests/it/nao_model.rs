@@ -177,7 +177,9 @@ fn parts(t: &Type) -> Vec<Part> {
     for (side, s) in [("r", 1.0), ("l", -1.0)] {
         let n = |part: &str| format!("{side}{part}");
         let m = |[x, y, z]: [f64; 3]| [s * x, y, z];
-        let hip_yaw_pitch = if s > 0.0 { [-0.7071, 0.0, 0.7071] } else { [-0.7071, 0.0, -0.7071] };
+        // SimSpark's (−0.7071, 0, ±0.7071), unit length.
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let hip_yaw_pitch = if s > 0.0 { [-h, 0.0, h] } else { [-h, 0.0, -h] };
         let pitch = [1.0, 0.0, 0.0];
         let (roll, up) = ([0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
         out.extend([
