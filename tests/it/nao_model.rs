@@ -428,17 +428,21 @@ fn the_five_nao_models_are_generated_from_one_table() {
                 stale.push(format!("robots/nao{}/{file}", t.n));
             }
         }
-        // Every robot.toml is a robot file mdlc loads, with every joint's gains.
-        let robot = Robot::load(&dir.join("robot.toml")).unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(robot.joints.len(), if t.toes { 24 } else { 22 });
-        assert!(robot.joints.iter().all(|j| j.pd.is_some_and(|pd| pd.kp / robot.default_gains.kp == 15.0)));
-        assert_eq!(robot.joints, builtin(t).joints.iter().map(|j| mdlc::robot::Joint { pd: robot.joints[j.id as usize].pd, ..j.clone() }).collect::<Vec<_>>());
     }
     assert!(
         stale.is_empty(),
         "{} differ from what tests/it/nao_model.rs generates; if the generator's change is intended, run `MDLC_BLESS_MODELS=1 cargo test --test it nao_model::` to rewrite them: {stale:?}",
         stale.len()
     );
+    // Every robot.toml is a robot file mdlc loads: the built-in naoN's joints, each with gains
+    // that make --control velocity's servo KD 15.
+    let without_pd = |r: &Robot| r.joints.iter().map(|j| mdlc::robot::Joint { pd: None, ..j.clone() }).collect::<Vec<_>>();
+    for t in &TYPES {
+        let robot = Robot::load(&model_dir(t).join("robot.toml")).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(without_pd(&robot), without_pd(&builtin(t)), "nao{}", t.n);
+        assert!(robot.joints.iter().all(|j| j.pd.is_some_and(|pd| pd.kp / robot.default_gains.kp == 15.0)), "nao{}", t.n);
+        assert_eq!(robot.sensors.iter().map(|s| &s.name).collect::<Vec<_>>(), builtin(t).sensors.iter().map(|s| &s.name).collect::<Vec<_>>());
+    }
 }
 
 #[test]
