@@ -585,7 +585,7 @@ fn zero_pose(robot: &Robot) -> String {
 }
 
 #[test]
-fn every_nao_type_joins_the_real_server_with_its_perceptors_in_order() {
+fn every_nao_type_joins_the_real_server_with_its_perceptors_in_order_and_stands() {
     let _one = one_server_at_a_time();
     let mut server = start();
     for t in &TYPES {
@@ -615,13 +615,22 @@ fn every_nao_type_joins_the_real_server_with_its_perceptors_in_order() {
         assert_eq!(node(&first, "quat").get("q").nums().len(), 4);
         // A 6-element node naming an effector the model lacks kills the server (§7): a server that
         // keeps cycling has all three actuators of every effector.
+        // And every type stands in the zero pose: 1 s later the torso is 2–4 mm below its spawn
+        // height and the soles (and type 4's toes) carry the weight.
         let action = zero_pose(&robot);
-        for _ in 0..10 {
+        let mut last = first;
+        for _ in 0..50 {
             send(&mut sock, &action);
-            let p = recv(&mut sock);
-            assert_eq!(p.iter().filter(|n| n.head() == "HJ").count(), robot.joints.len());
+            last = recv(&mut sock);
+            assert_eq!(last.iter().filter(|n| n.head() == "HJ").count(), robot.joints.len());
         }
         server.check_running().unwrap_or_else(|e| panic!("nao{}: {e}", t.n));
+        let z = node(&last, "pos").get("p").nums()[2];
+        let total: f64 = touches(&last).iter().map(|(_, n)| n).sum();
+        assert!((sole_depth(t) + CLEARANCE - z - 0.003).abs() <= 0.0015, "nao{}: torso at {z} m", t.n);
+        // Each reading is truncated to whole newtons.
+        let (weight, sensors) = (4.6071 * 9.81, touches(&last).len() as f64);
+        assert!(total <= weight + 1.0 && total >= weight - sensors - 1.0, "nao{}: {:?}", t.n, touches(&last));
         drop(sock);
     }
     let console = std::fs::read_to_string(server.workdir().join("console.log")).unwrap();
