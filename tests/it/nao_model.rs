@@ -631,6 +631,20 @@ fn every_nao_type_joins_the_real_server_with_its_perceptors_in_order_and_stands(
         // Each reading is truncated to whole newtons.
         let (weight, sensors) = (4.6071 * 9.81, touches(&last).len() as f64);
         assert!(total <= weight + 1.0 && total >= weight - sensors - 1.0, "nao{}: {:?}", t.n, touches(&last));
+        if t.toes {
+            // The toe joints move: both toes bent up 30° (range −1 .. 70°); kd 0.3 damps the
+            // light toe slowly, so give it 1 s.
+            let action = action.replace("(lle7 0 ", "(lle7 30 ").replace("(rle7 0 ", "(rle7 30 ");
+            for _ in 0..50 {
+                send(&mut sock, &action);
+                last = recv(&mut sock);
+            }
+            for toe in ["llj7", "rlj7"] {
+                let hj = last.iter().find(|n| n.head() == "HJ" && n.get("n").atom(1) == toe).unwrap();
+                let a = hj.get("ax").nums()[0];
+                assert!((a - 30.0).abs() < 5.0, "{toe} at {a}° for 30°");
+            }
+        }
         drop(sock);
     }
     let console = std::fs::read_to_string(server.workdir().join("console.log")).unwrap();
