@@ -45,6 +45,9 @@
 //! appended (new joint ids continue after the base's), and `override.<joint>` tables change base
 //! joints. The base must itself have no `base`. NAO types 1–4 are written this way.
 
+pub mod kinematics;
+pub mod mjcf;
+
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
