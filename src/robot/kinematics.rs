@@ -104,24 +104,27 @@ impl Model {
     /// The point of a body's primitive geoms farthest along `down` (root frame), e.g. the
     /// lowest point of a foot for `down = −z`; `None` if the body has no such geom.
     pub fn lowest_point(&self, poses: &Poses, body: usize, down: &Vector3<f64>) -> Option<Vector3<f64>> {
-        let down = down.try_normalize(0.0)?;
+        self.farthest(body, &poses.bodies[body], down)
+    }
+
+    /// The point of a body's primitive geoms farthest along `dir`, the body being at `pose`.
+    fn farthest(&self, body: usize, pose: &Isometry3<f64>, dir: &Vector3<f64>) -> Option<Vector3<f64>> {
+        let dir = dir.try_normalize(0.0)?;
         self.geoms
             .iter()
             .filter(|g| g.body == body)
             .map(|g| {
-                let pose = poses.bodies[body] * g.offset;
-                let local = pose.rotation.inverse() * down;
-                pose.transform_point(&g.support_local(&local).into()).coords
+                let geom = pose * g.offset;
+                let local = geom.rotation.inverse() * dir;
+                geom.transform_point(&g.support_local(&local).into()).coords
             })
-            .max_by(|a, b| a.dot(&down).total_cmp(&b.dot(&down)))
+            .max_by(|a, b| a.dot(&dir).total_cmp(&b.dot(&dir)))
     }
 
     /// The sole of a foot body in the body's own frame: the body's orientation, placed at the
     /// lowest point of its primitive geoms along the body's −z (the centre of a flat face).
     pub fn sole_offset(&self, body: usize) -> Option<Isometry3<f64>> {
-        let mut local = Poses { bodies: vec![Isometry3::identity(); self.bodies.len()] };
-        local.bodies[body] = Isometry3::identity();
-        let p = self.lowest_point(&local, body, &-Vector3::z())?;
+        let p = self.farthest(body, &Isometry3::identity(), &-Vector3::z())?;
         Some(Isometry3::from_parts(Translation3::from(p), UnitQuaternion::identity()))
     }
 
@@ -196,7 +199,7 @@ impl Target {
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IkOptions {
-    /// Steps tried at most (accepted or not).
+    /// Steps tried at most per start (accepted or not).
     pub max_iterations: usize,
     /// Converged when the position error is at most this (m) ...
     pub tolerance_m: f64,
@@ -206,11 +209,13 @@ pub struct IkOptions {
     pub rotation_weight: f64,
     /// The initial damping λ of the least-squares step (adapted while solving).
     pub damping: f64,
+    /// Further starts from other angles when a solve stalls short of the target.
+    pub restarts: usize,
 }
 
 impl Default for IkOptions {
     fn default() -> IkOptions {
-        IkOptions { max_iterations: 100, tolerance_m: 1e-8, tolerance_rad: 1e-7, rotation_weight: 0.1, damping: 1e-3 }
+        IkOptions { max_iterations: 60, tolerance_m: 1e-7, tolerance_rad: 1e-6, rotation_weight: 0.1, damping: 1e-3, restarts: 8 }
     }
 }
 
@@ -218,6 +223,7 @@ impl Default for IkOptions {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IkReport {
     pub converged: bool,
+    /// Steps tried, over every start.
     pub iterations: usize,
     /// Remaining distance from the target position, m.
     pub position_error: f64,
@@ -275,7 +281,11 @@ impl<'m> IkSolver<'m> {
     }
 
     /// Solves for `target` from `seed` (degrees, every model joint; joints outside the chain
-    /// keep their seed angle) and writes the angles (degrees) to `out`.
+    /// keep their seed angle) and writes the angles (degrees) to `out`. When a solve from the
+    /// seed stalls short of the target (a local minimum, often at a joint limit), it starts
+    /// again from other angles of the chain's joints (their mid-range, then fixed pseudo-random
+    /// ones: the result depends only on the arguments), up to [`IkOptions::restarts`] times, and
+    /// keeps the best solution.
     pub fn solve(&mut self, target: &Target, seed_deg: &[f64], out_deg: &mut [f64]) -> Result<IkReport, String> {
         self.model.check_len(seed_deg)?;
         if out_deg.len() != seed_deg.len() {
@@ -285,20 +295,56 @@ impl<'m> IkSolver<'m> {
             return Err("the target is not finite".into());
         }
         let model = self.model;
-        for (q, &s) in self.q.iter_mut().zip(seed_deg) {
-            *q = s.to_radians();
-        }
-        for &j in &self.chain.joints {
-            if let Some((lo, hi)) = model.joints[j].range {
-                self.q[j] = self.q[j].clamp(lo, hi);
+        let mut rng: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut best: Option<(f64, IkReport)> = None;
+        let mut iterations = 0;
+        for attempt in 0..=self.options.restarts {
+            for (q, &s) in self.q.iter_mut().zip(seed_deg) {
+                *q = s.to_radians();
+            }
+            for &j in &self.chain.joints {
+                let (lo, hi) = model.joints[j].range.unwrap_or((-std::f64::consts::PI, std::f64::consts::PI));
+                self.q[j] = match attempt {
+                    0 => self.q[j].clamp(lo, hi),
+                    1 => (lo + hi) / 2.0,
+                    _ => {
+                        // xorshift64: a fixed sequence of starting angles.
+                        rng ^= rng << 13;
+                        rng ^= rng >> 7;
+                        rng ^= rng << 17;
+                        lo + (hi - lo) * ((rng >> 11) as f64 / (1u64 << 53) as f64)
+                    }
+                };
+            }
+            let (err, used) = self.descend(target);
+            iterations += used;
+            let report = IkReport { converged: self.converged(&err), iterations, position_error: err.position, rotation_error: err.rotation };
+            if best.is_none_or(|(cost, _)| err.cost() < cost) {
+                best = Some((err.cost(), report));
+                for (out, &q) in out_deg.iter_mut().zip(&self.q) {
+                    *out = q.to_degrees();
+                }
+            }
+            if report.converged {
+                break;
             }
         }
-        let o = self.options;
-        let mut lambda = o.damping;
+        let (_, mut report) = best.expect("at least one attempt");
+        report.iterations = iterations;
+        Ok(report)
+    }
+
+    fn converged(&self, e: &Error) -> bool {
+        e.position <= self.options.tolerance_m && e.rotation <= self.options.tolerance_rad
+    }
+
+    /// Damped least squares from the current angles: the final error and the steps tried.
+    fn descend(&mut self, target: &Target) -> (Error, usize) {
+        let model = self.model;
+        let mut lambda = self.options.damping;
         let mut err = self.evaluate(target, false);
         let mut iterations = 0;
-        let converged = |e: &Error| e.position <= o.tolerance_m && e.rotation <= o.tolerance_rad;
-        while !converged(&err) && iterations < o.max_iterations {
+        while !self.converged(&err) && iterations < self.options.max_iterations {
             iterations += 1;
             // Jacobian at the current angles.
             self.evaluate(target, true);
@@ -315,9 +361,22 @@ impl<'m> IkSolver<'m> {
                 lambda *= 10.0;
                 continue;
             }
+            // Shorten the step so that it stops at the first limit it meets: the direction
+            // stays the least-squares one, and that joint is held from the next step on.
+            let mut scale: f64 = 1.0;
+            for (k, &j) in self.chain.joints.iter().enumerate() {
+                if let Some((lo, hi)) = model.joints[j].range {
+                    let (q, s) = (self.q[j], self.step[k]);
+                    if q + s > hi && s > 0.0 {
+                        scale = scale.min((hi - q) / s);
+                    } else if q + s < lo && s < 0.0 {
+                        scale = scale.min((lo - q) / s);
+                    }
+                }
+            }
             self.trial.copy_from_slice(&self.q);
             for (k, &j) in self.chain.joints.iter().enumerate() {
-                let mut v = self.q[j] + self.step[k];
+                let mut v = self.q[j] + self.step[k] * scale;
                 if let Some((lo, hi)) = model.joints[j].range {
                     v = v.clamp(lo, hi);
                 }
@@ -332,15 +391,12 @@ impl<'m> IkSolver<'m> {
                 std::mem::swap(&mut self.q, &mut self.trial);
                 lambda *= 10.0;
                 if lambda > 1e8 {
-                    // No step helps: a local minimum (an unreachable target).
+                    // No step helps: a local minimum (or an unreachable target).
                     break;
                 }
             }
         }
-        for (out, &q) in out_deg.iter_mut().zip(&self.q) {
-            *out = q.to_degrees();
-        }
-        Ok(IkReport { converged: converged(&err), iterations, position_error: err.position, rotation_error: err.rotation })
+        (err, iterations)
     }
 
     /// The tip's error at the current angles; with `jacobian`, also fills the Jacobian.
@@ -542,8 +598,8 @@ mod tests {
             let report = ik.solve(&Target { position: p, orientation: None }, &[0.0, 30.0], &mut out).unwrap();
             assert!(report.converged, "{report:?} for {p}");
             let (wa, wb) = analytic(p.x, p.z);
-            assert!((out[0].to_radians() - wa).abs() < 1e-6 && (out[1].to_radians() - wb).abs() < 1e-6, "{out:?} vs {wa} {wb}");
-            assert!(report.position_error < 1e-8);
+            assert!((out[0].to_radians() - wa).abs() < 1e-5 && (out[1].to_radians() - wb).abs() < 1e-5, "{out:?} vs {wa} {wb}");
+            assert!(report.position_error <= IkOptions::default().tolerance_m);
         }
     }
 
@@ -557,7 +613,7 @@ mod tests {
         let report = ik.solve(&Target { position: far, orientation: None }, &[10.0, 30.0], &mut out).unwrap();
         assert!(!report.converged);
         assert!((report.position_error - (1.0 - L1 - L2)).abs() < 1e-4, "{report:?}");
-        assert!(report.iterations <= IkOptions::default().max_iterations);
+        assert!(report.iterations <= IkOptions::default().max_iterations * (1 + IkOptions::default().restarts));
         // Out of the plane: never reachable.
         let aside = Target { position: Vector3::new(0.1, 0.2, -0.4), orientation: None };
         let report = ik.solve(&aside, &[0.0, 30.0], &mut out).unwrap();
@@ -566,7 +622,7 @@ mod tests {
         let (a, b) = (0.2, -0.8);
         let report = ik.solve(&Target { position: ankle(a, b), orientation: None }, &[0.0, 30.0], &mut out).unwrap();
         assert!(out[1] >= 0.0 && out[1] <= 150.0 && out[0].abs() <= 120.0, "{out:?}");
-        assert!(!report.converged || report.position_error <= 1e-8);
+        assert!(!report.converged || report.position_error <= IkOptions::default().tolerance_m);
         // An orientation the planar leg cannot take.
         let tilt = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), 0.5);
         let report = ik.solve(&Target { position: ankle(0.1, 0.5), orientation: Some(tilt) }, &[0.0, 30.0], &mut out).unwrap();

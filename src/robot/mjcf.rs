@@ -192,7 +192,10 @@ impl Model {
     /// Reads an MJCF file; the error names the file and line.
     pub fn load(path: &Path) -> Result<Model, String> {
         let src = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        Model::parse(&src).map_err(|e| format!("{}:{}:{}: {}", path.display(), e.line, e.column, e))
+        Model::parse(&src).map_err(|e| {
+            let help = e.help.as_ref().map_or(String::new(), |h| format!(" ({h})"));
+            format!("{}:{}:{}: {}{help}", path.display(), e.line, e.column, e.message)
+        })
     }
 
     pub fn body(&self, name: &str) -> Option<usize> {
@@ -629,7 +632,7 @@ impl<'s> Reader<'s> {
                 return Err(self.err_help(
                     span,
                     format!("joint type `{other}` is not supported for kinematics"),
-                    "only hinge joints (and the root's free joint) are read",
+                    "only hinge joints and the root's free joint are read",
                 ));
             }
         }
@@ -991,6 +994,23 @@ mod tests {
             assert!(e.message.contains(words), "{src}: `{e}` should say `{words}`");
             assert!(e.span.end <= src.len());
         }
+    }
+
+    #[test]
+    fn load_names_the_file_line_and_column() {
+        let dir = std::env::temp_dir().join(format!("mdlc-mjcf-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("robot.xml");
+        std::fs::write(&path, "<mujoco><worldbody>\n  <body><joint type=\"slide\"/></body></worldbody></mujoco>").unwrap();
+        let e = Model::load(&path).unwrap_err();
+        let missing = Model::load(&dir.join("none.xml")).unwrap_err();
+        std::fs::remove_dir_all(&dir).unwrap();
+        let shown = e.replace(&path.display().to_string(), "robot.xml");
+        assert_eq!(
+            shown,
+            "robot.xml:2:22: joint type `slide` is not supported for kinematics (only hinge joints and the root's free joint are read)"
+        );
+        assert!(missing.contains("none.xml"), "{missing}");
     }
 
     #[test]

@@ -15,6 +15,7 @@ mod fcp;
 mod fixtures;
 mod format;
 mod hostile;
+mod kinematics;
 mod properties;
 mod run;
 mod schema;
