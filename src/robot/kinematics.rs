@@ -4,7 +4,7 @@
 //!
 //! Frames and units: every pose is in the frame of the root body (the torso: x forward, y left,
 //! z up for T1 and the MJCF NAO), in metres; the root's own free joint and placement in the world
-//! do not enter. Angles in the public API are degrees, indexed like [`Model::joints`] (the
+//! do not enter (nor would hinges of the root body itself: they move nothing relative to it). Angles in the public API are degrees, indexed like [`Model::joints`] (the
 //! hinges in document order); a hinge turns its body by `angle − ref` about its axis through its
 //! anchor, as MuJoCo does.
 
@@ -209,7 +209,9 @@ pub struct IkOptions {
     pub rotation_weight: f64,
     /// The initial damping λ of the least-squares step (adapted while solving).
     pub damping: f64,
-    /// Further starts from other angles when a solve stalls short of the target.
+    /// Further starts from other angles when a solve stalls short of the target. Each costs
+    /// up to `max_iterations` steps, so an unreachable target costs all of them: a controller
+    /// that seeds every cycle with the last cycle's solution may want 0.
     pub restarts: usize,
 }
 
@@ -385,8 +387,14 @@ impl<'m> IkSolver<'m> {
             std::mem::swap(&mut self.q, &mut self.trial);
             let next = self.evaluate(target, false);
             if next.cost() < err.cost() {
+                // A step that gains next to nothing: stalled in a local minimum (a target out
+                // of reach), where more steps would only creep.
+                let stalled = next.cost() > err.cost() * (1.0 - 1e-6);
                 err = next;
                 lambda = (lambda * 0.1).max(1e-12);
+                if stalled {
+                    break;
+                }
             } else {
                 std::mem::swap(&mut self.q, &mut self.trial);
                 lambda *= 10.0;

@@ -573,10 +573,8 @@ impl<'s> Reader<'s> {
                     inertial = Some((mass, Vector3::new(p[0], p[1], p[2])));
                 }
                 "joint" => self.joint(c, id, parent.is_none(), &childclass)?,
-                "freejoint" => {
-                    if parent.is_some() {
-                        return Err(self.err(c.name_span, "a free joint is allowed only on the root body"));
-                    }
+                "freejoint" if parent.is_some() => {
+                    return Err(self.err(c.name_span, "a free joint is allowed only on the root body"));
                 }
                 "geom" => mass_geoms.push(c),
                 "site" => {
