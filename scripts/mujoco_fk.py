@@ -3,9 +3,10 @@
 
 Reads one JSON object on standard input: {"model": PATH TO robot.xml, "poses": [{JOINT NAME:
 DEGREES, ...}, ...]} (joints not named are 0), and writes one JSON object on standard output:
-{"mass": total kg, "poses": [...]}, per pose {"bodies": {NAME: {"pos": [x, y, z], "quat": [w, x,
-y, z]}}, "sites": {NAME: [x, y, z]}, "com": [x, y, z]}: every body, site and the whole robot's
-centre of mass (the root body's subtree) in the frame of the root body, in metres. The root
+{"mass": total kg, "poses": [...]}, per pose {"bodies": [{"name": NAME, "pos": [x, y, z], "quat":
+[w, x, y, z]}, ...], "sites": [{"name": NAME, "pos": [x, y, z]}, ...], "com": [x, y, z]}: every
+body (in MuJoCo's order, without the world; names may be empty), every site and the whole
+robot's centre of mass (the root body's subtree) in the frame of the root body, in metres. The root
 keeps the pose the model gives it. Runs with the project's Python environment (.venv, made by
 scripts/setup-python; MuJoCo comes with the server).
 """
@@ -39,12 +40,12 @@ def main():
         def local(p):
             return [float(v) for v in rot.T @ (p - origin)]
 
-        bodies = {}
+        bodies = []
         for b in range(1, model.nbody):
             quat = np.zeros(4)
             mujoco.mju_mulQuat(quat, inverse, data.xquat[b])
-            bodies[model.body(b).name] = {"pos": local(data.xpos[b]), "quat": [float(v) for v in quat]}
-        sites = {model.site(s).name: local(data.site_xpos[s]) for s in range(model.nsite)}
+            bodies.append({"name": model.body(b).name, "pos": local(data.xpos[b]), "quat": [float(v) for v in quat]})
+        sites = [{"name": model.site(s).name, "pos": local(data.site_xpos[s])} for s in range(model.nsite)]
         out["poses"].append({"bodies": bodies, "sites": sites, "com": local(data.subtree_com[root])})
     json.dump(out, sys.stdout)
 

@@ -1,5 +1,5 @@
-//! Kinematics (src/robot/mjcf.rs, src/robot/kinematics.rs) on the T1 model shipped with the
-//! server and on a NAO-like leg built from docs/robots/nao.md §5.2: masses, the zero pose, forward
+//! Kinematics (src/robot/mjcf.rs, src/robot/kinematics.rs) on the models shipped with the server
+//! (T1, K1, ant) and on a NAO-like leg built from docs/robots/nao.md §5.2: masses, the zero pose, forward
 //! kinematics and the centre of mass against MuJoCo itself (scripts/mujoco_fk.py with the
 //! project's Python environment), and inverse kinematics round trips.
 
@@ -15,15 +15,20 @@ use crate::support::{python_env, root, Rng};
 
 /// The T1 `robot.xml` of the server package, wherever the environment's Python version puts it.
 fn t1_path() -> PathBuf {
+    shipped("T1")
+}
+
+/// A robot model shipped with the server package (`T1`, `K1`, `ant`).
+fn shipped(robot: &str) -> PathBuf {
     let lib = python_env().join("lib");
     let found: Vec<PathBuf> = std::fs::read_dir(&lib)
         .unwrap_or_else(|e| panic!("cannot list {}: {e}", lib.display()))
         .filter_map(|e| e.ok())
         .filter(|e| e.file_name().to_string_lossy().starts_with("python3"))
-        .map(|e| e.path().join("site-packages/rcsssmj/resources/robots/T1/robot.xml"))
+        .map(|e| e.path().join("site-packages/rcsssmj/resources/robots").join(robot).join("robot.xml"))
         .filter(|p| p.is_file())
         .collect();
-    assert_eq!(found.len(), 1, "one T1 robot.xml in the environment: {found:?}");
+    assert_eq!(found.len(), 1, "one {robot} robot.xml in the environment: {found:?}");
     found.into_iter().next().unwrap()
 }
 
@@ -183,18 +188,23 @@ fn compare_with_mujoco(model: &Model, path: &Path, n: usize, seed: u64) {
     assert!((theirs.mass - model.total_mass()).abs() < 1e-9, "mass {} vs MuJoCo {}", model.total_mass(), theirs.mass);
     for (q, want) in poses.iter().zip(&theirs.poses) {
         let ours: Poses = model.forward(q).unwrap();
-        let bodies = want["bodies"].as_object().expect("bodies");
+        // Bodies and sites in MuJoCo's order, which is ours (depth first, document order).
+        let bodies = want["bodies"].as_array().expect("bodies");
         assert_eq!(bodies.len(), model.bodies.len());
-        for (name, b) in bodies {
-            let i = model.body(name).unwrap_or_else(|| panic!("no body {name}"));
+        for (i, b) in bodies.iter().enumerate() {
+            let name = b["name"].as_str().expect("a name");
+            assert_eq!(name, model.bodies[i].name);
             let pose = ours.bodies[i];
             let dp = (pose.translation.vector - vec3(&b["pos"])).norm();
             let dr = pose.rotation.angle_to(&quat(&b["quat"]));
-            assert!(dp < 1e-6 && dr < 1e-6, "{name} at {q:?}: {dp} m, {dr} rad off");
+            assert!(dp < 1e-6 && dr < 1e-6, "body {i} `{name}` at {q:?}: {dp} m, {dr} rad off");
         }
-        for (name, p) in want["sites"].as_object().expect("sites") {
-            let ours = model.frame(&ours, name).unwrap_or_else(|| panic!("no site {name}")).translation.vector;
-            assert!((ours - vec3(p)).norm() < 1e-6, "site {name} at {q:?}");
+        let sites = want["sites"].as_array().expect("sites");
+        assert_eq!(sites.len(), model.sites.len());
+        for (site, s) in model.sites.iter().zip(sites) {
+            assert_eq!(s["name"].as_str(), Some(site.name.as_str()));
+            let at = (ours.bodies[site.body] * site.offset).translation.vector;
+            assert!((at - vec3(&s["pos"])).norm() < 1e-6, "site `{}` at {q:?}", site.name);
         }
         let dc = (model.com(&ours) - vec3(&want["com"])).norm();
         assert!(dc < 1e-6, "centre of mass at {q:?}: {dc} m off");
@@ -251,6 +261,19 @@ fn t1_zero_pose_stands_on_the_ground_at_the_spawn_height() {
 fn t1_forward_kinematics_and_centre_of_mass_match_mujoco() {
     let path = t1_path();
     compare_with_mujoco(&Model::load(&path).unwrap(), &path, 6, 0x71);
+}
+
+#[test]
+fn k1_and_ant_match_mujoco() {
+    // K1: inertials and unnamed mesh geoms; ant: every mass from capsules and a sphere
+    // (`inertiafromgeom="true"`, `fromto`, degrees). docs/protocols/rcssservermj.md §9.
+    for (robot, hinges, mass) in [("K1", 22, 19.67), ("ant", 8, 0.91)] {
+        let path = shipped(robot);
+        let model = Model::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(model.joints.len(), hinges, "{robot}");
+        assert!((model.total_mass() - mass).abs() < 0.005, "{robot}: {}", model.total_mass());
+        compare_with_mujoco(&model, &path, 4, 0x4b1);
+    }
 }
 
 #[test]
@@ -336,6 +359,16 @@ fn t1_leg_ik_reaches_random_reachable_foot_poses() {
     let o = IkOptions::default();
     assert!(*worst <= o.max_iterations * (1 + o.restarts), "{worst}");
     eprintln!("T1 leg IK steps: median {}, worst {worst}", median(left.iter().chain(&right).copied().collect()));
+}
+
+#[test]
+fn t1_leg_ik_from_the_torso_also_moves_the_waist() {
+    let m = t1();
+    let chain = m.sole_chain("torso", "left_foot_link").unwrap();
+    assert_eq!(chain.joints[0], m.joint("Waist").unwrap(), "seven joints, the waist first");
+    assert_eq!(chain.joints.len(), 7);
+    let seed = m.angles_by_name(&[("Left_Hip_Pitch", -20.0), ("Left_Knee_Pitch", 40.0), ("Left_Ankle_Pitch", -20.0)]).unwrap();
+    round_trips(&m, "torso", "left_foot_link", &seed, 20, 4);
 }
 
 #[test]
