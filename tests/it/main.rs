@@ -17,6 +17,7 @@ mod fixtures;
 mod monitor;
 mod format;
 mod hostile;
+mod kinematics;
 mod nao_model;
 mod properties;
 mod run;
