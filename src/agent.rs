@@ -309,8 +309,10 @@ pub struct Session {
     omega: Vec<f64>,
     /// What an inactive joint holds on rcssservermj: its last target, or where it was at first.
     hold: Vec<f64>,
-    /// The joint commands of [`Session::hold`].
-    pose: Vec<JointCommand>,
+    /// The joint commands of [`Session::hold`]: every joint idle.
+    idle: Vec<JointCommand>,
+    /// The agent's default Kp (1/s), with which idle joints hold under velocity control.
+    hold_kp: f64,
     last_action: Vec<u8>,
     clock: StampClock,
     /// Perceptions answered, cycles missed, and malformed perceptions since the first stamp.
@@ -393,7 +395,8 @@ impl Session {
             targets: vec![PdTarget::default(); n],
             omega: vec![0.0; n],
             hold: vec![f64::NAN; n],
-            pose: vec![JointCommand::default(); n],
+            idle: vec![JointCommand::default(); n],
+            hold_kp: robot.default_gains.kp,
             last_action: Vec::with_capacity(64 + 48 * n),
             clock: StampClock::default(),
             seen: 0,
@@ -460,11 +463,18 @@ impl Session {
         Ok(Read::Perception { missed })
     }
 
-    /// Sends the action for `joints` under `control`.
-    fn act(&mut self, joints: &[JointCommand], control: Control) -> Result<(), RunError> {
+    /// Sends the action for `joints` under `control`; with `limp`, idle joints are only damped
+    /// instead of held.
+    fn act(&mut self, joints: &[JointCommand], control: Control, limp: bool) -> Result<(), RunError> {
         let action = match self.robot.server.protocol {
             Protocol::Rcssmj => {
                 for (j, c) in joints.iter().enumerate() {
+                    if limp && !c.active {
+                        let (_, kd, kv) = self.pd[j];
+                        let damping = if control == Control::Velocity { kv } else { kd };
+                        self.targets[j] = PdTarget { q: 0.0, dq: 0.0, kp: 0.0, kd: damping, tau: 0.0 };
+                        continue;
+                    }
                     if self.hold[j].is_nan() {
                         self.hold[j] = self.sensors.joints[j];
                     }
@@ -474,9 +484,17 @@ impl Session {
                             self.hold[j] = c.target;
                             PdTarget { q: c.target, dq: c.velocity, kp, kd, tau: 0.0 }
                         }
-                        (true, Control::Velocity) => PdTarget { q: 0.0, dq: c.command, kp: 0.0, kd: kv, tau: 0.0 },
+                        (true, Control::Velocity) => {
+                            self.hold[j] = c.target;
+                            PdTarget { q: 0.0, dq: c.command, kp: 0.0, kd: kv, tau: 0.0 }
+                        }
                         (false, Control::Position) => PdTarget { q: self.hold[j], dq: 0.0, kp, kd, tau: 0.0 },
-                        (false, Control::Velocity) => PdTarget { q: 0.0, dq: 0.0, kp: 0.0, kd: kv, tau: 0.0 },
+                        // SimSpark's motor at zero velocity holds its joint (up to its torque
+                        // limit); a velocity servo only damps, and a joint under load drifts
+                        // (a NAO's idle hip yaw-pitch turned its walk, measured). So an idle
+                        // joint holds its last target: the agent's P law ω = Kp·(hold − q) run
+                        // by the server's PD (kp = Kp·kv, kd = kv) at every physics step.
+                        (false, Control::Velocity) => PdTarget { q: self.hold[j], dq: 0.0, kp: self.hold_kp * kv, kd: kv, tau: 0.0 },
                     };
                 }
                 self.encoder.rcssmj(&self.targets, self.beam.take())
@@ -496,41 +514,30 @@ impl Session {
 
     /// Keeps the server's cycle for `cycles` perceptions without a behavior, calling `each`
     /// after every answered one (where the caller places robot and ball by the monitor port).
-    /// The first `still` cycles hold every joint where it is (a placement resets the joints,
-    /// and the perceptions right after it still show the old posture, rcssservermj.md §12);
-    /// then the robot's default PID drives every joint to `pose` (degrees by joint id, 0 where
-    /// short).
-    pub fn hold(&mut self, pose: &[f64], cycles: u64, still: u64, each: &mut dyn FnMut(&Perception)) -> Result<(), RunError> {
-        let kp = self.robot.default_gains.kp;
+    /// The first `still` cycles every joint is only damped: a placement resets the joints, and
+    /// the perceptions right after it still show the old posture, which holding would pull
+    /// back to (docs/robots/nao.md §6). Then every joint holds the angle it has.
+    pub fn hold(&mut self, cycles: u64, still: u64, each: &mut dyn FnMut(&Perception)) -> Result<(), RunError> {
+        let idle = std::mem::take(&mut self.idle);
         let mut answered = 0;
-        let mut joints = std::mem::take(&mut self.pose);
-        while answered < cycles {
-            let Read::Perception { .. } = self.read()? else { continue };
-            let moving = answered >= still;
-            for (j, c) in joints.iter_mut().enumerate() {
-                let target = pose.get(j).copied().unwrap_or(0.0);
-                let limit = self.robot.joints[j].max_speed;
-                // Still: inactive, so position control holds the measured angle, velocity
-                // control sends 0.
-                self.hold[j] = self.sensors.joints[j];
-                *c = JointCommand {
-                    active: moving,
-                    target,
-                    velocity: 0.0,
-                    command: (kp * (target - self.sensors.joints[j]).to_radians()).to_degrees().clamp(-limit, limit),
-                };
+        let mut sent = Ok(());
+        while answered < cycles && sent.is_ok() {
+            let read = self.read();
+            let Ok(Read::Perception { .. }) = read else {
+                sent = read.map(drop);
+                continue;
+            };
+            let limp = answered < still;
+            if answered <= still {
+                // Where the joints are when the damping ends is what they hold from then on.
+                self.hold.copy_from_slice(&self.sensors.joints);
             }
-            let control = self.control;
-            let sent = self.act(&joints, control);
-            if sent.is_err() {
-                self.pose = joints;
-                return sent;
-            }
+            sent = self.act(&idle, self.control, limp);
             answered += 1;
             each(&self.perception);
         }
-        self.pose = joints;
-        Ok(())
+        self.idle = idle;
+        sent
     }
 
     /// Runs `engine` until the behavior ends (or `duration` passes, or `stop` says so), calling
@@ -572,7 +579,7 @@ impl Session {
                 crate::bc::Control::Pid => self.control,
             };
             let commands = engine.commands();
-            self.act(&commands.joints, control)?;
+            self.act(&commands.joints, control, false)?;
             let cost = arrived.elapsed().as_secs_f64();
             cost_sum += cost;
             summary.cycle_cost_us.1 = summary.cycle_cost_us.1.max(cost * 1e6);

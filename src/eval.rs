@@ -100,6 +100,16 @@ pub struct Sample {
     pub gyro: Option<[f64; 3]>,
     /// The ball's world position, m.
     pub ball: Option<[f64; 3]>,
+    /// When `torso` was true, s since the episode started, where it is not `t`: a monitor's
+    /// frames come in bursts (SimSpark's Nagle batching), so its poses are timed by their frame
+    /// count (one frame every 0.04 s of simulation).
+    pub torso_t: Option<f64>,
+}
+
+impl Sample {
+    fn pose_time(&self) -> f64 {
+        self.torso_t.unwrap_or(self.t)
+    }
 }
 
 /// A run as recorded, and what the measures need to know of the robot.
@@ -190,7 +200,8 @@ pub fn measure(metric: Metric, run: &Episode, stable_from: f64) -> Outcome {
     match metric {
         Metric::Walk | Metric::Side | Metric::Turn => {
             let from = run.main_start + stable_from;
-            let posed: Vec<(f64, Pose)> = main.iter().filter(|s| s.t >= from - 1e-9).filter_map(|s| s.torso.map(|p| (s.t, p))).collect();
+            let posed: Vec<(f64, Pose)> =
+                main.iter().filter(|s| s.pose_time() >= from - 1e-9).filter_map(|s| s.torso.map(|p| (s.pose_time(), p))).collect();
             match (posed.first(), posed.last()) {
                 (Some(&(t0, p0)), Some(&(t1, p1))) if t1 - t0 > 0.0 => {
                     out.window = (t0, t1);

@@ -2,18 +2,23 @@
 <!--
   Side walk (thesis §7.4, eq. 7.15-7.24, parameters of Table 7.12) as a partial Fourier series.
 
-  Reading: corrected (ERRATA.md). This language uses the server's raw sign convention. The gait
-  works when the right leg is the left leg delayed by half a period (+pi) in the FCP convention,
-  where the right hip roll (RThigh1) and ankle roll (RAnkle2) are re-signed. So:
-  - pitch joints (Thigh2, Knee, Ankle1): right = left with phase +pi. The printed equations'
-    leading minus would cancel that +pi, so it is dropped;
-  - roll joints (Thigh1, Ankle2): right = -(left with phase +pi), re-signed back to the raw
-    convention. This is the printed form of eq. 7.16 and 7.24.
+  Reading: corrected, in the server's raw sign convention: the right leg is the left leg delayed
+  by half a period (+pi), every joint, pitch and roll, without the printed equations' leading
+  minus (which cancels the +pi, so that as printed both legs do the same thing and no foot
+  lifts). For the roll joints (Thigh1, Ankle2) this is the opposite sign of the printed eq. 7.16
+  and 7.24 read in the raw convention: the legs open and close (both abduct, in the FCP
+  convention's terms) instead of swaying together. Measured with mdlc eval on the NAO model
+  (docs/eval.md): with the printed roll signs the robot steps in place (0.000 m/s, as on
+  SimSpark); with these it walks sideways.
   Which leg lags decides the direction; the thesis does not say. Here the right leg lags; to walk
   the other way, give the half-period delay to the left leg instead.
   The gait starts smoothly from the zero pose; no preparation behavior is needed.
 -->
 <behavior name="SideWalk" type="fourier" robot="nao">
+    <!-- The PID gains (eq. 5.8: rad/s per rad): the NAO robot file's, which the measured figures
+         in docs/eval.md use; the command line changes them (param kp=4). -->
+    <param name="kp" value="3" min="0" max="20" />
+    <param name="kd" value="0.1" min="0" max="2" />
     <param name="T" value="0.4" />
     <param name="A1" value="6.0" />
     <param name="A2" value="4.8" />
@@ -23,16 +28,16 @@
     <param name="alpha3" value="20.0" />
 
     <!-- frontal plane: hip roll and ankle roll, a quarter period ahead of the sagittal plane -->
-    <fourier joint="&LThigh1;"><sine amplitude="$A1" period="$T" phase="pi/2" /></fourier>
-    <fourier joint="&RThigh1;"><sine amplitude="-$A1" period="$T" phase="pi + pi/2" /></fourier>
-    <fourier joint="&LAnkle2;"><sine amplitude="-$A1" period="$T" phase="pi/2" /></fourier>
-    <fourier joint="&RAnkle2;"><sine amplitude="$A1" period="$T" phase="pi + pi/2" /></fourier>
+    <fourier joint="&LThigh1;" kp="$kp" kd="$kd"><sine amplitude="$A1" period="$T" phase="pi/2" /></fourier>
+    <fourier joint="&RThigh1;" kp="$kp" kd="$kd"><sine amplitude="$A1" period="$T" phase="pi + pi/2" /></fourier>
+    <fourier joint="&LAnkle2;" kp="$kp" kd="$kd"><sine amplitude="-$A1" period="$T" phase="pi/2" /></fourier>
+    <fourier joint="&RAnkle2;" kp="$kp" kd="$kd"><sine amplitude="-$A1" period="$T" phase="pi + pi/2" /></fourier>
 
     <!-- sagittal plane: hip pitch, knee, ankle pitch around a bent-knee posture -->
-    <fourier joint="&LThigh2;"><sine amplitude="$A2" period="$T" phase="0" offset="$alpha1" /></fourier>
-    <fourier joint="&RThigh2;"><sine amplitude="$A2" period="$T" phase="pi" offset="$alpha1" /></fourier>
-    <fourier joint="&LKnee;"><sine amplitude="$A3" period="$T" phase="0" offset="$alpha2" /></fourier>
-    <fourier joint="&RKnee;"><sine amplitude="$A3" period="$T" phase="pi" offset="$alpha2" /></fourier>
-    <fourier joint="&LAnkle1;"><sine amplitude="$A2" period="$T" phase="0" offset="$alpha3" /></fourier>
-    <fourier joint="&RAnkle1;"><sine amplitude="$A2" period="$T" phase="pi" offset="$alpha3" /></fourier>
+    <fourier joint="&LThigh2;" kp="$kp" kd="$kd"><sine amplitude="$A2" period="$T" phase="0" offset="$alpha1" /></fourier>
+    <fourier joint="&RThigh2;" kp="$kp" kd="$kd"><sine amplitude="$A2" period="$T" phase="pi" offset="$alpha1" /></fourier>
+    <fourier joint="&LKnee;" kp="$kp" kd="$kd"><sine amplitude="$A3" period="$T" phase="0" offset="$alpha2" /></fourier>
+    <fourier joint="&RKnee;" kp="$kp" kd="$kd"><sine amplitude="$A3" period="$T" phase="pi" offset="$alpha2" /></fourier>
+    <fourier joint="&LAnkle1;" kp="$kp" kd="$kd"><sine amplitude="$A2" period="$T" phase="0" offset="$alpha3" /></fourier>
+    <fourier joint="&RAnkle1;" kp="$kp" kd="$kd"><sine amplitude="$A2" period="$T" phase="pi" offset="$alpha3" /></fourier>
 </behavior>

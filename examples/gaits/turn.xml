@@ -4,13 +4,18 @@
   series: the side walk's oscillators with the roll amplitude equal to the pitch one (A2), plus the
   hip yaw-pitch joints (LHip/RHip).
 
-  Reading: corrected, as in side_walk.xml (ERRATA.md): right leg = left leg delayed by half a
-  period in the FCP convention, written here in the server's raw convention (pitch joints: phase
-  +pi without the printed leading minus; roll joints: the printed form). The hip yaw-pitch
-  equations (7.35, 7.36) have no minus and no +pi to cancel and are kept as printed: both hips
-  get the same value. The direction of the turn follows from which leg lags (here the right).
+  Reading: corrected, as in side_walk.xml: in the server's raw convention the right leg is the
+  left leg delayed by half a period, every joint, pitch and roll, without the printed leading
+  minus. The hip yaw-pitch equations (7.35, 7.36) have no minus and no +pi to cancel and are kept
+  as printed: both hips get the same value. The direction of the turn follows from which leg lags
+  (here the right: clockwise). Measured with mdlc eval on the NAO model (docs/eval.md): 34 deg/s
+  at kp 10 (the thesis: 36.7); with the printed roll signs 48 deg/s.
 -->
 <behavior name="Turn" type="fourier" robot="nao">
+    <!-- The PID gains (eq. 5.8: rad/s per rad): the NAO robot file's, which the measured figures
+         in docs/eval.md use; the command line changes them (param kp=4). -->
+    <param name="kp" value="3" min="0" max="20" />
+    <param name="kd" value="0.1" min="0" max="2" />
     <param name="T" value="0.4" />
     <param name="A2" value="4.8" />
     <param name="A3" value="-9.6" />
@@ -20,18 +25,18 @@
     <param name="alpha3" value="20.0" />
     <param name="alpha4" value="-10.0" />
 
-    <fourier joint="&LThigh1;"><sine amplitude="$A2" period="$T" phase="pi/2" /></fourier>
-    <fourier joint="&RThigh1;"><sine amplitude="-$A2" period="$T" phase="pi + pi/2" /></fourier>
-    <fourier joint="&LAnkle2;"><sine amplitude="-$A2" period="$T" phase="pi/2" /></fourier>
-    <fourier joint="&RAnkle2;"><sine amplitude="$A2" period="$T" phase="pi + pi/2" /></fourier>
+    <fourier joint="&LThigh1;" kp="$kp" kd="$kd"><sine amplitude="$A2" period="$T" phase="pi/2" /></fourier>
+    <fourier joint="&RThigh1;" kp="$kp" kd="$kd"><sine amplitude="$A2" period="$T" phase="pi + pi/2" /></fourier>
+    <fourier joint="&LAnkle2;" kp="$kp" kd="$kd"><sine amplitude="-$A2" period="$T" phase="pi/2" /></fourier>
+    <fourier joint="&RAnkle2;" kp="$kp" kd="$kd"><sine amplitude="-$A2" period="$T" phase="pi + pi/2" /></fourier>
 
-    <fourier joint="&LThigh2;"><sine amplitude="$A2" period="$T" phase="0" offset="$alpha1" /></fourier>
-    <fourier joint="&RThigh2;"><sine amplitude="$A2" period="$T" phase="pi" offset="$alpha1" /></fourier>
-    <fourier joint="&LKnee;"><sine amplitude="$A3" period="$T" phase="0" offset="$alpha2" /></fourier>
-    <fourier joint="&RKnee;"><sine amplitude="$A3" period="$T" phase="pi" offset="$alpha2" /></fourier>
-    <fourier joint="&LAnkle1;"><sine amplitude="$A2" period="$T" phase="0" offset="$alpha3" /></fourier>
-    <fourier joint="&RAnkle1;"><sine amplitude="$A2" period="$T" phase="pi" offset="$alpha3" /></fourier>
+    <fourier joint="&LThigh2;" kp="$kp" kd="$kd"><sine amplitude="$A2" period="$T" phase="0" offset="$alpha1" /></fourier>
+    <fourier joint="&RThigh2;" kp="$kp" kd="$kd"><sine amplitude="$A2" period="$T" phase="pi" offset="$alpha1" /></fourier>
+    <fourier joint="&LKnee;" kp="$kp" kd="$kd"><sine amplitude="$A3" period="$T" phase="0" offset="$alpha2" /></fourier>
+    <fourier joint="&RKnee;" kp="$kp" kd="$kd"><sine amplitude="$A3" period="$T" phase="pi" offset="$alpha2" /></fourier>
+    <fourier joint="&LAnkle1;" kp="$kp" kd="$kd"><sine amplitude="$A2" period="$T" phase="0" offset="$alpha3" /></fourier>
+    <fourier joint="&RAnkle1;" kp="$kp" kd="$kd"><sine amplitude="$A2" period="$T" phase="pi" offset="$alpha3" /></fourier>
 
-    <fourier joint="&LHip;"><sine amplitude="$A4" period="$T" phase="pi/2" offset="$alpha4" /></fourier>
-    <fourier joint="&RHip;"><sine amplitude="$A4" period="$T" phase="pi/2" offset="$alpha4" /></fourier>
+    <fourier joint="&LHip;" kp="$kp" kd="$kd"><sine amplitude="$A4" period="$T" phase="pi/2" offset="$alpha4" /></fourier>
+    <fourier joint="&RHip;" kp="$kp" kd="$kd"><sine amplitude="$A4" period="$T" phase="pi/2" offset="$alpha4" /></fourier>
 </behavior>

@@ -88,6 +88,11 @@ const SETTLE_JITTER: u64 = 10;
 /// Cycles that hold every joint still after a placement: the monitor's command shows within 1–4
 /// cycles (docs/servers.md), and the perceptions just after it still show the old posture.
 const STILL: u64 = 5;
+/// Simulation time between two monitor frames on both servers (every second cycle), s.
+const MONITOR_FRAME: f64 = 2.0 * CYCLE;
+/// Where the ball waits when the metric is not a kick: this far to the robot's left at its
+/// start (m).
+const BALL_AWAY: f64 = 8.0;
 /// Cycles before the first run, while the robot joins and the monitor learns the scene.
 const JOIN: u64 = 10;
 
@@ -325,10 +330,9 @@ fn runs(plan: &Plan, robot: &Robot, agent_addr: SocketAddr, monitor_addr: Socket
     let mut session = Session::connect(connect(agent_addr)?, robot, &args.options).map_err(gone)?;
     let monitor = MonitorClient::connect(monitor_addr, protocol, &MonitorOptions::default())
         .map_err(|e| format!("cannot use the monitor port at {monitor_addr}: {e}"))?;
-    let zero = vec![0.0; robot.joints.len()];
     // Join, and learn which side the team plays on.
     let mut side = None;
-    session.hold(&zero, JOIN, JOIN, &mut |p| side = side.or(p.side)).map_err(gone)?;
+    session.hold(JOIN, JOIN, &mut |p| side = side.or(p.side)).map_err(gone)?;
     let me = RobotId { side: side.unwrap_or(Side::Left), unum: args.options.unum };
     if protocol == Protocol::Simspark && args.metric == Metric::Kick {
         // SimSpark keeps the ball at the centre before kick-off (simspark.md §8.3).
@@ -366,36 +370,39 @@ fn one_run(plan: &Plan, robot: &Robot, session: &mut Session, monitor: &MonitorC
         }
     };
     placed.map_err(|e| format!("cannot place the robot: {e}"))?;
-    if args.metric == Metric::Kick {
-        let (s, c) = yaw.to_radians().sin_cos();
-        let [f, l] = args.ball;
-        let z = if protocol == Protocol::Simspark { 0.042 } else { 0.11 };
-        monitor
-            .place_ball([args.at[0] + c * f - s * l, args.at[1] + s * f + c * l, z], Some([0.0; 3]))
-            .map_err(|e| format!("cannot place the ball: {e}"))?;
-    }
-    let zero = vec![0.0; robot.joints.len()];
-    session.hold(&zero, STILL + jitter.settle, STILL, &mut |_| {}).map_err(gone)?;
+    // The ball: at the foot for a kick; otherwise out of the way (it starts at the centre, and
+    // a walk from the default start would trip over it), 8 m to the left of the start.
+    let z = if protocol == Protocol::Simspark { 0.042 } else { 0.11 };
+    let (s, c) = yaw.to_radians().sin_cos();
+    let [f, l] = if args.metric == Metric::Kick { args.ball } else { [0.0, BALL_AWAY] };
+    let ball = [args.at[0] + c * f - s * l, args.at[1] + s * f + c * l, z];
+    monitor.place_ball(ball, Some([0.0; 3])).map_err(|e| format!("cannot place the ball: {e}"))?;
+    session.hold(STILL + jitter.settle, STILL, &mut |_| {}).map_err(gone)?;
 
     let config = Config { duration: Some(plan.duration), start: agent::start_for(protocol), ..Config::default() };
     let mut engine = Engine::new(plan.main.clone(), plan.prep.cloned(), config);
     let mut samples: Vec<Sample> = Vec::with_capacity((plan.duration / CYCLE) as usize + 2);
     let mut monitor_error = None;
+    let mut first_frame = None;
     let summary = session
         .episode(&mut engine, Some(plan.duration), &server::interrupted, &mut |c| {
-            let seen = monitor.with_scene(|s| (s.ball, s.robot(me.side, me.unum).map(|r| (r.pos, r.forward, r.left, r.up))));
-            let (ball, truth) = match seen {
+            let seen = monitor.with_scene(|s| (s.ball, s.frames, s.robot(me.side, me.unum).map(|r| (r.pos, r.forward, r.left, r.up))));
+            let (ball, frames, truth) = match seen {
                 Ok(x) => x,
                 Err(e) => {
                     monitor_error.get_or_insert(e);
-                    (None, None)
+                    (None, 0, None)
                 }
             };
-            let torso = match (c.perception.pos, c.perception.quat) {
-                (Some(pos), Some(quat)) => Some(Pose { pos, quat }),
-                _ => truth.map(|(pos, f, l, u)| Pose { pos, quat: eval::quat_from_axes(f, l, u, robot.torso_forward) }),
+            let (torso, torso_t) = match (c.perception.pos, c.perception.quat) {
+                (Some(pos), Some(quat)) => (Some(Pose { pos, quat }), None),
+                _ => {
+                    let first = *first_frame.get_or_insert(frames);
+                    let t = frames.saturating_sub(first) as f64 * MONITOR_FRAME;
+                    (truth.map(|(pos, f, l, u)| Pose { pos, quat: eval::quat_from_axes(f, l, u, robot.torso_forward) }), Some(t))
+                }
             };
-            samples.push(Sample { t: c.time, torso, com: None, gyro: c.perception.gyro, ball });
+            samples.push(Sample { t: c.time, torso, com: None, gyro: c.perception.gyro, ball, torso_t });
         })
         .map_err(gone)?;
     if let Some(e) = monitor_error {

@@ -64,6 +64,18 @@ fn a_robot_placed_lying_has_fallen_at_once_and_standing_still_does_not_get_it_up
     assert_eq!(v["mean"], Value::Null);
 }
 
+#[test]
+fn the_nao_walks_forward_and_sideways_as_measured() {
+    // docs/eval.md: 0.474 ± 0.005 m/s over 10 runs at the NAO file's gains; the corrected side
+    // walk −0.138 m/s at kp 10 (SimSpark: 0.495 and 0.14).
+    let v = eval_json(&["examples/gaits/pfs_forward_walk.xml", "--metric", "walk", "--runs", "1"]);
+    assert_eq!((v["robot"].as_str(), v["falls"].as_u64()), (Some("nao"), Some(0)), "{v}");
+    assert!((0.42..0.53).contains(&values(&v)[0]), "{v}");
+    let v = eval_json(&["examples/gaits/side_walk.xml", "--metric", "side", "--runs", "1", "--param", "kp=10"]);
+    assert_eq!(v["falls"].as_u64(), Some(0), "{v}");
+    assert!((-0.16..-0.12).contains(&values(&v)[0]), "{v}");
+}
+
 // ---- SimSpark: a fake server and a fake monitor port, replaying recordings ----
 
 fn send(sock: &mut TcpStream, msg: &[u8]) -> bool {
@@ -95,6 +107,7 @@ fn fake_simspark() -> (SocketAddr, SocketAddr, JoinHandle<()>, JoinHandle<Vec<St
     let (tick, ticks) = mpsc::channel::<()>();
     let agent_side = thread::spawn(move || {
         let (mut sock, _) = agent.accept().expect("the agent connects");
+        sock.set_nodelay(true).unwrap();
         sock.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
         for (i, p) in perceptions.iter().enumerate() {
             if receive(&mut sock).is_none() || !send(&mut sock, p.as_bytes()) {
@@ -107,6 +120,7 @@ fn fake_simspark() -> (SocketAddr, SocketAddr, JoinHandle<()>, JoinHandle<Vec<St
     });
     let monitor_side = thread::spawn(move || {
         let (mut sock, _) = monitor.accept().expect("the monitor connects");
+        sock.set_nodelay(true).unwrap();
         let mut reader = sock.try_clone().unwrap();
         let sent = thread::spawn(move || {
             let mut got = Vec::new();
@@ -138,7 +152,7 @@ fn on_simspark_eval_measures_a_walk_from_the_monitors_scene_graph() {
     // Measured from the start: the recorded stream places the robot elsewhere about 2.6 s in.
     let args = [
         "eval", "examples/gaits/pfs_forward_walk.xml", "--metric", "walk", "--protocol", "simspark", "--server", &agent, "--monitor", &monitor,
-        "--runs", "1", "--duration", "1.5", "--from", "0", "--format", "json",
+        "--runs", "1", "--duration", "1", "--from", "0", "--format", "json",
     ];
     let o = mdlc(&args, None);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
@@ -151,9 +165,13 @@ fn on_simspark_eval_measures_a_walk_from_the_monitors_scene_graph() {
     assert_eq!((v["protocol"].as_str(), v["falls"].as_u64()), (Some("simspark"), Some(0)), "{v}");
     let lateral = v["details"][0]["lateral_m_s"].as_f64().unwrap();
     assert!(lateral.abs() < 0.05, "{v}");
-    // The client asked for the full scene, then placed the robot, facing +x (SimSpark's −90).
-    assert_eq!(sent[0], "(reqfullstate)");
-    assert!(sent[1].starts_with("(agent (unum 1) (team Left) (move -2.0 0.0 0.387 -89."), "{sent:?}");
+    // The client asked for the full scene (from its reader thread, when the header came), and
+    // the run placed the robot facing +x (SimSpark's −90) and the ball 8 m to its left.
+    assert_eq!(sent.len(), 3, "{sent:?}");
+    assert!(sent.contains(&"(reqfullstate)".to_string()), "{sent:?}");
+    let placed: Vec<&String> = sent.iter().filter(|m| *m != "(reqfullstate)").collect();
+    assert!(placed[0].starts_with("(agent (unum 1) (team Left) (move -2.0 0.0 0.387 -89."), "{sent:?}");
+    assert!(placed[1].starts_with("(ball (pos -2.0"), "{sent:?}");
 }
 
 fn shown(args: &[&str]) -> String {
