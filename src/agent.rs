@@ -287,6 +287,10 @@ pub fn run(
     Session::connect(stream, robot, opts)?.episode(engine, opts.duration, stop, observe)
 }
 
+/// Perceptions after the one a beam answers before the beamed pose shows (two on rcssservermj,
+/// measured, docs/robots/nao.md §6), plus the one answered.
+const BEAM_SHOWS: u64 = 3;
+
 /// One agent on a server, for as many episodes as the caller runs (`mdlc eval` runs several on
 /// one connection: every join or leave disturbs the server, rcssservermj.md §5.3). Between
 /// episodes [`Session::hold`] keeps the server's cycle going while the robot is placed.
@@ -548,6 +552,9 @@ impl Session {
             (AverageVelocity::default(), Oscillation::default(), FallDetector::new(self.robot.torso_forward), TrackingError::default());
         let mut cost_sum = 0.0;
         let limit = duration.unwrap_or(f64::INFINITY);
+        // A beam goes with the first action, and the perceptions just after it still show the
+        // old pose (docs/robots/nao.md §6): the pose measures start once it shows.
+        let settled_from = if self.beam.is_some() { BEAM_SHOWS } else { 0 };
         // The cycle index of the episode's first perception.
         let mut first: Option<u64> = None;
         loop {
@@ -588,13 +595,16 @@ impl Session {
             }
 
             let perception = &self.perception;
-            if let (Some(p), Some(q)) = (perception.pos, perception.quat) {
-                velocity.add(p, crate::metrics::heading(q, self.robot.torso_forward), time);
-                falls.add_pose(p[2], q, time);
-                let (lo, hi) = summary.height.unwrap_or((p[2], p[2]));
-                summary.height = Some((lo.min(p[2]), hi.max(p[2])));
-            } else if let Some(a) = perception.acc {
-                falls.add_acc(a, time);
+            // The pose before a beam showed is not this run's.
+            if summary.cycles >= settled_from {
+                if let (Some(p), Some(q)) = (perception.pos, perception.quat) {
+                    velocity.add(p, crate::metrics::heading(q, self.robot.torso_forward), time);
+                    falls.add_pose(p[2], q, time);
+                    let (lo, hi) = summary.height.unwrap_or((p[2], p[2]));
+                    summary.height = Some((lo.min(p[2]), hi.max(p[2])));
+                } else if let Some(a) = perception.acc {
+                    falls.add_acc(a, time);
+                }
             }
             if let Some(g) = perception.gyro {
                 oscillation.add(g);

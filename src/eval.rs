@@ -4,7 +4,10 @@
 //! threshold.
 
 use crate::metrics::{self, Fall, FallDetector, Oscillation};
-use crate::robot::Axis;
+use crate::robot::kinematics::Poses;
+use crate::robot::mjcf::Model;
+use crate::robot::{Axis, Robot};
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 /// What is measured.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -167,6 +170,62 @@ pub fn quat_from_axes(f: [f64; 3], l: [f64; 3], u: [f64; 3], forward: Axis) -> [
     let r = nalgebra::Matrix3::new(x[0], y[0], u[0], x[1], y[1], u[1], x[2], y[2], u[2]);
     let q = nalgebra::UnitQuaternion::from_matrix(&r);
     [q.w, q.i, q.j, q.k]
+}
+
+/// The whole body's centre of mass in the world, from the robot's MJCF model, its joint angles
+/// and the torso's ground-truth pose (nalgebra forward kinematics, `robot::kinematics`).
+pub struct Body {
+    model: Model,
+    /// Per robot joint id, the model's joint.
+    joints: Vec<Option<usize>>,
+    angles: Vec<f64>,
+    poses: Poses,
+    /// The model's root frame (x forward) in the frame the torso's orientation is given in.
+    turn: UnitQuaternion<f64>,
+}
+
+impl Body {
+    /// The body of `robot`, if one of its servers carries an MJCF model mdlc can read: a
+    /// built-in one, or a model directory's `robot.xml`.
+    pub fn of(robot: &Robot) -> Option<Body> {
+        let model = robot.servers.iter().find_map(|s| match s.mjcf {
+            Some(text) => Model::parse(text).ok(),
+            // A model directory (its absolute path); not a name of the server's own models.
+            None => {
+                let dir = std::path::Path::new(&s.model);
+                dir.is_absolute().then(|| Model::load(&dir.join("robot.xml")).ok()).flatten()
+            }
+        })?;
+        let joints = robot
+            .joints
+            .iter()
+            .map(|j| std::iter::once(&j.perceptor).chain(std::iter::once(&j.name)).chain(&j.aliases).find_map(|n| model.joint(n)))
+            .collect();
+        let angle = match robot.torso_forward {
+            Axis::PlusX => 0.0,
+            Axis::PlusY => 90.0,
+            Axis::MinusX => 180.0,
+            Axis::MinusY => -90.0,
+        };
+        let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), f64::to_radians(angle));
+        let (angles, poses) = (model.zero_angles(), model.forward(&model.zero_angles()).ok()?);
+        Some(Body { model, joints, angles, poses, turn })
+    }
+
+    /// The centre of mass (world, m) for joint angles by robot joint id (degrees).
+    pub fn com(&mut self, joints_deg: &[f64], torso: &Pose) -> Option<[f64; 3]> {
+        for (&m, &a) in self.joints.iter().zip(joints_deg) {
+            if let Some(m) = m {
+                self.angles[m] = a;
+            }
+        }
+        self.model.forward_into(&self.angles, &mut self.poses).ok()?;
+        let local = self.model.com(&self.poses);
+        let [w, x, y, z] = torso.quat;
+        let q = UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z)) * self.turn;
+        let c = Vector3::from(torso.pos) + q * local;
+        c.iter().all(|v| v.is_finite()).then(|| [c.x, c.y, c.z])
+    }
 }
 
 /// The torso's tilt from upright, degrees.
@@ -393,6 +452,29 @@ mod tests {
             assert!((h - 90.0).abs() < 1e-9, "{axis:?}: {h}");
             assert!(tilt(q).abs() < 1e-6);
         }
+    }
+
+    #[test]
+    fn the_naos_centre_of_mass_follows_its_torso_pose() {
+        let nao = Robot::builtin("nao").unwrap();
+        let mut body = Body::of(&nao).expect("the NAO embeds its model");
+        // Upright, facing +x, torso at (1, 2, 0.385): the zero pose's centre of mass is 16.3 mm
+        // ahead of the torso centre and 78.8 mm below it (docs/robots.md, MuJoCo).
+        let facing_x = quat_from_axes([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], nao.torso_forward);
+        let c = body.com(&vec![0.0; nao.joints.len()], &Pose { pos: [1.0, 2.0, 0.385], quat: facing_x }).unwrap();
+        assert!((c[0] - 1.0163).abs() < 1e-3 && (c[1] - 2.0).abs() < 1e-6 && (c[2] - (0.385 - 0.0788)).abs() < 1e-3, "{c:?}");
+        // Facing +y, the offset turns with it.
+        let facing_y = quat_from_axes([0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], nao.torso_forward);
+        let c = body.com(&vec![0.0; nao.joints.len()], &Pose { pos: [0.0; 3], quat: facing_y }).unwrap();
+        assert!(c[0].abs() < 1e-6 && (c[1] - 0.0163).abs() < 1e-3, "{c:?}");
+        // The arms forward and up (+90° shoulder pitch) raise it.
+        let mut q = vec![0.0; nao.joints.len()];
+        for name in ["LShoulder1", "RShoulder1"] {
+            q[nao.joint_by_name(name).unwrap().id as usize] = 90.0;
+        }
+        let up = body.com(&q, &Pose { pos: [0.0; 3], quat: facing_x }).unwrap();
+        assert!(up[2] > -0.0788 + 0.01, "{up:?}");
+        assert!(Body::of(&Robot::builtin("t1").unwrap()).is_none(), "the T1's model is the server's own");
     }
 
     #[test]

@@ -237,7 +237,8 @@ pub fn eval_svg(metric: Metric, runs: &[(&Episode, &Outcome)], title: &str) -> R
             let mut chart = ChartBuilder::on(area)
                 .caption(caption, ("sans-serif", 16))
                 .margin(10)
-                .x_label_area_size(28)
+                .margin_top(16)
+                .x_label_area_size(44)
                 .y_label_area_size(56)
                 .build_cartesian_2d(x0..x1, y0..y1)
                 .map_err(|e| e.to_string())?;

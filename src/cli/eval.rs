@@ -384,6 +384,7 @@ fn one_run(plan: &Plan, robot: &Robot, session: &mut Session, monitor: &MonitorC
     let mut samples: Vec<Sample> = Vec::with_capacity((plan.duration / CYCLE) as usize + 2);
     let mut monitor_error = None;
     let mut first_frame = None;
+    let mut body = eval::Body::of(robot);
     let summary = session
         .episode(&mut engine, Some(plan.duration), &server::interrupted, &mut |c| {
             let seen = monitor.with_scene(|s| (s.ball, s.frames, s.robot(me.side, me.unum).map(|r| (r.pos, r.forward, r.left, r.up))));
@@ -402,7 +403,8 @@ fn one_run(plan: &Plan, robot: &Robot, session: &mut Session, monitor: &MonitorC
                     (truth.map(|(pos, f, l, u)| Pose { pos, quat: eval::quat_from_axes(f, l, u, robot.torso_forward) }), Some(t))
                 }
             };
-            samples.push(Sample { t: c.time, torso, com: None, gyro: c.perception.gyro, ball, torso_t });
+            let com = body.as_mut().zip(torso).and_then(|(b, p)| b.com(&c.sensors.joints, &p));
+            samples.push(Sample { t: c.time, torso, com, gyro: c.perception.gyro, ball, torso_t });
         })
         .map_err(gone)?;
     if let Some(e) = monitor_error {
