@@ -426,6 +426,14 @@ impl On {
         }
     }
 
+    /// The behavior and its `--prep`, for the file's robot on the server asked for.
+    fn sources(&self, input: &Input, prep: Option<String>) -> Result<(cli::Source, Option<cli::Source>), i32> {
+        let mut source = input.source()?;
+        self.robot_for(&mut source)?;
+        let prep = prep.map(|f| input.source_for(&f, source.robot.clone())).transpose()?;
+        Ok((source, prep))
+    }
+
     /// The file's robot on the server asked for (the robot's default server without
     /// --protocol).
     fn robot_for(&self, source: &mut cli::Source) -> Result<(), i32> {
@@ -498,15 +506,8 @@ fn run_command(
     joints: Vec<String>,
     format: cli::run::Format,
 ) -> i32 {
-    let mut source = match input.source() {
+    let (source, prep) = match on.sources(&input, prep) {
         Ok(s) => s,
-        Err(code) => return code,
-    };
-    if let Err(code) = on.robot_for(&mut source) {
-        return code;
-    }
-    let prep = match prep.map(|f| input.source_for(&f, source.robot.clone())).transpose() {
-        Ok(p) => p,
         Err(code) => return code,
     };
     let mut options = on.options();
@@ -517,15 +518,8 @@ fn run_command(
 }
 
 fn eval_command(input: Input, on: &On, prep: Option<String>, ball: Option<Vec<f64>>, mut args: cli::eval::Args) -> i32 {
-    let mut source = match input.source() {
+    let (source, prep) = match on.sources(&input, prep) {
         Ok(s) => s,
-        Err(code) => return code,
-    };
-    if let Err(code) = on.robot_for(&mut source) {
-        return code;
-    }
-    let prep = match prep.map(|f| input.source_for(&f, source.robot.clone())).transpose() {
-        Ok(p) => p,
         Err(code) => return code,
     };
     // Before the NAO's right foot; the balls differ (rcssservermj.md §6: 0.11 m radius; SimSpark

@@ -180,12 +180,8 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
         Ok(p) => p,
         Err(e) => return usage(e),
     };
-    let main = match source.verified() {
+    let (main, prep) = match super::verified(source, prep) {
         Ok(v) => v,
-        Err(code) => return code,
-    };
-    let prep = match prep.map(Source::verified).transpose() {
-        Ok(p) => p,
         Err(code) => return code,
     };
     if let Err(e) = server::install_interrupt_handler() {

@@ -60,6 +60,11 @@ pub fn load_robot(spec: &str) -> Result<Robot, String> {
     ))
 }
 
+/// A behavior and its preparation, compiled (or loaded) and verified for the engine.
+pub fn verified(main: &Source, prep: Option<&Source>) -> Result<(mdlc::bc::Verified, Option<mdlc::bc::Verified>), i32> {
+    Ok((main.verified()?, prep.map(Source::verified).transpose()?))
+}
+
 /// A behavior named on the command line: its bytes, the robot it is for, and how to read it.
 pub struct Source {
     pub name: String,

@@ -65,12 +65,8 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
     if let Err(code) = super::check_params(&sources) {
         return code;
     }
-    let main = match source.verified() {
+    let (main, prep) = match super::verified(source, prep) {
         Ok(v) => v,
-        Err(code) => return code,
-    };
-    let prep = match prep.map(Source::verified).transpose() {
-        Ok(p) => p,
         Err(code) => return code,
     };
     // Output files are made before the run, so that a path that cannot be written costs no run.

@@ -489,17 +489,7 @@ impl SceneTracker {
                     }
                     let open = sc.last_offset();
                     if full {
-                        let mut b = Building::default();
-                        b.push(NO_PARENT, open)?;
-                        // The root's children, then its close.
-                        loop {
-                            match sc.next_token()? {
-                                Token::Open => self.full_child(sc, &mut b, 0)?,
-                                Token::Close => break,
-                                _ => return Err(unexpected(sc, "`(nd …)` in the scene")),
-                            }
-                        }
-                        built = Some(b);
+                        built = Some(self.full_root(sc, open, "`(nd …)` in the scene")?);
                         kind = Some(FrameKind::Full);
                     } else {
                         self.diff_root(sc, open)?;
@@ -555,16 +545,7 @@ impl SceneTracker {
                     };
                     let open = sc.offset();
                     if full {
-                        let mut b = Building::default();
-                        b.push(NO_PARENT, open)?;
-                        loop {
-                            match sc.next_token()? {
-                                Token::Open => self.full_child(sc, &mut b, 0)?,
-                                Token::Close => break,
-                                _ => return Err(unexpected(sc, "`(nd …)` in the scene graph")),
-                            }
-                        }
-                        built = Some(b);
+                        built = Some(self.full_root(sc, open, "`(nd …)` in the scene graph")?);
                         kind = FrameKind::Full;
                     } else {
                         // The root's children run to the part's close.
@@ -649,6 +630,19 @@ impl SceneTracker {
     }
 
     /// A node of a full scene, its `(` read: `nd`, an optional type, attributes and children.
+    /// A full scene: the root (opened at `open`), its children, then its close.
+    fn full_root(&self, sc: &mut Scanner<'_>, open: usize, what: &'static str) -> Result<Building, SceneError> {
+        let mut b = Building::default();
+        b.push(NO_PARENT, open)?;
+        loop {
+            match sc.next_token()? {
+                Token::Open => self.full_child(sc, &mut b, 0)?,
+                Token::Close => return Ok(b),
+                _ => return Err(unexpected(sc, what)),
+            }
+        }
+    }
+
     fn full_child(&self, sc: &mut Scanner<'_>, b: &mut Building, parent: u32) -> Result<(), SceneError> {
         let open = sc.last_offset();
         if sc.next_token()? != Token::Atom(b"nd") {

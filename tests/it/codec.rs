@@ -3,7 +3,7 @@
 //! actions re-encoded from the recorded agent messages read back to the same numbers, frames
 //! round-trip through a dribbling reader, and damaged messages give errors, never panics.
 
-use super::support::{recordings, Rng};
+use super::support::{recordings, tree, Rng};
 use mdlc::net::action::{ActionEncoder, Beam, PdTarget};
 use mdlc::net::frame::{FrameError, FrameReader, FrameWriter};
 use mdlc::net::perception::{Frp, Perception, PerceptionErrorKind, PerceptionParser, PlayMode, Side};
@@ -36,59 +36,6 @@ fn t1_squat() -> Recording {
 
 fn nao_bend() -> Recording {
     recording("simspark_nao_bend.jsonl")
-}
-
-// ---- an independent reader: a tree of owned strings, built with nothing from mdlc::net ----
-
-#[derive(Debug)]
-enum Tree {
-    Atom(String),
-    List(Vec<Tree>),
-}
-
-fn tree(text: &str) -> Vec<Tree> {
-    let spaced = text.replace('(', " ( ").replace(')', " ) ");
-    let mut stack: Vec<Vec<Tree>> = vec![Vec::new()];
-    for tok in spaced.split_whitespace() {
-        match tok {
-            "(" => stack.push(Vec::new()),
-            ")" => {
-                let list = stack.pop().expect("balanced");
-                stack.last_mut().expect("balanced").push(Tree::List(list));
-            }
-            a => stack.last_mut().expect("balanced").push(Tree::Atom(a.to_string())),
-        }
-    }
-    assert_eq!(stack.len(), 1, "the recording is balanced");
-    stack.pop().unwrap()
-}
-
-impl Tree {
-    fn items(&self) -> &[Tree] {
-        match self {
-            Tree::List(v) => v,
-            Tree::Atom(_) => &[],
-        }
-    }
-    fn atom(&self) -> &str {
-        match self {
-            Tree::Atom(a) => a,
-            Tree::List(_) => panic!("not an atom: {self:?}"),
-        }
-    }
-    fn head(&self) -> &str {
-        match self.items().first() {
-            Some(Tree::Atom(a)) => a,
-            _ => "",
-        }
-    }
-    /// The numbers of the sub-list tagged `tag`.
-    fn sub(&self, tag: &str) -> Option<Vec<f64>> {
-        self.items().iter().find(|t| t.head() == tag).map(|t| t.items()[1..].iter().map(|a| a.atom().parse().unwrap()).collect())
-    }
-    fn sub_atom(&self, tag: &str) -> Option<&str> {
-        self.items().iter().find(|t| t.head() == tag).map(|t| t.items()[1].atom())
-    }
 }
 
 /// What the independent reader expects the codec to give for one message.

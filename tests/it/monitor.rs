@@ -4,7 +4,7 @@
 //! monitor lines), the real rcssservermj with a T1 agent and the client (ball and robot
 //! placement read back, the monitor's torso against the agent's own `pos`), and hostile streams.
 
-use super::support::{one_server_at_a_time, recordings, server_executable, Rng};
+use super::support::{one_server_at_a_time, recordings, server_executable, t1_standing_angle, tree, Rng, Tree};
 use mdlc::net::monitor::{MonitorClient, MonitorError, MonitorOptions};
 use mdlc::net::perception::Side;
 use mdlc::net::scene::{FrameKind, SceneErrorKind, SceneTracker};
@@ -39,51 +39,10 @@ fn server_frames() -> Vec<String> {
     monitor_recording().into_iter().filter(|l| l.from_server).map(|l| l.msg).collect()
 }
 
-// ---- an independent reader: owned trees, nothing from mdlc::net ----
-
-#[derive(Debug)]
-enum Tree {
-    Atom(String),
-    List(Vec<Tree>),
-}
-
-fn tree(text: &str) -> Vec<Tree> {
-    let spaced = text.replace('(', " ( ").replace(')', " ) ");
-    let mut stack: Vec<Vec<Tree>> = vec![Vec::new()];
-    for tok in spaced.split_whitespace() {
-        match tok {
-            "(" => stack.push(Vec::new()),
-            ")" => {
-                let list = stack.pop().unwrap();
-                stack.last_mut().unwrap().push(Tree::List(list));
-            }
-            a => stack.last_mut().unwrap().push(Tree::Atom(a.to_string())),
-        }
-    }
-    stack.pop().unwrap()
-}
-
-impl Tree {
-    fn items(&self) -> &[Tree] {
-        match self {
-            Tree::List(v) => v,
-            Tree::Atom(_) => &[],
-        }
-    }
-    fn head(&self) -> Option<&str> {
-        match self.items().first() {
-            Some(Tree::Atom(a)) => Some(a),
-            _ => None,
-        }
-    }
-}
-
-/// The `nd` nodes of a SimSpark scene list in depth-first order: (SLT if any, text of the `load`
-/// attribute's first argument if any).
 fn nodes_of(scene: &Tree, out: &mut Vec<(Option<Vec<f64>>, Option<String>)>) {
     for item in scene.items() {
-        if item.head() == Some("nd") {
-            let slt = item.items().iter().find(|i| i.head() == Some("SLT")).map(|s| {
+        if item.head() == "nd" {
+            let slt = item.items().iter().find(|i| i.head() == "SLT").map(|s| {
                 s.items()[1..]
                     .iter()
                     .map(|a| match a {
@@ -92,7 +51,7 @@ fn nodes_of(scene: &Tree, out: &mut Vec<(Option<Vec<f64>>, Option<String>)>) {
                     })
                     .collect()
             });
-            let load = item.items().iter().find(|i| i.head() == Some("load")).and_then(|l| match l.items().get(1) {
+            let load = item.items().iter().find(|i| i.head() == "load").and_then(|l| match l.items().get(1) {
                 Some(Tree::Atom(a)) => Some(a.clone()),
                 _ => None,
             });
@@ -105,7 +64,7 @@ fn nodes_of(scene: &Tree, out: &mut Vec<(Option<Vec<f64>>, Option<String>)>) {
 /// The scene list of a SimSpark frame (the list after `(RSG 0 1)` / `(RDS 0 1)`).
 fn scene_list(frame: &str) -> Tree {
     let top = tree(frame);
-    let at = top.iter().position(|t| matches!(t.head(), Some("RSG" | "RDS"))).expect("a scene header");
+    let at = top.iter().position(|t| matches!(t.head(), "RSG" | "RDS")).expect("a scene header");
     top.into_iter().nth(at + 1).expect("the scene list")
 }
 
@@ -276,19 +235,6 @@ fn a_monitor_client_on_a_fake_simspark_port_tracks_the_recording_and_sends_what_
 
 // ---- the real rcssservermj ----
 
-/// The standing posture of rcssservermj.md §10.1, in degrees, by T1 effector.
-fn standing_angle(effector: &str) -> f64 {
-    match effector {
-        "lle1" | "rle1" | "lle5" | "rle5" => -11.5,
-        "lle4" | "rle4" => 22.9,
-        "lae1" | "rae1" => 11.5,
-        "lae2" => -77.0,
-        "rae2" => 77.0,
-        "lae4" => -28.6,
-        "rae4" => 28.6,
-        _ => 0.0,
-    }
-}
 
 /// The numbers after `key` up to the next `)`, e.g. `(p ` → x y z.
 fn numbers_after(text: &str, key: &str) -> Vec<f64> {
@@ -314,7 +260,7 @@ impl Agent {
         let mut action = String::new();
         for j in &robot.joints {
             let pd = j.pd.expect("standing gains");
-            action.push_str(&format!("({} {} 0 {} {} 0)", j.effector, standing_angle(&j.effector), pd.kp, pd.kd));
+            action.push_str(&format!("({} {} 0 {} {} 0)", j.effector, t1_standing_angle(&j.effector), pd.kp, pd.kd));
         }
         let mut a = Agent { sock, action: action.into_bytes(), seen: Vec::new() };
         a.perceive();

@@ -5,7 +5,7 @@
 //! (`support::server_executable`).
 
 use mdlc::robot::Robot;
-use crate::support::{one_server_at_a_time, server_executable};
+use crate::support::{one_server_at_a_time, server_executable, t1_standing_angle};
 use mdlc::server::{ManagedServer, ServerOptions};
 use std::io::{Read, Write};
 use std::net::TcpStream;
@@ -104,19 +104,6 @@ fn recv(sock: &mut TcpStream) -> String {
     String::from_utf8(body).expect("perceptions are UTF-8")
 }
 
-/// The standing posture of rcssservermj.md §10.1, in degrees, by T1 effector.
-fn standing_angle(effector: &str) -> f64 {
-    match effector {
-        "lle1" | "rle1" | "lle5" | "rle5" => -11.5,
-        "lle4" | "rle4" => 22.9,
-        "lae1" | "rae1" => 11.5,
-        "lae2" => -77.0,
-        "rae2" => 77.0,
-        "lae4" => -28.6,
-        "rae4" => 28.6,
-        _ => 0.0,
-    }
-}
 
 /// One HJ angle (degrees) by perceptor name.
 fn joint_angle(perception: &[Sx], perceptor: &str) -> f64 {
@@ -179,7 +166,7 @@ fn a_t1_holding_the_standing_gains_stands_for_three_simulated_seconds_on_the_rea
     let mut action = String::new();
     for j in &robot.joints {
         let pd = j.pd.expect("t1.toml gives every joint its standing gains");
-        action.push_str(&format!("({} {} 0 {} {} 0)", j.effector, standing_angle(&j.effector), pd.kp, pd.kd));
+        action.push_str(&format!("({} {} 0 {} {} 0)", j.effector, t1_standing_angle(&j.effector), pd.kp, pd.kd));
     }
 
     let time = |p: &[Sx]| node(p, "time").get("now").unwrap().nums()[0];

@@ -231,3 +231,71 @@ pub fn one_server_at_a_time() -> std::sync::MutexGuard<'static, ()> {
     static REAL_SERVER: std::sync::Mutex<()> = std::sync::Mutex::new(());
     REAL_SERVER.lock().unwrap_or_else(|e| e.into_inner())
 }
+
+/// An independent S-expression reader for the tests: a tree of owned strings, built with nothing
+/// from mdlc::net.
+
+#[derive(Debug)]
+pub enum Tree {
+    Atom(String),
+    List(Vec<Tree>),
+}
+
+pub fn tree(text: &str) -> Vec<Tree> {
+    let spaced = text.replace('(', " ( ").replace(')', " ) ");
+    let mut stack: Vec<Vec<Tree>> = vec![Vec::new()];
+    for tok in spaced.split_whitespace() {
+        match tok {
+            "(" => stack.push(Vec::new()),
+            ")" => {
+                let list = stack.pop().expect("balanced");
+                stack.last_mut().expect("balanced").push(Tree::List(list));
+            }
+            a => stack.last_mut().expect("balanced").push(Tree::Atom(a.to_string())),
+        }
+    }
+    assert_eq!(stack.len(), 1, "the recording is balanced");
+    stack.pop().unwrap()
+}
+
+impl Tree {
+    pub fn items(&self) -> &[Tree] {
+        match self {
+            Tree::List(v) => v,
+            Tree::Atom(_) => &[],
+        }
+    }
+    pub fn atom(&self) -> &str {
+        match self {
+            Tree::Atom(a) => a,
+            Tree::List(_) => panic!("not an atom: {self:?}"),
+        }
+    }
+    pub fn head(&self) -> &str {
+        match self.items().first() {
+            Some(Tree::Atom(a)) => a,
+            _ => "",
+        }
+    }
+    /// The numbers of the sub-list tagged `tag`.
+    pub fn sub(&self, tag: &str) -> Option<Vec<f64>> {
+        self.items().iter().find(|t| t.head() == tag).map(|t| t.items()[1..].iter().map(|a| a.atom().parse().unwrap()).collect())
+    }
+    pub fn sub_atom(&self, tag: &str) -> Option<&str> {
+        self.items().iter().find(|t| t.head() == tag).map(|t| t.items()[1].atom())
+    }
+}
+
+/// The standing posture of rcssservermj.md §10.1, in degrees, by T1 effector.
+pub fn t1_standing_angle(effector: &str) -> f64 {
+    match effector {
+        "lle1" | "rle1" | "lle5" | "rle5" => -11.5,
+        "lle4" | "rle4" => 22.9,
+        "lae1" | "rae1" => 11.5,
+        "lae2" => -77.0,
+        "rae2" => 77.0,
+        "lae4" => -28.6,
+        "rae4" => 28.6,
+        _ => 0.0,
+    }
+}
