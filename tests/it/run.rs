@@ -456,6 +456,26 @@ fn mdlc_run_format_json_prints_one_object_and_the_k1_runs_from_the_command_line(
     assert!(agent > 0.0 && agent < 1000.0 && v["cpu_server_ms"].as_f64().unwrap() > agent, "{v}");
 }
 
+#[test]
+fn every_nao_type_runs_by_name_on_the_managed_server() {
+    // From a scratch directory: the built-in model is written out by mdlc, not read from the
+    // checkout. The corrected side walk at kp 10 steps right on every type.
+    let walk = root().join("examples/gaits/side_walk.xml");
+    for robot in ["nao", "nao1", "nao2", "nao3", "nao4"] {
+        let _one = one_server_at_a_time();
+        let dir = Scratch::new(robot);
+        let mut child = mdlc_run(&[walk.to_str().unwrap(), "--robot", robot, "--duration", "2", "--param", "kp=10", "--format", "json"], &dir.0);
+        let (status, _) = wait_bounded(&mut child, Duration::from_secs(60), "a 2 s NAO side walk");
+        let (out, err) = output(&mut child);
+        assert_eq!(status.code(), Some(0), "{robot}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON object");
+        assert_eq!((v["robot"].as_str(), v["cycles"].as_u64(), v["missed"].as_u64()), (Some(robot), Some(101), Some(0)), "{v}");
+        assert!(v["fell"].is_null(), "{robot} fell: {v}");
+        let lateral = v["velocity_m_s"]["lateral"].as_f64().unwrap();
+        assert!((-0.25..-0.05).contains(&lateral), "{robot}: {v}");
+    }
+}
+
 /// On a terminal (standard error a pseudo-terminal here) the run shows a progress line, rewritten
 /// in place, and erases it before the summary, which goes to standard output.
 #[test]
@@ -809,4 +829,26 @@ fn a_malformed_first_perception_is_answered_with_syn() {
     assert_eq!(&sent[..2], ["(init T1 MdlcRun 1)", "(syn)"]);
     assert_eq!((s.malformed, s.missed, s.cycles, ticks), (1, 0, 51, 51), "{s:?}");
     assert!(sent[2..].iter().all(|m| nodes(m).len() == t1.joints.len()));
+}
+
+#[test]
+fn without_ground_truth_a_fall_is_dated_from_its_first_tilted_cycle_and_called_an_estimate() {
+    // The recorded NAO session, lying face down from the 80th perception on: SimSpark's torso
+    // frame has y forward, so its accelerometer reads −g along y (docs/robots/nao.md).
+    let nao = crate::support::nao_on_simspark();
+    let mut replies = server_messages("simspark_nao_bend.jsonl");
+    let acc = |m: &str| m.find("(ACC (n torso) (a ").map(|i| (i, i + m[i..].find("))").unwrap() + 2));
+    for r in replies.iter_mut().skip(80) {
+        if let Some((a, b)) = acc(r) {
+            r.replace_range(a..b, "(ACC (n torso) (a 0.10 -9.70 0.40))");
+        }
+    }
+    let (result, _, times) = against_fake_after(&nao, None, BEND, replies, &nao_options());
+    let s = result.unwrap_or_else(|e| panic!("{e}"));
+    let (t, how) = s.fell.expect("a fall");
+    assert_eq!(how, mdlc::metrics::Fall::Face);
+    assert!(s.fall_estimated);
+    // Perception 80 is observed cycle 79 (perception 0 is answered by joining the team): the fall
+    // is dated there, not ten cycles later when it is sure.
+    assert!((t - times[79]).abs() < 1e-9, "fell at {t}, tilted from {}", times[79]);
 }
