@@ -18,8 +18,13 @@
 -->
 <behavior name="PfsForwardWalk" type="fourier" robot="nao">
     <!-- The PID gains (eq. 5.8: rad/s per rad): the NAO robot file's, which the measured figures
-         in docs/eval.md use; the command line changes them (param kp=4). -->
+         in docs/eval.md use; the command line changes them (param kp=4). A stiffer kp is reached
+         over the first $ramp seconds, from $kp0: the walk's first targets are 78 degrees from the
+         standing pose, and at kp 4 or 5 that first swing knocked the NAO on its back at 1-2 s on
+         rcssservermj; ramped, it walks (docs/eval.md, measured). -->
     <param name="kp" value="3" min="0" max="20" />
+    <param name="kp0" value="3" min="0" max="20" />
+    <param name="ramp" value="2" min="0.02" max="10" />
     <param name="kd" value="0.1" min="0" max="2" />
     <param name="T" value="0.3711045452651" />
     <param name="A1" value="57.1841664300830" />
@@ -42,21 +47,21 @@
     <param name="alpha6" value="-2.9360040558212" />
 
     <!-- eq. 7.2, 7.3: shoulder pitch -->
-    <fourier joint="&LShoulder1;" kp="$kp" kd="$kd"><sine amplitude="$A1" period="$T" phase="$phi1" offset="$alpha1" /></fourier>
-    <fourier joint="&RShoulder1;" kp="$kp" kd="$kd"><sine amplitude="$A1" period="$T" phase="$phi1 + pi" offset="$alpha1" /></fourier>
+    <fourier joint="&LShoulder1;" kp="$kp0 + ($kp - $kp0) * min(t / $ramp, 1)" kd="$kd"><sine amplitude="$A1" period="$T" phase="$phi1" offset="$alpha1" /></fourier>
+    <fourier joint="&RShoulder1;" kp="$kp0 + ($kp - $kp0) * min(t / $ramp, 1)" kd="$kd"><sine amplitude="$A1" period="$T" phase="$phi1 + pi" offset="$alpha1" /></fourier>
     <!-- eq. 7.4, 7.5: hip roll, the same on both sides -->
-    <fourier joint="&LThigh1;" kp="$kp" kd="$kd"><sine amplitude="$A2" period="$T" phase="$phi2" offset="$alpha2" /></fourier>
-    <fourier joint="&RThigh1;" kp="$kp" kd="$kd"><sine amplitude="$A2" period="$T" phase="$phi2" offset="$alpha2" /></fourier>
+    <fourier joint="&LThigh1;" kp="$kp0 + ($kp - $kp0) * min(t / $ramp, 1)" kd="$kd"><sine amplitude="$A2" period="$T" phase="$phi2" offset="$alpha2" /></fourier>
+    <fourier joint="&RThigh1;" kp="$kp0 + ($kp - $kp0) * min(t / $ramp, 1)" kd="$kd"><sine amplitude="$A2" period="$T" phase="$phi2" offset="$alpha2" /></fourier>
     <!-- eq. 7.6, 7.7: hip pitch -->
-    <fourier joint="&LThigh2;" kp="$kp" kd="$kd"><sine amplitude="$A3" period="$T" phase="$phi3" offset="$alpha3" /></fourier>
-    <fourier joint="&RThigh2;" kp="$kp" kd="$kd"><sine amplitude="$A3" period="$T" phase="$phi3 + pi" offset="$alpha3" /></fourier>
+    <fourier joint="&LThigh2;" kp="$kp0 + ($kp - $kp0) * min(t / $ramp, 1)" kd="$kd"><sine amplitude="$A3" period="$T" phase="$phi3" offset="$alpha3" /></fourier>
+    <fourier joint="&RThigh2;" kp="$kp0 + ($kp - $kp0) * min(t / $ramp, 1)" kd="$kd"><sine amplitude="$A3" period="$T" phase="$phi3 + pi" offset="$alpha3" /></fourier>
     <!-- eq. 7.8, 7.9: knees -->
-    <fourier joint="&LKnee;" kp="$kp" kd="$kd"><sine amplitude="$A4" period="$T" phase="$phi4" offset="$alpha4" /></fourier>
-    <fourier joint="&RKnee;" kp="$kp" kd="$kd"><sine amplitude="$A4" period="$T" phase="$phi4 + pi" offset="$alpha4" /></fourier>
+    <fourier joint="&LKnee;" kp="$kp0 + ($kp - $kp0) * min(t / $ramp, 1)" kd="$kd"><sine amplitude="$A4" period="$T" phase="$phi4" offset="$alpha4" /></fourier>
+    <fourier joint="&RKnee;" kp="$kp0 + ($kp - $kp0) * min(t / $ramp, 1)" kd="$kd"><sine amplitude="$A4" period="$T" phase="$phi4 + pi" offset="$alpha4" /></fourier>
     <!-- eq. 7.10, 7.11: ankle pitch -->
-    <fourier joint="&LAnkle1;" kp="$kp" kd="$kd"><sine amplitude="$A5" period="$T" phase="$phi5" offset="$alpha5" /></fourier>
-    <fourier joint="&RAnkle1;" kp="$kp" kd="$kd"><sine amplitude="$A5" period="$T" phase="$phi5 + pi" offset="$alpha5" /></fourier>
+    <fourier joint="&LAnkle1;" kp="$kp0 + ($kp - $kp0) * min(t / $ramp, 1)" kd="$kd"><sine amplitude="$A5" period="$T" phase="$phi5" offset="$alpha5" /></fourier>
+    <fourier joint="&RAnkle1;" kp="$kp0 + ($kp - $kp0) * min(t / $ramp, 1)" kd="$kd"><sine amplitude="$A5" period="$T" phase="$phi5 + pi" offset="$alpha5" /></fourier>
     <!-- eq. 7.12, 7.13: ankle roll, the same on both sides -->
-    <fourier joint="&LAnkle2;" kp="$kp" kd="$kd"><sine amplitude="$A6" period="$T" phase="$phi6" offset="$alpha6" /></fourier>
-    <fourier joint="&RAnkle2;" kp="$kp" kd="$kd"><sine amplitude="$A6" period="$T" phase="$phi6" offset="$alpha6" /></fourier>
+    <fourier joint="&LAnkle2;" kp="$kp0 + ($kp - $kp0) * min(t / $ramp, 1)" kd="$kd"><sine amplitude="$A6" period="$T" phase="$phi6" offset="$alpha6" /></fourier>
+    <fourier joint="&RAnkle2;" kp="$kp0 + ($kp - $kp0) * min(t / $ramp, 1)" kd="$kd"><sine amplitude="$A6" period="$T" phase="$phi6" offset="$alpha6" /></fourier>
 </behavior>
