@@ -1,4 +1,6 @@
-//! The agent of `mdlc run`: one engine tick per perception, against rcssservermj or SimSpark.
+//! The agent of `mdlc run` and `mdlc eval`: one engine tick per perception, against rcssservermj
+//! or SimSpark. A [`Session`] is one connection; it runs episodes (`run` runs one) and holds the
+//! robot between them while a monitor places it.
 //!
 //! Each cycle: read one frame (the only wait), parse it in place, turn it into the engine's
 //! [`Sensors`], tick, turn the commands into the server's action, send it. Nothing else blocks
@@ -313,10 +315,6 @@ pub struct Session {
     omega: Vec<f64>,
     /// What an inactive joint holds on rcssservermj: its last target, or where it was at first.
     hold: Vec<f64>,
-    /// The joint commands of [`Session::hold`]: every joint idle.
-    idle: Vec<JointCommand>,
-    /// The agent's default Kp (1/s), with which idle joints hold under velocity control.
-    hold_kp: f64,
     last_action: Vec<u8>,
     clock: StampClock,
     /// Perceptions answered, cycles missed, and malformed perceptions since the first stamp.
@@ -399,8 +397,6 @@ impl Session {
             targets: vec![PdTarget::default(); n],
             omega: vec![0.0; n],
             hold: vec![f64::NAN; n],
-            idle: vec![JointCommand::default(); n],
-            hold_kp: robot.default_gains.kp,
             last_action: Vec::with_capacity(64 + 48 * n),
             clock: StampClock::default(),
             seen: 0,
@@ -409,11 +405,6 @@ impl Session {
             checked: false,
             initialised: protocol == Protocol::Rcssmj,
         })
-    }
-
-    /// The latest perception.
-    pub fn perception(&self) -> &Perception {
-        &self.perception
     }
 
     /// Cycles since the first stamped perception: answered, missed and malformed.
@@ -498,7 +489,7 @@ impl Session {
                         // (a NAO's idle hip yaw-pitch turned its walk, measured). So an idle
                         // joint holds its last target: the agent's P law ω = Kp·(hold − q) run
                         // by the server's PD (kp = Kp·kv, kd = kv) at every physics step.
-                        (false, Control::Velocity) => PdTarget { q: self.hold[j], dq: 0.0, kp: self.hold_kp * kv, kd: kv, tau: 0.0 },
+                        (false, Control::Velocity) => PdTarget { q: self.hold[j], dq: 0.0, kp: self.robot.default_gains.kp * kv, kd: kv, tau: 0.0 },
                     };
                 }
                 self.encoder.rcssmj(&self.targets, self.beam.take())
@@ -522,26 +513,19 @@ impl Session {
     /// the perceptions right after it still show the old posture, which holding would pull
     /// back to (docs/robots/nao.md §6). Then every joint holds the angle it has.
     pub fn hold(&mut self, cycles: u64, still: u64, each: &mut dyn FnMut(&Perception)) -> Result<(), RunError> {
-        let idle = std::mem::take(&mut self.idle);
+        let idle = vec![JointCommand::default(); self.robot.joints.len()];
         let mut answered = 0;
-        let mut sent = Ok(());
-        while answered < cycles && sent.is_ok() {
-            let read = self.read();
-            let Ok(Read::Perception { .. }) = read else {
-                sent = read.map(drop);
-                continue;
-            };
-            let limp = answered < still;
+        while answered < cycles {
+            let Read::Perception { .. } = self.read()? else { continue };
             if answered <= still {
                 // Where the joints are when the damping ends is what they hold from then on.
                 self.hold.copy_from_slice(&self.sensors.joints);
             }
-            sent = self.act(&idle, self.control, limp);
+            self.act(&idle, self.control, answered < still)?;
             answered += 1;
             each(&self.perception);
         }
-        self.idle = idle;
-        sent
+        Ok(())
     }
 
     /// Runs `engine` until the behavior ends (or `duration` passes, or `stop` says so), calling

@@ -27,8 +27,6 @@ pub enum Metric {
 }
 
 impl Metric {
-    pub const ALL: [Metric; 6] = [Metric::Walk, Metric::Side, Metric::Turn, Metric::Kick, Metric::Catch, Metric::Getup];
-
     pub fn name(self) -> &'static str {
         match self {
             Metric::Walk => "walk",

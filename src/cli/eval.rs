@@ -294,12 +294,7 @@ fn worker(plan: &Plan, next: &AtomicU32, tx: &mpsc::Sender<Result<RunResult, Str
             addrs
         }
     };
-    let dir = match &managed {
-        Some(s) => s.workdir().to_path_buf(),
-        None => scratch.insert(server::Scratch::new().map_err(|e| e.to_string())?).path().to_path_buf(),
-    };
-    let mut robot = plan.robot.clone();
-    robot.server.model = plan.robot.server.init_model(&dir)?;
+    let robot = super::on_server(plan.robot, managed.as_ref(), &mut scratch)?;
     let result = runs(plan, &robot, agent_addr, monitor_addr, next, tx);
     if let Some(s) = managed.as_mut() {
         let died = s.check_running().err();

@@ -60,6 +60,21 @@ pub fn load_robot(spec: &str) -> Result<Robot, String> {
     ))
 }
 
+/// `robot` as the server at hand must be told about it: a built-in MJCF model is written where
+/// the server can read it (the managed server's scratch directory, or `scratch`, made here, for a
+/// server mdlc did not start) and named by that path.
+pub fn on_server(robot: &Robot, managed: Option<&mdlc::server::ManagedServer>, scratch: &mut Option<mdlc::server::Scratch>) -> Result<Robot, String> {
+    let mut out = robot.clone();
+    if robot.server.mjcf.is_some() {
+        let dir = match managed {
+            Some(s) => s.workdir().to_path_buf(),
+            None => scratch.insert(mdlc::server::Scratch::new().map_err(|e| e.to_string())?).path().to_path_buf(),
+        };
+        out.server.model = robot.server.init_model(&dir)?;
+    }
+    Ok(out)
+}
+
 /// A behavior and its preparation, compiled (or loaded) and verified for the engine.
 pub fn verified(main: &Source, prep: Option<&Source>) -> Result<(mdlc::bc::Verified, Option<mdlc::bc::Verified>), i32> {
     Ok((main.verified()?, prep.map(Source::verified).transpose()?))

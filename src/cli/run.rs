@@ -134,22 +134,14 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
             }
         }
     };
-    // A built-in MJCF model goes to a file the server can read: in the managed server's scratch
-    // directory, or in one of our own for a server we did not start.
     let mut scratch = None;
-    let model_dir = match &managed {
-        Some(s) => Ok(s.workdir().to_path_buf()),
-        None if robot.server.mjcf.is_some() => server::Scratch::new().map(|d| scratch.insert(d).path().to_path_buf()).map_err(|e| e.to_string()),
-        None => Ok(std::env::temp_dir()),
-    };
-    let mut on_server = robot.clone();
-    match model_dir.and_then(|d| robot.server.init_model(&d)) {
-        Ok(model) => on_server.server.model = model,
+    let on_server = match super::on_server(robot, managed.as_ref(), &mut scratch) {
+        Ok(r) => r,
         Err(e) => {
             report(&e);
             return exit::SERVER;
         }
-    }
+    };
     let robot = &on_server;
     let stream = match TcpStream::connect_timeout(&addr, Duration::from_secs(5)) {
         Ok(s) => s,
