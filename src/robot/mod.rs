@@ -1,6 +1,8 @@
 //! Robot models as data: joints (ids, names, perceptor/effector names, limits, max speed, the FCP
-//! id and sign), declared sensor ranges and default gains. Built-in models are the TOML files in
-//! robots/ (embedded at build time); `--robot <path>` loads another such file.
+//! id and sign), declared sensor ranges, default gains and the servers the robot runs on.
+//! Built-in models are the TOML files in robots/ (`t1.toml`, `k1.toml`) and the NAO's model
+//! directories `robots/naoN/` (`robot.toml`, and the MJCF `robot.xml` rcssservermj loads), all
+//! embedded at build time; `--robot <path>` loads another such file or model directory.
 //!
 //! # The robot file (TOML)
 //!
