@@ -33,6 +33,8 @@
 //! | `max_speed` | deg/s, > 0 | the speed the runtime never exceeds |
 //! | `fcp_id` | integer, optional | id in the FCPCodebase dialect |
 //! | `fcp_sign` | `1` or `-1`, default `1`, only with `fcp_id` | FCP angle = `fcp_sign` × raw angle |
+//! | `mirror` | string, optional | the joint this one becomes in a mirrored behavior (left ↔ right through the sagittal plane), by name or alias; default itself |
+//! | `mirror_sign` | `1` or `-1`, default `1` | the sign its angle takes there: mirrored angle of `mirror` = `mirror_sign` × angle of this one |
 //! | `pd` | `{ kp, kd }`, optional | server-side PD gains for rcssservermj position mode, kp in N·m/rad, kd in N·m·s/rad |
 //!
 //! A `server` entry (one table, or several as `[[server]]`, at most one per protocol):
@@ -45,7 +47,13 @@
 //! | `velocity_gain` | N·m·s/rad > 0, rcssmj only, optional | the velocity servo's gain for velocity control, for every joint (without it: each joint's `pd.kp` over `gains.kp`) |
 //!
 //! A `sensor` entry: `name` as written in expressions (dotted identifiers: `gyro.x`), `unit`
-//! (`deg/s`), `min ≤ max` in that unit (the range interval analysis assumes), `doc` (one line).
+//! (`deg/s`), `min ≤ max` in that unit (the range interval analysis assumes), `doc` (one line),
+//! and `mirror`, `mirror_sign` as for joints (the left foot's force is the right one's; a roll
+//! rate changes sign).
+//!
+//! The robot has a **mirror table** when any joint gives `mirror` or `mirror_sign`: then every
+//! joint and sensor without them is its own mirror with sign `1`, each pair must name each other
+//! with the same sign, and a behavior may run mirrored (`mirror="true"`).
 //!
 //! Names: joint names, aliases, perceptors and effectors are identifiers (ASCII letters, digits,
 //! `_`, not starting with a digit). Joint names and aliases are unique across the robot ignoring
@@ -85,6 +93,9 @@ pub struct Robot {
     pub torso_forward: Axis,
     /// The torso centre's height standing in the zero pose, m (`torso_height`), if known.
     pub torso_height: Option<f64>,
+    /// Whether the robot file gives a mirror table (`Joint::mirror`), so that behaviors can run
+    /// mirrored.
+    pub mirror_table: bool,
 }
 
 /// An axis of the torso frame, with its direction.
@@ -223,6 +234,10 @@ pub struct Joint {
     pub fcp_sign: f64,
     /// Server-side PD gains for rcssservermj position mode, if known.
     pub pd: Option<PdGains>,
+    /// The joint this one becomes in a mirrored behavior, by id (itself without a mirror table).
+    pub mirror: u32,
+    /// +1 or −1: the mirrored angle of `mirror` is `mirror_sign` × this joint's angle.
+    pub mirror_sign: f64,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -233,6 +248,9 @@ pub struct SensorDecl {
     pub min: f64,
     pub max: f64,
     pub doc: String,
+    /// The sensor this one reads in a mirrored behavior, by index, and the sign it takes.
+    pub mirror: u32,
+    pub mirror_sign: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -404,6 +422,7 @@ impl Robot {
                         .ok_or_else(|| missing("gains"))?,
                     torso_forward: Axis::default(),
                     torso_height: None,
+                    mirror_table: false,
                 }
             }
         };
@@ -451,9 +470,13 @@ impl Robot {
                 joint.max_speed = v;
             }
         }
+        let first_new = robot.joints.len();
+        let mut mirrors: Vec<Option<String>> = Vec::new();
         for j in file.joints {
             let id =
                 u32::try_from(robot.joints.len()).map_err(|_| "too many joints".to_string())?;
+            robot.mirror_table |= j.mirror.is_some() || j.mirror_sign.is_some();
+            mirrors.push(j.mirror);
             robot.joints.push(Joint {
                 id,
                 name: j.name,
@@ -466,6 +489,8 @@ impl Robot {
                 fcp_id: j.fcp_id,
                 fcp_sign: j.fcp_sign.unwrap_or(1.0),
                 pd: j.pd,
+                mirror: id,
+                mirror_sign: j.mirror_sign.unwrap_or(1.0),
             });
             if j.fcp_sign.is_some() && j.fcp_id.is_none() {
                 return Err(format!(
@@ -474,15 +499,39 @@ impl Robot {
                 ));
             }
         }
-        robot
-            .sensors
-            .extend(file.sensors.into_iter().map(|s| SensorDecl {
+        // Mirror names resolve once every joint is known (a left joint names the right one after it).
+        for (k, name) in mirrors.into_iter().enumerate() {
+            let Some(name) = name else { continue };
+            let i = first_new + k;
+            let Some(m) = robot.joint_by_name(&name).map(|m| m.id) else {
+                return Err(format!("{}: `mirror` names no joint of the robot: `{name}`", joint_label(robot.joints.get(i))));
+            };
+            robot.joints[i].mirror = m;
+        }
+        let first_sensor = robot.sensors.len();
+        let mut sensor_mirrors = Vec::new();
+        for s in file.sensors {
+            robot.mirror_table |= s.mirror.is_some() || s.mirror_sign.is_some();
+            let index = u32::try_from(robot.sensors.len()).map_err(|_| "too many sensors".to_string())?;
+            sensor_mirrors.push(s.mirror);
+            robot.sensors.push(SensorDecl {
                 name: s.name,
                 unit: s.unit,
                 min: s.min,
                 max: s.max,
                 doc: s.doc,
-            }));
+                mirror: index,
+                mirror_sign: s.mirror_sign.unwrap_or(1.0),
+            });
+        }
+        for (k, name) in sensor_mirrors.into_iter().enumerate() {
+            let Some(name) = name else { continue };
+            let i = first_sensor + k;
+            let Some(m) = robot.sensors.iter().position(|s| s.name == name) else {
+                return Err(format!("sensor `{}`: `mirror` names no sensor of the robot: `{name}`", robot.sensors[i].name));
+            };
+            robot.sensors[i].mirror = m as u32;
+        }
         robot.validate()?;
         Ok(robot)
     }
@@ -629,6 +678,34 @@ impl Robot {
                     "{here}: `min` {0} {1} is greater than `max` {2} {1}",
                     s.min, s.unit, s.max
                 ));
+            }
+        }
+        self.validate_mirror()
+    }
+
+    /// Each joint and its mirror name each other with one sign, ±1; so do sensors.
+    fn validate_mirror(&self) -> Result<(), String> {
+        let pairs = self.joints.iter().map(|j| (joint_label(Some(j)), j.id, j.mirror, j.mirror_sign, "joint"));
+        let sensors = self.sensors.iter().enumerate().map(|(i, s)| (format!("sensor `{}`", s.name), i as u32, s.mirror, s.mirror_sign, "sensor"));
+        let back = |kind: &str, m: u32| -> (u32, f64, String) {
+            if kind == "joint" {
+                let j = &self.joints[m as usize];
+                (j.mirror, j.mirror_sign, joint_label(Some(j)))
+            } else {
+                let s = &self.sensors[m as usize];
+                (s.mirror, s.mirror_sign, format!("sensor `{}`", s.name))
+            }
+        };
+        for (here, i, m, sign, kind) in pairs.chain(sensors) {
+            if sign != 1.0 && sign != -1.0 {
+                return Err(format!("{here}: `mirror_sign` must be 1 or -1, got {sign}"));
+            }
+            let (m_back, m_sign, there) = back(kind, m);
+            if m_back != i {
+                return Err(format!("{here}: its `mirror` is {there}, whose `mirror` is not it: a mirror pair names each other"));
+            }
+            if m_sign != sign {
+                return Err(format!("{here}: `mirror_sign` {sign} differs from its mirror {there}'s {m_sign}: a pair has one sign"));
             }
         }
         Ok(())
@@ -801,6 +878,8 @@ struct JointFile {
     fcp_id: Option<u32>,
     fcp_sign: Option<f64>,
     pd: Option<PdGains>,
+    mirror: Option<String>,
+    mirror_sign: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -811,6 +890,8 @@ struct SensorFile {
     min: f64,
     max: f64,
     doc: String,
+    mirror: Option<String>,
+    mirror_sign: Option<f64>,
 }
 
 #[derive(Deserialize)]

@@ -564,3 +564,44 @@ fn deeply_nested_input_is_an_error_not_a_crash() {
     let e = error_of(Robot::from_toml(&text));
     assert!(e.starts_with("line 1, column "), "{e}");
 }
+
+#[test]
+fn every_built_in_robot_has_a_mirror_table_its_ranges_agree_with() {
+    // A mirrored pose must be reachable: each joint's range is its mirror's, times the sign.
+    for name in Robot::builtin_names() {
+        let robot = builtin(name);
+        assert!(robot.mirror_table, "{name}");
+        for j in &robot.joints {
+            let m = &robot.joints[j.mirror as usize];
+            let (lo, hi) = if j.mirror_sign < 0.0 { (-m.max, -m.min) } else { (m.min, m.max) };
+            assert_eq!((j.min, j.max), (lo, hi), "{name}: {} and its mirror {}", j.name, m.name);
+            assert_eq!(j.name.starts_with('L'), m.name.starts_with('R'), "{name}: {} ↔ {}", j.name, m.name);
+        }
+        for s in &robot.sensors {
+            let m = &robot.sensors[s.mirror as usize];
+            assert_eq!((m.mirror as usize, m.mirror_sign), (robot.sensors.iter().position(|x| x == s).unwrap(), s.mirror_sign), "{name}: {}", s.name);
+        }
+    }
+    let nao = builtin("nao");
+    let sign = |n: &str| joint(&nao, n).mirror_sign;
+    assert_eq!([sign("Head1"), sign("Head2"), sign("LHip"), sign("LThigh1"), sign("LKnee"), sign("RElbow")], [-1.0, 1.0, 1.0, -1.0, 1.0, -1.0]);
+    assert_eq!(nao.joints[joint(&nao, "LKnee").mirror as usize].name, "RKnee");
+    assert_eq!(nao.sensors[nao.sensor("frp.lf").unwrap().mirror as usize].name, "frp.rf");
+}
+
+#[test]
+fn a_mirror_pair_names_each_other_with_one_sign() {
+    let e = error_of(minimal_with("fcp_id = 0 }", "fcp_id = 0, mirror = \"Nope\" }"));
+    assert_eq!(e, "joint `A` (id 0): `mirror` names no joint of the robot: `Nope`");
+    let e = error_of(minimal_with("fcp_id = 0 }", "fcp_id = 0, mirror = \"B\" }"));
+    assert!(e.contains("whose `mirror` is not it"), "{e}");
+    let both = MINIMAL.replacen("fcp_id = 0 }", "fcp_id = 0, mirror = \"B\", mirror_sign = -1 }", 1).replacen("fcp_sign = -1 }", "fcp_sign = -1, mirror = \"A\" }", 1);
+    let e = error_of(Robot::from_toml(&both));
+    assert!(e.contains("`mirror_sign` -1 differs from its mirror"), "{e}");
+    let e = error_of(minimal_with("fcp_id = 0 }", "fcp_id = 0, mirror_sign = 2 }"));
+    assert_eq!(e, "joint `A` (id 0): `mirror_sign` must be 1 or -1, got 2");
+    let fine = MINIMAL.replacen("fcp_id = 0 }", "fcp_id = 0, mirror = \"B\" }", 1).replacen("fcp_sign = -1 }", "fcp_sign = -1, mirror = \"A\" }", 1);
+    let r = Robot::from_toml(&fine).unwrap();
+    assert!(r.mirror_table && r.joints[0].mirror == 1 && r.joints[1].mirror == 0);
+    assert!(!Robot::from_toml(MINIMAL).unwrap().mirror_table);
+}
