@@ -31,7 +31,8 @@ const LETTERS: [&str; 13] = ["a", "b", "c", "d", "e", "f", "g", "h", "i", "j", "
 fn robot() -> Robot {
     let mut r = Robot::builtin("nao").expect("the built-in NAO");
     for l in LETTERS {
-        r.sensors.push(SensorDecl { name: l.into(), unit: String::new(), min: -10.0, max: 10.0, doc: String::new() });
+        let mirror = r.sensors.len() as u32;
+        r.sensors.push(SensorDecl { name: l.into(), unit: String::new(), min: -10.0, max: 10.0, doc: String::new(), mirror, mirror_sign: 1.0 });
     }
     r
 }

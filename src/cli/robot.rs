@@ -122,13 +122,17 @@ fn json(robot: &Robot) -> serde_json::Value {
                 "range": [j.min, j.max],
                 "speed": j.max_speed,
                 "gains": j.pd.map(|g| serde_json::json!({ "kp": g.kp, "kd": g.kd })),
+                "mirror": robot.mirror_table.then(|| serde_json::json!({ "joint": robot.joints[j.mirror as usize].name, "sign": j.mirror_sign })),
             })
         })
         .collect();
     let sensors: Vec<_> = robot
         .sensors
         .iter()
-        .map(|s| serde_json::json!({ "name": s.name, "unit": s.unit, "range": [s.min, s.max], "doc": s.doc }))
+        .map(|s| {
+            let mirror = robot.mirror_table.then(|| serde_json::json!({ "sensor": robot.sensors[s.mirror as usize].name, "sign": s.mirror_sign }));
+            serde_json::json!({ "name": s.name, "unit": s.unit, "range": [s.min, s.max], "doc": s.doc, "mirror": mirror })
+        })
         .collect();
     let g = robot.default_gains;
     serde_json::json!({

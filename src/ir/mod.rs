@@ -8,6 +8,7 @@
 pub mod check;
 pub mod eval;
 pub mod interval;
+pub mod mirror;
 pub mod pretty;
 pub mod reference;
 

@@ -46,7 +46,15 @@ pub fn lower(file: &ast::File, robot: &Robot, given: &[Given], diags: &mut Vec<D
         }
     };
     cx.report_missing_params();
-    Motion { robot: robot.name.clone(), params: cx.params, phases, limits, control, step_timeout: ir::DEFAULT_STEP_TIMEOUT, span }
+    let motion = Motion { robot: robot.name.clone(), params: cx.params, phases, limits, control, step_timeout: ir::DEFAULT_STEP_TIMEOUT, span };
+    match file.mirror() {
+        Some(f) if f.on && !robot.mirror_table => {
+            cx.diags.push(msg::no_mirror_table(robot, f.span));
+            motion
+        }
+        Some(f) if f.on => ir::mirror::mirror(&motion, robot),
+        _ => motion,
+    }
 }
 
 /// Lowers one expression on its own (tools and benchmarks): variables resolve against `robot`,
@@ -356,6 +364,16 @@ mod msg {
             "a universal joint's second angle and tolerance",
         )
         .with_help("a hinge move takes two arguments: the target angle and its tolerance, in degrees")
+    }
+
+    pub fn no_mirror_table(robot: &Robot, span: Span) -> Diag {
+        Diag::error(
+            "mdl::lower::no_mirror_table",
+            format!("robot `{}` has no mirror table, so the behavior cannot run mirrored", robot.name),
+            span,
+            "mirrored on which joints?",
+        )
+        .with_help("give the robot file's joints `mirror = \"<the other side's joint>\"` and `mirror_sign` (src/robot/mod.rs), as robots/nao0/robot.toml does, or leave `mirror` out")
     }
 
     pub fn conflicting_delta(first: Span, second: Span) -> Diag {

@@ -131,6 +131,8 @@ pub struct SlotBehavior {
     pub robot: Option<RobotName>,
     /// FCP dialect: `auto_head="1"` lets the runtime turn the head on its own during the behavior.
     pub auto_head: Option<bool>,
+    /// `mirror="true"`: the behavior runs mirrored left ↔ right.
+    pub mirror: Option<Flag>,
     pub params: Vec<ParamDecl>,
     pub slots: Vec<Slot>,
     pub span: Span,
@@ -162,6 +164,8 @@ pub struct FourierBehavior {
     pub name: Option<String>,
     /// `robot="t1"` on the root: the robot the behavior is written for.
     pub robot: Option<RobotName>,
+    /// `mirror="true"`: the behavior runs mirrored left ↔ right.
+    pub mirror: Option<Flag>,
     pub params: Vec<ParamDecl>,
     /// The cycle duration `<delta>` (s), wherever it was written; each occurrence is kept so the
     /// checker can report disagreeing ones.
@@ -189,6 +193,13 @@ pub struct Sine {
     pub span: Span,
 }
 
+/// A root element's boolean attribute (`mirror="true"`), with its place in the file.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Flag {
+    pub on: bool,
+    pub span: Span,
+}
+
 /// The value of a root element's `robot` attribute, with its place in the file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotName {
@@ -205,6 +216,16 @@ pub enum File {
 }
 
 impl File {
+    /// Whether the root element asks to run the behavior mirrored (`mirror="true"`; XML files
+    /// only).
+    pub fn mirror(&self) -> Option<Flag> {
+        match self {
+            File::Step(_) => None,
+            File::Slot(b) => b.mirror,
+            File::Fourier(b) => b.mirror,
+        }
+    }
+
     /// The robot the root element names (`robot="t1"`; XML files only).
     pub fn robot(&self) -> Option<&RobotName> {
         match self {

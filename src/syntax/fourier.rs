@@ -24,15 +24,16 @@ use crate::diag::Diag;
 const DELTA_HELP: &str = "the cycle duration in s, for example `<delta>0.4</delta>`";
 
 pub fn read(root: &Element, diags: &mut Vec<Diag>) -> FourierBehavior {
-    let mut b = FourierBehavior { name: None, robot: None, params: Vec::new(), deltas: Vec::new(), joints: Vec::new(), span: root.span };
+    let mut b = FourierBehavior { name: None, robot: None, mirror: None, params: Vec::new(), deltas: Vec::new(), joints: Vec::new(), span: root.span };
     if !check_root(root, diags) {
         return b;
     }
     let entities = &root.entities;
-    check_attrs(root, &["name", "type", "robot"], diags);
+    check_attrs(root, &["name", "type", "robot", "mirror"], diags);
     no_text(root, diags);
     b.name = root.attr("name").map(|a| a.value.text.clone());
     b.robot = super::xml::robot_attr(root);
+    b.mirror = super::xml::mirror_attr(root, diags);
     for child in &root.children {
         match child.name.as_str() {
             "fourier" => {
@@ -133,6 +134,9 @@ pub fn print_fourier(b: &FourierBehavior) -> String {
     if let Some(r) = &b.robot {
         print_attr(&mut out, "robot", &r.name);
     }
+    if let Some(f) = b.mirror {
+        print_attr(&mut out, "mirror", if f.on { "true" } else { "false" });
+    }
     out.push_str(">\n");
     print_params(&mut out, &b.params);
     for d in &b.deltas {
@@ -184,6 +188,7 @@ mod tests {
     fn unspanned(mut b: FourierBehavior) -> FourierBehavior {
         b.span = Default::default();
         b.robot.iter_mut().for_each(|r| r.span = Default::default());
+        b.mirror.iter_mut().for_each(|f| f.span = Default::default());
         unspan_params(&mut b.params);
         b.deltas.iter_mut().for_each(unspan);
         for j in &mut b.joints {

@@ -38,18 +38,19 @@ const SEED_MOVE: &[&str] = &["id", "angle", "phasei", "phasef", "kp", "ki", "kd"
 const FCP_MOVE: &[&str] = &["id", "angle"];
 
 pub fn read(root: &Element, dialect: Dialect, diags: &mut Vec<Diag>) -> SlotBehavior {
-    let mut b = SlotBehavior { dialect, name: None, robot: None, auto_head: None, params: Vec::new(), slots: Vec::new(), span: root.span };
+    let mut b = SlotBehavior { dialect, name: None, robot: None, auto_head: None, mirror: None, params: Vec::new(), slots: Vec::new(), span: root.span };
     if !check_root(root, diags) {
         return b;
     }
     let (root_attrs, name_attr) = match dialect {
-        Dialect::Seed => (&["name", "type", "robot"][..], "name"),
-        Dialect::Fcp => (&["description", "auto_head", "robot"][..], "description"),
+        Dialect::Seed => (&["name", "type", "robot", "mirror"][..], "name"),
+        Dialect::Fcp => (&["description", "auto_head", "robot", "mirror"][..], "description"),
     };
     check_attrs(root, root_attrs, diags);
     no_text(root, diags);
     b.name = root.attr(name_attr).map(|a| a.value.text.clone());
     b.robot = super::xml::robot_attr(root);
+    b.mirror = super::xml::mirror_attr(root, diags);
     if dialect == Dialect::Fcp {
         b.auto_head = root.attr("auto_head").and_then(|a| flag(a, diags));
     }
@@ -150,6 +151,9 @@ pub fn print_slot(b: &SlotBehavior) -> String {
     if let Some(r) = &b.robot {
         print_attr(&mut out, "robot", &r.name);
     }
+    if let Some(f) = b.mirror {
+        print_attr(&mut out, "mirror", if f.on { "true" } else { "false" });
+    }
     out.push_str(">\n");
     print_params(&mut out, &b.params);
     for s in &b.slots {
@@ -203,6 +207,7 @@ mod tests {
     fn unspanned(mut b: SlotBehavior) -> SlotBehavior {
         b.span = Default::default();
         b.robot.iter_mut().for_each(|r| r.span = Default::default());
+        b.mirror.iter_mut().for_each(|f| f.span = Default::default());
         unspan_params(&mut b.params);
         for s in &mut b.slots {
             s.span = Default::default();

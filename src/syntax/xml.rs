@@ -1139,6 +1139,23 @@ pub(super) fn robot_attr(root: &Element) -> Option<super::ast::RobotName> {
     root.attr("robot").map(|a| super::ast::RobotName { name: a.value.text.trim().to_string(), span: a.value_span })
 }
 
+/// The root's `mirror="true|false"`; another value is an error.
+pub(super) fn mirror_attr(root: &Element, diags: &mut Vec<Diag>) -> Option<super::ast::Flag> {
+    let a = root.attr("mirror")?;
+    let on = match a.value.text.trim() {
+        "true" | "1" => true,
+        "false" | "0" => false,
+        other => {
+            diags.push(
+                Diag::error("mdl::syntax::invalid_flag", format!("`mirror` must be `true` or `false`, not `{other}`"), a.value_span, "not true or false")
+                    .with_help("`mirror=\"true\"` runs the behavior mirrored, left and right swapped (the robot's mirror table)"),
+            );
+            return None;
+        }
+    };
+    Some(super::ast::Flag { on, span: a.value_span })
+}
+
 /// Warns about each attribute of `el` that is not in `allowed`.
 pub(super) fn check_attrs(el: &Element, allowed: &[&str], diags: &mut Vec<Diag>) {
     for a in el.attrs.iter().filter(|a| !allowed.contains(&a.name.as_str())) {

@@ -4,7 +4,6 @@
 
 use crate::support::*;
 use mdlc::driver::Options;
-use mdlc::robot::Robot;
 
 const EXTS: &[&str] = &["xml", "step"];
 
@@ -22,7 +21,7 @@ fn every_fixture_produces_exactly_its_expected_diagnostics() {
             failures.push(format!("{}: no `expect:` header", rel(path)));
             continue;
         };
-        let robot = expect.robot.as_deref().map_or_else(nao, |r| Robot::builtin(r).expect("fixture robot is built in"));
+        let robot = expect.robot.as_deref().map_or_else(nao, crate::support::named_robot);
         let checked = check_file(path, &robot, &Options::default());
         let got = codes(&checked.diags);
         let in_pass = rel(path).contains("/pass/");
@@ -43,7 +42,7 @@ fn every_fixture_produces_exactly_its_expected_diagnostics() {
 fn fail_fixtures_render_as_snapshotted() {
     insta::glob!("../fixtures", "*/fail/*", |path| {
         let src = String::from_utf8_lossy(&std::fs::read(path).unwrap_or_default()).into_owned();
-        let robot = expectation(&src).and_then(|e| e.robot).map_or_else(nao, |r| Robot::builtin(&r).expect("fixture robot"));
+        let robot = expectation(&src).and_then(|e| e.robot).map_or_else(nao, |r| crate::support::named_robot(&r));
         let checked = check_file(path, &robot, &Options::default());
         let name = rel(path);
         insta::assert_snapshot!(format!("----- SOURCE\n{}\n----- DIAGNOSTICS\n{}", checked.src, render(&name, &checked.src, &checked.diags)));

@@ -14,6 +14,7 @@ mod eval;
 mod examples;
 mod fcp;
 mod fixtures;
+mod mirror;
 mod monitor;
 mod format;
 mod hostile;

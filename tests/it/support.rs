@@ -119,9 +119,10 @@ pub fn expectation(src: &str) -> Option<Expect> {
     Some(Expect { codes, robot })
 }
 
-/// The robot a behavior file is written for: its header's `robot:`, else the NAO type 4 for the
-/// corpus's `r4/` folder (whose files use the toe joints), else the one the file names (as mdlc
-/// chooses without --robot).
+/// The robot a behavior file is written for: its header's `robot:` (a built-in name, or a robot
+/// file of tests/fixtures/robots/ by its path from the project root), else the NAO type 4 for
+/// the corpus's `r4/` folder (whose files use the toe joints), else the one the file names (as
+/// mdlc chooses without --robot).
 pub fn robot_for(path: &Path) -> Robot {
     let src = std::fs::read_to_string(path).unwrap_or_default();
     let name = match expectation(&src).and_then(|e| e.robot) {
@@ -129,7 +130,16 @@ pub fn robot_for(path: &Path) -> Robot {
         None if path.to_string_lossy().contains("/r4/") => "nao4".to_string(),
         None => driver::check_for(src.as_bytes(), None, &Options::default()).1.name.clone(),
     };
-    Robot::builtin(&name).expect("a built-in robot")
+    named_robot(&name)
+}
+
+/// A robot a fixture's header names: a built-in name, or a robot file by its path from the
+/// project root (`tests/fixtures/robots/no_mirror.toml`).
+pub fn named_robot(name: &str) -> Robot {
+    if name.ends_with(".toml") {
+        return Robot::load(&root().join(name)).unwrap_or_else(|e| panic!("{e}"));
+    }
+    Robot::builtin(name).unwrap_or_else(|| panic!("no built-in robot `{name}`"))
 }
 
 /// The project's Python environment (`.venv`: the server, the XSD validator), made or completed

@@ -1,0 +1,69 @@
+//! Left and right, once: a behavior with `mirror="true"` runs mirrored by the robot's mirror
+//! table. FCP's own files prove the table (Dive_Left mirrored is Dive_Right), and the real
+//! server shows it (the side walk mirrored walks the other way as fast).
+
+use crate::support::{corpus, mdlc, nao, one_server_at_a_time, root, server_executable};
+use mdlc::driver::{self, Options};
+use mdlc::ir::{Motion, Phase};
+
+fn motion(src: &str) -> Motion {
+    let checked = driver::check(src.as_bytes(), &nao(), &Options::default());
+    let errors: Vec<_> = checked.diags.iter().filter(|d| d.is_error()).collect();
+    assert!(errors.is_empty(), "{errors:?}");
+    checked.motion.expect("a motion")
+}
+
+/// A slot's duration and its moves as (joint, constant target), in joint order.
+type Pose = (Option<f64>, Vec<(u32, Option<f64>)>);
+
+/// Each slot as a [`Pose`].
+fn poses(m: &Motion) -> Vec<Pose> {
+    m.phases
+        .iter()
+        .map(|p| match p {
+            Phase::Slot(s) => {
+                let mut moves: Vec<(u32, Option<f64>)> = s.moves.iter().map(|mv| (mv.joint, mv.target.as_const())).collect();
+                moves.sort_by_key(|m| m.0);
+                (s.duration.as_const(), moves)
+            }
+            other => panic!("not a slot: {other:?}"),
+        })
+        .collect()
+}
+
+#[test]
+fn fcps_dive_left_mirrored_is_its_dive_right() {
+    let left = std::fs::read_to_string(corpus().join("common/Dive_Left.xml")).unwrap();
+    let right = std::fs::read_to_string(corpus().join("common/Dive_Right.xml")).unwrap();
+    let mirrored = left.replacen("<behavior ", "<behavior mirror=\"true\" ", 1);
+    assert_ne!(mirrored, left);
+    assert_eq!(poses(&motion(&mirrored)), poses(&motion(&right)));
+    assert_ne!(poses(&motion(&left)), poses(&motion(&right)));
+    // And back.
+    let twice = right.replacen("<behavior ", "<behavior mirror=\"true\" ", 1);
+    assert_eq!(poses(&motion(&twice)), poses(&motion(&left)));
+}
+
+#[test]
+fn the_side_walk_mirrored_walks_the_other_way_as_fast() {
+    server_executable();
+    let src = std::fs::read_to_string(root().join("examples/gaits/side_walk.xml")).unwrap();
+    let mirrored = src.replacen("robot=\"nao\"", "robot=\"nao\" mirror=\"true\"", 1);
+    assert_ne!(mirrored, src);
+    let dir = std::env::temp_dir().join(format!("mdlc-mirror-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("side_walk_left.xml");
+    std::fs::write(&file, mirrored).unwrap();
+    let lateral = |path: &str| {
+        let _one = one_server_at_a_time();
+        let o = mdlc(&["eval", path, "--metric", "side", "--runs", "1", "--jobs", "1", "--param", "kp=10", "--format", "json"], None);
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["falls"].as_u64(), Some(0), "{v}");
+        v["values"][0].as_f64().unwrap()
+    };
+    let (right, left) = (lateral("examples/gaits/side_walk.xml"), lateral(file.to_str().unwrap()));
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(right < -0.12 && left > 0.12, "right {right}, left {left}");
+    assert!((left + right).abs() < 0.02, "as fast: right {right}, left {left}");
+}
