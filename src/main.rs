@@ -75,6 +75,27 @@ enum Command {
         #[arg(short, long, value_name = "FILE")]
         output: Option<String>,
     },
+    /// Write a behavior mirrored, left for right: the same file with the other side's joints
+    /// and the re-signed angles of the robot's mirror table (docs/language.md, "Left and
+    /// right"); comments, layout and parameters stay. What `mirror="true"` runs, as text.
+    ///
+    /// Exit status: 0 written, 1 the behavior has errors, 2 bad usage, a robot without a mirror
+    /// table, a file that already runs mirrored, or a file that cannot be read or written.
+    ///
+    /// Examples:
+    ///   mdlc mirror examples/gaits/side_walk.xml -o side_walk_left.xml
+    ///   mdlc mirror tests/data/fcpcodebase/common/Dive_Left.xml     # FCP's Dive_Right, move for move
+    #[command(verbatim_doc_comment)]
+    Mirror {
+        /// The behavior to mirror (`.xml`, `.step`); `-` reads standard input.
+        #[arg(value_name = "FILE")]
+        file: String,
+        #[command(flatten)]
+        reading: Reading,
+        /// Where to write it (default: standard output).
+        #[arg(short, long, value_name = "FILE")]
+        output: Option<String>,
+    },
     /// Print the bytecode of a behavior, one instruction a line (docs/bytecode.md).
     ///
     /// From a source file: compiled for its robot, each instruction beside the source line it
@@ -628,6 +649,10 @@ fn main() {
             };
             eval_command(input, &on, prep, ball, args)
         }
+        Command::Mirror { file, reading, output } => match (Input { file, reading }).source() {
+            Ok(source) => cli::mirror::run(&source, output.as_deref()),
+            Err(code) => code,
+        },
         Command::Build { file, reading, output } => match (Input { file, reading }).source() {
             Ok(source) => cli::build::run(&source, output.as_deref()),
             Err(code) => code,

@@ -5,6 +5,7 @@ pub mod check;
 pub mod disasm;
 pub mod eval;
 pub mod explain;
+pub mod mirror;
 pub mod robot;
 pub mod run;
 pub mod timeouts;

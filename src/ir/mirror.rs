@@ -120,7 +120,8 @@ fn signed(sign: f64, e: Expr) -> Expr {
         return e;
     }
     match e.kind {
-        ExprKind::Const(v) => Expr::constant(-v, e.span),
+        // 0 stays 0 (not −0, which prints as such).
+        ExprKind::Const(v) => Expr::constant(if v == 0.0 { 0.0 } else { -v }, e.span),
         ExprKind::Neg(inner) => *inner,
         kind => {
             let span = e.span;

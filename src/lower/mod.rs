@@ -3,6 +3,7 @@
 //! does not know which one a motion came from.
 
 mod expr;
+pub mod mirror;
 pub mod timeout;
 
 pub use expr::{JOINT_PREFIX, TIME};

@@ -67,3 +67,55 @@ fn the_side_walk_mirrored_walks_the_other_way_as_fast() {
     assert!(right < -0.12 && left > 0.12, "right {right}, left {left}");
     assert!((left + right).abs() < 0.02, "as fast: right {right}, left {left}");
 }
+
+/// `mdlc mirror`'s text, lowered, is the original lowered and mirrored: for every example, the
+/// corpus and the pass fixtures. (The IR printed, which leaves spans out.)
+#[test]
+fn mirrored_text_lowers_to_the_mirrored_motion() {
+    use crate::support::{behavior_files, robot_for};
+    let mut checked = 0;
+    for path in behavior_files() {
+        let robot = robot_for(&path);
+        let src = std::fs::read_to_string(&path).unwrap();
+        let (file, diags) = mdlc::syntax::parse_file(&src, None, None);
+        let Some(file) = file.filter(|_| !diags.iter().any(|d| d.is_error())) else { continue };
+        if file.mirror().is_some_and(|f| f.on) {
+            continue;
+        }
+        let text = mdlc::lower::mirror::mirror_text(&src, &file, &robot).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let lowered = |s: &str| {
+            let c = driver::check(s.as_bytes(), &robot, &Options::default());
+            assert!(!c.diags.iter().any(|d| d.is_error()), "{}: {:?}\n{s}", path.display(), c.diags);
+            c.motion.unwrap()
+        };
+        let want = mdlc::ir::mirror::mirror(&lowered(&src), &robot);
+        let got = lowered(&text);
+        // 0 and −0 are one angle (lowering writes FCP's re-signed zeros as −0, the mirrors 0).
+        let print = |m: &Motion| mdlc::ir::pretty::print(m, &robot).replace(" -0 °", " 0 °");
+        assert_eq!(print(&got), print(&want), "{}:\n{text}", path.display());
+        // Twice is the file itself.
+        let (back, _) = mdlc::syntax::parse_file(&text, None, None);
+        assert_eq!(mdlc::lower::mirror::mirror_text(&text, &back.unwrap(), &robot).unwrap(), src, "{}", path.display());
+        checked += 1;
+    }
+    assert!(checked > 30, "{checked} files");
+}
+
+fn shown(args: &[&str]) -> String {
+    shown_with(args, None)
+}
+
+fn shown_with(args: &[&str], stdin: Option<&[u8]>) -> String {
+    let o = mdlc(args, stdin);
+    format!("$ mdlc {}\nexit: {:?}\n----- stdout\n{}----- stderr\n{}", args.join(" "), o.status.code(), String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+}
+
+#[test]
+fn mdlc_mirror_prints_the_file_mirrored_and_refuses_what_it_cannot_mirror() {
+    insta::assert_snapshot!("side_walk", shown(&["mirror", "examples/gaits/side_walk.xml"]));
+    insta::assert_snapshot!("step_script", shown(&["mirror", "examples/thesis/bend_stretch.step"]));
+    insta::assert_snapshot!("already_mirrored", shown(&["mirror", "tests/fixtures/slot/pass/mirrored.xml"]));
+    let bend = br#"<behavior name="Bend" type="slot"><slot name="down" delta="400"><move id="LKnee" angle="-40"/></slot></behavior>"#;
+    insta::assert_snapshot!("no_table", shown_with(&["mirror", "-", "--robot", "tests/fixtures/robots/no_mirror.toml"], Some(bend)));
+    insta::assert_snapshot!("errors_first", shown(&["mirror", "tests/fixtures/slot/fail/joint_limit.xml"]));
+}
