@@ -549,6 +549,7 @@ fn json(name: &str, plan: &Plan, results: &[RunResult]) -> serde_json::Value {
                 "drift_deg_s": o.drift,
                 "oscillation_deg_s": o.oscillation,
                 "fell": o.fell.map(|(t, how)| serde_json::json!({ "time_s": t, "how": how.short() })),
+                "torso_height_m": r.summary.height.map(|(lo, hi)| serde_json::json!({ "min": lo, "max": hi })),
                 "main_start_s": r.episode.main_start,
                 "cycles": r.summary.cycles,
                 "missed": r.summary.missed,
