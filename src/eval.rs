@@ -124,8 +124,10 @@ pub struct Episode {
     pub standing_height: f64,
 }
 
-/// A torso that stands: at least this share of the standing height…
-pub const STAND_HEIGHT_RATIO: f64 = 0.85;
+/// A torso that stands: at least this share of the standing height (a crouched walking stance
+/// counts: FCP's NAO get-up ends at 79 % of it, measured; kneeling upright, about 50 %, does
+/// not)…
+pub const STAND_HEIGHT_RATIO: f64 = 0.70;
 /// …and tilted at most this much from upright (deg)…
 pub const STAND_TILT_DEG: f64 = 15.0;
 /// …for this long (s).

@@ -76,6 +76,16 @@ fn the_nao_walks_forward_and_sideways_as_measured() {
     assert!((-0.16..-0.12).contains(&values(&v)[0]), "{v}");
 }
 
+#[test]
+fn fcps_front_get_up_stands_the_nao_in_under_a_second() {
+    // docs/eval.md: 0.92 ± 0.01 s over 4 runs, to FCP's crouched stance.
+    let v = eval_json(&["tests/data/fcpcodebase/r0/Get_Up_Front.xml", "--metric", "getup", "--runs", "1", "--duration", "4"]);
+    let got = values(&v);
+    assert!(got.len() == 1 && (0.5..1.5).contains(&got[0]), "{v}");
+    let h = &v["details"][0]["torso_height_m"];
+    assert!(h["min"].as_f64().unwrap() < 0.2 && h["max"].as_f64().unwrap() > 0.27, "{v}");
+}
+
 // ---- SimSpark: a fake server and a fake monitor port, replaying recordings ----
 
 fn send(sock: &mut TcpStream, msg: &[u8]) -> bool {
