@@ -426,7 +426,7 @@ mod tests {
         let o = measure(Metric::Catch, &run, 0.0);
         assert_eq!(o.fell, Some((1.5, Fall::Face)));
         assert!((o.value.unwrap() - 1.0).abs() < 1e-9);
-        // Lying until 2 s, up at 3 s (height 0.36 ≥ 0.85 × 0.4 and upright), standing on.
+        // Lying until 2 s, up at 3 s (height 0.36 ≥ 0.70 × 0.4 and upright; 0.2 before is kneeling height), standing on.
         let run = episode(moving(6.0, |t| match t {
             t if t < 2.0 => Pose { pos: [0.0, 0.0, 0.06], quat: face_down },
             t if t < 3.0 => Pose { pos: [0.0, 0.0, 0.2], quat: UPRIGHT },
