@@ -8,35 +8,13 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use mdlc::robot::kinematics::{IkOptions, IkSolver, Target};
 use mdlc::robot::mjcf::Model;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Counts allocations, to check that the per-cycle calls make none.
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations_in(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    f();
-    ALLOCATIONS.load(Ordering::Relaxed) - before
-}
+#[path = "../tests/common/counting.rs"]
+mod counting;
+use counting::allocations_during;
 
 fn t1_path() -> PathBuf {
     let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/lib");
@@ -55,7 +33,7 @@ fn bench(c: &mut Criterion) {
         .expect("T1 joints");
     let mut poses = m.forward(&crouch).expect("FK");
     assert_eq!(
-        allocations_in(|| {
+        allocations_during(|| {
             m.forward_into(&crouch, &mut poses).expect("FK");
             black_box(m.com(&poses));
         }),
@@ -84,7 +62,7 @@ fn bench(c: &mut Criterion) {
     let report = ik.solve(&warm_target, &crouch, &mut out).expect("IK");
     assert!(report.converged, "{report:?}");
     eprintln!("warm solve: {} steps", report.iterations);
-    assert_eq!(allocations_in(|| drop(ik.solve(&warm_target, &crouch, &mut out))), 0, "IK allocates");
+    assert_eq!(allocations_during(|| drop(ik.solve(&warm_target, &crouch, &mut out))), 0, "IK allocates");
     c.bench_function("kinematics/t1_leg_ik_warm", |b| b.iter(|| ik.solve(black_box(&warm_target), &crouch, &mut out).expect("IK")));
 
     let mut far = crouch.clone();

@@ -108,7 +108,8 @@ pub struct Sample {
 }
 
 impl Sample {
-    fn pose_time(&self) -> f64 {
+    /// When `torso` was true, s since the episode started.
+    pub fn pose_time(&self) -> f64 {
         self.torso_t.unwrap_or(self.t)
     }
 }
@@ -250,8 +251,8 @@ pub fn measure(metric: Metric, run: &Episode, stable_from: f64) -> Outcome {
     let stood = first_standing(&main, run.standing_height);
     let mut falls = FallDetector::with_standing(run.forward, run.standing_height);
     for s in &main {
-        if let (Some(p), true) = (s.torso, metric != Metric::Getup || stood.is_some_and(|t| s.t >= t)) {
-            falls.add_pose(p.pos[2], p.quat, s.t);
+        if let (Some(p), true) = (s.torso, metric != Metric::Getup || stood.is_some_and(|t| s.pose_time() >= t)) {
+            falls.add_pose(p.pos[2], p.quat, s.pose_time());
         }
     }
     out.fell = falls.fell();
@@ -274,7 +275,7 @@ pub fn measure(metric: Metric, run: &Episode, stable_from: f64) -> Outcome {
                     let mut turned = 0.0;
                     for w in posed.windows(2) {
                         let d = metrics::heading(w[1].1.quat, run.forward) - metrics::heading(w[0].1.quat, run.forward);
-                        turned += (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+                        turned += metrics::wrapped(d);
                     }
                     out.drift = Some(turned.to_degrees() / dt);
                     out.value = match metric {
@@ -324,8 +325,8 @@ fn first_standing(samples: &[&Sample], standing_height: f64) -> Option<f64> {
     for s in samples {
         let Some(p) = s.torso else { continue };
         if p.pos[2] >= STAND_HEIGHT_RATIO * standing_height && tilt(p.quat) <= STAND_TILT_DEG {
-            let t0 = *since.get_or_insert(s.t);
-            if s.t - t0 >= STAND_HOLD_S - 1e-9 {
+            let t0 = *since.get_or_insert(s.pose_time());
+            if s.pose_time() - t0 >= STAND_HOLD_S - 1e-9 {
                 return Some(t0);
             }
         } else {

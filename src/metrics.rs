@@ -145,6 +145,12 @@ pub fn heading(q: [f64; 4], forward: Axis) -> f64 {
     f[1].atan2(f[0])
 }
 
+/// An angle difference (rad) wrapped into [−π, π): how far a heading turned between two
+/// readings, across ±π.
+pub fn wrapped(d: f64) -> f64 {
+    (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+}
+
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }

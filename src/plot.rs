@@ -173,10 +173,10 @@ pub fn eval_svg(metric: Metric, runs: &[(&Episode, &Outcome)], title: &str) -> R
                     let mut last: Option<f64> = None;
                     e.samples
                         .iter()
-                        .filter_map(|s| s.torso.map(|p| (s.t, crate::metrics::heading(p.quat, e.forward))))
+                        .filter_map(|s| s.torso.map(|p| (s.pose_time(), crate::metrics::heading(p.quat, e.forward))))
                         .map(|(t, h)| {
                             if let Some(l) = last {
-                                turned += (h - l + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+                                turned += crate::metrics::wrapped(h - l);
                             }
                             last = Some(h);
                             (t, turned.to_degrees())
@@ -200,7 +200,7 @@ pub fn eval_svg(metric: Metric, runs: &[(&Episode, &Outcome)], title: &str) -> R
             "ball distance from its start (m)",
         ),
         Metric::Catch | Metric::Getup => (
-            runs.iter().map(|(e, _)| e.samples.iter().filter_map(|s| s.torso.map(|p| (s.t, p.pos[2]))).collect()).collect(),
+            runs.iter().map(|(e, _)| e.samples.iter().filter_map(|s| s.torso.map(|p| (s.pose_time(), p.pos[2]))).collect()).collect(),
             "torso height (m)",
         ),
     };
@@ -261,7 +261,7 @@ pub fn eval_svg(metric: Metric, runs: &[(&Episode, &Outcome)], title: &str) -> R
 
 /// The forward (or lateral) velocity over the last second, in the heading at its start.
 fn windowed_velocity(e: &Episode, lateral: bool) -> Vec<(f64, f64)> {
-    let posed: Vec<(f64, crate::eval::Pose)> = e.samples.iter().filter_map(|s| s.torso.map(|p| (s.t, p))).collect();
+    let posed: Vec<(f64, crate::eval::Pose)> = e.samples.iter().filter_map(|s| s.torso.map(|p| (s.pose_time(), p))).collect();
     let mut out = Vec::new();
     let mut j = 0;
     for &(t, p) in &posed {

@@ -329,19 +329,22 @@ fn runs(plan: &Plan, robot: &Robot, agent_addr: SocketAddr, monitor_addr: Socket
         // SimSpark keeps the ball at the centre before kick-off (simspark.md §8.3).
         monitor.kick_off(me.side).map_err(|e| e.to_string())?;
     }
+    // The MJCF model is read once for all of this worker's runs.
+    let mut body = eval::Body::of(robot);
     loop {
         let index = next.fetch_add(1, Ordering::SeqCst);
         if index >= args.runs || server::interrupted() {
             return Ok(());
         }
-        let r = one_run(plan, robot, &mut session, &monitor, me, index)?;
+        let r = one_run(plan, robot, &mut session, &monitor, me, &mut body, index)?;
         if tx.send(Ok(r)).is_err() {
             return Ok(());
         }
     }
 }
 
-fn one_run(plan: &Plan, robot: &Robot, session: &mut Session, monitor: &MonitorClient, me: RobotId, index: u32) -> Result<RunResult, String> {
+/// One run; `body` is the robot's kinematic model for the centre of mass, if it has one.
+fn one_run(plan: &Plan, robot: &Robot, session: &mut Session, monitor: &MonitorClient, me: RobotId, body: &mut Option<eval::Body>, index: u32) -> Result<RunResult, String> {
     let args = plan.args;
     let protocol = robot.server.protocol;
     let jitter = jitter(args.seed.wrapping_add(u64::from(index)));
@@ -375,7 +378,6 @@ fn one_run(plan: &Plan, robot: &Robot, session: &mut Session, monitor: &MonitorC
     let mut samples: Vec<Sample> = Vec::with_capacity((plan.duration / CYCLE) as usize + 2);
     let mut monitor_error = None;
     let mut first_frame = None;
-    let mut body = eval::Body::of(robot);
     let summary = session
         .episode(&mut engine, Some(plan.duration), &server::interrupted, &mut |c| {
             let seen = monitor.with_scene(|s| (s.ball, s.frames, s.robot(me.side, me.unum).map(|r| (r.pos, r.forward, r.left, r.up))));

@@ -120,8 +120,7 @@ fn signed(sign: f64, e: Expr) -> Expr {
         return e;
     }
     match e.kind {
-        // 0 stays 0 (not −0, which prints as such).
-        ExprKind::Const(v) => Expr::constant(if v == 0.0 { 0.0 } else { -v }, e.span),
+        ExprKind::Const(v) => Expr::constant(-v, e.span),
         ExprKind::Neg(inner) => *inner,
         kind => {
             let span = e.span;

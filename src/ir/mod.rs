@@ -198,8 +198,10 @@ pub enum ExprKind {
 }
 
 impl Expr {
+    /// A constant; −0 becomes 0 (`x + 0.0`), so that a re-signed or folded zero (FCP's
+    /// `fcp_sign × 0`, a mirrored 0) is the one zero, as the printer and the bytecode show it.
     pub fn constant(value: f64, span: Span) -> Expr {
-        Expr { kind: ExprKind::Const(value), span }
+        Expr { kind: ExprKind::Const(value + 0.0), span }
     }
 
     pub fn as_const(&self) -> Option<f64> {

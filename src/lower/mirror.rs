@@ -1,7 +1,8 @@
 //! `mdlc mirror`: a behavior's text rewritten to do, left for right, what it did (the robot's
 //! mirror table, as `mirror="true"` runs it, `ir::mirror`). Only the places that change are
 //! edited (joint references, the angles of re-signed pairs, joint and sensor reads in
-//! expressions), so comments, layout, parameters and entities stay as written.
+//! expressions), so comments, layout, parameters and entities stay as written. (Parameter
+//! declarations are constants, which read nothing.)
 //!
 //! In the raw convention the target of joint j goes to its mirror m times the pair's sign s. An
 //! FCP angle is the raw one times the joint's `fcp_sign`, so there the text of m's angle is j's
@@ -58,11 +59,6 @@ pub fn mirror_text(src: &str, file: &ast::File, robot: &Robot) -> Result<String,
             }
         }
         ast::File::Slot(b) => {
-            for p in &b.params {
-                for e in p.value.iter().chain(&p.min).chain(&p.max) {
-                    edits.extend(mx.reads(e));
-                }
-            }
             for slot in &b.slots {
                 edits.extend(slot.delta.iter().flat_map(|e| mx.reads(e)));
                 for m in &slot.moves {
@@ -79,11 +75,6 @@ pub fn mirror_text(src: &str, file: &ast::File, robot: &Robot) -> Result<String,
             }
         }
         ast::File::Fourier(b) => {
-            for p in &b.params {
-                for e in p.value.iter().chain(&p.min).chain(&p.max) {
-                    edits.extend(mx.reads(e));
-                }
-            }
             for d in &b.deltas {
                 edits.extend(mx.reads(d));
             }
@@ -127,12 +118,7 @@ impl<'a> Rewrite<'a> {
 
     /// The joint a reference names, as `lower` resolves it, its mirror and the pair's sign.
     fn joint_ref(&self, r: &JointRef, dialect: Dialect) -> Result<(&'a Joint, &'a Joint, f64), String> {
-        let j = match (r.text.parse::<u32>(), dialect) {
-            (Ok(id), Dialect::Seed) => self.robot.joint(id),
-            (Ok(id), Dialect::Fcp) => self.robot.fcp_joint(id),
-            (Err(_), _) => self.robot.joint_by_name(&r.text),
-        };
-        let j = j.ok_or_else(|| format!("robot `{}` has no joint `{}`", self.robot.name, r.text))?;
+        let j = super::resolve_joint(self.robot, r, dialect).map_err(|_| format!("robot `{}` has no joint `{}`", self.robot.name, r.text))?;
         Ok((j, &self.robot.joints[j.mirror as usize], j.mirror_sign))
     }
 

@@ -194,15 +194,7 @@ impl<'a> Lower<'a> {
     /// Resolves a joint attribute: a number is an id (seed or FCP numbering by dialect), anything
     /// else a name or alias.
     fn joint(&mut self, r: &ast::JointRef, dialect: Dialect) -> Option<&'a Joint> {
-        let robot = self.robot;
-        let found = match r.text.parse::<u32>() {
-            Ok(id) => match dialect {
-                Dialect::Seed => robot.joint(id).ok_or_else(|| msg::unknown_joint_id(robot, id, r.span, "")),
-                Dialect::Fcp => robot.fcp_joint(id).ok_or_else(|| msg::unknown_fcp_id(robot, id, r.span)),
-            },
-            Err(_) => robot.joint_by_name(&r.text).ok_or_else(|| msg::unknown_joint_name(robot, r)),
-        };
-        match found {
+        match resolve_joint(self.robot, r, dialect) {
             Ok(j) => Some(j),
             Err(d) => {
                 self.diags.push(d);
@@ -308,6 +300,18 @@ fn param_key(name: &str) -> String {
         format!("p{name}")
     } else {
         name.to_string()
+    }
+}
+
+/// The joint a reference names: a number is an id in the dialect's numbering (the seed's, or
+/// FCP's), anything else a name or alias.
+fn resolve_joint<'r>(robot: &'r Robot, r: &ast::JointRef, dialect: Dialect) -> Result<&'r Joint, Diag> {
+    match r.text.parse::<u32>() {
+        Ok(id) => match dialect {
+            Dialect::Seed => robot.joint(id).ok_or_else(|| msg::unknown_joint_id(robot, id, r.span, "")),
+            Dialect::Fcp => robot.fcp_joint(id).ok_or_else(|| msg::unknown_fcp_id(robot, id, r.span)),
+        },
+        Err(_) => robot.joint_by_name(&r.text).ok_or_else(|| msg::unknown_joint_name(robot, r)),
     }
 }
 

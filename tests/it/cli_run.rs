@@ -4,17 +4,7 @@
 
 
 
-/// `mdlc ARGS` in the project root, `stdin` on its standard input, as the snapshot shows it.
-fn shown(args: &[&str], stdin: Option<&[u8]>) -> String {
-    let o = crate::support::mdlc(args, stdin);
-    format!(
-        "$ mdlc {}\nexit: {:?}\n----- stdout\n{}----- stderr\n{}",
-        args.join(" "),
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+use crate::support::shown;
 
 /// A T1 behavior with an error (a target outside the knee's range) and a warning.
 const T1_WITH_ERRORS: &[u8] = br#"<behavior name="bad" type="slot" robot="t1">

@@ -222,7 +222,9 @@ fn a_constant_expression_folds_into_one_pool_entry() {
 
 #[test]
 fn equal_constants_share_one_register_but_minus_zero_is_its_own() {
-    let e = bin(BinOp::Add, bin(BinOp::Mul, num(0.4), Box::new(Expr { kind: ExprKind::Time, span: Span::default() })), num(-0.0));
+    // A −0 made by hand (`Expr::constant` makes it 0): the compiler's pool tells them apart.
+    let minus_zero = Box::new(Expr { kind: ExprKind::Const(-0.0), span: Span::default() });
+    let e = bin(BinOp::Add, bin(BinOp::Mul, num(0.4), Box::new(Expr { kind: ExprKind::Time, span: Span::default() })), minus_zero);
     let p = compile(&slot_motion(*e), &nao()).unwrap();
     assert_invariants(&p, "constants");
     // 0.4 is both the duration and a factor; -0 differs from the accumulator-free pool's 0 gains.

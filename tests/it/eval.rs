@@ -4,9 +4,8 @@
 //! SimSpark whose monitor port replays a recorded stream, and the usage errors.
 
 use crate::run::server_messages;
-use crate::support::{mdlc, one_server_at_a_time, recordings, server_executable};
+use crate::support::{mdlc, one_server_at_a_time, read_frame, recordings, send_frame, server_executable, shown};
 use serde_json::Value;
-use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
 use std::sync::mpsc;
 use std::thread::{self, JoinHandle};
@@ -89,17 +88,11 @@ fn fcps_front_get_up_stands_the_nao_in_under_a_second() {
 // ---- SimSpark: a fake server and a fake monitor port, replaying recordings ----
 
 fn send(sock: &mut TcpStream, msg: &[u8]) -> bool {
-    let mut frame = (msg.len() as u32).to_be_bytes().to_vec();
-    frame.extend_from_slice(msg);
-    sock.write_all(&frame).is_ok()
+    send_frame(sock, msg).is_ok()
 }
 
 fn receive(sock: &mut TcpStream) -> Option<String> {
-    let mut len = [0u8; 4];
-    sock.read_exact(&mut len).ok()?;
-    let mut body = vec![0u8; u32::from_be_bytes(len) as usize];
-    sock.read_exact(&mut body).ok()?;
-    Some(String::from_utf8_lossy(&body).into_owned())
+    read_frame(sock).map(|b| String::from_utf8_lossy(&b).into_owned())
 }
 
 /// A fake SimSpark agent port answering each agent message with the next recorded perception,
@@ -184,18 +177,13 @@ fn on_simspark_eval_measures_a_walk_from_the_monitors_scene_graph() {
     assert!(placed[1].starts_with("(ball (pos -2.0"), "{sent:?}");
 }
 
-fn shown(args: &[&str]) -> String {
-    let o = mdlc(args, None);
-    format!("$ mdlc {}\nexit: {:?}\n----- stdout\n{}----- stderr\n{}", args.join(" "), o.status.code(), String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
-}
-
 #[test]
 fn usage_errors_come_before_any_server_starts() {
     let walk = "examples/gaits/pfs_forward_walk.xml";
-    insta::assert_snapshot!("simspark_without_monitor", shown(&["eval", walk, "--metric", "walk", "--protocol", "simspark", "--server", "127.0.0.1:1"]));
-    insta::assert_snapshot!("simspark_lying", shown(&["eval", walk, "--metric", "getup", "--protocol", "simspark", "--server", "127.0.0.1:1", "--monitor", "127.0.0.1:2"]));
-    insta::assert_snapshot!("jobs_with_server", shown(&["eval", walk, "--metric", "walk", "--server", "127.0.0.1:1", "--monitor", "127.0.0.1:2", "--jobs", "2"]));
-    insta::assert_snapshot!("server_without_monitor", shown(&["eval", walk, "--metric", "walk", "--server", "127.0.0.1:1"]));
-    insta::assert_snapshot!("no_metric", shown(&["eval", walk]));
-    insta::assert_snapshot!("bad_from", shown(&["eval", walk, "--metric", "walk", "--from", "-1"]));
+    insta::assert_snapshot!("simspark_without_monitor", shown(&["eval", walk, "--metric", "walk", "--protocol", "simspark", "--server", "127.0.0.1:1"], None));
+    insta::assert_snapshot!("simspark_lying", shown(&["eval", walk, "--metric", "getup", "--protocol", "simspark", "--server", "127.0.0.1:1", "--monitor", "127.0.0.1:2"], None));
+    insta::assert_snapshot!("jobs_with_server", shown(&["eval", walk, "--metric", "walk", "--server", "127.0.0.1:1", "--monitor", "127.0.0.1:2", "--jobs", "2"], None));
+    insta::assert_snapshot!("server_without_monitor", shown(&["eval", walk, "--metric", "walk", "--server", "127.0.0.1:1"], None));
+    insta::assert_snapshot!("no_metric", shown(&["eval", walk], None));
+    insta::assert_snapshot!("bad_from", shown(&["eval", walk, "--metric", "walk", "--from", "-1"], None));
 }

@@ -2,7 +2,7 @@
 //! table. FCP's own files prove the table (Dive_Left mirrored is Dive_Right), and the real
 //! server shows it (the side walk mirrored walks the other way as fast).
 
-use crate::support::{corpus, mdlc, nao, one_server_at_a_time, root, server_executable};
+use crate::support::{corpus, mdlc, nao, one_server_at_a_time, root, server_executable, shown};
 use mdlc::driver::{self, Options};
 use mdlc::ir::{Motion, Phase};
 
@@ -90,8 +90,7 @@ fn mirrored_text_lowers_to_the_mirrored_motion() {
         };
         let want = mdlc::ir::mirror::mirror(&lowered(&src), &robot);
         let got = lowered(&text);
-        // 0 and −0 are one angle (lowering writes FCP's re-signed zeros as −0, the mirrors 0).
-        let print = |m: &Motion| mdlc::ir::pretty::print(m, &robot).replace(" -0 °", " 0 °");
+        let print = |m: &Motion| mdlc::ir::pretty::print(m, &robot);
         assert_eq!(print(&got), print(&want), "{}:\n{text}", path.display());
         // Twice is the file itself.
         let (back, _) = mdlc::syntax::parse_file(&text, None, None);
@@ -101,21 +100,12 @@ fn mirrored_text_lowers_to_the_mirrored_motion() {
     assert!(checked > 30, "{checked} files");
 }
 
-fn shown(args: &[&str]) -> String {
-    shown_with(args, None)
-}
-
-fn shown_with(args: &[&str], stdin: Option<&[u8]>) -> String {
-    let o = mdlc(args, stdin);
-    format!("$ mdlc {}\nexit: {:?}\n----- stdout\n{}----- stderr\n{}", args.join(" "), o.status.code(), String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
-}
-
 #[test]
 fn mdlc_mirror_prints_the_file_mirrored_and_refuses_what_it_cannot_mirror() {
-    insta::assert_snapshot!("side_walk", shown(&["mirror", "examples/gaits/side_walk.xml"]));
-    insta::assert_snapshot!("step_script", shown(&["mirror", "examples/thesis/bend_stretch.step"]));
-    insta::assert_snapshot!("already_mirrored", shown(&["mirror", "tests/fixtures/slot/pass/mirrored.xml"]));
+    insta::assert_snapshot!("side_walk", shown(&["mirror", "examples/gaits/side_walk.xml"], None));
+    insta::assert_snapshot!("step_script", shown(&["mirror", "examples/thesis/bend_stretch.step"], None));
+    insta::assert_snapshot!("already_mirrored", shown(&["mirror", "tests/fixtures/slot/pass/mirrored.xml"], None));
     let bend = br#"<behavior name="Bend" type="slot"><slot name="down" delta="400"><move id="LKnee" angle="-40"/></slot></behavior>"#;
-    insta::assert_snapshot!("no_table", shown_with(&["mirror", "-", "--robot", "tests/fixtures/robots/no_mirror.toml"], Some(bend)));
-    insta::assert_snapshot!("errors_first", shown(&["mirror", "tests/fixtures/slot/fail/joint_limit.xml"]));
+    insta::assert_snapshot!("no_table", shown(&["mirror", "-", "--robot", "tests/fixtures/robots/no_mirror.toml"], Some(bend)));
+    insta::assert_snapshot!("errors_first", shown(&["mirror", "tests/fixtures/slot/fail/joint_limit.xml"], None));
 }

@@ -4,14 +4,14 @@
 //! monitor lines), the real rcssservermj with a T1 agent and the client (ball and robot
 //! placement read back, the monitor's torso against the agent's own `pos`), and hostile streams.
 
-use super::support::{one_server_at_a_time, recordings, server_executable, t1_standing_angle, tree, Rng, Tree};
+use super::support::{one_server_at_a_time, read_frame, recordings, send_frame, server_executable, t1_standing_angle, tree, Rng, Tree};
 use mdlc::net::monitor::{MonitorClient, MonitorError, MonitorOptions};
 use mdlc::net::perception::Side;
 use mdlc::net::scene::{FrameKind, SceneErrorKind, SceneTracker};
 use mdlc::net::trainer::RobotId;
 use mdlc::robot::{Protocol, Robot};
 use mdlc::server::{ManagedServer, ServerOptions};
-use std::io::{Read, Write};
+use std::io::Write;
 use std::net::{TcpListener, TcpStream};
 use std::time::Duration;
 
@@ -154,18 +154,8 @@ fn the_simspark_tracker_follows_the_recorded_walk_and_placement() {
 
 // ---- a fake SimSpark monitor port replaying the recording ----
 
-fn send_frame(sock: &mut TcpStream, payload: &[u8]) {
-    let mut f = (payload.len() as u32).to_be_bytes().to_vec();
-    f.extend_from_slice(payload);
-    sock.write_all(&f).expect("the client is reading");
-}
-
-fn read_frame(sock: &mut TcpStream) -> Option<String> {
-    let mut len = [0u8; 4];
-    sock.read_exact(&mut len).ok()?;
-    let mut body = vec![0u8; u32::from_be_bytes(len) as usize];
-    sock.read_exact(&mut body).ok()?;
-    Some(String::from_utf8(body).expect("the client writes text"))
+fn read_text(sock: &mut TcpStream) -> Option<String> {
+    read_frame(sock).map(|b| String::from_utf8(b).expect("the client writes text"))
 }
 
 #[test]
@@ -183,15 +173,15 @@ fn a_monitor_client_on_a_fake_simspark_port_tracks_the_recording_and_sends_what_
         let mut got = Vec::new();
         for l in &lines {
             if l.from_server {
-                send_frame(&mut sock, l.msg.as_bytes());
+                send_frame(&mut sock, l.msg.as_bytes()).expect("the client is reading");
             } else {
-                got.push(read_frame(&mut sock).expect("the client sends what the recorded monitor sent here"));
+                got.push(read_text(&mut sock).expect("the client sends what the recorded monitor sent here"));
             }
         }
         close_now.recv_timeout(Duration::from_secs(30)).unwrap();
         sock.shutdown(std::net::Shutdown::Write).unwrap();
         // Whatever else the client sends until it closes.
-        while let Some(extra) = read_frame(&mut sock) {
+        while let Some(extra) = read_text(&mut sock) {
             got.push(extra);
         }
         got
@@ -256,7 +246,7 @@ impl Agent {
         let mut sock = TcpStream::connect(server.agent_addr()).unwrap();
         sock.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
         sock.set_nodelay(true).unwrap();
-        send_frame(&mut sock, b"(init T1 MdlcMon 1)");
+        send_frame(&mut sock, b"(init T1 MdlcMon 1)").expect("rcssservermj is reading");
         let mut action = String::new();
         for j in &robot.joints {
             let pd = j.pd.expect("standing gains");
@@ -268,7 +258,7 @@ impl Agent {
     }
 
     fn perceive(&mut self) {
-        let p = read_frame(&mut self.sock).expect("a perception");
+        let p = read_text(&mut self.sock).expect("a perception");
         let t = numbers_after(&p, "(now ")[0];
         let pos = numbers_after(&p[p.find("(pos").unwrap()..], "(p ");
         self.seen.push((t, [pos[0], pos[1], pos[2]]));
@@ -277,7 +267,7 @@ impl Agent {
     /// One cycle: the action, then the next perception.
     fn cycle(&mut self) -> [f64; 3] {
         let action = std::mem::take(&mut self.action);
-        send_frame(&mut self.sock, &action);
+        send_frame(&mut self.sock, &action).expect("rcssservermj is reading");
         self.action = action;
         self.perceive();
         self.seen.last().unwrap().1
@@ -562,7 +552,7 @@ fn fake_port(stream: Vec<u8>) -> (std::net::SocketAddr, std::thread::JoinHandle<
         sock.write_all(&stream).unwrap();
         sock.shutdown(std::net::Shutdown::Write).unwrap();
         let mut got = Vec::new();
-        while let Some(m) = read_frame(&mut sock) {
+        while let Some(m) = read_text(&mut sock) {
             got.push(m);
         }
         got

@@ -14,11 +14,10 @@
 //! Joint ranges come from the built-in robot files (robots/nao0/robot.toml, robots/nao4/robot.toml),
 //! so the two descriptions of a joint cannot drift apart.
 
-use crate::support::{one_server_at_a_time, python_env, root, server_executable};
+use crate::support::{one_server_at_a_time, python_env, read_frame, root, send_frame, server_executable, tree, Tree};
 use mdlc::robot::Robot;
 use mdlc::server::{ManagedServer, ServerOptions};
 use std::fmt::Write as _;
-use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -421,87 +420,21 @@ fn mujoco_gives_each_model_simspark_s_mass_and_type_0_s_centre_of_mass() {
     assert_eq!(lines[2]["com"], lines[0]["com"], "type 2 differs from type 0 in motor speeds only");
 }
 
-/// A node of a perception: an atom or a list (the framing and reading are written here,
-/// independent of the runtime's, as in server.rs).
-#[derive(Debug)]
-enum Sx {
-    Atom(String),
-    List(Vec<Sx>),
-}
-
-impl Sx {
-    fn items(&self) -> &[Sx] {
-        match self {
-            Sx::List(items) => items,
-            Sx::Atom(_) => &[],
-        }
-    }
-
-    fn atom(&self, i: usize) -> &str {
-        match self.items().get(i) {
-            Some(Sx::Atom(a)) => a,
-            other => panic!("not an atom: {other:?} in {self:?}"),
-        }
-    }
-
-    fn head(&self) -> &str {
-        match self.items().first() {
-            Some(Sx::Atom(a)) => a,
-            _ => "",
-        }
-    }
-
-    fn get(&self, head: &str) -> &Sx {
-        self.items().iter().find(|i| i.head() == head).unwrap_or_else(|| panic!("no ({head} …) in {self:?}"))
-    }
-
-    fn nums(&self) -> Vec<f64> {
-        (1..self.items().len()).map(|i| self.atom(i).parse().unwrap()).collect()
-    }
-}
-
-fn parse(text: &str) -> Vec<Sx> {
-    let mut stack: Vec<Vec<Sx>> = vec![vec![]];
-    let mut atom = String::new();
-    for c in text.chars() {
-        if matches!(c, '(' | ')' | ' ') && !atom.is_empty() {
-            stack.last_mut().unwrap().push(Sx::Atom(std::mem::take(&mut atom)));
-        }
-        match c {
-            '(' => stack.push(vec![]),
-            ')' => {
-                let list = stack.pop().unwrap();
-                stack.last_mut().expect("balanced").push(Sx::List(list));
-            }
-            ' ' => {}
-            c => atom.push(c),
-        }
-    }
-    assert_eq!(stack.len(), 1, "unbalanced: {text}");
-    stack.pop().unwrap()
-}
-
 fn send(sock: &mut TcpStream, msg: &str) {
-    let mut frame = (msg.len() as u32).to_be_bytes().to_vec();
-    frame.extend_from_slice(msg.as_bytes());
-    sock.write_all(&frame).expect("send to rcssservermj");
+    send_frame(sock, msg.as_bytes()).expect("send to rcssservermj");
 }
 
-fn recv(sock: &mut TcpStream) -> Vec<Sx> {
-    let mut len = [0u8; 4];
-    sock.read_exact(&mut len).expect("a perception from rcssservermj");
-    let mut body = vec![0u8; u32::from_be_bytes(len) as usize];
-    sock.read_exact(&mut body).expect("a whole perception");
-    parse(&String::from_utf8(body).unwrap())
+fn recv(sock: &mut TcpStream) -> Vec<Tree> {
+    tree(&String::from_utf8(read_frame(sock).expect("a perception from rcssservermj")).expect("perceptions are UTF-8"))
 }
 
-fn node<'a>(p: &'a [Sx], head: &str) -> &'a Sx {
+fn node<'a>(p: &'a [Tree], head: &str) -> &'a Tree {
     p.iter().find(|n| n.head() == head).unwrap_or_else(|| panic!("no `{head}` in {p:?}"))
 }
 
 /// The flat `(TCH n lf val 17)` items, as (name, newtons).
-fn touches(p: &[Sx]) -> Vec<(String, f64)> {
-    p.iter().filter(|n| n.head() == "TCH").map(|n| (n.atom(2).to_string(), n.atom(4).parse().unwrap())).collect()
+fn touches(p: &[Tree]) -> Vec<(String, f64)> {
+    p.iter().filter(|n| n.head() == "TCH").map(|n| (n.atom_at(2).to_string(), n.atom_at(4).parse().unwrap())).collect()
 }
 
 fn start() -> ManagedServer {
@@ -509,7 +442,7 @@ fn start() -> ManagedServer {
 }
 
 /// Joins with the model directory of type `t` (its absolute path, rcssservermj.md §13.1).
-fn join(server: &ManagedServer, t: &Type, unum: u32) -> (TcpStream, Vec<Sx>) {
+fn join(server: &ManagedServer, t: &Type, unum: u32) -> (TcpStream, Vec<Tree>) {
     let mut sock = TcpStream::connect(server.agent_addr()).expect("connect to the agent port");
     sock.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
     sock.set_nodelay(true).unwrap();
@@ -533,7 +466,7 @@ fn every_nao_type_joins_the_real_server_with_its_perceptors_in_order_and_stands(
         let unum = t.n + 1;
         let (mut sock, first) = join(&server, t, unum);
         // time, GS, the model's sensors in MJCF order, every HJ in the robot file's order, See.
-        let heads: Vec<&str> = first.iter().map(Sx::head).collect();
+        let heads: Vec<&str> = first.iter().map(Tree::head).collect();
         let mut expected = vec!["time", "GS", "quat", "pos", "GYR", "ACC", "TCH", "TCH"];
         if t.toes {
             expected.extend(["TCH", "TCH"]);
@@ -541,11 +474,11 @@ fn every_nao_type_joins_the_real_server_with_its_perceptors_in_order_and_stands(
         expected.extend(std::iter::repeat_n("HJ", robot.joints.len()));
         assert_eq!(heads[..expected.len()], expected[..], "nao{}: {heads:?}", t.n);
         assert!(heads[expected.len()..].iter().all(|h| *h == "See"), "nao{}: {heads:?}", t.n);
-        let hj: Vec<&str> = first.iter().filter(|n| n.head() == "HJ").map(|n| n.get("n").atom(1)).collect();
+        let hj: Vec<&str> = first.iter().filter(|n| n.head() == "HJ").map(|n| n.get("n").atom_at(1)).collect();
         let perceptors: Vec<&str> = robot.joints.iter().map(|j| j.perceptor.as_str()).collect();
         assert_eq!(hj, perceptors, "nao{}", t.n);
-        assert_eq!(node(&first, "GYR").get("n").atom(1), "torso");
-        assert_eq!(node(&first, "ACC").get("n").atom(1), "torso_acc");
+        assert_eq!(node(&first, "GYR").get("n").atom_at(1), "torso");
+        assert_eq!(node(&first, "ACC").get("n").atom_at(1), "torso_acc");
         let names: Vec<String> = touches(&first).into_iter().map(|(n, _)| n).collect();
         assert_eq!(names, if t.toes { vec!["lf", "rf", "lf1", "rf1"] } else { vec!["lf", "rf"] });
         // Spawn (rcssservermj.md §3): x = −(2·unum + 1), y = 21, z = the torso's pos z.
@@ -580,7 +513,7 @@ fn every_nao_type_joins_the_real_server_with_its_perceptors_in_order_and_stands(
                 last = recv(&mut sock);
             }
             for toe in ["llj7", "rlj7"] {
-                let hj = last.iter().find(|n| n.head() == "HJ" && n.get("n").atom(1) == toe).unwrap();
+                let hj = last.iter().find(|n| n.head() == "HJ" && n.get("n").atom_at(1) == toe).unwrap();
                 let a = hj.get("ax").nums()[0];
                 assert!((a - 30.0).abs() < 5.0, "{toe} at {a}° for 30°");
             }
@@ -624,7 +557,7 @@ fn type_0_stands_in_the_zero_pose_on_the_real_server() {
     let acc = node(&last, "ACC").get("a").nums();
     assert!((9.5..10.1).contains(&acc[2]) && acc[0].abs() < 1.0 && acc[1].abs() < 1.5, "{acc:?}");
     for j in &robot.joints {
-        let hj = last.iter().find(|n| n.head() == "HJ" && n.get("n").atom(1) == j.perceptor).unwrap();
+        let hj = last.iter().find(|n| n.head() == "HJ" && n.get("n").atom_at(1) == j.perceptor).unwrap();
         let a = hj.get("ax").nums()[0];
         assert!(a.abs() < 3.0, "{} at {a}°", j.perceptor);
     }

@@ -5,13 +5,13 @@
 //! tests/data/recordings and check every message the agent sends. The real-server tests need
 //! `scripts/setup-python` (they fail, never skip, when the server is missing).
 
-use super::support::{one_server_at_a_time, recordings, root};
+use super::support::{one_server_at_a_time, read_frame, recordings, root, send_frame};
 use mdlc::agent::{self, Control, Cycle, Options, RunError, Summary};
 use mdlc::bc::Verified;
 use mdlc::robot::Robot;
 use mdlc::server::{ManagedServer, ServerOptions};
 use mdlc::vm::{Config, Engine, CYCLE};
-use std::io::{Read, Write};
+use std::io::Read;
 use std::net::{SocketAddr, TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
@@ -573,13 +573,6 @@ pub(crate) fn server_messages(name: &str) -> Vec<String> {
         .collect()
 }
 
-fn read_frame(sock: &mut TcpStream) -> Option<Vec<u8>> {
-    let mut len = [0u8; 4];
-    sock.read_exact(&mut len).ok()?;
-    let mut body = vec![0u8; u32::from_be_bytes(len) as usize];
-    sock.read_exact(&mut body).ok()?;
-    Some(body)
-}
 
 /// A fake server on 127.0.0.1: for each message the agent sends it answers with the next of
 /// `replies`, and closes the connection after the agent's message that follows the last one.
@@ -596,9 +589,7 @@ fn fake_server(replies: Vec<String>) -> (SocketAddr, JoinHandle<Vec<String>>) {
             assert!(!msg.is_empty(), "the agent sent an empty frame");
             got.push(String::from_utf8(msg).expect("agent messages are ASCII"));
             let Some(reply) = replies.next() else { break };
-            let mut frame = (reply.len() as u32).to_be_bytes().to_vec();
-            frame.extend_from_slice(reply.as_bytes());
-            if sock.write_all(&frame).is_err() {
+            if send_frame(&mut sock, reply.as_bytes()).is_err() {
                 break;
             }
         }

@@ -5,9 +5,8 @@
 //! (`support::server_executable`).
 
 use mdlc::robot::Robot;
-use crate::support::{one_server_at_a_time, server_executable, t1_standing_angle};
+use crate::support::{one_server_at_a_time, read_frame, send_frame, server_executable, t1_standing_angle};
 use mdlc::server::{ManagedServer, ServerOptions};
-use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::time::Duration;
 
@@ -90,18 +89,11 @@ fn parse(text: &str) -> Vec<Sx> {
 }
 
 fn send(sock: &mut TcpStream, msg: &str) {
-    assert!(!msg.is_empty(), "a zero-length frame desyncs the server");
-    let mut frame = (msg.len() as u32).to_be_bytes().to_vec();
-    frame.extend_from_slice(msg.as_bytes());
-    sock.write_all(&frame).expect("send to rcssservermj");
+    send_frame(sock, msg.as_bytes()).expect("send to rcssservermj");
 }
 
 fn recv(sock: &mut TcpStream) -> String {
-    let mut len = [0u8; 4];
-    sock.read_exact(&mut len).expect("a perception from rcssservermj");
-    let mut body = vec![0u8; u32::from_be_bytes(len) as usize];
-    sock.read_exact(&mut body).expect("a whole perception");
-    String::from_utf8(body).expect("perceptions are UTF-8")
+    String::from_utf8(read_frame(sock).expect("a perception from rcssservermj")).expect("perceptions are UTF-8")
 }
 
 

@@ -29,6 +29,19 @@ pub fn mdlc_in(dir: &Path, args: &[&str], stdin: Option<&[u8]>) -> std::process:
     child.wait_with_output().expect("mdlc ends")
 }
 
+/// `mdlc ARGS` in the project root, `stdin` on its standard input, as a CLI snapshot shows it:
+/// the command, its exit status, standard output and standard error.
+pub fn shown(args: &[&str], stdin: Option<&[u8]>) -> String {
+    let o = mdlc(args, stdin);
+    format!(
+        "$ mdlc {}\nexit: {:?}\n----- stdout\n{}----- stderr\n{}",
+        args.join(" "),
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
 /// `mdlc ARGS` in the project root.
 pub fn mdlc(args: &[&str], stdin: Option<&[u8]>) -> std::process::Output {
     mdlc_in(&root(), args, stdin)
@@ -294,6 +307,37 @@ impl Tree {
     pub fn sub_atom(&self, tag: &str) -> Option<&str> {
         self.items().iter().find(|t| t.head() == tag).map(|t| t.items()[1].atom())
     }
+    /// The `i`-th item, an atom (`(TCH n lf val 154)`: item 4 is `154`).
+    pub fn atom_at(&self, i: usize) -> &str {
+        self.items().get(i).unwrap_or_else(|| panic!("no item {i} in {self:?}")).atom()
+    }
+    /// The sub-list tagged `tag`: `(n hj1)` in `(HJ (n hj1)(ax 0.0))`.
+    pub fn get(&self, tag: &str) -> &Tree {
+        self.items().iter().find(|t| t.head() == tag).unwrap_or_else(|| panic!("no ({tag} …) in {self:?}"))
+    }
+    /// The items after the head, as numbers.
+    pub fn nums(&self) -> Vec<f64> {
+        self.items()[1..].iter().map(|a| a.atom().parse().unwrap_or_else(|_| panic!("not a number: {a:?}"))).collect()
+    }
+}
+
+/// Sends one length-prefixed frame (both servers' framing).
+pub fn send_frame(sock: &mut std::net::TcpStream, payload: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    assert!(!payload.is_empty(), "a zero-length frame desyncs the servers");
+    let mut frame = (payload.len() as u32).to_be_bytes().to_vec();
+    frame.extend_from_slice(payload);
+    sock.write_all(&frame)
+}
+
+/// Reads one length-prefixed frame; `None` when the connection ends.
+pub fn read_frame(sock: &mut std::net::TcpStream) -> Option<Vec<u8>> {
+    use std::io::Read;
+    let mut len = [0u8; 4];
+    sock.read_exact(&mut len).ok()?;
+    let mut body = vec![0u8; u32::from_be_bytes(len) as usize];
+    sock.read_exact(&mut body).ok()?;
+    Some(body)
 }
 
 /// The standing posture of rcssservermj.md §10.1, in degrees, by T1 effector.
