@@ -88,6 +88,10 @@ const SETTLE_JITTER: u64 = 10;
 /// Cycles that hold every joint still after a placement: the monitor's command shows within 1–4
 /// cycles (docs/servers.md), and the perceptions just after it still show the old posture.
 const STILL: u64 = 5;
+/// A placement shows when the torso is where it was placed and every joint within this of 0 (°).
+const PLACED_JOINT_DEG: f64 = 5.0;
+/// The most cycles a placement may take to show.
+const PLACEMENT_WAIT: u64 = 50;
 /// Simulation time between two monitor frames on both servers (every second cycle), s.
 const MONITOR_FRAME: f64 = 2.0 * CYCLE;
 /// Where the ball waits when the metric is not a kick: this far to the robot's left at its
@@ -371,6 +375,26 @@ fn one_run(plan: &Plan, robot: &Robot, session: &mut Session, monitor: &MonitorC
     let [f, l] = if args.metric == Metric::Kick { args.ball } else { [0.0, BALL_AWAY] };
     let ball = [args.at[0] + c * f - s * l, args.at[1] + s * f + c * l, z];
     monitor.place_ball(ball, Some([0.0; 3])).map_err(|e| format!("cannot place the ball: {e}"))?;
+    // On rcssservermj settling counts from when the placement shows in the agent's own pose,
+    // not from when it was sent (the monitor's command takes 1–4 cycles, with the load on the
+    // machine), so that a run's start is its seed's. (SimSpark's agent has no pose to see it by;
+    // there the settling counts from the command.)
+    if protocol == Protocol::Rcssmj {
+        let mut shown = false;
+        for _ in 0..PLACEMENT_WAIT {
+            // rcssservermj resets every joint to 0 where it places the robot; the perception that
+            // shows it has them within a degree or two (measured: up to 1.6°), sagging after.
+            session
+                .hold(1, 1, &mut |p| shown = p.pos.is_some_and(|pos| near(pos, args.at)) && p.joints.iter().all(|j| j.angle.is_some_and(|a| a.abs() < PLACED_JOINT_DEG)))
+                .map_err(gone)?;
+            if shown {
+                break;
+            }
+        }
+        if !shown {
+            return Err(format!("the robot's placement did not show within {PLACEMENT_WAIT} cycles"));
+        }
+    }
     session.hold(STILL + jitter.settle, STILL, &mut |_| {}).map_err(gone)?;
 
     let config = Config { duration: Some(plan.duration), start: agent::start_for(protocol), ..Config::default() };
@@ -406,6 +430,11 @@ fn one_run(plan: &Plan, robot: &Robot, session: &mut Session, monitor: &MonitorC
     let episode = Episode { samples, main_start: summary.main_start.unwrap_or(0.0), forward: robot.torso_forward, standing_height: plan.standing };
     let outcome = eval::measure(args.metric, &episode, plan.from);
     Ok(RunResult { index, jitter, start, episode, summary, outcome })
+}
+
+/// Whether a torso at `pos` stands where `at` (x, y, yaw) places it: within 5 cm.
+fn near(pos: [f64; 3], at: [f64; 3]) -> bool {
+    (pos[0] - at[0]).hypot(pos[1] - at[1]) < 0.05
 }
 
 /// The Hamilton product a·b (w, x, y, z).
