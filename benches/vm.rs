@@ -7,7 +7,7 @@
 //! - E2 `-9.6*sin(2*pi/0.4*t) - 50 - sin(4*pi/0.4*t)`
 //! - E3 `(1 - 2^4)*5`
 //! - E4 twelve variables, three positional parameters, the time and a sensor
-//! - tick: `Engine::tick` on examples/gaits/pfs_forward_walk.xml (Table 7.11), 12 oscillators,
+//! - tick: `Engine::tick` on examples/nao/pfs_forward_walk.xml (Table 7.11), 12 oscillators,
 //!   clamps and the PID of all 22 NAO joints, against a hand-written native walk + PID.
 
 use criterion::measurement::WallTime;
@@ -128,7 +128,7 @@ fn expressions(c: &mut Criterion) {
     group.finish();
 }
 
-/// The PFS walk's parameters (Table 7.11) in the order of examples/gaits/pfs_forward_walk.xml.
+/// The PFS walk's parameters (Table 7.11) in the order of examples/nao/pfs_forward_walk.xml.
 const T: f64 = 0.3711045452651;
 const AMP: [f64; 6] = [57.1841664300830, 5.6445494158487, 57.1211279163714, 39.6205376170462, 46.6315429218987, 3.7946795761163];
 const PHI: [f64; 6] = [2.9594374142694, -2.2855532147247, 0.0886662311291, -1.8292118427537, 1.7640169998412, -1.2066624249361];
@@ -202,7 +202,7 @@ impl NativeWalk {
 
 fn tick(c: &mut Criterion) {
     let robot = Robot::builtin("nao").expect("the built-in NAO");
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/gaits/pfs_forward_walk.xml");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/nao/pfs_forward_walk.xml");
     let checked = driver::check(&std::fs::read(path).expect("the PFS walk"), &robot, &Options::default());
     let motion = checked.motion.expect("the PFS walk lowers");
     let program = verify(compile(&motion, &robot).expect("compiles")).expect("verifies");

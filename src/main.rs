@@ -83,7 +83,7 @@ enum Command {
     /// table, a file that already runs mirrored, or a file that cannot be read or written.
     ///
     /// Examples:
-    ///   mdlc mirror examples/gaits/side_walk.xml -o side_walk_left.xml
+    ///   mdlc mirror examples/nao/side_walk_right.xml -o side_walk_left.xml
     ///   mdlc mirror tests/data/fcpcodebase/common/Dive_Left.xml     # FCP's Dive_Right, move for move
     #[command(verbatim_doc_comment)]
     Mirror {
@@ -165,7 +165,7 @@ enum Command {
     ///   mdlc run examples/t1/stand.xml --duration 10
     ///   mdlc run examples/t1/wave.xml --control velocity --record wave.csv --plot wave.svg
     ///   mdlc run examples/k1/stand.xml --robot k1 --format json
-    ///   mdlc run examples/gaits/pfs_forward_walk.xml --duration 12
+    ///   mdlc run examples/nao/pfs_forward_walk.xml --duration 12
     ///   mdlc run walk.xml --robot nao --server 127.0.0.1:3100 --protocol simspark --prep stand.xml
     #[command(verbatim_doc_comment)]
     Run {
@@ -223,9 +223,9 @@ enum Command {
     /// started, reached or died; 130 stopped by Ctrl-C.
     ///
     /// Examples:
-    ///   mdlc eval examples/gaits/pfs_forward_walk.xml --metric walk --runs 10
-    ///   mdlc eval examples/gaits/pfs_forward_walk.xml --metric walk --param kp=4 --format json
-    ///   mdlc eval examples/gaits/turn.xml --metric turn --plot turn.svg
+    ///   mdlc eval examples/nao/pfs_forward_walk.xml --metric walk --runs 10
+    ///   mdlc eval examples/nao/pfs_forward_walk.xml --metric walk --param kp=4 --format json
+    ///   mdlc eval examples/nao/turn_left.xml --metric turn --plot turn.svg
     ///   mdlc eval walk.xml --metric walk --protocol simspark --server 127.0.0.1:3100 --monitor 127.0.0.1:3200
     #[command(verbatim_doc_comment)]
     Eval {

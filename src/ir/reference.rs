@@ -715,7 +715,7 @@ mod tests {
 
     #[test]
     fn example2_knee_target_is_its_two_sine_terms_at_the_look_ahead_time() {
-        let text = include_str!("../../examples/thesis/example2.xml");
+        let text = include_str!("../../examples/nao/example2.xml");
         let mut r = reference(text, Config::default());
         for k in 0..100 {
             let c = r.tick(&still(k));
@@ -735,7 +735,7 @@ mod tests {
 
     #[test]
     fn a_periodic_behavior_repeats_in_continuous_time_and_ends_after_its_cycles() {
-        let text = include_str!("../../examples/thesis/example2.xml");
+        let text = include_str!("../../examples/nao/example2.xml");
         let mut r = reference(text, Config { repeat: Some(2), ..Config::default() });
         let ticks: Vec<Commands> = (0..45).map(|k| r.tick(&still(k))).collect();
         // One cycle is the longest period, 0.4 s: finished after the first, at t = 0.38 s.
@@ -926,7 +926,7 @@ mod tests {
     fn nan_and_infinite_sensors_never_give_nan_commands() {
         let robot = nao();
         let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
-        let files = ["thesis/example1.xml", "thesis/example2.xml", "thesis/bend_stretch.step", "kick.xml", "gaits/pfs_forward_walk.xml"];
+        let files = ["nao/example1.xml", "nao/example2.xml", "nao/bend_stretch.step", "nao/kick.xml", "nao/pfs_forward_walk.xml"];
         let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e308];
         let mut total_held = 0;
         for file in files {

@@ -17,7 +17,7 @@ const BAD_SLOT: &[u8] = br#"<behavior name="x" type="slot">
 
 #[test]
 fn a_clean_file_exits_zero_and_says_so() {
-    let o = mdlc(&["check", "examples/kick.xml"], None);
+    let o = mdlc(&["check", "examples/nao/kick.xml"], None);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stderr(&o).contains("checked 1 file: 0 errors"), "{}", stderr(&o));
 }
@@ -62,7 +62,7 @@ fn json_output_is_one_parseable_object_per_diagnostic() {
 
 #[test]
 fn several_files_are_checked_in_one_call() {
-    let o = mdlc(&["check", "examples/kick.xml", "examples/thesis/example1.xml"], None);
+    let o = mdlc(&["check", "examples/nao/kick.xml", "examples/nao/example1.xml"], None);
     assert!(stderr(&o).contains("checked 2 files"), "{}", stderr(&o));
 }
 
@@ -73,10 +73,10 @@ fn usage_errors_and_unreadable_files_exit_two() {
     let o = mdlc(&["check", "no/such/file.xml"], None);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("cannot read `no/such/file.xml`"));
-    let o = mdlc(&["check", "--robot", "nao9", "examples/kick.xml"], None);
+    let o = mdlc(&["check", "--robot", "nao9", "examples/nao/kick.xml"], None);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("unknown robot `nao9`"), "{}", stderr(&o));
-    assert_eq!(mdlc(&["check", "--param", "A1", "examples/kick.xml"], None).status.code(), Some(2));
+    assert_eq!(mdlc(&["check", "--param", "A1", "examples/nao/kick.xml"], None).status.code(), Some(2));
 }
 
 #[test]
@@ -84,7 +84,7 @@ fn color_always_colors_and_no_color_is_honoured_by_auto() {
     let o = mdlc(&["check", "--color", "always", "-"], Some(BAD_SLOT));
     assert!(stderr(&o).contains('\u{1b}'), "escape codes with --color always");
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_mdlc"));
-    let o = cmd.args(["check", "examples/kick.xml"]).current_dir(root()).env("NO_COLOR", "1").output().unwrap();
+    let o = cmd.args(["check", "examples/nao/kick.xml"]).current_dir(root()).env("NO_COLOR", "1").output().unwrap();
     assert!(!stderr(&o).contains('\u{1b}'));
 }
 
@@ -139,7 +139,7 @@ fn a_damaged_bytecode_file_is_refused_with_the_reason() {
     let dir = std::env::temp_dir().join(format!("mdlc-damaged-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("kick.mdlb");
-    assert!(mdlc(&["build", "examples/kick.xml", "-o", out.to_str().unwrap()], None).status.success());
+    assert!(mdlc(&["build", "examples/nao/kick.xml", "-o", out.to_str().unwrap()], None).status.success());
     let mut bytes = std::fs::read(&out).unwrap();
     let mid = bytes.len() / 2;
     bytes[mid] ^= 0x40;
@@ -162,7 +162,7 @@ fn run_options_no_server_takes_are_refused_before_any_server_starts() {
         (&["examples/t1/stand.xml", "--beam", "0", "1e12", "0"][..], "--beam: the beam y"),
         (&["examples/t1/stand.xml", "--team", "a b"][..], "team name `a b` may hold only printable ASCII without spaces or parentheses"),
         (&["examples/t1/stand.xml", "--unum", "100"][..], "100"),
-        (&["examples/kick.xml", "--robot", "nao", "--server", "127.0.0.1:1", "--protocol", "simspark", "--unum", "12"][..], "12"),
+        (&["examples/nao/kick.xml", "--robot", "nao", "--server", "127.0.0.1:1", "--protocol", "simspark", "--unum", "12"][..], "12"),
     ] {
         let o = mdlc(&[&["run"][..], args].concat(), None);
         let err = stderr(&o);
@@ -178,8 +178,8 @@ fn a_param_that_names_no_parameter_or_leaves_its_range_is_refused_not_silently_r
         (&["trace", "examples/t1/squat.xml", "--robot", "t1", "--param", "dept=5"], 2, "--param dept: no such parameter (parameters: $depth) (`examples/t1/squat.xml`)"),
         (&["trace", "examples/t1/squat.xml", "--robot", "t1", "--param", "depth=50"], 2, "--param depth=50: outside the range 0 to 20 declared for `$depth`"),
         (&["check", "examples/t1/squat.xml", "--robot", "t1", "--param", "depth=-1"], 2, "--param depth=-1: outside the range 0 to 20"),
-        (&["build", "examples/kick.xml", "--param", "3=1", "-o", "-"], 2, "--param 3: no such parameter (parameters: none)"),
-        (&["check", "examples/kick.xml", "--param", "zz=1"], 2, "--param zz: no such parameter (parameters: none)"),
+        (&["build", "examples/nao/kick.xml", "--param", "3=1", "-o", "-"], 2, "--param 3: no such parameter (parameters: none)"),
+        (&["check", "examples/nao/kick.xml", "--param", "zz=1"], 2, "--param zz: no such parameter (parameters: none)"),
         (&["run", "examples/t1/stand.xml", "--prep", "examples/t1/squat.xml", "--param", "deph=1"], 2, "(`examples/t1/stand.xml` and its --prep `examples/t1/squat.xml`)"),
         (&["trace", "tests/golden/v1.mdlb", "--param", "x=1"], 2, "is compiled, with its parameters fixed"),
         // Given to the preparation, a parameter is no typo (and the run goes on to connect).

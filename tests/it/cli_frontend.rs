@@ -70,7 +70,7 @@ fn a_step_script_named_xml_is_refused_unless_the_language_is_given() {
 fn a_param_outside_its_range_is_refused_before_any_analysis() {
     let mut all = String::new();
     // example1's ankles get warnings from the analysis: none of them may appear.
-    let squat_and_example = ["check", "examples/t1/squat.xml", "examples/thesis/example1.xml", "--robot", "t1", "--param", "depth=99"];
+    let squat_and_example = ["check", "examples/t1/squat.xml", "examples/nao/example1.xml", "--robot", "t1", "--param", "depth=99"];
     for args in [
         &["check", "examples/t1/squat.xml", "--robot", "t1", "--param", "depth=99"][..],
         &squat_and_example,

@@ -159,7 +159,7 @@ fn every_command_that_prints_diagnostics_takes_color() {
 
 #[test]
 fn an_unreadable_file_is_a_json_record_like_a_diagnostic() {
-    let o = mdlc(&["check", "--format", "json", "no/such/file.xml", "examples/kick.xml"], None);
+    let o = mdlc(&["check", "--format", "json", "no/such/file.xml", "examples/nao/kick.xml"], None);
     let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout).lines().map(|l| serde_json::from_str(l).expect("JSON")).collect();
     let pretty: Vec<String> = lines.iter().map(|v| serde_json::to_string_pretty(v).unwrap()).collect();
     insta::assert_snapshot!(format!("status: {:?}\n{}\n----- stderr\n{}", o.status.code(), pretty.join("\n"), String::from_utf8_lossy(&o.stderr)));

@@ -53,7 +53,7 @@ fn joints_must_name_joints_of_the_robot_and_run_takes_them_only_with_plot() {
 #[test]
 fn trace_prints_a_table_per_commanded_joint() {
     insta::assert_snapshot!("trace_table_t1_squat", shown(&["trace", "examples/t1/squat.xml", "--robot", "t1"], None));
-    insta::assert_snapshot!("trace_table_kick", shown(&["trace", "examples/kick.xml"], None));
+    insta::assert_snapshot!("trace_table_kick", shown(&["trace", "examples/nao/kick.xml"], None));
     insta::assert_snapshot!("trace_table_k1_arms", shown(&["trace", "tests/fixtures/fourier/pass/k1.xml", "--robot", "k1", "--duration", "2"], None));
     insta::assert_snapshot!(
         "trace_table_chosen_joints",

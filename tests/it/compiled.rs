@@ -123,7 +123,7 @@ fn count(p: &Program, range: std::ops::Range<u32>, pred: impl Fn(&Op) -> bool) -
 
 #[test]
 fn the_pfs_walk_computes_its_shared_omega_once_per_phase_and_its_tick_is_fused() {
-    let src = std::fs::read_to_string(root().join("examples/gaits/pfs_forward_walk.xml")).unwrap();
+    let src = std::fs::read_to_string(root().join("examples/nao/pfs_forward_walk.xml")).unwrap();
     let p = compiled(&src, &nao(), "pfs_forward_walk.xml");
     let [phase] = p.phases.as_slice() else { panic!("one periodic phase") };
     assert_eq!(phase.kind, PhaseKind::Periodic);

@@ -200,9 +200,9 @@ fn the_engine_agrees_with_the_reference_on_a_scripts_own_step_timeout() {
 fn the_engine_agrees_with_the_reference_after_a_preparation_behavior() {
     let all = behaviors();
     let pairs = [
-        ("examples/kick.xml", "examples/thesis/example1.xml"),
-        ("examples/gaits/pfs_forward_walk.xml", "examples/thesis/bend_stretch.step"),
-        ("examples/thesis/example2.xml", "examples/kick.xml"),
+        ("examples/nao/kick.xml", "examples/nao/example1.xml"),
+        ("examples/nao/pfs_forward_walk.xml", "examples/nao/bend_stretch.step"),
+        ("examples/nao/example2.xml", "examples/nao/kick.xml"),
         ("r0/Kick_Motion.xml", "r0/Get_Up_Front.xml"),
     ];
     let mut failures = Vec::new();

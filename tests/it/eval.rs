@@ -67,10 +67,10 @@ fn a_robot_placed_lying_has_fallen_at_once_and_standing_still_does_not_get_it_up
 fn the_nao_walks_forward_and_sideways_as_measured() {
     // docs/eval.md: 0.474 ± 0.002 m/s over 10 runs at the NAO file's gains; the corrected side
     // walk −0.138 m/s at kp 10 (SimSpark: 0.495 and 0.14).
-    let v = eval_json(&["examples/gaits/pfs_forward_walk.xml", "--metric", "walk", "--runs", "1"]);
+    let v = eval_json(&["examples/nao/pfs_forward_walk.xml", "--metric", "walk", "--runs", "1"]);
     assert_eq!((v["robot"].as_str(), v["falls"].as_u64()), (Some("nao"), Some(0)), "{v}");
     assert!((0.42..0.53).contains(&values(&v)[0]), "{v}");
-    let v = eval_json(&["examples/gaits/side_walk.xml", "--metric", "side", "--runs", "1", "--param", "kp=10"]);
+    let v = eval_json(&["examples/nao/side_walk_right.xml", "--metric", "side", "--runs", "1", "--param", "kp=10"]);
     assert_eq!(v["falls"].as_u64(), Some(0), "{v}");
     assert!((-0.16..-0.12).contains(&values(&v)[0]), "{v}");
 }
@@ -154,7 +154,7 @@ fn on_simspark_eval_measures_a_walk_from_the_monitors_scene_graph() {
     let (agent, monitor) = (agent.to_string(), monitor.to_string());
     // Measured from the start: the recorded stream places the robot elsewhere about 2.6 s in.
     let args = [
-        "eval", "examples/gaits/pfs_forward_walk.xml", "--metric", "walk", "--protocol", "simspark", "--server", &agent, "--monitor", &monitor,
+        "eval", "examples/nao/pfs_forward_walk.xml", "--metric", "walk", "--protocol", "simspark", "--server", &agent, "--monitor", &monitor,
         "--runs", "1", "--duration", "1", "--from", "0", "--format", "json",
     ];
     let o = mdlc(&args, None);
@@ -179,7 +179,7 @@ fn on_simspark_eval_measures_a_walk_from_the_monitors_scene_graph() {
 
 #[test]
 fn usage_errors_come_before_any_server_starts() {
-    let walk = "examples/gaits/pfs_forward_walk.xml";
+    let walk = "examples/nao/pfs_forward_walk.xml";
     insta::assert_snapshot!("simspark_without_monitor", shown(&["eval", walk, "--metric", "walk", "--protocol", "simspark", "--server", "127.0.0.1:1"], None));
     insta::assert_snapshot!("simspark_lying", shown(&["eval", walk, "--metric", "getup", "--protocol", "simspark", "--server", "127.0.0.1:1", "--monitor", "127.0.0.1:2"], None));
     insta::assert_snapshot!("jobs_with_server", shown(&["eval", walk, "--metric", "walk", "--server", "127.0.0.1:1", "--monitor", "127.0.0.1:2", "--jobs", "2"], None));

@@ -15,7 +15,7 @@ fn slot_with_angle(angle: &str) -> String {
 
 #[test]
 fn truncating_a_behavior_anywhere_gives_diagnostics_not_panics() {
-    let src = std::fs::read(root().join("examples/kick.xml")).unwrap();
+    let src = std::fs::read(root().join("examples/nao/kick.xml")).unwrap();
     for cut in 0..src.len() {
         let _ = errors_of(&src[..cut]);
     }

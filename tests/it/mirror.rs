@@ -47,7 +47,7 @@ fn fcps_dive_left_mirrored_is_its_dive_right() {
 #[test]
 fn the_side_walk_mirrored_walks_the_other_way_as_fast() {
     server_executable();
-    let src = std::fs::read_to_string(root().join("examples/gaits/side_walk.xml")).unwrap();
+    let src = std::fs::read_to_string(root().join("examples/nao/side_walk_right.xml")).unwrap();
     let mirrored = src.replacen("robot=\"nao\"", "robot=\"nao\" mirror=\"true\"", 1);
     assert_ne!(mirrored, src);
     let dir = std::env::temp_dir().join(format!("mdlc-mirror-{}", std::process::id()));
@@ -62,7 +62,7 @@ fn the_side_walk_mirrored_walks_the_other_way_as_fast() {
         assert_eq!(v["falls"].as_u64(), Some(0), "{v}");
         v["values"][0].as_f64().unwrap()
     };
-    let (right, left) = (lateral("examples/gaits/side_walk.xml"), lateral(file.to_str().unwrap()));
+    let (right, left) = (lateral("examples/nao/side_walk_right.xml"), lateral(file.to_str().unwrap()));
     std::fs::remove_dir_all(&dir).unwrap();
     assert!(right < -0.12 && left > 0.12, "right {right}, left {left}");
     assert!((left + right).abs() < 0.02, "as fast: right {right}, left {left}");
@@ -102,8 +102,8 @@ fn mirrored_text_lowers_to_the_mirrored_motion() {
 
 #[test]
 fn mdlc_mirror_prints_the_file_mirrored_and_refuses_what_it_cannot_mirror() {
-    insta::assert_snapshot!("side_walk", shown(&["mirror", "examples/gaits/side_walk.xml"], None));
-    insta::assert_snapshot!("step_script", shown(&["mirror", "examples/thesis/bend_stretch.step"], None));
+    insta::assert_snapshot!("side_walk", shown(&["mirror", "examples/nao/side_walk_right.xml"], None));
+    insta::assert_snapshot!("step_script", shown(&["mirror", "examples/nao/bend_stretch.step"], None));
     insta::assert_snapshot!("already_mirrored", shown(&["mirror", "tests/fixtures/slot/pass/mirrored.xml"], None));
     let bend = br#"<behavior name="Bend" type="slot"><slot name="down" delta="400"><move id="LKnee" angle="-40"/></slot></behavior>"#;
     insta::assert_snapshot!("no_table", shown(&["mirror", "-", "--robot", "tests/fixtures/robots/no_mirror.toml"], Some(bend)));

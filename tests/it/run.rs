@@ -460,7 +460,7 @@ fn mdlc_run_format_json_prints_one_object_and_the_k1_runs_from_the_command_line(
 fn every_nao_type_runs_by_name_on_the_managed_server() {
     // From a scratch directory: the built-in model is written out by mdlc, not read from the
     // checkout. The corrected side walk at kp 10 steps right on every type.
-    let walk = root().join("examples/gaits/side_walk.xml");
+    let walk = root().join("examples/nao/side_walk_right.xml");
     for robot in ["nao", "nao1", "nao2", "nao3", "nao4"] {
         let _one = one_server_at_a_time();
         let dir = Scratch::new(robot);
@@ -672,7 +672,7 @@ pub(crate) fn nao_options() -> Options {
     Options { team: "MdlcFake".into(), unum: 3, beam: None, control: Some(Control::Position), duration: Some(3.0), timeout: Duration::from_secs(10) }
 }
 
-const BEND: &str = "examples/thesis/bend_stretch.step";
+const BEND: &str = "examples/nao/bend_stretch.step";
 
 /// Every message after the handshake: a hinge velocity for each of the 22 NAO joints, in the
 /// robot file's order, finite and within its speed in rad/s, then `(syn)`.
