@@ -88,7 +88,8 @@ pub fn check_for<'r>(bytes: &[u8], given: Option<&'r Robot>, opts: &Options) -> 
         let chosen = target::choose(given, declared.as_ref(), &mut diags);
         if let Some(file) = file {
             let mut m = lower::lower(&file, &chosen, &opts.params, &mut diags);
-            m.step_timeout = lower::timeout::step_timeout(&directives, matches!(file, syntax::ast::File::Step(_)), &mut diags);
+            m.step_timeout = lower::settings::step_timeout(&directives, matches!(file, syntax::ast::File::Step(_)), &mut diags);
+            m.repeat = lower::settings::repeat(&directives, &mut diags);
             let levels = Resolved { command_line: &opts.levels, file: &file_levels };
             let each_clamp = opts.verbose || levels.asked_for(ir::check::CLAMPED);
             ir::check::check(&m, &chosen, &src, each_clamp, &mut diags);

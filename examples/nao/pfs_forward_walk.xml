@@ -15,14 +15,21 @@
   - with T = 0.371 s, the shoulders, hip pitch, knees and ankle pitch need 670-968 deg/s, beyond
     the 351.77 deg/s motors: eight speed_limit warnings (ERRATA.md measured about 17 rad/s).
   The first targets are far from the zero pose (knee about -78 deg, ankle about +74 deg at t = 0).
+
+  Measured (mdlc eval examples/nao/pfs_forward_walk.xml, metric walk, 10 runs, on the NAO on
+  rcssservermj, docs/eval.md), forward along the start heading: 0.609 ± 0.027 m/s, 0 falls in 10,
+  at the default kp 5 (the thesis: 0.5055, Table 7.14); 0.515 ± 0.018 at kp 4, 0.474 ± 0.002 at
+  kp 3; 6 of 10 fall at kp 6. It does not walk straight: it drifts right (-0.54 m/s lateral at
+  kp 5, -0.30 at kp 4, turning 5-8 deg/s clockwise), so that over the ground it makes 0.81 m/s
+  at kp 5. A constant hip yaw-pitch trim (both hips +-4 deg, or opposite) did not change the drift.
 -->
 <behavior name="PfsForwardWalk" type="fourier" robot="nao">
-    <!-- The PID gains (eq. 5.8: rad/s per rad): the NAO robot file's, which the measured figures
-         in docs/eval.md use; the command line changes them (param kp=4). A stiffer kp is reached
+    <!-- The PID gains (eq. 5.8: rad/s per rad); the thesis gives none. kp is the measured best
+         (above); the command line changes it (param kp=3). The stiffer kp is reached
          over the first $ramp seconds, from $kp0: the walk's first targets are 78 degrees from the
          standing pose, and at kp 4 or 5 that first swing knocked the NAO on its back at 1-2 s on
          rcssservermj; ramped, it walks (docs/eval.md, measured). -->
-    <param name="kp" value="3" min="0" max="20" />
+    <param name="kp" value="5" min="0" max="20" />
     <param name="kp0" value="3" min="0" max="20" />
     <param name="ramp" value="2" min="0.02" max="10" />
     <param name="kd" value="0.1" min="0" max="2" />

@@ -12,11 +12,15 @@
   steps in place (0.000 m/s, as on SimSpark); with these it walks sideways.
   Which leg lags decides the direction; the thesis does not say. Here the left leg lags, and the
   robot walks to its left. The gait starts smoothly from the zero pose; no preparation is needed.
+  Measured (mdlc eval examples/nao/side_walk_left.xml, metric side, 10 runs, on the NAO on
+  rcssservermj, docs/eval.md): 0.167 ± 0.002 m/s to the left, 0 falls in 10, at the default kp 12
+  (the thesis: 0.114, Table 7.15); 0.140 ± 0.002 at kp 10; at kp 15 it falls on its back in
+  1.2 s, 10 of 10.
 -->
 <behavior name="SideWalkLeft" type="fourier" robot="nao">
-    <!-- The PID gains (eq. 5.8: rad/s per rad): the NAO robot file's, which the measured figures
-         in docs/eval.md use; the command line changes them (param kp=4). -->
-    <param name="kp" value="3" min="0" max="20" />
+    <!-- The PID gains (eq. 5.8: rad/s per rad); the thesis gives none. kp is the measured best
+         (above); the command line changes it (param kp=10). -->
+    <param name="kp" value="12" min="0" max="30" />
     <param name="kd" value="0.1" min="0" max="2" />
     <param name="T" value="0.4" />
     <param name="A1" value="6.0" />

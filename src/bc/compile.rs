@@ -71,6 +71,7 @@ pub fn compile_expression(e: &Expr, params: &[ir::Param], robot: &Robot) -> Resu
         limits: ir::LimitPolicy::Reject,
         control: ir::Control::Pid,
         step_timeout: ir::DEFAULT_STEP_TIMEOUT,
+        repeat: None,
         span: e.span,
     };
     let mut c = Compiler::new(&m, robot);
@@ -528,6 +529,7 @@ impl<'a> Compiler<'a> {
             default_gains: [g.kp, g.ki, g.kd],
             control: self.m.control,
             step_timeout: self.m.step_timeout,
+            repeat: self.m.repeat,
             inputs: self.inputs,
             consts: self.consts,
             registers,

@@ -47,6 +47,15 @@ pub fn disasm(p: &Program, src: Option<&str>) -> String {
             let _ = writeln!(out, "control FCP step rule (no gains)");
         }
     }
+    match p.repeat {
+        Some(crate::ir::Repeat::Forever) => {
+            let _ = writeln!(out, "repeat until stopped");
+        }
+        Some(crate::ir::Repeat::Times(n)) => {
+            let _ = writeln!(out, "repeat {n} times");
+        }
+        None => {}
+    }
     for (name, value) in &p.params {
         let _ = writeln!(out, "param {} = {}", param_name(name), num(*value));
     }

@@ -4,13 +4,14 @@
 
 use super::op::Op;
 use super::program::{Control, Input, PhaseKind, Program};
+use crate::ir::Repeat;
 
 pub const MAGIC: [u8; 4] = *b"MDLB";
 
-/// The format version this module writes and `load` reads (and version 1, which lacks the step
-/// timeout). Any change to the bytes a program encodes to is a new version (docs/bytecode.md,
+/// The format version this module writes and `load` reads (and versions 1, which lacks the step
+/// timeout, and 2, which lacks the repeat count). Any change to the bytes a program encodes to is a new version (docs/bytecode.md,
 /// "Versioning").
-pub const VERSION: u16 = 2;
+pub const VERSION: u16 = 3;
 
 /// The oldest format version `load` reads.
 pub const OLDEST_VERSION: u16 = 1;
@@ -20,6 +21,16 @@ pub const FLAG_SPANS: u16 = 1;
 /// Header flag: the program's joint control is FCP's step rule (`Control::FcpStep`), not the PID.
 /// A file without it is a PID program, as every file was before the flag existed.
 pub const FLAG_FCP_STEP: u16 = 2;
+
+/// The repeat count as version 3 stores it: 0 none given, `u32::MAX` forever, else the count
+/// (a count of `u32::MAX` runs are forever in any case).
+pub fn repeat_code(repeat: Option<Repeat>) -> u32 {
+    match repeat {
+        None => 0,
+        Some(Repeat::Forever) => u32::MAX,
+        Some(Repeat::Times(n)) => n.min(u32::MAX - 1),
+    }
+}
 
 /// Header: magic (4), version (2), flags (2), section count (2).
 pub const HEADER_LEN: usize = 10;
@@ -62,6 +73,7 @@ pub fn encode(p: &Program) -> Vec<u8> {
         put_f64(&mut w, g);
     }
     put_f64(&mut w, p.step_timeout);
+    put_u32(&mut w, repeat_code(p.repeat));
     sections.push(w);
 
     let mut w = Vec::new();

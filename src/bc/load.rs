@@ -355,6 +355,16 @@ fn parse(bytes: &[u8]) -> Result<Program, LoadError> {
     } else {
         crate::ir::DEFAULT_STEP_TIMEOUT
     };
+    // Version 3 adds the repeat count (0: none given).
+    let repeat = if version >= 3 {
+        match r.u32()? {
+            0 => None,
+            u32::MAX => Some(crate::ir::Repeat::Forever),
+            n => Some(crate::ir::Repeat::Times(n)),
+        }
+    } else {
+        None
+    };
     r.finish()?;
 
     let mut r = next_section();
@@ -477,7 +487,7 @@ fn parse(bytes: &[u8]) -> Result<Program, LoadError> {
         r.finish()?;
     }
 
-    Ok(Program { robot, joints, sensors, params, default_gains, control, step_timeout, inputs, consts, registers, code, phases, spans })
+    Ok(Program { robot, joints, sensors, params, default_gains, control, step_timeout, repeat, inputs, consts, registers, code, phases, spans })
 }
 
 enum Bad {
@@ -690,8 +700,8 @@ mod tests {
 
     #[test]
     fn a_future_version_is_refused_before_the_checksum() {
-        let e = load(b"MDLB\x03\x00").unwrap_err();
-        assert_eq!(e, LoadError::UnsupportedVersion { found: 3 });
-        assert!(e.to_string().contains("reads versions 1 to 2"), "{e}");
+        let e = load(b"MDLB\x04\x00").unwrap_err();
+        assert_eq!(e, LoadError::UnsupportedVersion { found: 4 });
+        assert!(e.to_string().contains("reads versions 1 to 3"), "{e}");
     }
 }

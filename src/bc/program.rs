@@ -3,6 +3,7 @@
 
 use super::op::{Op, Reg};
 pub use crate::ir::Control;
+pub use crate::ir::Repeat;
 use crate::span::Span;
 use std::ops::Range;
 
@@ -78,6 +79,9 @@ pub struct Program {
     /// Seconds after which a steps phase that has not converged ends anyway (the file's
     /// `timeout`, 2 s by default; files of format version 1 have none and get 2 s).
     pub step_timeout: f64,
+    /// How many times the program runs when the run does not say (the file's `repeat`
+    /// directive; files before format version 3 have none).
+    pub repeat: Option<Repeat>,
     pub inputs: Vec<Input>,
     pub consts: Vec<f64>,
     /// Total registers: 1 + inputs + consts + temporaries.

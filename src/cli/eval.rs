@@ -90,8 +90,9 @@ const SETTLE_JITTER: u64 = 10;
 const STILL: u64 = 5;
 /// A placement shows when the torso is where it was placed and every joint within this of 0 (°).
 const PLACED_JOINT_DEG: f64 = 5.0;
-/// The most cycles a placement may take to show.
+/// The most cycles a placement may take to show, and how many times it is sent.
 const PLACEMENT_WAIT: u64 = 50;
+const PLACEMENT_ATTEMPTS: u32 = 3;
 /// Simulation time between two monitor frames on both servers (every second cycle), s.
 const MONITOR_FRAME: f64 = 2.0 * CYCLE;
 /// Where the ball waits when the metric is not a kick: this far to the robot's left at its
@@ -347,14 +348,12 @@ fn runs(plan: &Plan, robot: &Robot, agent_addr: SocketAddr, monitor_addr: Socket
     }
 }
 
-/// One run; `body` is the robot's kinematic model for the centre of mass, if it has one.
-fn one_run(plan: &Plan, robot: &Robot, session: &mut Session, monitor: &MonitorClient, me: RobotId, body: &mut Option<eval::Body>, index: u32) -> Result<RunResult, String> {
+/// Places the robot for a run (standing, or lying as the plan starts), and the ball: at the foot
+/// for a kick, otherwise out of the way (it starts at the centre, and a walk from the default
+/// start would trip over it), 8 m to the left of the start.
+fn place(plan: &Plan, monitor: &MonitorClient, me: RobotId, yaw: f64) -> Result<(), String> {
     let args = plan.args;
-    let protocol = robot.server.protocol;
-    let jitter = jitter(args.seed.wrapping_add(u64::from(index)));
-    let yaw = args.at[2] + jitter.yaw;
-    let start = [args.at[0], args.at[1], yaw];
-    let placed = match plan.start {
+    match plan.start {
         Start::Stand => monitor.place_robot(me, [args.at[0], args.at[1], plan.standing + 0.002], yaw),
         lying => {
             // Turned by the yaw, then pitched 90° about the torso's left axis: forward down
@@ -366,33 +365,52 @@ fn one_run(plan: &Plan, robot: &Robot, session: &mut Session, monitor: &MonitorC
             // rcssservermj's models are built x forward, y left (rcssservermj.md §13.2).
             monitor.place_robot_3d(me, [args.at[0], args.at[1], 0.15], quat_mul(yaw_q, pitch_q))
         }
-    };
-    placed.map_err(|e| format!("cannot place the robot: {e}"))?;
-    // The ball: at the foot for a kick; otherwise out of the way (it starts at the centre, and
-    // a walk from the default start would trip over it), 8 m to the left of the start.
-    let z = if protocol == Protocol::Simspark { 0.042 } else { 0.11 };
+    }
+    .map_err(|e| format!("cannot place the robot: {e}"))?;
+    let z = if plan.robot.server.protocol == Protocol::Simspark { 0.042 } else { 0.11 };
     let (s, c) = yaw.to_radians().sin_cos();
     let [f, l] = if args.metric == Metric::Kick { args.ball } else { [0.0, BALL_AWAY] };
     let ball = [args.at[0] + c * f - s * l, args.at[1] + s * f + c * l, z];
-    monitor.place_ball(ball, Some([0.0; 3])).map_err(|e| format!("cannot place the ball: {e}"))?;
+    monitor.place_ball(ball, Some([0.0; 3])).map_err(|e| format!("cannot place the ball: {e}"))
+}
+
+/// Whether a placement at `at` shows in the agent's perceptions within [`PLACEMENT_WAIT`] cycles:
+/// rcssservermj resets every joint to 0 where it places the robot, and the perception that shows
+/// it has them within a degree or two (measured: up to 1.6°), sagging after.
+fn placement_shows(session: &mut Session, at: [f64; 3]) -> Result<bool, String> {
+    for _ in 0..PLACEMENT_WAIT {
+        let mut shown = false;
+        session
+            .hold(1, 1, &mut |p| shown = p.pos.is_some_and(|pos| near(pos, at)) && p.joints.iter().all(|j| j.angle.is_some_and(|a| a.abs() < PLACED_JOINT_DEG)))
+            .map_err(gone)?;
+        if shown {
+            return Ok(true);
+        }
+    }
+    Ok(false)
+}
+
+/// One run; `body` is the robot's kinematic model for the centre of mass, if it has one.
+fn one_run(plan: &Plan, robot: &Robot, session: &mut Session, monitor: &MonitorClient, me: RobotId, body: &mut Option<eval::Body>, index: u32) -> Result<RunResult, String> {
+    let args = plan.args;
+    let protocol = robot.server.protocol;
+    let jitter = jitter(args.seed.wrapping_add(u64::from(index)));
+    let yaw = args.at[2] + jitter.yaw;
+    let start = [args.at[0], args.at[1], yaw];
     // On rcssservermj settling counts from when the placement shows in the agent's own pose,
     // not from when it was sent (the monitor's command takes 1–4 cycles, with the load on the
-    // machine), so that a run's start is its seed's. (SimSpark's agent has no pose to see it by;
-    // there the settling counts from the command.)
-    if protocol == Protocol::Rcssmj {
-        let mut shown = false;
-        for _ in 0..PLACEMENT_WAIT {
-            // rcssservermj resets every joint to 0 where it places the robot; the perception that
-            // shows it has them within a degree or two (measured: up to 1.6°), sagging after.
-            session
-                .hold(1, 1, &mut |p| shown = p.pos.is_some_and(|pos| near(pos, args.at)) && p.joints.iter().all(|j| j.angle.is_some_and(|a| a.abs() < PLACED_JOINT_DEG)))
-                .map_err(gone)?;
-            if shown {
-                break;
-            }
+    // machine), so that a run's start is its seed's; a placement that does not show (the robot
+    // fell again before a perception showed it, on a loaded machine) is sent again. SimSpark's
+    // agent has no pose to see it by; there the settling counts from the command.
+    let mut attempts = 0;
+    loop {
+        place(plan, monitor, me, yaw)?;
+        if protocol != Protocol::Rcssmj || placement_shows(session, args.at)? {
+            break;
         }
-        if !shown {
-            return Err(format!("the robot's placement did not show within {PLACEMENT_WAIT} cycles"));
+        attempts += 1;
+        if attempts == PLACEMENT_ATTEMPTS {
+            return Err(format!("the robot's placement did not show within {PLACEMENT_WAIT} cycles, {PLACEMENT_ATTEMPTS} times"));
         }
     }
     session.hold(STILL + jitter.settle, STILL, &mut |_| {}).map_err(gone)?;

@@ -89,7 +89,7 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
     let mut engine = Engine::new(main, prep, config);
     let mut options = args.options.clone();
     options.duration = args.duration;
-    if options.duration.is_none() && engine.is_periodic() && args.repeat.is_none() {
+    if options.duration.is_none() && engine.runs_until_stopped() {
         options.duration = Some(GAIT_DEFAULT_DURATION);
         say(&format!("a gait runs until stopped: running {GAIT_DEFAULT_DURATION} s (give --duration or --repeat)"));
     }

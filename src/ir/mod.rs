@@ -30,6 +30,8 @@ pub struct Motion {
     /// Seconds after which a step sequence that has not converged ends anyway (Table 6.1's
     /// timeout; a step script's `mdlc: timeout(SECONDS)`, else [`DEFAULT_STEP_TIMEOUT`]).
     pub step_timeout: f64,
+    /// How many times the behavior runs when the run does not say (the file's `mdlc: repeat`).
+    pub repeat: Option<Repeat>,
     /// The span of the whole behavior (for diagnostics about it as a whole).
     pub span: Span,
 }
@@ -37,6 +39,15 @@ pub struct Motion {
 /// The step timeout when a file gives none: 2 s, our choice (the thesis names the timeout but
 /// gives no value).
 pub const DEFAULT_STEP_TIMEOUT: f64 = 2.0;
+
+/// How many times a behavior runs: a slot or step behavior's repetitions of all its phases, a
+/// periodic one's gait cycles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Repeat {
+    Times(u32),
+    /// Until stopped.
+    Forever,
+}
 
 /// What a constant target outside its joint's range means for a motion.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -9,7 +9,7 @@
 //! order (the IR's `Sensor(i)`), not `Program::sensors`.
 
 use super::eval::{eval, Env};
-use super::{Control, Expr, Gains, Interp, Motion, Periodic, Phase, Slot, Steps};
+use super::{Control, Expr, Gains, Interp, Motion, Periodic, Phase, Repeat, Slot, Steps};
 use crate::robot::Robot;
 use crate::vm::{Commands, Config, JointCommand, Sensors, CYCLE, TIME_EPS};
 
@@ -369,7 +369,10 @@ impl Reference {
                 }
                 let repeat = match self.stage {
                     Stage::Prep => Some(1),
-                    _ => self.config.repeat.map(|n| n.max(1)),
+                    _ => match self.main_repeat() {
+                        Some(Repeat::Times(n)) => Some(n),
+                        _ => None,
+                    },
                 };
                 // The main behavior is finished once it has completed its first gait cycle.
                 if self.stage == Stage::Main && reached(s, *cycle) {
@@ -417,6 +420,11 @@ impl Reference {
         [pick(&g.kp, self.defaults[0]), pick(&g.ki, self.defaults[1]), pick(&g.kd, self.defaults[2])]
     }
 
+    /// How many times the main behavior runs: the run's count, else the behavior's own.
+    fn main_repeat(&self) -> Option<Repeat> {
+        self.config.repeat.map(|n| Repeat::Times(n.max(1))).or(self.main.motion.repeat)
+    }
+
     /// The phase ended at this tick: the next one starts at the next tick.
     fn end_phase(&mut self) {
         self.running = None;
@@ -429,8 +437,12 @@ impl Reference {
             Stage::Prep => self.stage = Stage::Main,
             Stage::Main => {
                 // A periodic behavior repeats inside its phase (continuous time).
-                let repeats = if self.main.periodic { 1 } else { self.config.repeat.unwrap_or(1).max(1) };
-                if self.repetition < repeats {
+                let repeats = match (self.main.periodic, self.main_repeat()) {
+                    (true, _) | (false, None) => Some(1),
+                    (false, Some(Repeat::Times(n))) => Some(n),
+                    (false, Some(Repeat::Forever)) => None,
+                };
+                if repeats.is_none_or(|n| self.repetition < n) {
                     self.repetition += 1;
                 } else {
                     self.stage = Stage::Done;

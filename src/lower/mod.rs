@@ -4,7 +4,7 @@
 
 mod expr;
 pub mod mirror;
-pub mod timeout;
+pub mod settings;
 
 pub use expr::{JOINT_PREFIX, TIME};
 
@@ -47,7 +47,7 @@ pub fn lower(file: &ast::File, robot: &Robot, given: &[Given], diags: &mut Vec<D
         }
     };
     cx.report_missing_params();
-    let motion = Motion { robot: robot.name.clone(), params: cx.params, phases, limits, control, step_timeout: ir::DEFAULT_STEP_TIMEOUT, span };
+    let motion = Motion { robot: robot.name.clone(), params: cx.params, phases, limits, control, step_timeout: ir::DEFAULT_STEP_TIMEOUT, repeat: None, span };
     match file.mirror() {
         Some(f) if f.on && !robot.mirror_table => {
             cx.diags.push(msg::no_mirror_table(robot, f.span));

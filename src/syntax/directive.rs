@@ -16,7 +16,7 @@ use crate::diag::{did_you_mean, Diag};
 use crate::span::Span;
 
 /// The directives mdlc knows.
-pub const NAMES: [&str; 5] = ["robot", "allow", "warn", "deny", "timeout"];
+pub const NAMES: [&str; 6] = ["robot", "allow", "warn", "deny", "timeout", "repeat"];
 
 const PREFIX: &str = "mdlc:";
 

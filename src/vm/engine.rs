@@ -22,7 +22,7 @@ use super::fuse::{fuse, Inst};
 use super::pid::{fcp, Pid};
 use super::{Commands, Config, JointCommand, Sensors, Start, Timeout, CYCLE, TIME_EPS};
 use crate::bc::op::Op;
-use crate::bc::program::{Control, Input, JointInfo, PhaseKind, Program, Verified};
+use crate::bc::program::{Control, Input, JointInfo, PhaseKind, Program, Repeat, Verified};
 
 /// The most sub-steps a step sequence has.
 const MAX_SUBSTEPS: f64 = 1e9;
@@ -68,8 +68,9 @@ struct Loaded {
     code: Vec<Inst>,
     blocks: Vec<Blocks>,
     regs: Vec<f64>,
-    /// How many times the program runs (periodic programs run once and repeat in their phase).
-    repeat: u32,
+    /// How many times the program runs, `None` until stopped (periodic programs run once and
+    /// repeat in their phase).
+    repeat: Option<u32>,
     /// How many cycles a periodic phase runs (infinite: until stopped).
     cycles: f64,
     is_main: bool,
@@ -174,9 +175,10 @@ impl Engine {
         self.started && self.stage >= self.progs.len()
     }
 
-    /// Whether the main behavior is periodic (a gait, which runs until stopped).
-    pub fn is_periodic(&self) -> bool {
-        self.progs.last().is_some_and(|p| p.program.phases.iter().any(|ph| ph.kind == PhaseKind::Periodic))
+    /// Whether the main behavior runs until stopped: a gait (periodic phase) without a count,
+    /// or a behavior that repeats forever (`mdlc: repeat(forever)`).
+    pub fn runs_until_stopped(&self) -> bool {
+        self.progs.last().is_some_and(|p| p.repeat.is_none() || p.cycles.is_infinite())
     }
 
     /// The control law of the program that ran at the last tick (the main program's before the
@@ -373,7 +375,7 @@ impl Engine {
         self.phase = 0;
         self.starting = true;
         self.rep += 1;
-        if self.rep >= self.progs[self.stage].repeat {
+        if self.progs[self.stage].repeat.is_some_and(|n| self.rep >= n) {
             self.rep = 0;
             self.stage += 1;
             if self.stage == self.progs.len() {
@@ -394,10 +396,15 @@ impl Loaded {
         let first = program.const_reg(0) as usize;
         regs[first..first + program.consts.len()].copy_from_slice(&program.consts);
         let periodic = program.phases.iter().any(|p| p.kind == PhaseKind::Periodic);
-        let (repeat, cycles) = match (is_main, periodic) {
-            (false, _) => (1, 1.0),
-            (true, false) => (repeat.unwrap_or(1).max(1), 1.0),
-            (true, true) => (1, repeat.map_or(f64::INFINITY, |n| f64::from(n.max(1)))),
+        // The run's count first, else the program's own (its `repeat` directive).
+        let asked = repeat.map(|n| Repeat::Times(n.max(1))).or(program.repeat);
+        let (repeat, cycles) = match (is_main, periodic, asked) {
+            (false, _, _) => (Some(1), 1.0),
+            (true, false, None) => (Some(1), 1.0),
+            (true, false, Some(Repeat::Times(n))) => (Some(n.max(1)), 1.0),
+            (true, false, Some(Repeat::Forever)) => (None, 1.0),
+            (true, true, Some(Repeat::Times(n))) => (Some(1), f64::from(n.max(1))),
+            (true, true, _) => (Some(1), f64::INFINITY),
         };
         let (code, blocks) = translate(&program);
         let timeouts = vec![None; program.phases.len()];

@@ -203,6 +203,7 @@ fn slot_motion(target: Expr) -> Motion {
         limits: ir::LimitPolicy::Reject,
         control: ir::Control::Pid,
         step_timeout: ir::DEFAULT_STEP_TIMEOUT,
+        repeat: None,
         span: Span::default(),
     }
 }

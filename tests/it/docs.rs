@@ -161,6 +161,7 @@ fn instructions() -> Vec<(String, u8, u8, String)> {
         default_gains: [1.0, 0.0, 0.0],
         control: mdlc::bc::Control::Pid,
         step_timeout: 2.0,
+        repeat: None,
         inputs: vec![],
         consts: vec![],
         registers: 8,

@@ -67,7 +67,7 @@ fn a_robot_placed_lying_has_fallen_at_once_and_standing_still_does_not_get_it_up
 fn the_nao_walks_forward_and_sideways_as_measured() {
     // docs/eval.md: 0.474 ± 0.002 m/s over 10 runs at the NAO file's gains; the corrected side
     // walk −0.138 m/s at kp 10 (SimSpark: 0.495 and 0.14).
-    let v = eval_json(&["examples/nao/pfs_forward_walk.xml", "--metric", "walk", "--runs", "1"]);
+    let v = eval_json(&["examples/nao/pfs_forward_walk.xml", "--metric", "walk", "--runs", "1", "--param", "kp=3"]);
     assert_eq!((v["robot"].as_str(), v["falls"].as_u64()), (Some("nao"), Some(0)), "{v}");
     assert!((0.42..0.53).contains(&values(&v)[0]), "{v}");
     let v = eval_json(&["examples/nao/side_walk_right.xml", "--metric", "side", "--runs", "1", "--param", "kp=10"]);

@@ -79,6 +79,7 @@ fn sample() -> Program {
         default_gains: [8.0, 0.0, 0.05],
         control: mdlc::bc::Control::Pid,
         step_timeout: 2.5,
+        repeat: Some(mdlc::bc::program::Repeat::Times(4)),
         inputs: vec![Input::Sensor(0), Input::Joint(1), Input::StartAngle(0), Input::StartAngle(1), Input::StartAngle(2), Input::Param(0)],
         consts: vec![
             0.5,
@@ -124,6 +125,7 @@ fn empty() -> Program {
         default_gains: [0.0; 3],
         control: mdlc::bc::Control::Pid,
         step_timeout: 2.0,
+        repeat: None,
         inputs: vec![],
         consts: vec![],
         registers: 1,
@@ -237,10 +239,10 @@ fn encoding_is_deterministic_and_matches_the_documented_layout() {
     assert_eq!(bytes, encode(&sample().clone()));
     let (flags, sections) = split(&bytes);
     assert_eq!(join(flags, &sections), bytes);
-    assert_eq!(&bytes[..6], b"MDLB\x02\x00");
-    // version 2: the robot section ends with the step timeout
+    assert_eq!(&bytes[..6], b"MDLB\x03\x00");
+    // version 2: the robot section has the step timeout; version 3: then the repeat count
     let robot = &sections[section("robot")];
-    assert_eq!((robot.len(), &robot[28..]), (36, &2.5f64.to_le_bytes()[..]));
+    assert_eq!((robot.len(), &robot[28..36], &robot[36..]), (40, &2.5f64.to_le_bytes()[..], &4u32.to_le_bytes()[..]));
     let code = &sections[section("code")];
     assert_eq!(code.len(), 6 + 16 * sample().code.len());
     // SineInterp at pc 10: opcode 12, no function, its seven register operands
@@ -250,7 +252,9 @@ fn encoding_is_deterministic_and_matches_the_documented_layout() {
     assert_eq!(ops, [t(1), t(2), inp(2), t(9), c(2), c(3), t(0)]);
 }
 
-const GOLDEN: &str = "tests/golden/v2.mdlb";
+const GOLDEN: &str = "tests/golden/v3.mdlb";
+/// The last version-2 golden file (before the repeat count).
+const GOLDEN_V2: &str = "tests/golden/v2.mdlb";
 /// The version 1 file, never regenerated: what mdlc before the step timeout wrote.
 const GOLDEN_V1: &str = "tests/golden/v1.mdlb";
 
@@ -284,7 +288,24 @@ fn the_golden_file_loads_as_the_sample_program() {
 fn the_version_1_golden_file_still_loads_with_the_default_step_timeout() {
     let golden = std::fs::read(crate::support::root().join(GOLDEN_V1)).unwrap();
     assert_eq!(&golden[4..6], &[1, 0]);
-    assert_eq!(load(&golden).unwrap().program(), &Program { step_timeout: 2.0, ..sample() });
+    assert_eq!(load(&golden).unwrap().program(), &Program { step_timeout: 2.0, repeat: None, ..sample() });
+}
+
+/// Version 2 has no repeat count; its files still load, running once as they did then.
+#[test]
+fn the_version_2_golden_file_still_loads_without_a_repeat_count() {
+    let golden = std::fs::read(crate::support::root().join(GOLDEN_V2)).unwrap();
+    assert_eq!(&golden[4..6], &[2, 0]);
+    assert_eq!(load(&golden).unwrap().program(), &Program { repeat: None, ..sample() });
+}
+
+#[test]
+fn every_repeat_count_round_trips() {
+    use mdlc::bc::program::Repeat;
+    for repeat in [None, Some(Repeat::Times(1)), Some(Repeat::Times(u32::MAX - 1)), Some(Repeat::Forever)] {
+        let p = Program { repeat, ..sample() };
+        assert_eq!(load(&encode(&p)).unwrap().program(), &p);
+    }
 }
 
 #[test]
@@ -308,13 +329,13 @@ fn a_file_without_the_magic_is_refused() {
 
 #[test]
 fn another_version_is_refused_with_the_supported_one() {
-    for v in [0u16, 3, 0xFFFF] {
+    for v in [0u16, 4, 0xFFFF] {
         let mut bytes = encode(&sample());
         bytes[4..6].copy_from_slice(&v.to_le_bytes());
         let e = refused(&reseal(bytes));
         assert_eq!(e, LoadError::UnsupportedVersion { found: v });
         assert!(e.to_string().contains(&format!("format version {v} is not supported")), "{e}");
-        assert!(e.to_string().contains("reads versions 1 to 2"), "{e}");
+        assert!(e.to_string().contains("reads versions 1 to 3"), "{e}");
     }
 }
 

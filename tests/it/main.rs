@@ -19,6 +19,7 @@ mod monitor;
 mod format;
 mod hostile;
 mod kinematics;
+mod library;
 mod nao_model;
 mod properties;
 mod run;

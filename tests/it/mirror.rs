@@ -2,7 +2,7 @@
 //! table. FCP's own files prove the table (Dive_Left mirrored is Dive_Right), and the real
 //! server shows it (the side walk mirrored walks the other way as fast).
 
-use crate::support::{corpus, mdlc, nao, one_server_at_a_time, root, server_executable, shown};
+use crate::support::{corpus, mdlc, nao, one_server_at_a_time, server_executable, shown};
 use mdlc::driver::{self, Options};
 use mdlc::ir::{Motion, Phase};
 
@@ -44,16 +44,11 @@ fn fcps_dive_left_mirrored_is_its_dive_right() {
     assert_eq!(poses(&motion(&twice)), poses(&motion(&left)));
 }
 
+/// The library's side walk to the right is `mdlc mirror` of the one to the left
+/// (tests/it/library.rs): on the server it walks the other way as fast.
 #[test]
 fn the_side_walk_mirrored_walks_the_other_way_as_fast() {
     server_executable();
-    let src = std::fs::read_to_string(root().join("examples/nao/side_walk_right.xml")).unwrap();
-    let mirrored = src.replacen("robot=\"nao\"", "robot=\"nao\" mirror=\"true\"", 1);
-    assert_ne!(mirrored, src);
-    let dir = std::env::temp_dir().join(format!("mdlc-mirror-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("side_walk_left.xml");
-    std::fs::write(&file, mirrored).unwrap();
     let lateral = |path: &str| {
         let _one = one_server_at_a_time();
         let o = mdlc(&["eval", path, "--metric", "side", "--runs", "1", "--jobs", "1", "--param", "kp=10", "--format", "json"], None);
@@ -62,10 +57,9 @@ fn the_side_walk_mirrored_walks_the_other_way_as_fast() {
         assert_eq!(v["falls"].as_u64(), Some(0), "{v}");
         v["values"][0].as_f64().unwrap()
     };
-    let (right, left) = (lateral("examples/nao/side_walk_right.xml"), lateral(file.to_str().unwrap()));
-    std::fs::remove_dir_all(&dir).unwrap();
-    assert!(right < -0.12 && left > 0.12, "right {right}, left {left}");
-    assert!((left + right).abs() < 0.02, "as fast: right {right}, left {left}");
+    let (left, right) = (lateral("examples/nao/side_walk_left.xml"), lateral("examples/nao/side_walk_right.xml"));
+    assert!(left > 0.12 && right < -0.12, "left {left}, right {right}");
+    assert!((left + right).abs() < 0.02, "as fast: left {left}, right {right}");
 }
 
 /// `mdlc mirror`'s text, lowered, is the original lowered and mirrored: for every example, the
@@ -102,7 +96,7 @@ fn mirrored_text_lowers_to_the_mirrored_motion() {
 
 #[test]
 fn mdlc_mirror_prints_the_file_mirrored_and_refuses_what_it_cannot_mirror() {
-    insta::assert_snapshot!("side_walk", shown(&["mirror", "examples/nao/side_walk_right.xml"], None));
+    insta::assert_snapshot!("side_walk", shown(&["mirror", "examples/nao/side_walk_left.xml"], None));
     insta::assert_snapshot!("step_script", shown(&["mirror", "examples/nao/bend_stretch.step"], None));
     insta::assert_snapshot!("already_mirrored", shown(&["mirror", "tests/fixtures/slot/pass/mirrored.xml"], None));
     let bend = br#"<behavior name="Bend" type="slot"><slot name="down" delta="400"><move id="LKnee" angle="-40"/></slot></behavior>"#;

@@ -520,10 +520,18 @@ fn every_nao_type_joins_the_real_server_with_its_perceptors_in_order_and_stands(
         }
         drop(sock);
     }
-    let console = std::fs::read_to_string(server.workdir().join("console.log")).unwrap();
-    for unum in 1..=5 {
-        assert!(console.contains(&format!("Player NaoTest #{unum} joined the game.")), "{console}");
+    // The server writes its console log as it goes: on a loaded machine the last lines may come
+    // a little after the agents' last perception, so it is read until they are there (5 s at most).
+    let joined = |console: &str| (1..=5).all(|unum| console.contains(&format!("Player NaoTest #{unum} joined the game.")));
+    let mut console = String::new();
+    for _ in 0..50 {
+        console = std::fs::read_to_string(server.workdir().join("console.log")).unwrap();
+        if joined(&console) {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
     }
+    assert!(joined(&console), "{console}");
     assert!(server.stop().unwrap().success());
 }
 

@@ -25,6 +25,7 @@ struct B {
     phases: Vec<Phase>,
     sensors: usize,
     control: Control,
+    repeat: Option<crate::ir::Repeat>,
 }
 
 const IN: Reg = 0x1000;
@@ -37,7 +38,7 @@ type Terms<'a> = &'a [(f64, f64, f64, f64)];
 
 impl B {
     fn new() -> B {
-        B { inputs: vec![], consts: vec![], temps: 0, code: vec![], phases: vec![], sensors: 2, control: Control::Pid }
+        B { inputs: vec![], consts: vec![], temps: 0, code: vec![], phases: vec![], sensors: 2, control: Control::Pid, repeat: None }
     }
 
     fn c(&mut self, v: f64) -> Reg {
@@ -164,6 +165,7 @@ impl B {
             default_gains: GAINS,
             control: self.control,
             step_timeout: crate::ir::DEFAULT_STEP_TIMEOUT,
+            repeat: self.repeat,
             inputs: self.inputs,
             consts: self.consts,
             registers: 1 + ni + nc + self.temps,
@@ -404,6 +406,28 @@ fn a_periodic_phase_sums_its_terms_and_finishes_after_one_cycle_but_goes_on() {
         assert!((c.joints[1].velocity - vel).abs() < 1e-9, "tick {k}");
         assert_eq!(c.finished, k >= 19, "tick {k}");
     }
+}
+
+#[test]
+fn a_programs_own_repeat_count_applies_unless_the_run_gives_one() {
+    use crate::ir::Repeat;
+    let program = |repeat| {
+        let mut b = B::new();
+        b.wait(2.0);
+        b.repeat = repeat;
+        b.build()
+    };
+    let finished_at = |repeat, config: Config| {
+        let mut e = Engine::new(program(repeat), None, config);
+        (run(&mut e, 40, &[0.0, 0.0, 0.0]).iter().position(|c| c.finished), e.runs_until_stopped())
+    };
+    // A wait of 2 cycles: once ends at tick 1, three times at tick 5, forever never.
+    assert_eq!(finished_at(None, Config::default()), (Some(1), false));
+    assert_eq!(finished_at(Some(Repeat::Times(3)), Config::default()), (Some(5), false));
+    assert_eq!(finished_at(Some(Repeat::Forever), Config::default()), (None, true));
+    assert_eq!(finished_at(Some(Repeat::Forever), Config { repeat: Some(2), ..Config::default() }), (Some(3), false));
+    let mut e = Engine::new(program(Some(Repeat::Forever)), None, Config { duration: Some(0.5), ..Config::default() });
+    assert_eq!(run(&mut e, 40, &[0.0, 0.0, 0.0]).iter().position(|c| c.finished), Some(24));
 }
 
 #[test]
