@@ -18,6 +18,13 @@
   the left leg's with the legs swapped (the thesis's half-period symmetry).
   Angles in degrees, server raw convention: + swings a thigh forward, - bends a knee, + lifts the
   toes. A 20 ms slot is one cycle: the PID sees a step, as §7.1.2 notes.
+  Measured (mdlc eval examples/nao/four_phase_walk.xml, metric walk, 10 runs, on the NAO on rcssservermj,
+  docs/eval.md), at the default kp 6: 0.026 ± 0.000 m/s forward, 0 falls in 10 (the thesis: 0.1600 m/s,
+  Table 7.14).
+  The three sets keep the thesis's order (manual < hill climbing < GA) but are far slower than
+  it measured: the reading of Figure 7.4 above is ours, and the 20 ms slots (one cycle) are steps
+  the PID cannot follow. With the GA set, kp 5 gave 0.095 and kp 7 or more did not walk (2 runs
+  each). `mdlc optimize` (docs/optimize.md) is the thesis's own remedy, §7.1.3.
 -->
 <behavior name="FourPhaseWalk" type="slot" robot="nao">
     <param name="kp" value="6" min="0" max="20" />

@@ -5,7 +5,9 @@
   7.6; §7.1.3, settings of Table 7.5): four_phase_walk.xml, where the walk, its reading of Figure
   7.4 and its units are described, with these values in place of Table 7.1's (tests/it/library.rs
   checks that nothing else differs).
-MEASURED
+  Measured (mdlc eval examples/nao/four_phase_walk_ga.xml, metric walk, 10 runs, on the NAO on rcssservermj,
+  docs/eval.md), at the default kp 6: 0.121 ± 0.001 m/s forward, 0 falls in 10 (the thesis: 0.4468 m/s,
+  Table 7.14).
 -->
 <behavior name="FourPhaseWalkGa" type="slot" robot="nao">
     <param name="kp" value="6" min="0" max="20" />

@@ -3,7 +3,7 @@
   NAO's mirror table. Do not edit: edit side_walk_left.xml, then run tests/it/library.rs with
   MDLC_BLESS_LIBRARY=1, which writes this file. The comments below are side_walk_left.xml's, about the
   side it moves.
-  Measured with `mdlc eval` on the NAO on rcssservermj, 10 runs, metric side: MEASURED.
+  Measured with `mdlc eval` on the NAO on rcssservermj, 10 runs, metric side: -0.167 ± 0.002 m/s (to the right), 0 falls.
 -->
 <!-- expect: nothing -->
 <!--

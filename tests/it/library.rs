@@ -10,8 +10,8 @@ use mdlc::lower::Given;
 /// Each right-hand behavior, the left-hand one it mirrors, and what `mdlc eval` measured for it
 /// (10 runs, the left one's command with the right file).
 const MIRRORS: &[(&str, &str, &str)] = &[
-    ("side_walk_right.xml", "side_walk_left.xml", "metric side: MEASURED"),
-    ("turn_right.xml", "turn_left.xml", "metric turn: MEASURED"),
+    ("side_walk_right.xml", "side_walk_left.xml", "metric side: -0.167 ± 0.002 m/s (to the right), 0 falls"),
+    ("turn_right.xml", "turn_left.xml", "metric turn: -57.2 ± 0.2 deg/s (clockwise), 0 falls"),
 ];
 
 /// Each behavior that is another's parameter set, and that other.
