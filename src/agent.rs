@@ -532,9 +532,7 @@ impl Session {
     /// `observe` after every tick. Times count from this episode's first perception.
     pub fn episode(&mut self, engine: &mut Engine, duration: Option<f64>, stop: &dyn Fn() -> bool, observe: &mut dyn FnMut(&Cycle)) -> Result<Summary, RunError> {
         let mut summary = Summary::default();
-        let (mut velocity, mut oscillation, mut falls, mut tracking) =
-            (AverageVelocity::default(), Oscillation::default(), FallDetector::new(self.robot.torso_forward), TrackingError::default());
-        let mut cost_sum = 0.0;
+        let mut measures = Measures::new(self.robot.torso_forward);
         let limit = duration.unwrap_or(f64::INFINITY);
         // A beam goes with the first action, and the perceptions just after it still show the
         // old pose (docs/robots/nao.md §6): the pose measures start once it shows.
@@ -571,40 +569,18 @@ impl Session {
             };
             let commands = engine.commands();
             self.act(&commands.joints, control, false)?;
-            let cost = arrived.elapsed().as_secs_f64();
-            cost_sum += cost;
-            summary.cycle_cost_us.1 = summary.cycle_cost_us.1.max(cost * 1e6);
-            if cost > CYCLE / 2.0 {
-                summary.late += 1;
-            }
+            measures.cost(&mut summary, arrived.elapsed().as_secs_f64());
 
             let perception = &self.perception;
             // The pose before a beam showed is not this run's.
-            if summary.cycles >= settled_from {
-                if let (Some(p), Some(q)) = (perception.pos, perception.quat) {
-                    velocity.add(p, crate::metrics::heading(q, self.robot.torso_forward), time);
-                    falls.add_pose(p[2], q, time);
-                    let (lo, hi) = summary.height.unwrap_or((p[2], p[2]));
-                    summary.height = Some((lo.min(p[2]), hi.max(p[2])));
-                } else if let Some(a) = perception.acc {
-                    falls.add_acc(a, time);
-                }
-            }
-            if let Some(g) = perception.gyro {
-                oscillation.add(g);
-            }
-            for (j, c) in commands.joints.iter().enumerate() {
-                if c.active {
-                    tracking.add(j, c.target, self.sensors.joints[j], time);
-                }
-            }
+            measures.add(perception, &self.sensors, commands, time, summary.cycles >= settled_from, &mut summary);
             summary.cycles += 1;
             summary.time = time;
             if summary.main_start.is_none() && engine.main_begun() {
                 summary.main_start = Some(time);
             }
             summary.held = commands.held.iter().map(|&h| u64::from(h)).sum();
-            observe(&Cycle { time, perception, sensors: &self.sensors, commands, fell: falls.fell() });
+            observe(&Cycle { time, perception, sensors: &self.sensors, commands, fell: measures.falls.fell() });
             if time + CYCLE > limit + 1e-9 {
                 break;
             }
@@ -613,16 +589,78 @@ impl Session {
                 break;
             }
         }
-        summary.velocity = velocity.value();
-        summary.oscillation = oscillation.value();
-        summary.fell = falls.fell();
-        summary.fall_estimated = falls.estimated();
-        summary.tracking = tracking.worst();
-        summary.tracking_rms = tracking.rms();
-        if summary.cycles > 0 {
-            summary.cycle_cost_us.0 = cost_sum / summary.cycles as f64 * 1e6;
-        }
+        measures.finish(&mut summary);
         Ok(summary)
+    }
+}
+
+/// What an episode measures as it goes (`crate::metrics`), written into its [`Summary`] at the
+/// end.
+struct Measures {
+    velocity: AverageVelocity,
+    oscillation: Oscillation,
+    falls: FallDetector,
+    tracking: TrackingError,
+    /// The torso's forward axis in its own frame (`Robot::torso_forward`), for the heading.
+    forward: crate::robot::Axis,
+    /// The agent's own cost per cycle, summed (s).
+    cost_sum: f64,
+}
+
+impl Measures {
+    fn new(torso_forward: crate::robot::Axis) -> Measures {
+        Measures {
+            velocity: AverageVelocity::default(),
+            oscillation: Oscillation::default(),
+            falls: FallDetector::new(torso_forward),
+            tracking: TrackingError::default(),
+            forward: torso_forward,
+            cost_sum: 0.0,
+        }
+    }
+
+    /// One cycle's cost: from the perception's arrival to the action sent (s).
+    fn cost(&mut self, summary: &mut Summary, cost: f64) {
+        self.cost_sum += cost;
+        summary.cycle_cost_us.1 = summary.cycle_cost_us.1.max(cost * 1e6);
+        if cost > CYCLE / 2.0 {
+            summary.late += 1;
+        }
+    }
+
+    /// One cycle's perception and commands; `settled`: the pose is this episode's (a beam has
+    /// shown).
+    fn add(&mut self, perception: &Perception, sensors: &Sensors, commands: &Commands, time: f64, settled: bool, summary: &mut Summary) {
+        if settled {
+            if let (Some(p), Some(q)) = (perception.pos, perception.quat) {
+                self.velocity.add(p, crate::metrics::heading(q, self.forward), time);
+                self.falls.add_pose(p[2], q, time);
+                let (lo, hi) = summary.height.unwrap_or((p[2], p[2]));
+                summary.height = Some((lo.min(p[2]), hi.max(p[2])));
+            } else if let Some(a) = perception.acc {
+                self.falls.add_acc(a, time);
+            }
+        }
+        if let Some(g) = perception.gyro {
+            self.oscillation.add(g);
+        }
+        for (j, c) in commands.joints.iter().enumerate() {
+            if c.active {
+                self.tracking.add(j, c.target, sensors.joints[j], time);
+            }
+        }
+    }
+
+    fn finish(self, summary: &mut Summary) {
+        summary.velocity = self.velocity.value();
+        summary.oscillation = self.oscillation.value();
+        summary.fell = self.falls.fell();
+        summary.fall_estimated = self.falls.estimated();
+        summary.tracking = self.tracking.worst();
+        summary.tracking_rms = self.tracking.rms();
+        if summary.cycles > 0 {
+            summary.cycle_cost_us.0 = self.cost_sum / summary.cycles as f64 * 1e6;
+        }
     }
 }
 

@@ -10,6 +10,11 @@
     the same amplitude with phase +pi.
   - The knees' second harmonic is printed as sin(4*pi/0.4) without t; it is read as
     -1 * sin(4*pi/0.4 * t), i.e. a term of period 0.2 s, as the thesis's own XML has it.
+
+  Measured (mdlc eval examples/nao/example2.xml, metric walk from 0 s, 10 runs, on the NAO on
+  rcssservermj): it falls on its back at 0.78 s in 10 of 10. The thesis gives this file as an
+  example of the language, not as a behavior: it bends the hips forward 30 deg and the knees
+  50 deg but leaves the ankles at 0, so the body's weight ends behind the feet.
 -->
 <behavior name="Example2" type="fourier" robot="nao">
 
