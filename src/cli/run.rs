@@ -37,206 +37,200 @@ pub enum Format {
 const GAIT_DEFAULT_DURATION: f64 = 10.0;
 
 pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
+    run_or_exit(source, prep, &args).unwrap_or_else(|code| code)
+}
+
+/// A run checked and ready: everything a bad command line or file can refuse is refused before
+/// a server starts.
+struct Ready {
+    engine: Engine,
+    options: agent::Options,
+    recorder: Option<Recorder>,
+    plot: Option<(String, File)>,
+    /// `--joints`, the plot's panels.
+    chosen: Option<Vec<usize>>,
+}
+
+/// `Err(code)`: refused with that exit status, the reason reported.
+fn ready(source: &Source, prep: Option<&Source>, args: &Args) -> Result<Ready, i32> {
+    let usage = |e: String| {
+        report(&e);
+        exit::USAGE
+    };
     let robot = &source.robot;
     // Usage errors first, before the file's diagnostics and before any server starts.
     if args.server.is_none() && robot.server.protocol != Protocol::Rcssmj {
-        report(&format!(
+        return Err(usage(format!(
             "robot `{}` on SimSpark needs a server you run, which mdlc does not start itself: start rcssserver3d and give --server 127.0.0.1:3100 (see docs/servers.md), or leave --protocol simspark out to run it on the rcssservermj mdlc starts",
             robot.name
-        ));
-        return exit::USAGE;
+        )));
     }
-    if let Err(e) = args.options.check(robot) {
-        report(&e);
-        return exit::USAGE;
-    }
-    let chosen = match super::joint_ids(robot, &args.joints) {
-        Ok(c) => c,
-        Err(e) => {
-            report(&e);
-            return exit::USAGE;
-        }
-    };
+    args.options.check(robot).map_err(usage)?;
+    let chosen = super::joint_ids(robot, &args.joints).map_err(usage)?;
     if args.plot.is_none() && chosen.is_some() {
-        report("--joints chooses the panels of --plot: give --plot FILE.svg too");
-        return exit::USAGE;
+        return Err(usage("--joints chooses the panels of --plot: give --plot FILE.svg too".into()));
     }
     let sources: Vec<&Source> = std::iter::once(source).chain(prep).collect();
-    if let Err(code) = super::check_params(&sources) {
-        return code;
-    }
-    let (main, prep) = match super::verified(source, prep) {
-        Ok(v) => v,
-        Err(code) => return code,
-    };
+    super::check_params(&sources)?;
+    let (main, prep) = super::verified(source, prep)?;
     // Output files are made before the run, so that a path that cannot be written costs no run.
-    let mut recorder = match args.record.as_deref().map(|p| Recorder::create(p, robot)).transpose() {
-        Ok(r) => r,
-        Err(e) => {
-            report(&e);
-            return exit::USAGE;
-        }
-    };
-    let plot = match args.plot.as_deref().map(create_plot).transpose() {
-        Ok(p) => p,
-        Err(e) => {
-            report(&e);
-            return exit::USAGE;
-        }
-    };
+    let recorder = args.record.as_deref().map(|p| Recorder::create(p, robot)).transpose().map_err(usage)?;
+    let plot = args.plot.as_deref().map(create_plot).transpose().map_err(usage)?;
     let start = agent::start_for(robot.server.protocol);
     let config = Config { repeat: args.repeat, duration: args.duration, start, ..Config::default() };
-    let mut engine = Engine::new(main, prep, config);
+    let engine = Engine::new(main, prep, config);
     let mut options = args.options.clone();
     options.duration = args.duration;
     if options.duration.is_none() && engine.runs_until_stopped() {
         options.duration = Some(GAIT_DEFAULT_DURATION);
         say(&format!("a gait runs until stopped: running {GAIT_DEFAULT_DURATION} s (give --duration or --repeat)"));
     }
-    if let Err(e) = server::install_interrupt_handler() {
-        report(&e.to_string());
-        return exit::USAGE;
-    }
+    server::install_interrupt_handler().map_err(|e| usage(e.to_string()))?;
+    Ok(Ready { engine, options, recorder, plot, chosen })
+}
+
+/// `Err(code)`: stopped early with that exit status, the reason reported.
+fn run_or_exit(source: &Source, prep: Option<&Source>, args: &Args) -> Result<i32, i32> {
+    let Ready { mut engine, options, recorder, plot, chosen } = ready(source, prep, args)?;
+    let robot = &source.robot;
 
     // The managed server lives until the end of this function (its Drop stops it by pid).
-    let mut managed = None;
-    let addr = match &args.server {
-        Some(spec) => match resolve(spec) {
-            Ok(a) => a,
-            Err(e) => {
-                report(&e);
-                return exit::USAGE;
-            }
-        },
-        None => {
-            let pacing = if args.realtime { Pacing::RealTime } else { Pacing::Fast };
-            if let Err(e @ server::ServerError::NotInstalled { .. }) = server::locate_executable() {
-                if !set_up_python(&e) {
-                    return exit::SERVER;
-                }
-            }
-            match ManagedServer::start(&ServerOptions { pacing, ..ServerOptions::default() }) {
-                Ok(s) => {
-                    say(&format!(
-                        "started rcssservermj (pid {}, {}) on {}",
-                        s.pid(),
-                        if args.realtime { "real time" } else { "sync, as fast as it goes" },
-                        s.agent_addr()
-                    ));
-                    let a = s.agent_addr();
-                    managed = Some(s);
-                    a
-                }
-                Err(e) => {
-                    report(&e.to_string());
-                    return exit::SERVER;
-                }
-            }
-        }
-    };
+    let (mut managed, addr) = server_for(args)?;
     let mut scratch = None;
-    let on_server = match super::on_server(robot, managed.as_ref(), &mut scratch) {
-        Ok(r) => r,
-        Err(e) => {
-            report(&e);
-            return exit::SERVER;
-        }
-    };
+    let on_server = super::on_server(robot, managed.as_ref(), &mut scratch).map_err(|e| {
+        report(&e);
+        exit::SERVER
+    })?;
     let robot = &on_server;
-    let stream = match TcpStream::connect_timeout(&addr, Duration::from_secs(5)) {
-        Ok(s) => s,
-        Err(e) => {
-            report(&format!("cannot connect to the server at {addr}: {e}"));
-            return exit::SERVER;
-        }
-    };
+    let stream = TcpStream::connect_timeout(&addr, Duration::from_secs(5)).map_err(|e| {
+        report(&format!("cannot connect to the server at {addr}: {e}"));
+        exit::SERVER
+    })?;
 
     let names: Vec<String> = robot.joints.iter().map(|j| j.name.clone()).collect();
-    let mut trace = Trace::default();
-    let keep_trace = args.plot.is_some();
-    let mut record_error = None;
-    let mut progress = Progress::new();
-    let mut observe = |c: &Cycle| {
-        if keep_trace {
+    let mut watch = Watch { trace: args.plot.is_some().then(Trace::default), recorder, record_error: None, progress: Progress::new() };
+    // CPU from here to the end of the run: mdlc's own (not the Python set-up or any other child)
+    // and the server's.
+    let agent_cpu_start = self_cpu();
+    let server_cpu_start = managed.as_ref().and_then(|s| process_cpu(s.pid()));
+    let result = agent::run(stream, robot, &mut engine, &options, &server::interrupted, &mut |c| watch.cycle(c));
+    let cpu = Cpu {
+        agent_ms: agent_cpu_start.zip(self_cpu()).map(|(a, b)| (b - a) * 1e3),
+        server_ms: server_cpu_start.zip(managed.as_ref().and_then(|s| process_cpu(s.pid()))).map(|(a, b)| (b - a) * 1e3),
+    };
+    let (trace, record_error) = watch.finish();
+    let server_died = managed.as_mut().and_then(|s| {
+        let died = s.check_running().err();
+        if let Err(e) = s.stop() {
+            report(&format!("stopping the server: {e}"));
+        }
+        died
+    });
+    let mut output_failed = record_error.is_some();
+    if let Some(e) = record_error {
+        report(&e);
+    }
+    let summary = result.map_err(|e| {
+        report(&e.to_string());
+        if let Some(d) = server_died {
+            report(&d.to_string());
+        }
+        match e {
+            RunError::ServerGone(_) => exit::SERVER,
+            RunError::RobotMismatch(_) | RunError::Setup(_) => exit::USAGE,
+        }
+    })?;
+    let text = match args.format {
+        Format::Human => human_summary(&source.name, robot, &summary, &cpu, &names),
+        Format::Json => format!("{}\n", json_summary(&source.name, robot, &summary, &cpu, &names)),
+    };
+    let _ = std::io::stdout().write_all(text.as_bytes());
+    super::timeouts::print(&engine, &names);
+    if let (Some((path, mut file)), Some(trace)) = (plot, trace) {
+        let panels = mdlc::plot::Panels::choose(&trace, chosen.as_deref());
+        let written = mdlc::plot::svg(&trace, &names, &source.name, &panels, "measured")
+            .map_err(|e| format!("cannot draw `{path}`: {e}"))
+            .and_then(|svg| file.write_all(svg.as_bytes()).map_err(|e| format!("cannot write `{path}`: {e}")));
+        if let Err(e) = written {
+            report(&e);
+            output_failed = true;
+        }
+    }
+    Ok(if summary.interrupted {
+        130
+    } else if output_failed {
+        exit::USAGE
+    } else {
+        exit::OK
+    })
+}
+
+/// What `mdlc run` keeps of each cycle: the trace for `--plot`, the `--record` file, the
+/// progress line.
+struct Watch {
+    trace: Option<Trace>,
+    recorder: Option<Recorder>,
+    /// The first error writing the record; the run goes on.
+    record_error: Option<String>,
+    progress: Progress,
+}
+
+impl Watch {
+    fn cycle(&mut self, c: &Cycle) {
+        if let Some(trace) = self.trace.as_mut() {
             trace.time.push(c.time);
             trace.active.push(c.commands.joints.iter().map(|j| j.active).collect());
             trace.target.push(c.commands.joints.iter().map(|j| j.target).collect());
             trace.command.push(c.commands.joints.iter().map(|j| j.command).collect());
             trace.actual.push(c.sensors.joints.clone());
         }
-        if let Some(r) = recorder.as_mut() {
+        if let Some(r) = self.recorder.as_mut() {
             if let Err(e) = r.cycle(c) {
-                record_error.get_or_insert(e);
+                self.record_error.get_or_insert(e);
             }
         }
-        progress.cycle(c);
-    };
-    // CPU from here to the end of the run: mdlc's own (not the Python set-up or any other child)
-    // and the server's.
-    let agent_cpu_start = self_cpu();
-    let server_cpu_start = managed.as_ref().and_then(|s| process_cpu(s.pid()));
-    let result = agent::run(stream, robot, &mut engine, &options, &server::interrupted, &mut observe);
-    let cpu = Cpu {
-        agent_ms: agent_cpu_start.zip(self_cpu()).map(|(a, b)| (b - a) * 1e3),
-        server_ms: server_cpu_start.zip(managed.as_ref().and_then(|s| process_cpu(s.pid()))).map(|(a, b)| (b - a) * 1e3),
-    };
-    progress.clear();
-    let server_died = match managed.as_mut() {
-        Some(s) => {
-            let died = s.check_running().err();
-            if let Err(e) = s.stop() {
-                report(&format!("stopping the server: {e}"));
+        self.progress.cycle(c);
+    }
+
+    /// The trace, and the first error writing the record (which is closed here).
+    fn finish(mut self) -> (Option<Trace>, Option<String>) {
+        self.progress.clear();
+        if let Some(r) = self.recorder.as_mut() {
+            if let Err(e) = r.finish() {
+                self.record_error.get_or_insert(e);
             }
-            died
         }
-        None => None,
-    };
-    if let Some(r) = recorder.as_mut() {
-        if let Err(e) = r.finish() {
-            record_error.get_or_insert(e);
+        (self.trace, self.record_error)
+    }
+}
+
+/// The server to run on: the one `--server` names, or a managed local rcssservermj, started
+/// here (and stopped by its Drop, by pid).
+fn server_for(args: &Args) -> Result<(Option<ManagedServer>, SocketAddr), i32> {
+    if let Some(spec) = &args.server {
+        return resolve(spec).map(|a| (None, a)).map_err(|e| {
+            report(&e);
+            exit::USAGE
+        });
+    }
+    let pacing = if args.realtime { Pacing::RealTime } else { Pacing::Fast };
+    if let Err(e @ server::ServerError::NotInstalled { .. }) = server::locate_executable() {
+        if !set_up_python(&e) {
+            return Err(exit::SERVER);
         }
     }
-    let mut output_failed = record_error.is_some();
-    if let Some(e) = record_error {
-        report(&e);
-    }
-    match result {
-        Ok(summary) => {
-            let text = match args.format {
-                Format::Human => human_summary(&source.name, robot, &summary, &cpu, &names),
-                Format::Json => format!("{}\n", json_summary(&source.name, robot, &summary, &cpu, &names)),
-            };
-            let _ = std::io::stdout().write_all(text.as_bytes());
-            super::timeouts::print(&engine, &names);
-            if let Some((path, mut file)) = plot {
-                let panels = mdlc::plot::Panels::choose(&trace, chosen.as_deref());
-                let written = mdlc::plot::svg(&trace, &names, &source.name, &panels, "measured")
-                    .map_err(|e| format!("cannot draw `{path}`: {e}"))
-                    .and_then(|svg| file.write_all(svg.as_bytes()).map_err(|e| format!("cannot write `{path}`: {e}")));
-                if let Err(e) = written {
-                    report(&e);
-                    output_failed = true;
-                }
-            }
-            if summary.interrupted {
-                130
-            } else if output_failed {
-                exit::USAGE
-            } else {
-                exit::OK
-            }
-        }
-        Err(e) => {
-            report(&e.to_string());
-            if let Some(d) = server_died {
-                report(&d.to_string());
-            }
-            match e {
-                RunError::ServerGone(_) => exit::SERVER,
-                RunError::RobotMismatch(_) | RunError::Setup(_) => exit::USAGE,
-            }
-        }
-    }
+    let s = ManagedServer::start(&ServerOptions { pacing, ..ServerOptions::default() }).map_err(|e| {
+        report(&e.to_string());
+        exit::SERVER
+    })?;
+    say(&format!(
+        "started rcssservermj (pid {}, {}) on {}",
+        s.pid(),
+        if args.realtime { "real time" } else { "sync, as fast as it goes" },
+        s.agent_addr()
+    ));
+    let addr = s.agent_addr();
+    Ok((Some(s), addr))
 }
 
 /// The progress line on a terminal's standard error: simulated time, cycles, whether the robot
