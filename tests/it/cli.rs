@@ -15,30 +15,25 @@ const BAD_SLOT: &[u8] = br#"<behavior name="x" type="slot">
 </behavior>
 "#;
 
+/// Each command as [`shown`] shows it, one after the other: one snapshot for a test's cases.
+fn all_shown(cases: &[(&[&str], Option<&[u8]>)]) -> String {
+    cases.iter().map(|(args, stdin)| shown(args, *stdin)).collect::<Vec<_>>().join("\n")
+}
+
 #[test]
 fn a_clean_file_exits_zero_and_says_so() {
-    let o = mdlc(&["check", "examples/nao/kick.xml"], None);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert!(stderr(&o).contains("checked 1 file: 0 errors"), "{}", stderr(&o));
+    insta::assert_snapshot!(shown(&["check", "examples/nao/bend_stretch.step"], None));
 }
 
 #[test]
 fn errors_exit_one_and_are_rendered_with_code_label_and_help() {
-    let o = mdlc(&["check", "--color", "never", "-"], Some(BAD_SLOT));
-    assert_eq!(o.status.code(), Some(1));
-    let err = stderr(&o);
-    assert!(err.contains("mdl::check::joint_limit"), "{err}");
-    assert!(err.contains("target 20° is outside the range of `LKnee`"), "{err}");
-    assert!(err.contains("<stdin>:3:"), "{err}");
-    assert!(err.contains("help:"), "{err}");
-    assert!(!err.contains('\u{1b}'), "no color with --color never");
+    insta::assert_snapshot!(shown(&["check", "--color", "never", "-"], Some(BAD_SLOT)));
 }
 
 #[test]
 fn warnings_fail_only_with_deny_warnings() {
-    let src = br#"<behavior name="x" type="slot"><slot name="a" delta="200"><move id="9" angle="-60" kp="-1"/></slot></behavior>"#;
-    assert_eq!(mdlc(&["check", "-"], Some(src)).status.code(), Some(0));
-    assert_eq!(mdlc(&["check", "--deny-warnings", "-"], Some(src)).status.code(), Some(1));
+    let src: &[u8] = br#"<behavior name="x" type="slot"><slot name="a" delta="200"><move id="9" angle="-60" kp="-1"/></slot></behavior>"#;
+    insta::assert_snapshot!(all_shown(&[(&["check", "-"], Some(src)), (&["check", "--deny-warnings", "-"], Some(src))]));
 }
 
 #[test]
@@ -62,21 +57,18 @@ fn json_output_is_one_parseable_object_per_diagnostic() {
 
 #[test]
 fn several_files_are_checked_in_one_call() {
-    let o = mdlc(&["check", "examples/nao/kick.xml", "examples/nao/example1.xml"], None);
-    assert!(stderr(&o).contains("checked 2 files"), "{}", stderr(&o));
+    insta::assert_snapshot!(shown(&["check", "examples/nao/bend_stretch.step", "examples/nao/example1.xml"], None));
 }
 
 #[test]
 fn usage_errors_and_unreadable_files_exit_two() {
-    assert_eq!(mdlc(&["check"], None).status.code(), Some(2));
-    assert_eq!(mdlc(&["check", "--format", "yaml", "x.xml"], None).status.code(), Some(2));
-    let o = mdlc(&["check", "no/such/file.xml"], None);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("cannot read `no/such/file.xml`"));
-    let o = mdlc(&["check", "--robot", "nao9", "examples/nao/kick.xml"], None);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("unknown robot `nao9`"), "{}", stderr(&o));
-    assert_eq!(mdlc(&["check", "--param", "A1", "examples/nao/kick.xml"], None).status.code(), Some(2));
+    insta::assert_snapshot!(all_shown(&[
+        (&["check"], None),
+        (&["check", "--format", "yaml", "x.xml"], None),
+        (&["check", "no/such/file.xml"], None),
+        (&["check", "--robot", "nao9", "examples/nao/bend_stretch.step"], None),
+        (&["check", "--param", "A1", "examples/nao/bend_stretch.step"], None),
+    ]));
 }
 
 #[test]
@@ -90,10 +82,7 @@ fn color_always_colors_and_no_color_is_honoured_by_auto() {
 
 #[test]
 fn the_robot_subcommand_lists_joints_and_sensors() {
-    let o = mdlc(&["robot", "nao"], None);
-    assert_eq!(o.status.code(), Some(0));
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains("LKnee") && out.contains("gyro.x"), "{out}");
+    insta::assert_snapshot!(shown(&["robot", "nao"], None));
 }
 
 /// Every example and corpus file, with the robot it is written for.
@@ -144,52 +133,49 @@ fn a_damaged_bytecode_file_is_refused_with_the_reason() {
     let mid = bytes.len() / 2;
     bytes[mid] ^= 0x40;
     std::fs::write(&out, &bytes).unwrap();
-    let o = mdlc(&["disasm", out.to_str().unwrap()], None);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("checksum mismatch"), "{}", stderr(&o));
+    let shown = shown(&["disasm", out.to_str().unwrap()], None).replace(dir.to_str().unwrap(), "$TMP");
     std::fs::remove_dir_all(&dir).unwrap();
+    insta::assert_snapshot!(shown);
 }
 
 #[test]
 fn run_options_no_server_takes_are_refused_before_any_server_starts() {
-    for (args, says) in [
-        (&["examples/t1/stand.xml", "--repeat", "0"][..], "0 is not in 1.."),
-        (&["examples/t1/stand.xml", "--protocol", "simspark"][..], "robot `t1` does not run on simspark (its robot file names rcssmj)"),
-        (&["examples/t1/stand.xml", "--plot", "no-such-dir/run.svg"][..], "cannot create `no-such-dir/run.svg`"),
-        (&["examples/t1/stand.xml", "--plot", "run.png"][..], "must end in .svg"),
-        (&["examples/t1/stand.xml", "--record", "no-such-dir/run.csv"][..], "cannot create `no-such-dir/run.csv`"),
-        (&["examples/t1/stand.xml", "--beam", "nan", "0", "0"][..], "--beam: the beam x is NaN"),
-        (&["examples/t1/stand.xml", "--beam", "0", "1e12", "0"][..], "--beam: the beam y"),
-        (&["examples/t1/stand.xml", "--team", "a b"][..], "team name `a b` may hold only printable ASCII without spaces or parentheses"),
-        (&["examples/t1/stand.xml", "--unum", "100"][..], "100"),
-        (&["examples/nao/kick.xml", "--robot", "nao", "--server", "127.0.0.1:1", "--protocol", "simspark", "--unum", "12"][..], "12"),
+    let mut shown = Vec::new();
+    for args in [
+        &["examples/t1/stand.xml", "--repeat", "0"][..],
+        &["examples/t1/stand.xml", "--protocol", "simspark"][..],
+        &["examples/t1/stand.xml", "--plot", "no-such-dir/run.svg"][..],
+        &["examples/t1/stand.xml", "--plot", "run.png"][..],
+        &["examples/t1/stand.xml", "--record", "no-such-dir/run.csv"][..],
+        &["examples/t1/stand.xml", "--beam", "nan", "0", "0"][..],
+        &["examples/t1/stand.xml", "--beam", "0", "1e12", "0"][..],
+        &["examples/t1/stand.xml", "--team", "a b"][..],
+        &["examples/t1/stand.xml", "--unum", "100"][..],
+        &["examples/nao/bend_stretch.step", "--robot", "nao", "--server", "127.0.0.1:1", "--protocol", "simspark", "--unum", "12"][..],
     ] {
-        let o = mdlc(&[&["run"][..], args].concat(), None);
+        let args = [&["run"][..], args].concat();
+        let o = mdlc(&args, None);
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(says), "{args:?}: {err}");
         assert!(!err.contains("started rcssservermj") && !err.contains("connect"), "{args:?}: {err}");
+        shown.push(format!("$ mdlc {}\nexit: {:?}\n----- stderr\n{err}", args.join(" "), o.status.code()));
     }
+    insta::assert_snapshot!(shown.join("\n"));
 }
 
 #[test]
 fn a_param_that_names_no_parameter_or_leaves_its_range_is_refused_not_silently_run() {
-    let cases: [(&[&str], i32, &str); 8] = [
-        (&["trace", "examples/t1/squat.xml", "--robot", "t1", "--param", "dept=5"], 2, "--param dept: no such parameter (parameters: $depth) (`examples/t1/squat.xml`)"),
-        (&["trace", "examples/t1/squat.xml", "--robot", "t1", "--param", "depth=50"], 2, "--param depth=50: outside the range 0 to 20 declared for `$depth`"),
-        (&["check", "examples/t1/squat.xml", "--robot", "t1", "--param", "depth=-1"], 2, "--param depth=-1: outside the range 0 to 20"),
-        (&["build", "examples/nao/kick.xml", "--param", "3=1", "-o", "-"], 2, "--param 3: no such parameter (parameters: none)"),
-        (&["check", "examples/nao/kick.xml", "--param", "zz=1"], 2, "--param zz: no such parameter (parameters: none)"),
-        (&["run", "examples/t1/stand.xml", "--prep", "examples/t1/squat.xml", "--param", "deph=1"], 2, "(`examples/t1/stand.xml` and its --prep `examples/t1/squat.xml`)"),
-        (&["trace", "tests/golden/v1.mdlb", "--param", "x=1"], 2, "is compiled, with its parameters fixed"),
+    insta::assert_snapshot!(all_shown(&[
+        (&["trace", "examples/t1/squat.xml", "--robot", "t1", "--param", "dept=5"], None),
+        (&["trace", "examples/t1/squat.xml", "--robot", "t1", "--param", "depth=50"], None),
+        (&["check", "examples/t1/squat.xml", "--robot", "t1", "--param", "depth=-1"], None),
+        (&["build", "examples/nao/example1.xml", "--param", "3=1", "-o", "-"], None),
+        (&["check", "examples/nao/example1.xml", "--param", "zz=1"], None),
+        (&["run", "examples/t1/stand.xml", "--prep", "examples/t1/squat.xml", "--param", "deph=1"], None),
+        (&["trace", "tests/golden/v1.mdlb", "--param", "x=1"], None),
         // Given to the preparation, a parameter is no typo (and the run goes on to connect).
-        (&["run", "examples/t1/stand.xml", "--prep", "examples/t1/squat.xml", "--param", "depth=1", "--server", "127.0.0.1:1"], 3, "cannot connect"),
-    ];
-    for (args, code, says) in cases {
-        let o = mdlc(args, None);
-        assert_eq!(o.status.code(), Some(code), "{args:?}: {}", stderr(&o));
-        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
-    }
+        (&["run", "examples/t1/stand.xml", "--prep", "examples/t1/squat.xml", "--param", "depth=1", "--server", "127.0.0.1:1"], None),
+    ]));
     let o = mdlc(&["trace", "examples/t1/squat.xml", "--robot", "t1", "--param", "depth=5"], None);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
