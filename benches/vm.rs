@@ -15,7 +15,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use mdlc::bc::{compile::compile, load::verify};
 use mdlc::driver::{self, Options};
 use mdlc::robot::{Robot, SensorDecl};
-use mdlc::vm::{Config, Engine, Expression, Sensors, CYCLE};
+use mdlc::vm::{Config, Engine, Sensors, CYCLE};
 use std::f64::consts::PI;
 use std::hint::black_box;
 
@@ -63,7 +63,7 @@ impl Inputs {
 
 /// `text` on the interpreter, its inputs changing every iteration.
 fn interpreted(group: &mut BenchmarkGroup<WallTime>, name: &str, text: &str, robot: &Robot, input: &mut Inputs) {
-    let mut vm = Expression::new(text, robot).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let mut vm = mdlc::driver::expression(text, robot).unwrap_or_else(|e| panic!("{name}: {e}"));
     group.bench_function(format!("{name}/vm"), |bench| {
         bench.iter(|| {
             input.next();

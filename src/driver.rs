@@ -1,4 +1,5 @@
-//! The pipeline behind `mdlc check`: bytes → text → surface tree → Motion IR → checks.
+//! The pipeline behind `mdlc check`: bytes → text → surface tree → Motion IR → checks; and the
+//! same front end for one expression on its own ([`expression`]).
 
 use crate::diag::Diag;
 use crate::ir::{self, Motion};
@@ -9,6 +10,7 @@ use crate::span::Span;
 use crate::syntax::{self, ast::Dialect, directive::Directive, Lang};
 use crate::target;
 use std::borrow::Cow;
+use std::fmt;
 
 /// What the user chose on the command line.
 #[derive(Clone, Debug, Default)]
@@ -155,4 +157,106 @@ fn refuse_unreadable(src: &str, opts: &Options) -> Option<Diag> {
         );
     }
     None
+}
+
+/// Why a text is not an expression the engine can run on its own.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ExpressionError {
+    /// It does not parse or lower (the first error's message).
+    NotAnExpression { text: String, why: String },
+    /// The compiler refused it (too many registers or constants).
+    Compile(String),
+    /// The compiled program did not verify: a bug in the compiler.
+    Verify(String),
+}
+
+impl fmt::Display for ExpressionError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ExpressionError::NotAnExpression { text, why } => write!(f, "`{text}` is not an expression mdlc can compile: {why}"),
+            ExpressionError::Compile(why) => f.write_str(why),
+            ExpressionError::Verify(why) => write!(f, "the compiled expression does not verify: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for ExpressionError {}
+
+/// Parses, lowers, compiles and verifies `text` against `robot`'s sensors, for the engine's
+/// interpreter to evaluate on its own (`vm::Expression`). Positional and named parameters are
+/// numbered in order of first use and take their values at each `eval`.
+pub fn expression(text: &str, robot: &Robot) -> Result<crate::vm::Expression, ExpressionError> {
+    let (ast, mut diags) = syntax::expr::parse_str(text);
+    let lowered = ast.and_then(|e| {
+        let (e, params) = lower::expression(&e, robot, &[], &mut Vec::new());
+        e.map(|e| (e, params))
+    });
+    let Some((e, mut params)) = lowered else {
+        diags.retain(Diag::is_error);
+        let why = diags.first().map_or_else(|| "it does not lower".to_string(), |d| d.message.clone());
+        return Err(ExpressionError::NotAnExpression { text: text.to_string(), why });
+    };
+    // Any finite value satisfies the compiler; `eval` supplies the real ones.
+    for p in &mut params {
+        p.value = Some(0.0);
+    }
+    let (program, result) = crate::bc::compile::compile_expression(&e, &params, robot).map_err(ExpressionError::Compile)?;
+    let verified = crate::bc::load::verify(program).map_err(|e| ExpressionError::Verify(e.to_string()))?;
+    crate::vm::Expression::from_verified(verified, result).ok_or_else(|| ExpressionError::Verify("the result is not a register".into()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ir::eval;
+
+    #[test]
+    fn the_issue_expressions_evaluate_as_written() {
+        let robot = Robot::builtin("nao").unwrap();
+        let gyro = robot.sensors.iter().position(|s| s.name == "gyro.x").unwrap();
+        let mut sensors = vec![0.0; robot.sensors.len()];
+        sensors[gyro] = -12.5;
+        let mut e1 = expression("30 + |gyro.x|", &robot).unwrap();
+        assert_eq!(e1.eval(0.0, &sensors, &[]), 42.5);
+        let mut e2 = expression("-9.6*sin(2*pi/0.4*t) - 50 - sin(4*pi/0.4*t)", &robot).unwrap();
+        let t = 0.07;
+        let want = -9.6 * (2.0 * std::f64::consts::PI / 0.4 * t).sin() - 50.0 - (4.0 * std::f64::consts::PI / 0.4 * t).sin();
+        assert!((e2.eval(t, &sensors, &[]) - want).abs() < 1e-12);
+        let mut e3 = expression("(1 - 2^4)*5", &robot).unwrap();
+        assert_eq!(e3.eval(3.0, &sensors, &[]), -75.0);
+        // Parameters in order of first use, one folded into the init block.
+        let mut p = expression("$b*t + p1^2", &robot).unwrap();
+        assert_eq!(p.eval(2.0, &sensors, &[3.0, 4.0]), 22.0);
+        assert_eq!(p.eval(1.0, &sensors, &[1.0, -1.0]), 2.0);
+    }
+
+    #[test]
+    fn it_agrees_with_the_reference_evaluator() {
+        let robot = Robot::builtin("nao").unwrap();
+        let text = "atan2(gyro.y, 1 + |gyro.x|) * clamp(t, -1, 1) - min(gyro.z, max(2, t)) / sqrt(4 + t*t) + exp(-t) * ln(2 + |t|)";
+        let mut vm = expression(text, &robot).unwrap();
+        let (ast, _) = crate::syntax::expr::parse_str(text);
+        let (ir, _) = crate::lower::expression(&ast.unwrap(), &robot, &[], &mut Vec::new());
+        let ir = ir.unwrap();
+        let mut sensors = vec![0.0; robot.sensors.len()];
+        for k in 0..200 {
+            let t = k as f64 * 0.037 - 3.0;
+            for (i, s) in sensors.iter_mut().enumerate() {
+                *s = ((k * 7 + i * 13) % 41) as f64 - 20.0;
+            }
+            let want = eval::eval(&ir, &eval::Env { time: t, sensors: &sensors, joints: &[], params: &[] });
+            let got = vm.eval(t, &sensors, &[]);
+            assert!(got == want || (got - want).abs() <= 1e-12 * want.abs().max(1.0), "t = {t}: {got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn what_does_not_compile_is_an_error() {
+        let robot = Robot::builtin("nao").unwrap();
+        for bad in ["30 + |gyro.q|", "1 +", "foo(1)", "1/0"] {
+            let e = expression(bad, &robot).err().unwrap();
+            assert!(matches!(e, ExpressionError::NotAnExpression { .. }), "{e:?}");
+            assert!(e.to_string().starts_with(&format!("`{bad}` is not an expression")), "{e}");
+        }
+    }
 }

@@ -71,7 +71,7 @@ pub fn on_server(robot: &Robot, managed: Option<&mdlc::server::ManagedServer>, s
             Some(s) => s.workdir().to_path_buf(),
             None => scratch.insert(mdlc::server::Scratch::new().map_err(|e| e.to_string())?).path().to_path_buf(),
         };
-        out.server.model = robot.server.init_model(&dir)?;
+        out.server.model = robot.server.init_model(&dir).map_err(|e| e.to_string())?;
     }
     Ok(out)
 }

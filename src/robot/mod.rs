@@ -68,7 +68,8 @@ pub mod kinematics;
 pub mod mjcf;
 
 use std::collections::{BTreeMap, HashMap};
-use std::path::Path;
+use std::fmt;
+use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
@@ -149,22 +150,54 @@ pub struct Server {
     pub velocity_gain: Option<f64>,
 }
 
+/// Why a robot could not be had: its file, or the server it should run on.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RobotError {
+    /// The robot file cannot be read.
+    Read { path: PathBuf, reason: String },
+    /// The robot file is not valid TOML, or does not follow the schema (the module docs); the
+    /// text says where and what.
+    Invalid(String),
+    /// An error in the robot file at `path`.
+    InFile { path: PathBuf, error: Box<RobotError> },
+    /// The robot does not run on the server of this protocol.
+    NoServer { robot: String, protocol: Protocol, runs_on: Vec<Protocol> },
+    /// The robot's built-in model cannot be written where the server reads it.
+    Model(String),
+}
+
+impl fmt::Display for RobotError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RobotError::Read { path, reason } => write!(f, "cannot read `{}`: {reason}", path.display()),
+            RobotError::Invalid(what) | RobotError::Model(what) => f.write_str(what),
+            RobotError::InFile { path, error } => write!(f, "`{}`: {error}", path.display()),
+            RobotError::NoServer { robot, protocol, runs_on } => {
+                let runs_on: Vec<&str> = runs_on.iter().map(|p| p.name()).collect();
+                write!(f, "robot `{robot}` does not run on {} (its robot file names {})", protocol.name(), runs_on.join(" and "))
+            }
+        }
+    }
+}
+
+impl std::error::Error for RobotError {}
+
 impl Server {
     /// The model argument of rcssservermj's `(init …)`: the name or path as given, or for a
     /// built-in MJCF model the absolute path of a copy written to `dir/<model>/robot.xml`.
     /// The server reads the path as an S-expression token, so it may hold no space or
     /// parenthesis.
-    pub fn init_model(&self, dir: &Path) -> Result<String, String> {
+    pub fn init_model(&self, dir: &Path) -> Result<String, RobotError> {
         let Some(mjcf) = self.mjcf else { return Ok(self.model.clone()) };
         let here = dir.join(&self.model);
         let write = std::fs::create_dir_all(&here).and_then(|()| std::fs::write(here.join("robot.xml"), mjcf));
-        write.map_err(|e| format!("cannot write the robot model to `{}`: {e}", here.display()))?;
-        let path = here.canonicalize().map_err(|e| format!("cannot resolve `{}`: {e}", here.display()))?;
+        write.map_err(|e| RobotError::Model(format!("cannot write the robot model to `{}`: {e}", here.display())))?;
+        let path = here.canonicalize().map_err(|e| RobotError::Model(format!("cannot resolve `{}`: {e}", here.display())))?;
         let path = path.to_string_lossy().into_owned();
         if path.contains([' ', '(', ')']) || path.chars().any(char::is_control) {
-            return Err(format!(
+            return Err(RobotError::Model(format!(
                 "the robot model's path `{path}` holds a space or a parenthesis, which rcssservermj cannot read in `(init …)`: set TMPDIR to a directory without them"
-            ));
+            )));
         }
         Ok(path)
     }
@@ -319,29 +352,27 @@ impl Robot {
     }
 
     /// Parses and validates a robot TOML file (schema in the module docs).
-    pub fn from_toml(text: &str) -> Result<Robot, String> {
-        Robot::from_file(parse(text)?, Origin::Text)
+    pub fn from_toml(text: &str) -> Result<Robot, RobotError> {
+        parse(text).and_then(|file| Robot::from_file(file, Origin::Text)).map_err(RobotError::Invalid)
     }
 
     /// Reads and parses a robot TOML file.
-    pub fn load(path: &Path) -> Result<Robot, String> {
+    pub fn load(path: &Path) -> Result<Robot, RobotError> {
         let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+            .map_err(|e| RobotError::Read { path: path.to_path_buf(), reason: e.to_string() })?;
         parse(&text)
             .and_then(|file| Robot::from_file(file, Origin::File(path)))
-            .map_err(|e| format!("`{}`: {e}", path.display()))
+            .map_err(|e| RobotError::InFile { path: path.to_path_buf(), error: Box::new(RobotError::Invalid(e)) })
     }
 
     /// This robot on the server of `protocol`, if it runs on one.
-    pub fn on(&self, protocol: Protocol) -> Result<Robot, String> {
+    pub fn on(&self, protocol: Protocol) -> Result<Robot, RobotError> {
         let Some(server) = self.servers.iter().find(|s| s.protocol == protocol) else {
-            let runs_on: Vec<&str> = self.servers.iter().map(|s| s.protocol.name()).collect();
-            return Err(format!(
-                "robot `{}` does not run on {} (its robot file names {})",
-                self.name,
-                protocol.name(),
-                runs_on.join(" and ")
-            ));
+            return Err(RobotError::NoServer {
+                robot: self.name.clone(),
+                protocol,
+                runs_on: self.servers.iter().map(|s| s.protocol).collect(),
+            });
         };
         Ok(Robot { server: server.clone(), ..self.clone() })
     }

@@ -61,15 +61,15 @@ ki = 0
 kd = 0.1
 "#;
 
-fn minimal_with(from: &str, to: &str) -> Result<Robot, String> {
+fn minimal_with(from: &str, to: &str) -> Result<Robot, RobotError> {
     assert!(MINIMAL.contains(from), "test fixture lacks `{from}`");
     Robot::from_toml(&MINIMAL.replacen(from, to, 1))
 }
 
-fn error_of(result: Result<Robot, String>) -> String {
+fn error_of(result: Result<Robot, RobotError>) -> String {
     match result {
         Ok(r) => panic!("expected an error, got robot `{}`", r.name),
-        Err(e) => e,
+        Err(e) => e.to_string(),
     }
 }
 
@@ -115,7 +115,7 @@ fn nao_types_run_their_mjcf_model_by_default_and_their_hetero_scene_on_simspark(
         let server = Server { protocol: Protocol::Rcssmj, model: model.into(), mjcf: None, control: Control::Position, velocity_gain: None };
         assert_eq!(robot.servers, std::slice::from_ref(&server));
         assert_eq!(robot.server, server);
-        assert_eq!(robot.on(Protocol::Simspark).unwrap_err(), format!("robot `{name}` does not run on simspark (its robot file names rcssmj)"));
+        assert_eq!(robot.on(Protocol::Simspark).unwrap_err().to_string(), format!("robot `{name}` does not run on simspark (its robot file names rcssmj)"));
     }
 }
 
