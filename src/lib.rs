@@ -4,6 +4,7 @@
 pub mod diag;
 pub mod robot;
 pub mod span;
+pub mod vocab;
 pub mod syntax;
 pub mod ir;
 pub mod lower;
@@ -12,6 +13,7 @@ pub mod target;
 pub mod driver;
 pub mod bc;
 pub mod math;
+pub mod runtime;
 pub mod vm;
 pub mod agent;
 pub mod metrics;

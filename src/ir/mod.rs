@@ -14,7 +14,7 @@ pub mod reference;
 
 use crate::span::Span;
 
-pub use crate::syntax::ast::BinOp;
+pub use crate::vocab::BinOp;
 
 /// A behavior, resolved: its parameters and its phases, run in order.
 #[derive(Clone, Debug, PartialEq)]

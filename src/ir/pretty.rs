@@ -211,7 +211,7 @@ impl Printer<'_> {
                 }
             },
             ExprKind::JointAngle(j) => {
-                let _ = write!(out, "{}{}", crate::lower::JOINT_PREFIX, self.joint(*j));
+                let _ = write!(out, "{}{}", crate::vocab::JOINT_PREFIX, self.joint(*j));
             }
             ExprKind::Param(i) => match self.m.params.get(*i as usize) {
                 Some(p) => out.push_str(&param_name(&p.name)),

@@ -11,7 +11,7 @@
 use super::eval::{eval, Env};
 use super::{Control, Expr, Gains, Interp, Motion, Periodic, Phase, Repeat, Slot, Steps};
 use crate::robot::Robot;
-use crate::vm::{Commands, Config, JointCommand, Sensors, CYCLE, TIME_EPS};
+use crate::runtime::{Commands, Config, JointCommand, Sensors, CYCLE, TIME_EPS};
 
 /// The reference engine for one motion (after an optional preparation motion).
 pub struct Reference {
@@ -263,7 +263,7 @@ impl Reference {
             None => {
                 // θi: the measured angle, or the joint's last target where it is not finite (or
                 // where the configuration starts commanded joints from their targets).
-                let from_target = self.config.start == crate::vm::Start::Target;
+                let from_target = self.config.start == crate::runtime::Start::Target;
                 let chained = self.phase > 0
                     && matches!(&self.behavior().motion.phases[self.phase], Phase::Slot(s) if s.interp == Interp::Linear);
                 if !chained {

@@ -7,10 +7,7 @@ use crate::ir::{apply_binary, Expr, ExprKind, Func};
 use crate::span::Span;
 use crate::syntax::ast::{self, BinOp};
 
-/// The variable holding the time since the phase began, in seconds.
-pub const TIME: &str = "t";
-/// Prefix of the variables holding measured joint angles: `joint.LKnee`.
-pub const JOINT_PREFIX: &str = "joint.";
+pub use crate::vocab::{JOINT_PREFIX, TIME};
 
 impl Lower<'_> {
     /// Lowers an expression, or reports why not and returns `None`.

@@ -32,26 +32,7 @@ pub enum ExprKind {
     Call { name: String, name_span: Span, args: Vec<Expr> },
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum BinOp {
-    Add,
-    Sub,
-    Mul,
-    Div,
-    Pow,
-}
-
-impl BinOp {
-    pub fn symbol(self) -> &'static str {
-        match self {
-            BinOp::Add => "+",
-            BinOp::Sub => "-",
-            BinOp::Mul => "*",
-            BinOp::Div => "/",
-            BinOp::Pow => "^",
-        }
-    }
-}
+pub use crate::vocab::BinOp;
 
 // ---------------------------------------------------------------------------------------------
 // Step script (seed Appendix C.1)

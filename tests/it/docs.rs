@@ -300,3 +300,72 @@ fn nothing_in_the_project_reads_or_points_outside_it() {
     assert!(paths.len() > 100, "too few files read: {}", paths.len());
     assert!(found.is_empty(), "{} line(s) point outside the project:\n{}", found.len(), found.join("\n"));
 }
+
+/// The library's modules and the modules each uses (`crate::x` outside test code and comments).
+fn module_uses() -> std::collections::BTreeMap<String, BTreeSet<String>> {
+    let src = root().join("src");
+    let mut uses: std::collections::BTreeMap<String, BTreeSet<String>> = Default::default();
+    for f in files(&src, &["rs"]) {
+        let rel = f.strip_prefix(&src).unwrap().to_string_lossy().replace('\\', "/");
+        if rel == "main.rs" || rel == "lib.rs" || rel.starts_with("cli/") || rel.ends_with("/tests.rs") {
+            continue;
+        }
+        let module = rel.split('/').next().unwrap().trim_end_matches(".rs").to_string();
+        let text = std::fs::read_to_string(&f).unwrap();
+        let code = text.find("#[cfg(test)]\nmod ").map_or(&text[..], |i| &text[..i]);
+        let used = uses.entry(module.clone()).or_default();
+        for line in code.lines() {
+            let line = line.split("//").next().unwrap();
+            let mut rest = line;
+            while let Some(i) = rest.find("crate::") {
+                let tail = &rest[i + "crate::".len()..];
+                let name: String = tail.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
+                if !name.is_empty() && name != module {
+                    used.insert(name);
+                }
+                rest = tail;
+            }
+        }
+    }
+    uses
+}
+
+/// docs/ARCHITECTURE.md's layer table: each module and the modules it may use.
+fn layer_table() -> std::collections::BTreeMap<String, BTreeSet<String>> {
+    let doc = std::fs::read_to_string(root().join("docs/ARCHITECTURE.md")).unwrap();
+    let section = doc.split("\n## Layers\n").nth(1).expect("a Layers section").split("\n## ").next().unwrap();
+    let mut table = std::collections::BTreeMap::new();
+    for row in section.lines().filter(|l| l.starts_with("| `")) {
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        let names = |cell: &str| -> BTreeSet<String> { cell.split('`').skip(1).step_by(2).map(String::from).collect() };
+        let module = names(cells[1]).into_iter().next().unwrap();
+        assert!(table.insert(module.clone(), names(cells[2])).is_none(), "`{module}` is in the table twice");
+    }
+    table
+}
+
+#[test]
+fn every_module_uses_only_what_the_layer_table_allows_and_the_table_has_no_cycle() {
+    let (uses, table) = (module_uses(), layer_table());
+    for (module, used) in &uses {
+        let allowed = table.get(module).unwrap_or_else(|| panic!("docs/ARCHITECTURE.md's layer table has no row for `{module}`"));
+        let extra: Vec<&String> = used.difference(allowed).collect();
+        assert!(extra.is_empty(), "`{module}` uses {extra:?}, which its row in docs/ARCHITECTURE.md's layer table does not allow");
+    }
+    for module in table.keys() {
+        assert!(uses.contains_key(module), "the layer table names `{module}`, which is not a module of src/");
+    }
+    // No cycle: every module can be placed after everything it may use.
+    let mut placed: BTreeSet<&String> = BTreeSet::new();
+    while placed.len() < table.len() {
+        let next: Vec<&String> = table.iter().filter(|(m, may)| !placed.contains(m) && may.iter().all(|u| placed.contains(u))).map(|(m, _)| m).collect();
+        assert!(!next.is_empty(), "the layer table has a cycle among {:?}", table.keys().filter(|m| !placed.contains(m)).collect::<Vec<_>>());
+        placed.extend(next);
+    }
+    // The arrows the issue named: the IR and the engine stay below the front end.
+    for (module, forbidden) in [("ir", ["syntax", "lower", "vm"]), ("vm", ["syntax", "lower", "driver"])] {
+        for f in forbidden {
+            assert!(!uses[module].contains(f), "`{module}` uses `{f}`");
+        }
+    }
+}
