@@ -18,6 +18,7 @@ pub mod metrics;
 pub mod eval;
 pub mod net;
 pub mod offline;
+pub mod optimize;
 pub mod plot;
 pub mod server;
 #[cfg(test)]
