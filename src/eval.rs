@@ -24,7 +24,17 @@ pub enum Metric {
     Catch,
     /// Time from the start of the behavior, lying, to standing, s.
     Getup,
+    /// The thesis's walking fitness (eq. 7.1, minimised): the distance to a ball placed ahead
+    /// (m) plus the torso average oscillation (eq. B.2) in rad/s, both until the robot is
+    /// within [`FITNESS_HALT`] of the ball (then the distance is that).
+    Fitness,
 }
+
+/// Where the ball waits for the fitness, m ahead of the robot's start (eq. 7.1 wants it "far
+/// enough": a 0.47 m/s walk reaches it in about 8 s of a 12 s run).
+pub const FITNESS_BALL: f64 = 4.0;
+/// The fitness run halts this near the ball (m, torso centre to ball centre; eq. 7.1).
+pub const FITNESS_HALT: f64 = 0.2;
 
 impl Metric {
     pub fn name(self) -> &'static str {
@@ -35,6 +45,7 @@ impl Metric {
             Metric::Kick => "kick",
             Metric::Catch => "catch",
             Metric::Getup => "getup",
+            Metric::Fitness => "fitness",
         }
     }
 
@@ -42,7 +53,7 @@ impl Metric {
         match self {
             Metric::Walk | Metric::Side => "m/s",
             Metric::Turn => "deg/s",
-            Metric::Kick => "m",
+            Metric::Kick | Metric::Fitness => "m",
             Metric::Catch | Metric::Getup => "s",
         }
     }
@@ -56,6 +67,7 @@ impl Metric {
             Metric::Kick => "ball distance",
             Metric::Catch => "time to fall",
             Metric::Getup => "time to stand",
+            Metric::Fitness => "distance to the ball + oscillation (eq. 7.1)",
         }
     }
 
@@ -64,7 +76,7 @@ impl Metric {
     /// catch to fall and for a get-up to stand.
     pub fn default_duration(self) -> f64 {
         match self {
-            Metric::Walk | Metric::Side | Metric::Turn => 12.0,
+            Metric::Walk | Metric::Side | Metric::Turn | Metric::Fitness => 12.0,
             Metric::Kick => 8.0,
             Metric::Catch => 5.0,
             Metric::Getup => 15.0,
@@ -314,6 +326,31 @@ pub fn measure(metric: Metric, run: &Episode, stable_from: f64) -> Outcome {
             Some(t) => out.value = Some(t - run.main_start),
             None => out.note = Some("the robot did not stand up".to_string()),
         },
+        Metric::Fitness => {
+            // Distance from the torso to the ball, until the first time it is within the halt.
+            let mut distance = None;
+            let mut halt = end;
+            for s in &main {
+                if let (Some(p), Some(b)) = (s.torso, s.ball) {
+                    let d = (b[0] - p.pos[0]).hypot(b[1] - p.pos[1]);
+                    distance = Some(d.max(FITNESS_HALT));
+                    if d <= FITNESS_HALT {
+                        halt = s.t;
+                        break;
+                    }
+                }
+            }
+            let mut osc = Oscillation::default();
+            for g in main.iter().filter(|s| s.t <= halt).filter_map(|s| s.gyro) {
+                osc.add(g);
+            }
+            out.window = (run.main_start, halt);
+            match (distance, osc.value()) {
+                (Some(d), Some(o)) => out.value = Some(d + o.to_radians()),
+                (None, _) => out.note = Some("the ball or the torso was never seen (no ground truth)".to_string()),
+                (_, None) => out.note = Some("no gyroscope reading: the oscillation is unknown".to_string()),
+            }
+        }
     }
     out
 }

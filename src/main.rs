@@ -209,6 +209,8 @@ enum Command {
     ///   kick   distance the ball travels from the foot to where it stops, m
     ///   catch  time to fall (eq. 7.37), s
     ///   getup  time from lying (placed face down, or face up) to standing, s
+    ///   fitness  the thesis's eq. 7.1 (lower is better): distance to a ball 4 m ahead (--ball)
+    ///          plus the torso oscillation in rad/s, until the robot is within 0.2 m of it
     /// Every run also reports falls, the torso average oscillation (eq. B.2) and its start.
     ///
     /// Without --server, mdlc starts --jobs local rcssservermj servers (default: one per core)
@@ -270,12 +272,120 @@ enum Command {
         /// The first run's seed; run k has seed + k - 1.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Parameter values as one JSON object, `{"kp": 4.5, "kd": 0.2}` (as --param gives
+        /// them one by one; what `mdlc optimize` sends each evaluation).
+        #[arg(long = "params", value_name = "JSON")]
+        params_json: Option<String>,
         /// How to print the result: a table, or one JSON object (fields in docs/eval.md).
         #[arg(long, value_enum, default_value_t = cli::eval::Format::Human)]
         format: cli::eval::Format,
         /// Draw every run: the path in the ground plane and the measure over time (SVG).
         #[arg(long, value_name = "FILE.svg")]
         plot: Option<String>,
+    },
+    /// Search the values of a behavior's parameters that do best by a measure of `mdlc eval`
+    /// or the thesis's fitness (eq. 7.1), by hill climbing, a genetic algorithm or CMA-ES.
+    ///
+    /// The searched parameters are those the file declares with a range (<param name value min
+    /// max>); --space FILE.toml narrows ranges, fixes values or chooses which. Each candidate is
+    /// run --runs times (`mdlc eval --params`, on its own managed server, --jobs at once) and
+    /// scored by its worst run (or the mean, --aggregate mean); a fall costs --fall-penalty.
+    /// Lower scores are better: a measure that is better high (walk, side, turn, kick, catch)
+    /// is scored negated.
+    ///
+    /// Algorithms (settings of the thesis's Tables 7.3, 7.5, 7.10; docs/optimize.md):
+    ///   hc     hill climbing: the current candidate and 20 neighbours (each parameter moved by
+    ///          up to ±10 % of its range) per step
+    ///   ga     genetic algorithm: population 100, elite 10, roulette, scattered crossover 0.8,
+    ///          uniform mutation 0.5; 300 generations unless --budget or --time
+    ///   cmaes  CMA-ES: 4 + 3 ln n candidates per generation, step size 0.3 of every range
+    ///
+    /// The search directory (--dir, default FILE-STEM.optimize) holds evals.csv (every
+    /// evaluation: parameters, each run's value, score), state.json, fitness.svg (best and mean
+    /// per generation) and settings.json. Stop it with Ctrl-C; --resume DIR goes on where it
+    /// stopped, evaluating nothing twice and losing nothing. --out writes the best values back
+    /// into the behavior's text, with a comment saying how they were found.
+    ///
+    /// Exit status: 0 done (budget or time), 1 the behavior has errors, 2 bad usage or a bad
+    /// file, space or directory, 3 an evaluation failed (a server could not be started or died
+    /// three times), 130 stopped by Ctrl-C (continue with --resume).
+    ///
+    /// Examples:
+    ///   mdlc optimize examples/nao/side_walk_left.xml --metric side --algorithm hc --budget 42 --out side.xml
+    ///   mdlc optimize walk.xml --metric fitness --algorithm ga --time 2h --runs 3 --jobs 2
+    ///   mdlc optimize walk.xml --metric walk --algorithm cmaes --space walk-space.toml --budget 200
+    ///   mdlc optimize --resume walk.optimize --out walk-best.xml
+    ///   mdlc optimize walk.xml --metric walk --algorithm ga --cluster ray://127.0.0.1:10001 --jobs 8
+    #[command(verbatim_doc_comment)]
+    Optimize {
+        /// The behavior whose parameters are searched (not needed with --resume).
+        #[arg(value_name = "FILE", required_unless_present = "resume")]
+        file: Option<String>,
+        /// What to optimize: a measure of `mdlc eval`, or the thesis's fitness (eq. 7.1).
+        #[arg(long, value_enum, required_unless_present = "resume", conflicts_with = "resume")]
+        metric: Option<MetricArg>,
+        /// The search algorithm.
+        #[arg(long, value_enum, required_unless_present = "resume", conflicts_with = "resume")]
+        algorithm: Option<AlgorithmArg>,
+        /// Evaluations in all (with --resume: a new total for the same search).
+        #[arg(long, value_name = "EVALS", value_parser = clap::value_parser!(u64).range(1..))]
+        budget: Option<u64>,
+        /// Stop after this much wall time (seconds, or 90s, 30m, 2h); what is under way finishes.
+        #[arg(long, value_name = "DURATION", value_parser = cli::optimize::parse_duration)]
+        time: Option<std::time::Duration>,
+        /// Runs per candidate.
+        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000), conflicts_with = "resume")]
+        runs: u32,
+        /// Evaluations at once (default: the number of cores).
+        #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..=256))]
+        jobs: Option<u64>,
+        /// The search's seed: the same seed, the same search.
+        #[arg(long, default_value_t = 1, conflicts_with = "resume")]
+        seed: u64,
+        /// Write the best behavior here: the file with the found values and a provenance comment.
+        #[arg(long, value_name = "FILE")]
+        out: Option<String>,
+        /// The search directory (default: FILE's stem + `.optimize`); it must be new or empty.
+        #[arg(long, value_name = "DIR", conflicts_with = "resume")]
+        dir: Option<String>,
+        /// Continue the search in DIR (its settings are DIR's; --budget, --time, --jobs, --out
+        /// and --cluster may be given).
+        #[arg(long, value_name = "DIR")]
+        resume: Option<String>,
+        /// A TOML file that narrows ranges (`kp = [2, 6]`), fixes values (`kd = 0.1`) or chooses
+        /// the searched parameters (`search = ["kp"]`); docs/optimize.md.
+        #[arg(long, value_name = "FILE.toml", conflicts_with = "resume")]
+        space: Option<String>,
+        /// How a candidate's runs make its score.
+        #[arg(long, value_enum, default_value_t = AggregateArg::Worst, conflicts_with = "resume")]
+        aggregate: AggregateArg,
+        /// Whether the measure is better high or low (default: low for getup and fitness).
+        #[arg(long, value_enum, conflicts_with = "resume")]
+        goal: Option<GoalArg>,
+        /// Added to a run's score when the robot fell (default 1; catch 0).
+        #[arg(long, value_name = "X", conflicts_with = "resume")]
+        fall_penalty: Option<f64>,
+        /// The GA's population (default 100, Tables 7.5 and 7.10).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(2..=100000), conflicts_with = "resume")]
+        population: Option<u64>,
+        /// Seconds of behavior time per run (as `mdlc eval --duration`).
+        #[arg(long, value_name = "S", value_parser = parse_seconds, conflicts_with = "resume")]
+        duration: Option<f64>,
+        /// Gaits are measured from this many seconds into the behavior (as `mdlc eval --from`).
+        #[arg(long, value_name = "S", value_parser = parse_nonnegative_seconds, conflicts_with = "resume")]
+        from: Option<f64>,
+        /// A behavior to run first in every run (as `mdlc eval --prep`).
+        #[arg(long, value_name = "FILE", conflicts_with = "resume")]
+        prep: Option<String>,
+        /// The robot (as `mdlc check --robot`).
+        #[arg(long, value_name = "ROBOT", conflicts_with = "resume")]
+        robot: Option<String>,
+        /// Run the evaluations on a Ray cluster (ray://HOST:PORT) through scripts/ray_executor.py.
+        #[arg(long, value_name = "ray://HOST:PORT")]
+        cluster: Option<String>,
+        /// Colour the diagnostics: auto, always, never.
+        #[arg(long, value_enum, default_value_t = cli::check::Color::Auto)]
+        color: cli::check::Color,
     },
     /// Show a robot model: joint ids, names, ranges, speeds and the sensors expressions may read.
     ///
@@ -484,6 +594,7 @@ enum MetricArg {
     Kick,
     Catch,
     Getup,
+    Fitness,
 }
 
 impl MetricArg {
@@ -496,8 +607,33 @@ impl MetricArg {
             MetricArg::Kick => Metric::Kick,
             MetricArg::Catch => Metric::Catch,
             MetricArg::Getup => Metric::Getup,
+            MetricArg::Fitness => Metric::Fitness,
         }
     }
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum AlgorithmArg {
+    /// hill climbing (Table 7.3)
+    Hc,
+    /// genetic algorithm (Tables 7.5, 7.10)
+    Ga,
+    /// CMA-ES
+    Cmaes,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum AggregateArg {
+    /// the worst run's score (the thesis's choice)
+    Worst,
+    /// the mean of the runs' scores
+    Mean,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum GoalArg {
+    Max,
+    Min,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -546,7 +682,14 @@ fn eval_command(input: Input, on: &On, prep: Option<String>, ball: Option<Vec<f6
     // Before the NAO's right foot; the balls differ (rcssservermj.md §6: 0.11 m radius; SimSpark
     // 0.042 m).
     let simspark = source.robot.server.protocol == mdlc::robot::Protocol::Simspark;
-    args.ball = ball.map_or(if simspark { [0.17, -0.055] } else { [0.24, -0.055] }, |b| [b[0], b[1]]);
+    let default = if args.metric == mdlc::eval::Metric::Fitness {
+        [mdlc::eval::FITNESS_BALL, 0.0]
+    } else if simspark {
+        [0.17, -0.055]
+    } else {
+        [0.24, -0.055]
+    };
+    args.ball = ball.map_or(default, |b| [b[0], b[1]]);
     cli::eval::run(&source, prep.as_ref(), args)
 }
 
@@ -629,7 +772,16 @@ fn main() {
         Command::Run { input, on, prep, repeat, duration, beam, record, plot, joints, format } => {
             run_command(input, on, beam, prep, repeat, duration, record, plot, joints, format)
         }
-        Command::Eval { input, metric, runs, jobs, on, monitor, prep, duration, from, start, at, ball, seed, format, plot } => {
+        Command::Eval { mut input, metric, runs, jobs, on, monitor, prep, duration, from, start, at, ball, seed, params_json, format, plot } => {
+            if let Some(json) = params_json {
+                match cli::eval::params_json(&json, &input.reading.params) {
+                    Ok(given) => input.reading.params.extend(given),
+                    Err(e) => {
+                        report(&e);
+                        std::process::exit(exit::USAGE);
+                    }
+                }
+            }
             let args = cli::eval::Args {
                 metric: metric.metric(),
                 runs,
@@ -648,6 +800,45 @@ fn main() {
                 plot,
             };
             eval_command(input, &on, prep, ball, args)
+        }
+        Command::Optimize {
+            file, metric, algorithm, budget, time, runs, jobs, seed, out, dir, resume, space, aggregate, goal, fall_penalty, population, duration, from, prep, robot, cluster, color,
+        } => {
+            use mdlc::optimize::{algo::Kind, objective};
+            cli::optimize::run(cli::optimize::Args {
+                file,
+                metric: metric.map(MetricArg::metric),
+                algorithm: algorithm.map(|a| match a {
+                    AlgorithmArg::Hc => Kind::Hc,
+                    AlgorithmArg::Ga => Kind::Ga,
+                    AlgorithmArg::Cmaes => Kind::Cmaes,
+                }),
+                budget,
+                time,
+                runs,
+                jobs: jobs.map(|j| j as usize),
+                seed,
+                out,
+                dir,
+                resume,
+                space,
+                aggregate: match aggregate {
+                    AggregateArg::Worst => objective::Aggregate::Worst,
+                    AggregateArg::Mean => objective::Aggregate::Mean,
+                },
+                goal: goal.map(|g| match g {
+                    GoalArg::Max => objective::Goal::Max,
+                    GoalArg::Min => objective::Goal::Min,
+                }),
+                fall_penalty,
+                population: population.map(|p| p as usize),
+                duration,
+                from,
+                prep,
+                robot,
+                cluster,
+                color,
+            })
         }
         Command::Mirror { file, reading, output } => match (Input { file, reading }).source() {
             Ok(source) => cli::mirror::run(&source, output.as_deref()),

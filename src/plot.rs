@@ -186,6 +186,12 @@ pub fn eval_svg(metric: Metric, runs: &[(&Episode, &Outcome)], title: &str) -> R
                 .collect(),
             "heading turned (°)",
         ),
+        Metric::Fitness => (
+            runs.iter()
+                .map(|(e, _)| e.samples.iter().filter(|s| s.t >= e.main_start).filter_map(|s| Some((s.t, s.ball?, s.torso?))).map(|(t, b, p)| (t, (b[0] - p.pos[0]).hypot(b[1] - p.pos[1]))).collect())
+                .collect(),
+            "distance from the torso to the ball (m)",
+        ),
         Metric::Kick => (
             runs.iter()
                 .map(|(e, _)| {

@@ -278,6 +278,26 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
     exit::OK
 }
 
+/// The parameters of `--params JSON`: an object of names and finite numbers, none of them also
+/// in `given` (the `--param`s).
+pub fn params_json(json: &str, given: &[mdlc::lower::Given]) -> Result<Vec<mdlc::lower::Given>, String> {
+    let value: serde_json::Value = serde_json::from_str(json).map_err(|e| format!("--params: not JSON: {e}"))?;
+    let serde_json::Value::Object(map) = value else {
+        return Err("--params: give an object of parameter values, like '{\"kp\": 4.5}'".to_string());
+    };
+    let mut out = Vec::new();
+    for (name, v) in map {
+        let Some(v) = v.as_f64().filter(|v| v.is_finite()) else {
+            return Err(format!("--params: the value of `{name}` is not a finite number"));
+        };
+        if given.iter().any(|g| g.name == name) {
+            return Err(format!("--params: `{name}` is also given by --param"));
+        }
+        out.push(mdlc::lower::Given { name, value: v });
+    }
+    Ok(out)
+}
+
 /// One server (started here, or the one given), one agent and one monitor, running runs until
 /// none are left.
 fn worker(plan: &Plan, next: &AtomicU32, tx: &mpsc::Sender<Result<RunResult, String>>) -> Result<(), String> {
@@ -372,7 +392,7 @@ fn one_run(plan: &Plan, robot: &Robot, session: &mut Session, monitor: &MonitorC
     // a walk from the default start would trip over it), 8 m to the left of the start.
     let z = if protocol == Protocol::Simspark { 0.042 } else { 0.11 };
     let (s, c) = yaw.to_radians().sin_cos();
-    let [f, l] = if args.metric == Metric::Kick { args.ball } else { [0.0, BALL_AWAY] };
+    let [f, l] = if matches!(args.metric, Metric::Kick | Metric::Fitness) { args.ball } else { [0.0, BALL_AWAY] };
     let ball = [args.at[0] + c * f - s * l, args.at[1] + s * f + c * l, z];
     monitor.place_ball(ball, Some([0.0; 3])).map_err(|e| format!("cannot place the ball: {e}"))?;
     // On rcssservermj settling counts from when the placement shows in the agent's own pose,
@@ -487,6 +507,7 @@ fn digits(metric: Metric) -> usize {
         Metric::Walk | Metric::Side => 3,
         Metric::Turn => 1,
         Metric::Kick | Metric::Catch | Metric::Getup => 2,
+        Metric::Fitness => 3,
     }
 }
 

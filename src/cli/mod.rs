@@ -6,6 +6,7 @@ pub mod disasm;
 pub mod eval;
 pub mod explain;
 pub mod mirror;
+pub mod optimize;
 pub mod robot;
 pub mod run;
 pub mod timeouts;

@@ -1,0 +1,738 @@
+//! `mdlc optimize`: a search over a behavior's parameters (`mdlc::optimize`), each candidate
+//! measured by `mdlc eval` as a pure job (behavior + parameters + seed → measured values): K
+//! local `mdlc eval` processes, each on its own managed server, or tasks on a Ray cluster through
+//! `scripts/ray_executor.py` (docs/optimize.md).
+
+use super::{exit, report, say, Source};
+use mdlc::eval::Metric;
+use mdlc::optimize::algo::{Kind, Settings};
+use mdlc::optimize::objective::{Aggregate, Goal, Objective, RunValue};
+use mdlc::optimize::run::{self, Config, Ended, Evaluator, Job, Optimizer, Progress, Record, Stop};
+use mdlc::optimize::space::{self, Place, SpaceError};
+use mdlc::server;
+use std::io::{BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Mutex};
+use std::time::Duration;
+
+/// A run that measured nothing scores this (before a fall's penalty).
+const MISSING: f64 = 100.0;
+/// How many times a job whose server died is run again before the search stops.
+const RETRIES: u32 = 2;
+
+pub struct Args {
+    pub file: Option<String>,
+    pub metric: Option<Metric>,
+    pub algorithm: Option<Kind>,
+    pub budget: Option<u64>,
+    pub time: Option<Duration>,
+    pub runs: u32,
+    pub jobs: Option<usize>,
+    pub seed: u64,
+    pub out: Option<String>,
+    pub dir: Option<String>,
+    pub resume: Option<String>,
+    pub space: Option<String>,
+    pub aggregate: Aggregate,
+    pub goal: Option<Goal>,
+    pub fall_penalty: Option<f64>,
+    pub population: Option<usize>,
+    pub duration: Option<f64>,
+    pub from: Option<f64>,
+    pub prep: Option<String>,
+    pub robot: Option<String>,
+    pub cluster: Option<String>,
+    pub color: super::check::Color,
+}
+
+/// What a job needs beside its parameters and seed (kept in settings.json as `job`).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+struct JobSpec {
+    /// The behavior as named on the command line (for reports).
+    file: String,
+    /// The copy in the search directory that the jobs run.
+    behavior: String,
+    prep: Option<String>,
+    metric: String,
+    duration: Option<f64>,
+    from: Option<f64>,
+    robot: Option<String>,
+}
+
+fn metric_by_name(name: &str) -> Option<Metric> {
+    [Metric::Walk, Metric::Side, Metric::Turn, Metric::Kick, Metric::Catch, Metric::Getup, Metric::Fitness].into_iter().find(|m| m.name() == name)
+}
+
+/// Whether more of the metric is better.
+fn default_goal(m: Metric) -> Goal {
+    match m {
+        Metric::Getup | Metric::Fitness => Goal::Min,
+        _ => Goal::Max,
+    }
+}
+
+pub fn run(args: Args) -> i32 {
+    let resumed = args.resume.is_some();
+    let mut opt = match &args.resume {
+        Some(dir) => match resume(dir, &args) {
+            Ok(o) => o,
+            Err(code) => return code,
+        },
+        None => match create(&args) {
+            Ok(o) => o,
+            Err(code) => return code,
+        },
+    };
+    let spec: JobSpec = match serde_json::from_value(opt.config.job.clone()) {
+        Ok(s) => s,
+        Err(e) => {
+            report(&format!("`{}` is not a search directory of this mdlc: its job settings: {e}", opt.dir().display()));
+            return exit::USAGE;
+        }
+    };
+    let Some(metric) = metric_by_name(&spec.metric) else {
+        report(&format!("`{}`: unknown metric `{}`", opt.dir().display(), spec.metric));
+        return exit::USAGE;
+    };
+    let dir = opt.dir().to_path_buf();
+    // The write-back must work before the search starts, not after it.
+    let behavior_text = match std::fs::read_to_string(dir.join(&spec.behavior)) {
+        Ok(t) => t,
+        Err(e) => {
+            report(&format!("cannot read `{}`: {e}", dir.join(&spec.behavior).display()));
+            return exit::USAGE;
+        }
+    };
+    if let Some(out) = &args.out {
+        let start = opt.config.space.assignment(&opt.config.space.dims.iter().map(|d| d.start).collect::<Vec<_>>());
+        if let Err(e) = mdlc::optimize::writeback::write_back(&behavior_text, &start, &[]) {
+            report(&format!("--out {out}: cannot write the values back into `{}`: {e}", spec.file));
+            return exit::USAGE;
+        }
+    }
+    if let Err(e) = server::install_interrupt_handler() {
+        report(&e.to_string());
+        return exit::USAGE;
+    }
+    let exe = match std::env::current_exe() {
+        Ok(e) => e,
+        Err(e) => {
+            report(&format!("cannot find the mdlc executable to run the evaluations: {e}"));
+            return exit::USAGE;
+        }
+    };
+    let server_exe = match server::locate_executable() {
+        Ok(p) => Some(p),
+        Err(e @ server::ServerError::NotInstalled { .. }) if args.cluster.is_none() => {
+            if !super::run::set_up_python(&e) {
+                return exit::SERVER;
+            }
+            server::locate_executable().ok()
+        }
+        Err(_) => None,
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let jobs = args.jobs.unwrap_or(cores).max(1);
+    let unit = metric.unit();
+    opt.figure = (format!("{}: {} by {}, seed {}", spec.file, metric.name(), opt.config.algorithm.what(), opt.config.seed), unit.to_string());
+    let base = eval_args(&spec, &dir, opt.config.runs);
+    let mut evaluator: Box<dyn Evaluator> = match &args.cluster {
+        None => Box::new(Local { exe, base, jobs, server_exe }),
+        Some(address) => match Ray::start(address, &exe, server_exe.as_deref(), &spec, &dir, opt.config.runs, jobs) {
+            Ok(r) => Box::new(r),
+            Err(e) => {
+                report(&e);
+                return exit::SERVER;
+            }
+        },
+    };
+    say(&format!(
+        "optimize: {} {} of `{}` by {} ({}), {} run{} per candidate ({}), {} at once{}{}",
+        if resumed { "resuming the search" } else { "searching" },
+        opt.config.space.dims.iter().map(|d| format!("`{}`", d.name)).collect::<Vec<_>>().join(", "),
+        spec.file,
+        opt.config.algorithm.what(),
+        opt.config.algorithm.name(),
+        opt.config.runs,
+        if opt.config.runs == 1 { "" } else { "s" },
+        opt.config.objective.aggregate.name(),
+        jobs,
+        args.cluster.as_deref().map_or(String::new(), |c| format!(" on {c}")),
+        if resumed { format!(", {} evaluations recorded", opt.records().count()) } else { String::new() },
+    ));
+    let mut line = ProgressLine::new(metric, opt.config.objective);
+    let outcome = opt.run(evaluator.as_mut(), args.time, &server::interrupted, &mut |p| line.show(p));
+    line.clear();
+    drop(evaluator);
+    let outcome = match outcome {
+        Ok(o) => o,
+        Err(e) => {
+            report(&format!("{e}\nthe search so far is in `{}`: continue it with --resume {}", dir.display(), dir.display()));
+            return match e {
+                run::RunError::Eval(_) => exit::SERVER,
+                _ => exit::USAGE,
+            };
+        }
+    };
+    let mut text = summary(&spec, metric, &opt, &outcome, &dir);
+    let mut code = if outcome.ended == Ended::Interrupted { 130 } else { exit::OK };
+    if let (Some(out), Some(best)) = (&args.out, &outcome.best) {
+        let values = opt.config.space.assignment(&best.values);
+        let lines = provenance(&spec, metric, &opt.config, best, outcome.evaluations);
+        match mdlc::optimize::writeback::write_back(&behavior_text, &values, &lines).map(|t| std::fs::write(out, t).map_err(|e| e.to_string())) {
+            Ok(Ok(())) => text.push_str(&format!("wrote {out}: `{}` with the best values\n", spec.file)),
+            Ok(Err(e)) | Err(e) => {
+                report(&format!("cannot write `{out}`: {e}"));
+                code = exit::USAGE;
+            }
+        }
+    }
+    let _ = std::io::stdout().write_all(text.as_bytes());
+    if outcome.ended == Ended::Interrupted {
+        report(&format!("interrupted: continue the search with --resume {}", dir.display()));
+    }
+    code
+}
+
+/// A new search: the file, its space, the directory.
+fn create(args: &Args) -> Result<Optimizer, i32> {
+    let usage = |m: String| {
+        report(&m);
+        exit::USAGE
+    };
+    let Some(file) = &args.file else { return Err(usage("give the behavior to optimize (FILE), or a search to continue with --resume DIR".into())) };
+    let Some(metric) = args.metric else { return Err(usage("give the measure to optimize with --metric walk|side|turn|kick|catch|getup|fitness".into())) };
+    let Some(algorithm) = args.algorithm else { return Err(usage("give the algorithm with --algorithm hc|ga|cmaes".into())) };
+    if args.fall_penalty.is_some_and(|p| !p.is_finite() || p < 0.0) {
+        return Err(usage("--fall-penalty is a finite number ≥ 0".into()));
+    }
+    if file == "-" {
+        return Err(usage("a search reads its behavior again on resume: give a file, not standard input".into()));
+    }
+    let robot = args.robot.as_deref().map(super::load_robot).transpose().map_err(usage)?;
+    let source = Source::read(file, robot.clone(), mdlc::driver::Options::default(), args.color)?;
+    if source.is_bytecode() {
+        return Err(usage(format!("`{file}` is bytecode, with its parameters fixed: optimize its source")));
+    }
+    // The file must check clean (its diagnostics are shown) before anything is searched.
+    source.compile()?;
+    let text = source.text();
+    let preview = mdlc::driver::preview(&source.bytes, robot.as_ref(), &source.options);
+    let params = preview.params.unwrap_or_default();
+    let space_text = match &args.space {
+        Some(p) => Some(std::fs::read_to_string(p).map_err(|e| usage(format!("cannot read `{p}`: {e}")))?),
+        None => None,
+    };
+    let space = space::build(&params, space_text.as_deref()).map_err(|e| {
+        let (name, src) = match &e.place {
+            Some(Place::SpaceFile(_)) => (args.space.clone().unwrap_or_default(), space_text.clone().unwrap_or_default()),
+            _ => (file.clone(), text.clone()),
+        };
+        render_space_error(&name, &src, &e, args.color);
+        exit::USAGE
+    })?;
+    let mut settings = Settings::default();
+    if let Some(p) = args.population {
+        settings.population = p;
+        settings.elite = settings.elite.min(p.saturating_sub(1));
+    }
+    settings.check(algorithm).map_err(usage)?;
+    if let Some(p) = &args.prep {
+        Source::read(p, Some(source.robot.clone()), mdlc::driver::Options::default(), args.color)?.compile()?;
+    }
+    let stem = Path::new(file).file_stem().map_or("behavior".into(), |s| s.to_string_lossy().into_owned());
+    let dir = PathBuf::from(args.dir.clone().unwrap_or_else(|| format!("{stem}.optimize")));
+    let ext = Path::new(file).extension().map_or("xml".into(), |s| s.to_string_lossy().into_owned());
+    let behavior = format!("behavior.{ext}");
+    let spec = JobSpec {
+        file: file.clone(),
+        behavior: behavior.clone(),
+        prep: args.prep.as_ref().map(|p| format!("prep.{}", Path::new(p).extension().map_or("xml".into(), |s| s.to_string_lossy().into_owned()))),
+        metric: metric.name().to_string(),
+        duration: args.duration,
+        from: args.from,
+        robot: args.robot.clone(),
+    };
+    let goal = args.goal.unwrap_or(default_goal(metric));
+    let fall_penalty = args.fall_penalty.unwrap_or(if metric == Metric::Catch { 0.0 } else { 1.0 });
+    let config = Config {
+        format: run::FORMAT,
+        algorithm,
+        settings,
+        seed: args.seed,
+        runs: args.runs,
+        objective: Objective { goal, aggregate: args.aggregate, fall_penalty, missing: MISSING },
+        space,
+        budget: args.budget,
+        job: serde_json::to_value(&spec).unwrap_or_default(),
+    };
+    let opt = Optimizer::create(&dir, config).map_err(|e| usage(e.to_string()))?;
+    let copy = |from: &str, to: &str| std::fs::copy(from, dir.join(to)).map(|_| ()).map_err(|e| usage(format!("cannot copy `{from}` into `{}`: {e}", dir.display())));
+    copy(file, &behavior)?;
+    if let (Some(p), Some(to)) = (&args.prep, &spec.prep) {
+        copy(p, to)?;
+    }
+    Ok(opt)
+}
+
+fn resume(dir: &str, args: &Args) -> Result<Optimizer, i32> {
+    let mut opt = Optimizer::resume(Path::new(dir)).map_err(|e| {
+        report(&e.to_string());
+        exit::USAGE
+    })?;
+    if let Some(b) = args.budget {
+        // A new budget: the same search, stopped elsewhere.
+        opt.config.budget = Some(b);
+        let path = opt.dir().join(run::SETTINGS);
+        let text = serde_json::to_string_pretty(&opt.config).unwrap_or_default();
+        run::write_atomic(&path, &format!("{text}\n")).map_err(|e| {
+            report(&e.to_string());
+            exit::USAGE
+        })?;
+    }
+    Ok(opt)
+}
+
+fn render_space_error(name: &str, src: &str, e: &SpaceError, color: super::check::Color) {
+    use miette::{GraphicalReportHandler, GraphicalTheme, LabeledSpan, MietteDiagnostic, NamedSource};
+    let theme = if super::check::stderr_color(color) { GraphicalTheme::unicode() } else { GraphicalTheme::unicode_nocolor() };
+    let handler = GraphicalReportHandler::new_themed(theme).with_width(100).with_links(false);
+    let range = match &e.place {
+        Some(Place::Behavior(s)) => Some(s.start.min(src.len())..s.end.min(src.len())),
+        Some(Place::SpaceFile(r)) => Some(r.start.min(src.len())..r.end.min(src.len())),
+        None => None,
+    };
+    let mut md = MietteDiagnostic::new(e.message.clone());
+    if let Some(r) = range {
+        md = md.with_label(LabeledSpan::new_primary_with_span(Some(e.label.clone()), (r.start, r.end - r.start)));
+    }
+    if let Some(h) = &e.help {
+        md = md.with_help(h.clone());
+    }
+    let report = miette::Report::new(md).with_source_code(NamedSource::new(name, src.to_string()));
+    let mut out = String::new();
+    if handler.render_report(&mut out, report.as_ref()).is_err() {
+        out = format!("error: {}\n", e.message);
+    }
+    if !out.ends_with('\n') {
+        out.push('\n');
+    }
+    let _ = std::io::stderr().write_all(out.as_bytes());
+}
+
+/// The arguments of `mdlc eval` every job shares, after the file.
+fn eval_args(spec: &JobSpec, dir: &Path, runs: u32) -> Vec<String> {
+    let mut a = vec![dir.join(&spec.behavior).to_string_lossy().into_owned()];
+    a.extend(shared_args(spec, runs));
+    if let Some(p) = &spec.prep {
+        a.extend(["--prep".to_string(), dir.join(p).to_string_lossy().into_owned()]);
+    }
+    a
+}
+
+fn shared_args(spec: &JobSpec, runs: u32) -> Vec<String> {
+    let mut a: Vec<String> = ["--metric", &spec.metric, "--runs", &runs.to_string(), "--jobs", "1", "--format", "json", "--color", "never"].iter().map(|s| s.to_string()).collect();
+    if let Some(d) = spec.duration {
+        a.extend(["--duration".to_string(), d.to_string()]);
+    }
+    if let Some(f) = spec.from {
+        a.extend(["--from".to_string(), f.to_string()]);
+    }
+    if let Some(r) = &spec.robot {
+        a.extend(["--robot".to_string(), r.clone()]);
+    }
+    a
+}
+
+fn job_args(job: &Job) -> Vec<String> {
+    let params: serde_json::Map<String, serde_json::Value> = job.assignment.iter().map(|(n, v)| (n.clone(), serde_json::json!(v))).collect();
+    vec!["--seed".into(), job.seed.to_string(), "--params".into(), serde_json::Value::Object(params).to_string()]
+}
+
+/// How one `mdlc eval` job ended.
+enum JobEnd {
+    Done(Vec<RunValue>),
+    /// The server could not be started or died: run it again.
+    Server(String),
+    Interrupted,
+    Failed(String),
+}
+
+/// What `mdlc eval` said, from its exit status, standard output and standard error.
+fn judge(code: Option<i32>, stdout: &str, stderr: &str) -> JobEnd {
+    let why = || {
+        let lines: Vec<&str> = stderr.lines().filter(|l| !l.starts_with("started rcssservermj") && !l.starts_with("eval:")).collect();
+        lines.join("\n")
+    };
+    match code {
+        Some(0) => match runs_of(stdout) {
+            Some(r) => JobEnd::Done(r),
+            None => JobEnd::Failed(format!("mdlc eval printed no result it could read: {}", stdout.lines().next().unwrap_or(""))),
+        },
+        Some(3) => JobEnd::Server(why()),
+        Some(130) | None => JobEnd::Interrupted,
+        Some(c) => JobEnd::Failed(format!("mdlc eval failed (exit {c}): {}", why())),
+    }
+}
+
+/// The runs of `mdlc eval --format json`'s output.
+fn runs_of(stdout: &str) -> Option<Vec<RunValue>> {
+    let v: serde_json::Value = serde_json::from_str(stdout.trim()).ok()?;
+    v.get("details")?.as_array()?.iter().map(|d| Some(RunValue { value: d.get("value")?.as_f64(), fell: !d.get("fell")?.is_null() })).collect()
+}
+
+/// K `mdlc eval` processes at once, each with its own managed server.
+struct Local {
+    exe: PathBuf,
+    base: Vec<String>,
+    jobs: usize,
+    server_exe: Option<PathBuf>,
+}
+
+impl Local {
+    fn one(&self, job: &Job) -> JobEnd {
+        let mut cmd = Command::new(&self.exe);
+        cmd.arg("eval").args(&self.base).args(job_args(job)).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
+        if let Some(s) = &self.server_exe {
+            cmd.env(server::EXECUTABLE_ENV, s);
+        }
+        match cmd.output() {
+            Ok(out) => judge(out.status.code(), &String::from_utf8_lossy(&out.stdout), &String::from_utf8_lossy(&out.stderr)),
+            Err(e) => JobEnd::Failed(format!("cannot run `{}`: {e}", self.exe.display())),
+        }
+    }
+}
+
+impl Evaluator for Local {
+    fn evaluate(&mut self, jobs: Vec<Job>, stop: &(dyn Fn() -> bool + Sync), done: &mut dyn FnMut(&Job, Vec<RunValue>) -> Result<(), String>) -> Result<(), Stop> {
+        let queue = Mutex::new(std::collections::VecDeque::from(jobs));
+        let abort = AtomicBool::new(false);
+        let (tx, rx) = mpsc::channel::<(Job, JobEnd)>();
+        let mut result = Ok(());
+        std::thread::scope(|scope| {
+            for _ in 0..self.jobs {
+                let tx = tx.clone();
+                let (queue, abort, this) = (&queue, &abort, &*self);
+                scope.spawn(move || loop {
+                    if stop() || abort.load(Ordering::SeqCst) {
+                        return;
+                    }
+                    let Some(job) = queue.lock().ok().and_then(|mut q| q.pop_front()) else { return };
+                    let mut end = this.one(&job);
+                    let mut tries = 0;
+                    // A server that died: started anew by the next `mdlc eval`, the job run again.
+                    while let JobEnd::Server(_) = end {
+                        if tries == RETRIES || server::interrupted() {
+                            break;
+                        }
+                        tries += 1;
+                        end = this.one(&job);
+                    }
+                    if tx.send((job, end)).is_err() {
+                        return;
+                    }
+                });
+            }
+            drop(tx);
+            for (job, end) in rx {
+                if result.is_err() {
+                    continue;
+                }
+                let r = match end {
+                    JobEnd::Done(runs) => done(&job, runs).map_err(Stop::Failed),
+                    JobEnd::Interrupted => Err(Stop::Interrupted),
+                    JobEnd::Server(why) => Err(Stop::Failed(format!("evaluation {}: the server failed {} times: {why}", job.index, RETRIES + 1))),
+                    JobEnd::Failed(why) => Err(Stop::Failed(format!("evaluation {}: {why}", job.index))),
+                };
+                if let Err(e) = r {
+                    abort.store(true, Ordering::SeqCst);
+                    result = Err(e);
+                }
+            }
+        });
+        result
+    }
+}
+
+/// Jobs on a Ray cluster, through `scripts/ray_executor.py` (JSON lines on its standard input
+/// and output; docs/optimize.md).
+struct Ray {
+    child: std::process::Child,
+    stdin: Option<std::process::ChildStdin>,
+    lines: std::io::Lines<BufReader<std::process::ChildStdout>>,
+    files: serde_json::Value,
+    args: Vec<String>,
+    jobs: usize,
+}
+
+/// The executor, beside this project's sources.
+fn executor_script() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/ray_executor.py")
+}
+
+fn python() -> PathBuf {
+    if let Some(p) = std::env::var_os("MDLC_PYTHON") {
+        return PathBuf::from(p);
+    }
+    let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
+    if venv.exists() {
+        venv
+    } else {
+        PathBuf::from("python3")
+    }
+}
+
+impl Ray {
+    fn start(address: &str, exe: &Path, server_exe: Option<&Path>, spec: &JobSpec, dir: &Path, runs: u32, jobs: usize) -> Result<Ray, String> {
+        let read = |name: &str| std::fs::read_to_string(dir.join(name)).map_err(|e| format!("cannot read `{}`: {e}", dir.join(name).display()));
+        let mut files = serde_json::Map::new();
+        files.insert(spec.behavior.clone(), read(&spec.behavior)?.into());
+        let mut args = vec![spec.behavior.clone()];
+        args.extend(shared_args(spec, runs));
+        if let Some(p) = &spec.prep {
+            files.insert(p.clone(), read(p)?.into());
+            args.extend(["--prep".to_string(), p.clone()]);
+        }
+        let mut cmd = Command::new(python());
+        cmd.arg(executor_script()).arg("--address").arg(address).arg("--mdlc").arg(std::env::var_os("MDLC_RAY_MDLC").unwrap_or_else(|| exe.as_os_str().to_owned()));
+        if let Some(s) = std::env::var_os("MDLC_RAY_RCSSSERVERMJ").or_else(|| server_exe.map(|s| s.as_os_str().to_owned())) {
+            cmd.arg("--rcssservermj").arg(s);
+        }
+        let mut child = cmd.stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::inherit()).spawn().map_err(|e| format!("cannot start the Ray executor ({}): {e}", executor_script().display()))?;
+        let stdin = child.stdin.take().ok_or("the Ray executor has no standard input")?;
+        let stdout = child.stdout.take().ok_or("the Ray executor has no standard output")?;
+        let mut lines = BufReader::new(stdout).lines();
+        // Its first line says it is connected.
+        match lines.next() {
+            Some(Ok(l)) if serde_json::from_str::<serde_json::Value>(&l).ok().and_then(|v| v.get("ready").and_then(|r| r.as_bool())) == Some(true) => {}
+            other => {
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(format!("the Ray executor could not connect to `{address}`{}", match other {
+                    Some(Ok(l)) => format!(": {l}"),
+                    _ => " (see its messages above)".to_string(),
+                }));
+            }
+        }
+        Ok(Ray { child, stdin: Some(stdin), lines, files: serde_json::Value::Object(files), args, jobs })
+    }
+
+    fn submit(&mut self, job: &Job) -> Result<(), String> {
+        let mut args = self.args.clone();
+        args.extend(job_args(job));
+        let line = serde_json::json!({ "id": job.index, "args": args, "files": self.files });
+        let Some(stdin) = self.stdin.as_mut() else { return Err("the Ray executor is closed".into()) };
+        writeln!(stdin, "{line}").and_then(|_| stdin.flush()).map_err(|e| format!("the Ray executor stopped: {e}"))
+    }
+}
+
+impl Evaluator for Ray {
+    fn evaluate(&mut self, jobs: Vec<Job>, stop: &(dyn Fn() -> bool + Sync), done: &mut dyn FnMut(&Job, Vec<RunValue>) -> Result<(), String>) -> Result<(), Stop> {
+        let mut pending: std::collections::VecDeque<Job> = jobs.into();
+        let mut running: std::collections::HashMap<u64, (Job, u32)> = std::collections::HashMap::new();
+        loop {
+            while running.len() < self.jobs && !stop() {
+                let Some(job) = pending.pop_front() else { break };
+                self.submit(&job).map_err(Stop::Failed)?;
+                running.insert(job.index, (job, 0));
+            }
+            if running.is_empty() {
+                return Ok(());
+            }
+            let line = match self.lines.next() {
+                Some(Ok(l)) => l,
+                _ if server::interrupted() => return Err(Stop::Interrupted),
+                _ => return Err(Stop::Failed("the Ray executor stopped (see its messages above)".into())),
+            };
+            let v: serde_json::Value = serde_json::from_str(&line).map_err(|e| Stop::Failed(format!("the Ray executor said something unreadable: {e}: {line}")))?;
+            let id = v.get("id").and_then(|i| i.as_u64());
+            let Some((job, tries)) = id.and_then(|id| running.remove(&id)) else {
+                return Err(Stop::Failed(format!("the Ray executor answered a job it was not given: {line}")));
+            };
+            let text = |k: &str| v.get(k).and_then(|s| s.as_str()).unwrap_or("").to_string();
+            let code = v.get("code").and_then(|c| c.as_i64()).map(|c| c as i32);
+            match judge(code, &text("stdout"), &text("stderr")) {
+                JobEnd::Done(runs) => done(&job, runs).map_err(Stop::Failed)?,
+                JobEnd::Server(_) if tries < RETRIES && !server::interrupted() => {
+                    self.submit(&job).map_err(Stop::Failed)?;
+                    running.insert(job.index, (job, tries + 1));
+                }
+                JobEnd::Server(why) => return Err(Stop::Failed(format!("evaluation {}: the server failed {} times: {why}", job.index, RETRIES + 1))),
+                JobEnd::Interrupted => return Err(Stop::Interrupted),
+                JobEnd::Failed(why) => return Err(Stop::Failed(format!("evaluation {}: {why}", job.index))),
+            }
+        }
+    }
+}
+
+impl Drop for Ray {
+    fn drop(&mut self) {
+        // End of input: the executor disconnects and exits.
+        drop(self.stdin.take());
+        let _ = self.child.wait();
+    }
+}
+
+/// The progress line: on a terminal, one line redrawn; otherwise a line per generation.
+struct ProgressLine {
+    on: bool,
+    metric: Metric,
+    objective: Objective,
+    generation: Option<u64>,
+}
+
+impl ProgressLine {
+    fn new(metric: Metric, objective: Objective) -> ProgressLine {
+        use std::io::IsTerminal;
+        ProgressLine { on: std::io::stderr().is_terminal(), metric, objective, generation: None }
+    }
+
+    fn show(&mut self, p: &Progress) {
+        let secs = p.elapsed.as_secs_f64();
+        let rate = if secs > 0.0 { p.evaluated_now as f64 / secs * 60.0 } else { 0.0 };
+        let best = p.best.as_ref().map_or("-".to_string(), |b| format!("{:.4} ({})", b.score, shown(self.metric, &self.objective, b)));
+        let total = p.limit.map_or(String::new(), |l| format!("/{l}"));
+        let text = format!("optimize: generation {}, {}{total} evaluations, best {best}, {}, {rate:.1} evaluations/min", p.generation + 1, p.evaluations, clock(secs));
+        if self.on {
+            let _ = write!(std::io::stderr(), "\r\x1b[K{text}");
+        } else if self.generation.is_some_and(|g| g != p.generation) {
+            let _ = writeln!(std::io::stderr(), "{text}");
+        }
+        self.generation = Some(p.generation);
+    }
+
+    fn clear(&self) {
+        if self.on {
+            let _ = write!(std::io::stderr(), "\r\x1b[K");
+        }
+    }
+}
+
+fn clock(secs: f64) -> String {
+    let s = secs as u64;
+    format!("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
+}
+
+/// What a record's score stands for: the measure of its worst (or mean) run.
+fn shown(metric: Metric, o: &Objective, r: &Record) -> String {
+    let falls = r.runs.iter().filter(|x| x.fell).count();
+    let values: Vec<f64> = r.runs.iter().filter_map(|x| x.value).collect();
+    let worst = match o.goal {
+        Goal::Max => values.iter().copied().fold(f64::INFINITY, f64::min),
+        Goal::Min => values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    };
+    let measure = if values.is_empty() {
+        "no value".to_string()
+    } else if o.aggregate == Aggregate::Mean {
+        format!("{} {:.4} {} mean", metric.name(), values.iter().sum::<f64>() / values.len() as f64, metric.unit())
+    } else {
+        format!("{} {:.4} {} worst", metric.name(), worst, metric.unit())
+    };
+    format!("{measure}, {falls} fall{}", if falls == 1 { "" } else { "s" })
+}
+
+fn summary(spec: &JobSpec, metric: Metric, opt: &Optimizer, o: &run::Outcome, dir: &Path) -> String {
+    let c = &opt.config;
+    let goal = match c.objective.goal {
+        Goal::Max => "maximised",
+        Goal::Min => "minimised",
+    };
+    let mut out = format!(
+        "optimized {}: {} ({}, {}), {goal}, {} of {} run{} per candidate, falls +{}\n",
+        spec.file,
+        metric.name(),
+        metric.what(),
+        metric.unit(),
+        c.objective.aggregate.name(),
+        c.runs,
+        if c.runs == 1 { "" } else { "s" },
+        c.objective.fall_penalty
+    );
+    let ended = match o.ended {
+        Ended::Budget => "the budget is spent",
+        Ended::Time => "the time is up",
+        Ended::Interrupted => "interrupted",
+    };
+    out.push_str(&format!(
+        "{} ({}), seed {}: {} evaluation{} in {} generation{} ({ended})\n",
+        c.algorithm.what(),
+        c.algorithm.name(),
+        c.seed,
+        o.evaluations,
+        if o.evaluations == 1 { "" } else { "s" },
+        o.generations,
+        if o.generations == 1 { "" } else { "s" }
+    ));
+    match &o.best {
+        Some(b) => {
+            out.push_str(&format!("best: evaluation {} (generation {}), score {}: {}\n", b.index + 1, b.generation + 1, b.score, shown(metric, &c.objective, b)));
+            for (d, v) in c.space.dims.iter().zip(&b.values) {
+                out.push_str(&format!("  {} = {} (range {} to {}, started at {})\n", d.name, v, d.lo, d.hi, d.start));
+            }
+            for (n, v) in &c.space.fixed {
+                out.push_str(&format!("  {n} = {v} (fixed)\n"));
+            }
+        }
+        None => out.push_str("best: none yet\n"),
+    }
+    out.push_str(&format!("the search is in {}: {}, {}, {}\n", dir.display(), run::EVALS, run::STATE, run::FIGURE));
+    out
+}
+
+/// The header comment of a written-back behavior.
+fn provenance(spec: &JobSpec, metric: Metric, c: &Config, best: &Record, evaluations: u64) -> Vec<String> {
+    let budget = c.budget.map_or("none".to_string(), |b| format!("{b} evaluations"));
+    vec![
+        format!("Parameters found by mdlc optimize for {}.", spec.file),
+        format!(
+            "Objective: {} ({}, {}), {}, {} of {} run{} per candidate (fall penalty {}).",
+            metric.name(),
+            metric.what(),
+            metric.unit(),
+            match c.objective.goal {
+                Goal::Max => "maximised",
+                Goal::Min => "minimised",
+            },
+            c.objective.aggregate.name(),
+            c.runs,
+            if c.runs == 1 { "" } else { "s" },
+            c.objective.fall_penalty
+        ),
+        format!("Algorithm: {} ({}), seed {}, budget {budget}, {evaluations} evaluations made.", c.algorithm.what(), c.algorithm.name(), c.seed),
+        format!("Measured: score {} at evaluation {} (run seed {}): {}.", best.score, best.index + 1, best.seed, shown(metric, &c.objective, best)),
+        format!("Searched: {}.", c.space.dims.iter().map(|d| format!("{} in [{}, {}]", d.name, d.lo, d.hi)).collect::<Vec<_>>().join(", ")),
+    ]
+}
+
+/// Parses `--time`: seconds, or a number with s, m, h (`90s`, `30m`, `2h`, `1h30m`).
+pub fn parse_duration(s: &str) -> Result<Duration, String> {
+    let bad = || format!("`{s}` is not a duration: give seconds, or e.g. 90s, 30m, 2h, 1h30m");
+    let t = s.trim();
+    if let Ok(v) = t.parse::<f64>() {
+        return if v.is_finite() && v > 0.0 && v <= 1e7 { Ok(Duration::from_secs_f64(v)) } else { Err(bad()) };
+    }
+    let mut total = 0.0;
+    let mut number = String::new();
+    for c in t.chars() {
+        match c {
+            '0'..='9' | '.' => number.push(c),
+            's' | 'm' | 'h' | 'd' => {
+                let v: f64 = number.parse().map_err(|_| bad())?;
+                total += v * match c {
+                    's' => 1.0,
+                    'm' => 60.0,
+                    'h' => 3600.0,
+                    _ => 86400.0,
+                };
+                number.clear();
+            }
+            _ => return Err(bad()),
+        }
+    }
+    if !number.is_empty() || !(total > 0.0 && total <= 1e7) {
+        return Err(bad());
+    }
+    Ok(Duration::from_secs_f64(total))
+}
