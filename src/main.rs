@@ -328,7 +328,7 @@ enum Command {
         #[arg(long, value_enum, required_unless_present = "resume", conflicts_with = "resume")]
         algorithm: Option<AlgorithmArg>,
         /// Evaluations in all (with --resume: a new total for the same search).
-        #[arg(long, value_name = "EVALS", value_parser = clap::value_parser!(u64).range(1..))]
+        #[arg(long, value_name = "EVALS", value_parser = cli::optimize::parse_budget)]
         budget: Option<u64>,
         /// Stop after this much wall time (seconds, or 90s, 30m, 2h); what is under way finishes.
         #[arg(long, value_name = "DURATION", value_parser = cli::optimize::parse_duration)]
@@ -363,7 +363,7 @@ enum Command {
         #[arg(long, value_enum, conflicts_with = "resume")]
         goal: Option<GoalArg>,
         /// Added to a run's score when the robot fell (default 1; catch 0).
-        #[arg(long, value_name = "X", conflicts_with = "resume")]
+        #[arg(long, value_name = "X", allow_negative_numbers = true, conflicts_with = "resume")]
         fall_penalty: Option<f64>,
         /// The GA's population (default 100, Tables 7.5 and 7.10).
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(2..=100000), conflicts_with = "resume")]

@@ -706,6 +706,15 @@ fn provenance(spec: &JobSpec, metric: Metric, c: &Config, best: &Record, evaluat
     ]
 }
 
+/// Parses `--budget`: a whole number of evaluations, at least 1.
+pub fn parse_budget(s: &str) -> Result<u64, String> {
+    match s.trim().parse::<u64>() {
+        Ok(0) => Err("a budget of 0 evaluations searches nothing: give at least 1".to_string()),
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!("`{s}` is not a number of evaluations")),
+    }
+}
+
 /// Parses `--time`: seconds, or a number with s, m, h (`90s`, `30m`, `2h`, `1h30m`).
 pub fn parse_duration(s: &str) -> Result<Duration, String> {
     let bad = || format!("`{s}` is not a duration: give seconds, or e.g. 90s, 30m, 2h, 1h30m");

@@ -15,6 +15,7 @@ mod examples;
 mod fcp;
 mod fixtures;
 mod mirror;
+mod optimize;
 mod monitor;
 mod format;
 mod hostile;
