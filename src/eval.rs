@@ -456,6 +456,35 @@ mod tests {
     }
 
     #[test]
+    fn the_fitness_is_the_distance_to_the_ball_plus_the_oscillation_in_rad_s_until_the_halt() {
+        // Walks at 0.5 m/s towards a ball 4 m ahead; the gyro alternates ±57.3 deg/s about x
+        // (an oscillation of 1 rad/s) until 6 s, then reads 0.
+        let mut samples = moving(12.0, |t| Pose { pos: [0.5 * t, 0.0, 0.38], quat: UPRIGHT });
+        for (i, s) in samples.iter_mut().enumerate() {
+            s.ball = Some([4.0, 0.0, 0.11]);
+            let g = if i % 2 == 0 { 1.0 } else { -1.0 } * 1f64.to_degrees();
+            s.gyro = Some([if s.t <= 6.0 { g } else { 0.0 }, 0.0, 0.0]);
+        }
+        // Within 0.2 m of the ball at 7.6 s: the halt; the oscillation until then.
+        let o = measure(Metric::Fitness, &episode(samples.clone()), 0.0);
+        assert!((o.window.1 - 7.6).abs() < 1e-9, "{o:?}");
+        let osc_until_halt = {
+            let mut osc = Oscillation::default();
+            samples.iter().filter(|s| s.t <= o.window.1).filter_map(|s| s.gyro).for_each(|g| osc.add(g));
+            osc.value().unwrap().to_radians()
+        };
+        assert!((o.value.unwrap() - (FITNESS_HALT + osc_until_halt)).abs() < 1e-9, "{o:?}");
+        assert!(osc_until_halt > 0.85 && osc_until_halt < 1.0, "{osc_until_halt}");
+        // Not reached by the end: the distance left at the end.
+        let short = &samples[..=250];
+        let o = measure(Metric::Fitness, &episode(short.to_vec()), 0.0);
+        assert!((o.value.unwrap() - (1.5 + 1.0)).abs() < 0.01, "{o:?}");
+        // No ball seen: no value, and a note.
+        let blind: Vec<Sample> = samples.iter().map(|s| Sample { ball: None, ..*s }).collect();
+        assert!(measure(Metric::Fitness, &episode(blind), 0.0).value.is_none());
+    }
+
+    #[test]
     fn a_catch_is_the_time_to_fall_and_a_getup_the_time_to_stand() {
         // Face down (pitched 90° forward about y) from 1.5 s.
         let face_down = [std::f64::consts::FRAC_1_SQRT_2, 0.0, std::f64::consts::FRAC_1_SQRT_2, 0.0];

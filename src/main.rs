@@ -210,7 +210,7 @@ enum Command {
     ///   catch  time to fall (eq. 7.37), s
     ///   getup  time from lying (placed face down, or face up) to standing, s
     ///   fitness  the thesis's eq. 7.1 (lower is better): distance to a ball 4 m ahead (--ball)
-    ///          plus the torso oscillation in rad/s, until the robot is within 0.2 m of it
+    ///            plus the torso oscillation in rad/s, until the robot is within 0.2 m of it
     /// Every run also reports falls, the torso average oscillation (eq. B.2) and its start.
     ///
     /// Without --server, mdlc starts --jobs local rcssservermj servers (default: one per core)
@@ -311,8 +311,8 @@ enum Command {
     /// three times), 130 stopped by Ctrl-C (continue with --resume).
     ///
     /// Examples:
-    ///   mdlc optimize examples/nao/side_walk_left.xml --metric side --algorithm hc --budget 42 --out side.xml
-    ///   mdlc optimize walk.xml --metric fitness --algorithm ga --time 2h --runs 3 --jobs 2
+    ///   mdlc optimize examples/nao/side_walk_left.xml --metric side --algorithm hc --budget 42
+    ///   mdlc optimize walk.xml --metric fitness --algorithm ga --time 2h --runs 3 --out best.xml
     ///   mdlc optimize walk.xml --metric walk --algorithm cmaes --space walk-space.toml --budget 200
     ///   mdlc optimize --resume walk.optimize --out walk-best.xml
     ///   mdlc optimize walk.xml --metric walk --algorithm ga --cluster ray://127.0.0.1:10001 --jobs 8
