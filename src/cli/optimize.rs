@@ -406,7 +406,7 @@ impl Local {
 }
 
 impl Evaluator for Local {
-    fn evaluate(&mut self, jobs: Vec<Job>, stop: &(dyn Fn() -> bool + Sync), done: &mut dyn FnMut(&Job, Vec<RunValue>) -> Result<(), String>) -> Result<(), Stop> {
+    fn evaluate(&mut self, jobs: Vec<Job>, stop: &run::StopWhen, done: &mut run::Done) -> Result<(), Stop> {
         let queue = Mutex::new(std::collections::VecDeque::from(jobs));
         let abort = AtomicBool::new(false);
         let (tx, rx) = mpsc::channel::<(Job, JobEnd)>();
@@ -529,7 +529,7 @@ impl Ray {
 }
 
 impl Evaluator for Ray {
-    fn evaluate(&mut self, jobs: Vec<Job>, stop: &(dyn Fn() -> bool + Sync), done: &mut dyn FnMut(&Job, Vec<RunValue>) -> Result<(), String>) -> Result<(), Stop> {
+    fn evaluate(&mut self, jobs: Vec<Job>, stop: &run::StopWhen, done: &mut run::Done) -> Result<(), Stop> {
         let mut pending: std::collections::VecDeque<Job> = jobs.into();
         let mut running: std::collections::HashMap<u64, (Job, u32)> = std::collections::HashMap::new();
         loop {
@@ -740,7 +740,7 @@ pub fn parse_duration(s: &str) -> Result<Duration, String> {
             _ => return Err(bad()),
         }
     }
-    if !number.is_empty() || !(total > 0.0 && total <= 1e7) {
+    if !(number.is_empty() && total > 0.0 && total <= 1e7) {
         return Err(bad());
     }
     Ok(Duration::from_secs_f64(total))

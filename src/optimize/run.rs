@@ -92,13 +92,19 @@ pub enum Stop {
     Failed(String),
 }
 
+/// Called with each evaluation as it completes; an error (the record cannot be written) stops the
+/// evaluator.
+pub type Done<'a> = dyn FnMut(&Job, Vec<RunValue>) -> Result<(), String> + 'a;
+/// Whether to start no more evaluations.
+pub type StopWhen<'a> = dyn Fn() -> bool + Sync + 'a;
+
 /// What evaluates candidates: on servers, on a cluster, or an analytic function in tests.
 pub trait Evaluator {
     /// Evaluates `jobs` (in parallel, in any order), calling `done` as each completes; starts no
     /// new job once `stop()` is true, and returns then (Ok) when those under way are done. A job
     /// that could not be evaluated is an error; one cut short by Ctrl-C is `Interrupted` and is
     /// not passed to `done`.
-    fn evaluate(&mut self, jobs: Vec<Job>, stop: &(dyn Fn() -> bool + Sync), done: &mut dyn FnMut(&Job, Vec<RunValue>) -> Result<(), String>) -> Result<(), Stop>;
+    fn evaluate(&mut self, jobs: Vec<Job>, stop: &StopWhen, done: &mut Done) -> Result<(), Stop>;
 }
 
 /// Progress, for the progress line.
@@ -424,7 +430,7 @@ fn write_state(dir: &Path, p: &Progress) -> Result<(), RunError> {
 pub struct Function<F>(pub F);
 
 impl<F: FnMut(&Job) -> Result<Vec<RunValue>, Stop>> Evaluator for Function<F> {
-    fn evaluate(&mut self, jobs: Vec<Job>, stop: &(dyn Fn() -> bool + Sync), done: &mut dyn FnMut(&Job, Vec<RunValue>) -> Result<(), String>) -> Result<(), Stop> {
+    fn evaluate(&mut self, jobs: Vec<Job>, stop: &StopWhen, done: &mut Done) -> Result<(), Stop> {
         for job in jobs {
             if stop() {
                 return Ok(());

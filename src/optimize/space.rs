@@ -191,7 +191,7 @@ pub fn build(params: &[Param], spec: Option<&str>) -> Result<Space, SpaceError> 
                 Some(format!("give it a range: `<param name=\"{}\" value=\"...\" min=\"...\" max=\"...\" />`, or in the space file `{} = [lo, hi]`", p.name, p.name)),
             ));
         };
-        if !(lo < hi) || !lo.is_finite() || !hi.is_finite() {
+        if lo.partial_cmp(&hi) != Some(std::cmp::Ordering::Less) || !lo.is_finite() || !hi.is_finite() {
             return Err(SpaceError::new(
                 format!("the range of `{}`, [{lo}, {hi}], is empty: it cannot be searched", p.name),
                 Some(Place::Behavior(p.span)),
