@@ -656,7 +656,7 @@ fn summary(spec: &JobSpec, metric: Metric, opt: &Optimizer, o: &run::Outcome, di
         Ended::Interrupted => "interrupted",
     };
     out.push_str(&format!(
-        "{} ({}), seed {}: {} evaluation{} in {} generation{} ({ended})\n",
+        "{} ({}), seed {}: {} evaluation{}, {} generation{} complete ({ended})\n",
         c.algorithm.what(),
         c.algorithm.name(),
         c.seed,
@@ -744,4 +744,37 @@ pub fn parse_duration(s: &str) -> Result<Duration, String> {
         return Err(bad());
     }
     Ok(Duration::from_secs_f64(total))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_jobs_end_is_read_from_its_exit_status_and_output() {
+        let out = r#"{"details": [{"value": 0.25, "fell": null}, {"value": null, "fell": {"time_s": 3.0, "how": "face"}}]}"#;
+        match judge(Some(0), out, "") {
+            JobEnd::Done(runs) => assert_eq!(runs, vec![RunValue { value: Some(0.25), fell: false }, RunValue { value: None, fell: true }]),
+            _ => panic!("not done"),
+        }
+        assert!(matches!(judge(Some(0), "not json", ""), JobEnd::Failed(_)));
+        // A server that could not start or died: run again.
+        assert!(matches!(judge(Some(3), "", "started rcssservermj (pid 1)\nerror: the server died"), JobEnd::Server(w) if w == "error: the server died"));
+        assert!(matches!(judge(Some(130), "", ""), JobEnd::Interrupted));
+        assert!(matches!(judge(None, "", ""), JobEnd::Interrupted));
+        assert!(matches!(judge(Some(2), "", "error: bad"), JobEnd::Failed(w) if w.contains("exit 2") && w.contains("error: bad")));
+    }
+
+    #[test]
+    fn durations_and_budgets_parse_as_documented() {
+        assert_eq!(parse_duration("90").unwrap(), Duration::from_secs(90));
+        assert_eq!(parse_duration("1h30m").unwrap(), Duration::from_secs(5400));
+        assert_eq!(parse_duration("2h").unwrap(), Duration::from_secs(7200));
+        assert_eq!(parse_duration("0.5s").unwrap(), Duration::from_millis(500));
+        for bad in ["", "0", "-1", "soon", "5x", "1h30", "nan", "inf"] {
+            assert!(parse_duration(bad).is_err(), "{bad}");
+        }
+        assert_eq!(parse_budget("42"), Ok(42));
+        assert!(parse_budget("0").is_err() && parse_budget("-3").is_err() && parse_budget("many").is_err());
+    }
 }

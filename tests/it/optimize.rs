@@ -139,7 +139,7 @@ fn a_small_search_on_the_real_server_records_resumes_and_writes_back() {
     run_ok(&small(&cut, "2"));
     assert_eq!(rows(&cut).len(), 2);
     let resumed = run_ok(&["optimize".to_string(), "--resume".into(), cut.to_string_lossy().into_owned(), "--budget".into(), "4".into(), "--jobs".into(), "2".into()]);
-    assert!(resumed.contains("4 evaluations in 0 generations"), "{resumed}");
+    assert!(resumed.contains("4 evaluations, 0 generations complete"), "{resumed}");
     let again = rows(&cut);
     let key = |rows: &[Vec<String>]| rows.iter().map(|r| r[..5].to_vec()).collect::<Vec<_>>();
     assert_eq!(key(&again), key(&all));
@@ -247,6 +247,6 @@ fn on_a_ray_cluster_the_same_jobs_run_as_tasks() {
     // not depend on scores), each measured.
     assert_eq!((r[0][3].as_str(), r[0][4].as_str()), ("3", "0.1"));
     assert!(r.iter().all(|row| row[5].parse::<f64>().is_ok()), "{r:?}");
-    assert!(stdout.contains("2 evaluations in 0 generations"), "{stdout}");
+    assert!(stdout.contains("2 evaluations, 0 generations complete"), "{stdout}");
     let _ = fs::remove_dir_all(&dir);
 }
