@@ -92,6 +92,12 @@ pub fn run(args: Args) -> i32 {
             return exit::USAGE;
         }
     };
+    if let (true, Some(f)) = (resumed, &args.file) {
+        if *f != spec.file {
+            report(&format!("`{}` is a search of `{}`, not `{f}`: leave FILE out with --resume", opt.dir().display(), spec.file));
+            return exit::USAGE;
+        }
+    }
     let Some(metric) = metric_by_name(&spec.metric) else {
         report(&format!("`{}`: unknown metric `{}`", opt.dir().display(), spec.metric));
         return exit::USAGE;
