@@ -24,7 +24,17 @@ pub enum Metric {
     Catch,
     /// Time from the start of the behavior, lying, to standing, s.
     Getup,
+    /// The thesis's walking fitness (eq. 7.1, minimised): the distance to a ball placed ahead
+    /// (m) plus the torso average oscillation (eq. B.2) in rad/s, both until the robot is
+    /// within [`FITNESS_HALT`] of the ball (then the distance is that).
+    Fitness,
 }
+
+/// Where the ball waits for the fitness, m ahead of the robot's start (eq. 7.1 wants it "far
+/// enough": a 0.47 m/s walk reaches it in about 8 s of a 12 s run).
+pub const FITNESS_BALL: f64 = 4.0;
+/// The fitness run halts this near the ball (m, torso centre to ball centre; eq. 7.1).
+pub const FITNESS_HALT: f64 = 0.2;
 
 impl Metric {
     pub fn name(self) -> &'static str {
@@ -35,6 +45,7 @@ impl Metric {
             Metric::Kick => "kick",
             Metric::Catch => "catch",
             Metric::Getup => "getup",
+            Metric::Fitness => "fitness",
         }
     }
 
@@ -42,7 +53,7 @@ impl Metric {
         match self {
             Metric::Walk | Metric::Side => "m/s",
             Metric::Turn => "deg/s",
-            Metric::Kick => "m",
+            Metric::Kick | Metric::Fitness => "m",
             Metric::Catch | Metric::Getup => "s",
         }
     }
@@ -56,6 +67,7 @@ impl Metric {
             Metric::Kick => "ball distance",
             Metric::Catch => "time to fall",
             Metric::Getup => "time to stand",
+            Metric::Fitness => "distance to the ball + oscillation (eq. 7.1)",
         }
     }
 
@@ -64,7 +76,7 @@ impl Metric {
     /// catch to fall and for a get-up to stand.
     pub fn default_duration(self) -> f64 {
         match self {
-            Metric::Walk | Metric::Side | Metric::Turn => 12.0,
+            Metric::Walk | Metric::Side | Metric::Turn | Metric::Fitness => 12.0,
             Metric::Kick => 8.0,
             Metric::Catch => 5.0,
             Metric::Getup => 15.0,
@@ -314,6 +326,31 @@ pub fn measure(metric: Metric, run: &Episode, stable_from: f64) -> Outcome {
             Some(t) => out.value = Some(t - run.main_start),
             None => out.note = Some("the robot did not stand up".to_string()),
         },
+        Metric::Fitness => {
+            // Distance from the torso to the ball, until the first time it is within the halt.
+            let mut distance = None;
+            let mut halt = end;
+            for s in &main {
+                if let (Some(p), Some(b)) = (s.torso, s.ball) {
+                    let d = (b[0] - p.pos[0]).hypot(b[1] - p.pos[1]);
+                    distance = Some(d.max(FITNESS_HALT));
+                    if d <= FITNESS_HALT {
+                        halt = s.t;
+                        break;
+                    }
+                }
+            }
+            let mut osc = Oscillation::default();
+            for g in main.iter().filter(|s| s.t <= halt).filter_map(|s| s.gyro) {
+                osc.add(g);
+            }
+            out.window = (run.main_start, halt);
+            match (distance, osc.value()) {
+                (Some(d), Some(o)) => out.value = Some(d + o.to_radians()),
+                (None, _) => out.note = Some("the ball or the torso was never seen (no ground truth)".to_string()),
+                (_, None) => out.note = Some("no gyroscope reading: the oscillation is unknown".to_string()),
+            }
+        }
     }
     out
 }
@@ -416,6 +453,35 @@ mod tests {
         // An untouched ball travels 0 m.
         let still: Vec<Sample> = samples.iter().map(|s| Sample { ball: Some([1.0, 0.0, 0.11]), ..*s }).collect();
         assert_eq!(measure(Metric::Kick, &episode(still), 0.0).value, Some(0.0));
+    }
+
+    #[test]
+    fn the_fitness_is_the_distance_to_the_ball_plus_the_oscillation_in_rad_s_until_the_halt() {
+        // Walks at 0.5 m/s towards a ball 4 m ahead; the gyro alternates ±57.3 deg/s about x
+        // (an oscillation of 1 rad/s) until 6 s, then reads 0.
+        let mut samples = moving(12.0, |t| Pose { pos: [0.5 * t, 0.0, 0.38], quat: UPRIGHT });
+        for (i, s) in samples.iter_mut().enumerate() {
+            s.ball = Some([4.0, 0.0, 0.11]);
+            let g = if i % 2 == 0 { 1.0 } else { -1.0 } * 1f64.to_degrees();
+            s.gyro = Some([if s.t <= 6.0 { g } else { 0.0 }, 0.0, 0.0]);
+        }
+        // Within 0.2 m of the ball at 7.6 s: the halt; the oscillation until then.
+        let o = measure(Metric::Fitness, &episode(samples.clone()), 0.0);
+        assert!((o.window.1 - 7.6).abs() < 1e-9, "{o:?}");
+        let osc_until_halt = {
+            let mut osc = Oscillation::default();
+            samples.iter().filter(|s| s.t <= o.window.1).filter_map(|s| s.gyro).for_each(|g| osc.add(g));
+            osc.value().unwrap().to_radians()
+        };
+        assert!((o.value.unwrap() - (FITNESS_HALT + osc_until_halt)).abs() < 1e-9, "{o:?}");
+        assert!(osc_until_halt > 0.85 && osc_until_halt < 1.0, "{osc_until_halt}");
+        // Not reached by the end: the distance left at the end.
+        let short = &samples[..=250];
+        let o = measure(Metric::Fitness, &episode(short.to_vec()), 0.0);
+        assert!((o.value.unwrap() - (1.5 + 1.0)).abs() < 0.01, "{o:?}");
+        // No ball seen: no value, and a note.
+        let blind: Vec<Sample> = samples.iter().map(|s| Sample { ball: None, ..*s }).collect();
+        assert!(measure(Metric::Fitness, &episode(blind), 0.0).value.is_none());
     }
 
     #[test]
