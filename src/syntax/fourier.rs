@@ -17,7 +17,7 @@
 use super::ast::{Expr, FourierBehavior, FourierJoint, Sine};
 use super::xml::{
     check_attrs, check_root, expr_attr, expr_of, joint_ref, print_attr, print_doctype, print_expr_attr, print_joint,
-    print_params, read_param, required, text_expr, unknown_element, no_children, no_content, no_text, escape, Element, MISSING_ATTRIBUTE,
+    print_params, read_param, required, text_expr, unknown_element, no_children, no_content, no_text, escape, msg, Element,
 };
 use crate::diag::Diag;
 
@@ -68,24 +68,12 @@ fn read_joint(
     let joint_attr = match (el.attr("joint"), el.attr("id")) {
         (Some(j), Some(i)) => {
             let (first, second) = if j.name_span < i.name_span { (j, i) } else { (i, j) };
-            diags.push(
-                Diag::error(
-                    "mdl::syntax::conflicting_attributes",
-                    "`<fourier>` names its joint twice, with `joint` and `id`",
-                    second.name_span,
-                    "second joint attribute",
-                )
-                .with_label(first.name_span, "first given here")
-                .with_help("keep one: `joint` (as in the thesis's example) or `id` (as in its XSD)"),
-            );
+            diags.push(msg::joint_given_twice(first.name_span, second.name_span));
             first
         }
         (Some(a), None) | (None, Some(a)) => a,
         (None, None) => {
-            diags.push(
-                Diag::error(MISSING_ATTRIBUTE, "`<fourier>` has no `joint`", el.name_span, "needs `joint`")
-                    .with_help("add `joint=\"...\"` (or `id`): the joint this series drives"),
-            );
+            diags.push(msg::fourier_without_joint(el));
             return None;
         }
     };

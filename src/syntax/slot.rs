@@ -22,7 +22,7 @@
 use super::ast::{Dialect, Move, Slot, SlotBehavior};
 use super::xml::{
     check_attrs, check_root, expr_attr, expr_of, joint_ref, print_attr, print_doctype, print_expr_attr,
-    print_joint, print_params, read_param, required, unknown_element, no_content, no_text, Element,
+    print_joint, print_params, read_param, required, unknown_element, no_content, no_text, msg, Element,
 };
 use crate::diag::Diag;
 
@@ -117,10 +117,7 @@ fn flag(a: &super::xml::Attr, diags: &mut Vec<Diag>) -> Option<bool> {
         "1" => Some(true),
         "0" => Some(false),
         other => {
-            diags.push(
-                Diag::error("mdl::syntax::invalid_flag", format!("`{}` must be `0` or `1`, not `{other}`", a.name), a.value_span, "not 0 or 1")
-                    .with_help("`auto_head=\"1\"` lets the runtime move the head during the behavior"),
-            );
+            diags.push(msg::invalid_bit_flag(a, other));
             None
         }
     }
