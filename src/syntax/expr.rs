@@ -51,14 +51,7 @@ pub const MAX_DEPTH: u32 = 256;
 pub fn parse(text: &MappedText) -> (Option<Expr>, Vec<Diag>) {
     let src = text.text.as_str();
     if Lexer::new(src).next().is_none() {
-        let d = Diag::error(
-            "mdl::syntax::empty_expression",
-            "empty expression",
-            text.whole(),
-            "expected an expression here",
-        )
-        .with_help("write a number or an expression, for example `0`");
-        return (None, vec![d]);
+        return (None, vec![msg::empty(text.whole())]);
     }
     let tokens = Lexer::new(src).map(|t| t.map_err(Error::Lex));
     match grammar::ExprParser::new().parse(text, tokens) {
@@ -317,51 +310,17 @@ fn user<T>(error: Error) -> ParseError<usize, T, Error> {
 fn diagnose(text: &MappedText, e: ParseError<usize, Tok<'_>, Error>) -> Diag {
     let src = text.text.as_str();
     match e {
-        ParseError::User { error: Error::Lex(LexError::UnknownChar(c, at)) } => Diag::error(
-            "mdl::syntax::unknown_character",
-            format!("unknown character `{}` in expression", c.escape_debug()),
-            text.span(at),
-            "not part of any expression token",
-        )
-        .with_help(
-            "expressions use numbers, names, `pi`, `p<i>`, `$name`, `+ - * / ^`, `|x|`, parentheses and `name(args)`",
-        ),
-        ParseError::User { error: Error::Lex(LexError::NumberOutOfRange(at)) } => Diag::error(
-            "mdl::syntax::number_out_of_range",
-            format!("`{}` does not fit in a 64-bit float", &src[at.clone()]),
-            text.span(at),
-            "number out of range",
-        )
-        .with_help(format!("the largest finite number is about {:e}", f64::MAX)),
-        ParseError::User { error: Error::Lex(LexError::ParamOutOfRange(at)) } => Diag::error(
-            "mdl::syntax::number_out_of_range",
-            format!("`{}` is not a valid parameter index", &src[at.clone()]),
-            text.span(at),
-            "index out of range",
-        )
-        .with_help(format!("parameter indices go up to {}", u32::MAX)),
-        ParseError::User { error: Error::TooDeep { at } } => Diag::error(
-            "mdl::syntax::expression_too_deep",
-            format!("expression is nested more than {MAX_DEPTH} levels deep"),
-            text.span(at),
-            format!("this reaches nesting level {}", MAX_DEPTH + 1),
-        )
-        .with_help("simplify the expression or remove redundant parentheses"),
+        ParseError::User { error: Error::Lex(LexError::UnknownChar(c, at)) } => msg::unknown_character(c, text.span(at)),
+        ParseError::User { error: Error::Lex(LexError::NumberOutOfRange(at)) } => {
+            msg::number_out_of_range(&src[at.clone()], text.span(at))
+        }
+        ParseError::User { error: Error::Lex(LexError::ParamOutOfRange(at)) } => {
+            msg::param_out_of_range(&src[at.clone()], text.span(at))
+        }
+        ParseError::User { error: Error::TooDeep { at } } => msg::too_deep(text.span(at)),
         ParseError::UnrecognizedEof { location, expected } => {
-            let mut d = Diag::error(
-                "mdl::syntax::unexpected_end_of_expression",
-                "unexpected end of expression",
-                text.span(location..location),
-                expected_list(&expected),
-            );
-            if let Some((at, open)) = unclosed(src) {
-                d = d.with_label(text.span(at), format!("`{open}` opened here"));
-                let close = if open == '(' { ')' } else { '|' };
-                if expected.iter().any(|x| x.contains(&format!("`{close}`"))) {
-                    d = d.with_help(format!("add `{close}` to close it"));
-                }
-            }
-            d
+            let open = unclosed(src).map(|(at, open)| (text.span(at), open));
+            msg::unexpected_end(text.span(location..location), &expected, open)
         }
         ParseError::UnrecognizedToken { token: (l, tok, r), expected } => unexpected(text, l..r, tok, &expected),
         ParseError::ExtraToken { token: (l, tok, r) } => unexpected(text, l..r, tok, &[]),
@@ -373,35 +332,11 @@ fn diagnose(text: &MappedText, e: ParseError<usize, Tok<'_>, Error>) -> Diag {
 }
 
 fn unexpected(text: &MappedText, at: Range<usize>, tok: Tok<'_>, expected: &[String]) -> Diag {
-    let slice = &text.text[at.clone()];
-    let what = match tok {
-        Tok::Number(_) => format!("number `{slice}`"),
-        Tok::Ident(_) => format!("identifier `{slice}`"),
-        _ => format!("`{slice}`"),
-    };
-    let label =
-        if expected.is_empty() { "expected the end of the expression".to_string() } else { expected_list(expected) };
-    let d = Diag::error("mdl::syntax::unexpected_token", format!("unexpected {what}"), text.span(at), label);
     let starts_operand = matches!(
         tok,
         Tok::Number(_) | Tok::Pi | Tok::Ident(_) | Tok::PosParam(_) | Tok::NamedParam(_) | Tok::LParen | Tok::Bar
     );
-    if starts_operand && expected.iter().any(|x| x.contains("`*`")) {
-        d.with_help("there is no implicit multiplication; write `*` between factors")
-    } else {
-        d
-    }
-}
-
-/// "expected number", "expected `)` or `+`", "expected one of number, identifier, `(`".
-fn expected_list(expected: &[String]) -> String {
-    let names: Vec<&str> = expected.iter().map(|x| x.trim_matches('"')).collect();
-    match names.as_slice() {
-        [] => "unexpected here".to_string(),
-        [one] => format!("expected {one}"),
-        [a, b] => format!("expected {a} or {b}"),
-        _ => format!("expected one of {}", names.join(", ")),
-    }
+    msg::unexpected_token(&tok, &text.text[at.clone()], text.span(at), expected, starts_operand)
 }
 
 /// The innermost `(` or `|` left open at the end of `src`, which the parser accepted up to its
@@ -426,6 +361,103 @@ fn unclosed(src: &str) -> Option<(Range<usize>, char)> {
         }
     }
     open.pop()
+}
+
+mod msg {
+    //! The wording of every diagnostic of the expression parser.
+    use super::{Tok, MAX_DEPTH};
+    use crate::diag::Diag;
+    use crate::span::Span;
+
+    pub const EMPTY_EXPRESSION: &str = "mdl::syntax::empty_expression";
+    pub const UNKNOWN_CHARACTER: &str = "mdl::syntax::unknown_character";
+    pub const NUMBER_OUT_OF_RANGE: &str = "mdl::syntax::number_out_of_range";
+    pub const EXPRESSION_TOO_DEEP: &str = "mdl::syntax::expression_too_deep";
+    pub const UNEXPECTED_END: &str = "mdl::syntax::unexpected_end_of_expression";
+    pub const UNEXPECTED_TOKEN: &str = "mdl::syntax::unexpected_token";
+
+    pub fn empty(span: Span) -> Diag {
+        Diag::error(EMPTY_EXPRESSION, "empty expression", span, "expected an expression here")
+            .with_help("write a number or an expression, for example `0`")
+    }
+
+    pub fn unknown_character(c: char, span: Span) -> Diag {
+        Diag::error(
+            UNKNOWN_CHARACTER,
+            format!("unknown character `{}` in expression", c.escape_debug()),
+            span,
+            "not part of any expression token",
+        )
+        .with_help(
+            "expressions use numbers, names, `pi`, `p<i>`, `$name`, `+ - * / ^`, `|x|`, parentheses and `name(args)`",
+        )
+    }
+
+    /// The literal `number` does not fit in an `f64`.
+    pub fn number_out_of_range(number: &str, span: Span) -> Diag {
+        Diag::error(NUMBER_OUT_OF_RANGE, format!("`{number}` does not fit in a 64-bit float"), span, "number out of range")
+            .with_help(format!("the largest finite number is about {:e}", f64::MAX))
+    }
+
+    /// The index of `p<i>` (the token `param`) does not fit in a `u32`.
+    pub fn param_out_of_range(param: &str, span: Span) -> Diag {
+        Diag::error(NUMBER_OUT_OF_RANGE, format!("`{param}` is not a valid parameter index"), span, "index out of range")
+            .with_help(format!("parameter indices go up to {}", u32::MAX))
+    }
+
+    /// The token at `span` nests deeper than [`MAX_DEPTH`].
+    pub fn too_deep(span: Span) -> Diag {
+        Diag::error(
+            EXPRESSION_TOO_DEEP,
+            format!("expression is nested more than {MAX_DEPTH} levels deep"),
+            span,
+            format!("this reaches nesting level {}", MAX_DEPTH + 1),
+        )
+        .with_help("simplify the expression or remove redundant parentheses")
+    }
+
+    /// The expression ends at `end` where one of `expected` should come; `open` is the innermost
+    /// `(` or `|` left open, if any, and where.
+    pub fn unexpected_end(end: Span, expected: &[String], open: Option<(Span, char)>) -> Diag {
+        let mut d = Diag::error(UNEXPECTED_END, "unexpected end of expression", end, expected_list(expected));
+        if let Some((at, open)) = open {
+            d = d.with_label(at, format!("`{open}` opened here"));
+            let close = if open == '(' { ')' } else { '|' };
+            if expected.iter().any(|x| x.contains(&format!("`{close}`"))) {
+                d = d.with_help(format!("add `{close}` to close it"));
+            }
+        }
+        d
+    }
+
+    /// The token `tok`, written `slice`, at `span` where one of `expected` (or the end, if none)
+    /// should come; `starts_operand`: it could begin an operand.
+    pub fn unexpected_token(tok: &Tok<'_>, slice: &str, span: Span, expected: &[String], starts_operand: bool) -> Diag {
+        let what = match tok {
+            Tok::Number(_) => format!("number `{slice}`"),
+            Tok::Ident(_) => format!("identifier `{slice}`"),
+            _ => format!("`{slice}`"),
+        };
+        let label =
+            if expected.is_empty() { "expected the end of the expression".to_string() } else { expected_list(expected) };
+        let d = Diag::error(UNEXPECTED_TOKEN, format!("unexpected {what}"), span, label);
+        if starts_operand && expected.iter().any(|x| x.contains("`*`")) {
+            d.with_help("there is no implicit multiplication; write `*` between factors")
+        } else {
+            d
+        }
+    }
+
+    /// "expected number", "expected `)` or `+`", "expected one of number, identifier, `(`".
+    fn expected_list(expected: &[String]) -> String {
+        let names: Vec<&str> = expected.iter().map(|x| x.trim_matches('"')).collect();
+        match names.as_slice() {
+            [] => "unexpected here".to_string(),
+            [one] => format!("expected {one}"),
+            [a, b] => format!("expected {a} or {b}"),
+            _ => format!("expected one of {}", names.join(", ")),
+        }
+    }
 }
 
 #[cfg(test)]

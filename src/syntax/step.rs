@@ -94,17 +94,7 @@ fn step_move(joint: u32, joint_span: Span, args: Vec<Expr>, span: Span) -> Resul
         }
         (a, b, c, d, rest) => {
             let found = [a, b, c, d].iter().flatten().count() + rest;
-            let plural = if found == 1 { "" } else { "s" };
-            Err(Diag::error(
-                "mdl::syntax::step_arguments",
-                format!("a move takes 2 arguments (hinge) or 4 (universal), found {found}"),
-                span,
-                format!("`j{joint}` has {found} argument{plural}"),
-            )
-            .with_help(
-                "write `j<id> <angle> <tolerance>` for a hinge joint or \
-                 `j<id> <angle1> <tolerance1> <angle2> <tolerance2>` for a universal joint (degrees)",
-            ))
+            Err(msg::move_arguments(joint, found, span))
         }
     }
 }
@@ -116,15 +106,7 @@ fn moves_sequence(moves: Vec<StepMove>, options: Vec<StepOption>, span: Span) ->
     for o in options {
         let slot = if o.substeps { &mut substeps } else { &mut gain };
         if let Some(first) = slot {
-            let what = if o.substeps { "sub-steps" } else { "gain" };
-            return Err(Diag::error(
-                "mdl::syntax::step_duplicate_option",
-                format!("option `{}` ({what}) is given twice", o.letter()),
-                o.span,
-                format!("second `{}`", o.letter()),
-            )
-            .with_label(first.span, "first given here")
-            .with_help(format!("keep one `{}` per line", o.letter())));
+            return Err(msg::duplicate_option(o.letter(), o.substeps, o.span, first.span));
         }
         *slot = Some(o);
     }
@@ -172,13 +154,7 @@ fn parse_line(parser: &step_grammar::LineParser, line: &str, at: usize) -> Resul
         let tok = tok.map_err(|e| lex_diag(e, lex.slice(), &line[r.start..], span))?;
         if let Some((p, pr)) = &prev {
             if pr.end == r.start && is_value(p) && is_value(&tok) {
-                return Err(Diag::error(
-                    "mdl::syntax::missing_blank",
-                    format!("missing blank between `{}` and `{}`", &line[pr.clone()], lex.slice()),
-                    span,
-                    format!("this touches the `{}` before it", &line[pr.clone()]),
-                )
-                .with_help("separate arguments with a blank"));
+                return Err(msg::missing_blank(&line[pr.clone()], lex.slice(), span));
             }
         }
         tokens.push(Ok((span.start, tok.clone(), span.end)));
@@ -198,47 +174,12 @@ fn lex_diag(e: LexError, slice: &str, rest: &str, span: Span) -> Diag {
     match e {
         LexError::UnknownChar => {
             let c = rest.chars().next().unwrap_or(' ');
-            let span = Span::new(span.start, span.start + c.len_utf8());
-            Diag::error(
-                "mdl::syntax::unknown_character",
-                format!("unknown character `{}`", c.escape_debug()),
-                span,
-                "not part of a step script",
-            )
-            .with_help(
-                "a sequence line is `j<id>` moves with numbers or `p<i>` parameters, then \
-                 `g<gain>` and `N<steps>`; or `w<cycles>`",
-            )
+            msg::unknown_character(c, Span::new(span.start, span.start + c.len_utf8()))
         }
-        LexError::MissingJointId => Diag::error(
-            "mdl::syntax::unexpected_token",
-            "expected a joint id after `j`",
-            span,
-            "`j` without a joint id",
-        )
-        .with_help("write the joint's number right after `j`, as in `j8`"),
-        LexError::MissingParamIndex => Diag::error(
-            "mdl::syntax::unexpected_token",
-            "expected a parameter index after `p`",
-            span,
-            "`p` without an index",
-        )
-        .with_help("write the parameter's index right after `p`, as in `p3`"),
-        LexError::IntegerTooLarge => {
-            let what = if slice.starts_with('j') { "joint id" } else { "parameter index" };
-            Diag::error(
-                "mdl::syntax::integer_out_of_range",
-                format!("{what} `{}` is too large", &slice[1..]),
-                span,
-                format!("larger than {}", u32::MAX),
-            )
-        }
-        LexError::NumberOutOfRange => Diag::error(
-            "mdl::syntax::number_out_of_range",
-            format!("number `{slice}` is out of range"),
-            span,
-            format!("beyond the largest number, about {:e}", f64::MAX),
-        ),
+        LexError::MissingJointId => msg::missing_joint_id(span),
+        LexError::MissingParamIndex => msg::missing_param_index(span),
+        LexError::IntegerTooLarge => msg::integer_too_large(slice.starts_with('j'), &slice[1..], span),
+        LexError::NumberOutOfRange => msg::number_out_of_range(slice, span),
     }
 }
 
@@ -258,15 +199,10 @@ fn parse_diag(e: ParseError, line: &str, at: usize) -> Diag {
         Some(_) => format!("`{}`", &line[l - at..r - at]),
     };
     let expected: Vec<String> = expected.iter().map(|s| s.trim_matches('"').to_string()).collect();
-    let message = match expected.as_slice() {
-        [] => format!("unexpected {found}"),
-        [one] => format!("expected {one}, found {found}"),
-        [init @ .., last] => format!("expected one of {} or {last}, found {found}", init.join(", ")),
-    };
-    Diag::error("mdl::syntax::unexpected_token", message, Span::new(l, r), format!("unexpected {found}"))
+    msg::unexpected_token(&found, &expected, Span::new(l, r))
 }
 
-pub const UPPER_CASE_SEQUENCE: &str = "mdl::syntax::upper_case_sequence";
+pub use msg::UPPER_CASE_SEQUENCE;
 
 /// A comment line that was meant as a sequence: it starts with `J<digits>` or `W<digits>`, and
 /// reads as a sequence once its upper-case `J<digits>` and a leading `W` are written in lower
@@ -289,17 +225,8 @@ fn upper_case_sequence(parser: &step_grammar::LineParser, line: &str, at: usize)
     // Only ASCII letters changed, so this is still the line's UTF-8, byte for byte.
     let lowered = String::from_utf8(lowered).ok()?;
     parse_line(parser, &lowered, at).ok()?;
-    let (what, lower) = if letter == b'J' { ("moves", 'j') } else { ("waits", 'w') };
     let start = at + blank;
-    Some(
-        Diag::warning(
-            UPPER_CASE_SEQUENCE,
-            format!("this line is read as a comment; {what} start with lower-case `{lower}`"),
-            Span::new(start, start + 1),
-            "upper case: the whole line is a comment",
-        )
-        .with_help(format!("write `{}` to run it; to keep it a comment, start the line with `#`", lowered[blank..].trim_end())),
-    )
+    Some(msg::upper_case_sequence(letter == b'J', Span::new(start, start + 1), lowered[blank..].trim_end()))
 }
 
 /// A line like `walk forward` starts with `w` but was meant as a comment: say how to write one
@@ -307,7 +234,7 @@ fn upper_case_sequence(parser: &step_grammar::LineParser, line: &str, at: usize)
 fn with_comment_help(d: Diag, line: &str) -> Diag {
     let word = line.trim_start_matches([' ', '\t']).split([' ', '\t']).next().unwrap_or("");
     if word.len() >= 2 && word.bytes().all(|b| b.is_ascii_alphabetic()) {
-        d.with_help("a line starting with `j` or `w` is a sequence; start a comment line with `#`")
+        msg::with_comment_help(d)
     } else {
         d
     }
@@ -364,6 +291,117 @@ fn arg(out: &mut String, e: &Expr) {
         ExprKind::PosParam(i) => write!(out, "p{i}"),
         _ => write!(out, "?"),
     };
+}
+
+mod msg {
+    //! The wording of every diagnostic of the step script.
+    use crate::diag::Diag;
+    use crate::span::Span;
+
+    pub const STEP_ARGUMENTS: &str = "mdl::syntax::step_arguments";
+    pub const DUPLICATE_OPTION: &str = "mdl::syntax::step_duplicate_option";
+    pub const MISSING_BLANK: &str = "mdl::syntax::missing_blank";
+    pub const UNKNOWN_CHARACTER: &str = "mdl::syntax::unknown_character";
+    pub const UNEXPECTED_TOKEN: &str = "mdl::syntax::unexpected_token";
+    pub const INTEGER_OUT_OF_RANGE: &str = "mdl::syntax::integer_out_of_range";
+    pub const NUMBER_OUT_OF_RANGE: &str = "mdl::syntax::number_out_of_range";
+    pub const UPPER_CASE_SEQUENCE: &str = "mdl::syntax::upper_case_sequence";
+
+    /// `j<joint>` at `span` has `found` arguments, neither 2 nor 4.
+    pub fn move_arguments(joint: u32, found: usize, span: Span) -> Diag {
+        let plural = if found == 1 { "" } else { "s" };
+        Diag::error(
+            STEP_ARGUMENTS,
+            format!("a move takes 2 arguments (hinge) or 4 (universal), found {found}"),
+            span,
+            format!("`j{joint}` has {found} argument{plural}"),
+        )
+        .with_help(
+            "write `j<id> <angle> <tolerance>` for a hinge joint or \
+             `j<id> <angle1> <tolerance1> <angle2> <tolerance2>` for a universal joint (degrees)",
+        )
+    }
+
+    /// The option `letter` (`N` when `substeps`, else `g`) at `span` a second time on its line.
+    pub fn duplicate_option(letter: &str, substeps: bool, span: Span, first: Span) -> Diag {
+        let what = if substeps { "sub-steps" } else { "gain" };
+        Diag::error(DUPLICATE_OPTION, format!("option `{letter}` ({what}) is given twice"), span, format!("second `{letter}`"))
+            .with_label(first, "first given here")
+            .with_help(format!("keep one `{letter}` per line"))
+    }
+
+    /// The value `this` at `span` touches the value `before` it.
+    pub fn missing_blank(before: &str, this: &str, span: Span) -> Diag {
+        Diag::error(
+            MISSING_BLANK,
+            format!("missing blank between `{before}` and `{this}`"),
+            span,
+            format!("this touches the `{before}` before it"),
+        )
+        .with_help("separate arguments with a blank")
+    }
+
+    pub fn unknown_character(c: char, span: Span) -> Diag {
+        Diag::error(UNKNOWN_CHARACTER, format!("unknown character `{}`", c.escape_debug()), span, "not part of a step script")
+            .with_help(
+                "a sequence line is `j<id>` moves with numbers or `p<i>` parameters, then \
+                 `g<gain>` and `N<steps>`; or `w<cycles>`",
+            )
+    }
+
+    pub fn missing_joint_id(span: Span) -> Diag {
+        Diag::error(UNEXPECTED_TOKEN, "expected a joint id after `j`", span, "`j` without a joint id")
+            .with_help("write the joint's number right after `j`, as in `j8`")
+    }
+
+    pub fn missing_param_index(span: Span) -> Diag {
+        Diag::error(UNEXPECTED_TOKEN, "expected a parameter index after `p`", span, "`p` without an index")
+            .with_help("write the parameter's index right after `p`, as in `p3`")
+    }
+
+    /// The digits of a joint id (`joint`) or parameter index do not fit in a `u32`.
+    pub fn integer_too_large(joint: bool, digits: &str, span: Span) -> Diag {
+        let what = if joint { "joint id" } else { "parameter index" };
+        Diag::error(INTEGER_OUT_OF_RANGE, format!("{what} `{digits}` is too large"), span, format!("larger than {}", u32::MAX))
+    }
+
+    pub fn number_out_of_range(number: &str, span: Span) -> Diag {
+        Diag::error(
+            NUMBER_OUT_OF_RANGE,
+            format!("number `{number}` is out of range"),
+            span,
+            format!("beyond the largest number, about {:e}", f64::MAX),
+        )
+    }
+
+    /// `found` (a token in backticks, or the end of the line) where one of `expected` should be.
+    pub fn unexpected_token(found: &str, expected: &[String], span: Span) -> Diag {
+        let message = match expected {
+            [] => format!("unexpected {found}"),
+            [one] => format!("expected {one}, found {found}"),
+            [init @ .., last] => format!("expected one of {} or {last}, found {found}", init.join(", ")),
+        };
+        Diag::error(UNEXPECTED_TOKEN, message, span, format!("unexpected {found}"))
+    }
+
+    /// A comment line that reads as moves (`moves`) or waits once written `lowered`; `span` is
+    /// its first letter.
+    pub fn upper_case_sequence(moves: bool, span: Span, lowered: &str) -> Diag {
+        let (what, lower) = if moves { ("moves", 'j') } else { ("waits", 'w') };
+        Diag::warning(
+            UPPER_CASE_SEQUENCE,
+            format!("this line is read as a comment; {what} start with lower-case `{lower}`"),
+            span,
+            "upper case: the whole line is a comment",
+        )
+        .with_help(format!("write `{lowered}` to run it; to keep it a comment, start the line with `#`"))
+    }
+
+    /// `d`, on a line of words starting with `w` or `j`, with the help that says how to write a
+    /// comment instead of its own.
+    pub fn with_comment_help(d: Diag) -> Diag {
+        d.with_help("a line starting with `j` or `w` is a sequence; start a comment line with `#`")
+    }
 }
 
 #[cfg(test)]
