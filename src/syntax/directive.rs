@@ -12,7 +12,7 @@
 //! that starts with `mdlc:` but is not of that form, or names no known directive, is an error: a
 //! mistyped directive must not be silently ignored.
 
-use crate::diag::{did_you_mean, Diag};
+use crate::diag::Diag;
 use crate::span::Span;
 
 /// The directives mdlc knows.
@@ -42,19 +42,12 @@ impl Directive {
     pub fn single(&self) -> Result<&Arg, Diag> {
         match self.args.as_slice() {
             [one] => Ok(one),
-            _ => Err(Diag::error(
-                MALFORMED,
-                format!("`{}` takes one argument, not {}", self.name, self.args.len()),
-                self.span,
-                "here",
-            )
-            .with_help(format!("write it as `mdlc: {}(VALUE)`", self.name))),
+            _ => Err(msg::not_single(self)),
         }
     }
 }
 
-pub const MALFORMED: &str = "mdl::syntax::malformed_directive";
-pub const UNKNOWN: &str = "mdl::syntax::unknown_directive";
+pub use msg::{MALFORMED, UNKNOWN};
 
 /// Reads the directives in the comments of a file: comment lines (`#`) of a step script, or
 /// `<!-- -->` comments of an XML file (outside CDATA sections).
@@ -102,35 +95,27 @@ pub fn scan(src: &str, xml: bool) -> (Vec<Directive>, Vec<Diag>) {
 
 /// `name(arg, ...)` with blanks anywhere between the parts, starting at file offset `at`.
 fn parse(text: &str, at: usize) -> Result<Directive, Diag> {
-    let malformed = |span: Span, label: &str| {
-        Diag::error(MALFORMED, "this `mdlc:` comment is not a directive", span, label)
-            .with_help("a directive is `mdlc: NAME(ARG, ...)`, for example `mdlc: robot(t1)`; directives: robot, allow, warn, deny, timeout")
-    };
     let text = text.trim_end();
     let start = text.len() - text.trim_start().len();
     let name_len = text[start..].find(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).unwrap_or(text.len() - start);
     let name = &text[start..start + name_len];
     let name_span = Span::new(at + start, at + start + name_len);
     if name.is_empty() {
-        return Err(malformed(Span::new(at, at + text.len().max(1)), "expected a directive name"));
+        return Err(msg::malformed(Span::new(at, at + text.len().max(1)), "expected a directive name"));
     }
     if !NAMES.contains(&name) {
-        let d = Diag::error(UNKNOWN, format!("unknown directive `{name}`"), name_span, "not a directive");
-        return Err(match did_you_mean(name, NAMES) {
-            Some(s) => d.with_help(format!("did you mean `{s}`?")),
-            None => d.with_help("directives: robot, allow, warn, deny, timeout"),
-        });
+        return Err(msg::unknown(name, name_span));
     }
     let after = start + name_len;
     let open = after + (text[after..].len() - text[after..].trim_start().len());
     if !text[open..].starts_with('(') {
-        return Err(malformed(Span::new(at + open, at + open + 1), "expected `(`"));
+        return Err(msg::malformed(Span::new(at + open, at + open + 1), "expected `(`"));
     }
     let Some(close) = text[open..].find(')').map(|k| open + k) else {
-        return Err(malformed(Span::new(at + open, at + text.len()), "this `(` is never closed"));
+        return Err(msg::malformed(Span::new(at + open, at + text.len()), "this `(` is never closed"));
     };
     if !text[close + 1..].trim().is_empty() {
-        return Err(malformed(Span::new(at + close + 1, at + text.len()), "nothing may follow the `)`"));
+        return Err(msg::malformed(Span::new(at + close + 1, at + text.len()), "nothing may follow the `)`"));
     }
     let mut args = Vec::new();
     let inner = &text[open + 1..close];
@@ -141,13 +126,44 @@ fn parse(text: &str, at: usize) -> Result<Directive, Diag> {
             let arg = part.trim();
             if arg.is_empty() || arg.contains('(') {
                 let span = Span::new(at + from, at + from + part.len().max(1));
-                return Err(malformed(span, "expected an argument"));
+                return Err(msg::malformed(span, "expected an argument"));
             }
             args.push(Arg { text: arg.to_string(), span: Span::new(at + from + lead, at + from + lead + arg.len()) });
             from += part.len() + 1;
         }
     }
     Ok(Directive { name: name.to_string(), name_span, args, span: Span::new(at + start, at + close + 1) })
+}
+
+mod msg {
+    //! The wording of the diagnostics about a directive's form.
+    use super::{Directive, NAMES};
+    use crate::diag::{did_you_mean, Diag};
+    use crate::span::Span;
+
+    pub const MALFORMED: &str = "mdl::syntax::malformed_directive";
+    pub const UNKNOWN: &str = "mdl::syntax::unknown_directive";
+
+    /// `d` takes one argument and has another number of them.
+    pub fn not_single(d: &Directive) -> Diag {
+        Diag::error(MALFORMED, format!("`{}` takes one argument, not {}", d.name, d.args.len()), d.span, "here")
+            .with_help(format!("write it as `mdlc: {}(VALUE)`", d.name))
+    }
+
+    /// An `mdlc:` comment not of the form `NAME(ARG, ...)`; `label` says what is wrong at `span`.
+    pub fn malformed(span: Span, label: &str) -> Diag {
+        Diag::error(MALFORMED, "this `mdlc:` comment is not a directive", span, label)
+            .with_help("a directive is `mdlc: NAME(ARG, ...)`, for example `mdlc: robot(t1)`; directives: robot, allow, warn, deny, timeout")
+    }
+
+    /// `name` at `span` is none of [`NAMES`].
+    pub fn unknown(name: &str, span: Span) -> Diag {
+        let d = Diag::error(UNKNOWN, format!("unknown directive `{name}`"), span, "not a directive");
+        match did_you_mean(name, NAMES) {
+            Some(s) => d.with_help(format!("did you mean `{s}`?")),
+            None => d.with_help("directives: robot, allow, warn, deny, timeout"),
+        }
+    }
 }
 
 #[cfg(test)]

@@ -12,7 +12,6 @@ pub mod step;
 pub mod xml;
 
 use crate::diag::Diag;
-use crate::span::Span;
 use ast::{Dialect, File};
 
 /// The surface language of a file.
@@ -31,14 +30,7 @@ pub const MAX_FILE_BYTES: usize = 8 << 20;
 /// `auto_head`/`description`; anything that does not start with `<` is a step script.
 pub fn parse_file(src: &str, lang: Option<Lang>, dialect: Option<Dialect>) -> (Option<File>, Vec<Diag>) {
     if src.len() > MAX_FILE_BYTES {
-        let d = Diag::error(
-            "mdl::syntax::file_too_large",
-            format!("the file is larger than {} MiB, the most a behavior file may have", MAX_FILE_BYTES >> 20),
-            Span::point(0),
-            "this file",
-        )
-        .with_help("behavior files are small; check that this is the file you meant");
-        return (None, vec![d]);
+        return (None, vec![msg::file_too_large()]);
     }
     if is_xml(src, lang) {
         xml_file(src, lang, dialect)
@@ -76,4 +68,23 @@ fn xml_file(src: &str, lang: Option<Lang>, dialect: Option<Dialect>) -> (Option<
         }
     };
     (Some(file), diags)
+}
+
+mod msg {
+    //! The wording of the one diagnostic made before any front end reads the file.
+    use super::MAX_FILE_BYTES;
+    use crate::diag::Diag;
+    use crate::span::Span;
+
+    pub const FILE_TOO_LARGE: &str = "mdl::syntax::file_too_large";
+
+    pub fn file_too_large() -> Diag {
+        Diag::error(
+            FILE_TOO_LARGE,
+            format!("the file is larger than {} MiB, the most a behavior file may have", MAX_FILE_BYTES >> 20),
+            Span::point(0),
+            "this file",
+        )
+        .with_help("behavior files are small; check that this is the file you meant")
+    }
 }
