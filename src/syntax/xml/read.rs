@@ -6,7 +6,7 @@ use super::msg;
 use super::{Attr, Element};
 use crate::diag::Diag;
 use crate::span::{MappedText, Span};
-use crate::syntax::ast::{Expr, JointRef, ParamDecl};
+use crate::syntax::ast::{Expr, Flag, JointRef, ParamDecl, RobotName};
 
 /// The behavior types a root's `type` may name.
 const BEHAVIOR_TYPES: [&str; 2] = ["slot", "fourier"];
@@ -28,12 +28,12 @@ pub(in crate::syntax) fn check_root(root: &Element, diags: &mut Vec<Diag>) -> bo
 }
 
 /// The root's `robot="NAME"`, the robot the behavior is written for (checked when lowering).
-pub(in crate::syntax) fn robot_attr(root: &Element) -> Option<crate::syntax::ast::RobotName> {
-    root.attr("robot").map(|a| crate::syntax::ast::RobotName { name: a.value.text.trim().to_string(), span: a.value_span })
+pub(in crate::syntax) fn robot_attr(root: &Element) -> Option<RobotName> {
+    root.attr("robot").map(|a| RobotName { name: a.value.text.trim().to_string(), span: a.value_span })
 }
 
 /// The root's `mirror="true|false"`; another value is an error.
-pub(in crate::syntax) fn mirror_attr(root: &Element, diags: &mut Vec<Diag>) -> Option<crate::syntax::ast::Flag> {
+pub(in crate::syntax) fn mirror_attr(root: &Element, diags: &mut Vec<Diag>) -> Option<Flag> {
     let a = root.attr("mirror")?;
     let on = match a.value.text.trim() {
         "true" | "1" => true,
@@ -43,7 +43,7 @@ pub(in crate::syntax) fn mirror_attr(root: &Element, diags: &mut Vec<Diag>) -> O
             return None;
         }
     };
-    Some(crate::syntax::ast::Flag { on, span: a.value_span })
+    Some(Flag { on, span: a.value_span })
 }
 
 /// Warns about each attribute of `el` that is not in `allowed`.
