@@ -90,7 +90,7 @@ fn found_values_are_written_into_the_text_and_check_clean() {
         [
             "  Parameters found by mdlc optimize for examples/nao/side_walk_left.xml.",
             "  Measured: score -0.05 (a test).",
-            "    <param name=\"kp\" value=\"4.318750000000001\" min=\"0\" max=\"20\" />",
+            "    <param name=\"kp\" value=\"4.318750000000001\" min=\"0\" max=\"30\" />",
             "    <param name=\"kd\" value=\"0\" min=\"0\" max=\"2\" />",
         ]
     );
@@ -116,7 +116,7 @@ fn a_small_search_on_the_real_server_records_resumes_and_writes_back() {
     let all = rows(&whole);
     assert_eq!(all.iter().map(|r| r[0].as_str()).collect::<Vec<_>>(), ["0", "1", "2", "3"], "every evaluation once");
     // The first candidate is the file's values; every row measured its run, with the score it says.
-    assert_eq!((all[0][3].as_str(), all[0][4].as_str()), ("3", "0.1"));
+    assert_eq!((all[0][3].as_str(), all[0][4].as_str()), ("12", "0.1"));
     for r in &all {
         let (v, score): (f64, f64) = (r[5].parse().unwrap(), r[7].parse().unwrap());
         assert_eq!(score, -v + if r[6] == "1" { 1.0 } else { 0.0 }, "{r:?}");
@@ -245,7 +245,7 @@ fn on_a_ray_cluster_the_same_jobs_run_as_tasks() {
     assert_eq!(r.iter().map(|r| r[0].as_str()).collect::<Vec<_>>(), ["0", "1"]);
     // The same candidates and seeds as on local servers (hill climbing's first generation does
     // not depend on scores), each measured.
-    assert_eq!((r[0][3].as_str(), r[0][4].as_str()), ("3", "0.1"));
+    assert_eq!((r[0][3].as_str(), r[0][4].as_str()), ("12", "0.1"));
     assert!(r.iter().all(|row| row[5].parse::<f64>().is_ok()), "{r:?}");
     assert!(stdout.contains("2 evaluations, 0 generations complete"), "{stdout}");
     let _ = fs::remove_dir_all(&dir);
