@@ -9,6 +9,7 @@ pub mod check;
 pub mod eval;
 pub mod interval;
 pub mod mirror;
+pub mod odw;
 pub mod pretty;
 pub mod reference;
 
