@@ -558,6 +558,8 @@ enum LangArg {
     Slot,
     /// Fourier XML (seed C.3)
     Fourier,
+    /// omnidirectional walk XML (the CPG of thesis §6.4)
+    Odw,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -574,6 +576,7 @@ impl LangArg {
             LangArg::Step => Lang::Step,
             LangArg::Slot => Lang::Slot,
             LangArg::Fourier => Lang::Fourier,
+            LangArg::Odw => Lang::Odw,
         }
     }
 }

@@ -19,6 +19,7 @@
 //! | step target | `Step` from θi to the target, with its tolerance and the sequence's gain `g` (default: the robot's kp) |
 //! | wait | nothing: kind `Wait`, its duration register holds the cycle count |
 //! | oscillator | `pos = vel = 0`, one `FourierTerm` per term with ω = 2π/T in its own register, then `Emit` with the joint's gains |
+//! | walk (ODW) | φ_gait = φ₀ + Ψ·(s/T) and the controls `mov`ed into 9 consecutive temporaries, the leg dimensions into 4 (init block), one `Odw` per leg into 6, then an `Emit` per leg joint; a periodic phase of cycle 2π·T/Ψ |
 //!
 //! Gains not written are the robot's defaults, as constants. A steps phase has no duration of its
 //! own (it ends by convergence or the engine's timeout), so its duration register holds 0, unread.
@@ -37,7 +38,7 @@
 //! writes stay live for the tick block. While compiling, operands are virtual registers (the
 //! layout is known only once every input and constant has been seen), renumbered at the end.
 
-use super::op::{Func1, Func2, Op, Reg};
+use super::op::{odw_leg, Func1, Func2, Op, Reg, ODW_ARGS, ODW_OUT};
 use super::program::{Input, JointInfo, Phase, PhaseKind, Program};
 use crate::ir::{self, apply_binary, BinOp, Expr, ExprKind, Func, Gains, Interp, Motion};
 use crate::robot::Robot;
@@ -190,6 +191,7 @@ impl<'a> Compiler<'a> {
             ir::Phase::Steps(ir::Steps::Moves { targets, gain, substeps, .. }) => self.steps(targets, gain, substeps)?,
             ir::Phase::Steps(ir::Steps::Wait { cycles, .. }) => (PhaseKind::Wait, self.once(cycles)?, None),
             ir::Phase::Periodic(p) => self.periodic(p)?,
+            ir::Phase::Walk(w) => self.walk(w)?,
         };
         let duration = self.reg(duration)?;
         let substeps = substeps.map(|n| self.reg(n)).transpose()?;
@@ -283,6 +285,63 @@ impl<'a> Compiler<'a> {
             self.emit(joint, pos, vel, &o.gains, o.span)?;
         }
         Ok((PhaseKind::Periodic, cycle, None))
+    }
+
+    /// An omnidirectional walk: a periodic phase whose cycle is 2π·T/Ψ (Ψ at the start); each
+    /// tick computes φ_gait = φ₀ + Ψ·(s/T) and the controls, copies them into consecutive
+    /// temporaries with the leg dimensions (copied once, in the init block), and per leg runs
+    /// `odw` into six temporaries and emits its joints (velocity 0).
+    fn walk(&mut self, w: &ir::Walk) -> Result<(PhaseKind, Val, Option<Val>), String> {
+        let span = w.span;
+        let psi0 = self.once(&w.psi)?;
+        let cycle = self.node(Node::Bin(BinOp::Div, constant(TAU * crate::vm::CYCLE), psi0), w.psi.span, Ctx::Init)?;
+        let psi = self.expr(&w.psi, Ctx::Tick)?;
+        let phase = self.expr(&w.phase, Ctx::Tick)?;
+        let cycles = self.node(Node::Bin(BinOp::Div, Val::Time, constant(crate::vm::CYCLE)), span, Ctx::Tick)?;
+        let turned = self.node(Node::Bin(BinOp::Mul, psi, cycles), span, Ctx::Tick)?;
+        let phi = self.node(Node::Bin(BinOp::Add, phase, turned), span, Ctx::Tick)?;
+        let mut values = vec![phi];
+        for (name, e) in w.controls() {
+            if name != "psi" {
+                values.push(self.expr(e, Ctx::Tick)?);
+            }
+        }
+        debug_assert_eq!(values.len(), ODW_ARGS as usize);
+        let args = self.gather(&values, Level::Tick, span)?;
+        let mut geoms = Vec::new();
+        for leg in &w.legs {
+            let g = leg.geometry;
+            let dims = [g.thigh, g.thigh_tilt, g.shank, g.shank_tilt].map(constant);
+            geoms.push(self.gather(&dims, Level::Phase, span)?);
+        }
+        let zero = constant(0.0);
+        for (k, side) in crate::ir::odw::Side::BOTH.into_iter().enumerate() {
+            let out = self.temp(Level::Tick)?;
+            for _ in 1..ODW_OUT {
+                self.temp(Level::Tick)?;
+            }
+            let leg = odw_leg(side, side == w.lead);
+            let op = Op::Odw { leg, out: self.reg(out)?, args: self.reg(args)?, geom: self.reg(geoms[k])? };
+            self.tick.ops.push((op, span));
+            let Val::Temp(first) = out else { unreachable!("a temporary") };
+            for (i, &joint) in w.legs[k].joints.iter().enumerate() {
+                let joint = self.joint(joint)?;
+                self.emit(joint, Val::Temp(first + i as u16), zero, &w.gains, span)?;
+            }
+        }
+        Ok((PhaseKind::Periodic, cycle, None))
+    }
+
+    /// `values` copied into new consecutive temporaries of `level` (tick or init block); the
+    /// first of them.
+    fn gather(&mut self, values: &[Val], level: Level, span: Span) -> Result<Val, String> {
+        let temps = values.iter().map(|_| self.temp(level)).collect::<Result<Vec<_>, _>>()?;
+        for (&t, &v) in temps.iter().zip(values) {
+            let op = Op::Mov { dst: self.reg(t)?, a: self.reg(v)? };
+            let block = if level == Level::Tick { &mut self.tick } else { &mut self.init };
+            block.ops.push((op, span));
+        }
+        Ok(temps[0])
     }
 
     /// The longest period of all terms, evaluated at the phase's start (each distinct period
@@ -622,5 +681,7 @@ fn map_regs(op: Op, f: impl Fn(Reg) -> Reg) -> Op {
         }
         Op::Emit { joint, pos, vel, kp, ki, kd } => Op::Emit { joint, pos: f(pos), vel: f(vel), kp: f(kp), ki: f(ki), kd: f(kd) },
         Op::Step { joint, from, to, tol, gain } => Op::Step { joint, from: f(from), to: f(to), tol: f(tol), gain: f(gain) },
+        // Each block is consecutive temporaries: its first register locates it.
+        Op::Odw { leg, out, args, geom } => Op::Odw { leg, out: f(out), args: f(args), geom: f(geom) },
     }
 }

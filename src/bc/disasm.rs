@@ -11,6 +11,7 @@
 //! `# line:col` of the IR node it came from and the start of that node's text. Programs that
 //! did not pass the verifier print too (an out-of-range index is printed bare).
 
+use super::op::{ODW_ARGS, ODW_GEOM, ODW_OUT};
 use super::op::{Op, Reg};
 use super::program::{Control, Input, PhaseKind, Program};
 use crate::ir::pretty::{num, param_name};
@@ -177,6 +178,19 @@ impl Disasm<'_> {
             ),
             Op::Step { joint, from, to, tol, gain } => {
                 format!("step {} from {} to {} tol {} gain {}", self.joint(joint), r(from), r(to), r(tol), r(gain))
+            }
+            Op::Odw { leg, out, args, geom } => {
+                let range = |base: Reg, n: u16| format!("r{}-r{}", base, base.saturating_add(n - 1));
+                let list = |base: Reg, n: u16| crate::bc::op::block(base, n).map(r).collect::<Vec<_>>().join(" ");
+                format!(
+                    "odw {} {} {} = phase {} controls {} leg {}",
+                    if leg & 1 == 0 { "left" } else { "right" },
+                    if leg & 2 == 0 { "leading" } else { "trailing" },
+                    range(out, ODW_OUT),
+                    r(args),
+                    list(args.saturating_add(1), ODW_ARGS - 1),
+                    list(geom, ODW_GEOM)
+                )
             }
         }
     }

@@ -10,7 +10,7 @@ pub const MAGIC: [u8; 4] = *b"MDLB";
 /// The format version this module writes and `load` reads (and version 1, which lacks the step
 /// timeout). Any change to the bytes a program encodes to is a new version (docs/bytecode.md,
 /// "Versioning").
-pub const VERSION: u16 = 2;
+pub const VERSION: u16 = 3;
 
 /// The oldest format version `load` reads.
 pub const OLDEST_VERSION: u16 = 1;
@@ -207,6 +207,7 @@ pub(crate) fn record(op: &Op) -> (u8, u8, [u16; OPERANDS]) {
         Op::LinearInterp { pos, vel, from, to, duration } => (13, 0, pad(&[pos, vel, from, to, duration])),
         Op::Emit { joint, pos, vel, kp, ki, kd } => (14, 0, pad(&[joint, pos, vel, kp, ki, kd])),
         Op::Step { joint, from, to, tol, gain } => (15, 0, pad(&[joint, from, to, tol, gain])),
+        Op::Odw { leg, out, args, geom } => (16, 0, pad(&[leg, out, args, geom])),
     }
 }
 
@@ -282,9 +283,10 @@ mod tests {
             Op::LinearInterp { pos: 0, vel: 0, from: 0, to: 0, duration: 0 },
             Op::Emit { joint: 0, pos: 0, vel: 0, kp: 0, ki: 0, kd: 0 },
             Op::Step { joint: 0, from: 0, to: 0, tol: 0, gain: 0 },
+            Op::Odw { leg: 0, out: 0, args: 0, geom: 0 },
         ];
         let codes: Vec<u8> = ops.iter().map(|op| record(op).0).collect();
-        assert_eq!(codes, (1..=15).collect::<Vec<u8>>());
+        assert_eq!(codes, (1..=16).collect::<Vec<u8>>());
     }
 
     #[test]

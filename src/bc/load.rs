@@ -4,7 +4,7 @@
 //! small multiple of the file's size. The rules are listed in docs/bytecode.md, "The verifier".
 
 use super::encode::{crc32, record, FLAG_FCP_STEP, FLAG_SPANS, HEADER_LEN, MAGIC, OLDEST_VERSION, OPERANDS, OP_LEN, SECTIONS, SECTION_ENTRY_LEN, VERSION};
-use super::op::{Func1, Func2, Op, Reg};
+use super::op::{block, Func1, Func2, Op, Reg, ODW_ARGS, ODW_GEOM, ODW_OUT};
 use super::program::{Control, Input, JointInfo, Phase, PhaseKind, Program, Verified};
 use crate::span::Span;
 use std::fmt;
@@ -44,6 +44,8 @@ pub enum LoadError {
     /// An instruction writes `r0`, an input or a constant.
     WritesReserved { pc: usize, reg: Reg, first_temp: usize },
     JointIndex { pc: usize, joint: u16, joints: usize },
+    /// The leg operand of `odw` is not 0–3.
+    OdwLeg { pc: usize, leg: u16 },
     /// `Emit`/`Step` in an init block, or `Step` outside a step phase.
     Misplaced { pc: usize, phase: usize, message: &'static str },
     /// A block's code range is backwards or beyond the code.
@@ -112,6 +114,7 @@ impl fmt::Display for LoadError {
                 "pc {pc} writes r{reg}, which holds time, an input or a constant (temporaries start at r{first_temp})"
             ),
             JointIndex { pc, joint, joints } => write!(f, "pc {pc} commands joint {joint}, but the program has {joints} joints"),
+            OdwLeg { pc, leg } => write!(f, "pc {pc}: the leg of `odw` is 0 to 3 (bit 0 the side, bit 1 trailing), not {leg}"),
             Misplaced { pc, phase, message } => write!(f, "pc {pc} in phase {phase}: {message}"),
             PhaseRange { phase, block, start, end, code } => write!(
                 f,
@@ -417,6 +420,10 @@ fn parse(bytes: &[u8]) -> Result<Program, LoadError> {
         for v in &mut x {
             *v = r.u16()?;
         }
+        // Version 3 adds `odw`.
+        if opcode == 16 && version < 3 {
+            return Err(LoadError::UnknownOpcode { pc, offset, opcode });
+        }
         let op = decode(opcode, func, x).map_err(|e| match e {
             Bad::Opcode => LoadError::UnknownOpcode { pc, offset, opcode },
             Bad::Function => LoadError::UnknownFunction { pc, offset, id: func },
@@ -505,6 +512,7 @@ fn decode(opcode: u8, func: u8, x: [u16; OPERANDS]) -> Result<Op, Bad> {
         13 => Op::LinearInterp { pos: x[0], vel: x[1], from: x[2], to: x[3], duration: x[4] },
         14 => Op::Emit { joint: x[0], pos: x[1], vel: x[2], kp: x[3], ki: x[4], kd: x[5] },
         15 => Op::Step { joint: x[0], from: x[1], to: x[2], tol: x[3], gain: x[4] },
+        16 => Op::Odw { leg: x[0], out: x[1], args: x[2], geom: x[3] },
         _ => return Err(Bad::Opcode),
     })
 }
@@ -530,6 +538,9 @@ fn access(op: &Op) -> (Vec<Reg>, Vec<Reg>, Option<u16>) {
         Op::LinearInterp { pos, vel, from, to, duration } => (vec![from, to, duration], vec![pos, vel], None),
         Op::Emit { joint, pos, vel, kp, ki, kd } => (vec![pos, vel, kp, ki, kd], vec![], Some(joint)),
         Op::Step { joint, from, to, tol, gain } => (vec![from, to, tol, gain], vec![], Some(joint)),
+        Op::Odw { out, args, geom, .. } => {
+            (block(args, ODW_ARGS).chain(block(geom, ODW_GEOM)).collect(), block(out, ODW_OUT).collect(), None)
+        }
     }
 }
 
@@ -592,6 +603,11 @@ fn check(p: &Program) -> Result<(), LoadError> {
         }
         if let Some(joint) = joint.filter(|&j| j as usize >= p.joints.len()) {
             return Err(LoadError::JointIndex { pc, joint, joints: p.joints.len() });
+        }
+        if let Op::Odw { leg, .. } = *op {
+            if leg > 3 {
+                return Err(LoadError::OdwLeg { pc, leg });
+            }
         }
     }
 
@@ -690,8 +706,8 @@ mod tests {
 
     #[test]
     fn a_future_version_is_refused_before_the_checksum() {
-        let e = load(b"MDLB\x03\x00").unwrap_err();
-        assert_eq!(e, LoadError::UnsupportedVersion { found: 3 });
-        assert!(e.to_string().contains("reads versions 1 to 2"), "{e}");
+        let e = load(b"MDLB\x04\x00").unwrap_err();
+        assert_eq!(e, LoadError::UnsupportedVersion { found: 4 });
+        assert!(e.to_string().contains("reads versions 1 to 3"), "{e}");
     }
 }

@@ -87,6 +87,30 @@ pub enum Op {
     /// `to` by the engine's sub-step counter; the joint is emitted with `kp = gain` and reports
     /// to the engine whether it is within `tol` (°) of its sub-target.
     Step { joint: u16, from: Reg, to: Reg, tol: Reg, gain: Reg },
+    /// One leg of the omnidirectional walk (thesis §6.4, `ir::odw`): the CPG at the gait phase
+    /// and controls in the [`ODW_ARGS`] registers from `args` (φ_gait, a_r, a_p, a_y, v_short,
+    /// o_short, v_load, v_swing, o_swing), then the leg solution with the [`ODW_GEOM`] registers
+    /// from `geom` (thigh length, thigh tilt, shank length, shank tilt), written as the
+    /// [`ODW_OUT`] joint angles (°: hip yaw-pitch, hip roll, hip pitch, knee, ankle pitch, ankle
+    /// roll) from `out`. `leg` is not a register: bit 0 the side (0 left, 1 right), bit 1 set
+    /// when the leg trails (φ_leg = φ_gait + π/2, else − π/2).
+    Odw { leg: u16, out: Reg, args: Reg, geom: Reg },
+}
+
+/// How many registers `Odw` reads from `args`, reads from `geom` and writes from `out`.
+pub const ODW_ARGS: u16 = 9;
+pub const ODW_GEOM: u16 = 4;
+pub const ODW_OUT: u16 = 6;
+
+/// The registers `base ..` of a block of `n` (saturating: a block past the last register
+/// ends in register 65535, which no program has).
+pub fn block(base: Reg, n: u16) -> impl Iterator<Item = Reg> {
+    (0..n).map(move |k| base.saturating_add(k))
+}
+
+/// The `leg` operand of `Odw`: the side and whether the leg leads.
+pub fn odw_leg(side: crate::ir::odw::Side, leads: bool) -> u16 {
+    side.code() | if leads { 0 } else { 2 }
 }
 
 impl Func1 {

@@ -29,6 +29,7 @@ pub fn check(m: &Motion, robot: &Robot, src: &str, each_clamp: bool, diags: &mut
             Phase::Steps(s) => cx.steps(s, diags),
             Phase::Slot(s) => cx.slot(s, diags),
             Phase::Periodic(p) => cx.periodic(p, diags),
+            Phase::Walk(w) => cx.walk(w, diags),
         }
     }
     let mut clamps = cx.clamps.into_inner();
@@ -64,6 +65,7 @@ impl Phase {
             Phase::Steps(Steps::Wait { .. }) => false,
             Phase::Slot(_) => false,
             Phase::Periodic(p) => p.oscillators.is_empty(),
+            Phase::Walk(_) => false,
         }
     }
 }
@@ -283,6 +285,37 @@ impl Check<'_> {
         }
     }
 
+    /// An omnidirectional walk: every control computable; Ψ in (0, π) rad per cycle; the
+    /// durations of the stages positive (they divide); the amplitudes within ±0.5 rad.
+    fn walk(&self, w: &Walk, diags: &mut Vec<Diag>) {
+        self.gains(&w.gains, diags);
+        let all = w.controls();
+        if !all.iter().map(|(_, e)| *e).chain([&w.phase]).all(|e| self.finite(e, diags)) {
+            return;
+        }
+        let time = Interval::new(0.0, f64::INFINITY);
+        self.positive(&w.psi, "gait phase increment Ψ", "rad per cycle", diags);
+        if !self.reads_missing_param(&w.psi) {
+            let r = self.range(&w.psi, time);
+            if r.hi >= std::f64::consts::PI {
+                diags.push(msg::psi_too_large(self.quote(&w.psi), r.hi, r.lo >= std::f64::consts::PI, w.psi.span));
+            }
+        }
+        for (name, e) in [("vshort", &w.vshort), ("vload", &w.vload), ("vswing", &w.vswing)] {
+            self.positive(e, &format!("stage duration `{name}`"), "", diags);
+        }
+        for (name, e) in [("ar", &w.ar), ("ap", &w.ap), ("ay", &w.ay)] {
+            if self.reads_missing_param(e) {
+                continue;
+            }
+            let r = self.range(e, time);
+            let reach = if r.hi.abs() > r.lo.abs() { r.hi } else { r.lo };
+            if reach.abs() > MAX_WALK_AMPLITUDE {
+                diags.push(msg::walk_amplitude(name, self.quote(e), reach, r.is_point() && eval::reads(e).is_static(), e.span));
+            }
+        }
+    }
+
     fn oscillator(&self, o: &Oscillator, diags: &mut Vec<Diag>) {
         let j = self.joint(o.joint);
         let sum = o.terms.iter().skip(1).fold(term_expr(&o.terms[0]), |acc, t| {
@@ -311,6 +344,10 @@ impl Check<'_> {
         }
     }
 }
+
+/// The largest swing amplitude a walk may command (rad): beyond it the hip and ankle rolls leave
+/// the NAO's ranges (25° inwards) at the swing's extremes, and the joints are clamped.
+const MAX_WALK_AMPLITUDE: f64 = 0.5;
 
 /// The IR of A·sin(2π/T·t + φ) + c, for interval analysis.
 fn term_expr(t: &Term) -> Expr {
@@ -393,6 +430,26 @@ mod msg {
             "gain" => "mdl::check::nonpositive_gain",
             _ => "mdl::check::nonpositive_duration",
         }
+    }
+
+    pub fn psi_too_large(quoted: &str, hi: f64, always: bool, span: Span) -> Diag {
+        let message = if always {
+            format!("the gait phase increment Ψ `{quoted}` is {} rad per cycle, half a gait cycle or more", num(hi))
+        } else {
+            format!("the gait phase increment Ψ `{quoted}` can reach {} rad per cycle, half a gait cycle or more", num(hi))
+        };
+        let d = if always { Diag::error("mdl::odw::psi_range", message, span, "too large") } else { Diag::warning("mdl::odw::psi_range", message, span, "may be too large") };
+        d.with_help("Ψ is added to the gait phase every 20 ms cycle: at π or more a leg's stages are skipped between two cycles; the thesis walks with 0.1 and 0.15")
+    }
+
+    pub fn walk_amplitude(name: &str, quoted: &str, reach: f64, constant: bool, span: Span) -> Diag {
+        let message = if constant {
+            format!("the walk's amplitude `{name}` is {} rad", num(reach))
+        } else {
+            format!("the walk's amplitude `{name}` = `{quoted}` can reach {} rad", num(reach))
+        };
+        Diag::warning("mdl::odw::amplitude", message, span, "beyond ±0.5 rad")
+            .with_help("amplitudes are in radians: beyond ±0.5 rad (29°) the swing takes the hip and ankle rolls out of their ranges, where they are clamped; the thesis walks with 0.25 and 0.07")
     }
 
     pub fn negative_gain(name: &str, span: Span) -> Diag {

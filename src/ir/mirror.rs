@@ -50,6 +50,22 @@ impl Mirror<'_> {
                 p.oscillators = p.oscillators.iter().map(|o| self.oscillator(o)).collect();
                 Phase::Periodic(p)
             }
+            // The other side: the sideways and turning amplitudes negated, the other leg leading
+            // (the joints stay: each leg is solved as itself).
+            Phase::Walk(w) => {
+                let mut w = w.clone();
+                w.ar = signed(-1.0, self.expr(&w.ar));
+                w.ay = signed(-1.0, self.expr(&w.ay));
+                for e in [&mut w.ap, &mut w.psi, &mut w.vshort, &mut w.oshort, &mut w.vload, &mut w.vswing, &mut w.oswing, &mut w.phase] {
+                    *e = self.expr(e);
+                }
+                w.gains = self.gains(&w.gains);
+                w.lead = match w.lead {
+                    super::odw::Side::Left => super::odw::Side::Right,
+                    super::odw::Side::Right => super::odw::Side::Left,
+                };
+                Phase::Walk(w)
+            }
         }
     }
 

@@ -81,6 +81,7 @@ pub enum Phase {
     Steps(Steps),
     Slot(Slot),
     Periodic(Periodic),
+    Walk(Walk),
 }
 
 /// One step-script sequence (seed §6.1): move joints towards targets with ω = γ(θt − θc) until
@@ -174,6 +175,64 @@ pub struct Term {
     /// Degrees.
     pub offset: Expr,
     pub span: Span,
+}
+
+/// The omnidirectional walk (thesis §6.4, `type="odw"`): a gait phase φ_gait = φ₀ + Ψ·s/T and
+/// the CPG of `ir::odw` driving both legs through their analytic leg solution. Every expression
+/// is evaluated at every tick; the gait cycle, 2π·T/Ψ, is taken from Ψ at the phase's start.
+/// Angles in radians; Ψ in radians per 20 ms cycle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Walk {
+    pub ar: Expr,
+    pub ap: Expr,
+    pub ay: Expr,
+    pub psi: Expr,
+    pub vshort: Expr,
+    pub oshort: Expr,
+    pub vload: Expr,
+    pub vswing: Expr,
+    pub oswing: Expr,
+    /// φ₀, the gait phase at s = 0.
+    pub phase: Expr,
+    /// The leg that swings first: its φ_leg is φ_gait − π/2.
+    pub lead: odw::Side,
+    /// The gains of every leg joint.
+    pub gains: Gains,
+    /// Left, then right: the six joints (hip yaw-pitch … ankle roll) and the dimensions.
+    pub legs: [WalkLeg; 2],
+    pub span: Span,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WalkLeg {
+    pub joints: [u32; odw::LEG_JOINTS],
+    pub geometry: odw::Geometry,
+}
+
+impl Walk {
+    /// The control expressions by their attribute names, in the order of `odw` operands.
+    pub fn controls(&self) -> [(&'static str, &Expr); 9] {
+        [
+            ("ar", &self.ar),
+            ("ap", &self.ap),
+            ("ay", &self.ay),
+            ("vshort", &self.vshort),
+            ("oshort", &self.oshort),
+            ("vload", &self.vload),
+            ("vswing", &self.vswing),
+            ("oswing", &self.oswing),
+            ("psi", &self.psi),
+        ]
+    }
+
+    /// The φ_leg − φ_gait of a leg: −π/2 for the lead leg, +π/2 for the other.
+    pub fn leg_offset(&self, side: odw::Side) -> f64 {
+        if side == self.lead {
+            -std::f64::consts::FRAC_PI_2
+        } else {
+            std::f64::consts::FRAC_PI_2
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -22,6 +22,11 @@ use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
 /// η_min (§6.4.1, "Output of the walking engine"): the relative leg length at γ = −1.
 pub const ETA_MIN: f64 = 0.775;
 
+/// φ₀ when a walk gives no `phase`: the gait phase at which every joint is closest to the zero
+/// pose, so that the walk starts from standing (measured over the three example walks with
+/// `ir::odw` itself; the thesis does not say where its gait starts).
+pub const DEFAULT_PHASE: f64 = -2.03;
+
 /// Which leg.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Side {
@@ -146,10 +151,25 @@ fn bump(phi: f64) -> f64 {
     }
 }
 
-/// One leg's pattern at gait phase `phi_gait` (eq. 6.8–6.31).
+/// φ_leg: φ_gait − π/2 for the leg that leads (the thesis's left), + π/2 for the other, in
+/// −π ≤ φ_leg < π.
+pub fn leg_phase(phi_gait: f64, leads: bool) -> f64 {
+    normalize(phi_gait + if leads { -FRAC_PI_2 } else { FRAC_PI_2 })
+}
+
+/// One leg's joint angles (°) at gait phase `phi_gait`: the CPG, then the leg solution.
+pub fn leg_angles(side: Side, leads: bool, phi_gait: f64, c: &Controls, g: &Geometry) -> LegAngles {
+    solve(side, &leg_at(side, leg_phase(phi_gait, leads), c), g)
+}
+
+/// One leg's pattern at gait phase `phi_gait` (eq. 6.8–6.31), the left leg leading.
 pub fn leg(side: Side, phi_gait: f64, c: &Controls) -> LegPose {
+    leg_at(side, normalize(phi_gait + side.phase_offset()), c)
+}
+
+/// One leg's pattern at its leg phase φ_leg (−π ≤ φ_leg < π).
+pub fn leg_at(side: Side, phi: f64, c: &Controls) -> LegPose {
     let lambda = side.lambda();
-    let phi = normalize(phi_gait + side.phase_offset());
     let norm = c.ar.hypot(c.ap);
 
     // Shifting (6.8–6.10).

@@ -54,6 +54,7 @@ pub fn print(m: &Motion, robot: &Robot) -> String {
                     p.oscillator(&mut out, o);
                 }
             }
+            Phase::Walk(w) => p.walk(&mut out, w),
         }
     }
     out
@@ -116,6 +117,30 @@ struct Printer<'a> {
 impl Printer<'_> {
     fn joint(&self, id: u32) -> String {
         self.robot.joint(id).map_or_else(|| format!("joint#{id}"), |j| j.name.clone())
+    }
+
+    fn walk(&self, out: &mut String, w: &super::Walk) {
+        let _ = writeln!(out, "omnidirectional walk, gait phase {} + Ψ·s/0.02 rad, {} leg leads", self.expr(&w.phase), w.lead.name());
+        for (name, e) in w.controls() {
+            let unit = if name == "psi" { "rad per cycle" } else if name.starts_with('a') || name.starts_with('o') { "rad" } else { "" };
+            let _ = writeln!(out, "  {name} = {}{}{unit}", self.expr(e), if unit.is_empty() { "" } else { " " });
+        }
+        for (side, leg) in super::odw::Side::BOTH.iter().zip(&w.legs) {
+            let g = leg.geometry;
+            let joints: Vec<String> = leg.joints.iter().map(|&j| self.joint(j)).collect();
+            let _ = write!(
+                out,
+                "  {} leg {}: thigh {} m tilted {} rad, shank {} m tilted {} rad",
+                side.name(),
+                joints.join(" "),
+                num(g.thigh),
+                num(g.thigh_tilt),
+                num(g.shank),
+                num(g.shank_tilt)
+            );
+            self.gains(out, &w.gains);
+            out.push('\n');
+        }
     }
 
     fn slot(&self, out: &mut String, s: &Slot) {

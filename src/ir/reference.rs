@@ -378,6 +378,38 @@ impl Reference {
                 // Continuous time; ends at the first tick where t + T reaches repeat × cycle.
                 repeat.is_some_and(|n| reached(s, f64::from(n) * *cycle))
             }
+            (Phase::Walk(w), Init::Periodic { cycle }) => {
+                // docs/semantics.md, "The omnidirectional walk": φ_gait = φ₀ + Ψ·(s/T), every
+                // control evaluated at this tick, each leg by the CPG and its leg solution.
+                let s = t + CYCLE;
+                let env = env(s);
+                let phi = eval(&w.phase, &env) + eval(&w.psi, &env) * (s / CYCLE);
+                let c = super::odw::Controls {
+                    ar: eval(&w.ar, &env),
+                    ap: eval(&w.ap, &env),
+                    ay: eval(&w.ay, &env),
+                    vshort: eval(&w.vshort, &env),
+                    oshort: eval(&w.oshort, &env),
+                    vload: eval(&w.vload, &env),
+                    vswing: eval(&w.vswing, &env),
+                    oswing: eval(&w.oswing, &env),
+                };
+                let gains = self.gains(&w.gains, &env);
+                for (side, leg) in super::odw::Side::BOTH.into_iter().zip(&w.legs) {
+                    let angles = super::odw::leg_angles(side, side == w.lead, phi, &c, &leg.geometry);
+                    for (&j, &pos) in leg.joints.iter().zip(&angles) {
+                        set(&mut drives, j as usize, Drive::Move { pos, vel: 0.0, gains });
+                    }
+                }
+                let repeat = match self.stage {
+                    Stage::Prep => Some(1),
+                    _ => self.config.repeat.map(|n| n.max(1)),
+                };
+                if self.stage == Stage::Main && reached(s, *cycle) {
+                    self.cycled = true;
+                }
+                repeat.is_some_and(|n| reached(s, f64::from(n) * *cycle))
+            }
             _ => unreachable!("a phase's init matches its kind"),
         };
         self.running = Some(running);
@@ -408,6 +440,8 @@ impl Reference {
                 };
                 Init::Periodic { cycle }
             }
+            // The gait cycle 2π·T/Ψ, from Ψ at the phase's start.
+            Phase::Walk(w) => Init::Periodic { cycle: (std::f64::consts::TAU * CYCLE) / eval(&w.psi, &env) },
         }
     }
 
@@ -569,7 +603,7 @@ impl Behavior {
         Behavior {
             motion: motion.clone(),
             params: motion.params.iter().map(|p| p.value.unwrap_or(f64::NAN)).collect(),
-            periodic: motion.phases.iter().any(|p| matches!(p, Phase::Periodic(_))),
+            periodic: motion.phases.iter().any(|p| matches!(p, Phase::Periodic(_) | Phase::Walk(_))),
         }
     }
 }

@@ -94,6 +94,24 @@ pub fn mirror_text(src: &str, file: &ast::File, robot: &Robot) -> Result<String,
                 }
             }
         }
+        ast::File::Odw(b) => {
+            for w in &b.walks {
+                for e in [&w.ar, &w.ay].into_iter().flatten() {
+                    edits.push(mx.value(e, -1.0)?);
+                }
+                for e in [&w.ap, &w.psi, &w.vshort, &w.oshort, &w.vload, &w.vswing, &w.oswing, &w.phase, &w.kp, &w.ki, &w.kd].into_iter().flatten() {
+                    edits.extend(mx.reads(e));
+                }
+                // The other leg leads.
+                match &w.lead {
+                    Some((lead, span)) => {
+                        let other = if lead == "right" { "left" } else { "right" };
+                        edits.push(Edit { start: span.start, end: span.end, text: other.to_string() });
+                    }
+                    None => edits.push(Edit { start: w.name_span.end, end: w.name_span.end, text: " lead=\"right\"".to_string() }),
+                }
+            }
+        }
     }
     // Edits never overlap (each is one attribute value, one joint token, or one read outside
     // the values that are rewritten whole); apply them from the end.

@@ -45,6 +45,10 @@ pub fn lower(file: &ast::File, robot: &Robot, given: &[Given], diags: &mut Vec<D
             cx.declare(&b.params);
             (vec![Phase::Periodic(cx.periodic(b))], b.span, LimitPolicy::Reject)
         }
+        ast::File::Odw(b) => {
+            cx.declare(&b.params);
+            (cx.walk(b).map(Phase::Walk).into_iter().collect(), b.span, LimitPolicy::Reject)
+        }
     };
     cx.report_missing_params();
     let motion = Motion { robot: robot.name.clone(), params: cx.params, phases, limits, control, step_timeout: ir::DEFAULT_STEP_TIMEOUT, span };
@@ -174,6 +178,53 @@ impl<'a> Lower<'a> {
             }
         }
         Some(ir::Oscillator { joint: joint?.id, joint_span: j.joint.span, terms, gains, span: j.span })
+    }
+
+    /// The one `<walk>` of an omnidirectional walk (the reader reported none or several), with
+    /// Table 7.8's values where not written and the robot's legs.
+    fn walk(&mut self, b: &ast::OdwBehavior) -> Option<ir::Walk> {
+        let [w] = b.walks.as_slice() else { return None };
+        let legs = match ir::odw::legs(self.robot) {
+            Ok(legs) => Some(legs),
+            Err(why) => {
+                self.diags.push(msg::no_legs(self.robot, &why, b.robot.as_ref().map_or(w.name_span, |r| r.span)));
+                None
+            }
+        };
+        let d = ir::odw::Controls::BEHNKE;
+        let mut get = |e: &Option<ast::Expr>, default: f64| self.expr_or(e, default, w.name_span);
+        let ar = get(&w.ar, 0.0);
+        let ap = get(&w.ap, 0.0);
+        let ay = get(&w.ay, 0.0);
+        let vshort = get(&w.vshort, d.vshort);
+        let oshort = get(&w.oshort, d.oshort);
+        let vload = get(&w.vload, d.vload);
+        let vswing = get(&w.vswing, d.vswing);
+        let oswing = get(&w.oswing, d.oswing);
+        let phase = get(&w.phase, ir::odw::DEFAULT_PHASE);
+        let psi = w.psi.as_ref().and_then(|e| self.expr(e));
+        let gains = self.gains(&w.kp, &w.ki, &w.kd);
+        let lead = match w.lead.as_ref().map(|l| l.0.as_str()) {
+            Some("right") => ir::odw::Side::Right,
+            _ => ir::odw::Side::Left,
+        };
+        let legs = legs?.map(|(joints, geometry)| ir::WalkLeg { joints, geometry });
+        Some(ir::Walk {
+            ar: ar?,
+            ap: ap?,
+            ay: ay?,
+            psi: psi?,
+            vshort: vshort?,
+            oshort: oshort?,
+            vload: vload?,
+            vswing: vswing?,
+            oswing: oswing?,
+            phase: phase?,
+            lead,
+            gains,
+            legs,
+            span: w.span,
+        })
     }
 
     fn gains(&mut self, kp: &Option<ast::Expr>, ki: &Option<ast::Expr>, kd: &Option<ast::Expr>) -> Gains {
@@ -369,6 +420,18 @@ mod msg {
             "a universal joint's second angle and tolerance",
         )
         .with_help("a hinge move takes two arguments: the target angle and its tolerance, in degrees")
+    }
+
+    pub fn no_legs(robot: &Robot, why: &str, span: Span) -> Diag {
+        Diag::error(
+            "mdl::odw::no_legs",
+            format!("the omnidirectional walk cannot drive the legs of robot `{}`", robot.name),
+            span,
+            "for this robot",
+        )
+        .with_help(format!(
+            "{why}; the walk's leg kinematics needs NAO legs (joints `llj1` … `rlj6`: a 45° hip yaw-pitch, hip roll and pitch, knee, ankle pitch and roll) and the robot's MJCF model for their lengths: use `nao` … `nao4`"
+        ))
     }
 
     pub fn no_mirror_table(robot: &Robot, span: Span) -> Diag {

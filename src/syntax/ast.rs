@@ -193,6 +193,40 @@ pub struct Sine {
     pub span: Span,
 }
 
+/// An omnidirectional walk (`type="odw"`, thesis §6.4 and §7.2).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OdwBehavior {
+    pub name: Option<String>,
+    pub robot: Option<RobotName>,
+    pub mirror: Option<Flag>,
+    pub params: Vec<ParamDecl>,
+    pub walks: Vec<Walk>,
+    pub span: Span,
+}
+
+/// One `<walk>`: its attributes as written (`None` where not given).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Walk {
+    pub ar: Option<Expr>,
+    pub ap: Option<Expr>,
+    pub ay: Option<Expr>,
+    pub psi: Option<Expr>,
+    pub vshort: Option<Expr>,
+    pub oshort: Option<Expr>,
+    pub vload: Option<Expr>,
+    pub vswing: Option<Expr>,
+    pub oswing: Option<Expr>,
+    pub phase: Option<Expr>,
+    /// `lead="left|right"`: the leg that swings first, with the span of its value.
+    pub lead: Option<(String, Span)>,
+    pub kp: Option<Expr>,
+    pub ki: Option<Expr>,
+    pub kd: Option<Expr>,
+    /// Where `<walk` ends: a mirrored file inserts `lead` there.
+    pub name_span: Span,
+    pub span: Span,
+}
+
 /// A root element's boolean attribute (`mirror="true"`), with its place in the file.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Flag {
@@ -213,6 +247,7 @@ pub enum File {
     Step(StepScript),
     Slot(SlotBehavior),
     Fourier(FourierBehavior),
+    Odw(OdwBehavior),
 }
 
 impl File {
@@ -223,6 +258,7 @@ impl File {
             File::Step(_) => None,
             File::Slot(b) => b.mirror,
             File::Fourier(b) => b.mirror,
+            File::Odw(b) => b.mirror,
         }
     }
 
@@ -232,6 +268,7 @@ impl File {
             File::Step(_) => None,
             File::Slot(b) => b.robot.as_ref(),
             File::Fourier(b) => b.robot.as_ref(),
+            File::Odw(b) => b.robot.as_ref(),
         }
     }
 }

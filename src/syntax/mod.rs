@@ -7,6 +7,7 @@ pub mod ast;
 pub mod directive;
 pub mod expr;
 pub mod fourier;
+pub mod odw;
 pub mod slot;
 pub mod step;
 pub mod xml;
@@ -21,6 +22,7 @@ pub enum Lang {
     Step,
     Slot,
     Fourier,
+    Odw,
 }
 
 /// Files larger than this are refused before parsing (the largest real behavior is a few KiB).
@@ -66,10 +68,12 @@ fn xml_file(src: &str, lang: Option<Lang>, dialect: Option<Dialect>) -> (Option<
     let Some(root) = root.filter(|_| !diags.iter().any(|d| xml::is_structural(d.code))) else { return (None, diags) };
     let lang = lang.unwrap_or_else(|| match root.attr("type").map(|a| a.value.text.trim()) {
         Some("fourier") => Lang::Fourier,
+        Some("odw") => Lang::Odw,
         _ => Lang::Slot,
     });
     let file = match lang {
         Lang::Fourier => File::Fourier(fourier::read(&root, &mut diags)),
+        Lang::Odw => File::Odw(odw::read(&root, &mut diags)),
         _ => {
             let dialect = dialect.unwrap_or_else(|| slot::detect_dialect(&root));
             File::Slot(slot::read(&root, dialect, &mut diags))

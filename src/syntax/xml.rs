@@ -1112,7 +1112,8 @@ const UNKNOWN_BEHAVIOR_TYPE: &str = "mdl::syntax::unknown_behavior_type";
 const INVALID_PARAM_NAME: &str = "mdl::syntax::invalid_param_name";
 const DUPLICATE_PARAM: &str = "mdl::syntax::duplicate_param";
 
-/// Checks that the root is `<behavior>` and that its `type`, if any, is `slot` or `fourier`.
+/// Checks that the root is `<behavior>` and that its `type`, if any, is `slot`, `fourier` or
+/// `odw`.
 /// False if the root is something else (nothing more is read).
 pub(super) fn check_root(root: &Element, diags: &mut Vec<Diag>) -> bool {
     if root.name != "behavior" {
@@ -1124,10 +1125,10 @@ pub(super) fn check_root(root: &Element, diags: &mut Vec<Diag>) -> bool {
     }
     if let Some(ty) = root.attr("type") {
         let t = ty.value.text.trim();
-        if t != "slot" && t != "fourier" {
+        if t != "slot" && t != "fourier" && t != "odw" {
             diags.push(
-                Diag::error(UNKNOWN_BEHAVIOR_TYPE, format!("unknown behavior type `{t}`"), ty.value_span, "expected `slot` or `fourier`")
-                    .with_suggestion(did_you_mean(t, ["slot", "fourier"])),
+                Diag::error(UNKNOWN_BEHAVIOR_TYPE, format!("unknown behavior type `{t}`"), ty.value_span, "expected `slot`, `fourier` or `odw`")
+                    .with_suggestion(did_you_mean(t, ["slot", "fourier", "odw"])),
             );
         }
     }

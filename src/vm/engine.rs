@@ -22,6 +22,7 @@ use super::fuse::{fuse, Inst};
 use super::pid::{fcp, Pid};
 use super::{Commands, Config, JointCommand, Sensors, Start, Timeout, CYCLE, TIME_EPS};
 use crate::bc::op::Op;
+use crate::ir::odw::{self, Controls, Geometry, Side};
 use crate::bc::program::{Control, Input, JointInfo, PhaseKind, Program, Verified};
 
 /// The most sub-steps a step sequence has.
@@ -516,6 +517,24 @@ pub(super) fn exec(code: &[Inst], r: &mut [f64], cx: &mut Cx) {
             Op::Emit { joint, pos, vel, kp, ki, kd } => {
                 let gains = [g!(kp), g!(ki), g!(kd)];
                 cx.joints[joint as usize].emit(g!(pos), g!(vel), gains);
+            }
+            Op::Odw { leg, out, args, geom } => {
+                let side = if leg & 1 == 0 { Side::Left } else { Side::Right };
+                let c = Controls {
+                    ar: g!(args + 1),
+                    ap: g!(args + 2),
+                    ay: g!(args + 3),
+                    vshort: g!(args + 4),
+                    oshort: g!(args + 5),
+                    vload: g!(args + 6),
+                    vswing: g!(args + 7),
+                    oswing: g!(args + 8),
+                };
+                let dims = Geometry { thigh: g!(geom), thigh_tilt: g!(geom + 1), shank: g!(geom + 2), shank_tilt: g!(geom + 3) };
+                let q = odw::leg_angles(side, leg & 2 == 0, g!(args), &c, &dims);
+                for (k, a) in q.into_iter().enumerate() {
+                    *w!(out + k as u16) = a;
+                }
             }
             Op::Step { joint, from, to, tol, gain } => {
                 let j = &mut cx.joints[joint as usize];

@@ -118,7 +118,7 @@ fn the_timeout_is_compiled_into_the_bytecode() {
     assert_eq!(code, Some(0), "{err}");
     let mdlb = std::fs::read(&path).unwrap();
     std::fs::remove_dir_all(tmp()).unwrap();
-    assert_eq!(&mdlb[..6], b"MDLB\x02\x00");
+    assert_eq!(&mdlb[..6], b"MDLB\x03\x00");
     let (_, listing, _) = run(&["disasm", "-"], &mdlb);
     let phases: Vec<String> = String::from_utf8_lossy(&listing).lines().filter(|l| l.starts_with("phase")).map(String::from).collect();
     let mut all = format!("$ mdlc build - -o $TMP/times_out.mdlb; mdlc disasm - < $TMP/times_out.mdlb | grep ^phase\n{}\n", phases.join("\n"));

@@ -121,7 +121,8 @@ fn exhaustive(op: &Op) {
         | Op::SineInterp { .. }
         | Op::LinearInterp { .. }
         | Op::Emit { .. }
-        | Op::Step { .. } => {}
+        | Op::Step { .. }
+        | Op::Odw { .. } => {}
     }
 }
 
@@ -141,6 +142,7 @@ fn every_op() -> Vec<Op> {
         Op::LinearInterp { pos: 1, vel: 2, from: 3, to: 4, duration: 5 },
         Op::Emit { joint: 0, pos: 1, vel: 2, kp: 3, ki: 4, kd: 5 },
         Op::Step { joint: 0, from: 1, to: 2, tol: 3, gain: 4 },
+        Op::Odw { leg: 1, out: 1, args: 2, geom: 3 },
     ];
     ops.extend(Func1::ALL.map(|f| Op::Call1 { f, dst: 1, a: 2 }));
     ops.extend(Func2::ALL.map(|f| Op::Call2 { f, dst: 1, a: 2, b: 3 }));

@@ -111,6 +111,16 @@ fn sample() -> Program {
     }
 }
 
+/// `sample()` with version 3's instruction: a sixth phase, periodic, whose tick block runs one
+/// `odw` (the right leg, trailing) on constant blocks and emits its hip yaw-pitch.
+fn sample_v3() -> Program {
+    let mut p = sample();
+    p.code.push(Op::Odw { leg: 3, out: t(0), args: c(0), geom: c(9) });
+    p.code.push(Op::Emit { joint: 0, pos: t(0), vel: c(5), kp: c(4), ki: c(5), kd: c(6) });
+    p.phases.push(Phase { kind: PhaseKind::Periodic, init: 24..24, tick: 24..26, duration: c(0), substeps: None });
+    p
+}
+
 fn stripped() -> Program {
     Program { spans: vec![], ..sample() }
 }
@@ -237,8 +247,8 @@ fn encoding_is_deterministic_and_matches_the_documented_layout() {
     assert_eq!(bytes, encode(&sample().clone()));
     let (flags, sections) = split(&bytes);
     assert_eq!(join(flags, &sections), bytes);
-    assert_eq!(&bytes[..6], b"MDLB\x02\x00");
-    // version 2: the robot section ends with the step timeout
+    assert_eq!(&bytes[..6], b"MDLB\x03\x00");
+    // since version 2: the robot section ends with the step timeout
     let robot = &sections[section("robot")];
     assert_eq!((robot.len(), &robot[28..]), (36, &2.5f64.to_le_bytes()[..]));
     let code = &sections[section("code")];
@@ -250,24 +260,26 @@ fn encoding_is_deterministic_and_matches_the_documented_layout() {
     assert_eq!(ops, [t(1), t(2), inp(2), t(9), c(2), c(3), t(0)]);
 }
 
-const GOLDEN: &str = "tests/golden/v2.mdlb";
+const GOLDEN: &str = "tests/golden/v3.mdlb";
+/// The version 2 file, never regenerated: what mdlc before `odw` wrote.
+const GOLDEN_V2: &str = "tests/golden/v2.mdlb";
 /// The version 1 file, never regenerated: what mdlc before the step timeout wrote.
 const GOLDEN_V1: &str = "tests/golden/v1.mdlb";
 
-/// The checked-in file pins version 2's bytes. If this fails, the encoding changed: that is a
+/// The checked-in file pins version 3's bytes. If this fails, the encoding changed: that is a
 /// new format version (bump `encode::VERSION`, describe it in docs/bytecode.md, and add
 /// `tests/golden/v<N>.mdlb`). Regenerate on purpose with `MDLC_BLESS_GOLDEN=1 cargo test`.
 #[test]
-fn the_golden_file_has_the_bytes_of_version_2() {
+fn the_golden_file_has_the_bytes_of_version_3() {
     let path = crate::support::root().join(GOLDEN);
-    let bytes = encode(&sample());
+    let bytes = encode(&sample_v3());
     if std::env::var_os("MDLC_BLESS_GOLDEN").is_some_and(|v| v == "1") {
         std::fs::write(&path, &bytes).unwrap();
     }
     let golden = std::fs::read(&path).unwrap_or_else(|e| panic!("cannot read {GOLDEN}: {e}"));
     assert!(
         golden == bytes,
-        "encode(sample()) no longer gives the bytes of {GOLDEN}. A change to the bytes is a new format \
+        "encode(sample_v3()) no longer gives the bytes of {GOLDEN}. A change to the bytes is a new format \
          version: bump encode::VERSION and document it in docs/bytecode.md; only then regenerate with \
          MDLC_BLESS_GOLDEN=1 cargo test"
     );
@@ -276,7 +288,51 @@ fn the_golden_file_has_the_bytes_of_version_2() {
 #[test]
 fn the_golden_file_loads_as_the_sample_program() {
     let golden = std::fs::read(crate::support::root().join(GOLDEN)).unwrap();
+    assert_eq!(load(&golden).unwrap().program(), &sample_v3());
+}
+
+/// Version 3 only adds an instruction: a version 2 file loads as it always did.
+#[test]
+fn the_version_2_golden_file_still_loads_as_the_sample_program() {
+    let golden = std::fs::read(crate::support::root().join(GOLDEN_V2)).unwrap();
+    assert_eq!(&golden[4..6], &[2, 0]);
     assert_eq!(load(&golden).unwrap().program(), &sample());
+}
+
+/// `odw` is version 3's: in a file that says version 2 it is an unknown opcode.
+#[test]
+fn a_version_2_file_with_odw_is_refused() {
+    let mut bytes = encode(&sample_v3());
+    bytes[4..6].copy_from_slice(&2u16.to_le_bytes());
+    let e = refused(&reseal(bytes));
+    assert!(matches!(e, LoadError::UnknownOpcode { pc: 24, opcode: 16, .. }), "{e}");
+}
+
+/// The verifier checks `odw`'s operands: the leg, every register of its three blocks against
+/// the register count, and its writes against the reserved registers.
+#[test]
+fn the_verifier_checks_the_operands_of_odw() {
+    let with = |op: Op| {
+        let mut p = sample_v3();
+        p.code[24] = op;
+        p
+    };
+    let e = rejected(with(Op::Odw { leg: 4, out: t(0), args: c(0), geom: c(9) }));
+    assert_eq!(e, LoadError::OdwLeg { pc: 24, leg: 4 });
+    // out t(5)..t(10): t(10) is the register count.
+    let e = rejected(with(Op::Odw { leg: 0, out: t(5), args: c(0), geom: c(9) }));
+    assert_eq!(e, LoadError::RegisterOutOfRange { pc: 24, reg: t(10), registers: t(10) });
+    // args from t(2): t(2)..t(10) reaches past the count too, and reads unwritten temporaries.
+    let e = rejected(with(Op::Odw { leg: 0, out: t(0), args: t(2), geom: c(9) }));
+    assert_eq!(e, LoadError::RegisterOutOfRange { pc: 24, reg: t(10), registers: t(10) });
+    let e = rejected(with(Op::Odw { leg: 0, out: t(0), args: c(0), geom: t(6) }));
+    assert!(matches!(e, LoadError::Uninitialized { pc: 24, reg, .. } if reg == t(6)), "{e:?}");
+    // out from c(12): writes constants.
+    let e = rejected(with(Op::Odw { leg: 0, out: c(12), args: c(0), geom: c(9) }));
+    assert!(matches!(e, LoadError::WritesReserved { pc: 24, .. }), "{e:?}");
+    let e = rejected(with(Op::Odw { leg: 0, out: 0xFFFE, args: c(0), geom: c(9) }));
+    assert!(matches!(e, LoadError::RegisterOutOfRange { pc: 24, .. }), "{e:?}");
+    assert!(LoadError::OdwLeg { pc: 24, leg: 4 }.to_string().contains("not 4"));
 }
 
 /// Version 1 has no step timeout; its files still load, with the 2 s every engine used then.
@@ -308,13 +364,13 @@ fn a_file_without_the_magic_is_refused() {
 
 #[test]
 fn another_version_is_refused_with_the_supported_one() {
-    for v in [0u16, 3, 0xFFFF] {
+    for v in [0u16, 4, 0xFFFF] {
         let mut bytes = encode(&sample());
         bytes[4..6].copy_from_slice(&v.to_le_bytes());
         let e = refused(&reseal(bytes));
         assert_eq!(e, LoadError::UnsupportedVersion { found: v });
         assert!(e.to_string().contains(&format!("format version {v} is not supported")), "{e}");
-        assert!(e.to_string().contains("reads versions 1 to 2"), "{e}");
+        assert!(e.to_string().contains("reads versions 1 to 3"), "{e}");
     }
 }
 
@@ -452,7 +508,7 @@ fn a_name_must_use_a_string_of_its_own_that_exists() {
 
 #[test]
 fn an_unknown_opcode_is_refused_with_its_pc() {
-    for opcode in [0u8, 16, 255] {
+    for opcode in [0u8, 17, 255] {
         let bytes = edit("code", |s| s[op_at(3)] = opcode);
         let e = refused(&bytes);
         assert!(matches!(e, LoadError::UnknownOpcode { pc: 3, opcode: o, .. } if o == opcode), "{e}");

@@ -191,3 +191,25 @@ fn a_nan_pose_gives_nan_angles_and_never_panics() {
     let inf = LegPose { gamma: f64::INFINITY, pitch: f64::INFINITY, ..LegPose::default() };
     let _ = solve(Side::Right, &inf, &legs[1].1);
 }
+
+/// The three example walks (Table 7.14's modes).
+const EXAMPLES: [Controls; 3] =
+    [FORWARD, Controls { ar: -0.07, ..Controls::BEHNKE }, Controls { ay: 0.25, ..Controls::BEHNKE }];
+
+/// How far the legs are from the zero pose at gait phase `phi` (sum of squared angles, °²).
+fn away(phi: f64, legs: &[([u32; LEG_JOINTS], Geometry); 2]) -> f64 {
+    EXAMPLES
+        .iter()
+        .flat_map(|c| Side::BOTH.into_iter().zip(legs).map(move |(side, (_, g))| leg_angles(side, side == Side::Left, phi, c, g)))
+        .flatten()
+        .map(|a| a * a)
+        .sum()
+}
+
+#[test]
+fn the_default_phase_is_where_the_example_walks_are_closest_to_standing() {
+    let (_, _, legs) = nao();
+    let best = (0..628).map(|k| f64::from(k) / 100.0 - PI).min_by(|a, b| away(*a, &legs).total_cmp(&away(*b, &legs))).unwrap();
+    eprintln!("best phase {best}: {} (default {})", away(best, &legs), away(DEFAULT_PHASE, &legs));
+    assert!(away(DEFAULT_PHASE, &legs) <= away(best, &legs) * 1.001, "the best phase is {best}");
+}

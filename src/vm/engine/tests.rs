@@ -208,6 +208,7 @@ fn remap(op: Op, m: impl Fn(Reg) -> Reg) -> Op {
         }
         Op::Emit { joint, pos, vel, kp, ki, kd } => Op::Emit { joint, pos: m(pos), vel: m(vel), kp: m(kp), ki: m(ki), kd: m(kd) },
         Op::Step { joint, from, to, tol, gain } => Op::Step { joint, from: m(from), to: m(to), tol: m(tol), gain: m(gain) },
+        Op::Odw { leg, out, args, geom } => Op::Odw { leg, out: m(out), args: m(args), geom: m(geom) },
     }
 }
 
