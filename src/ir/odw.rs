@@ -25,7 +25,7 @@ pub const ETA_MIN: f64 = 0.775;
 /// φ₀ when a walk gives no `phase`: the gait phase at which every joint is closest to the zero
 /// pose, so that the walk starts from standing (measured over the three example walks with
 /// `ir::odw` itself; the thesis does not say where its gait starts).
-pub const DEFAULT_PHASE: f64 = -2.03;
+pub const DEFAULT_PHASE: f64 = 1.33;
 
 /// Which leg.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -189,13 +189,15 @@ pub fn leg_at(side: Side, phi: f64, c: &Controls) -> LegPose {
 
     // Loading (6.21, 6.22).
     let phi_load = c.vload * normalize(phi + FRAC_PI_2 - PI / c.vshort + c.oshort) - PI;
-    let a_load = 0.025 + 0.5 * (1.0 + c.ap.abs().cos());
+    // 1 − cos where the thesis prints 1 + cos (docs/semantics.md).
+    let a_load = 0.025 + 0.5 * (1.0 - c.ap.abs().cos());
     let gamma_load = -a_load * bump(phi_load);
 
-    // Balance (6.23–6.25); 0.1·|a_y| where the thesis prints 0.1·a_y (docs/semantics.md).
+    // Balance (6.23–6.25); 0.1·|a_y| where the thesis prints 0.1·a_y, and the leg's balance
+    // roll outwards, spreading the legs (docs/semantics.md).
     let foot_balance_r = 0.5 * lambda * c.ar * (phi + 0.35).cos();
     let foot_balance_p = 0.02 + 0.08 * c.ap - 0.04 * c.ap * (2.0 * phi + 0.7).cos();
-    let leg_balance_r = 0.01 + lambda * c.ar + c.ar.abs() + 0.1 * c.ay.abs();
+    let leg_balance_r = -(0.01 + lambda * c.ar + c.ar.abs() + 0.1 * c.ay.abs());
 
     // The output (6.26–6.31).
     LegPose {

@@ -960,7 +960,15 @@ mod tests {
     fn nan_and_infinite_sensors_never_give_nan_commands() {
         let robot = nao();
         let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
-        let files = ["nao/example1.xml", "nao/example2.xml", "nao/bend_stretch.step", "nao/kick.xml", "nao/pfs_forward_walk.xml"];
+        let files = [
+            "nao/example1.xml",
+            "nao/example2.xml",
+            "nao/bend_stretch.step",
+            "nao/kick.xml",
+            "nao/pfs_forward_walk.xml",
+            "nao/odw_forward.xml",
+            "../tests/fixtures/odw/pass/steered.xml",
+        ];
         let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e308];
         let mut total_held = 0;
         for file in files {

@@ -32,9 +32,9 @@ fn the_corrected_swing_is_continuous_at_both_ends_of_its_sine_and_across_the_cyc
 fn the_forward_walk_at_gait_phase_zero_matches_the_equations_by_hand() {
     // Left leg: φ_leg = −π/2. ‖(a_r, a_p)‖ = 0.25.
     let p = leg(Side::Left, 0.0, &FORWARD);
-    // a_shift = 0.12 + 0.08·0.25 = 0.14, θ_shift = −0.14; θ_legbalance^r = 0.01.
+    // a_shift = 0.12 + 0.08·0.25 = 0.14, θ_shift = −0.14; θ_legbalance^r = 0.01, outwards.
     // φ_swing = 2·(−0.15) = −0.3: θ_swing = sin(−0.3); θ_leg^p = 0.25·sin(−0.3).
-    assert!(close(p.roll, -0.14 + 0.01, 1e-12), "{p:?}");
+    assert!(close(p.roll, -0.14 - 0.01, 1e-12), "{p:?}");
     assert!(close(p.pitch, 0.25 * (-0.3f64).sin(), 1e-12), "{p:?}");
     assert_eq!(p.yaw, 0.0);
     // φ_short = 3·(−0.05): γ_short = −(0.2 + 0.5)·½(cos 0.15 + 1); θ_footshort = 0.25·½(cos 0.15 + 1).
@@ -47,9 +47,10 @@ fn the_forward_walk_at_gait_phase_zero_matches_the_equations_by_hand() {
     assert!(close(p.foot_pitch, fp, 1e-12), "{p:?}");
     // Right leg: φ_leg = π/2, supporting: shifted the other way, extended except for loading.
     let r = leg(Side::Right, 0.0, &FORWARD);
-    assert!(close(r.roll, 0.14 + 0.01, 1e-12), "{r:?}");
+    assert!(close(r.roll, 0.14 - 0.01, 1e-12), "{r:?}");
     // φ_load = 3·norm(π − π/3 − 0.05) − π = 3·(2π/3 − 0.05) − π = π − 0.15.
-    let a_load = 0.025 + 0.5 * (1.0 + 0.25f64.cos());
+    // a_load = 0.025 + ½(1 − cos 0.25) (the thesis prints 1 + cos).
+    let a_load = 0.025 + 0.5 * (1.0 - 0.25f64.cos());
     assert!(close(r.gamma, -a_load * 0.5 * ((PI - 0.15).cos() + 1.0), 1e-12), "{r:?}");
 }
 
@@ -72,8 +73,10 @@ fn gamma_stays_in_its_range_and_the_swing_leg_is_the_shortened_one() {
             let phi = -PI + TAU * f64::from(k) / 256.0;
             for side in Side::BOTH {
                 let p = leg(side, phi, &c);
-                // γ_short ≥ −a_short, γ_load ≥ −a_load (≤ 1.025), never both at once.
-                assert!(p.gamma <= 0.0 && p.gamma >= -1.025, "{phi} {side:?} {p:?}");
+                // γ_short ≥ −a_short, γ_load ≥ −a_load, never both at once.
+                let a_short = 0.2 + 2.0 * c.ar.hypot(c.ap);
+                let a_load = 0.025 + 0.5 * (1.0 - c.ap.abs().cos());
+                assert!(p.gamma <= 0.0 && p.gamma >= -a_short.max(a_load) - 1e-12, "{phi} {side:?} {p:?}");
             }
         }
         // At φ_gait = 0 the left leg is shortened (φ_leg = −π/2) and rolled outwards by the

@@ -776,3 +776,24 @@ fn a_tick_allocates_nothing() {
         assert_eq!(ALLOCATIONS.with(|n| n.get()), before);
     }
 }
+
+/// The walk's `odw` instruction (the CPG and the analytic leg solution) allocates nothing either.
+#[test]
+fn an_odw_tick_allocates_nothing() {
+    let robot = crate::robot::Robot::builtin("nao").unwrap();
+    for file in ["examples/nao/odw_forward.xml", "tests/fixtures/odw/pass/steered.xml"] {
+        let text = std::fs::read_to_string(format!("{}/{file}", env!("CARGO_MANIFEST_DIR"))).unwrap();
+        let checked = crate::driver::check(text.as_bytes(), &robot, &crate::driver::Options::default());
+        let program = crate::bc::compile::compile(&checked.motion.expect("the walk lowers"), &robot).unwrap();
+        let mut e = Engine::new(crate::bc::load::verify(program).unwrap(), None, Config::default());
+        let sensors: Vec<Sensors> =
+            (0..300).map(|k| Sensors { time: time(k), joints: vec![(k % 7) as f64; 22], sensors: vec![k as f64 - 150.0; 8] }).collect();
+        e.tick(&sensors[0]);
+        let before = ALLOCATIONS.with(|n| n.get());
+        for s in &sensors[1..] {
+            e.tick(s);
+        }
+        assert_eq!(ALLOCATIONS.with(|n| n.get()), before, "{file}");
+        assert!(e.commands().joints[8].active && e.commands().joints[8].target < -10.0, "{file}: the left knee bends");
+    }
+}
