@@ -102,12 +102,15 @@ pub fn mirror_text(src: &str, file: &ast::File, robot: &Robot) -> Result<String,
                 for e in [&w.ap, &w.psi, &w.vshort, &w.oshort, &w.vload, &w.vswing, &w.oswing, &w.phase, &w.kp, &w.ki, &w.kd].into_iter().flatten() {
                     edits.extend(mx.reads(e));
                 }
-                // The other leg leads.
+                // The other leg leads: the left by default, so `lead="right"` is written for the
+                // mirror and taken out again (with the blank before it) to mirror back.
                 match &w.lead {
-                    Some((lead, span)) => {
-                        let other = if lead == "right" { "left" } else { "right" };
-                        edits.push(Edit { start: span.start, end: span.end, text: other.to_string() });
+                    Some((lead, span)) if lead == "right" => {
+                        let attr = src[..span.start].rfind("lead").unwrap_or(span.start);
+                        let start = src[..attr].trim_end().len();
+                        edits.push(Edit { start, end: span.end + 1, text: String::new() });
                     }
+                    Some((_, span)) => edits.push(Edit { start: span.start, end: span.end, text: "right".to_string() }),
                     None => edits.push(Edit { start: w.name_span.end, end: w.name_span.end, text: " lead=\"right\"".to_string() }),
                 }
             }

@@ -43,6 +43,8 @@ fn operands(op: &Op) -> (Vec<Reg>, Vec<Reg>) {
         Op::LinearInterp { pos, vel, from, to, duration } => (vec![from, to, duration], vec![pos, vel]),
         Op::Emit { pos, vel, kp, ki, kd, .. } => (vec![pos, vel, kp, ki, kd], vec![]),
         Op::Step { from, to, tol, gain, .. } => (vec![from, to, tol, gain], vec![]),
+        // Blocks of consecutive registers: 9 controls, 4 leg dimensions, 6 joint angles.
+        Op::Odw { out, args, geom, .. } => ((args..args + 9).chain(geom..geom + 4).collect(), (out..out + 6).collect()),
     }
 }
 

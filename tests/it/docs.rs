@@ -201,7 +201,7 @@ fn every_instruction_is_documented_with_its_opcode_function_id_and_mnemonic() {
     let table = numbered_rows(part(&doc, "### Instructions"));
     let functions = numbered_rows(part(&doc, "### Functions"));
     let ops = instructions();
-    assert_eq!(ops.len(), 15 - 2 + Func1::ALL.len() + Func2::ALL.len());
+    assert_eq!(ops.len(), 16 - 2 + Func1::ALL.len() + Func2::ALL.len());
     for (variant, opcode, func, mnemonic) in &ops {
         let row = table
             .iter()

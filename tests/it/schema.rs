@@ -24,6 +24,7 @@ fn schema_for(src: &str) -> PathBuf {
     match root.as_ref().and_then(|r| r.attr("type")).map(|a| a.value.text.trim().to_string()).as_deref() {
         Some("fourier") => schema("fourier.xsd"),
         Some("slot") => schema("slot.xsd"),
+        Some("odw") => schema("odw.xsd"),
         _ => schema("fcp.xsd"),
     }
 }
