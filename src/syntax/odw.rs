@@ -39,7 +39,7 @@ pub fn read(root: &Element, diags: &mut Vec<Diag>) -> OdwBehavior {
     }
     if b.walks.is_empty() && !diags.iter().any(|d| d.is_error()) {
         diags.push(
-            Diag::error("mdl::odw::walk_count", "the walk has no `<walk>`", root.name_span, "no `<walk>` in here")
+            Diag::error("mdl::odw::walk_count", "the omnidirectional walk has no `<walk>`", root.name_span, "no `<walk>` in here")
                 .with_help("add `<walk psi=\"0.1\" ap=\"0.25\"/>`: the gait's control variables (Table 7.7)"),
         );
     }

@@ -20,6 +20,7 @@ mod format;
 mod hostile;
 mod kinematics;
 mod nao_model;
+mod odw;
 mod properties;
 mod run;
 mod schema;
