@@ -1,4 +1,5 @@
-//! The XML front-ends (slot, FCP dialect, Fourier): read arbitrary bytes as a behavior file.
+//! The XML front-ends (slot, FCP dialect, Fourier, the omnidirectional walk): read arbitrary bytes
+//! as a behavior file.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -18,4 +19,5 @@ fuzz_target!(|data: &[u8]| {
         assert!(matches!(again, Some(File::Slot(_))));
     }
     let _ = syntax::parse_file(src, Some(syntax::Lang::Fourier), None);
+    let _ = syntax::parse_file(src, Some(syntax::Lang::Odw), None);
 });
