@@ -81,7 +81,7 @@ pub enum Phase {
     Steps(Steps),
     Slot(Slot),
     Periodic(Periodic),
-    Walk(Walk),
+    Walk(Box<Walk>),
 }
 
 /// One step-script sequence (seed §6.1): move joints towards targets with ω = γ(θt − θc) until

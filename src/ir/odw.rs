@@ -262,9 +262,9 @@ impl Geometry {
             }
         }
         let (hip, _) = at(0);
-        for k in 1..3 {
+        for (k, name) in names.iter().enumerate().take(3).skip(1) {
             if (at(k).0 - hip).norm() > 1e-6 {
-                return Err(format!("the {} hip's axes do not meet in one point (`{}`)", side.name(), names[k]));
+                return Err(format!("the {} hip's axes do not meet in one point (`{name}`)", side.name()));
             }
         }
         let (knee, _) = at(3);

@@ -47,7 +47,7 @@ pub fn lower(file: &ast::File, robot: &Robot, given: &[Given], diags: &mut Vec<D
         }
         ast::File::Odw(b) => {
             cx.declare(&b.params);
-            (cx.walk(b).map(Phase::Walk).into_iter().collect(), b.span, LimitPolicy::Reject)
+            (cx.walk(b).map(|w| Phase::Walk(Box::new(w))).into_iter().collect(), b.span, LimitPolicy::Reject)
         }
     };
     cx.report_missing_params();
