@@ -93,6 +93,34 @@ fn bench(c: &mut Criterion) {
             black_box(engine.tick(black_box(&sensors)));
         })
     });
+    // The native counterpart of that tick: both legs by `ir::odw` called directly, clamped to
+    // the joints' ranges, and the PID of the twelve joints.
+    let legs_ids: Vec<[u32; 6]> = legs.iter().map(|l| l.0).collect();
+    let limits: Vec<(f64, f64, f64)> = robot.joints.iter().map(|j| (j.min, j.max, j.max_speed)).collect();
+    let mut pids = vec![mdlc::vm::pid::Pid::default(); robot.joints.len()];
+    let mut commands = vec![0.0; robot.joints.len()];
+    let (kp, kd) = (8.0, 0.1);
+    group.bench_function("tick_odw_forward_12_pid/native", |b| {
+        b.iter(|| {
+            n += 1;
+            sensors.time = n as f64 * CYCLE;
+            for (k, q) in sensors.joints.iter_mut().enumerate() {
+                *q = ((n + k as u64) % 64) as f64 * 0.5;
+            }
+            let phi = odw::DEFAULT_PHASE + 0.1 * (black_box(sensors.time) / CYCLE);
+            for (k, side) in Side::BOTH.into_iter().enumerate() {
+                let q = odw::leg_angles(side, side == Side::Left, phi, &forward, &legs[k].1);
+                for (i, &j) in legs_ids[k].iter().enumerate() {
+                    let (lo, hi, speed) = limits[j as usize];
+                    let target = q[i].clamp(lo, hi);
+                    if let Some(u) = pids[j as usize].step(target, sensors.joints[j as usize], [kp, 0.0, kd], speed) {
+                        commands[j as usize] = u;
+                    }
+                }
+            }
+            black_box(&commands);
+        })
+    });
     group.finish();
 }
 
