@@ -7,12 +7,12 @@
   Readings (docs/semantics.md, "The omnidirectional walk"): lambda = +1 for the left leg (the
   printed -1 contradicts §7.2.2 and §7.2.3 with the shift of eq. 6.8); eq. 6.22's loading
   amplitude with 1 - cos|a_p| where the thesis prints 1 + cos (as printed the loading bends the
-  support leg to eta_min while the other leg is lifted, and the NAO falls on its side within
-  1.8 s, 2 of 2 runs at kp 4, stepping in place too); eq. 6.25's leg balance roll outwards (it
+  support leg to eta_min while the other leg is lifted: this walk then falls in 6 of 10 runs,
+  0.009 +- 0.010 m/s, and stepping in place in 10 of 10); eq. 6.25's leg balance roll outwards (it
   spreads the legs); the thesis's leg interface replaced by the exact solution of the NAO's leg
   (its 45-degree hip yaw-pitch, thigh and shank from robots/nao0/robot.xml). The thesis gives no
-  PID gains: kp 8 (rad/s per rad) was chosen by measuring (kp 3: 0.025 m/s, 4: 0.049, 6: 0.082,
-  8: 0.101, 12: one of two runs falls), kd 0.1 as the other NAO gaits.
+  PID gains: kp 8 (rad/s per rad) was chosen by measuring, 2 runs each (kp 3: 0.025 m/s, 4: 0.049,
+  6: 0.082, 8: 0.101, 12: one of two runs falls), kd 0.1 as the other NAO gaits.
 
   Measured on rcssservermj, nao0, velocity control:
     mdlc eval examples/nao/odw_forward.xml with the options metric walk, runs 10, jobs 1 (each

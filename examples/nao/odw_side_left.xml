@@ -8,7 +8,7 @@
   Readings (docs/semantics.md, "The omnidirectional walk"): lambda = +1 for the left leg, so that
   a_r < 0 walks left as §7.2.2 says; eq. 6.22 with 1 - cos|a_p|; eq. 6.25's leg balance roll
   outwards (applied inwards, the sense of the shift, it rolls the right leg 8 degrees in and the
-  NAO falls on its side: 2 of 2 runs at kp 4); the exact solution of the NAO's leg. PID gains by
+  NAO falls on its side: 10 of 10 runs of this file); the exact solution of the NAO's leg. PID gains by
   measuring: kp 6 (kp 4: 0.021 m/s, 6: 0.038, 8: 0.019-0.027 with more oscillation), kd 0.1.
 
   Measured on rcssservermj, nao0, velocity control:

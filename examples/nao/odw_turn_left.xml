@@ -10,8 +10,8 @@
   turn's mirror image) and outwards; eq. 6.22 with 1 - cos|a_p|; the exact solution of the NAO's
   leg. The NAO's hip yaw-pitch turns a foot outwards only (-90..1 degrees), so each leg turns
   only while it is toes out: half of the commanded yaw swing is clamped away. PID gains by
-  measuring: kp 6 (kp 4: 11.6 deg/s, 6: 17.5, 8: 21.6 with one of two runs falling at kp 8 in an
-  earlier reading), kd 0.1.
+  measuring, 2 runs each: kp 6 (kp 4: 11.4 deg/s, 6: 17.5, 8: 21.6 with the torso oscillating
+  31 deg/s instead of 24), kd 0.1.
 
   Measured on rcssservermj, nao0, velocity control:
     mdlc eval examples/nao/odw_turn_left.xml with the options metric turn, runs 10, jobs 1 (each
