@@ -11,6 +11,7 @@ pub fn write_back(src: &str, values: &[(String, f64)], provenance: &[String]) ->
     let params = match &file {
         Some(ast::File::Slot(b)) => &b.params,
         Some(ast::File::Fourier(b)) => &b.params,
+        Some(ast::File::Odw(b)) => &b.params,
         Some(ast::File::Step(_)) => return Err("a step script declares no `<param>` to write values into".into()),
         None => return Err("the behavior does not parse".into()),
     };

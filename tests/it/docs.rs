@@ -121,7 +121,8 @@ fn exhaustive(op: &Op) {
         | Op::SineInterp { .. }
         | Op::LinearInterp { .. }
         | Op::Emit { .. }
-        | Op::Step { .. } => {}
+        | Op::Step { .. }
+        | Op::Odw { .. } => {}
     }
 }
 
@@ -141,6 +142,7 @@ fn every_op() -> Vec<Op> {
         Op::LinearInterp { pos: 1, vel: 2, from: 3, to: 4, duration: 5 },
         Op::Emit { joint: 0, pos: 1, vel: 2, kp: 3, ki: 4, kd: 5 },
         Op::Step { joint: 0, from: 1, to: 2, tol: 3, gain: 4 },
+        Op::Odw { leg: 1, out: 1, args: 2, geom: 3 },
     ];
     ops.extend(Func1::ALL.map(|f| Op::Call1 { f, dst: 1, a: 2 }));
     ops.extend(Func2::ALL.map(|f| Op::Call2 { f, dst: 1, a: 2, b: 3 }));
@@ -200,7 +202,7 @@ fn every_instruction_is_documented_with_its_opcode_function_id_and_mnemonic() {
     let table = numbered_rows(part(&doc, "### Instructions"));
     let functions = numbered_rows(part(&doc, "### Functions"));
     let ops = instructions();
-    assert_eq!(ops.len(), 15 - 2 + Func1::ALL.len() + Func2::ALL.len());
+    assert_eq!(ops.len(), 16 - 2 + Func1::ALL.len() + Func2::ALL.len());
     for (variant, opcode, func, mnemonic) in &ops {
         let row = table
             .iter()

@@ -112,6 +112,16 @@ fn sample() -> Program {
     }
 }
 
+/// `sample()` with version 3's instruction: a sixth phase, periodic, whose tick block runs one
+/// `odw` (the right leg, trailing) on constant blocks and emits its hip yaw-pitch.
+fn sample_v3() -> Program {
+    let mut p = sample();
+    p.code.push(Op::Odw { leg: 3, out: t(0), args: c(0), geom: c(9) });
+    p.code.push(Op::Emit { joint: 0, pos: t(0), vel: c(5), kp: c(4), ki: c(5), kd: c(6) });
+    p.phases.push(Phase { kind: PhaseKind::Periodic, init: 24..24, tick: 24..26, duration: c(0), substeps: None });
+    p
+}
+
 fn stripped() -> Program {
     Program { spans: vec![], ..sample() }
 }
@@ -253,25 +263,25 @@ fn encoding_is_deterministic_and_matches_the_documented_layout() {
 }
 
 const GOLDEN: &str = "tests/golden/v3.mdlb";
-/// The last version-2 golden file (before the repeat count).
+/// The last version-2 golden file (before the repeat count and `odw`).
 const GOLDEN_V2: &str = "tests/golden/v2.mdlb";
 /// The version 1 file, never regenerated: what mdlc before the step timeout wrote.
 const GOLDEN_V1: &str = "tests/golden/v1.mdlb";
 
-/// The checked-in file pins version 2's bytes. If this fails, the encoding changed: that is a
+/// The checked-in file pins version 3's bytes. If this fails, the encoding changed: that is a
 /// new format version (bump `encode::VERSION`, describe it in docs/bytecode.md, and add
 /// `tests/golden/v<N>.mdlb`). Regenerate on purpose with `MDLC_BLESS_GOLDEN=1 cargo test`.
 #[test]
-fn the_golden_file_has_the_bytes_of_version_2() {
+fn the_golden_file_has_the_bytes_of_version_3() {
     let path = crate::support::root().join(GOLDEN);
-    let bytes = encode(&sample());
+    let bytes = encode(&sample_v3());
     if std::env::var_os("MDLC_BLESS_GOLDEN").is_some_and(|v| v == "1") {
         std::fs::write(&path, &bytes).unwrap();
     }
     let golden = std::fs::read(&path).unwrap_or_else(|e| panic!("cannot read {GOLDEN}: {e}"));
     assert!(
         golden == bytes,
-        "encode(sample()) no longer gives the bytes of {GOLDEN}. A change to the bytes is a new format \
+        "encode(sample_v3()) no longer gives the bytes of {GOLDEN}. A change to the bytes is a new format \
          version: bump encode::VERSION and document it in docs/bytecode.md; only then regenerate with \
          MDLC_BLESS_GOLDEN=1 cargo test"
     );
@@ -280,7 +290,46 @@ fn the_golden_file_has_the_bytes_of_version_2() {
 #[test]
 fn the_golden_file_loads_as_the_sample_program() {
     let golden = std::fs::read(crate::support::root().join(GOLDEN)).unwrap();
-    assert_eq!(load(&golden).unwrap().program(), &sample());
+    assert_eq!(load(&golden).unwrap().program(), &sample_v3());
+}
+
+/// `odw` is version 3's: in a file that says version 2 it is an unknown opcode.
+#[test]
+fn a_version_2_file_with_odw_is_refused() {
+    // Version 2's robot section ends after the step timeout, before version 3's repeat count.
+    let (flags, mut sections) = split(&encode(&Program { repeat: None, ..sample_v3() }));
+    sections[section("robot")].truncate(36);
+    let mut bytes = join(flags, &sections);
+    bytes[4..6].copy_from_slice(&2u16.to_le_bytes());
+    let e = refused(&reseal(bytes));
+    assert!(matches!(e, LoadError::UnknownOpcode { pc: 24, opcode: 16, .. }), "{e}");
+}
+
+/// The verifier checks `odw`'s operands: the leg, every register of its three blocks against
+/// the register count, and its writes against the reserved registers.
+#[test]
+fn the_verifier_checks_the_operands_of_odw() {
+    let with = |op: Op| {
+        let mut p = sample_v3();
+        p.code[24] = op;
+        p
+    };
+    let e = rejected(with(Op::Odw { leg: 4, out: t(0), args: c(0), geom: c(9) }));
+    assert_eq!(e, LoadError::OdwLeg { pc: 24, leg: 4 });
+    // out t(5)..t(10): t(10) is the register count.
+    let e = rejected(with(Op::Odw { leg: 0, out: t(5), args: c(0), geom: c(9) }));
+    assert_eq!(e, LoadError::RegisterOutOfRange { pc: 24, reg: t(10), registers: t(10) });
+    // args from t(2): t(2)..t(10) reaches past the count too, and reads unwritten temporaries.
+    let e = rejected(with(Op::Odw { leg: 0, out: t(0), args: t(2), geom: c(9) }));
+    assert_eq!(e, LoadError::RegisterOutOfRange { pc: 24, reg: t(10), registers: t(10) });
+    let e = rejected(with(Op::Odw { leg: 0, out: t(0), args: c(0), geom: t(6) }));
+    assert!(matches!(e, LoadError::Uninitialized { pc: 24, reg, .. } if reg == t(6)), "{e:?}");
+    // out from c(12): writes constants.
+    let e = rejected(with(Op::Odw { leg: 0, out: c(12), args: c(0), geom: c(9) }));
+    assert!(matches!(e, LoadError::WritesReserved { pc: 24, .. }), "{e:?}");
+    let e = rejected(with(Op::Odw { leg: 0, out: 0xFFFE, args: c(0), geom: c(9) }));
+    assert!(matches!(e, LoadError::RegisterOutOfRange { pc: 24, .. }), "{e:?}");
+    assert!(LoadError::OdwLeg { pc: 24, leg: 4 }.to_string().contains("not 4"));
 }
 
 /// Version 1 has no step timeout; its files still load, with the 2 s every engine used then.
@@ -473,7 +522,7 @@ fn a_name_must_use_a_string_of_its_own_that_exists() {
 
 #[test]
 fn an_unknown_opcode_is_refused_with_its_pc() {
-    for opcode in [0u8, 16, 255] {
+    for opcode in [0u8, 17, 255] {
         let bytes = edit("code", |s| s[op_at(3)] = opcode);
         let e = refused(&bytes);
         assert!(matches!(e, LoadError::UnknownOpcode { pc: 3, opcode: o, .. } if o == opcode), "{e}");

@@ -22,6 +22,7 @@ mod hostile;
 mod kinematics;
 mod library;
 mod nao_model;
+mod odw;
 mod properties;
 mod run;
 mod schema;

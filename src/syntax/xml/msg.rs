@@ -344,7 +344,7 @@ pub fn unexpected_root(root: &Element) -> Diag {
 
 /// The root's `type` is `t` (at `span`), none of `known`.
 pub fn unknown_behavior_type(t: &str, span: Span, known: &[&str]) -> Diag {
-    Diag::error(UNKNOWN_BEHAVIOR_TYPE, format!("unknown behavior type `{t}`"), span, "expected `slot` or `fourier`")
+    Diag::error(UNKNOWN_BEHAVIOR_TYPE, format!("unknown behavior type `{t}`"), span, "expected `slot`, `fourier` or `odw`")
         .with_suggestion(did_you_mean(t, known.iter().copied()))
 }
 

@@ -9,9 +9,9 @@ use crate::span::{MappedText, Span};
 use crate::syntax::ast::{Expr, Flag, JointRef, ParamDecl, RobotName};
 
 /// The behavior types a root's `type` may name.
-const BEHAVIOR_TYPES: [&str; 2] = ["slot", "fourier"];
+const BEHAVIOR_TYPES: [&str; 3] = ["slot", "fourier", "odw"];
 
-/// Checks that the root is `<behavior>` and that its `type`, if any, is `slot` or `fourier`.
+/// Checks that the root is `<behavior>` and that its `type`, if any, is one of [`BEHAVIOR_TYPES`].
 /// False if the root is something else (nothing more is read).
 pub(in crate::syntax) fn check_root(root: &Element, diags: &mut Vec<Diag>) -> bool {
     if root.name != "behavior" {
