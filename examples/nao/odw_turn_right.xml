@@ -3,7 +3,7 @@
   NAO's mirror table. Do not edit: edit odw_turn_left.xml, then run tests/it/library.rs with
   MDLC_BLESS_LIBRARY=1, which writes this file. The comments below are odw_turn_left.xml's, about the
   side it moves.
-  Measured with `mdlc eval` on the NAO on rcssservermj, 10 runs, metric turn: ODWTR.
+  Measured with `mdlc eval` on the NAO on rcssservermj, 10 runs, metric turn: -17.4 ± 0.0 deg/s (clockwise), 0 falls.
 -->
 <!-- expect: nothing -->
 <!--
