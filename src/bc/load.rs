@@ -165,7 +165,7 @@ pub fn load(bytes: &[u8]) -> Result<Verified, LoadError> {
 /// Checks every rule of docs/bytecode.md ("The verifier") on a program, however it was made.
 pub fn verify(p: Program) -> Result<Verified, LoadError> {
     check(&p)?;
-    Ok(Verified(p))
+    Ok(Verified::checked(p))
 }
 
 /// Reads fields from `bytes[pos..end]`; offsets in errors are offsets into the file.

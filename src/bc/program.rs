@@ -110,13 +110,23 @@ impl Program {
     }
 }
 
-/// A program the loader has verified (or the compiler produced, which the tests verify too). The
-/// engine takes only this.
+/// A program the loader's verifier has accepted: only `bc::load::verify` makes one, and the
+/// engine takes only this (its interpreter relies on what the verifier checked, docs/bytecode.md).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Verified(pub(crate) Program);
+pub struct Verified(Program);
 
 impl Verified {
+    /// For `bc::load::verify` alone, once it has checked `program`.
+    pub(super) fn checked(program: Program) -> Verified {
+        Verified(program)
+    }
+
     pub fn program(&self) -> &Program {
         &self.0
+    }
+
+    /// The program, to run: the engine keeps it with its translated code.
+    pub fn into_program(self) -> Program {
+        self.0
     }
 }

@@ -128,9 +128,9 @@ impl Engine {
     pub fn new(main: Verified, prep: Option<Verified>, config: Config) -> Engine {
         let mut progs = Vec::with_capacity(2);
         if let Some(p) = prep {
-            progs.push(Loaded::new(p.0, false, None));
+            progs.push(Loaded::new(p.into_program(), false, None));
         }
-        progs.push(Loaded::new(main.0, true, config.repeat));
+        progs.push(Loaded::new(main.into_program(), true, config.repeat));
         let main = &progs[progs.len() - 1].program;
         let n = progs.iter().map(|p| p.program.joints.len()).max().unwrap_or(0);
         let gains = main.default_gains.map(|g| if g.is_finite() { g } else { 0.0 });

@@ -157,7 +157,7 @@ impl B {
             .into_iter()
             .map(|p| Phase { duration: map(p.duration), substeps: p.substeps.map(map), ..p })
             .collect();
-        Verified(Program {
+        crate::bc::load::verify(Program {
             robot: "test".into(),
             joints: joints(),
             sensors: (0..self.sensors).map(|i| format!("s{i}")).collect(),
@@ -173,6 +173,7 @@ impl B {
             phases,
             spans: vec![],
         })
+        .unwrap_or_else(|e| panic!("the test program does not verify: {e}"))
     }
 }
 
@@ -350,8 +351,9 @@ fn the_programs_step_timeout_ends_a_sequence_and_each_timeout_is_recorded_once()
     b.steps(1.0, 10.0, &[(0, 40.0, 1.0), (1, -20.0, 30.0)]);
     b.wait(2.0);
     b.steps(1.0, 10.0, &[(1, -20.0, 1.0), (2, 5.0, 1.0)]);
-    let mut p = b.build();
-    p.0.step_timeout = 0.5;
+    let mut p = b.build().into_program();
+    p.step_timeout = 0.5;
+    let p = crate::bc::load::verify(p).unwrap();
     let mut e = Engine::new(p, None, Config { repeat: Some(2), ..Config::default() });
     let out = run(&mut e, 120, &[0.0, 0.0, 0.0]);
     // Each sequence ends at its 25th tick (t + T = 0.5 s), the wait after 2: 25 + 2 + 25 ticks.
@@ -638,13 +640,19 @@ impl Rng {
     }
 }
 
-fn random_block(b: &mut B, readable: &mut Vec<Reg>, r: &mut Rng, len: usize) {
+/// `len` random ops; `commands`: the block may command joints (a tick block; an init block may
+/// not, the verifier says), and `steps`: by `step` (a steps phase's) as well as `emit`.
+fn random_block(b: &mut B, readable: &mut Vec<Reg>, r: &mut Rng, len: usize, commands: bool, steps: bool) {
     for _ in 0..len {
         let mut pick = || readable[r.below(readable.len())];
         let (x, y, z, w, u, v) = (pick(), pick(), pick(), pick(), pick(), pick());
         let joint = r.below(3) as u16;
         let dst = b.temp();
-        let op = match r.below(15) {
+        let op = match r.below(match (commands, steps) {
+            (false, _) => 13,
+            (true, false) => 14,
+            (true, true) => 15,
+        }) {
             0 => Op::Mov { dst, a: x },
             1 => Op::Neg { dst, a: x },
             2 => Op::Add { dst, a: x, b: y },
@@ -664,8 +672,12 @@ fn random_block(b: &mut B, readable: &mut Vec<Reg>, r: &mut Rng, len: usize) {
             13 => Op::Emit { joint, pos: x, vel: y, kp: z, ki: w, kd: v },
             _ => Op::Step { joint, from: x, to: y, tol: z, gain: w },
         };
+        // Emit and Step write no register.
+        let writes = !matches!(op, Op::Emit { .. } | Op::Step { .. });
         b.op(op);
-        readable.push(dst);
+        if writes {
+            readable.push(dst);
+        }
     }
 }
 
@@ -683,19 +695,22 @@ fn random_program(r: &mut Rng) -> Verified {
         };
         let mut readable: Vec<Reg> = vec![0];
         for _ in 0..4 {
+            // The verifier admits only finite constants: the awkward values come from the
+            // sensors and from the arithmetic (a division by 0, an overflow).
             let v = if r.below(3) == 0 { r.value() } else { (r.below(300) as f64) / 100.0 };
-            readable.push(b.c(v));
+            readable.push(b.c(if v.is_finite() { v } else { f64::MAX }));
         }
         for input in [Input::Sensor(r.below(2) as u16), Input::Joint(r.below(3) as u16), Input::StartAngle(r.below(3) as u16), Input::Param(0)] {
             readable.push(b.input(input));
         }
         let start = b.code.len() as u32;
         let len = r.below(4);
-        random_block(&mut b, &mut readable, r, len);
-        let (duration, substeps) = (readable[r.below(readable.len())], Some(readable[r.below(readable.len())]));
+        random_block(&mut b, &mut readable, r, len, false, false);
+        // Only a steps phase has a sub-step register.
+        let (duration, substeps) = (readable[r.below(readable.len())], (kind == PhaseKind::Steps).then(|| readable[r.below(readable.len())]));
         let mid = b.code.len() as u32;
         let len = 1 + r.below(12);
-        random_block(&mut b, &mut readable, r, len);
+        random_block(&mut b, &mut readable, r, len, true, kind == PhaseKind::Steps);
         b.phases.push(Phase { kind, init: start..mid, tick: mid..b.code.len() as u32, duration, substeps });
     }
     b.build()
