@@ -281,8 +281,10 @@ struct Cpu {
 
 /// User + system CPU seconds of this process (every thread, no children): getrusage(RUSAGE_SELF).
 fn self_cpu() -> Option<f64> {
-    // SAFETY: getrusage writes into the zeroed struct it is given and has no other effect.
+    // SAFETY: `rusage` is plain data, for which all zero bytes are a valid value.
     let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: getrusage writes into the struct it is given, which lives across the call, and
+    // has no other effect.
     if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut usage) } != 0 {
         return None;
     }

@@ -452,11 +452,12 @@ pub(super) fn translate(p: &Program) -> (Vec<Inst>, Vec<Blocks>) {
 /// the code below the program's register count, and both callers (`Loaded::run`,
 /// `Expression::eval`) pass the register file of that program, whose length is that count.
 pub(super) fn exec(code: &[Inst], r: &mut [f64], cx: &mut Cx) {
-    // SAFETY (both macros): see above; checked in debug builds.
     macro_rules! g {
         ($i:expr) => {{
             let i = $i as usize;
             debug_assert!(i < r.len());
+            // SAFETY: `i` is an operand of verified code, below the program's register count,
+            // which is `r.len()` (see above); checked in debug builds.
             unsafe { *r.get_unchecked(i) }
         }};
     }
@@ -464,6 +465,7 @@ pub(super) fn exec(code: &[Inst], r: &mut [f64], cx: &mut Cx) {
         ($i:expr) => {{
             let i = $i as usize;
             debug_assert!(i < r.len());
+            // SAFETY: as for `g`: a verified operand, below `r.len()`.
             unsafe { r.get_unchecked_mut(i) }
         }};
     }

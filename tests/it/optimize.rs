@@ -213,6 +213,7 @@ impl Drop for RayHead {
     fn drop(&mut self) {
         let pid = self.child.id();
         let family = descendants(pid);
+        // SAFETY: kill(2) has no memory-safety preconditions; the pid is our own child's.
         unsafe { libc::kill(pid as i32, libc::SIGTERM) };
         let t0 = Instant::now();
         while self.child.try_wait().ok().flatten().is_none() && t0.elapsed() < Duration::from_secs(45) {
@@ -222,6 +223,7 @@ impl Drop for RayHead {
         let _ = self.child.wait();
         for p in family {
             if Path::new(&format!("/proc/{p}")).exists() {
+                // SAFETY: as above; a process the head we started started.
                 unsafe { libc::kill(p as i32, libc::SIGKILL) };
             }
         }
