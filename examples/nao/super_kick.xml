@@ -13,7 +13,7 @@
   found are not the sentence's literal reading: while the leg is drawn back the support shank is
   tipped back (LAnkle1 +36, LThigh2 -10), and in the kick it is thrown forward (LAnkle1 -2,
   LThigh2 -18, the knee straightening from -30 to -26) while the kicking hip swings through to
-  +90: the body falls forward-left through the kick and the foot meets the ball with the body's
+  +90: the body falls to the left through the kick and the foot meets the ball with the body's
   speed added. Angles in degrees, server raw convention; delta in milliseconds; kp in rad/s per
   rad.
   Tried and measured (3 runs each): the literal reading on the first kick (support hip +35 and
@@ -23,8 +23,8 @@
   Measured on the NAO (robots/nao0) on rcssservermj, 10 runs (seeds 1-10), ball 0.24 m ahead;
   the command (an XML comment cannot hold a double dash, so each option below takes two):
     mdlc eval examples/nao/super_kick.xml -metric kick -runs 10 -jobs 1
-    ball distance 6.68 +- 0.19 m; the robot falls in 10 of 10 runs, on its left side, 1.30-1.32 s
-    after the start; torso average oscillation 85.8 deg/s.
+    ball distance 6.68 +- 0.19 m; the robot falls in 10 of 10 runs, on its side 1.30-1.32 s after
+    the start (to its left; it comes to rest face down); torso average oscillation 85.8 deg/s.
 -->
 <behavior name="SuperKickRight" type="slot" robot="nao">
     <param name="kick_kp" value="29.85" min="0" max="50" />
