@@ -178,8 +178,8 @@ fn a_param_that_names_no_parameter_or_leaves_its_range_is_refused_not_silently_r
         (&["trace", "examples/t1/squat.xml", "--robot", "t1", "--param", "dept=5"], 2, "--param dept: no such parameter (parameters: $depth) (`examples/t1/squat.xml`)"),
         (&["trace", "examples/t1/squat.xml", "--robot", "t1", "--param", "depth=50"], 2, "--param depth=50: outside the range 0 to 20 declared for `$depth`"),
         (&["check", "examples/t1/squat.xml", "--robot", "t1", "--param", "depth=-1"], 2, "--param depth=-1: outside the range 0 to 20"),
-        (&["build", "examples/nao/kick.xml", "--param", "3=1", "-o", "-"], 2, "--param 3: no such parameter (parameters: none)"),
-        (&["check", "examples/nao/kick.xml", "--param", "zz=1"], 2, "--param zz: no such parameter (parameters: none)"),
+        (&["build", "examples/nao/example1.xml", "--param", "3=1", "-o", "-"], 2, "--param 3: no such parameter (parameters: none)"),
+        (&["check", "examples/nao/example1.xml", "--param", "zz=1"], 2, "--param zz: no such parameter (parameters: none)"),
         (&["run", "examples/t1/stand.xml", "--prep", "examples/t1/squat.xml", "--param", "deph=1"], 2, "(`examples/t1/stand.xml` and its --prep `examples/t1/squat.xml`)"),
         (&["trace", "tests/golden/v1.mdlb", "--param", "x=1"], 2, "is compiled, with its parameters fixed"),
         // Given to the preparation, a parameter is no typo (and the run goes on to connect).
