@@ -24,7 +24,7 @@
     mdlc eval examples/nao/catch_left.xml -metric catch -runs 10 -jobs 1
     time to fall 0.39 +- 0.02 s, 10 of 10 fall, on the left side (the torso's up axis ends 0.90
     to the left and 0.40 forward of the start heading). Its mirror falls to the right in
-    0.40 +- 0.03 s (10 of 10).
+    0.39-0.40 +- 0.03 s (10 of 10, two measurements).
 -->
 <behavior name="CatchLeft" type="slot" robot="nao">
     <param name="near_roll" value="-25" min="-25" max="45" />
