@@ -25,7 +25,8 @@
   Angles in degrees, server raw convention; delta in milliseconds; kp in rad/s per rad (39 for
   the roll, 13.5 for the get-up). The values were tuned by measuring (random searches of 5-10
   runs each) from the first working version, which stood in 3.53 s in 8 of 10 runs; a faster
-  one stood in 3.10-3.11 s but in only 26 of 30 runs (seeds 1-30), one in 3.42 s in 37 of 40.
+  two stood in 3.10 s but in only 26 and 27 of 30 runs (seeds 1-30; 8 of 10 in the worst ten),
+  one in 3.42 s in 37 of 40.
   This one trades 0.1 s for standing up every time but once in 30.
   Tried and measured: FCP-like direct sit-ups (legs up, then down with the arms swinging from
   overhead to the feet, then a frog squat) tipped the robot back over its head or left it
