@@ -42,7 +42,7 @@
     mdlc eval examples/nao/get_up_back.xml -metric getup -start face-up -runs 10 -jobs 1
     time to stand 3.55 +- 0.01 s, stands in 10 of 10, falls 0 of 10 (seeds 11-20: 3.55 +- 0.01 s,
     10 of 10; seeds 21-30: 3.56 +- 0.01 s, 9 of 10). The thesis's 7.4 s is beaten; the issue's
-    3.2 s is not (the fastest version measured, above, stood in 3.10 s in 26 of 30 runs).
+    3.2 s is not (the fastest versions measured, above, stood in 3.10 s in 26-27 of 30 runs).
 -->
 <behavior name="GetUpBack" type="slot" robot="nao">
     <param name="kp" value="13.5" min="0" max="50" />
