@@ -27,7 +27,7 @@
   runs each) from the first working version, which stood in 3.53 s in 8 of 10 runs; a faster
   two stood in 3.10 s but in only 26 and 27 of 30 runs (seeds 1-30; 8 of 10 in the worst ten),
   one in 3.42 s in 37 of 40.
-  This one trades 0.1 s for standing up every time but once in 30.
+  This one is 0.45 s slower than those and stood up in all but one of its 30 runs.
   Tried and measured: FCP-like direct sit-ups (legs up, then down with the arms swinging from
   overhead to the feet, then a frog squat) tipped the robot back over its head or left it
   lying (torso at most 0.15 m in our first versions; a random search over 33 parameters reached
