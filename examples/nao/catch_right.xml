@@ -3,7 +3,7 @@
   NAO's mirror table. Do not edit: edit catch_left.xml, then run tests/it/library.rs with
   MDLC_BLESS_LIBRARY=1, which writes this file. The comments below are catch_left.xml's, about the
   side it moves.
-  Measured with `mdlc eval` on the NAO on rcssservermj, 10 runs, metric catch: CATCHR.
+  Measured with `mdlc eval` on the NAO on rcssservermj, 10 runs, metric catch: 0.39 ± 0.02 s to fall on its side, 10 of 10.
 -->
 <!-- expect: nothing -->
 <!--

@@ -12,7 +12,7 @@ use mdlc::lower::Given;
 const MIRRORS: &[(&str, &str, &str)] = &[
     ("side_walk_right.xml", "side_walk_left.xml", "metric side: -0.167 ± 0.002 m/s (to the right), 0 falls"),
     ("turn_right.xml", "turn_left.xml", "metric turn: -57.2 ± 0.2 deg/s (clockwise), 0 falls"),
-    ("catch_right.xml", "catch_left.xml", "metric catch: CATCHR"),
+    ("catch_right.xml", "catch_left.xml", "metric catch: 0.39 ± 0.02 s to fall on its side, 10 of 10"),
     ("odw_side_right.xml", "odw_side_left.xml", "metric side: -0.035 ± 0.003 m/s (to the right), 0 falls"),
     ("odw_turn_right.xml", "odw_turn_left.xml", "metric turn: -17.4 ± 0.0 deg/s (clockwise), 0 falls"),
 ];
