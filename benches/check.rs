@@ -50,17 +50,13 @@ fn bench(c: &mut Criterion) {
     let bytes: usize = corpus.iter().map(Vec::len).sum();
     let mut g = c.benchmark_group("corpus");
     g.throughput(Throughput::Bytes(bytes as u64));
-    g.bench_function("mdlc_check", |b| {
-        b.iter(|| corpus.iter().map(|f| driver::check(black_box(f), &nao, &Options::default()).diags.len()).sum::<usize>())
-    });
+    g.bench_function("mdlc_check", |b| b.iter(|| corpus.iter().map(|f| driver::check(black_box(f), &nao, &Options::default()).diags.len()).sum::<usize>()));
     g.bench_function("baseline_quick_xml_events", |b| b.iter(|| corpus.iter().map(|f| xml_events_only(black_box(f))).sum::<usize>()));
     g.finish();
 
     let examples = load("examples");
     let mut g = c.benchmark_group("examples");
-    g.bench_function("mdlc_check", |b| {
-        b.iter(|| examples.iter().map(|f| driver::check(black_box(f), &nao, &Options::default()).diags.len()).sum::<usize>())
-    });
+    g.bench_function("mdlc_check", |b| b.iter(|| examples.iter().map(|f| driver::check(black_box(f), &nao, &Options::default()).diags.len()).sum::<usize>()));
     g.finish();
 }
 

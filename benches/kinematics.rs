@@ -28,9 +28,7 @@ fn t1_path() -> PathBuf {
 
 fn bench(c: &mut Criterion) {
     let m = Model::load(&t1_path()).expect("T1 loads");
-    let crouch = m
-        .angles_by_name(&[("Left_Hip_Pitch", -20.0), ("Left_Knee_Pitch", 40.0), ("Left_Ankle_Pitch", -20.0)])
-        .expect("T1 joints");
+    let crouch = m.angles_by_name(&[("Left_Hip_Pitch", -20.0), ("Left_Knee_Pitch", 40.0), ("Left_Ankle_Pitch", -20.0)]).expect("T1 joints");
     let mut poses = m.forward(&crouch).expect("FK");
     assert_eq!(
         allocations_during(|| {
@@ -53,10 +51,7 @@ fn bench(c: &mut Criterion) {
     let mut ik = IkSolver::new(&m, chain, IkOptions::default());
     let sole = |q: &[f64]| m.forward(q).expect("FK").bodies[tip] * offset;
     let start = sole(&crouch);
-    let step = Isometry3::from_parts(
-        Translation3::new(0.002, 0.0, 0.0),
-        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.5f64.to_radians()),
-    );
+    let step = Isometry3::from_parts(Translation3::new(0.002, 0.0, 0.0), UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.5f64.to_radians()));
     let warm_target = Target::pose(&(start * step));
     let mut out = vec![0.0; m.joints.len()];
     let report = ik.solve(&warm_target, &crouch, &mut out).expect("IK");
@@ -66,7 +61,14 @@ fn bench(c: &mut Criterion) {
     c.bench_function("kinematics/t1_leg_ik_warm", |b| b.iter(|| ik.solve(black_box(&warm_target), &crouch, &mut out).expect("IK")));
 
     let mut far = crouch.clone();
-    for (name, angle) in [("Left_Hip_Pitch", -60.0), ("Left_Hip_Roll", 20.0), ("Left_Hip_Yaw", 25.0), ("Left_Knee_Pitch", 90.0), ("Left_Ankle_Pitch", -30.0), ("Left_Ankle_Roll", 10.0)] {
+    for (name, angle) in [
+        ("Left_Hip_Pitch", -60.0),
+        ("Left_Hip_Roll", 20.0),
+        ("Left_Hip_Yaw", 25.0),
+        ("Left_Knee_Pitch", 90.0),
+        ("Left_Ankle_Pitch", -30.0),
+        ("Left_Ankle_Roll", 10.0),
+    ] {
         far[m.joint(name).expect("a T1 joint")] = angle;
     }
     let cold_target = Target::pose(&sole(&far));

@@ -28,9 +28,13 @@ fn bench(c: &mut Criterion) {
     let forward = Controls { ap: 0.25, ..Controls::BEHNKE };
     // A pose of the forward walk mid-swing.
     let pose = odw::leg(Side::Left, 0.3, &forward);
-    assert_eq!(allocations_during(|| {
-        black_box(odw::solve(Side::Left, &pose, &g));
-    }), 0, "the leg solution allocates");
+    assert_eq!(
+        allocations_during(|| {
+            black_box(odw::solve(Side::Left, &pose, &g));
+        }),
+        0,
+        "the leg solution allocates"
+    );
 
     // The same ankle and foot as a target for the DLS solver: from the analytic angles' FK.
     let q = odw::solve(Side::Left, &pose, &g);
@@ -80,9 +84,13 @@ fn bench(c: &mut Criterion) {
     let mut engine = Engine::new(program, None, Config::default());
     let mut sensors = Sensors { time: 0.0, joints: vec![0.0; robot.joints.len()], sensors: vec![0.0; robot.sensors.len()] };
     engine.tick(&sensors);
-    assert_eq!(allocations_during(|| {
-        black_box(engine.tick(&sensors));
-    }), 0, "a walk tick allocates");
+    assert_eq!(
+        allocations_during(|| {
+            black_box(engine.tick(&sensors));
+        }),
+        0,
+        "a walk tick allocates"
+    );
     group.bench_function("tick_odw_forward_12_pid/vm", |b| {
         b.iter(|| {
             n += 1;

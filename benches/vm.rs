@@ -113,7 +113,8 @@ fn expressions(c: &mut Criterion) {
             input.next();
             let (s, p, t) = (black_box(&input.sensors), black_box(&input.params), black_box(input.t));
             black_box(
-                s[a] * (s[w] * t + p[0]).sin() + s[b] * (2.0 * s[w] * t + p[1]).sin()
+                s[a] * (s[w] * t + p[0]).sin()
+                    + s[b] * (2.0 * s[w] * t + p[1]).sin()
                     + s[cc] * (3.0 * s[w] * t + p[2]).sin()
                     + s[d] * (s[w] * t).cos()
                     + s[e] * s[gyro].abs()
@@ -132,8 +133,7 @@ fn expressions(c: &mut Criterion) {
 const T: f64 = 0.3711045452651;
 const AMP: [f64; 6] = [57.1841664300830, 5.6445494158487, 57.1211279163714, 39.6205376170462, 46.6315429218987, 3.7946795761163];
 const PHI: [f64; 6] = [2.9594374142694, -2.2855532147247, 0.0886662311291, -1.8292118427537, 1.7640169998412, -1.2066624249361];
-const ALPHA: [f64; 6] =
-    [-88.4624498858096, 3.6390431719035, 35.9535879997734, -39.9481259274544, 28.5095204716035, -2.9360040558212];
+const ALPHA: [f64; 6] = [-88.4624498858096, 3.6390431719035, 35.9535879997734, -39.9481259274544, 28.5095204716035, -2.9360040558212];
 
 /// Native walk: per oscillator (joint id, parameter set, half a period behind?), as the file has them.
 fn oscillators(robot: &Robot) -> Vec<(usize, usize, bool)> {

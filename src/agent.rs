@@ -104,14 +104,7 @@ pub fn fit_for_control(robot: &Robot, control: Control) -> Result<(), String> {
 
 impl Default for Options {
     fn default() -> Options {
-        Options {
-            team: "mdlc".into(),
-            unum: 1,
-            beam: None,
-            control: None,
-            duration: None,
-            timeout: Duration::from_secs(10),
-        }
+        Options { team: "mdlc".into(), unum: 1, beam: None, control: None, duration: None, timeout: Duration::from_secs(10) }
     }
 }
 
@@ -530,7 +523,13 @@ impl Session {
 
     /// Runs `engine` until the behavior ends (or `duration` passes, or `stop` says so), calling
     /// `observe` after every tick. Times count from this episode's first perception.
-    pub fn episode(&mut self, engine: &mut Engine, duration: Option<f64>, stop: &dyn Fn() -> bool, observe: &mut dyn FnMut(&Cycle)) -> Result<Summary, RunError> {
+    pub fn episode(
+        &mut self,
+        engine: &mut Engine,
+        duration: Option<f64>,
+        stop: &dyn Fn() -> bool,
+        observe: &mut dyn FnMut(&Cycle),
+    ) -> Result<Summary, RunError> {
         let mut summary = Summary::default();
         let mut measures = Measures::new(self.robot.torso_forward);
         let limit = duration.unwrap_or(f64::INFINITY);
@@ -748,13 +747,8 @@ impl StampClock {
 
 /// The first perception must report every joint of the robot file and no other.
 fn check_joints(robot: &Robot, p: &Perception) -> Result<(), RunError> {
-    let missing: Vec<String> = robot
-        .joints
-        .iter()
-        .zip(&p.joints)
-        .filter(|(_, r)| r.angle.is_none())
-        .map(|(j, _)| format!("{} (perceptor `{}`)", j.name, j.perceptor))
-        .collect();
+    let missing: Vec<String> =
+        robot.joints.iter().zip(&p.joints).filter(|(_, r)| r.angle.is_none()).map(|(j, _)| format!("{} (perceptor `{}`)", j.name, j.perceptor)).collect();
     if !missing.is_empty() || p.unknown_joints > 0 {
         let mut m = format!("the server's robot is not `{}`:", robot.name);
         if !missing.is_empty() {

@@ -49,13 +49,7 @@ impl Diag {
     }
 
     fn new(severity: Severity, code: &'static str, message: impl Into<String>, span: Span, label: impl Into<String>) -> Diag {
-        Diag {
-            code,
-            severity,
-            message: message.into(),
-            labels: vec![Label { span, message: label.into() }],
-            help: None,
-        }
+        Diag { code, severity, message: message.into(), labels: vec![Label { span, message: label.into() }], help: None }
     }
 
     /// Adds a secondary label.
@@ -99,12 +93,7 @@ pub fn internal(what: impl fmt::Display, span: Span) -> Diag {
 pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     let lower = name.to_ascii_lowercase();
     let limit = (name.chars().count() / 3).max(1);
-    candidates
-        .into_iter()
-        .map(|c| (edit_distance(&lower, &c.to_ascii_lowercase()), c))
-        .filter(|&(d, _)| d <= limit)
-        .min_by_key(|&(d, _)| d)
-        .map(|(_, c)| c)
+    candidates.into_iter().map(|c| (edit_distance(&lower, &c.to_ascii_lowercase()), c)).filter(|&(d, _)| d <= limit).min_by_key(|&(d, _)| d).map(|(_, c)| c)
 }
 
 /// Edit distance over chars where inserting, deleting, substituting a char or swapping two

@@ -151,10 +151,9 @@ fn refuse_unreadable(src: &str, opts: &Options) -> Option<Diag> {
         let first = body.trim_start();
         // The first word (`first` is not empty, and does not start with a blank).
         let len = first.find(char::is_whitespace).unwrap_or(first.len());
-        return Some(
-            Diag::error(NOT_XML, "this `.xml` file does not start with an XML element", Span::new(lead, lead + len), "expected `<`")
-                .with_help("a slot or Fourier file starts with `<behavior` (or `<?xml`, `<!DOCTYPE`, a comment); to read a step script, name it `.step` or give `--lang step`"),
-        );
+        return Some(Diag::error(NOT_XML, "this `.xml` file does not start with an XML element", Span::new(lead, lead + len), "expected `<`").with_help(
+            "a slot or Fourier file starts with `<behavior` (or `<?xml`, `<!DOCTYPE`, a comment); to read a step script, name it `.step` or give `--lang step`",
+        ));
     }
     None
 }

@@ -209,11 +209,8 @@ impl Body {
                 dir.is_absolute().then(|| Model::load(&dir.join("robot.xml")).ok()).flatten()
             }
         })?;
-        let joints = robot
-            .joints
-            .iter()
-            .map(|j| std::iter::once(&j.perceptor).chain(std::iter::once(&j.name)).chain(&j.aliases).find_map(|n| model.joint(n)))
-            .collect();
+        let joints =
+            robot.joints.iter().map(|j| std::iter::once(&j.perceptor).chain(std::iter::once(&j.name)).chain(&j.aliases).find_map(|n| model.joint(n))).collect();
         let angle = match robot.torso_forward {
             Axis::PlusX => 0.0,
             Axis::PlusY => 90.0,
@@ -272,8 +269,7 @@ pub fn measure(metric: Metric, run: &Episode, stable_from: f64) -> Outcome {
     match metric {
         Metric::Walk | Metric::Side | Metric::Turn => {
             let from = run.main_start + stable_from;
-            let posed: Vec<(f64, Pose)> =
-                main.iter().filter(|s| s.pose_time() >= from - 1e-9).filter_map(|s| s.torso.map(|p| (s.pose_time(), p))).collect();
+            let posed: Vec<(f64, Pose)> = main.iter().filter(|s| s.pose_time() >= from - 1e-9).filter_map(|s| s.torso.map(|p| (s.pose_time(), p))).collect();
             match (posed.first(), posed.last()) {
                 (Some(&(t0, p0)), Some(&(t1, p1))) if t1 - t0 > 0.0 => {
                     out.window = (t0, t1);
@@ -488,7 +484,8 @@ mod tests {
     fn a_catch_is_the_time_to_fall_and_a_getup_the_time_to_stand() {
         // Face down (pitched 90° forward about y) from 1.5 s.
         let face_down = [std::f64::consts::FRAC_1_SQRT_2, 0.0, std::f64::consts::FRAC_1_SQRT_2, 0.0];
-        let mut run = episode(moving(5.0, |t| if t < 1.5 { Pose { pos: [0.0, 0.0, 0.4], quat: UPRIGHT } } else { Pose { pos: [0.0, 0.0, 0.06], quat: face_down } }));
+        let mut run =
+            episode(moving(5.0, |t| if t < 1.5 { Pose { pos: [0.0, 0.0, 0.4], quat: UPRIGHT } } else { Pose { pos: [0.0, 0.0, 0.06], quat: face_down } }));
         run.main_start = 0.5;
         let o = measure(Metric::Catch, &run, 0.0);
         assert_eq!(o.fell, Some((1.5, Fall::Face)));

@@ -1,27 +1,31 @@
 //! mdlc: the motion description languages of the FC Portugal 3D thesis, checked against a robot
 //! model. See docs/ARCHITECTURE.md for the map.
 
-pub mod diag;
-pub mod robot;
-pub mod span;
-pub mod vocab;
-pub mod syntax;
-pub mod ir;
-pub mod lower;
-pub mod lint;
-pub mod target;
-pub mod driver;
-pub mod bc;
-pub mod math;
-pub mod runtime;
-pub mod vm;
+// Outside tests a failure is an error value or a diagnostic, never an unwrap (Cargo.toml's
+// [lints] hold the rest of the project's hygiene).
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
+
 pub mod agent;
-pub mod metrics;
+pub mod bc;
+pub mod diag;
+pub mod driver;
 pub mod eval;
+pub mod ir;
+pub mod lint;
+pub mod lower;
+pub mod math;
+pub mod metrics;
 pub mod net;
 pub mod offline;
 pub mod optimize;
 pub mod plot;
+pub mod robot;
+pub mod runtime;
 pub mod server;
+pub mod span;
+pub mod syntax;
+pub mod target;
 #[cfg(test)]
 mod test_rng;
+pub mod vm;
+pub mod vocab;

@@ -77,7 +77,9 @@ pub enum Target {
 /// Why a name is not a lint.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum NameError {
-    Unknown { suggestion: Option<&'static str> },
+    Unknown {
+        suggestion: Option<&'static str>,
+    },
     Ambiguous(Vec<&'static str>),
     /// An error code named with `allow` or `warn`.
     NotAWarning(&'static str),
@@ -141,11 +143,7 @@ fn resolve(codes: impl Iterator<Item = &'static str> + Clone, name: &str) -> Res
         [one] => Ok(one),
         [] => {
             // A name with `::` is compared with whole codes, any other with their last parts.
-            let suggestion = if name.contains("::") {
-                did_you_mean(name, codes)
-            } else {
-                did_you_mean(name, codes.map(last_segment))
-            };
+            let suggestion = if name.contains("::") { did_you_mean(name, codes) } else { did_you_mean(name, codes.map(last_segment)) };
             Err(NameError::Unknown { suggestion })
         }
         many => match many.iter().find(|c| **c == name) {
@@ -463,7 +461,11 @@ mod tests {
             [
                 (UNKNOWN_LINT, "joint_limit_clampd", "did you mean `joint_limit_clamped`?".to_string()),
                 (NOT_A_WARNING, "joint_limit", "an error stays an error; fix what it reports".to_string()),
-                (crate::syntax::directive::MALFORMED, "deny()", "write it as `mdlc: deny(CODE, ...)`, for example `mdlc: deny(joint_limit_clamped)`".to_string()),
+                (
+                    crate::syntax::directive::MALFORMED,
+                    "deny()",
+                    "write it as `mdlc: deny(CODE, ...)`, for example `mdlc: deny(joint_limit_clamped)`".to_string()
+                ),
             ]
         );
         // The good name still counts.

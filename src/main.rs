@@ -1,5 +1,7 @@
 //! The `mdlc` command line. Argument parsing only; each subcommand lives in `cli/`.
 
+#![cfg_attr(not(test), deny(clippy::unwrap_used))]
+
 mod cli;
 
 use clap::{Parser, Subcommand};
@@ -805,7 +807,28 @@ fn main() {
             eval_command(input, &on, prep, ball, args)
         }
         Command::Optimize {
-            file, metric, algorithm, budget, time, runs, jobs, seed, out, dir, resume, space, aggregate, goal, fall_penalty, population, duration, from, prep, robot, cluster, color,
+            file,
+            metric,
+            algorithm,
+            budget,
+            time,
+            runs,
+            jobs,
+            seed,
+            out,
+            dir,
+            resume,
+            space,
+            aggregate,
+            goal,
+            fall_penalty,
+            population,
+            duration,
+            from,
+            prep,
+            robot,
+            cluster,
+            color,
         } => {
             use mdlc::optimize::{algo::Kind, objective};
             cli::optimize::run(cli::optimize::Args {

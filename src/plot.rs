@@ -42,12 +42,8 @@ impl Panels {
 
 /// Whether joint `j`'s target changes over the cycles it is active.
 pub fn moves(trace: &Trace, j: usize) -> bool {
-    let (lo, hi) = trace
-        .target
-        .iter()
-        .zip(&trace.active)
-        .filter(|(_, a)| a[j])
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (t, _)| (lo.min(t[j]), hi.max(t[j])));
+    let (lo, hi) =
+        trace.target.iter().zip(&trace.active).filter(|(_, a)| a[j]).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (t, _)| (lo.min(t[j]), hi.max(t[j])));
     hi - lo > STILL
 }
 
@@ -76,9 +72,8 @@ pub fn svg(trace: &Trace, names: &[String], title: &str, panels: &Panels, actual
         let e = |e: DrawingAreaErrorKind<_>| e.to_string();
         // Header texts are anchored at their vertical centre, which every SVG renderer places alike.
         let left = Pos::new(HPos::Left, VPos::Center);
-        let text = |s: &str, x: i32, y: i32, size: f64, color: RGBColor| {
-            Text::new(s.to_string(), (x, y), ("sans-serif", size).into_font().color(&color).pos(left))
-        };
+        let text =
+            |s: &str, x: i32, y: i32, size: f64, color: RGBColor| Text::new(s.to_string(), (x, y), ("sans-serif", size).into_font().color(&color).pos(left));
         head.draw(&text(title, 12, 18, 22.0, BLACK)).map_err(e)?;
         // The legend: a solid and a dashed sample line, each with its label.
         let y = 46;
@@ -96,8 +91,7 @@ pub fn svg(trace: &Trace, names: &[String], title: &str, panels: &Panels, actual
         let areas = body.split_evenly((rows, cols));
         let t_end = trace.time.last().copied().unwrap_or(1.0).max(crate::vm::CYCLE);
         for (panel, &j) in areas.iter().zip(joints) {
-            let target: Vec<(f64, f64)> =
-                trace.time.iter().zip(&trace.target).zip(&trace.active).filter(|(_, a)| a[j]).map(|((&t, v), _)| (t, v[j])).collect();
+            let target: Vec<(f64, f64)> = trace.time.iter().zip(&trace.target).zip(&trace.active).filter(|(_, a)| a[j]).map(|((&t, v), _)| (t, v[j])).collect();
             let measured: Vec<(f64, f64)> = trace.time.iter().zip(&trace.actual).map(|(&t, v)| (t, v[j])).collect();
             let (lo, hi) = target
                 .iter()
@@ -113,12 +107,7 @@ pub fn svg(trace: &Trace, names: &[String], title: &str, panels: &Panels, actual
                 .y_label_area_size(52)
                 .build_cartesian_2d(0f64..t_end, (lo - pad)..(hi + pad))
                 .map_err(|e| e.to_string())?;
-            chart
-                .configure_mesh()
-                .bold_line_style(RGBColor(215, 215, 215))
-                .light_line_style(RGBColor(245, 245, 245))
-                .draw()
-                .map_err(|e| e.to_string())?;
+            chart.configure_mesh().bold_line_style(RGBColor(215, 215, 215)).light_line_style(RGBColor(245, 245, 245)).draw().map_err(|e| e.to_string())?;
             chart.draw_series(LineSeries::new(target, RED.stroke_width(2))).map_err(|e| e.to_string())?;
             chart.draw_series(DashedLineSeries::new(measured, 6, 4, BLUE.stroke_width(2))).map_err(|e| e.to_string())?;
         }
@@ -156,10 +145,8 @@ fn note_lines(panels: &Panels, names: &[String]) -> Vec<String> {
 pub fn eval_svg(metric: Metric, runs: &[(&Episode, &Outcome)], title: &str) -> Result<String, String> {
     let (width, height) = (1000u32, 860u32);
     let colors = [RGBColor(200, 30, 30), RGBColor(30, 80, 200), RGBColor(20, 140, 60), RGBColor(180, 110, 0), RGBColor(120, 40, 160)];
-    let paths: Vec<Vec<(f64, f64)>> = runs
-        .iter()
-        .map(|(e, _)| e.samples.iter().filter_map(|s| s.com.or(s.torso.map(|p| p.pos))).map(|p| (p[0], p[1])).collect())
-        .collect();
+    let paths: Vec<Vec<(f64, f64)>> =
+        runs.iter().map(|(e, _)| e.samples.iter().filter_map(|s| s.com.or(s.torso.map(|p| p.pos))).map(|p| (p[0], p[1])).collect()).collect();
     let uses_com = runs.iter().any(|(e, _)| e.samples.iter().any(|s| s.com.is_some()));
     let (over_time, y_label): (Vec<Vec<(f64, f64)>>, &str) = match metric {
         Metric::Walk | Metric::Side => (
@@ -188,7 +175,14 @@ pub fn eval_svg(metric: Metric, runs: &[(&Episode, &Outcome)], title: &str) -> R
         ),
         Metric::Fitness => (
             runs.iter()
-                .map(|(e, _)| e.samples.iter().filter(|s| s.t >= e.main_start).filter_map(|s| Some((s.t, s.ball?, s.torso?))).map(|(t, b, p)| (t, (b[0] - p.pos[0]).hypot(b[1] - p.pos[1]))).collect())
+                .map(|(e, _)| {
+                    e.samples
+                        .iter()
+                        .filter(|s| s.t >= e.main_start)
+                        .filter_map(|s| Some((s.t, s.ball?, s.torso?)))
+                        .map(|(t, b, p)| (t, (b[0] - p.pos[0]).hypot(b[1] - p.pos[1])))
+                        .collect()
+                })
                 .collect(),
             "distance from the torso to the ball (m)",
         ),
@@ -196,19 +190,14 @@ pub fn eval_svg(metric: Metric, runs: &[(&Episode, &Outcome)], title: &str) -> R
             runs.iter()
                 .map(|(e, _)| {
                     let first = e.samples.iter().filter(|s| s.t >= e.main_start).find_map(|s| s.ball);
-                    e.samples
-                        .iter()
-                        .filter_map(|s| Some((s.t, s.ball?, first?)))
-                        .map(|(t, b, b0)| (t, (b[0] - b0[0]).hypot(b[1] - b0[1])))
-                        .collect()
+                    e.samples.iter().filter_map(|s| Some((s.t, s.ball?, first?))).map(|(t, b, b0)| (t, (b[0] - b0[0]).hypot(b[1] - b0[1]))).collect()
                 })
                 .collect(),
             "ball distance from its start (m)",
         ),
-        Metric::Catch | Metric::Getup => (
-            runs.iter().map(|(e, _)| e.samples.iter().filter_map(|s| s.torso.map(|p| (s.pose_time(), p.pos[2]))).collect()).collect(),
-            "torso height (m)",
-        ),
+        Metric::Catch | Metric::Getup => {
+            (runs.iter().map(|(e, _)| e.samples.iter().filter_map(|s| s.torso.map(|p| (s.pose_time(), p.pos[2]))).collect()).collect(), "torso height (m)")
+        }
     };
     let bounds = |series: &[Vec<(f64, f64)>]| {
         let pts = series.iter().flatten().filter(|(a, b)| a.is_finite() && b.is_finite());

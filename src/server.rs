@@ -123,7 +123,10 @@ impl fmt::Display for ServerError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ServerError::NotInstalled { looked } => {
-                write!(f, "rcssservermj is not installed: run `scripts/setup-python` in the repository root, or set {EXECUTABLE_ENV} to the executable (looked at")?;
+                write!(
+                    f,
+                    "rcssservermj is not installed: run `scripts/setup-python` in the repository root, or set {EXECUTABLE_ENV} to the executable (looked at"
+                )?;
                 for (i, p) in looked.iter().enumerate() {
                     write!(f, "{} `{}`", if i == 0 { "" } else { "," }, p.display())?;
                 }
@@ -217,9 +220,7 @@ impl ManagedServer {
         let mut attempt = 1;
         loop {
             match ManagedServer::start_once(&exe, opts) {
-                Err(ServerError::Exited { log_tail, .. })
-                    if attempt < PORT_ATTEMPTS && log_tail.contains("Address already in use") =>
-                {
+                Err(ServerError::Exited { log_tail, .. }) if attempt < PORT_ATTEMPTS && log_tail.contains("Address already in use") => {
                     attempt += 1;
                 }
                 other => return other,
@@ -342,8 +343,7 @@ impl ManagedServer {
     pub fn stop(&mut self) -> Result<ExitStatus, ServerError> {
         let status = self.stop_process()?;
         if !self.keep_workdir && self.workdir.exists() {
-            fs::remove_dir_all(&self.workdir)
-                .map_err(io_err(format!("cannot remove `{}`", self.workdir.display())))?;
+            fs::remove_dir_all(&self.workdir).map_err(io_err(format!("cannot remove `{}`", self.workdir.display())))?;
         }
         Ok(status)
     }
@@ -353,10 +353,8 @@ impl ManagedServer {
             return Ok(status);
         }
         // Not reaped, so the pid is still our child's.
-        let pid = libc::pid_t::try_from(self.child.id()).map_err(|_| ServerError::Io {
-            what: "rcssservermj's pid is out of range".into(),
-            source: io::Error::from(io::ErrorKind::InvalidData),
-        })?;
+        let pid = libc::pid_t::try_from(self.child.id())
+            .map_err(|_| ServerError::Io { what: "rcssservermj's pid is out of range".into(), source: io::Error::from(io::ErrorKind::InvalidData) })?;
         // SAFETY: kill(2) with a valid signal number has no memory-safety preconditions.
         unsafe { libc::kill(pid, libc::SIGINT) };
         let deadline = Instant::now() + self.stop_timeout;
@@ -414,9 +412,7 @@ fn make_workdir() -> Result<PathBuf, ServerError> {
     static COUNTER: AtomicU32 = AtomicU32::new(0);
     let base = std::env::temp_dir();
     loop {
-        let nanos = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.subsec_nanos());
+        let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.subsec_nanos());
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
         let dir = base.join(format!("mdlc-rcssservermj-{}-{n}-{nanos:08x}", std::process::id()));
         match fs::create_dir(&dir) {
@@ -548,11 +544,7 @@ mod tests {
         assert!(server.agent_addr().ip().is_loopback());
         server.check_running().unwrap();
         let args = fs::read_to_string(server.workdir().join("args.txt")).unwrap();
-        let expected = format!(
-            "--no-render --realtime --host 127.0.0.1 --aport {} --mport {}",
-            server.agent_addr().port(),
-            server.monitor_addr().port()
-        );
+        let expected = format!("--no-render --realtime --host 127.0.0.1 --aport {} --mport {}", server.agent_addr().port(), server.monitor_addr().port());
         assert_eq!(args.trim(), expected);
         let status = server.stop().unwrap();
         assert!(status.success(), "{status}");

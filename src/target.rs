@@ -63,10 +63,7 @@ pub fn declared(file: Option<&File>, directives: &[Directive], diags: &mut Vec<D
         let d = Diag::error(UNKNOWN_ROBOT, format!("unknown robot `{}`", first.name), first.span, "not a built-in robot");
         diags.push(match did_you_mean(&first.name, names.iter().copied()) {
             Some(s) => d.with_help(format!("did you mean `{s}`?")),
-            None => d.with_help(format!(
-                "a file names a built-in robot ({}); for a robot TOML file or a model directory, pass --robot",
-                names.join(", ")
-            )),
+            None => d.with_help(format!("a file names a built-in robot ({}); for a robot TOML file or a model directory, pass --robot", names.join(", "))),
         });
         return None;
     }

@@ -228,12 +228,7 @@ impl<'a> Compiler<'a> {
         Ok((PhaseKind::Slot { hold: s.interp == Interp::Sine }, duration, None))
     }
 
-    fn steps(
-        &mut self,
-        targets: &[ir::StepTarget],
-        gain: &Option<Expr>,
-        substeps: &Option<Expr>,
-    ) -> Result<(PhaseKind, Val, Option<Val>), String> {
+    fn steps(&mut self, targets: &[ir::StepTarget], gain: &Option<Expr>, substeps: &Option<Expr>) -> Result<(PhaseKind, Val, Option<Val>), String> {
         let substeps = match substeps {
             Some(n) => self.once(n)?,
             None => constant(1.0),
@@ -273,14 +268,7 @@ impl<'a> Compiler<'a> {
                 let omega = self.node(Node::Bin(BinOp::Div, constant(TAU), period), t.period.span, Ctx::Tick)?;
                 let phase = self.expr(&t.phase, Ctx::Tick)?;
                 let offset = self.expr(&t.offset, Ctx::Tick)?;
-                let op = Op::FourierTerm {
-                    pos: p,
-                    vel: v,
-                    amp: self.reg(amp)?,
-                    omega: self.reg(omega)?,
-                    phase: self.reg(phase)?,
-                    offset: self.reg(offset)?,
-                };
+                let op = Op::FourierTerm { pos: p, vel: v, amp: self.reg(amp)?, omega: self.reg(omega)?, phase: self.reg(phase)?, offset: self.reg(offset)? };
                 self.tick.ops.push((op, t.span));
             }
             self.emit(joint, pos, vel, &o.gains, o.span)?;
@@ -568,20 +556,11 @@ impl<'a> Compiler<'a> {
         let phys: Vec<Reg> = self.vals.iter().map(|&v| self.physical(v)).collect();
         let at = |r: Reg| phys[r as usize];
         let code = self.code.into_iter().map(|op| map_regs(op, at)).collect();
-        let phases = self
-            .phases
-            .into_iter()
-            .map(|p| Phase { duration: at(p.duration), substeps: p.substeps.map(at), ..p })
-            .collect();
+        let phases = self.phases.into_iter().map(|p| Phase { duration: at(p.duration), substeps: p.substeps.map(at), ..p }).collect();
         let g = self.robot.default_gains;
         Ok(Program {
             robot: self.robot.name.clone(),
-            joints: self
-                .robot
-                .joints
-                .iter()
-                .map(|j| JointInfo { name: j.name.clone(), min: j.min, max: j.max, max_speed: j.max_speed })
-                .collect(),
+            joints: self.robot.joints.iter().map(|j| JointInfo { name: j.name.clone(), min: j.min, max: j.max, max_speed: j.max_speed }).collect(),
             sensors: self.robot.sensors.iter().map(|s| s.name.clone()).collect(),
             // A parameter used without a value was refused in `expr`; an unused one is never read.
             params: self.m.params.iter().map(|p| (p.name.clone(), p.value.unwrap_or(0.0))).collect(),
@@ -669,18 +648,10 @@ fn map_regs(op: Op, f: impl Fn(Reg) -> Reg) -> Op {
         Op::FourierTerm { pos, vel, amp, omega, phase, offset } => {
             Op::FourierTerm { pos: f(pos), vel: f(vel), amp: f(amp), omega: f(omega), phase: f(phase), offset: f(offset) }
         }
-        Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => Op::SineInterp {
-            pos: f(pos),
-            vel: f(vel),
-            from: f(from),
-            to: f(to),
-            phasei: f(phasei),
-            phasef: f(phasef),
-            duration: f(duration),
-        },
-        Op::LinearInterp { pos, vel, from, to, duration } => {
-            Op::LinearInterp { pos: f(pos), vel: f(vel), from: f(from), to: f(to), duration: f(duration) }
+        Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => {
+            Op::SineInterp { pos: f(pos), vel: f(vel), from: f(from), to: f(to), phasei: f(phasei), phasef: f(phasef), duration: f(duration) }
         }
+        Op::LinearInterp { pos, vel, from, to, duration } => Op::LinearInterp { pos: f(pos), vel: f(vel), from: f(from), to: f(to), duration: f(duration) },
         Op::Emit { joint, pos, vel, kp, ki, kd } => Op::Emit { joint, pos: f(pos), vel: f(vel), kp: f(kp), ki: f(ki), kd: f(kd) },
         Op::Step { joint, from, to, tol, gain } => Op::Step { joint, from: f(from), to: f(to), tol: f(tol), gain: f(gain) },
         // Each block is consecutive temporaries: its first register locates it.

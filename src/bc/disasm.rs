@@ -11,8 +11,8 @@
 //! `# line:col` of the IR node it came from and the start of that node's text. Programs that
 //! did not pass the verifier print too (an out-of-range index is printed bare).
 
-use super::op::{ODW_ARGS, ODW_GEOM, ODW_OUT};
 use super::op::{Op, Reg};
+use super::op::{ODW_ARGS, ODW_GEOM, ODW_OUT};
 use super::program::{Control, Input, PhaseKind, Program};
 use crate::ir::pretty::{num, param_name};
 use crate::span::Span;
@@ -154,37 +154,18 @@ impl Disasm<'_> {
             Op::Call1 { f, dst, a } => format!("{f} {}, {}", r(dst), r(a)),
             Op::Call2 { f, dst, a, b } => format!("{f} {}, {}, {}", r(dst), r(a), r(b)),
             Op::Clamp { dst, x, lo, hi } => format!("clamp {}, {}, {}, {}", r(dst), r(x), r(lo), r(hi)),
-            Op::FourierTerm { pos, vel, amp, omega, phase, offset } => format!(
-                "fourier {}, {} += amp {} omega {} phase {} offset {}",
-                r(pos),
-                r(vel),
-                r(amp),
-                r(omega),
-                r(phase),
-                r(offset)
-            ),
-            Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => format!(
-                "sine {}, {} = from {} to {} phases {} {} over {}",
-                r(pos),
-                r(vel),
-                r(from),
-                r(to),
-                r(phasei),
-                r(phasef),
-                r(duration)
-            ),
+            Op::FourierTerm { pos, vel, amp, omega, phase, offset } => {
+                format!("fourier {}, {} += amp {} omega {} phase {} offset {}", r(pos), r(vel), r(amp), r(omega), r(phase), r(offset))
+            }
+            Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => {
+                format!("sine {}, {} = from {} to {} phases {} {} over {}", r(pos), r(vel), r(from), r(to), r(phasei), r(phasef), r(duration))
+            }
             Op::LinearInterp { pos, vel, from, to, duration } => {
                 format!("linear {}, {} = from {} to {} over {}", r(pos), r(vel), r(from), r(to), r(duration))
             }
-            Op::Emit { joint, pos, vel, kp, ki, kd } => format!(
-                "emit {} pos {} vel {} kp {} ki {} kd {}",
-                self.joint(joint),
-                r(pos),
-                r(vel),
-                r(kp),
-                r(ki),
-                r(kd)
-            ),
+            Op::Emit { joint, pos, vel, kp, ki, kd } => {
+                format!("emit {} pos {} vel {} kp {} ki {} kd {}", self.joint(joint), r(pos), r(vel), r(kp), r(ki), r(kd))
+            }
             Op::Step { joint, from, to, tol, gain } => {
                 format!("step {} from {} to {} tol {} gain {}", self.joint(joint), r(from), r(to), r(tol), r(gain))
             }

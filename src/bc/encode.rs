@@ -42,8 +42,7 @@ pub const OPERANDS: usize = 7;
 
 /// The sections of versions 1 and 2, by id (1-based: section `i` has id `i + 1`), in file order.
 /// `spans` is present exactly when the header has [`FLAG_SPANS`].
-pub const SECTIONS: [&str; 10] =
-    ["strings", "robot", "joints", "sensors", "params", "inputs", "consts", "code", "phases", "spans"];
+pub const SECTIONS: [&str; 10] = ["strings", "robot", "joints", "sensors", "params", "inputs", "consts", "code", "phases", "spans"];
 
 /// The `.mdlb` bytes of `p`.
 pub fn encode(p: &Program) -> Vec<u8> {
@@ -210,12 +209,8 @@ pub(crate) fn record(op: &Op) -> (u8, u8, [u16; OPERANDS]) {
         Op::Call1 { f, dst, a } => (8, f as u8, pad(&[dst, a])),
         Op::Call2 { f, dst, a, b } => (9, f as u8, pad(&[dst, a, b])),
         Op::Clamp { dst, x, lo, hi } => (10, 0, pad(&[dst, x, lo, hi])),
-        Op::FourierTerm { pos, vel, amp, omega, phase, offset } => {
-            (11, 0, pad(&[pos, vel, amp, omega, phase, offset]))
-        }
-        Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => {
-            (12, 0, [pos, vel, from, to, phasei, phasef, duration])
-        }
+        Op::FourierTerm { pos, vel, amp, omega, phase, offset } => (11, 0, pad(&[pos, vel, amp, omega, phase, offset])),
+        Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => (12, 0, [pos, vel, from, to, phasei, phasef, duration]),
         Op::LinearInterp { pos, vel, from, to, duration } => (13, 0, pad(&[pos, vel, from, to, duration])),
         Op::Emit { joint, pos, vel, kp, ki, kd } => (14, 0, pad(&[joint, pos, vel, kp, ki, kd])),
         Op::Step { joint, from, to, tol, gain } => (15, 0, pad(&[joint, from, to, tol, gain])),

@@ -13,53 +13,180 @@ use std::fmt;
 #[derive(Clone, Debug, PartialEq)]
 pub enum LoadError {
     /// The file does not start with `MDLB`.
-    BadMagic { found: Vec<u8> },
-    UnsupportedVersion { found: u16 },
-    ChecksumMismatch { stored: u32, computed: u32 },
-    UnknownFlags { flags: u16 },
+    BadMagic {
+        found: Vec<u8>,
+    },
+    UnsupportedVersion {
+        found: u16,
+    },
+    ChecksumMismatch {
+        stored: u32,
+        computed: u32,
+    },
+    UnknownFlags {
+        flags: u16,
+    },
     /// The section table does not describe the format's sections back to back.
-    SectionTable { offset: usize, message: String },
+    SectionTable {
+        offset: usize,
+        message: String,
+    },
     /// A read needs `needed` bytes at `offset` but the section (or file) has only `available`.
-    Truncated { section: &'static str, offset: usize, needed: usize, available: usize },
+    Truncated {
+        section: &'static str,
+        offset: usize,
+        needed: usize,
+        available: usize,
+    },
     /// The section's records end at `offset`, `extra` bytes before the section does.
-    Overlong { section: &'static str, offset: usize, extra: usize },
+    Overlong {
+        section: &'static str,
+        offset: usize,
+        extra: usize,
+    },
     /// A count whose records cannot fit in what is left of the section.
-    Count { section: &'static str, offset: usize, count: u32, record: usize, available: usize },
-    InvalidUtf8 { offset: usize, index: usize },
+    Count {
+        section: &'static str,
+        offset: usize,
+        count: u32,
+        record: usize,
+        available: usize,
+    },
+    InvalidUtf8 {
+        offset: usize,
+        index: usize,
+    },
     /// A name refers to a string that does not exist or that another name already uses.
-    StringIndex { section: &'static str, offset: usize, index: u32, message: &'static str },
+    StringIndex {
+        section: &'static str,
+        offset: usize,
+        index: u32,
+        message: &'static str,
+    },
     /// A field that must be one of a few values (or zero) is not.
-    BadField { section: &'static str, offset: usize, what: &'static str, value: u64 },
-    UnknownOpcode { pc: usize, offset: usize, opcode: u8 },
-    UnknownFunction { pc: usize, offset: usize, id: u8 },
+    BadField {
+        section: &'static str,
+        offset: usize,
+        what: &'static str,
+        value: u64,
+    },
+    UnknownOpcode {
+        pc: usize,
+        offset: usize,
+        opcode: u8,
+    },
+    UnknownFunction {
+        pc: usize,
+        offset: usize,
+        id: u8,
+    },
 
-    NonFinite { what: String, value: f64 },
-    JointRange { joint: String, min: f64, max: f64 },
-    MaxSpeed { joint: String, max_speed: f64 },
+    NonFinite {
+        what: String,
+        value: f64,
+    },
+    JointRange {
+        joint: String,
+        min: f64,
+        max: f64,
+    },
+    MaxSpeed {
+        joint: String,
+        max_speed: f64,
+    },
     /// The step timeout is not a positive, finite number of seconds.
-    StepTimeout { value: f64 },
-    TooFewRegisters { registers: u16, needed: usize },
-    InputIndex { input: usize, kind: &'static str, index: u16, count: usize },
-    RegisterOutOfRange { pc: usize, reg: Reg, registers: u16 },
+    StepTimeout {
+        value: f64,
+    },
+    TooFewRegisters {
+        registers: u16,
+        needed: usize,
+    },
+    InputIndex {
+        input: usize,
+        kind: &'static str,
+        index: u16,
+        count: usize,
+    },
+    RegisterOutOfRange {
+        pc: usize,
+        reg: Reg,
+        registers: u16,
+    },
     /// An instruction writes `r0`, an input or a constant.
-    WritesReserved { pc: usize, reg: Reg, first_temp: usize },
-    JointIndex { pc: usize, joint: u16, joints: usize },
+    WritesReserved {
+        pc: usize,
+        reg: Reg,
+        first_temp: usize,
+    },
+    JointIndex {
+        pc: usize,
+        joint: u16,
+        joints: usize,
+    },
     /// The leg operand of `odw` is not 0–3.
-    OdwLeg { pc: usize, leg: u16 },
+    OdwLeg {
+        pc: usize,
+        leg: u16,
+    },
     /// `Emit`/`Step` in an init block, or `Step` outside a step phase.
-    Misplaced { pc: usize, phase: usize, message: &'static str },
+    Misplaced {
+        pc: usize,
+        phase: usize,
+        message: &'static str,
+    },
     /// A block's code range is backwards or beyond the code.
-    PhaseRange { phase: usize, block: &'static str, start: u32, end: u32, code: usize },
-    PhaseOverlap { phase: usize, block: &'static str, other_phase: usize, other_block: &'static str },
-    PhaseRegister { phase: usize, what: &'static str, reg: Reg, registers: u16 },
+    PhaseRange {
+        phase: usize,
+        block: &'static str,
+        start: u32,
+        end: u32,
+        code: usize,
+    },
+    PhaseOverlap {
+        phase: usize,
+        block: &'static str,
+        other_phase: usize,
+        other_block: &'static str,
+    },
+    PhaseRegister {
+        phase: usize,
+        what: &'static str,
+        reg: Reg,
+        registers: u16,
+    },
     /// A temporary the engine reads after the init block that the init block does not write.
-    PhaseRegisterUnwritten { phase: usize, what: &'static str, reg: Reg },
+    PhaseRegisterUnwritten {
+        phase: usize,
+        what: &'static str,
+        reg: Reg,
+    },
     /// A step phase without a sub-step register, or another phase with one.
-    Substeps { phase: usize, kind: PhaseKind },
-    Uninitialized { pc: usize, reg: Reg, phase: usize, block: &'static str },
-    SpanPc { index: usize, pc: u32, code: usize },
-    SpanOrder { index: usize, pc: u32, previous: u32 },
-    SpanReversed { index: usize, start: usize, end: usize },
+    Substeps {
+        phase: usize,
+        kind: PhaseKind,
+    },
+    Uninitialized {
+        pc: usize,
+        reg: Reg,
+        phase: usize,
+        block: &'static str,
+    },
+    SpanPc {
+        index: usize,
+        pc: u32,
+        code: usize,
+    },
+    SpanOrder {
+        index: usize,
+        pc: u32,
+        previous: u32,
+    },
+    SpanReversed {
+        index: usize,
+        start: usize,
+        end: usize,
+    },
 }
 
 impl fmt::Display for LoadError {
@@ -268,12 +395,7 @@ fn parse(bytes: &[u8]) -> Result<Program, LoadError> {
         return Err(LoadError::UnsupportedVersion { found: version });
     }
     if bytes.len() < HEADER_LEN + 4 {
-        return Err(LoadError::Truncated {
-            section: "header",
-            offset: 0,
-            needed: HEADER_LEN + 4,
-            available: bytes.len(),
-        });
+        return Err(LoadError::Truncated { section: "header", offset: 0, needed: HEADER_LEN + 4, available: bytes.len() });
     }
     let body = bytes.len() - 4;
     let mut stored = [0; 4];
@@ -295,10 +417,7 @@ fn parse(bytes: &[u8]) -> Result<Program, LoadError> {
     let count_at = r.pos;
     let count = r.u16()? as usize;
     if count != expected {
-        let message = format!(
-            "{count} sections, but a file {} a span table has {expected}",
-            if has_spans { "with" } else { "without" }
-        );
+        let message = format!("{count} sections, but a file {} a span table has {expected}", if has_spans { "with" } else { "without" });
         return Err(LoadError::SectionTable { offset: count_at, message });
     }
 
@@ -319,12 +438,7 @@ fn parse(bytes: &[u8]) -> Result<Program, LoadError> {
             return Err(LoadError::SectionTable { offset: at, message });
         }
         if len > body - offset.min(body) {
-            return Err(LoadError::Truncated {
-                section: name,
-                offset,
-                needed: len,
-                available: body - offset.min(body),
-            });
+            return Err(LoadError::Truncated { section: name, offset, needed: len, available: body - offset.min(body) });
         }
         ranges.push((name, offset, offset + len));
         next = offset + len;
@@ -353,11 +467,7 @@ fn parse(bytes: &[u8]) -> Result<Program, LoadError> {
     let robot = strings.name(&mut r)?;
     let default_gains = [r.f64()?, r.f64()?, r.f64()?];
     // Version 1 has no step timeout: its engine always used 2 s.
-    let step_timeout = if version >= 2 {
-        r.f64()?
-    } else {
-        crate::ir::DEFAULT_STEP_TIMEOUT
-    };
+    let step_timeout = if version >= 2 { r.f64()? } else { crate::ir::DEFAULT_STEP_TIMEOUT };
     // Version 3 adds the repeat count (0: none given).
     let repeat = if version >= 3 {
         match r.u32()? {
@@ -532,25 +642,16 @@ fn decode(opcode: u8, func: u8, x: [u16; OPERANDS]) -> Result<Op, Bad> {
 fn access(op: &Op) -> (Vec<Reg>, Vec<Reg>, Option<u16>) {
     match *op {
         Op::Mov { dst, a } | Op::Neg { dst, a } | Op::Call1 { dst, a, .. } => (vec![a], vec![dst], None),
-        Op::Add { dst, a, b }
-        | Op::Sub { dst, a, b }
-        | Op::Mul { dst, a, b }
-        | Op::Div { dst, a, b }
-        | Op::Pow { dst, a, b }
-        | Op::Call2 { dst, a, b, .. } => (vec![a, b], vec![dst], None),
+        Op::Add { dst, a, b } | Op::Sub { dst, a, b } | Op::Mul { dst, a, b } | Op::Div { dst, a, b } | Op::Pow { dst, a, b } | Op::Call2 { dst, a, b, .. } => {
+            (vec![a, b], vec![dst], None)
+        }
         Op::Clamp { dst, x, lo, hi } => (vec![x, lo, hi], vec![dst], None),
-        Op::FourierTerm { pos, vel, amp, omega, phase, offset } => {
-            (vec![pos, vel, amp, omega, phase, offset], vec![pos, vel], None)
-        }
-        Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => {
-            (vec![from, to, phasei, phasef, duration], vec![pos, vel], None)
-        }
+        Op::FourierTerm { pos, vel, amp, omega, phase, offset } => (vec![pos, vel, amp, omega, phase, offset], vec![pos, vel], None),
+        Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => (vec![from, to, phasei, phasef, duration], vec![pos, vel], None),
         Op::LinearInterp { pos, vel, from, to, duration } => (vec![from, to, duration], vec![pos, vel], None),
         Op::Emit { joint, pos, vel, kp, ki, kd } => (vec![pos, vel, kp, ki, kd], vec![], Some(joint)),
         Op::Step { joint, from, to, tol, gain } => (vec![from, to, tol, gain], vec![], Some(joint)),
-        Op::Odw { out, args, geom, .. } => {
-            (block(args, ODW_ARGS).chain(block(geom, ODW_GEOM)).collect(), block(out, ODW_OUT).collect(), None)
-        }
+        Op::Odw { out, args, geom, .. } => (block(args, ODW_ARGS).chain(block(geom, ODW_GEOM)).collect(), block(out, ODW_OUT).collect(), None),
     }
 }
 
@@ -681,9 +782,7 @@ fn flow(p: &Program, phase: usize, block: &'static str, code: std::ops::Range<u3
     for pc in code.start as usize..code.end as usize {
         let op = &p.code[pc];
         let message = match op {
-            Op::Emit { .. } | Op::Step { .. } if block == "init" => {
-                Some("an init block computes durations and counts; it commands no joint")
-            }
+            Op::Emit { .. } | Op::Step { .. } if block == "init" => Some("an init block computes durations and counts; it commands no joint"),
             Op::Step { .. } if p.phases[phase].kind != PhaseKind::Steps => Some("`step` belongs in step phases only"),
             _ => None,
         };

@@ -131,8 +131,7 @@ impl Func1 {
         }
     }
 
-    pub const ALL: [Func1; 10] =
-        [Func1::Sin, Func1::Cos, Func1::Tan, Func1::Asin, Func1::Acos, Func1::Atan, Func1::Sqrt, Func1::Abs, Func1::Exp, Func1::Ln];
+    pub const ALL: [Func1; 10] = [Func1::Sin, Func1::Cos, Func1::Tan, Func1::Asin, Func1::Acos, Func1::Atan, Func1::Sqrt, Func1::Abs, Func1::Exp, Func1::Ln];
 
     pub fn name(self) -> &'static str {
         match self {

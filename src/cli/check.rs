@@ -79,13 +79,8 @@ pub fn run(args: Args) -> i32 {
         errors += checked.diags.iter().filter(|d| d.severity == Severity::Error).count();
         warnings += checked.diags.iter().filter(|d| d.severity == Severity::Warning).count();
         let written = match args.format {
-            Format::Human => {
-                std::io::stderr().write_all(diag::render_human(shown, &checked.src, &checked.diags, render).as_bytes())
-            }
-            Format::Json => checked
-                .diags
-                .iter()
-                .try_for_each(|d| writeln!(out, "{}", diag::to_json(shown, &checked.src, d))),
+            Format::Human => std::io::stderr().write_all(diag::render_human(shown, &checked.src, &checked.diags, render).as_bytes()),
+            Format::Json => checked.diags.iter().try_for_each(|d| writeln!(out, "{}", diag::to_json(shown, &checked.src, d))),
         };
         if written.is_err() {
             return exit::USAGE; // stdout closed

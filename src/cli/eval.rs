@@ -155,9 +155,7 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
     }
     if protocol == Protocol::Simspark && start != Start::Stand {
         let why = if args.start.is_some() { format!("--start {}", start.name()) } else { format!("--metric getup starts the robot lying ({})", start.name()) };
-        return usage(format!(
-            "{why}: SimSpark's monitor cannot place a robot lying; give --start stand and a --prep behavior that falls (docs/eval.md)"
-        ));
+        return usage(format!("{why}: SimSpark's monitor cannot place a robot lying; give --start stand and a --prep behavior that falls (docs/eval.md)"));
     }
     if args.server.is_some() && args.jobs.is_some_and(|j| j > 1) {
         return usage("--jobs runs servers that mdlc starts: with --server there is one server, so one job".to_string());
@@ -340,7 +338,14 @@ fn gone(e: RunError) -> String {
     e.to_string()
 }
 
-fn runs(plan: &Plan, robot: &Robot, agent_addr: SocketAddr, monitor_addr: SocketAddr, next: &AtomicU32, tx: &mpsc::Sender<Result<RunResult, String>>) -> Result<(), String> {
+fn runs(
+    plan: &Plan,
+    robot: &Robot,
+    agent_addr: SocketAddr,
+    monitor_addr: SocketAddr,
+    next: &AtomicU32,
+    tx: &mpsc::Sender<Result<RunResult, String>>,
+) -> Result<(), String> {
     let args = plan.args;
     let protocol = robot.server.protocol;
     let mut session = Session::connect(connect(agent_addr)?, robot, &args.options).map_err(gone)?;
@@ -411,7 +416,15 @@ fn placement_shows(session: &mut Session, at: [f64; 3]) -> Result<bool, String> 
 }
 
 /// One run; `body` is the robot's kinematic model for the centre of mass, if it has one.
-fn one_run(plan: &Plan, robot: &Robot, session: &mut Session, monitor: &MonitorClient, me: RobotId, body: &mut Option<eval::Body>, index: u32) -> Result<RunResult, String> {
+fn one_run(
+    plan: &Plan,
+    robot: &Robot,
+    session: &mut Session,
+    monitor: &MonitorClient,
+    me: RobotId,
+    body: &mut Option<eval::Body>,
+    index: u32,
+) -> Result<RunResult, String> {
     let args = plan.args;
     let protocol = robot.server.protocol;
     let jitter = jitter(args.seed.wrapping_add(u64::from(index)));
@@ -479,12 +492,7 @@ fn near(pos: [f64; 3], at: [f64; 3]) -> bool {
 fn quat_mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
     let [aw, ax, ay, az] = a;
     let [bw, bx, by, bz] = b;
-    [
-        aw * bw - ax * bx - ay * by - az * bz,
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-    ]
+    [aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw]
 }
 
 /// The progress line on a terminal's standard error.

@@ -109,7 +109,8 @@ impl Source {
             }
         };
         let options = options.for_file(name);
-        let mut source = Source { name: name.to_string(), bytes, robot: mdlc::target::default_robot(), options, color, params: None, robot_given: given.is_some() };
+        let mut source =
+            Source { name: name.to_string(), bytes, robot: mdlc::target::default_robot(), options, color, params: None, robot_given: given.is_some() };
         if source.is_bytecode() {
             // A damaged file says so when it is loaded; until then, any robot will do.
             let built_for = mdlc::bc::load::load(&source.bytes).ok().map(|v| v.program().robot.clone());
@@ -175,7 +176,10 @@ impl Source {
         })?;
         let built_for = &verified.program().robot;
         if *built_for != self.robot.name {
-            report(&format!("`{}` was built for robot `{built_for}`, not `{}`: leave out --robot, or build it again for that robot", self.name, self.robot.name));
+            report(&format!(
+                "`{}` was built for robot `{built_for}`, not `{}`: leave out --robot, or build it again for that robot",
+                self.name, self.robot.name
+            ));
             return Err(exit::USAGE);
         }
         Ok(verified)

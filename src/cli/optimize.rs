@@ -275,7 +275,8 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
         job: serde_json::to_value(&spec).unwrap_or_default(),
     };
     let opt = Optimizer::create(&dir, config).map_err(|e| usage(e.to_string()))?;
-    let copy = |from: &str, to: &str| std::fs::copy(from, dir.join(to)).map(|_| ()).map_err(|e| usage(format!("cannot copy `{from}` into `{}`: {e}", dir.display())));
+    let copy =
+        |from: &str, to: &str| std::fs::copy(from, dir.join(to)).map(|_| ()).map_err(|e| usage(format!("cannot copy `{from}` into `{}`: {e}", dir.display())));
     copy(file, &behavior)?;
     if let (Some(p), Some(to)) = (&args.prep, &spec.prep) {
         copy(p, to)?;
@@ -339,7 +340,8 @@ fn eval_args(spec: &JobSpec, dir: &Path, runs: u32) -> Vec<String> {
 }
 
 fn shared_args(spec: &JobSpec, runs: u32) -> Vec<String> {
-    let mut a: Vec<String> = ["--metric", &spec.metric, "--runs", &runs.to_string(), "--jobs", "1", "--format", "json", "--color", "never"].iter().map(|s| s.to_string()).collect();
+    let mut a: Vec<String> =
+        ["--metric", &spec.metric, "--runs", &runs.to_string(), "--jobs", "1", "--format", "json", "--color", "never"].iter().map(|s| s.to_string()).collect();
     if let Some(d) = spec.duration {
         a.extend(["--duration".to_string(), d.to_string()]);
     }
@@ -502,11 +504,20 @@ impl Ray {
             args.extend(["--prep".to_string(), p.clone()]);
         }
         let mut cmd = Command::new(python());
-        cmd.arg(executor_script()).arg("--address").arg(address).arg("--mdlc").arg(std::env::var_os("MDLC_RAY_MDLC").unwrap_or_else(|| exe.as_os_str().to_owned()));
+        cmd.arg(executor_script())
+            .arg("--address")
+            .arg(address)
+            .arg("--mdlc")
+            .arg(std::env::var_os("MDLC_RAY_MDLC").unwrap_or_else(|| exe.as_os_str().to_owned()));
         if let Some(s) = std::env::var_os("MDLC_RAY_RCSSSERVERMJ").or_else(|| server_exe.map(|s| s.as_os_str().to_owned())) {
             cmd.arg("--rcssservermj").arg(s);
         }
-        let mut child = cmd.stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::inherit()).spawn().map_err(|e| format!("cannot start the Ray executor ({}): {e}", executor_script().display()))?;
+        let mut child = cmd
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .map_err(|e| format!("cannot start the Ray executor ({}): {e}", executor_script().display()))?;
         let stdin = child.stdin.take().ok_or("the Ray executor has no standard input")?;
         let stdout = child.stdout.take().ok_or("the Ray executor has no standard output")?;
         let mut lines = BufReader::new(stdout).lines();
@@ -516,10 +527,13 @@ impl Ray {
             other => {
                 let _ = child.kill();
                 let _ = child.wait();
-                return Err(format!("the Ray executor could not connect to `{address}`{}", match other {
-                    Some(Ok(l)) => format!(": {l}"),
-                    _ => " (see its messages above)".to_string(),
-                }));
+                return Err(format!(
+                    "the Ray executor could not connect to `{address}`{}",
+                    match other {
+                        Some(Ok(l)) => format!(": {l}"),
+                        _ => " (see its messages above)".to_string(),
+                    }
+                ));
             }
         }
         Ok(Ray { child, stdin: Some(stdin), lines, files: serde_json::Value::Object(files), args, jobs })
@@ -552,7 +566,8 @@ impl Evaluator for Ray {
                 _ if server::interrupted() => return Err(Stop::Interrupted),
                 _ => return Err(Stop::Failed("the Ray executor stopped (see its messages above)".into())),
             };
-            let v: serde_json::Value = serde_json::from_str(&line).map_err(|e| Stop::Failed(format!("the Ray executor said something unreadable: {e}: {line}")))?;
+            let v: serde_json::Value =
+                serde_json::from_str(&line).map_err(|e| Stop::Failed(format!("the Ray executor said something unreadable: {e}: {line}")))?;
             let id = v.get("id").and_then(|i| i.as_u64());
             let Some((job, tries)) = id.and_then(|id| running.remove(&id)) else {
                 return Err(Stop::Failed(format!("the Ray executor answered a job it was not given: {line}")));
@@ -600,7 +615,8 @@ impl ProgressLine {
         let rate = if secs > 0.0 { p.evaluated_now as f64 / secs * 60.0 } else { 0.0 };
         let best = p.best.as_ref().map_or("-".to_string(), |b| format!("{:.4} ({})", b.score, shown(self.metric, &self.objective, b)));
         let total = p.limit.map_or(String::new(), |l| format!("/{l}"));
-        let text = format!("optimize: generation {}, {}{total} evaluations, best {best}, {}, {rate:.1} evaluations/min", p.generation + 1, p.evaluations, clock(secs));
+        let text =
+            format!("optimize: generation {}, {}{total} evaluations, best {best}, {}, {rate:.1} evaluations/min", p.generation + 1, p.evaluations, clock(secs));
         if self.on {
             let _ = write!(std::io::stderr(), "\r\x1b[K{text}");
         } else if self.generation.is_some_and(|g| g != p.generation) {
@@ -673,7 +689,13 @@ fn summary(spec: &JobSpec, metric: Metric, opt: &Optimizer, o: &run::Outcome, di
     ));
     match &o.best {
         Some(b) => {
-            out.push_str(&format!("best: evaluation {} (generation {}), score {}: {}\n", b.index + 1, b.generation + 1, b.score, shown(metric, &c.objective, b)));
+            out.push_str(&format!(
+                "best: evaluation {} (generation {}), score {}: {}\n",
+                b.index + 1,
+                b.generation + 1,
+                b.score,
+                shown(metric, &c.objective, b)
+            ));
             for (d, v) in c.space.dims.iter().zip(&b.values) {
                 out.push_str(&format!("  {} = {} (range {} to {}, started at {})\n", d.name, v, d.lo, d.hi, d.start));
             }

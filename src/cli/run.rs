@@ -223,12 +223,7 @@ fn server_for(args: &Args) -> Result<(Option<ManagedServer>, SocketAddr), i32> {
         report(&e.to_string());
         exit::SERVER
     })?;
-    say(&format!(
-        "started rcssservermj (pid {}, {}) on {}",
-        s.pid(),
-        if args.realtime { "real time" } else { "sync, as fast as it goes" },
-        s.agent_addr()
-    ));
+    say(&format!("started rcssservermj (pid {}, {}) on {}", s.pid(), if args.realtime { "real time" } else { "sync, as fast as it goes" }, s.agent_addr()));
     let addr = s.agent_addr();
     Ok((Some(s), addr))
 }
@@ -382,10 +377,9 @@ fn human_summary(name: &str, robot: &Robot, s: &Summary, cpu: &Cpu, names: &[Str
     }
     let settle = mdlc::metrics::TRACKING_SETTLE;
     match (s.tracking_rms, s.tracking) {
-        (Some(rms), Some((e, j, t))) => line(format!(
-            "tracking error after {settle} s: RMS {rms:.2}°, max {e:.2}° ({} at {t:.2} s)",
-            names.get(j).map_or("?", String::as_str)
-        )),
+        (Some(rms), Some((e, j, t))) => {
+            line(format!("tracking error after {settle} s: RMS {rms:.2}°, max {e:.2}° ({} at {t:.2} s)", names.get(j).map_or("?", String::as_str)))
+        }
         _ => line(format!("tracking error: no commanded joint after {settle} s")),
     }
     line(format!("per cycle: mean {:.1} µs, max {:.1} µs from perception to action", s.cycle_cost_us.0, s.cycle_cost_us.1));
@@ -491,19 +485,14 @@ impl Recorder {
 
     fn cycle(&mut self, c: &Cycle) -> Result<(), String> {
         let p = c.perception;
-        let feet = [
-            p.touch.left.or(p.frp.left.map(|f| f.f[2])),
-            p.touch.right.or(p.frp.right.map(|f| f.f[2])),
-        ];
+        let feet = [p.touch.left.or(p.frp.left.map(|f| f.f[2])), p.touch.right.or(p.frp.right.map(|f| f.f[2]))];
         let line = if self.json {
             let joints: serde_json::Map<String, serde_json::Value> = self
                 .names
                 .iter()
                 .zip(&c.commands.joints)
                 .zip(&c.sensors.joints)
-                .map(|((n, j), a)| {
-                    (n.clone(), serde_json::json!({ "active": j.active, "target": j.target, "actual": a, "command": j.command }))
-                })
+                .map(|((n, j), a)| (n.clone(), serde_json::json!({ "active": j.active, "target": j.target, "actual": a, "command": j.command })))
                 .collect();
             let v = serde_json::json!({
                 "time": c.time,

@@ -318,14 +318,13 @@ impl Check<'_> {
 
     fn oscillator(&self, o: &Oscillator, diags: &mut Vec<Diag>) {
         let j = self.joint(o.joint);
-        let sum = o.terms.iter().skip(1).fold(term_expr(&o.terms[0]), |acc, t| {
-            Expr { kind: ExprKind::Binary(BinOp::Add, Box::new(acc), Box::new(term_expr(t))), span: o.span }
-        });
-        let consts: Option<Vec<[f64; 4]>> = o
+        let sum = o
             .terms
             .iter()
-            .map(|t| Some([self.value(&t.amplitude)?, self.value(&t.period)?, self.value(&t.phase)?, self.value(&t.offset)?]))
-            .collect();
+            .skip(1)
+            .fold(term_expr(&o.terms[0]), |acc, t| Expr { kind: ExprKind::Binary(BinOp::Add, Box::new(acc), Box::new(term_expr(t))), span: o.span });
+        let consts: Option<Vec<[f64; 4]>> =
+            o.terms.iter().map(|t| Some([self.value(&t.amplitude)?, self.value(&t.period)?, self.value(&t.phase)?, self.value(&t.offset)?])).collect();
         match consts {
             // Constant terms: the extremes are reached; find them by sampling two seconds finely,
             // long enough for every period the NAO can follow.
@@ -385,7 +384,11 @@ pub fn num(v: f64) -> String {
     }
     let s = format!("{:.2}", v);
     let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.into() }
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.into()
+    }
 }
 
 mod msg {
@@ -414,8 +417,7 @@ mod msg {
     pub fn not_positive(what: &str, quoted: &str, v: f64, unit: &str, span: Span, exact: bool) -> Diag {
         let unit = if unit.is_empty() { String::new() } else { format!(" {unit}") };
         let label = if exact { format!("{}{unit}", num(v)) } else { format!("at most {}{unit}", num(v)) };
-        Diag::error(code(what), format!("the {what} `{quoted}` is not positive"), span, label)
-            .with_help(format!("a {what} must be greater than zero"))
+        Diag::error(code(what), format!("the {what} `{quoted}` is not positive"), span, label).with_help(format!("a {what} must be greater than zero"))
     }
 
     pub fn maybe_not_positive(what: &str, quoted: &str, v: f64, unit: &str, span: Span) -> Diag {
@@ -438,8 +440,14 @@ mod msg {
         } else {
             format!("the gait phase increment Ψ `{quoted}` can reach {} rad per cycle, half a gait cycle or more", num(hi))
         };
-        let d = if always { Diag::error("mdl::odw::psi_range", message, span, "too large") } else { Diag::warning("mdl::odw::psi_range", message, span, "may be too large") };
-        d.with_help("Ψ is added to the gait phase every 20 ms cycle: at π or more a leg's stages are skipped between two cycles; the thesis walks with 0.1 and 0.15")
+        let d = if always {
+            Diag::error("mdl::odw::psi_range", message, span, "too large")
+        } else {
+            Diag::warning("mdl::odw::psi_range", message, span, "may be too large")
+        };
+        d.with_help(
+            "Ψ is added to the gait phase every 20 ms cycle: at π or more a leg's stages are skipped between two cycles; the thesis walks with 0.1 and 0.15",
+        )
     }
 
     pub fn walk_amplitude(name: &str, quoted: &str, reach: f64, constant: bool, span: Span) -> Diag {
@@ -506,7 +514,8 @@ mod msg {
         let label = |c: &super::Clamp| format!("`{}`: {}° clamped to {}°", c.joint, num(c.value), num(c.clamped));
         let first = &all[0];
         let d = if all.len() <= SHOWN {
-            let mut d = Diag::warning(super::CLAMPED, format!("{} targets will be clamped to their joint's range (on {names})", all.len()), first.span, label(first));
+            let mut d =
+                Diag::warning(super::CLAMPED, format!("{} targets will be clamped to their joint's range (on {names})", all.len()), first.span, label(first));
             for c in &all[1..] {
                 d = d.with_label(c.span, label(c));
             }
@@ -521,17 +530,32 @@ mod msg {
     #[allow(clippy::too_many_arguments)]
     pub fn may_exceed_limit(quoted: &str, joint: &str, reach: f64, stop: f64, lo: f64, hi: f64, span: Span, from_sensors: bool) -> Diag {
         let why = if from_sensors { " over the declared sensor ranges" } else { "" };
-        Diag::warning("mdl::check::may_exceed_limit", format!("`{quoted}` can reach {}° but `{joint}` stops at {}°", num(reach), num(stop)), span, format!("can reach {}°{why}", num(reach)))
-            .with_help(format!("`{joint}` moves from {}° to {}°; the target is clamped there at run time", num(lo), num(hi)))
+        Diag::warning(
+            "mdl::check::may_exceed_limit",
+            format!("`{quoted}` can reach {}° but `{joint}` stops at {}°", num(reach), num(stop)),
+            span,
+            format!("can reach {}°{why}", num(reach)),
+        )
+        .with_help(format!("`{joint}` moves from {}° to {}°; the target is clamped there at run time", num(lo), num(hi)))
     }
 
     pub fn oscillator_limit(joint: &str, reach: f64, stop: f64, lo: f64, hi: f64, span: Span) -> Diag {
-        Diag::warning("mdl::check::may_exceed_limit", format!("the oscillator of `{joint}` reaches {}° but the joint stops at {}°", num(reach), num(stop)), span, format!("reaches {}°", num(reach)))
-            .with_help(format!("`{joint}` moves from {}° to {}°; the target is clamped there at run time", num(lo), num(hi)))
+        Diag::warning(
+            "mdl::check::may_exceed_limit",
+            format!("the oscillator of `{joint}` reaches {}° but the joint stops at {}°", num(reach), num(stop)),
+            span,
+            format!("reaches {}°", num(reach)),
+        )
+        .with_help(format!("`{joint}` moves from {}° to {}°; the target is clamped there at run time", num(lo), num(hi)))
     }
 
     pub fn speed_limit(joint: &str, speed: f64, max: f64, span: Span) -> Diag {
-        Diag::warning("mdl::check::speed_limit", format!("the oscillator of `{joint}` needs {}°/s but the joint turns at most {}°/s", num(speed), num(max)), span, format!("peaks at {}°/s", num(speed)))
-            .with_help("the joint will lag its target; lower an amplitude or lengthen a period")
+        Diag::warning(
+            "mdl::check::speed_limit",
+            format!("the oscillator of `{joint}` needs {}°/s but the joint turns at most {}°/s", num(speed), num(max)),
+            span,
+            format!("peaks at {}°/s", num(speed)),
+        )
+        .with_help("the joint will lag its target; lower an amplitude or lengthen a period")
     }
 }

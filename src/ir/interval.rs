@@ -68,12 +68,7 @@ impl Interval {
         }
         if self.lo > 0.0 {
             // x^y = exp(y·ln x) is bilinear in (y, ln x): the extremes are at the corners.
-            return Interval::hull(&[
-                self.lo.powf(e.lo),
-                self.lo.powf(e.hi),
-                self.hi.powf(e.lo),
-                self.hi.powf(e.hi),
-            ]);
+            return Interval::hull(&[self.lo.powf(e.lo), self.lo.powf(e.hi), self.hi.powf(e.lo), self.hi.powf(e.hi)]);
         }
         Interval::ALL
     }

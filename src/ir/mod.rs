@@ -99,9 +99,17 @@ pub enum Phase {
 /// every joint is within tolerance, or wait.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Steps {
-    Moves { targets: Vec<StepTarget>, gain: Option<Expr>, substeps: Option<Expr>, span: Span },
+    Moves {
+        targets: Vec<StepTarget>,
+        gain: Option<Expr>,
+        substeps: Option<Expr>,
+        span: Span,
+    },
     /// Wait a number of 20 ms cycles.
-    Wait { cycles: Expr, span: Span },
+    Wait {
+        cycles: Expr,
+        span: Span,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -275,12 +275,7 @@ impl Geometry {
         if thigh.y.abs() > 1e-6 || shank.y.abs() > 1e-6 || thigh.z >= 0.0 || shank.z >= 0.0 {
             return Err(format!("the {} leg does not hang straight down in the zero pose", side.name()));
         }
-        Ok(Geometry {
-            thigh: thigh.norm(),
-            thigh_tilt: thigh.x.atan2(-thigh.z),
-            shank: shank.norm(),
-            shank_tilt: shank.x.atan2(-shank.z),
-        })
+        Ok(Geometry { thigh: thigh.norm(), thigh_tilt: thigh.x.atan2(-thigh.z), shank: shank.norm(), shank_tilt: shank.x.atan2(-shank.z) })
     }
 
     /// The hip–ankle vector in the zero pose (torso frame, leg plane).
@@ -354,8 +349,7 @@ pub fn solve(side: Side, p: &LegPose, g: &Geometry) -> LegAngles {
 
 /// The NAO's leg joints by their perceptor names (hip yaw-pitch … ankle roll), which are also
 /// the hinge names of its MJCF model.
-pub const NAO_LEG: [[&str; LEG_JOINTS]; 2] =
-    [["llj1", "llj2", "llj3", "llj4", "llj5", "llj6"], ["rlj1", "rlj2", "rlj3", "rlj4", "rlj5", "rlj6"]];
+pub const NAO_LEG: [[&str; LEG_JOINTS]; 2] = [["llj1", "llj2", "llj3", "llj4", "llj5", "llj6"], ["rlj1", "rlj2", "rlj3", "rlj4", "rlj5", "rlj6"]];
 
 /// What the walk needs of a robot: per leg, its six joint ids (as [`NAO_LEG`]) and its geometry,
 /// read from the robot's MJCF model. Errors say what is missing.
@@ -368,9 +362,7 @@ pub fn legs(robot: &crate::robot::Robot) -> Result<[([u32; LEG_JOINTS], Geometry
     for (k, side) in Side::BOTH.into_iter().enumerate() {
         let names = NAO_LEG[k];
         for (i, name) in names.iter().enumerate() {
-            let joint = robot
-                .joint_by_name(name)
-                .ok_or_else(|| format!("robot `{}` has no joint `{name}` (the {} leg of a NAO)", robot.name, side.name()))?;
+            let joint = robot.joint_by_name(name).ok_or_else(|| format!("robot `{}` has no joint `{name}` (the {} leg of a NAO)", robot.name, side.name()))?;
             out[k].0[i] = joint.id;
         }
         out[k].1 = Geometry::of(&model, side, names)?;

@@ -122,7 +122,13 @@ impl Printer<'_> {
     fn walk(&self, out: &mut String, w: &super::Walk) {
         let _ = writeln!(out, "omnidirectional walk, gait phase {} + Ψ·s/0.02 rad, {} leg leads", self.expr(&w.phase), w.lead.name());
         for (name, e) in w.controls() {
-            let unit = if name == "psi" { "rad per cycle" } else if name.starts_with('a') || name.starts_with('o') { "rad" } else { "" };
+            let unit = if name == "psi" {
+                "rad per cycle"
+            } else if name.starts_with('a') || name.starts_with('o') {
+                "rad"
+            } else {
+                ""
+            };
             let _ = writeln!(out, "  {name} = {}{}{unit}", self.expr(e), if unit.is_empty() { "" } else { " " });
         }
         for (side, leg) in super::odw::Side::BOTH.iter().zip(&w.legs) {
@@ -193,14 +199,8 @@ impl Printer<'_> {
         self.gains(out, &o.gains);
         out.push('\n');
         for t in &o.terms {
-            let _ = writeln!(
-                out,
-                "    A {} °, T {} s, φ {} rad, c {} °",
-                self.expr(&t.amplitude),
-                self.expr(&t.period),
-                self.expr(&t.phase),
-                self.expr(&t.offset)
-            );
+            let _ =
+                writeln!(out, "    A {} °, T {} s, φ {} rad, c {} °", self.expr(&t.amplitude), self.expr(&t.period), self.expr(&t.phase), self.expr(&t.offset));
         }
     }
 

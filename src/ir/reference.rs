@@ -97,7 +97,11 @@ enum Init {
 #[derive(Clone, Copy)]
 enum Drive {
     /// A computed target (°), its analytic velocity (°/s) and the PID gains.
-    Move { pos: f64, vel: f64, gains: [f64; 3] },
+    Move {
+        pos: f64,
+        vel: f64,
+        gains: [f64; 3],
+    },
     /// Keep the last target, velocity 0.
     Hold,
     Inactive,
@@ -155,8 +159,7 @@ impl Reference {
             Stage::Done => (self.holds(), false, 0.0, false),
             Stage::Prep | Stage::Main => self.run_phase(now, sensors, &measured),
         };
-        let linear = self.stage != Stage::Done
-            && matches!(self.behavior().motion.phases.get(self.phase), Some(Phase::Slot(s)) if s.interp == Interp::Linear);
+        let linear = self.stage != Stage::Done && matches!(self.behavior().motion.phases.get(self.phase), Some(Phase::Slot(s)) if s.interp == Interp::Linear);
         let control = self.behavior().motion.control;
 
         // Every joint's target first, then the commands (FCP's rule looks at all of them).
@@ -264,14 +267,10 @@ impl Reference {
                 // θi: the measured angle, or the joint's last target where it is not finite (or
                 // where the configuration starts commanded joints from their targets).
                 let from_target = self.config.start == crate::runtime::Start::Target;
-                let chained = self.phase > 0
-                    && matches!(&self.behavior().motion.phases[self.phase], Phase::Slot(s) if s.interp == Interp::Linear);
+                let chained = self.phase > 0 && matches!(&self.behavior().motion.phases[self.phase], Phase::Slot(s) if s.interp == Interp::Linear);
                 if !chained {
-                    self.chain = measured
-                        .iter()
-                        .zip(&self.joints)
-                        .map(|(&m, st)| if m.is_finite() && !(from_target && st.commanded) { m } else { st.target })
-                        .collect();
+                    self.chain =
+                        measured.iter().zip(&self.joints).map(|(&m, st)| if m.is_finite() && !(from_target && st.commanded) { m } else { st.target }).collect();
                 }
                 // An FCP slot after the first starts from the chain its predecessors left.
                 let theta_i = self.chain.clone();
@@ -325,11 +324,7 @@ impl Reference {
                     let theta_i = running.theta_i.get(j).copied().unwrap_or(f64::NAN);
                     let theta_t = eval(&st.angle, &env);
                     // Sub-step j of N targets θi + (θt − θi)·j/N, exactly θt at j = N.
-                    let target = if *sub >= *substeps {
-                        theta_t
-                    } else {
-                        theta_i + (theta_t - theta_i) * (f64::from(*sub) / f64::from(*substeps))
-                    };
+                    let target = if *sub >= *substeps { theta_t } else { theta_i + (theta_t - theta_i) * (f64::from(*sub) / f64::from(*substeps)) };
                     let tolerance = eval(&st.tolerance, &env);
                     // Converged: within the tolerance of the sub-target as emitted (guarded, clamped).
                     let emitted = self.emitted_target(j, target);
@@ -355,13 +350,7 @@ impl Reference {
                     let mut pos = 0.0;
                     let mut vel = 0.0;
                     for term in &osc.terms {
-                        let (f, df) = fourier_term(
-                            eval(&term.amplitude, &env),
-                            eval(&term.period, &env),
-                            eval(&term.phase, &env),
-                            eval(&term.offset, &env),
-                            s,
-                        );
+                        let (f, df) = fourier_term(eval(&term.amplitude, &env), eval(&term.period, &env), eval(&term.phase, &env), eval(&term.offset, &env), s);
                         pos += f;
                         vel += df;
                     }
@@ -436,10 +425,7 @@ impl Reference {
                 // The behavior's `<delta>`, else the longest period of its terms.
                 let cycle = match cycle {
                     Some(c) => eval(c, &env),
-                    None => oscillators
-                        .iter()
-                        .flat_map(|o| &o.terms)
-                        .fold(0.0, |longest, term| crate::math::max(longest, eval(&term.period, &env))),
+                    None => oscillators.iter().flat_map(|o| &o.terms).fold(0.0, |longest, term| crate::math::max(longest, eval(&term.period, &env))),
                 };
                 Init::Periodic { cycle }
             }
@@ -753,8 +739,7 @@ mod tests {
         // A clock that is a microsecond late still ends it there; two microseconds do not.
         for (late, end) in [(0.9e-6, 9), (2e-6, 10)] {
             let mut r = reference(&slot(BEND), Config::default());
-            let ticks: Vec<Commands> =
-                (0..12).map(|k| r.tick(&Sensors { time: if k == 0 { 0.0 } else { k as f64 * CYCLE - late }, ..still(k) })).collect();
+            let ticks: Vec<Commands> = (0..12).map(|k| r.tick(&Sensors { time: if k == 0 { 0.0 } else { k as f64 * CYCLE - late }, ..still(k) })).collect();
             assert_eq!(ticks.iter().position(|c| c.finished), Some(end), "{late}");
         }
     }

@@ -94,4 +94,3 @@ pub fn fold(kind: ExprKind, span: Span) -> Expr {
         _ => Expr { kind, span },
     }
 }
-

@@ -181,7 +181,8 @@ impl<'a> Rewrite<'a> {
         } else if let ExprKind::Neg(a) = &e.kind {
             // `-(x)` ↔ `x`: the operand is the whole value now, so it needs no parentheses.
             unparenthesized(&self.text_of(a)).to_string()
-        } else if matches!(e.kind, ExprKind::NamedParam(_) | ExprKind::PosParam(_) | ExprKind::Pi | ExprKind::Var(_) | ExprKind::Call { .. } | ExprKind::Abs(_)) {
+        } else if matches!(e.kind, ExprKind::NamedParam(_) | ExprKind::PosParam(_) | ExprKind::Pi | ExprKind::Var(_) | ExprKind::Call { .. } | ExprKind::Abs(_))
+        {
             // An atom takes the minus without parentheses: `$A1` ↔ `-$A1`.
             format!("-{inner}")
         } else {

@@ -228,11 +228,7 @@ impl<'a> Lower<'a> {
     }
 
     fn gains(&mut self, kp: &Option<ast::Expr>, ki: &Option<ast::Expr>, kd: &Option<ast::Expr>) -> Gains {
-        Gains {
-            kp: kp.as_ref().and_then(|e| self.expr(e)),
-            ki: ki.as_ref().and_then(|e| self.expr(e)),
-            kd: kd.as_ref().and_then(|e| self.expr(e)),
-        }
+        Gains { kp: kp.as_ref().and_then(|e| self.expr(e)), ki: ki.as_ref().and_then(|e| self.expr(e)), kd: kd.as_ref().and_then(|e| self.expr(e)) }
     }
 
     fn expr_or(&mut self, e: &Option<ast::Expr>, default: f64, span: Span) -> Option<Expr> {
@@ -325,12 +321,9 @@ pub fn check_given(given: &Given, params: &[ir::Param]) -> Result<(), String> {
         return Err(format!("--param {}: no such parameter (parameters: {names})", given.name));
     };
     match p.range {
-        Some((lo, hi)) if !(lo..=hi).contains(&given.value) => Err(format!(
-            "--param {}={}: outside the range {lo} to {hi} declared for `{}`",
-            given.name,
-            given.value,
-            shown_param(&p.name)
-        )),
+        Some((lo, hi)) if !(lo..=hi).contains(&given.value) => {
+            Err(format!("--param {}={}: outside the range {lo} to {hi} declared for `{}`", given.name, given.value, shown_param(&p.name)))
+        }
         _ => Ok(()),
     }
 }
@@ -393,13 +386,7 @@ mod msg {
     }
 
     pub fn unknown_fcp_id(robot: &Robot, id: u32, span: Span) -> Diag {
-        Diag::error(
-            "mdl::lower::unknown_joint",
-            format!("`{}` has no joint with FCP id {id}", robot.name),
-            span,
-            "not an FCP joint id",
-        )
-        .with_help(format!(
+        Diag::error("mdl::lower::unknown_joint", format!("`{}` has no joint with FCP id {id}", robot.name), span, "not an FCP joint id").with_help(format!(
             "in the FCP dialect {} on `{}` (toes 22 and 23 exist on `nao4` only)",
             id_range(robot.joints.iter().filter_map(|j| j.fcp_id)),
             robot.name
@@ -469,8 +456,7 @@ mod msg {
             Some(i) => (format!("p{i}"), format!("pass `--param {i}=VALUE`")),
             None => (format!("${name}"), format!("declare `<param name=\"{name}\" value=\"...\"/>` or pass `--param {name}=VALUE`")),
         };
-        Diag::error("mdl::lower::missing_param", format!("parameter `{shown}` is used but has no value"), at, "used here")
-            .with_help(how)
+        Diag::error("mdl::lower::missing_param", format!("parameter `{shown}` is used but has no value"), at, "used here").with_help(how)
     }
 
     pub fn unknown_variable(name: &str, span: Span, robot: &str) -> Diag {
@@ -486,10 +472,7 @@ mod msg {
         let d = Diag::error("mdl::lower::unknown_function", format!("unknown function `{name}`"), span, "not a function");
         match did_you_mean(name, Func::ALL.iter().map(|f| f.name())) {
             Some(s) => d.with_suggestion(Some(s)),
-            None => d.with_help(format!(
-                "the functions are {}",
-                Func::ALL.iter().map(|f| format!("`{}`", f.name())).collect::<Vec<_>>().join(", ")
-            )),
+            None => d.with_help(format!("the functions are {}", Func::ALL.iter().map(|f| format!("`{}`", f.name())).collect::<Vec<_>>().join(", "))),
         }
     }
 
@@ -539,14 +522,8 @@ mod tests {
         for ok in [given("3", 1e6), given("p3", -1.0), given("depth", 0.0), given("$depth", 20.0)] {
             assert_eq!(check_given(&ok, &params), Ok(()), "{ok:?}");
         }
-        assert_eq!(
-            check_given(&given("dept", 1.0), &params),
-            Err("--param dept: no such parameter (parameters: p3, $depth)".to_string())
-        );
-        assert_eq!(
-            check_given(&given("depth", 20.5), &params),
-            Err("--param depth=20.5: outside the range 0 to 20 declared for `$depth`".to_string())
-        );
+        assert_eq!(check_given(&given("dept", 1.0), &params), Err("--param dept: no such parameter (parameters: p3, $depth)".to_string()));
+        assert_eq!(check_given(&given("depth", 20.5), &params), Err("--param depth=20.5: outside the range 0 to 20 declared for `$depth`".to_string()));
         assert!(check_given(&given("p4", 1.0), &params).is_err());
         assert_eq!(check_given(&given("x", 1.0), &[]), Err("--param x: no such parameter (parameters: none)".to_string()));
     }

@@ -46,7 +46,9 @@ pub fn repeat(directives: &[Directive], diags: &mut Vec<Diag>) -> Option<Repeat>
             _ => {
                 diags.push(
                     Diag::error(INVALID_REPEAT, format!("`repeat` takes a positive whole number or `forever`, not `{text}`"), arg.span, "not a count")
-                        .with_help("`mdlc: repeat(forever)` runs the behavior until it is stopped (a walk of key poses); `mdlc: repeat(3)` runs it three times"),
+                        .with_help(
+                            "`mdlc: repeat(forever)` runs the behavior until it is stopped (a walk of key poses); `mdlc: repeat(3)` runs it three times",
+                        ),
                 );
                 None
             }
@@ -64,8 +66,9 @@ pub fn step_timeout(directives: &[Directive], step: bool, diags: &mut Vec<Diag>)
     if !step {
         for d in directives.iter().filter(|d| d.name == "timeout") {
             diags.push(
-                Diag::error(INVALID_TIMEOUT, "`timeout` applies to step scripts only", d.name_span, "not a step script")
-                    .with_help("the timeout ends a step sequence that never converges; slots and Fourier behaviors have no sequences, so remove this directive"),
+                Diag::error(INVALID_TIMEOUT, "`timeout` applies to step scripts only", d.name_span, "not a step script").with_help(
+                    "the timeout ends a step sequence that never converges; slots and Fourier behaviors have no sequences, so remove this directive",
+                ),
             );
         }
         return DEFAULT_STEP_TIMEOUT;
@@ -76,14 +79,21 @@ pub fn step_timeout(directives: &[Directive], step: bool, diags: &mut Vec<Diag>)
         Ok(x) if x > MAX_STEP_TIMEOUT => {
             diags.push(
                 Diag::error(INVALID_TIMEOUT, format!("a timeout of {} s is too long", arg.text), arg.span, format!("more than {MAX_STEP_TIMEOUT} s"))
-                    .with_help(format!("the timeout is in seconds, at most {MAX_STEP_TIMEOUT} (the default is {DEFAULT_STEP_TIMEOUT}); for milliseconds divide by 1000")),
+                    .with_help(format!(
+                        "the timeout is in seconds, at most {MAX_STEP_TIMEOUT} (the default is {DEFAULT_STEP_TIMEOUT}); for milliseconds divide by 1000"
+                    )),
             );
             DEFAULT_STEP_TIMEOUT
         }
         _ => {
             diags.push(
-                Diag::error(INVALID_TIMEOUT, format!("the timeout must be a positive number of seconds, not `{}`", arg.text), arg.span, "not a positive number")
-                    .with_help(format!("write the seconds as a number, for example `mdlc: timeout(3)` (the default is {DEFAULT_STEP_TIMEOUT} s)")),
+                Diag::error(
+                    INVALID_TIMEOUT,
+                    format!("the timeout must be a positive number of seconds, not `{}`", arg.text),
+                    arg.span,
+                    "not a positive number",
+                )
+                .with_help(format!("write the seconds as a number, for example `mdlc: timeout(3)` (the default is {DEFAULT_STEP_TIMEOUT} s)")),
             );
             DEFAULT_STEP_TIMEOUT
         }

@@ -230,10 +230,7 @@ static FRAC3: [(u32, u8); 1000] = {
     let mut t = [(0u32, 0u8); 1000];
     let mut i = 0;
     while i < 1000 {
-        let text = b'.' as u32
-            | ((b'0' + (i / 100) as u8) as u32) << 8
-            | ((b'0' + (i / 10 % 10) as u8) as u32) << 16
-            | ((b'0' + (i % 10) as u8) as u32) << 24;
+        let text = b'.' as u32 | ((b'0' + (i / 100) as u8) as u32) << 8 | ((b'0' + (i / 10 % 10) as u8) as u32) << 16 | ((b'0' + (i % 10) as u8) as u32) << 24;
         let len = if i == 0 {
             0
         } else if i % 100 == 0 {
@@ -336,11 +333,7 @@ impl ActionEncoder {
         for j in &robot.joints {
             check_token("effector", &j.effector, false)?;
             if RESERVED.contains(&j.effector.as_str()) {
-                return Err(ActionError::BadName {
-                    what: "effector",
-                    name: j.effector.clone(),
-                    reason: "is the name of a server command",
-                });
+                return Err(ActionError::BadName { what: "effector", name: j.effector.clone(), reason: "is the name of a server command" });
             }
             let mut head = [0u8; 16];
             let head_len = 1 + j.effector.len();
@@ -554,16 +547,7 @@ fn rcssmj_node(out: &mut [u8], at: usize, e: &Effector, t: &PdTarget, id: usize)
 
 /// [`format_number`] with the error told as which value of which joint.
 #[allow(clippy::too_many_arguments)]
-fn num(
-    out: &mut [u8],
-    at: usize,
-    v: f64,
-    decimals: usize,
-    trim: bool,
-    space: bool,
-    what: &'static str,
-    joint: Option<usize>,
-) -> Result<usize, ActionError> {
+fn num(out: &mut [u8], at: usize, v: f64, decimals: usize, trim: bool, space: bool, what: &'static str, joint: Option<usize>) -> Result<usize, ActionError> {
     format_number(out, at, v, decimals, trim, space).map_err(|e| ActionError::BadValue {
         what,
         joint,

@@ -52,10 +52,9 @@ impl fmt::Display for FrameError {
         match self {
             FrameError::Io(e) => write!(f, "socket error: {e}"),
             FrameError::Closed => write!(f, "the server closed the connection"),
-            FrameError::Truncated { in_header: true, got, expected } => write!(
-                f,
-                "the connection closed inside a frame's length prefix ({got} of {expected} bytes)"
-            ),
+            FrameError::Truncated { in_header: true, got, expected } => {
+                write!(f, "the connection closed inside a frame's length prefix ({got} of {expected} bytes)")
+            }
             FrameError::Truncated { in_header: false, got, expected } => {
                 write!(f, "the connection closed inside a frame ({got} of {expected} bytes)")
             }
@@ -195,8 +194,7 @@ impl<W: Write> FrameWriter<W> {
         if payload.is_empty() {
             return Err(FrameError::Empty);
         }
-        let len = u32::try_from(payload.len())
-            .map_err(|_| FrameError::TooLarge { len: payload.len(), max: u32::MAX as usize })?;
+        let len = u32::try_from(payload.len()).map_err(|_| FrameError::TooLarge { len: payload.len(), max: u32::MAX as usize })?;
         self.buf.clear();
         self.buf.extend_from_slice(&len.to_be_bytes());
         self.buf.extend_from_slice(payload);

@@ -36,10 +36,8 @@ pub mod trainer;
 
 pub use action::{write_number, ActionEncoder, ActionError, Beam, NumberError, PdTarget};
 pub use frame::{FrameError, FrameReader, FrameWriter, DEFAULT_MAX_FRAME};
-pub use perception::{
-    Feet, Frp, JointReading, Perception, PerceptionError, PerceptionErrorKind, PerceptionParser, PlayMode, Side,
-};
 pub use monitor::{MonitorClient, MonitorError, MonitorOptions, Sample, TorsoSample};
+pub use perception::{Feet, Frp, JointReading, Perception, PerceptionError, PerceptionErrorKind, PerceptionParser, PlayMode, Side};
 pub use scene::{FrameKind, RobotPose, Scene, SceneError, SceneErrorKind, SceneTracker};
 pub use sexp::{Scanner, SexpError, SexpErrorKind, Token};
 pub use trainer::{RobotId, Trainer, TrainerError};

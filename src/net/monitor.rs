@@ -186,10 +186,7 @@ impl MonitorClient {
         });
         let thread_shared = Arc::clone(&shared);
         let opts = opts.clone();
-        let thread = std::thread::Builder::new()
-            .name("mdlc-monitor".into())
-            .spawn(move || read_loop(reader, server, &thread_shared, &opts))
-            .map_err(io)?;
+        let thread = std::thread::Builder::new().name("mdlc-monitor".into()).spawn(move || read_loop(reader, server, &thread_shared, &opts)).map_err(io)?;
         Ok(MonitorClient { server, shared, socket, thread: Some(thread) })
     }
 

@@ -38,20 +38,55 @@ pub const MAX_COORD: f64 = 1e6;
 /// The play modes of SimSpark, in index order (simspark.md §8.2), used until the header names
 /// them.
 pub const SIMSPARK_PLAY_MODES: [&str; 21] = [
-    "BeforeKickOff", "KickOff_Left", "KickOff_Right", "PlayOn", "KickIn_Left", "KickIn_Right",
-    "corner_kick_left", "corner_kick_right", "goal_kick_left", "goal_kick_right", "offside_left",
-    "offside_right", "GameOver", "Goal_Left", "Goal_Right", "free_kick_left", "free_kick_right",
-    "direct_free_kick_left", "direct_free_kick_right", "pass_left", "pass_right",
+    "BeforeKickOff",
+    "KickOff_Left",
+    "KickOff_Right",
+    "PlayOn",
+    "KickIn_Left",
+    "KickIn_Right",
+    "corner_kick_left",
+    "corner_kick_right",
+    "goal_kick_left",
+    "goal_kick_right",
+    "offside_left",
+    "offside_right",
+    "GameOver",
+    "Goal_Left",
+    "Goal_Right",
+    "free_kick_left",
+    "free_kick_right",
+    "direct_free_kick_left",
+    "direct_free_kick_right",
+    "pass_left",
+    "pass_right",
 ];
 
 /// The play modes of rcssservermj, in index order (rcssservermj.md §11.3), used until a `ge`
 /// part names them.
 pub const RCSSMJ_PLAY_MODES: [&str; 23] = [
-    "BeforeKickOff", "KickOff_Left", "KickOff_Right", "PlayOn", "KickIn_Left", "KickIn_Right",
-    "corner_kick_left", "corner_kick_right", "goal_kick_left", "goal_kick_right", "offside_left",
-    "offside_right", "GameOver", "Goal_Left", "Goal_Right", "free_kick_left", "free_kick_right",
-    "direct_free_kick_left", "direct_free_kick_right", "penalty_kick_left", "penalty_kick_right",
-    "penalty_shoot_left", "penalty_shoot_right",
+    "BeforeKickOff",
+    "KickOff_Left",
+    "KickOff_Right",
+    "PlayOn",
+    "KickIn_Left",
+    "KickIn_Right",
+    "corner_kick_left",
+    "corner_kick_right",
+    "goal_kick_left",
+    "goal_kick_right",
+    "offside_left",
+    "offside_right",
+    "GameOver",
+    "Goal_Left",
+    "Goal_Right",
+    "free_kick_left",
+    "free_kick_right",
+    "direct_free_kick_left",
+    "direct_free_kick_right",
+    "penalty_kick_left",
+    "penalty_kick_right",
+    "penalty_shoot_left",
+    "penalty_shoot_right",
 ];
 
 /// A frame the tracker refused: what and at which byte. The tracked state is unchanged.
@@ -94,10 +129,9 @@ impl fmt::Display for SceneError {
         match &self.kind {
             SceneErrorKind::Sexp(k) => write!(f, "{}", SexpError { offset: at, kind: *k }),
             SceneErrorKind::DiffBeforeFull => write!(f, "byte {at}: a scene diff before any full scene"),
-            SceneErrorKind::StructureMismatch { at: node, nodes } => write!(
-                f,
-                "byte {at}: the diff's node {node} does not match the structure of the last full scene ({nodes} nodes)"
-            ),
+            SceneErrorKind::StructureMismatch { at: node, nodes } => {
+                write!(f, "byte {at}: the diff's node {node} does not match the structure of the last full scene ({nodes} nodes)")
+            }
             SceneErrorKind::BadNumber => write!(f, "byte {at}: not a finite number within ±{MAX_COORD}"),
             SceneErrorKind::BadTransform => write!(f, "byte {at}: a transform needs exactly 16 numbers"),
             SceneErrorKind::TooManyNodes => write!(f, "byte {at}: more than {MAX_NODES} scene nodes"),
@@ -203,11 +237,17 @@ enum Role {
     /// A mesh `models/soccerball.obj` (SimSpark).
     BallMesh,
     /// A mesh `models/naobody<type>.obj` with its materials (SimSpark).
-    NaoBody { unum: Option<u32>, side: Option<Side> },
+    NaoBody {
+        unum: Option<u32>,
+        side: Option<Side>,
+    },
     /// `(nd DSC(ball) …)` (rcssservermj).
     BallDsc,
     /// `(nd DSC(agent <team> <unum>) …)` (rcssservermj).
-    AgentDsc { team: String, unum: u32 },
+    AgentDsc {
+        team: String,
+        unum: u32,
+    },
 }
 
 /// A tracked robot: the node of its torso transform.
@@ -743,10 +783,7 @@ impl SceneTracker {
         let mut next: usize = 1;
         self.stack.clear();
         self.stack.push(0);
-        let mismatch = |sc: &Scanner<'_>, at: usize| SceneError {
-            offset: sc.last_offset(),
-            kind: SceneErrorKind::StructureMismatch { at, nodes },
-        };
+        let mismatch = |sc: &Scanner<'_>, at: usize| SceneError { offset: sc.last_offset(), kind: SceneErrorKind::StructureMismatch { at, nodes } };
         // Inside a node (or the root): items until its close.
         let mut first = false;
         loop {

@@ -283,10 +283,7 @@ pub(crate) fn list_end(src: &[u8], open: usize) -> Option<usize> {
     Some(s.pos)
 }
 
-const POW10: [f64; 23] = [
-    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
-    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
-];
+const POW10: [f64; 23] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22];
 
 /// The eight bytes of `src` from `at`, little-endian (first byte lowest); bytes past the end read
 /// as 0 (a control byte, which no token holds).
@@ -570,9 +567,31 @@ mod tests {
     #[test]
     fn numbers_match_the_standard_parser_exactly() {
         let cases = [
-            "0", "0.0", "-0.0", "73.4", "817.15", "-11.500", "0.999", "-0.015", "154", "9.8", "29.42",
-            "106.87", "1900.29", "0.1927", "-0.3854", "12345678901234567", "123456789012345678901",
-            "0.0000000000000000000000001", "1e-3", "2.5E+2", ".5", "5.", "+7", "-90", "9007199254740993",
+            "0",
+            "0.0",
+            "-0.0",
+            "73.4",
+            "817.15",
+            "-11.500",
+            "0.999",
+            "-0.015",
+            "154",
+            "9.8",
+            "29.42",
+            "106.87",
+            "1900.29",
+            "0.1927",
+            "-0.3854",
+            "12345678901234567",
+            "123456789012345678901",
+            "0.0000000000000000000000001",
+            "1e-3",
+            "2.5E+2",
+            ".5",
+            "5.",
+            "+7",
+            "-90",
+            "9007199254740993",
         ];
         for c in cases {
             let want: f64 = c.parse().unwrap();
@@ -596,7 +615,6 @@ mod tests {
             assert_eq!(integer(bad.as_bytes()), None, "{bad}");
         }
     }
-
 
     #[test]
     fn the_word_at_a_time_decimal_reader_matches_the_standard_parser() {
@@ -628,7 +646,9 @@ mod tests {
             }
         }
         // Not plain decimals, or not ended by a space or `)`: left to the general reading.
-        for bad in ["-)        ", ".)        ", "1.2.3)    ", "1e5)      ", "--1)      ", "+1)       ", "1(        ", "12\t)      ", "1a)       ", "123456789)", "1.5"] {
+        for bad in
+            ["-)        ", ".)        ", "1.2.3)    ", "1e5)      ", "--1)      ", "+1)       ", "1(        ", "12\t)      ", "1a)       ", "123456789)", "1.5"]
+        {
             for end in [b' ', b')'] {
                 assert_eq!(short_decimal(word_at(bad.as_bytes(), 0), end), None, "{bad}");
             }
@@ -682,7 +702,6 @@ mod tests {
         }
     }
 
-
     #[test]
     fn skipping_a_list_agrees_with_scanning_it() {
         let alphabet = [b'(', b')', b' ', b'a', b'1', 0u8, b'\n', 0x7f, 0xc3];
@@ -709,5 +728,4 @@ mod tests {
             assert_eq!(skipped.is_ok(), tokens(&src).is_ok(), "{src:?}");
         }
     }
-
 }

@@ -301,10 +301,7 @@ mod tests {
         assert_eq!(mj.robot_move3d(l(1), [0.0; 3], [0.0; 4]).unwrap_err(), TrainerError::ZeroQuaternion);
         assert!(matches!(ss.robot_move3d(l(1), [0.0; 3], [1.0, 0.0, 0.0, 0.0]), Err(TrainerError::Unsupported { .. })));
         assert!(matches!(mj.request_full_state(), Err(TrainerError::Unsupported { .. })));
-        assert_eq!(
-            ss.robot_move3d(l(1), [0.0; 3], [1.0, 0.0, 0.0, 0.0]).unwrap_err().to_string(),
-            "SimSpark has no trainer command `move3d`"
-        );
+        assert_eq!(ss.robot_move3d(l(1), [0.0; 3], [1.0, 0.0, 0.0, 0.0]).unwrap_err().to_string(), "SimSpark has no trainer command `move3d`");
     }
 
     #[test]

@@ -15,7 +15,8 @@ pub fn fitness_svg(history: &[(f64, f64)], title: &str, unit: &str) -> Result<St
         let (head, body) = root.split_vertically(62);
         let e = |e: DrawingAreaErrorKind<_>| e.to_string();
         let left = Pos::new(HPos::Left, VPos::Center);
-        let text = |s: &str, x: i32, y: i32, size: f64, color: RGBColor| Text::new(s.to_string(), (x, y), ("sans-serif", size).into_font().color(&color).pos(left));
+        let text =
+            |s: &str, x: i32, y: i32, size: f64, color: RGBColor| Text::new(s.to_string(), (x, y), ("sans-serif", size).into_font().color(&color).pos(left));
         head.draw(&text(title, 12, 18, 22.0, BLACK)).map_err(e)?;
         let y = 46;
         head.draw(&PathElement::new(vec![(14, y), (44, y)], RED.stroke_width(2))).map_err(e)?;

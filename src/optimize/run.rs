@@ -220,7 +220,14 @@ fn parse_row(line: &str, config: &Config) -> Option<Record> {
     let falls: usize = cols[3 + d + n].parse().ok()?;
     // Which runs fell is not kept, only how many; the score is.
     let runs = raw?.into_iter().enumerate().map(|(k, value)| RunValue { value, fell: k < falls }).collect();
-    Some(Record { index: cols[0].parse().ok()?, generation: cols[1].parse().ok()?, seed: cols[2].parse().ok()?, values: values?, runs, score: cols[3 + d + n + 1].parse().ok()? })
+    Some(Record {
+        index: cols[0].parse().ok()?,
+        generation: cols[1].parse().ok()?,
+        seed: cols[2].parse().ok()?,
+        values: values?,
+        runs,
+        score: cols[3 + d + n + 1].parse().ok()?,
+    })
 }
 
 /// The seed of evaluation `index`'s runs: drawn from the search's seed (below 10⁹, to read).
@@ -304,11 +311,18 @@ impl Optimizer {
 
     /// Runs the search until its budget, `time` (this invocation's wall time) or Ctrl-C
     /// (`interrupted`), evaluating what is not recorded yet with `evaluator`.
-    pub fn run(&mut self, evaluator: &mut dyn Evaluator, time: Option<Duration>, interrupted: &(dyn Fn() -> bool + Sync), progress: &mut dyn FnMut(&Progress)) -> Result<Outcome, RunError> {
+    pub fn run(
+        &mut self,
+        evaluator: &mut dyn Evaluator,
+        time: Option<Duration>,
+        interrupted: &(dyn Fn() -> bool + Sync),
+        progress: &mut dyn FnMut(&Progress),
+    ) -> Result<Outcome, RunError> {
         let started = Instant::now();
         let config = self.config.clone();
         let limit = config.limit();
-        let mut search: Box<dyn Search + Send> = algo::new(config.algorithm, &config.settings, config.space.start(), rng::mix(config.seed ^ 0x6f70_7469_6d69_7a65));
+        let mut search: Box<dyn Search + Send> =
+            algo::new(config.algorithm, &config.settings, config.space.start(), rng::mix(config.seed ^ 0x6f70_7469_6d69_7a65));
         let mut index = 0u64;
         let mut generation = 0u64;
         let mut history = Vec::new();
@@ -353,7 +367,14 @@ impl Optimizer {
                     let dir = &self.dir;
                     let elapsed_before = self.elapsed_before;
                     let mut done = |job: &Job, runs: Vec<RunValue>| -> Result<(), String> {
-                        let r = Record { index: job.index, generation: job.generation, seed: job.seed, values: job.values.clone(), score: objective.score(&runs), runs };
+                        let r = Record {
+                            index: job.index,
+                            generation: job.generation,
+                            seed: job.seed,
+                            values: job.values.clone(),
+                            score: objective.score(&runs),
+                            runs,
+                        };
                         let line = row(&r);
                         if let Err(e) = writeln!(file, "{line}").and_then(|_| file.flush()) {
                             let m = format!("cannot write `{}`: {e}", evals_path.display());
@@ -397,7 +418,14 @@ impl Optimizer {
             }
         };
         let best = best_of(self.records.values());
-        let p = Progress { generation, evaluations: self.records.len() as u64, evaluated_now, limit, best: best.clone(), elapsed: self.elapsed_before + started.elapsed() };
+        let p = Progress {
+            generation,
+            evaluations: self.records.len() as u64,
+            evaluated_now,
+            limit,
+            best: best.clone(),
+            elapsed: self.elapsed_before + started.elapsed(),
+        };
         write_state(&self.dir, &p)?;
         Ok(Outcome { ended, evaluations: self.records.len() as u64, generations: generation, best, history })
     }
@@ -415,7 +443,8 @@ pub fn best_of<'a>(records: impl Iterator<Item = &'a Record>) -> Option<Record> 
 }
 
 fn write_state(dir: &Path, p: &Progress) -> Result<(), RunError> {
-    let best = p.best.as_ref().map(|b| serde_json::json!({ "eval": b.index, "generation": b.generation, "seed": b.seed, "score": b.score, "values": b.values }));
+    let best =
+        p.best.as_ref().map(|b| serde_json::json!({ "eval": b.index, "generation": b.generation, "seed": b.seed, "score": b.score, "values": b.values }));
     let state = serde_json::json!({
         "evaluations": p.evaluations,
         "generation": p.generation,
@@ -456,7 +485,10 @@ mod tests {
             seed: 7,
             runs: 2,
             objective: Objective { goal: Goal::Min, aggregate: Aggregate::Worst, fall_penalty: 1.0, missing: 100.0 },
-            space: Space { dims: vec![Dim { name: "a".into(), lo: -2.0, hi: 2.0, start: 1.5 }, Dim { name: "b".into(), lo: 0.0, hi: 10.0, start: 9.0 }], fixed: vec![("c".into(), 1.0)] },
+            space: Space {
+                dims: vec![Dim { name: "a".into(), lo: -2.0, hi: 2.0, start: 1.5 }, Dim { name: "b".into(), lo: 0.0, hi: 10.0, start: 9.0 }],
+                fixed: vec![("c".into(), 1.0)],
+            },
             budget: Some(budget),
             job: serde_json::json!({ "what": "a test" }),
         }
@@ -492,7 +524,11 @@ mod tests {
             let crash = o.run(
                 &mut Function(|j: &Job| {
                     n += 1;
-                    if n > 8 { Err(Stop::Failed("the server died".into())) } else { Ok(runs(j)) }
+                    if n > 8 {
+                        Err(Stop::Failed("the server died".into()))
+                    } else {
+                        Ok(runs(j))
+                    }
                 }),
                 None,
                 &never,

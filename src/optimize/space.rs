@@ -124,7 +124,12 @@ pub fn build(params: &[Param], spec: Option<&str>) -> Result<Space, SpaceError> 
                 toml::Value::Array(a) if a.len() == 2 && a.iter().all(|v| number(v).is_some()) => {
                     let (lo, hi) = (number(&a[0]).unwrap_or_default(), number(&a[1]).unwrap_or_default());
                     if lo >= hi {
-                        return Err(SpaceError::new(format!("the range of `{name}` is empty: {lo} is not below {hi}"), Some(Place::SpaceFile(at.clone())), "an empty range", Some("write the lower bound first: `[lo, hi]` with lo < hi".into())));
+                        return Err(SpaceError::new(
+                            format!("the range of `{name}` is empty: {lo} is not below {hi}"),
+                            Some(Place::SpaceFile(at.clone())),
+                            "an empty range",
+                            Some("write the lower bound first: `[lo, hi]` with lo < hi".into()),
+                        ));
                     }
                     if let Some((dlo, dhi)) = p.range {
                         if lo < dlo || hi > dhi {
@@ -149,7 +154,12 @@ pub fn build(params: &[Param], spec: Option<&str>) -> Result<Space, SpaceError> 
             };
             if let (Entry::Fixed(v), Some((lo, hi))) = (&entry, p.range) {
                 if *v < lo || *v > hi {
-                    return Err(SpaceError::new(format!("{v} is outside the range of `{name}`, [{lo}, {hi}]"), Some(Place::SpaceFile(at.clone())), "outside the declared range", None));
+                    return Err(SpaceError::new(
+                        format!("{v} is outside the range of `{name}`, [{lo}, {hi}]"),
+                        Some(Place::SpaceFile(at.clone())),
+                        "outside the declared range",
+                        None,
+                    ));
                 }
             }
             entries.insert(name.clone(), entry);
@@ -163,7 +173,12 @@ pub fn build(params: &[Param], spec: Option<&str>) -> Result<Space, SpaceError> 
                     return Err(unknown(&name, at));
                 }
                 if let Some(Entry::Fixed(_)) = entries.get(&name) {
-                    return Err(SpaceError::new(format!("`{name}` is both searched and fixed"), Some(Place::SpaceFile(at)), "searched here", Some(format!("remove `{name}` from `search`, or give it a range in `[params]`"))));
+                    return Err(SpaceError::new(
+                        format!("`{name}` is both searched and fixed"),
+                        Some(Place::SpaceFile(at)),
+                        "searched here",
+                        Some(format!("remove `{name}` from `search`, or give it a range in `[params]`")),
+                    ));
                 }
                 if !chosen.iter().any(|(c, _)| c == &name) {
                     chosen.push((name, at));
@@ -188,7 +203,10 @@ pub fn build(params: &[Param], spec: Option<&str>) -> Result<Space, SpaceError> 
                 format!("parameter `{}` has no range: it cannot be searched", p.name),
                 Some(Place::Behavior(p.span)),
                 "declared without `min` and `max`",
-                Some(format!("give it a range: `<param name=\"{}\" value=\"...\" min=\"...\" max=\"...\" />`, or in the space file `{} = [lo, hi]`", p.name, p.name)),
+                Some(format!(
+                    "give it a range: `<param name=\"{}\" value=\"...\" min=\"...\" max=\"...\" />`, or in the space file `{} = [lo, hi]`",
+                    p.name, p.name
+                )),
             ));
         };
         if lo.partial_cmp(&hi) != Some(std::cmp::Ordering::Less) || !lo.is_finite() || !hi.is_finite() {
@@ -204,7 +222,11 @@ pub fn build(params: &[Param], spec: Option<&str>) -> Result<Space, SpaceError> 
     }
     if dims.is_empty() {
         let place = declared.first().map(|p| Place::Behavior(p.span));
-        let message = if declared.is_empty() { "the behavior declares no parameters: there is nothing to search" } else { "no parameter has a range: there is nothing to search" };
+        let message = if declared.is_empty() {
+            "the behavior declares no parameters: there is nothing to search"
+        } else {
+            "no parameter has a range: there is nothing to search"
+        };
         return Err(SpaceError::new(
             message,
             place,

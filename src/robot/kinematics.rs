@@ -145,8 +145,10 @@ impl Model {
         };
         // Bodies from the tip up to the root.
         let mut up = vec![tip_body];
-        while let Some(p) = self.bodies[*up.last().unwrap()].parent {
+        let mut at = tip_body;
+        while let Some(p) = self.bodies[at].parent {
             up.push(p);
+            at = p;
         }
         let Some(at) = up.iter().position(|&b| b == base_id) else {
             return Err(format!("`{tip}` is not below `{base}`"));

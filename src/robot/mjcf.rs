@@ -124,7 +124,15 @@ impl Geom {
     /// geom's frame. Where a face or an edge is farthest, its centre.
     pub fn support_local(&self, dir: &Vector3<f64>) -> Vector3<f64> {
         const FLAT: f64 = 1e-9;
-        let sign = |c: f64| if c > FLAT { 1.0 } else if c < -FLAT { -1.0 } else { 0.0 };
+        let sign = |c: f64| {
+            if c > FLAT {
+                1.0
+            } else if c < -FLAT {
+                -1.0
+            } else {
+                0.0
+            }
+        };
         let [a, b, c] = self.size;
         match self.shape {
             Shape::Sphere => dir * a,
@@ -536,9 +544,10 @@ impl<'s> Reader<'s> {
 
     fn body(&mut self, el: &Element, parent: Option<usize>, childclass: &str) -> Result<(), MjcfError> {
         let id = self.model.bodies.len();
-        let name = el.attr("name").map_or(String::new(), |a| a.value.text.clone());
-        if !name.is_empty() && self.model.body(&name).is_some() {
-            return Err(self.err(el.attr("name").unwrap().value_span, format!("body `{name}` is defined twice")));
+        let name_attr = el.attr("name");
+        let name = name_attr.map_or(String::new(), |a| a.value.text.clone());
+        if let Some(a) = name_attr.filter(|_| !name.is_empty() && self.model.body(&name).is_some()) {
+            return Err(self.err(a.value_span, format!("body `{name}` is defined twice")));
         }
         let childclass = el.attr("childclass").map_or(childclass, |a| a.value.text.as_str()).to_string();
         if !self.classes.contains_key(&childclass) {
@@ -566,7 +575,8 @@ impl<'s> Reader<'s> {
                     let e = El { el: c, class: None };
                     let mass = self.scalar(&e, "mass")?.ok_or_else(|| self.err(c.name_span, "`<inertial>` needs `mass`"))?;
                     if mass < 0.0 {
-                        return Err(self.err(c.attr("mass").unwrap().value_span, "mass must not be negative"));
+                        let at = c.attr("mass").map_or(c.name_span, |a| a.value_span);
+                        return Err(self.err(at, "mass must not be negative"));
                     }
                     let pos = e.get("pos").ok_or_else(|| self.err(c.name_span, "`<inertial>` needs `pos`"))?;
                     let p = self.numbers(pos, "pos", &[3])?;
@@ -756,10 +766,8 @@ impl<'s> Reader<'s> {
 
 /// The rotation taking +z to `z` by the shortest arc (a half turn about x for −z).
 fn rotation_from_z(z: &Vector3<f64>) -> UnitQuaternion<f64> {
-    UnitQuaternion::rotation_between(&Vector3::z(), z)
-        .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI))
+    UnitQuaternion::rotation_between(&Vector3::z(), z).unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI))
 }
-
 
 #[cfg(test)]
 mod tests {
@@ -847,9 +855,7 @@ mod tests {
 
     #[test]
     fn extrinsic_euler_axes_multiply_from_the_left() {
-        let m = parse(
-            r#"<mujoco><compiler eulerseq="XYZ"/><worldbody><body name="r" euler="10 20 30"/></worldbody></mujoco>"#,
-        );
+        let m = parse(r#"<mujoco><compiler eulerseq="XYZ"/><worldbody><body name="r" euler="10 20 30"/></worldbody></mujoco>"#);
         let q = |axis: Unit<Vector3<f64>>, deg: f64| UnitQuaternion::from_axis_angle(&axis, f64::to_radians(deg));
         let want = q(Vector3::z_axis(), 30.0) * q(Vector3::y_axis(), 20.0) * q(Vector3::x_axis(), 10.0);
         assert!(m.bodies[0].offset.rotation.angle_to(&want) < 1e-12);
@@ -1004,10 +1010,7 @@ mod tests {
         let missing = Model::load(&dir.join("none.xml")).unwrap_err();
         std::fs::remove_dir_all(&dir).unwrap();
         let shown = e.replace(&path.display().to_string(), "robot.xml");
-        assert_eq!(
-            shown,
-            "robot.xml:2:22: joint type `slide` is not supported for kinematics (only hinge joints and the root's free joint are read)"
-        );
+        assert_eq!(shown, "robot.xml:2:22: joint type `slide` is not supported for kinematics (only hinge joints and the root's free joint are read)");
         assert!(missing.contains("none.xml"), "{missing}");
     }
 

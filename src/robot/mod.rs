@@ -358,8 +358,7 @@ impl Robot {
 
     /// Reads and parses a robot TOML file.
     pub fn load(path: &Path) -> Result<Robot, RobotError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| RobotError::Read { path: path.to_path_buf(), reason: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| RobotError::Read { path: path.to_path_buf(), reason: e.to_string() })?;
         parse(&text)
             .and_then(|file| Robot::from_file(file, Origin::File(path)))
             .map_err(|e| RobotError::InFile { path: path.to_path_buf(), error: Box::new(RobotError::Invalid(e)) })
@@ -368,11 +367,7 @@ impl Robot {
     /// This robot on the server of `protocol`, if it runs on one.
     pub fn on(&self, protocol: Protocol) -> Result<Robot, RobotError> {
         let Some(server) = self.servers.iter().find(|s| s.protocol == protocol) else {
-            return Err(RobotError::NoServer {
-                robot: self.name.clone(),
-                protocol,
-                runs_on: self.servers.iter().map(|s| s.protocol).collect(),
-            });
+            return Err(RobotError::NoServer { robot: self.name.clone(), protocol, runs_on: self.servers.iter().map(|s| s.protocol).collect() });
         };
         Ok(Robot { server: server.clone(), ..self.clone() })
     }
@@ -390,19 +385,15 @@ impl Robot {
     /// The joint with this canonical name or alias: exact match first, then ignoring ASCII case.
     pub fn joint_by_name(&self, name: &str) -> Option<&Joint> {
         let names = |j: &&Joint| -> bool { j.name == name || j.aliases.iter().any(|a| a == name) };
-        self.joints.iter().find(names).or_else(|| {
-            self.joints.iter().find(|j| {
-                j.name.eq_ignore_ascii_case(name)
-                    || j.aliases.iter().any(|a| a.eq_ignore_ascii_case(name))
-            })
-        })
+        self.joints
+            .iter()
+            .find(names)
+            .or_else(|| self.joints.iter().find(|j| j.name.eq_ignore_ascii_case(name) || j.aliases.iter().any(|a| a.eq_ignore_ascii_case(name))))
     }
 
     /// Every canonical joint name and alias, in joint order (candidates for "did you mean").
     pub fn names(&self) -> impl Iterator<Item = &str> {
-        self.joints.iter().flat_map(|j| {
-            std::iter::once(j.name.as_str()).chain(j.aliases.iter().map(String::as_str))
-        })
+        self.joints.iter().flat_map(|j| std::iter::once(j.name.as_str()).chain(j.aliases.iter().map(String::as_str)))
     }
 
     /// The declared sensor variable with this name (exact match).
@@ -418,39 +409,24 @@ impl Robot {
         let mut robot = match &file.base {
             Some(base) => {
                 let Some((_, text, mjcf)) = BUILTINS.iter().find(|(n, _, _)| n.eq_ignore_ascii_case(base)) else {
-                    return Err(format!(
-                        "unknown `base` robot `{base}`; built-in robots are {}",
-                        BUILTIN_NAMES.join(", ")
-                    ));
+                    return Err(format!("unknown `base` robot `{base}`; built-in robots are {}", BUILTIN_NAMES.join(", ")));
                 };
                 let base_file = parse(text).map_err(|e| format!("base `{base}`: {e}"))?;
                 if base_file.base.is_some() {
-                    return Err(format!(
-                        "`base` robot `{base}` has a `base` itself; name a robot without one"
-                    ));
+                    return Err(format!("`base` robot `{base}` has a `base` itself; name a robot without one"));
                 }
                 Robot::from_file(base_file, Origin::Builtin(*mjcf)).map_err(|e| format!("base `{base}`: {e}"))?
             }
             None => {
-                let missing =
-                    |key: &str| format!("`{key}` is missing (required unless `base` is given)");
+                let missing = |key: &str| format!("`{key}` is missing (required unless `base` is given)");
                 Robot {
                     name: String::new(),
-                    description: file
-                        .description
-                        .clone()
-                        .ok_or_else(|| missing("description"))?,
-                    server: servers
-                        .as_ref()
-                        .and_then(|s| s.first().cloned())
-                        .ok_or_else(|| missing("server"))?,
+                    description: file.description.clone().ok_or_else(|| missing("description"))?,
+                    server: servers.as_ref().and_then(|s| s.first().cloned()).ok_or_else(|| missing("server"))?,
                     servers: Vec::new(),
                     joints: Vec::new(),
                     sensors: Vec::new(),
-                    default_gains: file
-                        .gains
-                        .map(GainsFile::to_gains)
-                        .ok_or_else(|| missing("gains"))?,
+                    default_gains: file.gains.map(GainsFile::to_gains).ok_or_else(|| missing("gains"))?,
                     torso_forward: Axis::default(),
                     torso_height: None,
                     mirror_table: false,
@@ -483,13 +459,9 @@ impl Robot {
             return Err("`override` needs a `base` robot whose joints it changes".to_string());
         }
         for (name, o) in file.overrides {
-            let Some(joint) = robot.joints.iter_mut().find(|j| {
-                j.name.eq_ignore_ascii_case(&name)
-                    || j.aliases.iter().any(|a| a.eq_ignore_ascii_case(&name))
-            }) else {
-                return Err(format!(
-                    "`override.{name}`: the base robot has no joint `{name}`"
-                ));
+            let Some(joint) = robot.joints.iter_mut().find(|j| j.name.eq_ignore_ascii_case(&name) || j.aliases.iter().any(|a| a.eq_ignore_ascii_case(&name)))
+            else {
+                return Err(format!("`override.{name}`: the base robot has no joint `{name}`"));
             };
             if let Some(v) = o.min {
                 joint.min = v;
@@ -504,8 +476,7 @@ impl Robot {
         let first_new = robot.joints.len();
         let mut mirrors: Vec<Option<String>> = Vec::new();
         for j in file.joints {
-            let id =
-                u32::try_from(robot.joints.len()).map_err(|_| "too many joints".to_string())?;
+            let id = u32::try_from(robot.joints.len()).map_err(|_| "too many joints".to_string())?;
             robot.mirror_table |= j.mirror.is_some() || j.mirror_sign.is_some();
             mirrors.push(j.mirror);
             robot.joints.push(Joint {
@@ -524,10 +495,7 @@ impl Robot {
                 mirror_sign: j.mirror_sign.unwrap_or(1.0),
             });
             if j.fcp_sign.is_some() && j.fcp_id.is_none() {
-                return Err(format!(
-                    "{}: `fcp_sign` is given without `fcp_id`",
-                    joint_label(robot.joints.last())
-                ));
+                return Err(format!("{}: `fcp_sign` is given without `fcp_id`", joint_label(robot.joints.last())));
             }
         }
         // Mirror names resolve once every joint is known (a left joint names the right one after it).
@@ -569,28 +537,18 @@ impl Robot {
 
     fn validate(&self) -> Result<(), String> {
         if !is_identifier(&self.name) {
-            return Err(format!(
-                "`name` `{}` is not an identifier (letters, digits, `_`)",
-                self.name
-            ));
+            return Err(format!("`name` `{}` is not an identifier (letters, digits, `_`)", self.name));
         }
         for server in &self.servers {
             let model = &server.model;
-            if model.trim().is_empty()
-                || model.contains(['(', ')'])
-                || model.chars().any(char::is_control)
-            {
-                return Err(format!(
-                    "`server.model` `{model}` must be non-empty and contain no parentheses or control characters"
-                ));
+            if model.trim().is_empty() || model.contains(['(', ')']) || model.chars().any(char::is_control) {
+                return Err(format!("`server.model` `{model}` must be non-empty and contain no parentheses or control characters"));
             }
         }
         let g = self.default_gains;
         for (key, v) in [("kp", g.kp), ("ki", g.ki), ("kd", g.kd)] {
             if !v.is_finite() || v < 0.0 {
-                return Err(format!(
-                    "`gains.{key}` must be a finite number ≥ 0, got {v}"
-                ));
+                return Err(format!("`gains.{key}` must be a finite number ≥ 0, got {v}"));
             }
         }
         if self.joints.is_empty() {
@@ -605,79 +563,48 @@ impl Robot {
         for (i, j) in self.joints.iter().enumerate() {
             let here = joint_label(Some(j));
             let other = |k: usize| joint_label(self.joints.get(k));
-            for (field, name) in
-                std::iter::once(("name", &j.name)).chain(j.aliases.iter().map(|a| ("alias", a)))
-            {
+            for (field, name) in std::iter::once(("name", &j.name)).chain(j.aliases.iter().map(|a| ("alias", a))) {
                 if !is_identifier(name) {
-                    return Err(format!(
-                        "{here}: {field} `{name}` is not an identifier (letters, digits, `_`)"
-                    ));
+                    return Err(format!("{here}: {field} `{name}` is not an identifier (letters, digits, `_`)"));
                 }
                 if let Some(&k) = names.get(&name.to_ascii_lowercase()) {
-                    return Err(format!(
-                        "{here}: {field} `{name}` is already a name of {} (case is ignored)",
-                        other(k)
-                    ));
+                    return Err(format!("{here}: {field} `{name}` is already a name of {} (case is ignored)", other(k)));
                 }
                 names.insert(name.to_ascii_lowercase(), i);
             }
-            for (field, value, seen) in [
-                ("perceptor", j.perceptor.as_str(), &mut perceptors),
-                ("effector", j.effector.as_str(), &mut effectors),
-            ] {
+            for (field, value, seen) in [("perceptor", j.perceptor.as_str(), &mut perceptors), ("effector", j.effector.as_str(), &mut effectors)] {
                 if !is_identifier(value) {
-                    return Err(format!(
-                        "{here}: `{field}` `{value}` is not an identifier (letters, digits, `_`)"
-                    ));
+                    return Err(format!("{here}: `{field}` `{value}` is not an identifier (letters, digits, `_`)"));
                 }
                 if let Some(&k) = seen.get(value) {
-                    return Err(format!(
-                        "{here}: `{field}` `{value}` is already used by {}",
-                        other(k)
-                    ));
+                    return Err(format!("{here}: `{field}` `{value}` is already used by {}", other(k)));
                 }
                 seen.insert(value, i);
             }
             for (field, v) in [("min", j.min), ("max", j.max), ("max_speed", j.max_speed)] {
                 if !v.is_finite() {
-                    return Err(format!(
-                        "{here}: `{field}` must be a finite number, got {v}"
-                    ));
+                    return Err(format!("{here}: `{field}` must be a finite number, got {v}"));
                 }
             }
             if j.min > j.max {
-                return Err(format!(
-                    "{here}: `min` {}° is greater than `max` {}°",
-                    j.min, j.max
-                ));
+                return Err(format!("{here}: `min` {}° is greater than `max` {}°", j.min, j.max));
             }
             if j.max_speed <= 0.0 {
-                return Err(format!(
-                    "{here}: `max_speed` must be > 0 deg/s, got {} deg/s",
-                    j.max_speed
-                ));
+                return Err(format!("{here}: `max_speed` must be > 0 deg/s, got {} deg/s", j.max_speed));
             }
             if j.fcp_sign != 1.0 && j.fcp_sign != -1.0 {
-                return Err(format!(
-                    "{here}: `fcp_sign` must be 1 or -1, got {}",
-                    j.fcp_sign
-                ));
+                return Err(format!("{here}: `fcp_sign` must be 1 or -1, got {}", j.fcp_sign));
             }
             if let Some(id) = j.fcp_id {
                 if let Some(&k) = fcp_ids.get(&id) {
-                    return Err(format!(
-                        "{here}: `fcp_id` {id} is already used by {}",
-                        other(k)
-                    ));
+                    return Err(format!("{here}: `fcp_id` {id} is already used by {}", other(k)));
                 }
                 fcp_ids.insert(id, i);
             }
             if let Some(pd) = j.pd {
                 for (field, v) in [("kp", pd.kp), ("kd", pd.kd)] {
                     if !v.is_finite() || v < 0.0 {
-                        return Err(format!(
-                            "{here}: `pd.{field}` must be a finite number ≥ 0, got {v}"
-                        ));
+                        return Err(format!("{here}: `pd.{field}` must be a finite number ≥ 0, got {v}"));
                     }
                 }
             }
@@ -687,28 +614,19 @@ impl Robot {
         for s in &self.sensors {
             let here = format!("sensor `{}`", s.name);
             if s.name.is_empty() || !s.name.split('.').all(is_identifier) {
-                return Err(format!(
-                    "{here}: the name must be identifiers joined by `.` (like `gyro.x`)"
-                ));
+                return Err(format!("{here}: the name must be identifiers joined by `.` (like `gyro.x`)"));
             }
             if let Some(first) = sensors.get(&s.name.to_ascii_lowercase()) {
-                return Err(format!(
-                    "{here}: the name is already declared as sensor `{first}` (case is ignored)"
-                ));
+                return Err(format!("{here}: the name is already declared as sensor `{first}` (case is ignored)"));
             }
             sensors.insert(s.name.to_ascii_lowercase(), &s.name);
             for (field, v) in [("min", s.min), ("max", s.max)] {
                 if !v.is_finite() {
-                    return Err(format!(
-                        "{here}: `{field}` must be a finite number, got {v}"
-                    ));
+                    return Err(format!("{here}: `{field}` must be a finite number, got {v}"));
                 }
             }
             if s.min > s.max {
-                return Err(format!(
-                    "{here}: `min` {0} {1} is greater than `max` {2} {1}",
-                    s.min, s.unit, s.max
-                ));
+                return Err(format!("{here}: `min` {0} {1} is greater than `max` {2} {1}", s.min, s.unit, s.max));
             }
         }
         self.validate_mirror()
@@ -756,10 +674,7 @@ impl Joint {
 
 #[cfg(test)]
 fn builtin_text(name: &str) -> Option<&'static str> {
-    BUILTINS
-        .iter()
-        .find(|(n, _, _)| n.eq_ignore_ascii_case(name))
-        .map(|(_, text, _)| *text)
+    BUILTINS.iter().find(|(n, _, _)| n.eq_ignore_ascii_case(name)).map(|(_, text, _)| *text)
 }
 
 /// The `server` entries of a robot file: one table or an array of them, at most one per
@@ -791,13 +706,7 @@ fn servers(value: &toml::Value, origin: Origin) -> Result<Vec<Server>, String> {
                 return Err(format!("{here}: `velocity_gain` must be a finite number > 0 (N·m·s/rad), got {g}"));
             }
         }
-        let mut server = Server {
-            protocol: f.protocol,
-            model: f.model,
-            mjcf: None,
-            control: f.control.unwrap_or_default(),
-            velocity_gain: f.velocity_gain,
-        };
+        let mut server = Server { protocol: f.protocol, model: f.model, mjcf: None, control: f.control.unwrap_or_default(), velocity_gain: f.velocity_gain };
         if server.protocol == Protocol::Rcssmj && server.model == MJCF_BESIDE {
             match origin {
                 Origin::Builtin(Some((dir, mjcf))) => {
@@ -813,7 +722,9 @@ fn servers(value: &toml::Value, origin: Origin) -> Result<Vec<Server>, String> {
                     server.model = dir.to_string_lossy().into_owned();
                 }
                 Origin::Builtin(None) | Origin::Text => {
-                    return Err(format!("{here}: `model = \"{MJCF_BESIDE}\"` names the MJCF file beside the robot file, and this robot file has no place (load it from a file)"));
+                    return Err(format!(
+                        "{here}: `model = \"{MJCF_BESIDE}\"` names the MJCF file beside the robot file, and this robot file has no place (load it from a file)"
+                    ));
                 }
             }
         }
@@ -831,8 +742,7 @@ fn joint_label(j: Option<&Joint>) -> String {
 
 fn is_identifier(s: &str) -> bool {
     let mut chars = s.chars();
-    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_') && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
 /// Parses the TOML text; errors read `line L, column C: <toml's message>`.
@@ -887,11 +797,7 @@ struct GainsFile {
 
 impl GainsFile {
     fn to_gains(self) -> Gains {
-        Gains {
-            kp: self.kp,
-            ki: self.ki,
-            kd: self.kd,
-        }
+        Gains { kp: self.kp, ki: self.ki, kd: self.kd }
     }
 }
 

@@ -29,7 +29,11 @@ pub enum ExprKind {
     /// `|x|`.
     Abs(Box<Expr>),
     /// `name(args)`; the name is checked against the function table when lowering.
-    Call { name: String, name_span: Span, args: Vec<Expr> },
+    Call {
+        name: String,
+        name_span: Span,
+        args: Vec<Expr>,
+    },
 }
 
 pub use crate::vocab::BinOp;

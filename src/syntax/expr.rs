@@ -41,7 +41,11 @@ use lalrpop_util::ParseError;
 use logos::Logos;
 use std::ops::Range;
 
-lalrpop_util::lalrpop_mod!(grammar, "/expr.rs");
+lalrpop_util::lalrpop_mod!(
+    #[allow(clippy::unwrap_used)]
+    grammar,
+    "/expr.rs"
+);
 
 /// The deepest nesting the parser accepts.
 pub const MAX_DEPTH: u32 = 256;
@@ -289,13 +293,7 @@ fn node(text: &MappedText, whole: Range<usize>, op: Range<usize>, depth: u32, ki
     Ok(Node { expr: Expr { kind, span: text.span(whole) }, depth })
 }
 
-fn binary<T>(
-    text: &MappedText,
-    whole: Range<usize>,
-    (op, at): (BinOp, Range<usize>),
-    l: Node,
-    r: Node,
-) -> Result<Node, ParseError<usize, T, Error>> {
+fn binary<T>(text: &MappedText, whole: Range<usize>, (op, at): (BinOp, Range<usize>), l: Node, r: Node) -> Result<Node, ParseError<usize, T, Error>> {
     let depth = l.depth.max(r.depth) + 1;
     node(text, whole, at, depth, ExprKind::Binary(op, Box::new(l.expr), Box::new(r.expr))).map_err(user)
 }
@@ -311,12 +309,8 @@ fn diagnose(text: &MappedText, e: ParseError<usize, Tok<'_>, Error>) -> Diag {
     let src = text.text.as_str();
     match e {
         ParseError::User { error: Error::Lex(LexError::UnknownChar(c, at)) } => msg::unknown_character(c, text.span(at)),
-        ParseError::User { error: Error::Lex(LexError::NumberOutOfRange(at)) } => {
-            msg::number_out_of_range(&src[at.clone()], text.span(at))
-        }
-        ParseError::User { error: Error::Lex(LexError::ParamOutOfRange(at)) } => {
-            msg::param_out_of_range(&src[at.clone()], text.span(at))
-        }
+        ParseError::User { error: Error::Lex(LexError::NumberOutOfRange(at)) } => msg::number_out_of_range(&src[at.clone()], text.span(at)),
+        ParseError::User { error: Error::Lex(LexError::ParamOutOfRange(at)) } => msg::param_out_of_range(&src[at.clone()], text.span(at)),
         ParseError::User { error: Error::TooDeep { at } } => msg::too_deep(text.span(at)),
         ParseError::UnrecognizedEof { location, expected } => {
             let open = unclosed(src).map(|(at, open)| (text.span(at), open));
@@ -325,17 +319,12 @@ fn diagnose(text: &MappedText, e: ParseError<usize, Tok<'_>, Error>) -> Diag {
         ParseError::UnrecognizedToken { token: (l, tok, r), expected } => unexpected(text, l..r, tok, &expected),
         ParseError::ExtraToken { token: (l, tok, r) } => unexpected(text, l..r, tok, &[]),
         // The lexer is ours; lalrpop only makes this error with its built-in one.
-        ParseError::InvalidToken { location } => {
-            crate::diag::internal("lalrpop reported an invalid token", text.span(location..location))
-        }
+        ParseError::InvalidToken { location } => crate::diag::internal("lalrpop reported an invalid token", text.span(location..location)),
     }
 }
 
 fn unexpected(text: &MappedText, at: Range<usize>, tok: Tok<'_>, expected: &[String]) -> Diag {
-    let starts_operand = matches!(
-        tok,
-        Tok::Number(_) | Tok::Pi | Tok::Ident(_) | Tok::PosParam(_) | Tok::NamedParam(_) | Tok::LParen | Tok::Bar
-    );
+    let starts_operand = matches!(tok, Tok::Number(_) | Tok::Pi | Tok::Ident(_) | Tok::PosParam(_) | Tok::NamedParam(_) | Tok::LParen | Tok::Bar);
     msg::unexpected_token(&tok, &text.text[at.clone()], text.span(at), expected, starts_operand)
 }
 
@@ -377,20 +366,12 @@ mod msg {
     pub const UNEXPECTED_TOKEN: &str = "mdl::syntax::unexpected_token";
 
     pub fn empty(span: Span) -> Diag {
-        Diag::error(EMPTY_EXPRESSION, "empty expression", span, "expected an expression here")
-            .with_help("write a number or an expression, for example `0`")
+        Diag::error(EMPTY_EXPRESSION, "empty expression", span, "expected an expression here").with_help("write a number or an expression, for example `0`")
     }
 
     pub fn unknown_character(c: char, span: Span) -> Diag {
-        Diag::error(
-            UNKNOWN_CHARACTER,
-            format!("unknown character `{}` in expression", c.escape_debug()),
-            span,
-            "not part of any expression token",
-        )
-        .with_help(
-            "expressions use numbers, names, `pi`, `p<i>`, `$name`, `+ - * / ^`, `|x|`, parentheses and `name(args)`",
-        )
+        Diag::error(UNKNOWN_CHARACTER, format!("unknown character `{}` in expression", c.escape_debug()), span, "not part of any expression token")
+            .with_help("expressions use numbers, names, `pi`, `p<i>`, `$name`, `+ - * / ^`, `|x|`, parentheses and `name(args)`")
     }
 
     /// The literal `number` does not fit in an `f64`.
@@ -438,8 +419,7 @@ mod msg {
             Tok::Ident(_) => format!("identifier `{slice}`"),
             _ => format!("`{slice}`"),
         };
-        let label =
-            if expected.is_empty() { "expected the end of the expression".to_string() } else { expected_list(expected) };
+        let label = if expected.is_empty() { "expected the end of the expression".to_string() } else { expected_list(expected) };
         let d = Diag::error(UNEXPECTED_TOKEN, format!("unexpected {what}"), span, label);
         if starts_operand && expected.iter().any(|x| x.contains("`*`")) {
             d.with_help("there is no implicit multiplication; write `*` between factors")
@@ -463,8 +443,8 @@ mod msg {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_rng::Rng;
     use crate::span::Span;
+    use crate::test_rng::Rng;
 
     fn parsed(src: &str) -> Expr {
         let (e, diags) = parse_str(src);
@@ -501,11 +481,9 @@ mod tests {
             ExprKind::Neg(x) => ExprKind::Neg(b(x)),
             ExprKind::Binary(op, l, r) => ExprKind::Binary(*op, b(l), b(r)),
             ExprKind::Abs(x) => ExprKind::Abs(b(x)),
-            ExprKind::Call { name, args, .. } => ExprKind::Call {
-                name: name.clone(),
-                name_span: Span::default(),
-                args: args.iter().map(without_spans).collect(),
-            },
+            ExprKind::Call { name, args, .. } => {
+                ExprKind::Call { name: name.clone(), name_span: Span::default(), args: args.iter().map(without_spans).collect() }
+            }
             leaf => leaf.clone(),
         };
         Expr { kind, span: Span::default() }
@@ -520,9 +498,7 @@ mod tests {
 
     #[test]
     fn numbers_are_read_in_every_form() {
-        for (src, v) in
-            [("1", 1.0), ("1.5", 1.5), (".5", 0.5), ("5.", 5.0), ("1e-3", 1e-3), ("2.5E+4", 2.5e4), ("007", 7.0)]
-        {
+        for (src, v) in [("1", 1.0), ("1.5", 1.5), (".5", 0.5), ("5.", 5.0), ("1e-3", 1e-3), ("2.5E+4", 2.5e4), ("007", 7.0)] {
             assert_eq!(parsed(src).kind, ExprKind::Number(v), "{src}");
         }
     }
@@ -661,10 +637,7 @@ mod tests {
         assert_eq!(d.code, "mdl::syntax::unexpected_token");
         assert_eq!(d.message, "unexpected `)`");
         assert_eq!(d.span(), Span::new(4, 5));
-        assert_eq!(
-            d.labels[0].message,
-            "expected one of number, `pi`, identifier, parameter `p<i>`, parameter `$name`, `-`, `(`, `|`"
-        );
+        assert_eq!(d.labels[0].message, "expected one of number, `pi`, identifier, parameter `p<i>`, parameter `$name`, `-`, `(`, `|`");
 
         let d = only_diag("2 x");
         assert_eq!(d.message, "unexpected identifier `x`");
@@ -767,8 +740,7 @@ mod tests {
         }
         assert_eq!(print(&parsed("1e300")), "1e300");
         let neg = Expr { kind: ExprKind::Number(-2.0), span: Span::default() };
-        let pow =
-            Expr { kind: ExprKind::Binary(BinOp::Pow, Box::new(neg.clone()), Box::new(neg)), span: Span::default() };
+        let pow = Expr { kind: ExprKind::Binary(BinOp::Pow, Box::new(neg.clone()), Box::new(neg)), span: Span::default() };
         assert_eq!(print(&pow), "(-2)^-2");
     }
 
@@ -824,11 +796,7 @@ mod tests {
                         if !is_call {
                             let fewer = format!("{}{}{}", &text[..j], &text[j + 1..i], &text[i + 1..]);
                             let (again, _) = parse_str(&fewer);
-                            assert_ne!(
-                                again.as_ref().map(without_spans),
-                                Some(e.clone()),
-                                "{text}: {fewer} is the same tree"
-                            );
+                            assert_ne!(again.as_ref().map(without_spans), Some(e.clone()), "{text}: {fewer} is the same tree");
                         }
                     }
                     _ => {}

@@ -16,8 +16,8 @@
 
 use super::ast::{Expr, FourierBehavior, FourierJoint, Sine};
 use super::xml::{
-    check_attrs, check_root, expr_attr, expr_of, joint_ref, print_attr, print_doctype, print_expr_attr, print_joint,
-    print_params, read_param, required, text_expr, unknown_element, no_children, no_content, no_text, escape, msg, Element,
+    check_attrs, check_root, escape, expr_attr, expr_of, joint_ref, msg, no_children, no_content, no_text, print_attr, print_doctype, print_expr_attr,
+    print_joint, print_params, read_param, required, text_expr, unknown_element, Element,
 };
 use crate::diag::Diag;
 
@@ -57,12 +57,7 @@ fn read_delta(el: &Element, deltas: &mut Vec<Expr>, diags: &mut Vec<Diag>) {
     }
 }
 
-fn read_joint(
-    el: &Element,
-    entities: &[String],
-    deltas: &mut Vec<Expr>,
-    diags: &mut Vec<Diag>,
-) -> Option<FourierJoint> {
+fn read_joint(el: &Element, entities: &[String], deltas: &mut Vec<Expr>, diags: &mut Vec<Diag>) -> Option<FourierJoint> {
     check_attrs(el, &["joint", "id", "kp", "ki", "kd"], diags);
     no_text(el, diags);
     let joint_attr = match (el.attr("joint"), el.attr("id")) {
@@ -244,13 +239,7 @@ mod tests {
         let src = r#"<behavior type="fourier"><fourier joint="1"><sine phase="1"/></fourier></behavior>"#;
         let (b, diags) = read_src(src);
         let got: Vec<_> = diags.iter().map(|d| (d.code, d.message.as_str())).collect();
-        assert_eq!(
-            got,
-            [
-                ("mdl::syntax::missing_attribute", "`<sine>` has no `amplitude`"),
-                ("mdl::syntax::missing_attribute", "`<sine>` has no `period`"),
-            ]
-        );
+        assert_eq!(got, [("mdl::syntax::missing_attribute", "`<sine>` has no `amplitude`"), ("mdl::syntax::missing_attribute", "`<sine>` has no `period`"),]);
         assert!(diags[1].help.as_deref().unwrap().contains(" s"));
         assert!(b.joints[0].sines[0].phase.is_some());
     }

@@ -103,7 +103,8 @@ mod tests {
 
     #[test]
     fn a_walk_reads_its_expressions() {
-        let (b, diags) = read_src(r#"<behavior name="w" type="odw"><param name="A" value="0.2"/><walk psi="0.1" ap="$A * min(1, t)" lead="right"/></behavior>"#);
+        let (b, diags) =
+            read_src(r#"<behavior name="w" type="odw"><param name="A" value="0.2"/><walk psi="0.1" ap="$A * min(1, t)" lead="right"/></behavior>"#);
         assert!(diags.is_empty(), "{diags:#?}");
         assert_eq!(b.walks.len(), 1);
         let w = &b.walks[0];

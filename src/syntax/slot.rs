@@ -21,8 +21,8 @@
 
 use super::ast::{Dialect, Move, Slot, SlotBehavior};
 use super::xml::{
-    check_attrs, check_root, expr_attr, expr_of, joint_ref, print_attr, print_doctype, print_expr_attr,
-    print_joint, print_params, read_param, required, unknown_element, no_content, no_text, msg, Element,
+    check_attrs, check_root, expr_attr, expr_of, joint_ref, msg, no_content, no_text, print_attr, print_doctype, print_expr_attr, print_joint, print_params,
+    read_param, required, unknown_element, Element,
 };
 use crate::diag::Diag;
 
@@ -328,11 +328,7 @@ mod tests {
 
     #[test]
     fn every_truncation_of_a_corpus_file_reads_without_panicking() {
-        let src = std::fs::read_to_string(format!(
-            "{}/tests/data/fcpcodebase/r0/Kick_Motion.xml",
-            env!("CARGO_MANIFEST_DIR")
-        ))
-        .unwrap();
+        let src = std::fs::read_to_string(format!("{}/tests/data/fcpcodebase/r0/Kick_Motion.xml", env!("CARGO_MANIFEST_DIR"))).unwrap();
         for end in (0..=src.len()).filter(|&e| src.is_char_boundary(e)) {
             let (root, mut diags) = parse(&src[..end]);
             if let Some(root) = root {
@@ -450,12 +446,7 @@ mod tests {
         let got: Vec<_> = diags.iter().map(|d| d.code).collect();
         assert_eq!(
             got,
-            [
-                "mdl::syntax::duplicate_param",
-                "mdl::syntax::invalid_param_name",
-                "mdl::syntax::missing_attribute",
-                "mdl::syntax::missing_attribute",
-            ]
+            ["mdl::syntax::duplicate_param", "mdl::syntax::invalid_param_name", "mdl::syntax::missing_attribute", "mdl::syntax::missing_attribute",]
         );
         assert_eq!(diags[0].labels.len(), 2);
         let names: Vec<_> = b.params.iter().map(|p| p.name.as_str()).collect();

@@ -17,7 +17,11 @@ use crate::span::Span;
 use logos::Logos;
 use std::fmt::Write;
 
-lalrpop_util::lalrpop_mod!(step_grammar, "/step.rs");
+lalrpop_util::lalrpop_mod!(
+    #[allow(clippy::unwrap_used)]
+    step_grammar,
+    "/step.rs"
+);
 
 #[derive(Logos, Clone, Debug, PartialEq)]
 #[logos(error = LexError)]
@@ -86,12 +90,8 @@ impl StepOption {
 fn step_move(joint: u32, joint_span: Span, args: Vec<Expr>, span: Span) -> Result<StepMove, Diag> {
     let mut args = args.into_iter();
     match (args.next(), args.next(), args.next(), args.next(), args.len()) {
-        (Some(angle), Some(tolerance), None, None, 0) => {
-            Ok(StepMove { joint, joint_span, angle, tolerance, second: None, span })
-        }
-        (Some(angle), Some(tolerance), Some(a2), Some(t2), 0) => {
-            Ok(StepMove { joint, joint_span, angle, tolerance, second: Some((a2, t2)), span })
-        }
+        (Some(angle), Some(tolerance), None, None, 0) => Ok(StepMove { joint, joint_span, angle, tolerance, second: None, span }),
+        (Some(angle), Some(tolerance), Some(a2), Some(t2), 0) => Ok(StepMove { joint, joint_span, angle, tolerance, second: Some((a2, t2)), span }),
         (a, b, c, d, rest) => {
             let found = [a, b, c, d].iter().flatten().count() + rest;
             Err(msg::move_arguments(joint, found, span))
@@ -332,21 +332,15 @@ mod msg {
 
     /// The value `this` at `span` touches the value `before` it.
     pub fn missing_blank(before: &str, this: &str, span: Span) -> Diag {
-        Diag::error(
-            MISSING_BLANK,
-            format!("missing blank between `{before}` and `{this}`"),
-            span,
-            format!("this touches the `{before}` before it"),
-        )
-        .with_help("separate arguments with a blank")
+        Diag::error(MISSING_BLANK, format!("missing blank between `{before}` and `{this}`"), span, format!("this touches the `{before}` before it"))
+            .with_help("separate arguments with a blank")
     }
 
     pub fn unknown_character(c: char, span: Span) -> Diag {
-        Diag::error(UNKNOWN_CHARACTER, format!("unknown character `{}`", c.escape_debug()), span, "not part of a step script")
-            .with_help(
-                "a sequence line is `j<id>` moves with numbers or `p<i>` parameters, then \
+        Diag::error(UNKNOWN_CHARACTER, format!("unknown character `{}`", c.escape_debug()), span, "not part of a step script").with_help(
+            "a sequence line is `j<id>` moves with numbers or `p<i>` parameters, then \
                  `g<gain>` and `N<steps>`; or `w<cycles>`",
-            )
+        )
     }
 
     pub fn missing_joint_id(span: Span) -> Diag {
@@ -366,12 +360,7 @@ mod msg {
     }
 
     pub fn number_out_of_range(number: &str, span: Span) -> Diag {
-        Diag::error(
-            NUMBER_OUT_OF_RANGE,
-            format!("number `{number}` is out of range"),
-            span,
-            format!("beyond the largest number, about {:e}", f64::MAX),
-        )
+        Diag::error(NUMBER_OUT_OF_RANGE, format!("number `{number}` is out of range"), span, format!("beyond the largest number, about {:e}", f64::MAX))
     }
 
     /// `found` (a token in backticks, or the end of the line) where one of `expected` should be.
@@ -493,18 +482,7 @@ mod tests {
     #[test]
     fn several_moves_and_a_universal_move_share_one_line() {
         let src = "j8 -60 2 j1 10 1 -5 0.5 j9 p0 p1";
-        assert_eq!(
-            shape(&ok(src)),
-            [S::M(
-                vec![
-                    (8, vec![N(-60.0), N(2.0)]),
-                    (1, vec![N(10.0), N(1.0), N(-5.0), N(0.5)]),
-                    (9, vec![P(0), P(1)]),
-                ],
-                None,
-                None
-            )]
-        );
+        assert_eq!(shape(&ok(src)), [S::M(vec![(8, vec![N(-60.0), N(2.0)]), (1, vec![N(10.0), N(1.0), N(-5.0), N(0.5)]), (9, vec![P(0), P(1)]),], None, None)]);
         let Sequence::Moves { moves, .. } = &ok(src).sequences[0] else { panic!() };
         assert_eq!(span_text(src, moves[1].span), "j1 10 1 -5 0.5");
         assert_eq!(span_text(src, moves[1].joint_span), "j1");
@@ -513,8 +491,7 @@ mod tests {
     #[test]
     fn options_come_in_either_order_with_or_without_a_blank() {
         let both = vec![S::M(vec![(2, vec![N(1.0), N(2.0)])], Some(N(0.5)), Some(N(4.0)))];
-        for src in ["j2 1 2 g0.5 N4", "j2 1 2 N4 g0.5", "j2 1 2 g 0.5 N 4", "j2 1 2 N 4 g .5", "j2 1 2g0.5N4"]
-        {
+        for src in ["j2 1 2 g0.5 N4", "j2 1 2 N4 g0.5", "j2 1 2 g 0.5 N 4", "j2 1 2 N 4 g .5", "j2 1 2g0.5N4"] {
             assert_eq!(shape(&ok(src)), both, "{src}");
         }
         assert_eq!(shape(&ok("j2 1 2 g p3")), [S::M(vec![(2, vec![N(1.0), N(2.0)])], Some(P(3)), None)]);
@@ -535,10 +512,7 @@ mod tests {
         let s = ok("j1 -60 +2 0.5 .5\nj2 1e-3 1. 2E+2 -.25");
         assert_eq!(
             shape(&s),
-            [
-                S::M(vec![(1, vec![N(-60.0), N(2.0), N(0.5), N(0.5)])], None, None),
-                S::M(vec![(2, vec![N(1e-3), N(1.0), N(200.0), N(-0.25)])], None, None),
-            ]
+            [S::M(vec![(1, vec![N(-60.0), N(2.0), N(0.5), N(0.5)])], None, None), S::M(vec![(2, vec![N(1e-3), N(1.0), N(200.0), N(-0.25)])], None, None),]
         );
     }
 
@@ -568,7 +542,13 @@ mod tests {
                     "this line is read as a comment; moves start with lower-case `j`",
                     "write `j8 -60 2 j9 -60 2 g4` to run it; to keep it a comment, start the line with `#`"
                 ),
-                (UPPER_CASE_SEQUENCE, false, "W", "this line is read as a comment; waits start with lower-case `w`", "write `w10` to run it; to keep it a comment, start the line with `#`"),
+                (
+                    UPPER_CASE_SEQUENCE,
+                    false,
+                    "W",
+                    "this line is read as a comment; waits start with lower-case `w`",
+                    "write `w10` to run it; to keep it a comment, start the line with `#`"
+                ),
             ]
         );
     }
@@ -687,10 +667,7 @@ mod tests {
         assert_eq!(d.code, "mdl::syntax::integer_out_of_range");
         assert_eq!(d.message, "parameter index `99999999999999999999` is too large");
         assert_eq!(span_text(src, d.span()), "p99999999999999999999");
-        assert_eq!(
-            shape(&ok("j4294967295 p4294967295 1")),
-            [S::M(vec![(u32::MAX, vec![P(u32::MAX), N(1.0)])], None, None)]
-        );
+        assert_eq!(shape(&ok("j4294967295 p4294967295 1")), [S::M(vec![(u32::MAX, vec![P(u32::MAX), N(1.0)])], None, None)]);
     }
 
     #[test]
@@ -726,10 +703,7 @@ mod tests {
     #[test]
     fn a_line_meant_as_a_comment_gets_help_on_writing_one() {
         let d = err("walk forward");
-        assert_eq!(
-            d.help.as_deref(),
-            Some("a line starting with `j` or `w` is a sequence; start a comment line with `#`")
-        );
+        assert_eq!(d.help.as_deref(), Some("a line starting with `j` or `w` is a sequence; start a comment line with `#`"));
         assert_eq!(err("w 1 2").help, None);
     }
 
@@ -855,15 +829,12 @@ mod tests {
         let alphabet: Vec<char> = "jwgNp0123456789.+-eE \t\r\n#x°".chars().collect();
         let mut r = XorShift(0x2545_f491_4f6c_dd1d);
         for _ in 0..3000 {
-            let src: String =
-                (0..r.below(60)).map(|_| alphabet[r.below(alphabet.len() as u64) as usize]).collect();
+            let src: String = (0..r.below(60)).map(|_| alphabet[r.below(alphabet.len() as u64) as usize]).collect();
             let (s, diags) = parse(&src);
             let spans = diags.iter().flat_map(|d| d.labels.iter().map(|l| l.span));
             let spans = spans.chain(s.sequences.iter().map(|q| q.span()));
             for sp in spans {
-                assert!(
-                    sp.end <= src.len() && src.is_char_boundary(sp.start) && src.is_char_boundary(sp.end)
-                );
+                assert!(sp.end <= src.len() && src.is_char_boundary(sp.start) && src.is_char_boundary(sp.end));
                 assert!(!src[sp.range()].contains('\n'), "{src:?} {sp:?}");
             }
         }

@@ -147,13 +147,7 @@ impl Engine {
             config,
             joints,
             start_angles: vec![f64::NAN; n],
-            commands: Commands {
-                joints: vec![JointCommand::default(); n],
-                phase: 0,
-                finished: false,
-                held: vec![0; n],
-                timed_out: false,
-            },
+            commands: Commands { joints: vec![JointCommand::default(); n], phase: 0, finished: false, held: vec![0; n], timed_out: false },
             clock: 0.0,
             started: false,
             main_start: 0.0,
@@ -229,9 +223,12 @@ impl Engine {
         };
         // FCP's rule leaves every joint at rest when all of them have settled (docs/semantics.md).
         let at_rest = self.control == Control::FcpStep
-            && self.joints.iter().enumerate().filter(|(_, joint)| is_active(joint)).all(|(j, joint)| {
-                fcp::settled(joint.target - measured(j), fcp::predicted(joint.command))
-            });
+            && self
+                .joints
+                .iter()
+                .enumerate()
+                .filter(|(_, joint)| is_active(joint))
+                .all(|(j, joint)| fcp::settled(joint.target - measured(j), fcp::predicted(joint.command)));
         for (j, (joint, out)) in self.joints.iter_mut().zip(&mut self.commands.joints).enumerate() {
             let active = is_active(joint);
             if !joint.moved || !active {
@@ -241,8 +238,9 @@ impl Engine {
                 let command = match self.control {
                     Control::Pid => joint.pid.step(joint.target, measured(j), joint.gains, joint.max_speed),
                     Control::FcpStep if at_rest => Some(0.0),
-                    Control::FcpStep => fcp::command(joint.target - measured(j), fcp::predicted(joint.command))
-                        .map(|u| u.clamp(-joint.max_speed, joint.max_speed)),
+                    Control::FcpStep => {
+                        fcp::command(joint.target - measured(j), fcp::predicted(joint.command)).map(|u| u.clamp(-joint.max_speed, joint.max_speed))
+                    }
                 };
                 match command {
                     Some(u) => joint.command = u,
@@ -307,8 +305,7 @@ impl Engine {
             _ => s,
         };
         prog.fill_inputs(sensors, &self.start_angles, r0);
-        let mut cx =
-            Cx { joints: &mut self.joints, measured: &sensors.joints, fraction: self.count / self.substeps, within: true, worst: None };
+        let mut cx = Cx { joints: &mut self.joints, measured: &sensors.joints, fraction: self.count / self.substeps, within: true, worst: None };
         let tick = prog.blocks[self.phase].1.clone();
         prog.run(tick, &mut cx);
         let (within, worst) = (cx.within, cx.worst);
@@ -495,9 +492,7 @@ pub(super) fn exec(code: &[Inst], r: &mut [f64], cx: &mut Cx) {
             Op::Pow { dst, a, b } => *w!(dst) = g!(a).powf(g!(b)),
             Op::Call1 { f, dst, a } => *w!(dst) = f.apply(g!(a)),
             Op::Call2 { f, dst, a, b } => *w!(dst) = f.apply(g!(a), g!(b)),
-            Op::Clamp { dst, x, lo, hi } => {
-                *w!(dst) = crate::math::clamp(g!(x), g!(lo), g!(hi))
-            }
+            Op::Clamp { dst, x, lo, hi } => *w!(dst) = crate::math::clamp(g!(x), g!(lo), g!(hi)),
             Op::FourierTerm { pos, vel, amp, omega, phase, offset } => {
                 let (a, w) = (g!(amp), g!(omega));
                 let x = w * g!(0) + g!(phase);
@@ -505,8 +500,7 @@ pub(super) fn exec(code: &[Inst], r: &mut [f64], cx: &mut Cx) {
                 *w!(vel) += a * w * x.cos();
             }
             Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => {
-                let (from, to, pi, pf, d) =
-                    (g!(from), g!(to), g!(phasei), g!(phasef), g!(duration));
+                let (from, to, pi, pf, d) = (g!(from), g!(to), g!(phasei), g!(phasef), g!(duration));
                 let a = (to - from) / (pf.sin() - pi.sin());
                 let w = (pf - pi) / d;
                 let x = w * g!(0) + pi;

@@ -13,9 +13,21 @@ use crate::bc::op::{Func1, Op, Reg};
 pub(super) enum Inst {
     Op(Op),
     /// `t = a·b; d = t + c` (`c` read after `t` is written, so `c = t` gives `t + t`).
-    MulAdd { t: Reg, d: Reg, a: Reg, b: Reg, c: Reg },
+    MulAdd {
+        t: Reg,
+        d: Reg,
+        a: Reg,
+        b: Reg,
+        c: Reg,
+    },
     /// `t = f(x); d = k·t` (`k` read after `t` is written).
-    CallMul { t: Reg, d: Reg, f: Func1, x: Reg, k: Reg },
+    CallMul {
+        t: Reg,
+        d: Reg,
+        f: Func1,
+        x: Reg,
+        k: Reg,
+    },
 }
 
 /// The operand of a sum or product that is not `t`, if the other is `t`.
@@ -102,13 +114,6 @@ mod tests {
         ];
         let mut out = Vec::new();
         fuse(&code, &mut out);
-        assert_eq!(
-            out,
-            vec![
-                Inst::CallMul { t: 5, d: 6, f: Func1::Sin, x: 1, k: 2 },
-                Inst::Op(code[2]),
-                Inst::MulAdd { t: 8, d: 9, a: 7, b: 3, c: 6 },
-            ]
-        );
+        assert_eq!(out, vec![Inst::CallMul { t: 5, d: 6, f: Func1::Sin, x: 1, k: 2 }, Inst::Op(code[2]), Inst::MulAdd { t: 8, d: 9, a: 7, b: 3, c: 6 },]);
     }
 }

@@ -40,8 +40,7 @@ fn warnings_fail_only_with_deny_warnings() {
 fn json_output_is_one_parseable_object_per_diagnostic() {
     let o = mdlc(&["check", "--format", "json", "-"], Some(BAD_SLOT));
     assert_eq!(o.status.code(), Some(1));
-    let lines: Vec<serde_json::Value> =
-        String::from_utf8(o.stdout).unwrap().lines().map(|l| serde_json::from_str(l).expect("valid JSON")).collect();
+    let lines: Vec<serde_json::Value> = String::from_utf8(o.stdout).unwrap().lines().map(|l| serde_json::from_str(l).expect("valid JSON")).collect();
     assert_eq!(lines.len(), 2);
     let limit = lines.iter().find(|v| v["code"] == "mdl::check::joint_limit").expect("the limit error");
     assert_eq!(limit["severity"], "error");
@@ -111,10 +110,7 @@ fn build_disasm_and_trace_work_on_every_example_and_corpus_file() {
         let strip = |s: &str| s.lines().map(|l| l.split("  # ").next().unwrap().trim_end().to_string()).collect::<Vec<_>>();
         assert_eq!(strip(&listing), strip(&String::from_utf8(from_source.stdout).unwrap()), "{name}");
         let (csv, svg) = (dir.join("t.csv"), dir.join("t.svg"));
-        let o = mdlc(
-            &["trace", file, "--robot", &robot, "--duration", "1", "--csv", csv.to_str().unwrap(), "--svg", svg.to_str().unwrap()],
-            None,
-        );
+        let o = mdlc(&["trace", file, "--robot", &robot, "--duration", "1", "--csv", csv.to_str().unwrap(), "--svg", svg.to_str().unwrap()], None);
         assert!(o.status.success(), "{name}: trace failed: {}", stderr(&o));
         let rows = std::fs::read_to_string(&csv).unwrap().lines().count();
         assert_eq!(rows, 1 + 51, "{name}: a header and one row per tick of 1 s");

@@ -5,7 +5,6 @@
 
 use crate::support::*;
 
-
 /// Runs `mdlc args` in the project root with `stdin`; the exit status, stdout and stderr.
 fn run(args: &[&str], stdin: &[u8]) -> (Option<i32>, Vec<u8>, String) {
     let o = mdlc(args, Some(stdin));
@@ -133,6 +132,9 @@ fn a_bad_timeout_is_an_error_at_its_value() {
         all.push_str(&shown(&["check", "-"], script));
         all.push('\n');
     }
-    all.push_str(&shown(&["check", "-"], b"<!-- mdlc: timeout(1) -->\n<behavior type=\"slot\"><slot delta=\"200\"><move id=\"8\" angle=\"-20\"/></slot></behavior>\n"));
+    all.push_str(&shown(
+        &["check", "-"],
+        b"<!-- mdlc: timeout(1) -->\n<behavior type=\"slot\"><slot delta=\"200\"><move id=\"8\" angle=\"-20\"/></slot></behavior>\n",
+    ));
     insta::assert_snapshot!(all);
 }

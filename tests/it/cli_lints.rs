@@ -59,10 +59,8 @@ fn verbose_lists_every_clamped_target_and_so_does_warn_of_the_code() {
     let o = in_corpus(&["check", "--verbose", "r2/Get_Up_Back.xml"]);
     assert_eq!(o.status.code(), Some(0));
     insta::assert_snapshot!(shown(&o));
-    for args in [
-        ["check", "--warn", "joint_limit_clamped", "r2/Get_Up_Back.xml"],
-        ["check", "--warn", "mdl::check::joint_limit_clamped", "r2/Get_Up_Back.xml"],
-    ] {
+    for args in [["check", "--warn", "joint_limit_clamped", "r2/Get_Up_Back.xml"], ["check", "--warn", "mdl::check::joint_limit_clamped", "r2/Get_Up_Back.xml"]]
+    {
         assert_eq!(stderr(&in_corpus(&args)), stderr(&o), "{args:?}");
     }
 }

@@ -6,12 +6,7 @@ use std::process::Output;
 
 /// Exit status, standard output and standard error, as one snapshot.
 fn shown(o: &Output) -> String {
-    format!(
-        "status: {:?}\n----- stdout\n{}----- stderr\n{}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
+    format!("status: {:?}\n----- stdout\n{}----- stderr\n{}", o.status.code(), String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
 }
 
 /// A fresh directory under the system's temporary one, removed by the caller.

@@ -2,8 +2,6 @@
 //! any server starts (and in which order), and the per-joint table of `mdlc trace`. Snapshots of
 //! the exit status, standard output and standard error.
 
-
-
 use crate::support::shown;
 
 /// A T1 behavior with an error (a target outside the knee's range) and a warning.
@@ -38,10 +36,7 @@ fn a_fatal_usage_error_comes_first_before_the_files_warnings() {
 fn a_robot_without_pd_gains_is_refused_before_any_server_starts() {
     let src = br#"<behavior name="look" type="slot"><slot name="a" delta="500"><move id="HeadYaw" angle="20"/></slot></behavior>"#;
     insta::assert_snapshot!("no_pd_position", shown(&["run", "-", "--robot", "tests/fixtures/robots/no_pd.toml"], Some(src)));
-    insta::assert_snapshot!(
-        "no_pd_velocity",
-        shown(&["run", "-", "--robot", "tests/fixtures/robots/no_pd.toml", "--control", "velocity"], Some(src))
-    );
+    insta::assert_snapshot!("no_pd_velocity", shown(&["run", "-", "--robot", "tests/fixtures/robots/no_pd.toml", "--control", "velocity"], Some(src)));
 }
 
 #[test]
@@ -55,8 +50,5 @@ fn trace_prints_a_table_per_commanded_joint() {
     insta::assert_snapshot!("trace_table_t1_squat", shown(&["trace", "examples/t1/squat.xml", "--robot", "t1"], None));
     insta::assert_snapshot!("trace_table_kick", shown(&["trace", "examples/nao/kick.xml"], None));
     insta::assert_snapshot!("trace_table_k1_arms", shown(&["trace", "tests/fixtures/fourier/pass/k1.xml", "--robot", "k1", "--duration", "2"], None));
-    insta::assert_snapshot!(
-        "trace_table_chosen_joints",
-        shown(&["trace", "examples/t1/squat.xml", "--robot", "t1", "--joints", "RKnee,q_llj4"], None)
-    );
+    insta::assert_snapshot!("trace_table_chosen_joints", shown(&["trace", "examples/t1/squat.xml", "--robot", "t1", "--joints", "RKnee,q_llj4"], None));
 }

@@ -72,10 +72,7 @@ fn expected(robot: &Robot, team: &str, msg: &str) -> Perception {
                 p.joints[id].velocity = part.sub("vx").map(|v| v[0]);
             }
             "FRP" => {
-                let frp = Some(Frp {
-                    c: part.sub("c").unwrap().try_into().unwrap(),
-                    f: part.sub("f").unwrap().try_into().unwrap(),
-                });
+                let frp = Some(Frp { c: part.sub("c").unwrap().try_into().unwrap(), f: part.sub("f").unwrap().try_into().unwrap() });
                 match part.sub_atom("n").unwrap() {
                     "lf" => p.frp.left = frp,
                     "rf" => p.frp.right = frp,
@@ -193,10 +190,7 @@ fn nao_values_at_hand_checked_cycles() {
 
 /// `(name n1 n2 ..)` nodes of an agent message, via the independent reader.
 fn nodes(msg: &str) -> Vec<(String, Vec<f64>)> {
-    tree(msg)
-        .iter()
-        .map(|t| (t.head().to_string(), t.items()[1..].iter().map(|a| a.atom().parse().unwrap()).collect()))
-        .collect()
+    tree(msg).iter().map(|t| (t.head().to_string(), t.items()[1..].iter().map(|a| a.atom().parse().unwrap()).collect())).collect()
 }
 
 #[test]

@@ -31,12 +31,9 @@ fn compiled(src: &str, robot: &Robot, name: &str) -> Program {
 fn operands(op: &Op) -> (Vec<Reg>, Vec<Reg>) {
     match *op {
         Op::Mov { dst, a } | Op::Neg { dst, a } | Op::Call1 { dst, a, .. } => (vec![a], vec![dst]),
-        Op::Add { dst, a, b }
-        | Op::Sub { dst, a, b }
-        | Op::Mul { dst, a, b }
-        | Op::Div { dst, a, b }
-        | Op::Pow { dst, a, b }
-        | Op::Call2 { dst, a, b, .. } => (vec![a, b], vec![dst]),
+        Op::Add { dst, a, b } | Op::Sub { dst, a, b } | Op::Mul { dst, a, b } | Op::Div { dst, a, b } | Op::Pow { dst, a, b } | Op::Call2 { dst, a, b, .. } => {
+            (vec![a, b], vec![dst])
+        }
         Op::Clamp { dst, x, lo, hi } => (vec![x, lo, hi], vec![dst]),
         Op::FourierTerm { pos, vel, amp, omega, phase, offset } => (vec![pos, vel, amp, omega, phase, offset], vec![pos, vel]),
         Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => (vec![from, to, phasei, phasef, duration], vec![pos, vel]),
@@ -73,10 +70,7 @@ fn assert_invariants(p: &Program, name: &str) {
                 let (reads, writes) = operands(op);
                 for r in reads {
                     assert!((r as usize) < registers, "{name}: pc {pc} reads r{r} of {registers}");
-                    assert!(
-                        (r as usize) < first_temp || written.contains(&r),
-                        "{name}: phase {k} {block} pc {pc} reads r{r} before writing it"
-                    );
+                    assert!((r as usize) < first_temp || written.contains(&r), "{name}: phase {k} {block} pc {pc} reads r{r} before writing it");
                     assert!(!(block == "init" && r == Program::TIME), "{name}: an init block reads the time");
                 }
                 for w in writes {
@@ -96,7 +90,6 @@ fn assert_invariants(p: &Program, name: &str) {
     }
     assert_eq!(next as usize, p.code.len(), "{name}: the phases cover the code");
 }
-
 
 fn snapshot_both(path: &Path, what: &str) {
     let src = std::fs::read_to_string(path).unwrap();

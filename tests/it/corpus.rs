@@ -24,11 +24,7 @@ fn out_of_range_get_up_angles_are_clamped_with_a_warning() {
     let path = corpus().join("r0/Get_Up_Front.xml");
     let checked = check_file(&path, &nao(), &Options { verbose: true, ..Options::default() });
     let line35 = checked.src.lines().take(34).map(|l| l.len() + 1).sum::<usize>();
-    let d = checked
-        .diags
-        .iter()
-        .find(|d| d.code == "mdl::check::joint_limit_clamped" && d.span().start > line35)
-        .expect("a clamp warning on line 35");
+    let d = checked.diags.iter().find(|d| d.code == "mdl::check::joint_limit_clamped" && d.span().start > line35).expect("a clamp warning on line 35");
     assert_eq!(mdlc::diag::line_col(&checked.src, d.span().start).0, 35);
     assert_eq!(d.message, "target 265.18° of `LThigh2` will be clamped to 100°");
 }

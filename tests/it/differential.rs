@@ -12,7 +12,6 @@ use mdlc::ir::Motion;
 use mdlc::robot::Robot;
 use mdlc::vm::{Commands, Config, Engine, Sensors, Start, CYCLE};
 
-
 /// How the sensors misbehave.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Noise {
@@ -23,7 +22,6 @@ enum Noise {
     /// and measured angles that are sometimes NaN, infinite or huge.
     Hostile,
 }
-
 
 fn find<'a>(all: &'a [Behavior], name: &str) -> &'a Behavior {
     all.iter().find(|b| b.name.ends_with(name)).unwrap_or_else(|| panic!("no behavior {name}"))
@@ -62,15 +60,7 @@ fn disagreement(robot: &Robot, want: &Commands, got: &Commands) -> Option<String
 }
 
 /// Runs `main` (after `prep`) in both for `seconds` of ticks; the first disagreement, if any.
-fn compare(
-    name: &str,
-    robot: &Robot,
-    main: &Motion,
-    prep: Option<&Motion>,
-    config: Config,
-    noise: Noise,
-    seconds: f64,
-) -> Option<String> {
+fn compare(name: &str, robot: &Robot, main: &Motion, prep: Option<&Motion>, config: Config, noise: Noise, seconds: f64) -> Option<String> {
     let mut reference = Reference::new(main, robot, prep, config.clone());
     let program = verified(main, robot, name);
     // The engine reads sensors in `Program::sensors` order, the reference in the robot's.
@@ -136,10 +126,7 @@ fn assert_none(failures: Vec<String>) {
 
 /// Every example and corpus file for 6 s under `noise`, with the default configuration.
 fn every_file(noise: Noise) {
-    let failures = behaviors()
-        .iter()
-        .filter_map(|b| compare(&b.name, &b.robot, &b.motion, None, Config::default(), noise, 6.0))
-        .collect();
+    let failures = behaviors().iter().filter_map(|b| compare(&b.name, &b.robot, &b.motion, None, Config::default(), noise, 6.0)).collect();
     assert_none(failures);
 }
 

@@ -60,11 +60,8 @@ fn every_code_has_a_fail_fixture_named_after_it() {
         .filter(|p| rel(p).contains("/fail/"))
         .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
         .collect();
-    let missing: Vec<_> = source_codes()
-        .into_iter()
-        .filter(|c| !exempt.contains(&c.as_str()))
-        .filter(|c| !fixtures.contains(c.rsplit("::").next().unwrap()))
-        .collect();
+    let missing: Vec<_> =
+        source_codes().into_iter().filter(|c| !exempt.contains(&c.as_str())).filter(|c| !fixtures.contains(c.rsplit("::").next().unwrap())).collect();
     assert!(missing.is_empty(), "codes without a fail fixture: {missing:?}");
 }
 
@@ -241,9 +238,10 @@ fn load_error_variants() -> BTreeSet<String> {
     let start = src.find("pub enum LoadError {").expect("LoadError is defined in src/bc/load.rs");
     let body = &src[start..];
     let body = &body[body.find('{').unwrap() + 1..body.find("\n}").unwrap()];
+    // A variant starts a line at the enum's indentation (its fields may take lines of their own).
     body.lines()
-        .map(str::trim)
-        .filter(|l| !l.is_empty() && !l.starts_with("//"))
+        .filter_map(|l| l.strip_prefix("    "))
+        .filter(|l| l.starts_with(|c: char| c.is_ascii_uppercase()))
         .map(|l| l.split(|c: char| !c.is_alphanumeric()).next().unwrap().to_string())
         .collect()
 }
@@ -253,10 +251,7 @@ fn the_verifier_table_names_every_load_error_and_no_other() {
     let variants = load_error_variants();
     assert!(variants.len() >= 30 && variants.contains("BadMagic") && variants.contains("SpanReversed"), "{variants:?}");
     let doc = bytecode_md();
-    let documented: BTreeSet<String> = numbered_rows(part(&doc, "## The verifier"))
-        .iter()
-        .map(|r| r.last().unwrap().trim_matches('`').to_string())
-        .collect();
+    let documented: BTreeSet<String> = numbered_rows(part(&doc, "## The verifier")).iter().map(|r| r.last().unwrap().trim_matches('`').to_string()).collect();
     let missing: Vec<_> = variants.difference(&documented).collect();
     let stale: Vec<_> = documented.difference(&variants).collect();
     assert!(missing.is_empty(), "LoadError variants without a rule in docs/bytecode.md, The verifier: {missing:?}");
@@ -370,4 +365,11 @@ fn every_module_uses_only_what_the_layer_table_allows_and_the_table_has_no_cycle
             assert!(!uses[module].contains(f), "`{module}` uses `{f}`");
         }
     }
+}
+
+/// The code follows rustfmt.toml.
+#[test]
+fn the_code_is_formatted_as_rustfmt_toml_says() {
+    let o = std::process::Command::new(env!("CARGO")).args(["fmt", "--check"]).current_dir(root()).output().expect("cargo fmt runs");
+    assert!(o.status.success(), "the code is not formatted as rustfmt.toml says: run `cargo fmt`\n{}", String::from_utf8_lossy(&o.stdout));
 }

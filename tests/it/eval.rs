@@ -154,8 +154,24 @@ fn on_simspark_eval_measures_a_walk_from_the_monitors_scene_graph() {
     let (agent, monitor) = (agent.to_string(), monitor.to_string());
     // Measured from the start: the recorded stream places the robot elsewhere about 2.6 s in.
     let args = [
-        "eval", "examples/nao/pfs_forward_walk.xml", "--metric", "walk", "--protocol", "simspark", "--server", &agent, "--monitor", &monitor,
-        "--runs", "1", "--duration", "1", "--from", "0", "--format", "json",
+        "eval",
+        "examples/nao/pfs_forward_walk.xml",
+        "--metric",
+        "walk",
+        "--protocol",
+        "simspark",
+        "--server",
+        &agent,
+        "--monitor",
+        &monitor,
+        "--runs",
+        "1",
+        "--duration",
+        "1",
+        "--from",
+        "0",
+        "--format",
+        "json",
     ];
     let o = mdlc(&args, None);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
@@ -181,8 +197,14 @@ fn on_simspark_eval_measures_a_walk_from_the_monitors_scene_graph() {
 fn usage_errors_come_before_any_server_starts() {
     let walk = "examples/nao/pfs_forward_walk.xml";
     insta::assert_snapshot!("simspark_without_monitor", shown(&["eval", walk, "--metric", "walk", "--protocol", "simspark", "--server", "127.0.0.1:1"], None));
-    insta::assert_snapshot!("simspark_lying", shown(&["eval", walk, "--metric", "getup", "--protocol", "simspark", "--server", "127.0.0.1:1", "--monitor", "127.0.0.1:2"], None));
-    insta::assert_snapshot!("jobs_with_server", shown(&["eval", walk, "--metric", "walk", "--server", "127.0.0.1:1", "--monitor", "127.0.0.1:2", "--jobs", "2"], None));
+    insta::assert_snapshot!(
+        "simspark_lying",
+        shown(&["eval", walk, "--metric", "getup", "--protocol", "simspark", "--server", "127.0.0.1:1", "--monitor", "127.0.0.1:2"], None)
+    );
+    insta::assert_snapshot!(
+        "jobs_with_server",
+        shown(&["eval", walk, "--metric", "walk", "--server", "127.0.0.1:1", "--monitor", "127.0.0.1:2", "--jobs", "2"], None)
+    );
     insta::assert_snapshot!("server_without_monitor", shown(&["eval", walk, "--metric", "walk", "--server", "127.0.0.1:1"], None));
     insta::assert_snapshot!("no_metric", shown(&["eval", walk], None));
     insta::assert_snapshot!("bad_from", shown(&["eval", walk, "--metric", "walk", "--from", "-1"], None));

@@ -231,16 +231,12 @@ fn fcps_kick_sends_what_fcps_runtime_sends_on_the_angles_of_a_real_simspark_sess
     result.unwrap_or_else(|e| panic!("{e}"));
 
     // FCP's convention: by FCP id, re-signed where the robot file says so.
-    let by_fcp: Vec<&mdlc::robot::Joint> =
-        (0..22).map(|i| nao.fcp_joint(i).unwrap_or_else(|| panic!("no FCP id {i}"))).collect();
+    let by_fcp: Vec<&mdlc::robot::Joint> = (0..22).map(|i| nao.fcp_joint(i).unwrap_or_else(|| panic!("no FCP id {i}"))).collect();
     let fcp_angles = |msg: &str| -> Vec<f64> {
         let raw = hinge_angles(msg);
         by_fcp.iter().map(|j| j.fcp_sign * raw[&j.perceptor]).collect()
     };
-    let limits = by_fcp
-        .iter()
-        .map(|j| if j.fcp_sign < 0.0 { (-j.max, -j.min) } else { (j.min, j.max) })
-        .collect();
+    let limits = by_fcp.iter().map(|j| if j.fcp_sign < 0.0 { (-j.max, -j.min) } else { (j.min, j.max) }).collect();
     let mut fcp = FcpRuntime::new(&src, limits, &fcp_angles(&replay[1]));
     let mut checked = 0;
     let mut moved = 0;

@@ -64,13 +64,7 @@ fn sample() -> Program {
         Op::FourierTerm { pos: t(1), vel: t(2), amp: c(1), omega: c(7), phase: c(2), offset: c(8) },
         gains(2),
     ];
-    let phase = |kind, init: std::ops::Range<u32>, tick: std::ops::Range<u32>, duration, substeps| Phase {
-        kind,
-        init,
-        tick,
-        duration,
-        substeps,
-    };
+    let phase = |kind, init: std::ops::Range<u32>, tick: std::ops::Range<u32>, duration, substeps| Phase { kind, init, tick, duration, substeps };
     Program {
         robot: "nao".into(),
         joints: vec![joint("HeadYaw", -119.5, 119.5), joint("LKneePitch", -5.29, 121.04), joint("RKneePitch", -5.9, 121.47)],
@@ -81,24 +75,7 @@ fn sample() -> Program {
         step_timeout: 2.5,
         repeat: Some(mdlc::bc::program::Repeat::Times(4)),
         inputs: vec![Input::Sensor(0), Input::Joint(1), Input::StartAngle(0), Input::StartAngle(1), Input::StartAngle(2), Input::Param(0)],
-        consts: vec![
-            0.5,
-            30.0,
-            -FRAC_PI_2,
-            FRAC_PI_2,
-            8.0,
-            0.0,
-            0.05,
-            2.0 * PI / 0.4,
-            0.25,
-            5.0,
-            2.0,
-            1.0,
-            0.4,
-            2.0,
-            -45.0,
-            45.0,
-        ],
+        consts: vec![0.5, 30.0, -FRAC_PI_2, FRAC_PI_2, 8.0, 0.0, 0.05, 2.0 * PI / 0.4, 0.25, 5.0, 2.0, 1.0, 0.4, 2.0, -45.0, 45.0],
         registers: t(10),
         code,
         phases: vec![
@@ -633,10 +610,7 @@ fn phase_code_ranges_are_in_bounds_forwards_and_disjoint() {
     assert!(e.to_string().contains("backwards"), "{e}");
     let mut p = sample();
     p.phases[1].tick = 11..14;
-    assert_eq!(
-        rejected(p),
-        LoadError::PhaseOverlap { phase: 1, block: "tick", other_phase: 0, other_block: "tick" }
-    );
+    assert_eq!(rejected(p), LoadError::PhaseOverlap { phase: 1, block: "tick", other_phase: 0, other_block: "tick" });
     let mut p = sample();
     p.phases[2].init = 14..16;
     assert!(matches!(rejected(p), LoadError::PhaseOverlap { .. }));
@@ -763,7 +737,6 @@ fn spans_are_for_existing_pcs_in_increasing_order() {
 }
 
 // ---- garbage
-
 
 /// Loads `bytes`; if they load, their program must survive another round trip.
 fn load_or_refuse(bytes: &[u8]) -> bool {

@@ -182,8 +182,7 @@ fn compare_with_mujoco(model: &Model, path: &Path, n: usize, seed: u64) {
     let mut rng = Rng(seed);
     let mut poses = vec![model.zero_angles()];
     poses.extend((0..n).map(|_| random_pose(model, &mut rng)));
-    let named: Vec<Vec<(String, f64)>> =
-        poses.iter().map(|q| model.joints.iter().zip(q).map(|(j, &a)| (j.name.clone(), a)).collect()).collect();
+    let named: Vec<Vec<(String, f64)>> = poses.iter().map(|q| model.joints.iter().zip(q).map(|(j, &a)| (j.name.clone(), a)).collect()).collect();
     let theirs = mujoco(path, &named);
     assert!((theirs.mass - model.total_mass()).abs() < 1e-9, "mass {} vs MuJoCo {}", model.total_mass(), theirs.mass);
     for (q, want) in poses.iter().zip(&theirs.poses) {

@@ -18,8 +18,7 @@ const MIRRORS: &[(&str, &str, &str)] = &[
 ];
 
 /// Each behavior that is another's parameter set, and that other.
-const PARAMETER_SETS: &[(&str, &str)] =
-    &[("four_phase_walk_hc.xml", "four_phase_walk.xml"), ("four_phase_walk_ga.xml", "four_phase_walk.xml")];
+const PARAMETER_SETS: &[(&str, &str)] = &[("four_phase_walk_hc.xml", "four_phase_walk.xml"), ("four_phase_walk_ga.xml", "four_phase_walk.xml")];
 
 fn library(name: &str) -> std::path::PathBuf {
     root().join("examples/nao").join(name)
@@ -76,13 +75,7 @@ fn a_parameter_set_is_its_base_behavior_with_other_values() {
     for (variant, base) in PARAMETER_SETS {
         let robot = nao();
         let checked = driver::check(read(base).as_bytes(), &robot, &Options::default());
-        let values: Vec<Given> = checked
-            .motion
-            .unwrap()
-            .params
-            .iter()
-            .map(|p| Given { name: p.name.clone(), value: p.value.unwrap() })
-            .collect();
+        let values: Vec<Given> = checked.motion.unwrap().params.iter().map(|p| Given { name: p.name.clone(), value: p.value.unwrap() }).collect();
         assert_ne!(ir(variant, &[]), ir(base, &[]), "{variant} has {base}'s values");
         assert_eq!(ir(variant, &values), ir(base, &[]), "{variant} with {base}'s values is not {base}");
     }

@@ -225,7 +225,6 @@ fn a_monitor_client_on_a_fake_simspark_port_tracks_the_recording_and_sends_what_
 
 // ---- the real rcssservermj ----
 
-
 /// The numbers after `key` up to the next `)`, e.g. `(p ` → x y z.
 fn numbers_after(text: &str, key: &str) -> Vec<f64> {
     let at = text.find(key).unwrap_or_else(|| panic!("no `{key}` in {text}")) + key.len();

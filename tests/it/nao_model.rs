@@ -41,15 +41,7 @@ const TYPES: [Type; 5] = [
     Type { n: 0, description: "standard", hip_x: 0.055, thigh_z: -0.04, ankle_z: -0.055, elbow_y: 0.07, toes: false },
     Type { n: 1, description: "longer legs and arms", hip_x: 0.055, thigh_z: -0.05832, ankle_z: -0.07332, elbow_y: 0.10664, toes: false },
     Type { n: 2, description: "faster ankle pitch, slower ankle roll", hip_x: 0.055, thigh_z: -0.04, ankle_z: -0.055, elbow_y: 0.07, toes: false },
-    Type {
-        n: 3,
-        description: "longer limbs, wider hips",
-        hip_x: 0.072954143,
-        thigh_z: -0.067868424,
-        ankle_z: -0.082868424,
-        elbow_y: 0.125736848,
-        toes: false,
-    },
+    Type { n: 3, description: "longer limbs, wider hips", hip_x: 0.072954143, thigh_z: -0.067868424, ankle_z: -0.082868424, elbow_y: 0.125736848, toes: false },
     Type { n: 4, description: "toes", hip_x: 0.055, thigh_z: -0.04, ankle_z: -0.055, elbow_y: 0.07, toes: true },
 ];
 
@@ -71,7 +63,6 @@ const ARMATURE: f64 = 0.05;
 const FORCE_LIMIT: f64 = 10.0;
 /// Sliding, torsional, rolling friction with condim 4 (nao.md §6).
 const FRICTION: &str = "1 0.05 0.0001";
-
 
 #[derive(Clone, Copy)]
 enum Shape {
@@ -115,7 +106,11 @@ fn mj([x, y, z]: [f64; 3]) -> [f64; 3] {
 fn num(x: f64) -> String {
     let s = format!("{x:.9}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".to_string() } else { s.to_string() }
+    if s == "-0" {
+        "0".to_string()
+    } else {
+        s.to_string()
+    }
 }
 
 fn vec3(v: [f64; 3]) -> String {
@@ -196,16 +191,29 @@ fn parts(t: &Type) -> Vec<Part> {
             Part {
                 sites: vec![
                     // The FRP substitute: a touch zone over the whole sole (§5.3 item 11).
-                    format!(r#"<site name="{side}f" type="box" pos="0 0 -0.01" size="{}"/>"#, vec3(mj([0.04 + TOUCH_MARGIN, foot_length / 2.0 + TOUCH_MARGIN, 0.005]).map(f64::abs))),
+                    format!(
+                        r#"<site name="{side}f" type="box" pos="0 0 -0.01" size="{}"/>"#,
+                        vec3(mj([0.04 + TOUCH_MARGIN, foot_length / 2.0 + TOUCH_MARGIN, 0.005]).map(f64::abs))
+                    ),
                     format!(r#"<site name="{side}foot-vismarker" pos="0 0 0"/>"#),
                 ],
                 // FootRelAnkle_Y = foot length / 2 − 0.05 (0.03 with the whole foot).
-                ..solid(&n("foot"), &n("ankle"), [0.0, foot_length / 2.0 - 0.05, -0.04], Shape::Box([0.08, foot_length, 0.02]), foot_mass, joint(n("lj6"), roll, [0.0, -0.03, 0.035]))
+                ..solid(
+                    &n("foot"),
+                    &n("ankle"),
+                    [0.0, foot_length / 2.0 - 0.05, -0.04],
+                    Shape::Box([0.08, foot_length, 0.02]),
+                    foot_mass,
+                    joint(n("lj6"), roll, [0.0, -0.03, 0.035]),
+                )
             },
         ]);
         if t.toes {
             out.push(Part {
-                sites: vec![format!(r#"<site name="{side}f1" type="box" pos="0 0 -0.005" size="{}"/>"#, vec3(mj([0.04 + TOUCH_MARGIN, TOE_LENGTH / 2.0 + TOUCH_MARGIN, 0.005]).map(f64::abs)))],
+                sites: vec![format!(
+                    r#"<site name="{side}f1" type="box" pos="0 0 -0.005" size="{}"/>"#,
+                    vec3(mj([0.04 + TOUCH_MARGIN, TOE_LENGTH / 2.0 + TOUCH_MARGIN, 0.005]).map(f64::abs))
+                )],
                 // In front of the foot, its bottom on the sole plane; the pivot is the foot's
                 // front edge on the sole plane.
                 ..solid(
@@ -238,11 +246,7 @@ fn geom(part: &Part) -> String {
         Shape::Sphere(r) => ("sphere", num(r)),
         Shape::Capsule(r, half) => ("capsule", format!("{} {}", num(r), num(half))),
     };
-    let contact = if part.collides {
-        format!(r#"condim="4" friction="{FRICTION}""#)
-    } else {
-        r#"contype="0" conaffinity="0""#.to_string()
-    };
+    let contact = if part.collides { format!(r#"condim="4" friction="{FRICTION}""#) } else { r#"contype="0" conaffinity="0""#.to_string() };
     let material = if part.collides { "shell" } else { "joint" };
     format!(r#"<geom name="{}" type="{kind}" size="{size}" mass="{}" material="{material}" {contact}/>"#, part.geom, num(part.mass))
 }
@@ -294,10 +298,7 @@ fn model_xml(t: &Type) -> String {
     x.push_str("  <worldbody>\n");
     let _ = writeln!(x, r#"    <body name="torso" pos="0 0 {}">"#, num(spawn));
     x.push_str("      <freejoint name=\"root\"/>\n");
-    let _ = writeln!(
-        x,
-        r#"      <geom name="torso" type="box" size="0.05 0.05 0.09" mass="1.2171" material="team" condim="4" friction="{FRICTION}"/>"#
-    );
+    let _ = writeln!(x, r#"      <geom name="torso" type="box" size="0.05 0.05 0.09" mass="1.2171" material="team" condim="4" friction="{FRICTION}"/>"#);
     x.push_str("      <site name=\"torso\" pos=\"0 0 0\"/>\n");
     x.push_str("      <site name=\"imu\" pos=\"0 0 0\" euler=\"0 0 -90\"/>\n");
     for child in parts.iter().filter(|c| c.parent == "torso") {

@@ -59,7 +59,7 @@ fn usage_errors_are_reported_before_any_server_starts() {
     insta::assert_snapshot!("optimize_dir_not_empty", side(&["--dir", "tests/optimize"]));
     insta::assert_snapshot!("optimize_ga_population", shown(&["optimize", SIDE, "--metric", "side", "--algorithm", "ga", "--population", "1"], None));
     insta::assert_snapshot!("optimize_fall_penalty", side(&["--fall-penalty", "-1"]));
-    insta::assert_snapshot!("optimize_nothing_to_search", shown(&["optimize", "examples/nao/kick.xml", "--metric", "kick", "--algorithm", "cmaes"], None));
+    insta::assert_snapshot!("optimize_nothing_to_search", shown(&["optimize", "examples/nao/example1.xml", "--metric", "kick", "--algorithm", "cmaes"], None));
     insta::assert_snapshot!("optimize_no_metric", shown(&["optimize", SIDE, "--algorithm", "hc"], None));
     insta::assert_snapshot!("optimize_resume_not_a_search", shown(&["optimize", "--resume", "tests/optimize"], None));
     insta::assert_snapshot!("optimize_resume_missing", shown(&["optimize", "--resume", "tests/optimize/no-such-search"], None));
@@ -138,7 +138,8 @@ fn a_small_search_on_the_real_server_records_resumes_and_writes_back() {
     let cut = scratch("cut");
     run_ok(&small(&cut, "2"));
     assert_eq!(rows(&cut).len(), 2);
-    let resumed = run_ok(&["optimize".to_string(), "--resume".into(), cut.to_string_lossy().into_owned(), "--budget".into(), "4".into(), "--jobs".into(), "2".into()]);
+    let resumed =
+        run_ok(&["optimize".to_string(), "--resume".into(), cut.to_string_lossy().into_owned(), "--budget".into(), "4".into(), "--jobs".into(), "2".into()]);
     assert!(resumed.contains("4 evaluations, 0 generations complete"), "{resumed}");
     let again = rows(&cut);
     let key = |rows: &[Vec<String>]| rows.iter().map(|r| r[..5].to_vec()).collect::<Vec<_>>();

@@ -28,18 +28,11 @@ impl Hostile for Rng {
     }
 }
 
-
-
 fn engine(main: &Motion, prep: Option<&Motion>, robot: &Robot, config: Config) -> (Engine, Vec<usize>) {
     let load = |m: &Motion| verify(compile(m, robot).expect("it compiles")).expect("it verifies");
     let program = load(main);
     // The engine reads sensors in `Program::sensors` order, the reference in the robot's.
-    let order = program
-        .program()
-        .sensors
-        .iter()
-        .map(|s| robot.sensors.iter().position(|d| d.name == *s).expect("a sensor of the robot"))
-        .collect();
+    let order = program.program().sensors.iter().map(|s| robot.sensors.iter().position(|d| d.name == *s).expect("a sensor of the robot")).collect();
     (Engine::new(program, prep.map(load), config), order)
 }
 

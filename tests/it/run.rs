@@ -183,10 +183,13 @@ fn the_t1_stands_for_ten_simulated_seconds_on_the_real_server() {
 /// Largest |target − angle| of joint `j` over `cycles`, comparing the angle `lag` cycles later
 /// with the target (rcssservermj's parallel loop shows an action two perceptions later, §6).
 fn worst_error(tr: &Trace, j: usize, cycles: impl Iterator<Item = usize>, lag: usize) -> (f64, f64) {
-    cycles
-        .filter(|&i| i + lag < tr.time.len())
-        .map(|i| ((tr.target[i][j] - tr.angle[i + lag][j]).abs(), tr.time[i]))
-        .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a })
+    cycles.filter(|&i| i + lag < tr.time.len()).map(|i| ((tr.target[i][j] - tr.angle[i + lag][j]).abs(), tr.time[i])).fold((0.0, 0.0), |a, b| {
+        if b.0 > a.0 {
+            b
+        } else {
+            a
+        }
+    })
 }
 
 /// Squat after stand, in position control: the knee follows its target, the torso goes down
@@ -231,7 +234,10 @@ fn the_t1_waves_on_the_real_server_and_the_elbow_really_swings() {
     let (tlo, thi) = span(tr.between(3.0, 5.0).map(|i| tr.target[i][elbow]).collect());
     let (lo, hi) = span(tr.between(3.0, 5.0).map(|i| tr.angle[i][elbow]).collect());
     let (lagged, _) = worst_error(&tr, elbow, tr.between(3.0, 5.0), 2);
-    eprintln!("wave: RElbowYaw target {tlo:.2}..{thi:.2}°, measured {lo:.2}..{hi:.2}° (peak-to-peak {:.2}° of 60°), worst error two cycles late {lagged:.2}°", hi - lo);
+    eprintln!(
+        "wave: RElbowYaw target {tlo:.2}..{thi:.2}°, measured {lo:.2}..{hi:.2}° (peak-to-peak {:.2}° of 60°), worst error two cycles late {lagged:.2}°",
+        hi - lo
+    );
     assert!(thi - tlo > 59.0, "the target swings {tlo}..{thi}");
     assert!((0.9 * 60.0..1.15 * 60.0).contains(&(hi - lo)), "measured peak-to-peak {}° for ±30°", hi - lo);
     assert!((lo + hi) / 2.0 > 85.0 && (lo + hi) / 2.0 < 95.0, "centred on 90°: {lo}..{hi}");
@@ -414,7 +420,20 @@ fn mdlc_run_on_the_managed_server_prints_the_summary_and_writes_the_record_and_t
     let panels: Vec<&str> = t1.joints.iter().map(|j| j.name.as_str()).filter(|n| svg.contains(&format!("\n{n}\n"))).collect();
     assert_eq!(
         panels,
-        ["LShoulderPitch", "LShoulderRoll", "LElbowYaw", "RShoulderPitch", "RShoulderRoll", "RElbowYaw", "LHipPitch", "LKnee", "LAnklePitch", "RHipPitch", "RKnee", "RAnklePitch"]
+        [
+            "LShoulderPitch",
+            "LShoulderRoll",
+            "LElbowYaw",
+            "RShoulderPitch",
+            "RShoulderRoll",
+            "RElbowYaw",
+            "LHipPitch",
+            "LKnee",
+            "LAnklePitch",
+            "RHipPitch",
+            "RKnee",
+            "RAnklePitch"
+        ]
     );
     assert!(svg.contains("11 panels left out (commanded but held still): HeadYaw, HeadPitch,"), "the note");
 }
@@ -435,8 +454,24 @@ fn mdlc_run_format_json_prints_one_object_and_the_k1_runs_from_the_command_line(
     let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON object");
     let keys: Vec<&str> = v.as_object().expect("an object").keys().map(String::as_str).collect();
     let mut want = vec![
-        "file", "robot", "cycles", "time_s", "main_start_s", "end", "missed", "late", "malformed", "held", "fell", "torso_height_m", "velocity_m_s",
-        "oscillation_deg_s", "tracking", "cycle_us", "cpu_agent_ms", "cpu_server_ms",
+        "file",
+        "robot",
+        "cycles",
+        "time_s",
+        "main_start_s",
+        "end",
+        "missed",
+        "late",
+        "malformed",
+        "held",
+        "fell",
+        "torso_height_m",
+        "velocity_m_s",
+        "oscillation_deg_s",
+        "tracking",
+        "cycle_us",
+        "cpu_agent_ms",
+        "cpu_server_ms",
     ];
     want.sort_unstable();
     assert_eq!(keys, want, "the fields (serde_json keeps them sorted)");
@@ -572,7 +607,6 @@ pub(crate) fn server_messages(name: &str) -> Vec<String> {
         .map(|v| v["msg"].as_str().expect("a msg string").to_string())
         .collect()
 }
-
 
 /// A fake server on 127.0.0.1: for each message the agent sends it answers with the next of
 /// `replies`, and closes the connection after the agent's message that follows the last one.

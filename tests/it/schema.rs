@@ -9,8 +9,27 @@ use std::process::{Command, Stdio};
 
 /// The seed's NAO entity names; the index is the joint id (docs/language.md).
 const NAO_ENTITIES: [&str; 22] = [
-    "Head1", "Head2", "LHip", "RHip", "LThigh1", "RThigh1", "LThigh2", "RThigh2", "LKnee", "RKnee", "LAnkle1", "RAnkle1",
-    "LAnkle2", "RAnkle2", "LShoulder1", "RShoulder1", "LShoulder2", "RShoulder2", "LUpperArm", "RUpperArm", "LElbow",
+    "Head1",
+    "Head2",
+    "LHip",
+    "RHip",
+    "LThigh1",
+    "RThigh1",
+    "LThigh2",
+    "RThigh2",
+    "LKnee",
+    "RKnee",
+    "LAnkle1",
+    "RAnkle1",
+    "LAnkle2",
+    "RAnkle2",
+    "LShoulder1",
+    "RShoulder1",
+    "LShoulder2",
+    "RShoulder2",
+    "LUpperArm",
+    "RUpperArm",
+    "LElbow",
     "RElbow",
 ];
 
@@ -61,8 +80,7 @@ fn with_nao_entities(src: &str) -> String {
 /// (scripts/validate-xsd); per document, the validator's reasons when it is not valid.
 fn validate(cases: &[(PathBuf, String)]) -> Vec<Result<(), String>> {
     let python = python_env().join("bin/python");
-    let input: Vec<serde_json::Value> =
-        cases.iter().map(|(xsd, doc)| serde_json::json!({"schema": xsd.to_string_lossy(), "doc": doc})).collect();
+    let input: Vec<serde_json::Value> = cases.iter().map(|(xsd, doc)| serde_json::json!({"schema": xsd.to_string_lossy(), "doc": doc})).collect();
     let mut child = Command::new(&python)
         .arg(root().join("scripts/validate-xsd"))
         .stdin(Stdio::piped())
@@ -83,8 +101,7 @@ fn validate(cases: &[(PathBuf, String)]) -> Vec<Result<(), String>> {
 fn every_xml_example_corpus_file_and_pass_fixture_validates_against_its_schema() {
     let examples = files(&root().join("examples"), &["xml"]);
     let fcp = files(&corpus(), &["xml"]);
-    let fixtures: Vec<PathBuf> =
-        files(&root().join("tests/fixtures"), &["xml"]).into_iter().filter(|p| rel(p).contains("/pass/")).collect();
+    let fixtures: Vec<PathBuf> = files(&root().join("tests/fixtures"), &["xml"]).into_iter().filter(|p| rel(p).contains("/pass/")).collect();
     assert!(examples.len() >= 6 && fcp.len() >= 19 && fixtures.len() >= 15, "too few files found");
     let paths: Vec<&PathBuf> = examples.iter().chain(&fcp).chain(&fixtures).collect();
     let cases: Vec<(PathBuf, String)> = paths

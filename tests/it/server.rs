@@ -4,8 +4,8 @@
 //! docs/protocols/rcssservermj.md. Creates the project's Python environment when it is missing
 //! (`support::server_executable`).
 
-use mdlc::robot::Robot;
 use crate::support::{one_server_at_a_time, read_frame, send_frame, server_executable, t1_standing_angle};
+use mdlc::robot::Robot;
 use mdlc::server::{ManagedServer, ServerOptions};
 use std::net::TcpStream;
 use std::time::Duration;
@@ -95,7 +95,6 @@ fn send(sock: &mut TcpStream, msg: &str) {
 fn recv(sock: &mut TcpStream) -> String {
     String::from_utf8(read_frame(sock).expect("a perception from rcssservermj")).expect("perceptions are UTF-8")
 }
-
 
 /// One HJ angle (degrees) by perceptor name.
 fn joint_angle(perception: &[Sx], perceptor: &str) -> f64 {

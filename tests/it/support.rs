@@ -162,10 +162,7 @@ pub fn named_robot(name: &str) -> Robot {
 pub fn python_env() -> PathBuf {
     static SETUP: std::sync::Once = std::sync::Once::new();
     SETUP.call_once(|| {
-        let out = std::process::Command::new("bash")
-            .arg(root().join("scripts/setup-python"))
-            .output()
-            .expect("bash runs scripts/setup-python");
+        let out = std::process::Command::new("bash").arg(root().join("scripts/setup-python")).output().expect("bash runs scripts/setup-python");
         assert!(out.status.success(), "scripts/setup-python failed ({}): {}", out.status, String::from_utf8_lossy(&out.stderr));
     });
     root().join(".venv")
@@ -200,12 +197,7 @@ pub fn behaviors() -> Vec<Behavior> {
         .map(|path| {
             let robot = robot_for(&path);
             let checked = check_file(&path, &robot, &Options::default());
-            assert!(
-                !checked.diags.iter().any(|d| d.is_error()),
-                "{}:\n{}",
-                path.display(),
-                render(&rel(&path), &checked.src, &checked.diags)
-            );
+            assert!(!checked.diags.iter().any(|d| d.is_error()), "{}:\n{}", path.display(), render(&rel(&path), &checked.src, &checked.diags));
             let motion = checked.motion.expect("a motion");
             Behavior { name: rel(&path), robot, motion }
         })

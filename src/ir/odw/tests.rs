@@ -196,8 +196,7 @@ fn a_nan_pose_gives_nan_angles_and_never_panics() {
 }
 
 /// The three example walks (Table 7.14's modes).
-const EXAMPLES: [Controls; 3] =
-    [FORWARD, Controls { ar: -0.07, ..Controls::BEHNKE }, Controls { ay: 0.25, ..Controls::BEHNKE }];
+const EXAMPLES: [Controls; 3] = [FORWARD, Controls { ar: -0.07, ..Controls::BEHNKE }, Controls { ay: 0.25, ..Controls::BEHNKE }];
 
 /// How far the legs are from the zero pose at gait phase `phi` (sum of squared angles, °²).
 fn away(phi: f64, legs: &[([u32; LEG_JOINTS], Geometry); 2]) -> f64 {

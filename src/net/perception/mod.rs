@@ -37,7 +37,6 @@
 //! After an error the perception is cleared (every field absent), so no value of a broken message
 //! reaches the caller.
 
-
 mod exact;
 mod general;
 mod types;
@@ -65,8 +64,7 @@ struct NameTable {
 impl NameTable {
     fn new<'n>(names: impl Iterator<Item = &'n str>) -> NameTable {
         let names: Vec<&[u8]> = names.map(str::as_bytes).collect();
-        let short: Vec<(u64, usize)> =
-            names.iter().enumerate().filter(|(_, n)| held_by_key(n)).map(|(id, n)| (key(n), id)).collect();
+        let short: Vec<(u64, usize)> = names.iter().enumerate().filter(|(_, n)| held_by_key(n)).map(|(id, n)| (key(n), id)).collect();
         let long = names.iter().enumerate().filter(|(_, n)| !held_by_key(n)).map(|(id, &n)| (n.into(), id)).collect();
         let size = (short.len() * 4).next_power_of_two().max(16);
         let shift = 64 - size.trailing_zeros();
@@ -148,10 +146,7 @@ impl PerceptionParser {
     /// A parser resolving `HJ` names through `robot`'s `Joint::perceptor`s. `team` is the agent's
     /// team name, matched against rcssservermj's `tl`/`tr` to find the side (empty: never).
     pub fn new(robot: &Robot, team: &str) -> PerceptionParser {
-        PerceptionParser {
-            table: NameTable::new(robot.joints.iter().map(|j| j.perceptor.as_str())),
-            team: team.as_bytes().into(),
-        }
+        PerceptionParser { table: NameTable::new(robot.joints.iter().map(|j| j.perceptor.as_str())), team: team.as_bytes().into() }
     }
 
     /// An empty perception sized for the robot (the one allocation).

@@ -196,23 +196,7 @@ pub struct Perception {
 impl Perception {
     /// Marks every field absent, keeping the joint table's size (no allocation).
     pub fn clear(&mut self) {
-        let Perception {
-            time,
-            game_time,
-            play_mode,
-            score_left,
-            score_right,
-            unum,
-            side,
-            gyro,
-            acc,
-            pos,
-            quat,
-            joints,
-            unknown_joints,
-            touch,
-            frp,
-        } = self;
+        let Perception { time, game_time, play_mode, score_left, score_right, unum, side, gyro, acc, pos, quat, joints, unknown_joints, touch, frp } = self;
         (*time, *game_time, *play_mode, *score_left, *score_right, *unum, *side) = (None, None, None, None, None, None, None);
         (*gyro, *acc, *pos, *quat) = (None, None, None, None);
         joints.iter_mut().for_each(|j| *j = JointReading::default());

@@ -102,12 +102,7 @@ impl Entities {
     }
 
     /// Expands the raw attribute value `raw` found at file offset `at`.
-    pub(super) fn attr_value(
-        &mut self,
-        raw: &str,
-        at: usize,
-        diags: &mut Vec<Diag>,
-    ) -> (MappedText, Option<String>, Vec<(String, Span)>) {
+    pub(super) fn attr_value(&mut self, raw: &str, at: usize, diags: &mut Vec<Diag>) -> (MappedText, Option<String>, Vec<(String, Span)>) {
         let pieces = pieces(raw);
         // Starts with an empty piece at `at`, so an empty value still points between its quotes.
         let mut out = MappedText::verbatim("", at);

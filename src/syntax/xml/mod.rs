@@ -29,9 +29,9 @@ mod entities;
 pub(super) mod msg;
 mod print;
 mod read;
-mod tree;
 #[cfg(test)]
 mod tests;
+mod tree;
 
 use crate::diag::Diag;
 use crate::span::{MappedText, Span};
@@ -42,8 +42,8 @@ pub(super) use print::{escape, print_attr, print_doctype, print_expr_attr, print
 #[cfg(test)]
 pub(super) use print::{unspan, unspan_params};
 pub(super) use read::{
-    check_attrs, check_root, expr_attr, expr_of, joint_ref, mirror_attr, no_children, no_content, no_text, read_param,
-    required, robot_attr, text_expr, unknown_element,
+    check_attrs, check_root, expr_attr, expr_of, joint_ref, mirror_attr, no_children, no_content, no_text, read_param, required, robot_attr, text_expr,
+    unknown_element,
 };
 
 #[derive(Clone, Debug, PartialEq)]

@@ -102,13 +102,8 @@ pub fn too_deep(tag: Span) -> Diag {
 /// The end tag `</name>` at `tag` does not match the innermost open element `<open>`, whose start
 /// tag is at `open_tag`.
 pub fn mismatched_end_tag(name: &str, open: &str, tag: Span, open_tag: Span) -> Diag {
-    Diag::error(
-        MISMATCHED,
-        format!("end tag `</{name}>` does not match the open element `<{open}>`"),
-        tag,
-        format!("expected `</{open}>`"),
-    )
-    .with_label(open_tag, format!("`<{open}>` is opened here"))
+    Diag::error(MISMATCHED, format!("end tag `</{name}>` does not match the open element `<{open}>`"), tag, format!("expected `</{open}>`"))
+        .with_label(open_tag, format!("`<{open}>` is opened here"))
 }
 
 pub fn end_tag_without_start(name: &str, tag: Span) -> Diag {
@@ -130,24 +125,17 @@ pub fn unclosed_before(el: &str, empty: bool, start_tag: Span, name: &str, end_t
 
 /// `<el>` is still open at the end of the file.
 pub fn never_closed(el: &str, start_tag: Span) -> Diag {
-    Diag::error(UNCLOSED, format!("`<{el}>` is never closed"), start_tag, "this start tag has no end tag")
-        .with_help(format!("add `</{el}>`"))
+    Diag::error(UNCLOSED, format!("`<{el}>` is never closed"), start_tag, "this start tag has no end tag").with_help(format!("add `</{el}>`"))
 }
 
 pub fn no_root(end: Span) -> Diag {
-    Diag::error(NO_ROOT, "the file has no root element", end, "expected an element")
-        .with_help("a behavior file is one `<behavior>` element")
+    Diag::error(NO_ROOT, "the file has no root element", end, "expected an element").with_help("a behavior file is one `<behavior>` element")
 }
 
 /// `what` (text, a reference) outside the root element, before it or `after` it.
 pub fn outside_root(span: Span, what: &str, after: bool) -> Diag {
-    let message = if after {
-        format!("{what} after the root element")
-    } else {
-        format!("{what} before the root element")
-    };
-    Diag::error(AFTER_ROOT, message, span, "outside the root element")
-        .with_help("a document is one root element; put everything inside it")
+    let message = if after { format!("{what} after the root element") } else { format!("{what} before the root element") };
+    Diag::error(AFTER_ROOT, message, span, "outside the root element").with_help("a document is one root element; put everything inside it")
 }
 
 pub fn second_root(name: &str, tag: Span) -> Diag {
@@ -183,8 +171,7 @@ pub fn bad_reference(message: &'static str, span: Span) -> Diag {
 
 /// The undeclared entity `&name;` in text at `tag`; `declared` are the declared ones.
 pub fn undeclared_in_text<'a>(name: &str, tag: Span, declared: impl IntoIterator<Item = &'a str>) -> Diag {
-    Diag::error(UNKNOWN_ENTITY, format!("entity `{name}` is not declared"), tag, "unknown entity")
-        .with_suggestion(did_you_mean(name, declared))
+    Diag::error(UNKNOWN_ENTITY, format!("entity `{name}` is not declared"), tag, "unknown entity").with_suggestion(did_you_mean(name, declared))
 }
 
 /// The undeclared entity `inner` in the value of `name`, referenced in text at `tag`.
@@ -204,23 +191,13 @@ pub fn undeclared_in_value(name: &str, span: Span, entities: &[String]) -> Diag 
 
 /// `&name;` at `span`, `len` bytes long, makes its value longer than [`MAX_VALUE_BYTES`].
 pub fn value_too_long(name: &str, len: usize, span: Span) -> Diag {
-    Diag::error(
-        LIMIT,
-        format!("entity expansion makes this value longer than {MAX_VALUE_BYTES} bytes"),
-        span,
-        format!("`&{name};` expands to {len} bytes"),
-    )
-    .with_help("entities here name joints or numbers; a value this long is a mistake or an attack")
+    Diag::error(LIMIT, format!("entity expansion makes this value longer than {MAX_VALUE_BYTES} bytes"), span, format!("`&{name};` expands to {len} bytes"))
+        .with_help("entities here name joints or numbers; a value this long is a mistake or an attack")
 }
 
 pub fn document_expansion_limit(span: Span) -> Diag {
-    Diag::error(
-        LIMIT,
-        format!("entity expansion in this file exceeds {MAX_EXPANSION_BYTES} bytes"),
-        span,
-        "the limit is reached here",
-    )
-    .with_help("entities here name joints or numbers; this much expansion is a mistake or an attack")
+    Diag::error(LIMIT, format!("entity expansion in this file exceeds {MAX_EXPANSION_BYTES} bytes"), span, "the limit is reached here")
+        .with_help("entities here name joints or numbers; this much expansion is a mistake or an attack")
 }
 
 /// Why the entity `name` referenced at `span` (declared at `decl`) cannot be expanded.
@@ -231,20 +208,10 @@ pub(super) fn expand_error(e: &ExpandError, name: &str, span: Span, decl: Option
             Diag::error(RECURSIVE, format!("entity `{name}` refers to itself"), span, "recursive entity")
                 .with_help(format!("the chain {} never ends", chain.join(" → ")))
         }
-        ExpandError::TooDeep => Diag::error(
-            LIMIT,
-            format!("entity `{name}` nests references more than {MAX_ENTITY_DEPTH} deep"),
-            span,
-            "nested too deep",
-        )
-        .with_help("entities here name joints or numbers; define them directly"),
-        ExpandError::TooLong => Diag::error(
-            LIMIT,
-            format!("entity `{name}` expands to more than {MAX_VALUE_BYTES} bytes"),
-            span,
-            "expands too much",
-        )
-        .with_help("entities here name joints or numbers; an expansion this large is a mistake or an attack"),
+        ExpandError::TooDeep => Diag::error(LIMIT, format!("entity `{name}` nests references more than {MAX_ENTITY_DEPTH} deep"), span, "nested too deep")
+            .with_help("entities here name joints or numbers; define them directly"),
+        ExpandError::TooLong => Diag::error(LIMIT, format!("entity `{name}` expands to more than {MAX_VALUE_BYTES} bytes"), span, "expands too much")
+            .with_help("entities here name joints or numbers; an expansion this large is a mistake or an attack"),
     };
     match decl {
         Some(decl) => d.with_label(decl, format!("`{name}` is declared here")),
@@ -397,14 +364,12 @@ fn backticked(names: &[&str]) -> String {
 
 /// `el` lacks the required attribute `name`; `help` says what to write.
 pub fn missing_attribute(el: &Element, name: &str, help: &str) -> Diag {
-    Diag::error(MISSING_ATTRIBUTE, format!("`<{}>` has no `{name}`", el.name), el.name_span, format!("needs `{name}`"))
-        .with_help(help)
+    Diag::error(MISSING_ATTRIBUTE, format!("`<{}>` has no `{name}`", el.name), el.name_span, format!("needs `{name}`")).with_help(help)
 }
 
 /// `<el>` is empty where it should hold an expression; `what` says which.
 pub fn empty_expression(el: &Element, what: &str) -> Diag {
-    Diag::error(EMPTY_EXPRESSION, format!("`<{}>` is empty", el.name), el.span, "expected an expression inside")
-        .with_help(format!("write {what}"))
+    Diag::error(EMPTY_EXPRESSION, format!("`<{}>` is empty", el.name), el.span, "expected an expression inside").with_help(format!("write {what}"))
 }
 
 pub fn invalid_param_name(name: &str, span: Span) -> Diag {
@@ -420,14 +385,9 @@ pub fn duplicate_param(name: &str, span: Span, first: Span) -> Diag {
 
 /// A `<fourier>` with both `joint` and `id`: `second` is the later of the two, `first` the other.
 pub fn joint_given_twice(first: Span, second: Span) -> Diag {
-    Diag::error(
-        CONFLICTING_ATTRIBUTES,
-        "`<fourier>` names its joint twice, with `joint` and `id`",
-        second,
-        "second joint attribute",
-    )
-    .with_label(first, "first given here")
-    .with_help("keep one: `joint` (as in the thesis's example) or `id` (as in its XSD)")
+    Diag::error(CONFLICTING_ATTRIBUTES, "`<fourier>` names its joint twice, with `joint` and `id`", second, "second joint attribute")
+        .with_label(first, "first given here")
+        .with_help("keep one: `joint` (as in the thesis's example) or `id` (as in its XSD)")
 }
 
 /// A `<fourier>` with neither `joint` nor `id`.

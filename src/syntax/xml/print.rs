@@ -1,9 +1,9 @@
 //! The helpers the slot and Fourier printers share: escaping, attributes, joint references and
 //! the DOCTYPE declaring their entities, `<param>` lines; and, for tests, removing spans.
 
-use crate::syntax::ast::{Expr, JointRef, ParamDecl};
 #[cfg(test)]
 use crate::span::Span;
+use crate::syntax::ast::{Expr, JointRef, ParamDecl};
 
 /// Escapes `s` for a double-quoted attribute value or text.
 pub(in crate::syntax) fn escape(s: &str) -> String {

@@ -157,8 +157,7 @@ pub(in crate::syntax) fn read_param(el: &Element, entities: &[String], params: &
     let name = name_attr.value.text.trim();
     let name_span = joint_ref(name_attr, entities, diags).span;
     let mut chars = name.chars();
-    let is_ident = chars.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_');
+    let is_ident = chars.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_') && chars.all(|c| c.is_ascii_alphanumeric() || c == '_');
     if !is_ident {
         diags.push(msg::invalid_param_name(name, name_span));
         return;

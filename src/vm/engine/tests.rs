@@ -152,11 +152,7 @@ impl B {
             r => r - IN + 1,
         };
         let code = self.code.into_iter().map(|op| remap(op, map)).collect();
-        let phases = self
-            .phases
-            .into_iter()
-            .map(|p| Phase { duration: map(p.duration), substeps: p.substeps.map(map), ..p })
-            .collect();
+        let phases = self.phases.into_iter().map(|p| Phase { duration: map(p.duration), substeps: p.substeps.map(map), ..p }).collect();
         crate::bc::load::verify(Program {
             robot: "test".into(),
             joints: joints(),
@@ -189,26 +185,13 @@ fn remap(op: Op, m: impl Fn(Reg) -> Reg) -> Op {
         Op::Call1 { f, dst, a } => Op::Call1 { f, dst: m(dst), a: m(a) },
         Op::Call2 { f, dst, a, b } => Op::Call2 { f, dst: m(dst), a: m(a), b: m(b) },
         Op::Clamp { dst, x, lo, hi } => Op::Clamp { dst: m(dst), x: m(x), lo: m(lo), hi: m(hi) },
-        Op::FourierTerm { pos, vel, amp, omega, phase, offset } => Op::FourierTerm {
-            pos: m(pos),
-            vel: m(vel),
-            amp: m(amp),
-            omega: m(omega),
-            phase: m(phase),
-            offset: m(offset),
-        },
-        Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => Op::SineInterp {
-            pos: m(pos),
-            vel: m(vel),
-            from: m(from),
-            to: m(to),
-            phasei: m(phasei),
-            phasef: m(phasef),
-            duration: m(duration),
-        },
-        Op::LinearInterp { pos, vel, from, to, duration } => {
-            Op::LinearInterp { pos: m(pos), vel: m(vel), from: m(from), to: m(to), duration: m(duration) }
+        Op::FourierTerm { pos, vel, amp, omega, phase, offset } => {
+            Op::FourierTerm { pos: m(pos), vel: m(vel), amp: m(amp), omega: m(omega), phase: m(phase), offset: m(offset) }
         }
+        Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => {
+            Op::SineInterp { pos: m(pos), vel: m(vel), from: m(from), to: m(to), phasei: m(phasei), phasef: m(phasef), duration: m(duration) }
+        }
+        Op::LinearInterp { pos, vel, from, to, duration } => Op::LinearInterp { pos: m(pos), vel: m(vel), from: m(from), to: m(to), duration: m(duration) },
         Op::Emit { joint, pos, vel, kp, ki, kd } => Op::Emit { joint, pos: m(pos), vel: m(vel), kp: m(kp), ki: m(ki), kd: m(kd) },
         Op::Step { joint, from, to, tol, gain } => Op::Step { joint, from: m(from), to: m(to), tol: m(tol), gain: m(gain) },
         Op::Odw { leg, out, args, geom } => Op::Odw { leg, out: m(out), args: m(args), geom: m(geom) },
@@ -594,8 +577,7 @@ fn the_clock_advances_by_one_cycle_when_server_time_is_nan_or_goes_backwards() {
     b.slot(true, 0.1, &[(0, 30.0)]);
     let mut e = engine(b);
     let times = [5.0, f64::NAN, 1.0, f64::INFINITY, 5.02];
-    let finished: Vec<bool> =
-        times.iter().map(|&time| e.tick(&Sensors { time, joints: vec![0.0; 3], sensors: vec![] }).finished).collect();
+    let finished: Vec<bool> = times.iter().map(|&time| e.tick(&Sensors { time, joints: vec![0.0; 3], sensors: vec![] }).finished).collect();
     assert_eq!(finished, [false, false, false, false, true]);
 }
 
@@ -607,8 +589,7 @@ fn functions_and_arithmetic_follow_the_ir_meaning() {
         PhaseKind::Slot { hold: true },
         |b| (b.set(1.0), None),
         |b, _| {
-            let (s0, p0, two, ten, zero, hi) =
-                (b.input(Input::Sensor(0)), b.input(Input::Param(0)), b.c(2.0), b.c(10.0), b.c(0.0), b.c(80.0));
+            let (s0, p0, two, ten, zero, hi) = (b.input(Input::Sensor(0)), b.input(Input::Param(0)), b.c(2.0), b.c(10.0), b.c(0.0), b.c(80.0));
             let t: Vec<Reg> = (0..7).map(|_| b.temp()).collect();
             b.op(Op::Call1 { f: Func1::Abs, dst: t[0], a: s0 });
             b.op(Op::Call2 { f: Func2::Max, dst: t[1], a: t[0], b: p0 });
@@ -756,9 +737,8 @@ fn random_programs_and_sensors_never_emit_nan_out_of_range_or_over_speed() {
 fn the_same_sensor_sequence_gives_the_same_commands() {
     let mut r = Rng(7);
     let program = random_program(&mut r);
-    let sensors: Vec<Sensors> = (0..100)
-        .map(|k| Sensors { time: k as f64 * CYCLE, joints: (0..3).map(|_| r.value()).collect(), sensors: vec![r.value(), r.value()] })
-        .collect();
+    let sensors: Vec<Sensors> =
+        (0..100).map(|k| Sensors { time: k as f64 * CYCLE, joints: (0..3).map(|_| r.value()).collect(), sensors: vec![r.value(), r.value()] }).collect();
     let mut a = Engine::new(program.clone(), None, Config::default());
     let mut b = Engine::new(program, None, Config::default());
     for s in &sensors {
@@ -828,8 +808,7 @@ fn an_odw_tick_allocates_nothing() {
         let checked = crate::driver::check(text.as_bytes(), &robot, &crate::driver::Options::default());
         let program = crate::bc::compile::compile(&checked.motion.expect("the walk lowers"), &robot).unwrap();
         let mut e = Engine::new(crate::bc::load::verify(program).unwrap(), None, Config::default());
-        let sensors: Vec<Sensors> =
-            (0..300).map(|k| Sensors { time: time(k), joints: vec![(k % 7) as f64; 22], sensors: vec![k as f64 - 150.0; 8] }).collect();
+        let sensors: Vec<Sensors> = (0..300).map(|k| Sensors { time: time(k), joints: vec![(k % 7) as f64; 22], sensors: vec![k as f64 - 150.0; 8] }).collect();
         e.tick(&sensors[0]);
         let before = ALLOCATIONS.with(|n| n.get());
         for s in &sensors[1..] {
