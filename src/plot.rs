@@ -70,21 +70,8 @@ pub fn svg(trace: &Trace, names: &[String], title: &str, panels: &Panels, actual
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let (head, body) = root.split_vertically(header);
         let e = |e: DrawingAreaErrorKind<_>| e.to_string();
-        // Header texts are anchored at their vertical centre, which every SVG renderer places alike.
-        let left = Pos::new(HPos::Left, VPos::Center);
-        let text =
-            |s: &str, x: i32, y: i32, size: f64, color: RGBColor| Text::new(s.to_string(), (x, y), ("sans-serif", size).into_font().color(&color).pos(left));
-        head.draw(&text(title, 12, 18, 22.0, BLACK)).map_err(e)?;
-        // The legend: a solid and a dashed sample line, each with its label.
-        let y = 46;
-        head.draw(&PathElement::new(vec![(14, y), (44, y)], RED.stroke_width(2))).map_err(e)?;
-        head.draw(&text("target", 50, y, 15.0, BLACK)).map_err(e)?;
-        for k in 0..3 {
-            let x = 130 + k * 11;
-            head.draw(&PathElement::new(vec![(x, y), (x + 6, y)], BLUE.stroke_width(2))).map_err(e)?;
-        }
-        head.draw(&text(actual, 168, y, 15.0, BLACK)).map_err(e)?;
-        head.draw(&text("angle (°) over time (s)", 360, y, 15.0, RGBColor(90, 90, 90))).map_err(e)?;
+        let text = header_text;
+        legend_header(&head, title, "target", (actual, 130), ("angle (°) over time (s)", 360))?;
         for (k, line) in note.iter().enumerate() {
             head.draw(&text(line, 12, 68 + 18 * k as i32, 14.0, RGBColor(140, 0, 0))).map_err(e)?;
         }
@@ -273,6 +260,35 @@ fn windowed_velocity(e: &Episode, lateral: bool) -> Vec<(f64, f64)> {
         out.push((t, v / (t - t0)));
     }
     out
+}
+
+/// Header texts are anchored at their vertical centre, which every SVG renderer places alike.
+pub(crate) fn header_text(s: &str, x: i32, y: i32, size: f64, color: RGBColor) -> Text<'static, (i32, i32), String> {
+    Text::new(s.to_string(), (x, y), ("sans-serif", size).into_font().color(&color).pos(Pos::new(HPos::Left, VPos::Center)))
+}
+
+/// A figure's header: its title, then the legend of a solid red line labelled `solid` and a
+/// dashed blue one labelled `dashed.0` whose sample starts at x = `dashed.1`, then a grey `note`
+/// at x = `note.1`.
+pub(crate) fn legend_header<DB: DrawingBackend>(
+    head: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    solid: &str,
+    dashed: (&str, i32),
+    note: (&str, i32),
+) -> Result<(), String> {
+    let e = |e: DrawingAreaErrorKind<_>| e.to_string();
+    head.draw(&header_text(title, 12, 18, 22.0, BLACK)).map_err(e)?;
+    let y = 46;
+    head.draw(&PathElement::new(vec![(14, y), (44, y)], RED.stroke_width(2))).map_err(e)?;
+    head.draw(&header_text(solid, 50, y, 15.0, BLACK)).map_err(e)?;
+    for k in 0..3 {
+        let x = dashed.1 + k * 11;
+        head.draw(&PathElement::new(vec![(x, y), (x + 6, y)], BLUE.stroke_width(2))).map_err(e)?;
+    }
+    head.draw(&header_text(dashed.0, dashed.1 + 38, y, 15.0, BLACK)).map_err(e)?;
+    head.draw(&header_text(note.0, note.1, y, 15.0, RGBColor(90, 90, 90))).map_err(e)?;
+    Ok(())
 }
 
 #[cfg(test)]

@@ -2,7 +2,6 @@
 //! evolution of the fitness (Figures 7.12, 7.16, 7.35), in the style of `crate::plot`.
 
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// The figure of `history` (per generation: lowest score, mean score); `title` on top, `unit`
 /// says what a score is.
@@ -13,20 +12,8 @@ pub fn fitness_svg(history: &[(f64, f64)], title: &str, unit: &str) -> Result<St
         let root = SVGBackend::with_string(&mut out, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let (head, body) = root.split_vertically(62);
-        let e = |e: DrawingAreaErrorKind<_>| e.to_string();
-        let left = Pos::new(HPos::Left, VPos::Center);
-        let text =
-            |s: &str, x: i32, y: i32, size: f64, color: RGBColor| Text::new(s.to_string(), (x, y), ("sans-serif", size).into_font().color(&color).pos(left));
-        head.draw(&text(title, 12, 18, 22.0, BLACK)).map_err(e)?;
-        let y = 46;
-        head.draw(&PathElement::new(vec![(14, y), (44, y)], RED.stroke_width(2))).map_err(e)?;
-        head.draw(&text("best of the generation", 50, y, 15.0, BLACK)).map_err(e)?;
-        for k in 0..3 {
-            let x = 250 + k * 11;
-            head.draw(&PathElement::new(vec![(x, y), (x + 6, y)], BLUE.stroke_width(2))).map_err(e)?;
-        }
-        head.draw(&text("mean of the generation", 288, y, 15.0, BLACK)).map_err(e)?;
-        head.draw(&text(&format!("score ({unit}; lower is better) per generation"), 500, y, 15.0, RGBColor(90, 90, 90))).map_err(e)?;
+        let note = format!("score ({unit}; lower is better) per generation");
+        crate::plot::legend_header(&head, title, "best of the generation", ("mean of the generation", 250), (&note, 500))?;
         let best: Vec<(f64, f64)> = history.iter().enumerate().map(|(g, h)| ((g + 1) as f64, h.0)).collect();
         let mean: Vec<(f64, f64)> = history.iter().enumerate().map(|(g, h)| ((g + 1) as f64, h.1)).collect();
         let (lo, hi) = best.iter().chain(&mean).filter(|p| p.1.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p.1), hi.max(p.1)));
