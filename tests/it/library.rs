@@ -18,7 +18,11 @@ const MIRRORS: &[(&str, &str, &str)] = &[
 ];
 
 /// Each behavior that is another's parameter set, and that other.
-const PARAMETER_SETS: &[(&str, &str)] = &[("four_phase_walk_hc.xml", "four_phase_walk.xml"), ("four_phase_walk_ga.xml", "four_phase_walk.xml")];
+const PARAMETER_SETS: &[(&str, &str)] = &[
+    ("four_phase_walk_hc.xml", "four_phase_walk.xml"),
+    ("four_phase_walk_ga.xml", "four_phase_walk.xml"),
+    ("pfs_forward_walk_optimized.xml", "pfs_forward_walk.xml"),
+];
 
 fn library(name: &str) -> std::path::PathBuf {
     root().join("examples/nao").join(name)
