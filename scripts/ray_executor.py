@@ -26,6 +26,7 @@ import subprocess
 import sys
 import tempfile
 import threading
+import time
 
 
 def run_job(mdlc, rcssservermj, args, files):
@@ -65,11 +66,17 @@ def main():
     except ImportError as e:
         say({"ready": False, "error": "Ray is not installed in this Python (%s): run scripts/setup-python" % e})
         return 1
-    try:
-        ray.init(address=opts.address, logging_level="ERROR", log_to_driver=False)
-    except Exception as e:  # noqa: BLE001 - any failure to connect is reported the same way
-        say({"ready": False, "error": "cannot connect to %s: %s" % (opts.address, e)})
-        return 1
+    # A fresh head's client server can refuse a first connection (seen once in CI: the per-client
+    # server it had started was already a zombie, psutil's ZombieProcess); three tries, 2 s apart.
+    for attempt in range(3):
+        try:
+            ray.init(address=opts.address, logging_level="ERROR", log_to_driver=False)
+            break
+        except Exception as e:  # noqa: BLE001 - any failure to connect is reported the same way
+            if attempt == 2:
+                say({"ready": False, "error": "cannot connect to %s: %s" % (opts.address, e)})
+                return 1
+            time.sleep(2)
     task = ray.remote(num_cpus=1, max_retries=0)(run_job)
     say({"ready": True, "cpus": int(ray.cluster_resources().get("CPU", 0))})
 
