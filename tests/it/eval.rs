@@ -178,9 +178,11 @@ fn on_simspark_eval_measures_a_walk_from_the_monitors_scene_graph() {
     let v: Value = serde_json::from_slice(&o.stdout).unwrap();
     agent_side.join().unwrap();
     let sent = monitor_side.join().unwrap();
-    // The recorded torso walks 1.091 m in 59 frames (2.36 s), 0.46 m/s, facing +x.
+    // The recorded torso walks 1.091 m in 59 frames (2.36 s), 0.46 m/s, facing +x. The fake plays
+    // the frames in real time, so the measured window (1.0–1.4 s seen) depends on the machine's
+    // load, and the walk's speed over a window that short varies with it (0.525 m/s seen in CI).
     let forward = values(&v);
-    assert!(forward.len() == 1 && (0.40..0.52).contains(&forward[0]), "{v}");
+    assert!(forward.len() == 1 && (0.38..0.58).contains(&forward[0]), "{v}");
     assert_eq!((v["protocol"].as_str(), v["falls"].as_u64()), (Some("simspark"), Some(0)), "{v}");
     let lateral = v["details"][0]["lateral_m_s"].as_f64().unwrap();
     assert!(lateral.abs() < 0.05, "{v}");
