@@ -301,6 +301,7 @@ enum Command {
     ///   ga     genetic algorithm: population 100, elite 10, roulette, scattered crossover 0.8,
     ///          uniform mutation 0.5; 300 generations unless --budget or --time
     ///   cmaes  CMA-ES: 4 + 3 ln n candidates per generation, step size 0.3 of every range
+    ///          (--sigma); its first candidate is the file's values
     ///
     /// The search directory (--dir, default FILE-STEM.optimize) holds evals.csv (every
     /// evaluation: parameters, each run's value, score), state.json, fitness.svg (best and mean
@@ -316,6 +317,7 @@ enum Command {
     ///   mdlc optimize examples/nao/side_walk_left.xml --metric side --algorithm hc --budget 42
     ///   mdlc optimize walk.xml --metric fitness --algorithm ga --time 2h --runs 3 --out best.xml
     ///   mdlc optimize walk.xml --metric walk --algorithm cmaes --space walk-space.toml --budget 200
+    ///   mdlc optimize walk.xml --metric walk --algorithm ga --init start --time 2h --runs 2
     ///   mdlc optimize --resume walk.optimize --out walk-best.xml
     ///   mdlc optimize walk.xml --metric walk --algorithm ga --cluster ray://127.0.0.1:10001 --jobs 8
     #[command(verbatim_doc_comment)]
@@ -370,6 +372,14 @@ enum Command {
         /// The GA's population (default 100, Tables 7.5 and 7.10).
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(2..=100000), conflicts_with = "resume")]
         population: Option<u64>,
+        /// Where the GA's first population is drawn: uniformly in the ranges (Table 7.5), or
+        /// the file's values and neighbours of them (each parameter within ±10 % of its range).
+        #[arg(long, value_enum, conflicts_with = "resume")]
+        init: Option<InitArg>,
+        /// CMA-ES's initial step size, as a share of every range (default 0.3; 0.05–0.1 for a
+        /// behavior that works and lives in a narrow basin, such as a walk).
+        #[arg(long, value_name = "S", value_parser = parse_share, conflicts_with = "resume")]
+        sigma: Option<f64>,
         /// Seconds of behavior time per run (as `mdlc eval --duration`).
         #[arg(long, value_name = "S", value_parser = parse_seconds, conflicts_with = "resume")]
         duration: Option<f64>,
@@ -625,6 +635,14 @@ enum AlgorithmArg {
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
+enum InitArg {
+    /// uniformly in the ranges (Table 7.5)
+    Random,
+    /// the file's values and neighbours of them
+    Start,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
 enum AggregateArg {
     /// the worst run's score (the thesis's choice)
     Worst,
@@ -749,6 +767,13 @@ fn parse_seconds(s: &str) -> Result<f64, String> {
     }
 }
 
+fn parse_share(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v > 0.0 && v <= 1.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a share of a range (a number in (0, 1])")),
+    }
+}
+
 fn parse_param(s: &str) -> Result<Given, String> {
     let (name, value) = s.split_once('=').ok_or_else(|| format!("`{s}` is not NAME=VALUE"))?;
     let value: f64 = value.trim().parse().map_err(|_| format!("`{value}` is not a number"))?;
@@ -823,6 +848,8 @@ fn main() {
             goal,
             fall_penalty,
             population,
+            init,
+            sigma,
             duration,
             from,
             prep,
@@ -858,6 +885,11 @@ fn main() {
                 }),
                 fall_penalty,
                 population: population.map(|p| p as usize),
+                init: init.map(|i| match i {
+                    InitArg::Random => mdlc::optimize::algo::Init::Random,
+                    InitArg::Start => mdlc::optimize::algo::Init::Start,
+                }),
+                sigma,
                 duration,
                 from,
                 prep,

@@ -5,7 +5,7 @@
 
 use super::{exit, report, say, Source};
 use mdlc::eval::Metric;
-use mdlc::optimize::algo::{Kind, Settings};
+use mdlc::optimize::algo::{Init, Kind, Settings};
 use mdlc::optimize::objective::{Aggregate, Goal, Objective, RunValue};
 use mdlc::optimize::run::{self, Config, Ended, Evaluator, Job, Optimizer, Progress, Record, Stop};
 use mdlc::optimize::space::{self, Place, SpaceError};
@@ -39,6 +39,8 @@ pub struct Args {
     pub goal: Option<Goal>,
     pub fall_penalty: Option<f64>,
     pub population: Option<usize>,
+    pub init: Option<Init>,
+    pub sigma: Option<f64>,
     pub duration: Option<f64>,
     pub from: Option<f64>,
     pub prep: Option<String>,
@@ -243,6 +245,12 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
     if let Some(p) = args.population {
         settings.population = p;
         settings.elite = settings.elite.min(p.saturating_sub(1));
+    }
+    if let Some(i) = args.init {
+        settings.init = i;
+    }
+    if let Some(s) = args.sigma {
+        settings.sigma = s;
     }
     settings.check(algorithm).map_err(usage)?;
     if let Some(p) = &args.prep {
@@ -728,10 +736,30 @@ fn provenance(spec: &JobSpec, metric: Metric, c: &Config, best: &Record, evaluat
             if c.runs == 1 { "" } else { "s" },
             c.objective.fall_penalty
         ),
-        format!("Algorithm: {} ({}), seed {}, budget {budget}, {evaluations} evaluations made.", c.algorithm.what(), c.algorithm.name(), c.seed),
+        format!("Algorithm: {} ({}{}), seed {}, budget {budget}, {evaluations} evaluations made.", c.algorithm.what(), c.algorithm.name(), settings(c), c.seed),
         format!("Measured: score {} at evaluation {} (run seed {}): {}.", best.score, best.index + 1, best.seed, shown(metric, &c.objective, best)),
         format!("Searched: {}.", c.space.dims.iter().map(|d| format!("{} in [{}, {}]", d.name, d.lo, d.hi)).collect::<Vec<_>>().join(", ")),
     ]
+}
+
+/// The algorithm's settings that a reader needs to repeat the search.
+fn settings(c: &Config) -> String {
+    let s = &c.settings;
+    match c.algorithm {
+        Kind::Hc => format!(": {} neighbours, step {}", s.neighbours, s.step),
+        Kind::Ga => format!(
+            ": population {}, elite {}, crossover {}, mutation {}, first population {}",
+            s.population,
+            s.elite,
+            s.crossover,
+            s.mutation,
+            match s.init {
+                Init::Random => "random",
+                Init::Start => "from the start",
+            }
+        ),
+        Kind::Cmaes => format!(": initial step {} of every range", s.sigma),
+    }
 }
 
 /// Parses `--budget`: a whole number of evaluations, at least 1.

@@ -44,6 +44,18 @@ impl Kind {
     }
 }
 
+/// Where the GA's first population is drawn.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Init {
+    /// Uniformly in the ranges (Table 7.5).
+    #[default]
+    Random,
+    /// The file's values and neighbours of them (each parameter moved by up to ± `step` of its
+    /// range, as hill climbing's neighbours): a search from a behavior that already works.
+    Start,
+}
+
 /// The settings of each algorithm (defaults: the thesis's tables; CMA-ES: its usual defaults).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Settings {
@@ -60,6 +72,9 @@ pub struct Settings {
     pub crossover: f64,
     /// GA: uniform mutation rate per gene (0.5).
     pub mutation: f64,
+    /// GA: where the first population is drawn (Table 7.5: random).
+    #[serde(default)]
+    pub init: Init,
     /// CMA-ES: the initial step size, in the unit cube (0.3: a third of every range).
     pub sigma: f64,
     /// CMA-ES: candidates per generation; 0: 4 + ⌊3 ln n⌋.
@@ -68,7 +83,7 @@ pub struct Settings {
 
 impl Default for Settings {
     fn default() -> Settings {
-        Settings { neighbours: 20, step: 0.10, population: 100, elite: 10, crossover: 0.8, mutation: 0.5, sigma: 0.3, lambda: 0 }
+        Settings { neighbours: 20, step: 0.10, population: 100, elite: 10, crossover: 0.8, mutation: 0.5, init: Init::Random, sigma: 0.3, lambda: 0 }
     }
 }
 
@@ -104,7 +119,7 @@ pub fn new(kind: Kind, settings: &Settings, start: Vec<f64>, seed: u64) -> Box<d
     let rng = Rng::new(seed);
     match kind {
         Kind::Hc => Box::new(HillClimb { rng, current: start, neighbours: settings.neighbours, step: settings.step, asked: Vec::new() }),
-        Kind::Ga => Box::new(Genetic::new(rng, start.len(), settings)),
+        Kind::Ga => Box::new(Genetic::new(rng, start, settings)),
         Kind::Cmaes => Box::new(Cmaes::new(rng, start, settings)),
     }
 }
@@ -113,6 +128,13 @@ fn clamp_unit(x: &mut [f64]) {
     for v in x {
         *v = if v.is_finite() { v.clamp(0.0, 1.0) } else { 0.5 };
     }
+}
+
+/// A neighbour of `x`: each coordinate moved by a uniform draw in ± `step`, put back in the cube.
+fn neighbour(rng: &mut Rng, x: &[f64], step: f64) -> Vec<f64> {
+    let mut y: Vec<f64> = x.iter().map(|&v| v + rng.uniform(-step, step)).collect();
+    clamp_unit(&mut y);
+    y
 }
 
 /// Hill climbing (Table 7.3): each step tests the current individual again and its neighbours,
@@ -129,9 +151,7 @@ impl Search for HillClimb {
     fn ask(&mut self) -> Vec<Vec<f64>> {
         let mut batch = vec![self.current.clone()];
         for _ in 0..self.neighbours {
-            let mut x: Vec<f64> = self.current.iter().map(|&v| v + self.rng.uniform(-self.step, self.step)).collect();
-            clamp_unit(&mut x);
-            batch.push(x);
+            batch.push(neighbour(&mut self.rng, &self.current, self.step));
         }
         self.asked = batch.clone();
         batch
@@ -156,7 +176,8 @@ fn argmin(scores: &[f64]) -> Option<usize> {
 }
 
 /// The genetic algorithm of Tables 7.5 and 7.10, in the manner of the toolbox whose setting
-/// names the tables print: real-valued genes, a random uniform first population, the elite kept
+/// names the tables print: real-valued genes, a random uniform first population (or, with
+/// [`Init::Start`], the start and its neighbours), the elite kept
 /// (and tested again), then of the remaining children the crossover fraction by scattered
 /// crossover of two parents and the rest by uniform mutation of one; parents by roulette over
 /// rank-scaled fitness (1/√rank). One population: migration (interval 5, fraction 0.1) moves
@@ -164,6 +185,7 @@ fn argmin(scores: &[f64]) -> Option<usize> {
 struct Genetic {
     rng: Rng,
     dims: usize,
+    start: Option<(Vec<f64>, f64)>,
     population: usize,
     elite: usize,
     crossover: f64,
@@ -173,8 +195,10 @@ struct Genetic {
 }
 
 impl Genetic {
-    fn new(rng: Rng, dims: usize, s: &Settings) -> Genetic {
-        Genetic { rng, dims, population: s.population, elite: s.elite, crossover: s.crossover, mutation: s.mutation, asked: Vec::new(), first: true }
+    fn new(rng: Rng, start: Vec<f64>, s: &Settings) -> Genetic {
+        let dims = start.len();
+        let start = (s.init == Init::Start).then_some((start, s.step));
+        Genetic { rng, dims, start, population: s.population, elite: s.elite, crossover: s.crossover, mutation: s.mutation, asked: Vec::new(), first: true }
     }
 }
 
@@ -183,7 +207,13 @@ impl Search for Genetic {
         if self.first {
             self.first = false;
             let (dims, population) = (self.dims, self.population);
-            self.asked = (0..population).map(|_| (0..dims).map(|_| self.rng.unit()).collect()).collect();
+            self.asked = match self.start.take() {
+                Some((start, step)) => {
+                    let others: Vec<Vec<f64>> = (1..population).map(|_| neighbour(&mut self.rng, &start, step)).collect();
+                    std::iter::once(start).chain(others).collect()
+                }
+                None => (0..population).map(|_| (0..dims).map(|_| self.rng.unit()).collect()).collect(),
+            };
         }
         self.asked.clone()
     }
@@ -297,7 +327,14 @@ impl Search for Cmaes {
     fn ask(&mut self) -> Vec<Vec<f64>> {
         let n = self.n;
         self.asked = (0..self.lambda)
-            .map(|_| {
+            .map(|k| {
+                if k == 0 && self.generation == 0 {
+                    // The start itself first: the search knows from its first generation what
+                    // it has to beat, and the best found is never worse than the file.
+                    let mut x: Vec<f64> = self.mean.iter().copied().collect();
+                    clamp_unit(&mut x);
+                    return x;
+                }
                 let z = DVector::from_fn(n, |_, _| self.rng.normal());
                 let y = &self.b * z.component_mul(&self.d);
                 let mut x: Vec<f64> = (&self.mean + self.sigma * y).iter().copied().collect();
@@ -431,6 +468,27 @@ mod tests {
                 search.tell(&scores);
             }
         }
+    }
+
+    #[test]
+    fn a_search_from_the_start_evaluates_the_start_first() {
+        let start = vec![0.2, 0.7, 1.0];
+        let s = Settings { population: 12, elite: 2, init: Init::Start, ..Settings::default() };
+        let first = new(Kind::Ga, &s, start.clone(), 3).ask();
+        assert_eq!(first[0], start);
+        assert_eq!(first.len(), 12);
+        for x in &first[1..] {
+            assert_ne!(*x, start);
+            assert!(x.iter().zip(&start).all(|(v, s0)| (v - s0).abs() <= 0.1 + 1e-12), "{x:?}");
+        }
+        let random = new(Kind::Ga, &Settings { init: Init::Random, ..s }, start.clone(), 3).ask();
+        assert!(random.iter().any(|x| x.iter().zip(&start).any(|(v, s0)| (v - s0).abs() > 0.1)));
+        let mut cmaes = new(Kind::Cmaes, &Settings::default(), start.clone(), 3);
+        let first = cmaes.ask();
+        assert_eq!(first[0], start);
+        assert!(first[1..].iter().all(|x| *x != start));
+        cmaes.tell(&(0..first.len()).map(|i| i as f64).collect::<Vec<_>>());
+        assert!(cmaes.ask().iter().all(|x| *x != start), "only the first generation holds the start");
     }
 
     #[test]

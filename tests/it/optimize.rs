@@ -59,6 +59,7 @@ fn usage_errors_are_reported_before_any_server_starts() {
     insta::assert_snapshot!("optimize_dir_not_empty", side(&["--dir", "tests/optimize"]));
     insta::assert_snapshot!("optimize_ga_population", shown(&["optimize", SIDE, "--metric", "side", "--algorithm", "ga", "--population", "1"], None));
     insta::assert_snapshot!("optimize_fall_penalty", side(&["--fall-penalty", "-1"]));
+    insta::assert_snapshot!("optimize_sigma_zero", side(&["--sigma", "0"]));
     insta::assert_snapshot!("optimize_nothing_to_search", shown(&["optimize", "examples/nao/example1.xml", "--metric", "kick", "--algorithm", "cmaes"], None));
     insta::assert_snapshot!("optimize_no_metric", shown(&["optimize", SIDE, "--algorithm", "hc"], None));
     insta::assert_snapshot!("optimize_resume_not_a_search", shown(&["optimize", "--resume", "tests/optimize"], None));
@@ -129,7 +130,7 @@ fn a_small_search_on_the_real_server_records_resumes_and_writes_back() {
     let check = mdlc(&["check", &out.to_string_lossy()], None);
     assert_eq!(check.status.code(), Some(0), "{}", String::from_utf8_lossy(&check.stderr));
     assert_eq!((written(&out, "kp"), written(&out, "kd")), (best[3].parse().unwrap(), best[4].parse().unwrap()));
-    assert!(fs::read_to_string(&out).unwrap().contains("Algorithm: hill climbing (hc), seed 1, budget 4 evaluations"));
+    assert!(fs::read_to_string(&out).unwrap().contains("Algorithm: hill climbing (hc: 20 neighbours, step 0.1), seed 1, budget 4 evaluations"));
     assert!(fs::read_to_string(whole.join("fitness.svg")).is_err(), "no generation is complete: no figure yet");
     assert!(stdout.contains(&format!("best: evaluation {} ", best[0].parse::<u64>().unwrap() + 1)), "{stdout}");
 
