@@ -57,8 +57,11 @@ enum Command {
     /// Check a behavior and compile it to a bytecode file (`.mdlb`, docs/bytecode.md) for its
     /// robot.
     ///
-    /// The file records the robot and the values of the parameters (--param), so `mdlc run`,
-    /// `trace` and `disasm` take it without its source. A file with errors is not compiled.
+    /// The file records the robot (by name and a digest of its joints and sensors, checked when
+    /// it is loaded) and the values of the parameters (--param), so `mdlc run`, `trace` and
+    /// `disasm` take it without its source. It also maps each instruction to its place in the
+    /// source, for `mdlc disasm`; --strip leaves that table out. A file with errors is not
+    /// compiled.
     ///
     /// Exit status: 0 written, 1 the behavior has errors, 2 bad usage or a file that cannot be
     /// read or written.
@@ -66,6 +69,7 @@ enum Command {
     /// Examples:
     ///   mdlc build kick.xml                 # writes kick.mdlb
     ///   mdlc build walk.xml -o walk.mdlb --param A1=50
+    ///   mdlc build kick.xml --strip         # smallest: no source table
     #[command(verbatim_doc_comment)]
     Build {
         /// The behavior to compile (`.xml`, `.step`); `-` reads standard input (then give -o).
@@ -76,6 +80,9 @@ enum Command {
         /// Where to write the bytecode (default: FILE with the extension `.mdlb`).
         #[arg(short, long, value_name = "FILE")]
         output: Option<String>,
+        /// Leave out the source table (pc → place in the source) that `mdlc disasm` shows.
+        #[arg(long)]
+        strip: bool,
     },
     /// Write a behavior mirrored, left for right: the same file with the other side's joints
     /// and the re-signed angles of the robot's mirror table (docs/language.md, "Left and
@@ -902,8 +909,8 @@ fn main() {
             Ok(source) => cli::mirror::run(&source, output.as_deref()),
             Err(code) => code,
         },
-        Command::Build { file, reading, output } => match (Input { file, reading }).source() {
-            Ok(source) => cli::build::run(&source, output.as_deref()),
+        Command::Build { file, reading, output, strip } => match (Input { file, reading }).source() {
+            Ok(source) => cli::build::run(&source, output.as_deref(), strip),
             Err(code) => code,
         },
         Command::Disasm { input } => match input.source() {

@@ -1,13 +1,51 @@
-//! The `.mdlb` loader on arbitrary bytes: it refuses or loads, never panics, and a program it
-//! loads encodes to a file that loads again to the same program.
+//! The `.mdlb` loader on arbitrary bytes, for the NAO: it refuses or loads, never panics, and a
+//! program it loads encodes to a file that loads again to the same program. Half the inputs are
+//! taken as whole files (their checksum recomputed, so that mutations get past it), half as
+//! bodies, wrapped in a valid header for the NAO and compressed, so that the fuzzer reaches the
+//! decoder and the verifier and not only the inflater.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use mdlc::bc::{encode::encode, load::load};
+use mdlc::bc::encode::{crc32, encode, FLAG_SOURCES, HEADER_LEN, MAGIC, VERSION};
+use mdlc::bc::load::load;
+use mdlc::robot::Robot;
+use std::sync::OnceLock;
+
+fn nao() -> &'static (Robot, u64) {
+    static NAO: OnceLock<(Robot, u64)> = OnceLock::new();
+    NAO.get_or_init(|| {
+        let robot = Robot::builtin("nao").expect("built in");
+        let joints = mdlc::bc::program::joint_table(&robot);
+        let sensors: Vec<String> = robot.sensors.iter().map(|s| s.name.clone()).collect();
+        let digest = mdlc::bc::program::digest(&joints, &sensors);
+        (robot, digest)
+    })
+}
+
+fn sealed(mut bytes: Vec<u8>) -> Vec<u8> {
+    let crc = crc32(&bytes);
+    bytes.extend_from_slice(&crc.to_le_bytes());
+    bytes
+}
 
 fuzz_target!(|data: &[u8]| {
-    if let Ok(v) = load(data) {
-        let again = load(&encode(v.program())).expect("a loaded program encodes to a loadable file");
+    let (robot, digest) = nao();
+    let Some((&mode, rest)) = data.split_first() else { return };
+    let file = if mode & 1 == 0 && rest.len() >= HEADER_LEN + 4 {
+        sealed(rest[..rest.len() - 4].to_vec())
+    } else {
+        let mut f = MAGIC.to_vec();
+        f.extend_from_slice(&VERSION.to_le_bytes());
+        f.extend_from_slice(&(u16::from(mode >> 1 & 1) * FLAG_SOURCES | u16::from(mode >> 2 & 1) << 1).to_le_bytes());
+        f.push(3);
+        f.extend_from_slice(b"nao");
+        f.extend_from_slice(&digest.to_le_bytes());
+        f.extend_from_slice(&(rest.len() as u32).to_le_bytes());
+        f.extend_from_slice(&miniz_oxide::deflate::compress_to_vec(rest, 1));
+        sealed(f)
+    };
+    if let Ok(v) = load(&file, robot) {
+        let again = load(&encode(v.program(), false), robot).expect("a loaded program encodes to a loadable file");
         assert_eq!(again, v);
     }
 });

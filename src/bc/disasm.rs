@@ -11,8 +11,7 @@
 //! `# line:col` of the IR node it came from and the start of that node's text. Programs that
 //! did not pass the verifier print too (an out-of-range index is printed bare).
 
-use super::op::{Op, Reg};
-use super::op::{ODW_ARGS, ODW_GEOM, ODW_OUT};
+use super::op::{block, Func1, Func2, Kind, Op, Reg};
 use super::program::{Control, Input, PhaseKind, Program};
 use crate::ir::pretty::{num, param_name};
 use crate::span::Span;
@@ -141,47 +140,33 @@ impl Disasm<'_> {
         spans.binary_search_by_key(&pc, |(at, _)| *at).ok().map(|i| spans[i].1)
     }
 
+    /// The instruction in its syntax of `bc::op::INSTRUCTIONS`, each operand by its kind.
     fn op(&self, op: &Op) -> String {
-        let r = |r: Reg| self.reg(r);
-        match *op {
-            Op::Mov { dst, a } => format!("mov {}, {}", r(dst), r(a)),
-            Op::Neg { dst, a } => format!("neg {}, {}", r(dst), r(a)),
-            Op::Add { dst, a, b } => format!("add {}, {}, {}", r(dst), r(a), r(b)),
-            Op::Sub { dst, a, b } => format!("sub {}, {}, {}", r(dst), r(a), r(b)),
-            Op::Mul { dst, a, b } => format!("mul {}, {}, {}", r(dst), r(a), r(b)),
-            Op::Div { dst, a, b } => format!("div {}, {}, {}", r(dst), r(a), r(b)),
-            Op::Pow { dst, a, b } => format!("pow {}, {}, {}", r(dst), r(a), r(b)),
-            Op::Call1 { f, dst, a } => format!("{f} {}, {}", r(dst), r(a)),
-            Op::Call2 { f, dst, a, b } => format!("{f} {}, {}, {}", r(dst), r(a), r(b)),
-            Op::Clamp { dst, x, lo, hi } => format!("clamp {}, {}, {}, {}", r(dst), r(x), r(lo), r(hi)),
-            Op::FourierTerm { pos, vel, amp, omega, phase, offset } => {
-                format!("fourier {}, {} += amp {} omega {} phase {} offset {}", r(pos), r(vel), r(amp), r(omega), r(phase), r(offset))
+        let operands: Vec<_> = op.each_operand().collect();
+        let mut out = String::new();
+        let mut rest = op.info().syntax;
+        while let Some(open) = rest.find('{') {
+            out.push_str(&rest[..open]);
+            let close = rest[open..].find('}').map_or(rest.len(), |c| open + c);
+            let name = &rest[open + 1..close];
+            if let Some(&(o, x)) = operands.iter().find(|(o, _)| o.name == name) {
+                out.push_str(&self.operand(o.kind, x));
             }
-            Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => {
-                format!("sine {}, {} = from {} to {} phases {} {} over {}", r(pos), r(vel), r(from), r(to), r(phasei), r(phasef), r(duration))
-            }
-            Op::LinearInterp { pos, vel, from, to, duration } => {
-                format!("linear {}, {} = from {} to {} over {}", r(pos), r(vel), r(from), r(to), r(duration))
-            }
-            Op::Emit { joint, pos, vel, kp, ki, kd } => {
-                format!("emit {} pos {} vel {} kp {} ki {} kd {}", self.joint(joint), r(pos), r(vel), r(kp), r(ki), r(kd))
-            }
-            Op::Step { joint, from, to, tol, gain } => {
-                format!("step {} from {} to {} tol {} gain {}", self.joint(joint), r(from), r(to), r(tol), r(gain))
-            }
-            Op::Odw { leg, out, args, geom } => {
-                let range = |base: Reg, n: u16| format!("r{}-r{}", base, base.saturating_add(n - 1));
-                let list = |base: Reg, n: u16| crate::bc::op::block(base, n).map(r).collect::<Vec<_>>().join(" ");
-                format!(
-                    "odw {} {} {} = phase {} controls {} leg {}",
-                    if leg & 1 == 0 { "left" } else { "right" },
-                    if leg & 2 == 0 { "leading" } else { "trailing" },
-                    range(out, ODW_OUT),
-                    r(args),
-                    list(args.saturating_add(1), ODW_ARGS - 1),
-                    list(geom, ODW_GEOM)
-                )
-            }
+            rest = rest.get(close + 1..).unwrap_or("");
+        }
+        out.push_str(rest);
+        out
+    }
+
+    fn operand(&self, kind: Kind, x: u16) -> String {
+        match kind {
+            Kind::Read | Kind::Write | Kind::Update => self.reg(x),
+            Kind::WriteBlock(n) => format!("r{}-r{}", x, x.saturating_add(n - 1)),
+            Kind::ReadBlock(n) => block(x, n).map(|r| self.reg(r)).collect::<Vec<_>>().join(" "),
+            Kind::Joint => self.joint(x),
+            Kind::Func1 => Func1::ALL.get(x as usize).map_or("?", |f| f.name()).to_string(),
+            Kind::Func2 => Func2::ALL.get(x as usize).map_or("?", |f| f.name()).to_string(),
+            Kind::Leg => format!("{} {}", if x & 1 == 0 { "left" } else { "right" }, if x & 2 == 0 { "leading" } else { "trailing" }),
         }
     }
 }

@@ -1,13 +1,20 @@
 //! Reads a `.mdlb` file back into a program and verifies it; the only way to make a
 //! [`Verified`]. Any input, however damaged or hostile, gives a [`LoadError`] that says what is
-//! wrong and where (a file offset, a pc or a phase), never a panic, and allocates no more than a
-//! small multiple of the file's size. The rules are listed in docs/bytecode.md, "The verifier".
+//! wrong and where (an offset, a pc or a phase), never a panic; it allocates no more than the
+//! body's declared length (at most [`MAX_BODY`]) and a small multiple of it. The rules are
+//! listed in docs/bytecode.md, "The verifier".
 
-use super::encode::{crc32, record, FLAG_FCP_STEP, FLAG_SPANS, HEADER_LEN, MAGIC, OLDEST_VERSION, OPERANDS, OP_LEN, SECTIONS, SECTION_ENTRY_LEN, VERSION};
-use super::op::{block, Func1, Func2, Op, Reg, ODW_ARGS, ODW_GEOM, ODW_OUT};
-use super::program::{Control, Input, JointInfo, Phase, PhaseKind, Program, Verified};
+use super::encode::{crc32, FLAG_FCP_STEP, FLAG_SOURCES, HEADER_LEN, MAGIC, VERSION};
+use super::op::{Bad, Op, Reg, INSTRUCTIONS, MAX_OPERANDS};
+use super::program::{joint_table, Control, Input, Phase, PhaseKind, Program, Verified};
+use super::wire::{from_decimal, unzigzag, NUM_DECIMAL, NUM_F32, NUM_F64};
+use crate::ir::Repeat;
+use crate::robot::Robot;
 use crate::span::Span;
 use std::fmt;
+
+/// The largest body a file may declare (16 MiB; the 19 FCPCodebase behaviors take 2 KB each).
+pub const MAX_BODY: u32 = 16 << 20;
 
 /// Why a file or a program was refused.
 #[derive(Clone, Debug, PartialEq)]
@@ -26,46 +33,53 @@ pub enum LoadError {
     UnknownFlags {
         flags: u16,
     },
-    /// The section table does not describe the format's sections back to back.
-    SectionTable {
-        offset: usize,
+    /// The file was built for another robot than the one it is loaded for.
+    WrongRobot {
+        built_for: String,
+        given: String,
+    },
+    /// The robot has the file's name but not the joint table and sensors it was built for.
+    RobotDigest {
+        robot: String,
+        stored: u64,
+        computed: u64,
+    },
+    /// The body's declared length is over [`MAX_BODY`], or not what it inflates to.
+    BodyLength {
+        declared: u32,
+        actual: Option<usize>,
+    },
+    /// The body is not a DEFLATE stream.
+    Inflate {
         message: String,
     },
-    /// A read needs `needed` bytes at `offset` but the section (or file) has only `available`.
+    /// A read needs `needed` bytes at `offset` (of the file in the header, of the body after)
+    /// but only `available` are left.
     Truncated {
-        section: &'static str,
+        part: &'static str,
         offset: usize,
         needed: usize,
         available: usize,
     },
-    /// The section's records end at `offset`, `extra` bytes before the section does.
+    /// The body goes on after its last part.
     Overlong {
-        section: &'static str,
         offset: usize,
         extra: usize,
     },
-    /// A count whose records cannot fit in what is left of the section.
+    /// A count of records (each at least a byte) larger than what is left of the body.
     Count {
-        section: &'static str,
+        part: &'static str,
         offset: usize,
-        count: u32,
-        record: usize,
+        count: u64,
         available: usize,
     },
     InvalidUtf8 {
         offset: usize,
         index: usize,
     },
-    /// A name refers to a string that does not exist or that another name already uses.
-    StringIndex {
-        section: &'static str,
-        offset: usize,
-        index: u32,
-        message: &'static str,
-    },
-    /// A field that must be one of a few values (or zero) is not.
+    /// A field that must be one of a few values, or within a range, is not.
     BadField {
-        section: &'static str,
+        part: &'static str,
         offset: usize,
         what: &'static str,
         value: u64,
@@ -78,9 +92,8 @@ pub enum LoadError {
     UnknownFunction {
         pc: usize,
         offset: usize,
-        id: u8,
+        id: u16,
     },
-
     NonFinite {
         what: String,
         value: f64,
@@ -192,36 +205,37 @@ pub enum LoadError {
 impl fmt::Display for LoadError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         use LoadError::*;
+        let at = |part: &str, offset: &usize| if *part == *"header" { format!("offset {offset}") } else { format!("offset {offset} of the body") };
         match self {
             BadMagic { found } => write!(f, "not a .mdlb file: it starts with {} instead of `MDLB`", hex(found)),
             UnsupportedVersion { found } => write!(
                 f,
-                "format version {found} is not supported: this mdlc reads versions {OLDEST_VERSION} to {VERSION}; rebuild the file from its source with `mdlc build`"
+                "format version {found} is not read by this mdlc, which reads version {VERSION}: rebuild the file from its source with `mdlc build`"
             ),
             ChecksumMismatch { stored, computed } => write!(
                 f,
                 "checksum mismatch: the file says {stored:#010x} but its contents give {computed:#010x} (the file is damaged)"
             ),
-            UnknownFlags { flags } => write!(f, "unknown header flags {flags:#06x} at offset 6 (bit 0 is the span table; version 2 adds bit 1, FCP's step control)"),
-            SectionTable { offset, message } => write!(f, "bad section table at offset {offset}: {message}"),
-            Truncated { section, offset, needed, available } => write!(
+            UnknownFlags { flags } => write!(f, "unknown header flags {flags:#06x} at offset 6 (bit 0 is the source table, bit 1 FCP's step control)"),
+            WrongRobot { built_for, given } => write!(f, "it was built for robot `{built_for}`, not `{given}`"),
+            RobotDigest { robot, stored, computed } => write!(
                 f,
-                "`{section}` is truncated at offset {offset}: {needed} bytes needed, {available} left"
+                "it was built for a robot `{robot}` with other joints or sensors (digest {stored:#018x}; this `{robot}` has {computed:#018x}): rebuild it from its source with `mdlc build`"
             ),
-            Overlong { section, offset, extra } => {
-                write!(f, "`{section}` has {extra} bytes after its last record, at offset {offset}")
-            }
-            Count { section, offset, count, record, available } => write!(
+            BodyLength { declared, actual: None } => write!(f, "the body declares {declared} bytes, more than the {MAX_BODY} a file may have"),
+            BodyLength { declared, actual: Some(n) } => write!(f, "the body declares {declared} bytes but inflates to {n}"),
+            Inflate { message } => write!(f, "the body is not a valid DEFLATE stream ({message})"),
+            Truncated { part, offset, needed, available } => write!(f, "`{part}` is truncated at {}: {needed} bytes needed, {available} left", at(part, offset)),
+            Overlong { offset, extra } => write!(f, "the body has {extra} bytes after its last part, at offset {offset} of the body"),
+            Count { part, offset, count, available } => write!(
                 f,
-                "`{section}` at offset {offset} counts {count} records of at least {record} bytes, but only {available} bytes follow"
+                "`{part}` at {} counts {count} records, but only {available} bytes follow",
+                at(part, offset)
             ),
-            InvalidUtf8 { offset, index } => write!(f, "string {index} at offset {offset} is not valid UTF-8"),
-            StringIndex { section, offset, index, message } => {
-                write!(f, "`{section}` at offset {offset} names string {index}, which {message}")
-            }
-            BadField { section, offset, what, value } => write!(f, "`{section}` at offset {offset}: invalid {what} {value}"),
-            UnknownOpcode { pc, offset, opcode } => write!(f, "unknown opcode {opcode} at pc {pc} (offset {offset})"),
-            UnknownFunction { pc, offset, id } => write!(f, "unknown function id {id} at pc {pc} (offset {offset})"),
+            InvalidUtf8 { offset, index } => write!(f, "the name of parameter {index} at offset {offset} of the body is not valid UTF-8"),
+            BadField { part, offset, what, value } => write!(f, "`{part}` at {}: invalid {what} {value}", at(part, offset)),
+            UnknownOpcode { pc, offset, opcode } => write!(f, "unknown opcode {opcode} at pc {pc} (offset {offset} of the body)"),
+            UnknownFunction { pc, offset, id } => write!(f, "unknown function id {id} at pc {pc} (offset {offset} of the body)"),
             NonFinite { what, value } => write!(f, "{what} is {value}, not a finite number"),
             JointRange { joint, min, max } => write!(f, "joint `{joint}` has its minimum {min}° above its maximum {max}°"),
             MaxSpeed { joint, max_speed } => write!(f, "joint `{joint}` has maximum speed {max_speed}°/s; it must be positive"),
@@ -284,9 +298,60 @@ fn hex(bytes: &[u8]) -> String {
     format!("bytes `{}`", parts.join(" "))
 }
 
-/// Reads and verifies a `.mdlb` file.
-pub fn load(bytes: &[u8]) -> Result<Verified, LoadError> {
-    verify(parse(bytes)?)
+/// What the header of a `.mdlb` file says.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Header {
+    pub flags: u16,
+    /// The name of the robot the file was built for.
+    pub robot: String,
+    /// The digest of that robot's joint table and sensors (`program::digest`).
+    pub digest: u64,
+    /// The body's length once inflated.
+    pub body_len: u32,
+    /// Where the compressed body starts.
+    pub body_at: usize,
+}
+
+/// Reads and checks a file's header (magic, version, checksum, flags, robot): what a caller
+/// needs to choose the robot to [`load`] it for.
+pub fn header(bytes: &[u8]) -> Result<Header, LoadError> {
+    if bytes.len() < MAGIC.len() || bytes[..MAGIC.len()] != MAGIC {
+        return Err(LoadError::BadMagic { found: bytes[..bytes.len().min(MAGIC.len())].to_vec() });
+    }
+    let mut r = Reader { bytes, pos: MAGIC.len(), part: "header" };
+    let version = u16::from_le_bytes(r.array()?);
+    if version != VERSION {
+        return Err(LoadError::UnsupportedVersion { found: version });
+    }
+    if bytes.len() < HEADER_LEN + 4 {
+        return Err(LoadError::Truncated { part: "header", offset: 0, needed: HEADER_LEN + 4, available: bytes.len() });
+    }
+    let end = bytes.len() - 4;
+    let stored = u32::from_le_bytes([bytes[end], bytes[end + 1], bytes[end + 2], bytes[end + 3]]);
+    let computed = crc32(&bytes[..end]);
+    if stored != computed {
+        return Err(LoadError::ChecksumMismatch { stored, computed });
+    }
+    r.bytes = &bytes[..end];
+    let flags = u16::from_le_bytes(r.array()?);
+    if flags & !(FLAG_SOURCES | FLAG_FCP_STEP) != 0 {
+        return Err(LoadError::UnknownFlags { flags });
+    }
+    let len = r.count()?;
+    let at = r.pos;
+    let robot = std::str::from_utf8(r.take(len)?).map_err(|_| r.bad(at, "robot name (not UTF-8)", len as u64))?.to_string();
+    let digest = u64::from_le_bytes(r.array()?);
+    let body_len = u32::from_le_bytes(r.array()?);
+    if body_len > MAX_BODY {
+        return Err(LoadError::BodyLength { declared: body_len, actual: None });
+    }
+    Ok(Header { flags, robot, digest, body_len, body_at: r.pos })
+}
+
+/// Reads and verifies a `.mdlb` file for `robot`, which must be the robot it was built for
+/// (by name and by the digest of its joints and sensors).
+pub fn load(bytes: &[u8], robot: &Robot) -> Result<Verified, LoadError> {
+    verify(parse(bytes, robot)?)
 }
 
 /// Checks every rule of docs/bytecode.md ("The verifier") on a program, however it was made.
@@ -295,19 +360,178 @@ pub fn verify(p: Program) -> Result<Verified, LoadError> {
     Ok(Verified::checked(p))
 }
 
-/// Reads fields from `bytes[pos..end]`; offsets in errors are offsets into the file.
+fn parse(bytes: &[u8], robot: &Robot) -> Result<Program, LoadError> {
+    let h = header(bytes)?;
+    if h.robot != robot.name {
+        return Err(LoadError::WrongRobot { built_for: h.robot, given: robot.name.clone() });
+    }
+    let joints = joint_table(robot);
+    let sensors: Vec<String> = robot.sensors.iter().map(|s| s.name.clone()).collect();
+    let computed = super::program::digest(&joints, &sensors);
+    if h.digest != computed {
+        return Err(LoadError::RobotDigest { robot: h.robot, stored: h.digest, computed });
+    }
+    let body = inflate(&bytes[h.body_at..bytes.len() - 4], h.body_len)?;
+    let mut r = Reader { bytes: &body, pos: 0, part: "settings" };
+    let default_gains = [r.number()?, r.number()?, r.number()?];
+    let step_timeout = r.number()?;
+    let at = r.pos;
+    let repeat = match r.uint()? {
+        0 => None,
+        1 => Some(Repeat::Forever),
+        n => Some(Repeat::Times(u32::try_from(n - 2).map_err(|_| r.bad(at, "repeat count", n))?)),
+    };
+    let params = params(&mut r)?;
+    let inputs = inputs(&mut r)?;
+    r.part = "consts";
+    let consts = (0..r.count()?).map(|_| r.number()).collect::<Result<_, _>>()?;
+    r.part = "code";
+    let registers = r.u16("register count")?;
+    let code = code(&mut r)?;
+    let phases = phases(&mut r)?;
+    let spans = if h.flags & FLAG_SOURCES != 0 { sources(&mut r)? } else { Vec::new() };
+    if r.pos != body.len() {
+        return Err(LoadError::Overlong { offset: r.pos, extra: body.len() - r.pos });
+    }
+    let control = if h.flags & FLAG_FCP_STEP != 0 { Control::FcpStep } else { Control::Pid };
+    Ok(Program { robot: h.robot, joints, sensors, params, default_gains, control, step_timeout, repeat, inputs, consts, registers, code, phases, spans })
+}
+
+/// The body, inflated to exactly its declared length.
+fn inflate(stream: &[u8], declared: u32) -> Result<Vec<u8>, LoadError> {
+    // One byte more than declared tells a longer body from one of the declared length.
+    let body = miniz_oxide::inflate::decompress_to_vec_with_limit(stream, declared as usize + 1).map_err(|e| match e.status {
+        miniz_oxide::inflate::TINFLStatus::HasMoreOutput => LoadError::BodyLength { declared, actual: Some(declared as usize + 1) },
+        status => LoadError::Inflate { message: format!("{status:?}") },
+    })?;
+    if body.len() != declared as usize {
+        return Err(LoadError::BodyLength { declared, actual: Some(body.len()) });
+    }
+    Ok(body)
+}
+
+fn params(r: &mut Reader) -> Result<Vec<(String, f64)>, LoadError> {
+    r.part = "params";
+    let n = r.count()?;
+    let mut params = Vec::with_capacity(n);
+    for index in 0..n {
+        let len = r.count()?;
+        let offset = r.pos;
+        let name = std::str::from_utf8(r.take(len)?).map_err(|_| LoadError::InvalidUtf8 { offset, index })?;
+        params.push((name.to_string(), r.number()?));
+    }
+    Ok(params)
+}
+
+fn inputs(r: &mut Reader) -> Result<Vec<Input>, LoadError> {
+    r.part = "inputs";
+    let n = r.count()?;
+    let mut inputs = Vec::with_capacity(n);
+    for _ in 0..n {
+        let at = r.pos;
+        let x = r.uint()?;
+        let index = u16::try_from(x >> 2).map_err(|_| r.bad(at, "input index", x >> 2))?;
+        inputs.push(match x & 3 {
+            0 => Input::Sensor(index),
+            1 => Input::Joint(index),
+            2 => Input::StartAngle(index),
+            _ => Input::Param(index),
+        });
+    }
+    Ok(inputs)
+}
+
+/// The instructions: each an opcode byte and its operands as differences from the same operand
+/// of the previous instruction with that opcode.
+fn code(r: &mut Reader) -> Result<Vec<Op>, LoadError> {
+    let n = r.count()?;
+    let mut code = Vec::with_capacity(n);
+    let mut last = [[0u16; MAX_OPERANDS]; INSTRUCTIONS.len()];
+    for pc in 0..n {
+        let offset = r.pos;
+        let opcode = r.take(1)?[0];
+        let Some(info) = opcode.checked_sub(1).and_then(|k| INSTRUCTIONS.get(k as usize)) else {
+            return Err(LoadError::UnknownOpcode { pc, offset, opcode });
+        };
+        let prev = &mut last[opcode as usize - 1];
+        for x in prev.iter_mut().take(info.operands.len()) {
+            let at = r.pos;
+            let delta = r.int()?;
+            *x = u16::try_from(i64::from(*x).saturating_add(delta)).map_err(|_| r.bad(at, "operand (beyond 0..=65535)", delta.unsigned_abs()))?;
+        }
+        let x = &prev[..info.operands.len()];
+        code.push(Op::from_operands(opcode, x).map_err(|e| match e {
+            Bad::Function(i) => LoadError::UnknownFunction { pc, offset, id: x[i] },
+            Bad::Leg(i) => LoadError::OdwLeg { pc, leg: x[i] },
+            Bad::Opcode => LoadError::UnknownOpcode { pc, offset, opcode },
+        })?);
+    }
+    Ok(code)
+}
+
+fn phases(r: &mut Reader) -> Result<Vec<Phase>, LoadError> {
+    r.part = "phases";
+    let n = r.count()?;
+    let mut phases = Vec::with_capacity(n);
+    let mut cursor = 0u32;
+    for _ in 0..n {
+        let at = r.pos;
+        let byte = r.take(1)?[0];
+        let kind = match byte & 3 {
+            0 => PhaseKind::Slot { hold: byte & 4 != 0 },
+            1 => PhaseKind::Steps,
+            2 => PhaseKind::Wait,
+            _ => PhaseKind::Periodic,
+        };
+        let known = if matches!(kind, PhaseKind::Slot { .. }) { 0b1111 } else { 0b1011 };
+        if byte & !known != 0 {
+            return Err(r.bad(at, "phase kind and flags", byte.into()));
+        }
+        let duration = r.u16("duration register")?;
+        let substeps = if byte & 8 != 0 { Some(r.u16("sub-step register")?) } else { None };
+        let init = r.block(cursor)?;
+        let tick = r.block(init.end)?;
+        cursor = tick.end;
+        phases.push(Phase { kind, init, tick, duration, substeps });
+    }
+    Ok(phases)
+}
+
+/// The source table: each entry's pc as the difference from the previous entry's pc + 1, its
+/// span's start as the difference from the previous span's end, and its length (all signed:
+/// the verifier, not the reader, says what is out of order).
+fn sources(r: &mut Reader) -> Result<Vec<(u32, Span)>, LoadError> {
+    r.part = "sources";
+    let n = r.count()?;
+    let mut spans = Vec::with_capacity(n);
+    let (mut next, mut end) = (0i64, 0i64);
+    for _ in 0..n {
+        let at = r.pos;
+        let pc = next.saturating_add(r.int()?);
+        let pc = u32::try_from(pc).map_err(|_| r.bad(at, "pc", pc.unsigned_abs()))?;
+        let at = r.pos;
+        let start = end.saturating_add(r.int()?);
+        let stop = start.saturating_add(r.int()?);
+        let (Ok(s), Ok(e)) = (usize::try_from(start), usize::try_from(stop)) else { return Err(r.bad(at, "span offset", start.min(stop).unsigned_abs())) };
+        spans.push((pc, Span { start: s, end: e }));
+        (next, end) = (i64::from(pc) + 1, stop);
+    }
+    Ok(spans)
+}
+
+/// Reads fields from `bytes` at `pos`: the file (its header) or the body, whose offsets the
+/// errors give.
 struct Reader<'a> {
     bytes: &'a [u8],
     pos: usize,
-    end: usize,
-    section: &'static str,
+    part: &'static str,
 }
 
 impl<'a> Reader<'a> {
     fn take(&mut self, n: usize) -> Result<&'a [u8], LoadError> {
-        let available = self.end - self.pos;
+        let available = self.bytes.len() - self.pos;
         if n > available {
-            return Err(LoadError::Truncated { section: self.section, offset: self.pos, needed: n, available });
+            return Err(LoadError::Truncated { part: self.part, offset: self.pos, needed: n, available });
         }
         let s = &self.bytes[self.pos..self.pos + n];
         self.pos += n;
@@ -320,338 +544,75 @@ impl<'a> Reader<'a> {
         Ok(a)
     }
 
-    fn u8(&mut self) -> Result<u8, LoadError> {
-        Ok(self.array::<1>()?[0])
+    /// An unsigned LEB128 integer of at most 64 bits.
+    fn uint(&mut self) -> Result<u64, LoadError> {
+        let at = self.pos;
+        let mut x = 0u64;
+        for k in 0..10 {
+            let b = self.take(1)?[0];
+            let bits = u64::from(b & 0x7f);
+            if k == 9 && bits > 1 {
+                break;
+            }
+            x |= bits << (7 * k);
+            if b & 0x80 == 0 {
+                return Ok(x);
+            }
+        }
+        Err(self.bad(at, "integer (over 64 bits)", x))
     }
 
-    fn u16(&mut self) -> Result<u16, LoadError> {
-        Ok(u16::from_le_bytes(self.array()?))
+    fn int(&mut self) -> Result<i64, LoadError> {
+        Ok(unzigzag(self.uint()?))
     }
 
-    fn u32(&mut self) -> Result<u32, LoadError> {
-        Ok(u32::from_le_bytes(self.array()?))
+    fn u16(&mut self, what: &'static str) -> Result<u16, LoadError> {
+        let at = self.pos;
+        let x = self.uint()?;
+        u16::try_from(x).map_err(|_| self.bad(at, what, x))
     }
 
-    fn u64(&mut self) -> Result<u64, LoadError> {
-        Ok(u64::from_le_bytes(self.array()?))
-    }
-
-    fn f64(&mut self) -> Result<f64, LoadError> {
-        Ok(f64::from_bits(self.u64()?))
-    }
-
-    fn usize64(&mut self) -> Result<usize, LoadError> {
+    /// A count of records or bytes, each at least one byte: never more than what is left.
+    fn count(&mut self) -> Result<usize, LoadError> {
         let offset = self.pos;
-        let x = self.u64()?;
-        usize::try_from(x).map_err(|_| self.bad(offset, "span offset", x))
-    }
-
-    /// A record count, checked against the bytes left (each record takes at least `record`).
-    fn count(&mut self, record: usize) -> Result<usize, LoadError> {
-        let offset = self.pos;
-        let count = self.u32()?;
-        let available = self.end - self.pos;
-        if (count as u64).saturating_mul(record as u64) > available as u64 {
-            return Err(LoadError::Count { section: self.section, offset, count, record, available });
+        let count = self.uint()?;
+        let available = self.bytes.len() - self.pos;
+        if count > available as u64 {
+            return Err(LoadError::Count { part: self.part, offset, count, available });
         }
         Ok(count as usize)
     }
 
+    fn number(&mut self) -> Result<f64, LoadError> {
+        let at = self.pos;
+        let h = self.uint()?;
+        match h & 3 {
+            NUM_DECIMAL => {
+                let exponent = unzigzag(h >> 2);
+                let mantissa = self.int()?;
+                Ok(f64::from_bits(from_decimal(mantissa, exponent)))
+            }
+            NUM_F32 if h == NUM_F32 => Ok(f32::from_bits(u32::from_le_bytes(self.array()?)) as f64),
+            NUM_F64 if h == NUM_F64 => Ok(f64::from_bits(u64::from_le_bytes(self.array()?))),
+            _ => Err(self.bad(at, "number form", h)),
+        }
+    }
+
+    /// A block of code: its start as the difference from `from`, then its end as the
+    /// difference from its start.
+    fn block(&mut self, from: u32) -> Result<std::ops::Range<u32>, LoadError> {
+        let mut pc = |base: u32, what| {
+            let at = self.pos;
+            let x = i64::from(base).saturating_add(self.int()?);
+            u32::try_from(x).map_err(|_| self.bad(at, what, x.unsigned_abs()))
+        };
+        let start = pc(from, "block start")?;
+        let end = pc(start, "block end")?;
+        Ok(start..end)
+    }
+
     fn bad(&self, offset: usize, what: &'static str, value: u64) -> LoadError {
-        LoadError::BadField { section: self.section, offset, what, value }
-    }
-
-    fn finish(self) -> Result<(), LoadError> {
-        if self.pos != self.end {
-            return Err(LoadError::Overlong { section: self.section, offset: self.pos, extra: self.end - self.pos });
-        }
-        Ok(())
-    }
-}
-
-/// The string pool; each string is moved out by the one name that uses it, so a file cannot
-/// multiply its size by naming one long string many times.
-struct Strings(Vec<Option<String>>);
-
-impl Strings {
-    fn name(&mut self, r: &mut Reader) -> Result<String, LoadError> {
-        let offset = r.pos;
-        let index = r.u32()?;
-        let err = |message| LoadError::StringIndex { section: r.section, offset, index, message };
-        match self.0.get_mut(index as usize) {
-            None => Err(err("does not exist")),
-            Some(slot) => slot.take().ok_or_else(|| err("another name already uses")),
-        }
-    }
-}
-
-fn parse(bytes: &[u8]) -> Result<Program, LoadError> {
-    if bytes.len() < MAGIC.len() || bytes[..MAGIC.len()] != MAGIC {
-        return Err(LoadError::BadMagic { found: bytes[..bytes.len().min(MAGIC.len())].to_vec() });
-    }
-    let mut r = Reader { bytes, pos: MAGIC.len(), end: bytes.len(), section: "header" };
-    let version = r.u16()?;
-    if !(OLDEST_VERSION..=VERSION).contains(&version) {
-        return Err(LoadError::UnsupportedVersion { found: version });
-    }
-    if bytes.len() < HEADER_LEN + 4 {
-        return Err(LoadError::Truncated { section: "header", offset: 0, needed: HEADER_LEN + 4, available: bytes.len() });
-    }
-    let body = bytes.len() - 4;
-    let mut stored = [0; 4];
-    stored.copy_from_slice(&bytes[body..]);
-    let (stored, computed) = (u32::from_le_bytes(stored), crc32(&bytes[..body]));
-    if stored != computed {
-        return Err(LoadError::ChecksumMismatch { stored, computed });
-    }
-    r.end = body;
-    let flags = r.u16()?;
-    // Version 1 knows only the span table; version 2 adds FCP's step control.
-    let known = if version >= 2 { FLAG_SPANS | FLAG_FCP_STEP } else { FLAG_SPANS };
-    if flags & !known != 0 {
-        return Err(LoadError::UnknownFlags { flags });
-    }
-    let has_spans = flags & FLAG_SPANS != 0;
-    let control = if flags & FLAG_FCP_STEP != 0 { Control::FcpStep } else { Control::Pid };
-    let expected = if has_spans { SECTIONS.len() } else { SECTIONS.len() - 1 };
-    let count_at = r.pos;
-    let count = r.u16()? as usize;
-    if count != expected {
-        let message = format!("{count} sections, but a file {} a span table has {expected}", if has_spans { "with" } else { "without" });
-        return Err(LoadError::SectionTable { offset: count_at, message });
-    }
-
-    r.section = "section table";
-    let mut next = HEADER_LEN + SECTION_ENTRY_LEN * count;
-    let mut ranges = Vec::with_capacity(count);
-    for (i, name) in SECTIONS[..count].iter().enumerate() {
-        let at = r.pos;
-        let (id, offset, len) = (r.u16()?, r.u32()? as usize, r.u32()? as usize);
-        let message = if id as usize != i + 1 {
-            Some(format!("entry {i} has id {id}, expected {} (`{name}`)", i + 1))
-        } else if offset != next {
-            Some(format!("section `{name}` starts at {offset}, expected {next} (right after the previous one)"))
-        } else {
-            None
-        };
-        if let Some(message) = message {
-            return Err(LoadError::SectionTable { offset: at, message });
-        }
-        if len > body - offset.min(body) {
-            return Err(LoadError::Truncated { section: name, offset, needed: len, available: body - offset.min(body) });
-        }
-        ranges.push((name, offset, offset + len));
-        next = offset + len;
-    }
-    if next != body {
-        let message = format!("{} bytes between the last section and the checksum", body.saturating_sub(next));
-        return Err(LoadError::SectionTable { offset: next, message });
-    }
-
-    let mut sections = ranges.into_iter().map(|(name, pos, end)| Reader { bytes, pos, end, section: name });
-    let mut next_section = || sections.next().expect("the table has every section");
-
-    let mut r = next_section();
-    let n = r.count(4)?;
-    let mut pool = Vec::with_capacity(n);
-    for index in 0..n {
-        let len = r.u32()? as usize;
-        let offset = r.pos;
-        let s = std::str::from_utf8(r.take(len)?).map_err(|_| LoadError::InvalidUtf8 { offset, index })?;
-        pool.push(Some(s.to_string()));
-    }
-    r.finish()?;
-    let mut strings = Strings(pool);
-
-    let mut r = next_section();
-    let robot = strings.name(&mut r)?;
-    let default_gains = [r.f64()?, r.f64()?, r.f64()?];
-    // Version 1 has no step timeout: its engine always used 2 s.
-    let step_timeout = if version >= 2 { r.f64()? } else { crate::ir::DEFAULT_STEP_TIMEOUT };
-    // Version 3 adds the repeat count (0: none given).
-    let repeat = if version >= 3 {
-        match r.u32()? {
-            0 => None,
-            u32::MAX => Some(crate::ir::Repeat::Forever),
-            n => Some(crate::ir::Repeat::Times(n)),
-        }
-    } else {
-        None
-    };
-    r.finish()?;
-
-    let mut r = next_section();
-    let n = r.count(28)?;
-    let mut joints = Vec::with_capacity(n);
-    for _ in 0..n {
-        let name = strings.name(&mut r)?;
-        joints.push(JointInfo { name, min: r.f64()?, max: r.f64()?, max_speed: r.f64()? });
-    }
-    r.finish()?;
-
-    let mut r = next_section();
-    let n = r.count(4)?;
-    let mut sensors = Vec::with_capacity(n);
-    for _ in 0..n {
-        sensors.push(strings.name(&mut r)?);
-    }
-    r.finish()?;
-
-    let mut r = next_section();
-    let n = r.count(12)?;
-    let mut params = Vec::with_capacity(n);
-    for _ in 0..n {
-        params.push((strings.name(&mut r)?, r.f64()?));
-    }
-    r.finish()?;
-
-    let mut r = next_section();
-    let n = r.count(3)?;
-    let mut inputs = Vec::with_capacity(n);
-    for _ in 0..n {
-        let at = r.pos;
-        let (kind, index) = (r.u8()?, r.u16()?);
-        inputs.push(match kind {
-            0 => Input::Sensor(index),
-            1 => Input::Joint(index),
-            2 => Input::StartAngle(index),
-            3 => Input::Param(index),
-            _ => return Err(r.bad(at, "input kind", kind.into())),
-        });
-    }
-    r.finish()?;
-
-    let mut r = next_section();
-    let n = r.count(8)?;
-    let mut consts = Vec::with_capacity(n);
-    for _ in 0..n {
-        consts.push(r.f64()?);
-    }
-    r.finish()?;
-
-    let mut r = next_section();
-    let registers = r.u16()?;
-    let n = r.count(OP_LEN)?;
-    let mut code = Vec::with_capacity(n);
-    for pc in 0..n {
-        let offset = r.pos;
-        let (opcode, func) = (r.u8()?, r.u8()?);
-        let mut x = [0; OPERANDS];
-        for v in &mut x {
-            *v = r.u16()?;
-        }
-        // Version 3 adds `odw`.
-        if opcode == 16 && version < 3 {
-            return Err(LoadError::UnknownOpcode { pc, offset, opcode });
-        }
-        let op = decode(opcode, func, x).map_err(|e| match e {
-            Bad::Opcode => LoadError::UnknownOpcode { pc, offset, opcode },
-            Bad::Function => LoadError::UnknownFunction { pc, offset, id: func },
-        })?;
-        let (_, f, canonical) = record(&op);
-        if f != func {
-            return Err(r.bad(offset + 1, "function byte (must be 0 for this opcode)", func.into()));
-        }
-        if let Some(i) = (0..OPERANDS).find(|&i| canonical[i] != x[i]) {
-            return Err(r.bad(offset + 2 + 2 * i, "unused operand (must be 0)", x[i].into()));
-        }
-        code.push(op);
-    }
-    r.finish()?;
-
-    let mut r = next_section();
-    let n = r.count(22)?;
-    let mut phases = Vec::with_capacity(n);
-    for _ in 0..n {
-        let at = r.pos;
-        let (kind, flags) = (r.u8()?, r.u8()?);
-        let kind = match kind {
-            0 => PhaseKind::Slot { hold: flags & 1 != 0 },
-            1 => PhaseKind::Steps,
-            2 => PhaseKind::Wait,
-            3 => PhaseKind::Periodic,
-            _ => return Err(r.bad(at, "phase kind", kind.into())),
-        };
-        let known = if matches!(kind, PhaseKind::Slot { .. }) { 0b11 } else { 0b10 };
-        if flags & !known != 0 {
-            return Err(r.bad(at + 1, "phase flags", flags.into()));
-        }
-        let duration = r.u16()?;
-        let substeps_at = r.pos;
-        let substeps = r.u16()?;
-        let substeps = if flags & 0b10 != 0 {
-            Some(substeps)
-        } else if substeps != 0 {
-            return Err(r.bad(substeps_at, "sub-step register of a phase without sub-steps (must be 0)", substeps.into()));
-        } else {
-            None
-        };
-        let init = r.u32()?..r.u32()?;
-        let tick = r.u32()?..r.u32()?;
-        phases.push(Phase { kind, init, tick, duration, substeps });
-    }
-    r.finish()?;
-
-    let mut spans = Vec::new();
-    if has_spans {
-        let mut r = next_section();
-        let n = r.count(20)?;
-        spans.reserve_exact(n);
-        for _ in 0..n {
-            let pc = r.u32()?;
-            spans.push((pc, Span { start: r.usize64()?, end: r.usize64()? }));
-        }
-        r.finish()?;
-    }
-
-    Ok(Program { robot, joints, sensors, params, default_gains, control, step_timeout, repeat, inputs, consts, registers, code, phases, spans })
-}
-
-enum Bad {
-    Opcode,
-    Function,
-}
-
-/// The inverse of `encode::record` (unused operands are checked by the caller).
-fn decode(opcode: u8, func: u8, x: [u16; OPERANDS]) -> Result<Op, Bad> {
-    let f1 = || Func1::ALL.get(func as usize).copied().ok_or(Bad::Function);
-    let f2 = || Func2::ALL.get(func as usize).copied().ok_or(Bad::Function);
-    Ok(match opcode {
-        1 => Op::Mov { dst: x[0], a: x[1] },
-        2 => Op::Neg { dst: x[0], a: x[1] },
-        3 => Op::Add { dst: x[0], a: x[1], b: x[2] },
-        4 => Op::Sub { dst: x[0], a: x[1], b: x[2] },
-        5 => Op::Mul { dst: x[0], a: x[1], b: x[2] },
-        6 => Op::Div { dst: x[0], a: x[1], b: x[2] },
-        7 => Op::Pow { dst: x[0], a: x[1], b: x[2] },
-        8 => Op::Call1 { f: f1()?, dst: x[0], a: x[1] },
-        9 => Op::Call2 { f: f2()?, dst: x[0], a: x[1], b: x[2] },
-        10 => Op::Clamp { dst: x[0], x: x[1], lo: x[2], hi: x[3] },
-        11 => Op::FourierTerm { pos: x[0], vel: x[1], amp: x[2], omega: x[3], phase: x[4], offset: x[5] },
-        12 => Op::SineInterp { pos: x[0], vel: x[1], from: x[2], to: x[3], phasei: x[4], phasef: x[5], duration: x[6] },
-        13 => Op::LinearInterp { pos: x[0], vel: x[1], from: x[2], to: x[3], duration: x[4] },
-        14 => Op::Emit { joint: x[0], pos: x[1], vel: x[2], kp: x[3], ki: x[4], kd: x[5] },
-        15 => Op::Step { joint: x[0], from: x[1], to: x[2], tol: x[3], gain: x[4] },
-        16 => Op::Odw { leg: x[0], out: x[1], args: x[2], geom: x[3] },
-        _ => return Err(Bad::Opcode),
-    })
-}
-
-/// The registers an instruction reads (in order, before it writes) and writes, and the joint it
-/// commands.
-fn access(op: &Op) -> (Vec<Reg>, Vec<Reg>, Option<u16>) {
-    match *op {
-        Op::Mov { dst, a } | Op::Neg { dst, a } | Op::Call1 { dst, a, .. } => (vec![a], vec![dst], None),
-        Op::Add { dst, a, b } | Op::Sub { dst, a, b } | Op::Mul { dst, a, b } | Op::Div { dst, a, b } | Op::Pow { dst, a, b } | Op::Call2 { dst, a, b, .. } => {
-            (vec![a, b], vec![dst], None)
-        }
-        Op::Clamp { dst, x, lo, hi } => (vec![x, lo, hi], vec![dst], None),
-        Op::FourierTerm { pos, vel, amp, omega, phase, offset } => (vec![pos, vel, amp, omega, phase, offset], vec![pos, vel], None),
-        Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => (vec![from, to, phasei, phasef, duration], vec![pos, vel], None),
-        Op::LinearInterp { pos, vel, from, to, duration } => (vec![from, to, duration], vec![pos, vel], None),
-        Op::Emit { joint, pos, vel, kp, ki, kd } => (vec![pos, vel, kp, ki, kd], vec![], Some(joint)),
-        Op::Step { joint, from, to, tol, gain } => (vec![from, to, tol, gain], vec![], Some(joint)),
-        Op::Odw { out, args, geom, .. } => (block(args, ODW_ARGS).chain(block(geom, ODW_GEOM)).collect(), block(out, ODW_OUT).collect(), None),
+        LoadError::BadField { part: self.part, offset, what, value }
     }
 }
 
@@ -705,14 +666,13 @@ fn check(p: &Program) -> Result<(), LoadError> {
     }
 
     for (pc, op) in p.code.iter().enumerate() {
-        let (reads, writes, joint) = access(op);
-        if let Some(&reg) = reads.iter().chain(&writes).find(|&&r| r >= p.registers) {
+        if let Some(reg) = op.reads().chain(op.writes()).find(|&r| r >= p.registers) {
             return Err(LoadError::RegisterOutOfRange { pc, reg, registers: p.registers });
         }
-        if let Some(&reg) = writes.iter().find(|&&r| (r as usize) < first_temp) {
+        if let Some(reg) = op.writes().find(|&r| (r as usize) < first_temp) {
             return Err(LoadError::WritesReserved { pc, reg, first_temp });
         }
-        if let Some(joint) = joint.filter(|&j| j as usize >= p.joints.len()) {
+        if let Some(joint) = op.joint().filter(|&j| j as usize >= p.joints.len()) {
             return Err(LoadError::JointIndex { pc, joint, joints: p.joints.len() });
         }
         if let Op::Odw { leg, .. } = *op {
@@ -789,11 +749,10 @@ fn flow(p: &Program, phase: usize, block: &'static str, code: std::ops::Range<u3
         if let Some(message) = message {
             return Err(LoadError::Misplaced { pc, phase, message });
         }
-        let (reads, writes, _) = access(op);
-        if let Some(&reg) = reads.iter().find(|&&r| r as usize >= first_temp && !written[r as usize]) {
+        if let Some(reg) = op.reads().find(|&r| r as usize >= first_temp && !written[r as usize]) {
             return Err(LoadError::Uninitialized { pc, reg, phase, block });
         }
-        for w in writes {
+        for w in op.writes() {
             written[w as usize] = true;
         }
     }
@@ -806,17 +765,22 @@ mod tests {
 
     #[test]
     fn a_short_or_foreign_file_is_not_mdlb() {
-        assert_eq!(load(b"").unwrap_err(), LoadError::BadMagic { found: vec![] });
-        assert_eq!(load(b"MD").unwrap_err(), LoadError::BadMagic { found: b"MD".to_vec() });
-        assert!(matches!(load(b"MDLB").unwrap_err(), LoadError::Truncated { section: "header", .. }));
-        assert!(matches!(load(b"MDLB\x01\x00").unwrap_err(), LoadError::Truncated { section: "header", .. }));
-        assert_eq!(load(b"\x7fELF....").unwrap_err().to_string(), "not a .mdlb file: it starts with bytes `7f 45 4c 46` instead of `MDLB`");
+        assert_eq!(header(b"").unwrap_err(), LoadError::BadMagic { found: vec![] });
+        assert_eq!(header(b"MD").unwrap_err(), LoadError::BadMagic { found: b"MD".to_vec() });
+        assert!(matches!(header(b"MDLB").unwrap_err(), LoadError::Truncated { part: "header", .. }));
+        assert!(matches!(header(b"MDLB\x04\x00").unwrap_err(), LoadError::Truncated { part: "header", .. }));
+        assert_eq!(header(b"\x7fELF....").unwrap_err().to_string(), "not a .mdlb file: it starts with bytes `7f 45 4c 46` instead of `MDLB`");
     }
 
     #[test]
-    fn a_future_version_is_refused_before_the_checksum() {
-        let e = load(b"MDLB\x04\x00").unwrap_err();
-        assert_eq!(e, LoadError::UnsupportedVersion { found: 4 });
-        assert!(e.to_string().contains("reads versions 1 to 3"), "{e}");
+    fn another_version_is_refused_before_the_checksum_with_a_rebuild() {
+        for v in [1u8, 3, 5] {
+            let e = header(&[b'M', b'D', b'L', b'B', v, 0]).unwrap_err();
+            assert_eq!(e, LoadError::UnsupportedVersion { found: v.into() });
+        }
+        assert_eq!(
+            LoadError::UnsupportedVersion { found: 3 }.to_string(),
+            "format version 3 is not read by this mdlc, which reads version 4: rebuild the file from its source with `mdlc build`"
+        );
     }
 }

@@ -12,6 +12,7 @@ pub mod encode;
 pub mod load;
 pub mod op;
 pub mod program;
+mod wire;
 
 pub use op::{Func1, Func2, Op, Reg};
 pub use program::{Control, Input, JointInfo, Phase, PhaseKind, Program, Verified};

@@ -16,6 +16,9 @@
 
 use std::fmt;
 
+#[cfg(test)]
+mod tests;
+
 /// A register index.
 pub type Reg = u16;
 
@@ -44,49 +47,245 @@ pub enum Func2 {
     Max,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Op {
+/// How an instruction uses one of its operands (the verifier's access lists, the encoding's
+/// field types and the disassembly all follow from it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// A register it reads.
+    Read,
+    /// A register it writes.
+    Write,
+    /// A register it reads and then writes (an accumulator).
+    Update,
+    /// `n` consecutive registers from this one, read.
+    ReadBlock(u16),
+    /// `n` consecutive registers from this one, written.
+    WriteBlock(u16),
+    /// A joint id (an index into the joint table), not a register.
+    Joint,
+    /// A [`Func1`] id.
+    Func1,
+    /// A [`Func2`] id.
+    Func2,
+    /// The leg of `odw` (0–3: bit 0 the side, bit 1 trailing).
+    Leg,
+}
+
+impl Kind {
+    /// Whether the operand names registers.
+    pub fn is_register(self) -> bool {
+        matches!(self, Kind::Read | Kind::Write | Kind::Update | Kind::ReadBlock(_) | Kind::WriteBlock(_))
+    }
+}
+
+/// One operand of an instruction: its field name in [`Op`] and how it is used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Operand {
+    pub name: &'static str,
+    pub kind: Kind,
+}
+
+/// An instruction's entry in [`INSTRUCTIONS`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Info {
+    /// Its opcode in the file (1 ..= the number of instructions; 0 is none).
+    pub opcode: u8,
+    /// The `Op` variant.
+    pub variant: &'static str,
+    /// Its operands, in the order of the variant's fields (and of the file).
+    pub operands: &'static [Operand],
+    /// Its disassembly: `{field}` is replaced by the operand's text.
+    pub syntax: &'static str,
+}
+
+/// The most operands an instruction has.
+pub const MAX_OPERANDS: usize = 7;
+
+/// An instruction's operands as numbers, in field order (a register index, a joint id, a
+/// function id or the leg).
+pub type Operands = ([u16; MAX_OPERANDS], usize);
+
+/// Why [`Op::from_operands`] made no instruction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Bad {
+    Opcode,
+    /// Operand `i` is not a valid function id.
+    Function(usize),
+    /// Operand `i` (the leg) is out of range.
+    Leg(usize),
+}
+
+macro_rules! field_type {
+    (Read) => {
+        Reg
+    };
+    (Write) => {
+        Reg
+    };
+    (Update) => {
+        Reg
+    };
+    (ReadBlock) => {
+        Reg
+    };
+    (WriteBlock) => {
+        Reg
+    };
+    (Joint) => {
+        u16
+    };
+    (Leg) => {
+        u16
+    };
+    (Func1) => {
+        Func1
+    };
+    (Func2) => {
+        Func2
+    };
+}
+
+macro_rules! field_kind {
+    ($kind:ident) => {
+        Kind::$kind
+    };
+    ($kind:ident $n:expr) => {
+        Kind::$kind($n)
+    };
+}
+
+/// The operand as a number.
+macro_rules! to_number {
+    (Func1, $v:expr) => {
+        $v as u16
+    };
+    (Func2, $v:expr) => {
+        $v as u16
+    };
+    ($kind:ident, $v:expr) => {
+        $v
+    };
+}
+
+/// The operand from a number, checked.
+macro_rules! from_number {
+    (Func1, $x:expr, $i:expr) => {
+        Func1::ALL.get($x as usize).copied().ok_or(Bad::Function($i))?
+    };
+    (Func2, $x:expr, $i:expr) => {
+        Func2::ALL.get($x as usize).copied().ok_or(Bad::Function($i))?
+    };
+    (Leg, $x:expr, $i:expr) => {
+        if $x <= 3 {
+            $x
+        } else {
+            return Err(Bad::Leg($i));
+        }
+    };
+    ($kind:ident, $x:expr, $i:expr) => {
+        $x
+    };
+}
+
+/// Defines [`Op`] and [`INSTRUCTIONS`] from one list: each instruction's opcode, variant,
+/// operands with their kinds, and disassembly. Everything else that knows an instruction's
+/// shape (the encoder, the decoder, the verifier, the disassembler, the tests) reads it from
+/// here; what an instruction does is its arm in `vm::engine` and its section in docs/bytecode.md.
+macro_rules! instructions {
+    ($( $(#[$doc:meta])* $opcode:literal $variant:ident { $($field:ident: $kind:ident $(($n:expr))?),* } $syntax:literal )*) => {
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub enum Op {
+            $( $(#[$doc])* $variant { $($field: field_type!($kind)),* }, )*
+        }
+
+        /// Every instruction, by opcode: `INSTRUCTIONS[k]` has opcode `k + 1`.
+        pub const INSTRUCTIONS: &[Info] = &[
+            $( Info {
+                opcode: $opcode,
+                variant: stringify!($variant),
+                operands: &[$(Operand { name: stringify!($field), kind: field_kind!($kind $($n)?) }),*],
+                syntax: $syntax,
+            }, )*
+        ];
+
+        impl Op {
+            pub fn opcode(&self) -> u8 {
+                match self {
+                    $( Op::$variant { .. } => $opcode, )*
+                }
+            }
+
+            /// The operands in field order.
+            pub fn operands(&self) -> Operands {
+                let mut x = [0; MAX_OPERANDS];
+                let mut n = 0;
+                match *self {
+                    $( Op::$variant { $($field),* } => {
+                        $( x[n] = to_number!($kind, $field); n += 1; )*
+                    } )*
+                }
+                (x, n)
+            }
+
+            /// The instruction of `opcode` with these operands (as many as it has; function ids
+            /// and the leg are checked, registers and joints are the verifier's).
+            pub fn from_operands(opcode: u8, x: &[u16]) -> Result<Op, Bad> {
+                let mut it = x.iter().copied().enumerate();
+                let mut next = || it.next().unwrap_or((MAX_OPERANDS, 0));
+                #[allow(unused_variables)]
+                match opcode {
+                    $( $opcode => Ok(Op::$variant { $($field: { let (i, v) = next(); from_number!($kind, v, i) }),* }), )*
+                    _ => Err(Bad::Opcode),
+                }
+            }
+        }
+    };
+}
+
+instructions! {
     /// `dst = a`
-    Mov { dst: Reg, a: Reg },
+    1 Mov { dst: Write, a: Read } "mov {dst}, {a}"
     /// `dst = -a`
-    Neg { dst: Reg, a: Reg },
+    2 Neg { dst: Write, a: Read } "neg {dst}, {a}"
     /// `dst = a + b`
-    Add { dst: Reg, a: Reg, b: Reg },
+    3 Add { dst: Write, a: Read, b: Read } "add {dst}, {a}, {b}"
     /// `dst = a - b`
-    Sub { dst: Reg, a: Reg, b: Reg },
+    4 Sub { dst: Write, a: Read, b: Read } "sub {dst}, {a}, {b}"
     /// `dst = a * b`
-    Mul { dst: Reg, a: Reg, b: Reg },
+    5 Mul { dst: Write, a: Read, b: Read } "mul {dst}, {a}, {b}"
     /// `dst = a / b`
-    Div { dst: Reg, a: Reg, b: Reg },
+    6 Div { dst: Write, a: Read, b: Read } "div {dst}, {a}, {b}"
     /// `dst = a ^ b` (`f64::powf`)
-    Pow { dst: Reg, a: Reg, b: Reg },
+    7 Pow { dst: Write, a: Read, b: Read } "pow {dst}, {a}, {b}"
     /// `dst = f(a)`
-    Call1 { f: Func1, dst: Reg, a: Reg },
+    8 Call1 { f: Func1, dst: Write, a: Read } "{f} {dst}, {a}"
     /// `dst = f(a, b)`
-    Call2 { f: Func2, dst: Reg, a: Reg, b: Reg },
+    9 Call2 { f: Func2, dst: Write, a: Read, b: Read } "{f} {dst}, {a}, {b}"
     /// `dst = clamp(x, lo, hi)` = `max(min(x, hi), lo)`; NaN in any operand gives NaN.
-    Clamp { dst: Reg, x: Reg, lo: Reg, hi: Reg },
+    10 Clamp { dst: Write, x: Read, lo: Read, hi: Read } "clamp {dst}, {x}, {lo}, {hi}"
     /// One Fourier term at `s = r0` (thesis eq. 6.7), accumulated:
     /// `pos += amp·sin(omega·s + phase) + offset`, `vel += amp·omega·cos(omega·s + phase)`,
     /// with `omega = 2π/T` in rad/s (computed once, shared by every term of that period).
-    FourierTerm { pos: Reg, vel: Reg, amp: Reg, omega: Reg, phase: Reg, offset: Reg },
+    11 FourierTerm { pos: Update, vel: Update, amp: Read, omega: Read, phase: Read, offset: Read }
+        "fourier {pos}, {vel} += amp {amp} omega {omega} phase {phase} offset {offset}"
     /// Sine interpolation at `s = r0` over `duration` (eq. 6.4–6.6), from `from` to `to`:
     /// `A = (to − from)/(sin φf − sin φi)`, `α = from − A·sin φi`,
     /// `pos = A·sin((φf − φi)/δ·s + φi) + α`, `vel = A·(φf − φi)/δ·cos(...)`; from `s ≥ δ` on,
     /// `pos` is exactly `to`.
-    SineInterp { pos: Reg, vel: Reg, from: Reg, to: Reg, phasei: Reg, phasef: Reg, duration: Reg },
+    12 SineInterp { pos: Write, vel: Write, from: Read, to: Read, phasei: Read, phasef: Read, duration: Read }
+        "sine {pos}, {vel} = from {from} to {to} phases {phasei} {phasef} over {duration}"
     /// Linear interpolation at `s = r0` (FCPCodebase): `p = min(1, s/δ)` (1 when δ is NaN),
     /// `pos = from + (to − from)·p`, `vel = (to − from)/δ`, the ramp's slope, on every tick of
     /// the slot including its last (the engine's hold after the slot commands velocity 0).
-    LinearInterp { pos: Reg, vel: Reg, from: Reg, to: Reg, duration: Reg },
+    13 LinearInterp { pos: Write, vel: Write, from: Read, to: Read, duration: Read } "linear {pos}, {vel} = from {from} to {to} over {duration}"
     /// The PID step of one joint (eq. 5.8) and its output: clamps `pos` to the joint's range,
     /// guards NaN (holds the last good values), runs the joint's PID with these gains on the
     /// measured angle, clamps the command to the joint's speed, and marks the joint active.
-    Emit { joint: u16, pos: Reg, vel: Reg, kp: Reg, ki: Reg, kd: Reg },
+    14 Emit { joint: Joint, pos: Read, vel: Read, kp: Read, ki: Read, kd: Read } "emit {joint} pos {pos} vel {vel} kp {kp} ki {ki} kd {kd}"
     /// A step-script move (eq. 6.3): the joint's current sub-target lies between `from` and
     /// `to` by the engine's sub-step counter; the joint is emitted with `kp = gain` and reports
     /// to the engine whether it is within `tol` (°) of its sub-target.
-    Step { joint: u16, from: Reg, to: Reg, tol: Reg, gain: Reg },
+    15 Step { joint: Joint, from: Read, to: Read, tol: Read, gain: Read } "step {joint} from {from} to {to} tol {tol} gain {gain}"
     /// One leg of the omnidirectional walk (thesis §6.4, `ir::odw`): the CPG at the gait phase
     /// and controls in the [`ODW_ARGS`] registers from `args` (φ_gait, a_r, a_p, a_y, v_short,
     /// o_short, v_load, v_swing, o_swing), then the leg solution with the [`ODW_GEOM`] registers
@@ -94,7 +293,56 @@ pub enum Op {
     /// [`ODW_OUT`] joint angles (°: hip yaw-pitch, hip roll, hip pitch, knee, ankle pitch, ankle
     /// roll) from `out`. `leg` is not a register: bit 0 the side (0 left, 1 right), bit 1 set
     /// when the leg trails (φ_leg = φ_gait + π/2, else − π/2).
-    Odw { leg: u16, out: Reg, args: Reg, geom: Reg },
+    16 Odw { leg: Leg, out: WriteBlock(ODW_OUT), args: ReadBlock(ODW_ARGS), geom: ReadBlock(ODW_GEOM) }
+        "odw {leg} {out} = phase and controls {args} leg {geom}"
+}
+
+impl Op {
+    /// The instruction's entry in [`INSTRUCTIONS`].
+    pub fn info(&self) -> &'static Info {
+        &INSTRUCTIONS[self.opcode() as usize - 1]
+    }
+
+    /// Each operand with its kind and number, in field order.
+    pub fn each_operand(&self) -> impl Iterator<Item = (Operand, u16)> {
+        let (x, n) = self.operands();
+        self.info().operands.iter().copied().zip(x).take(n)
+    }
+
+    /// The registers it reads, in field order (a block register by register).
+    pub fn reads(&self) -> impl Iterator<Item = Reg> + '_ {
+        self.each_operand().flat_map(|(o, x)| match o.kind {
+            Kind::Read | Kind::Update => block(x, 1),
+            Kind::ReadBlock(n) => block(x, n),
+            _ => block(x, 0),
+        })
+    }
+
+    /// The registers it writes, in field order.
+    pub fn writes(&self) -> impl Iterator<Item = Reg> + '_ {
+        self.each_operand().flat_map(|(o, x)| match o.kind {
+            Kind::Write | Kind::Update => block(x, 1),
+            Kind::WriteBlock(n) => block(x, n),
+            _ => block(x, 0),
+        })
+    }
+
+    /// The joint it commands.
+    pub fn joint(&self) -> Option<u16> {
+        self.each_operand().find(|(o, _)| o.kind == Kind::Joint).map(|(_, x)| x)
+    }
+
+    /// The same instruction with every register operand mapped by `f` (a block by its first).
+    pub fn map_registers(&self, mut f: impl FnMut(Reg) -> Reg) -> Op {
+        let (mut x, n) = self.operands();
+        for (k, o) in self.info().operands.iter().enumerate() {
+            if o.kind.is_register() {
+                x[k] = f(x[k]);
+            }
+        }
+        // The same opcode and the same non-register operands: always an instruction.
+        Op::from_operands(self.opcode(), &x[..n]).unwrap_or(*self)
+    }
 }
 
 /// How many registers `Odw` reads from `args`, reads from `geom` and writes from `out`.

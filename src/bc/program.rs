@@ -88,11 +88,47 @@ pub struct Program {
     pub registers: u16,
     pub code: Vec<Op>,
     pub phases: Vec<Phase>,
-    /// Where each instruction came from, sorted by pc (empty when stripped).
+    /// Where each instruction came from, sorted by pc (empty when stripped): the source table.
     pub spans: Vec<(u32, Span)>,
 }
 
+/// The joint table of `robot`, by joint id, as programs for it carry it.
+pub fn joint_table(robot: &crate::robot::Robot) -> Vec<JointInfo> {
+    robot.joints.iter().map(|j| JointInfo { name: j.name.clone(), min: j.min, max: j.max, max_speed: j.max_speed }).collect()
+}
+
+/// The digest a `.mdlb` file records of the robot it was built for: 64-bit FNV-1a over every
+/// joint's name, a 0xff byte and its min, max and max speed (`f64` bits, little-endian), then a
+/// 0xfe byte, then every sensor's name and a 0xff byte. Two robots with the same digest give a
+/// program the same joints and sensors.
+pub fn digest(joints: &[JointInfo], sensors: &[String]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bytes: &[u8]| {
+        for &b in bytes {
+            h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    for j in joints {
+        eat(j.name.as_bytes());
+        eat(&[0xff]);
+        for x in [j.min, j.max, j.max_speed] {
+            eat(&x.to_bits().to_le_bytes());
+        }
+    }
+    eat(&[0xfe]);
+    for s in sensors {
+        eat(s.as_bytes());
+        eat(&[0xff]);
+    }
+    h
+}
+
 impl Program {
+    /// The digest of its joint table and sensors ([`digest`]).
+    pub fn digest(&self) -> u64 {
+        digest(&self.joints, &self.sensors)
+    }
+
     /// The first input register.
     pub const TIME: Reg = 0;
 

@@ -3,7 +3,7 @@
 use super::{exit, report, say, Source};
 use std::path::Path;
 
-pub fn run(source: &Source, output: Option<&str>) -> i32 {
+pub fn run(source: &Source, output: Option<&str>, strip: bool) -> i32 {
     if source.is_bytecode() {
         report(&format!("`{}` is already bytecode; `mdlc disasm` shows it", source.name));
         return exit::USAGE;
@@ -20,7 +20,7 @@ pub fn run(source: &Source, output: Option<&str>) -> i32 {
         }
         None => Path::new(&source.name).with_extension("mdlb").to_string_lossy().into_owned(),
     };
-    let bytes = mdlc::bc::encode::encode(verified.program());
+    let bytes = mdlc::bc::encode::encode(verified.program(), strip);
     if let Err(e) = std::fs::write(&out, &bytes) {
         report(&format!("cannot write `{out}`: {e}"));
         return exit::USAGE;

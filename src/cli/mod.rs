@@ -113,7 +113,7 @@ impl Source {
             Source { name: name.to_string(), bytes, robot: mdlc::target::default_robot(), options, color, params: None, robot_given: given.is_some() };
         if source.is_bytecode() {
             // A damaged file says so when it is loaded; until then, any robot will do.
-            let built_for = mdlc::bc::load::load(&source.bytes).ok().map(|v| v.program().robot.clone());
+            let built_for = mdlc::bc::load::header(&source.bytes).ok().map(|h| h.robot);
             source.robot = match (given, built_for) {
                 (Some(robot), _) => robot,
                 (None, Some(built_for)) => match Robot::builtin(&built_for) {
@@ -170,19 +170,22 @@ impl Source {
             report(&format!("--param {}: `{}` is compiled, with its parameters fixed; give --param to `mdlc build`", given.name, self.name));
             return Err(exit::USAGE);
         }
-        let verified = mdlc::bc::load::load(&self.bytes).map_err(|e| {
-            report(&format!("`{}` is not a valid bytecode file: {e}", self.name));
-            exit::ERRORS
-        })?;
-        let built_for = &verified.program().robot;
-        if *built_for != self.robot.name {
+        let wrong_robot = |built_for: &str| {
             report(&format!(
                 "`{}` was built for robot `{built_for}`, not `{}`: leave out --robot, or build it again for that robot",
                 self.name, self.robot.name
             ));
-            return Err(exit::USAGE);
+            exit::USAGE
+        };
+        if let Ok(h) = mdlc::bc::load::header(&self.bytes) {
+            if h.robot != self.robot.name {
+                return Err(wrong_robot(&h.robot));
+            }
         }
-        Ok(verified)
+        mdlc::bc::load::load(&self.bytes, &self.robot).map_err(|e| {
+            report(&format!("`{}` is not a valid bytecode file: {e}", self.name));
+            exit::ERRORS
+        })
     }
 
     /// A verified program from either kind of file. The error is the exit status.

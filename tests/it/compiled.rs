@@ -27,24 +27,6 @@ fn compiled(src: &str, robot: &Robot, name: &str) -> Program {
     p
 }
 
-/// The registers an instruction reads and writes.
-fn operands(op: &Op) -> (Vec<Reg>, Vec<Reg>) {
-    match *op {
-        Op::Mov { dst, a } | Op::Neg { dst, a } | Op::Call1 { dst, a, .. } => (vec![a], vec![dst]),
-        Op::Add { dst, a, b } | Op::Sub { dst, a, b } | Op::Mul { dst, a, b } | Op::Div { dst, a, b } | Op::Pow { dst, a, b } | Op::Call2 { dst, a, b, .. } => {
-            (vec![a, b], vec![dst])
-        }
-        Op::Clamp { dst, x, lo, hi } => (vec![x, lo, hi], vec![dst]),
-        Op::FourierTerm { pos, vel, amp, omega, phase, offset } => (vec![pos, vel, amp, omega, phase, offset], vec![pos, vel]),
-        Op::SineInterp { pos, vel, from, to, phasei, phasef, duration } => (vec![from, to, phasei, phasef, duration], vec![pos, vel]),
-        Op::LinearInterp { pos, vel, from, to, duration } => (vec![from, to, duration], vec![pos, vel]),
-        Op::Emit { pos, vel, kp, ki, kd, .. } => (vec![pos, vel, kp, ki, kd], vec![]),
-        Op::Step { from, to, tol, gain, .. } => (vec![from, to, tol, gain], vec![]),
-        // Blocks of consecutive registers: 9 controls, 4 leg dimensions, 6 joint angles.
-        Op::Odw { out, args, geom, .. } => ((args..args + 9).chain(geom..geom + 4).collect(), (out..out + 6).collect()),
-    }
-}
-
 /// What the verifier will check, checked here directly.
 fn assert_invariants(p: &Program, name: &str) {
     let first_temp = p.first_temp();
@@ -67,17 +49,16 @@ fn assert_invariants(p: &Program, name: &str) {
         for (block, range) in [("init", &phase.init), ("tick", &phase.tick)] {
             for pc in range.clone() {
                 let op = &p.code[pc as usize];
-                let (reads, writes) = operands(op);
-                for r in reads {
+                for r in op.reads() {
                     assert!((r as usize) < registers, "{name}: pc {pc} reads r{r} of {registers}");
                     assert!((r as usize) < first_temp || written.contains(&r), "{name}: phase {k} {block} pc {pc} reads r{r} before writing it");
                     assert!(!(block == "init" && r == Program::TIME), "{name}: an init block reads the time");
                 }
-                for w in writes {
+                for w in op.writes() {
                     assert!((w as usize) >= first_temp && (w as usize) < registers, "{name}: pc {pc} writes r{w}");
                     written.insert(w);
                 }
-                if let Op::Emit { joint, .. } | Op::Step { joint, .. } = *op {
+                if let Some(joint) = op.joint() {
                     assert!((joint as usize) < p.joints.len(), "{name}: pc {pc} emits joint {joint}");
                 }
             }
@@ -110,6 +91,30 @@ fn every_example_compiles_to_the_snapshotted_ir_and_bytecode() {
 #[test]
 fn every_corpus_file_compiles_to_the_snapshotted_ir_and_bytecode() {
     insta::glob!("../../tests/data/fcpcodebase", "*/*.xml", |path| snapshot_both(path, "corpus"));
+}
+
+/// The size targets of docs/bytecode.md ("Size"): the 19 FCPCodebase files in at most 12 KB
+/// stripped and 20 KB with their source tables, and every example smaller than its source.
+#[test]
+fn the_bytecode_is_compact() {
+    let size = |path: &Path, strip: bool| {
+        let src = std::fs::read_to_string(path).unwrap();
+        let robot = robot_for(path);
+        let p = compiled(&src, &robot, &rel(path));
+        let bytes = mdlc::bc::encode::encode(&p, strip);
+        assert_eq!(mdlc::bc::load::load(&bytes, &robot).expect("loads").program(), &Program { spans: if strip { vec![] } else { p.spans.clone() }, ..p });
+        (bytes.len(), src.len())
+    };
+    let corpus = files(&root().join("tests/data/fcpcodebase"), &["xml"]);
+    assert_eq!(corpus.len(), 19);
+    let stripped: usize = corpus.iter().map(|f| size(f, true).0).sum();
+    let full: usize = corpus.iter().map(|f| size(f, false).0).sum();
+    assert!(stripped <= 12 * 1024, "the corpus takes {stripped} bytes stripped");
+    assert!(full <= 20 * 1024, "the corpus takes {full} bytes with its source tables");
+    for f in files(&root().join("examples"), &["xml", "step"]) {
+        let (bytes, source) = size(&f, false);
+        assert!(bytes < source, "{}: {bytes} bytes of bytecode for {source} of source", rel(&f));
+    }
 }
 
 fn count(p: &Program, range: std::ops::Range<u32>, pred: impl Fn(&Op) -> bool) -> usize {

@@ -67,9 +67,8 @@ fn every_code_has_a_fail_fixture_named_after_it() {
 
 // ---- docs/bytecode.md: every instruction, section and load error of the code is documented
 
-use mdlc::bc::disasm::disasm;
-use mdlc::bc::encode::{encode, HEADER_LEN, OP_LEN, SECTIONS, SECTION_ENTRY_LEN};
-use mdlc::bc::{Func1, Func2, JointInfo, Op, Phase, PhaseKind, Program};
+use mdlc::bc::op::{Kind, INSTRUCTIONS};
+use mdlc::bc::{Func1, Func2};
 
 fn bytecode_md() -> String {
     std::fs::read_to_string(root().join("docs/bytecode.md")).unwrap()
@@ -101,96 +100,19 @@ fn numbered_rows(text: &str) -> Vec<Vec<String>> {
         .collect()
 }
 
-/// Does not compile when `Op` gains a variant, until `every_op` makes one of it.
-fn exhaustive(op: &Op) {
-    match op {
-        Op::Mov { .. }
-        | Op::Neg { .. }
-        | Op::Add { .. }
-        | Op::Sub { .. }
-        | Op::Mul { .. }
-        | Op::Div { .. }
-        | Op::Pow { .. }
-        | Op::Call1 { .. }
-        | Op::Call2 { .. }
-        | Op::Clamp { .. }
-        | Op::FourierTerm { .. }
-        | Op::SineInterp { .. }
-        | Op::LinearInterp { .. }
-        | Op::Emit { .. }
-        | Op::Step { .. }
-        | Op::Odw { .. } => {}
+/// Each instruction of the table: its variant, opcode and the first word of its disassembly
+/// (for `Call1` and `Call2`, once per function, with the function's id).
+fn instructions() -> Vec<(String, u8, Option<u8>, String)> {
+    let mut out = Vec::new();
+    for info in INSTRUCTIONS {
+        let first = info.syntax.split_whitespace().next().unwrap().to_string();
+        match info.variant {
+            "Call1" => out.extend(Func1::ALL.iter().map(|f| (info.variant.to_string(), info.opcode, Some(*f as u8), f.name().to_string()))),
+            "Call2" => out.extend(Func2::ALL.iter().map(|f| (info.variant.to_string(), info.opcode, Some(*f as u8), f.name().to_string()))),
+            _ => out.push((info.variant.to_string(), info.opcode, None, first)),
+        }
     }
-}
-
-/// One of every instruction, `Call1` and `Call2` once per function.
-fn every_op() -> Vec<Op> {
-    let mut ops = vec![
-        Op::Mov { dst: 1, a: 2 },
-        Op::Neg { dst: 1, a: 2 },
-        Op::Add { dst: 1, a: 2, b: 3 },
-        Op::Sub { dst: 1, a: 2, b: 3 },
-        Op::Mul { dst: 1, a: 2, b: 3 },
-        Op::Div { dst: 1, a: 2, b: 3 },
-        Op::Pow { dst: 1, a: 2, b: 3 },
-        Op::Clamp { dst: 1, x: 2, lo: 3, hi: 4 },
-        Op::FourierTerm { pos: 1, vel: 2, amp: 3, omega: 4, phase: 5, offset: 6 },
-        Op::SineInterp { pos: 1, vel: 2, from: 3, to: 4, phasei: 5, phasef: 6, duration: 7 },
-        Op::LinearInterp { pos: 1, vel: 2, from: 3, to: 4, duration: 5 },
-        Op::Emit { joint: 0, pos: 1, vel: 2, kp: 3, ki: 4, kd: 5 },
-        Op::Step { joint: 0, from: 1, to: 2, tol: 3, gain: 4 },
-        Op::Odw { leg: 1, out: 1, args: 2, geom: 3 },
-    ];
-    ops.extend(Func1::ALL.map(|f| Op::Call1 { f, dst: 1, a: 2 }));
-    ops.extend(Func2::ALL.map(|f| Op::Call2 { f, dst: 1, a: 2, b: 3 }));
-    ops.iter().for_each(exhaustive);
-    ops
-}
-
-/// Each instruction as the code knows it: variant name, opcode and function byte as encoded,
-/// and the first word the disassembler prints for it.
-fn instructions() -> Vec<(String, u8, u8, String)> {
-    let code = every_op();
-    let n = code.len() as u32;
-    let p = Program {
-        robot: "nao".into(),
-        joints: vec![JointInfo { name: "HeadYaw".into(), min: -90.0, max: 90.0, max_speed: 300.0 }],
-        sensors: vec![],
-        params: vec![],
-        default_gains: [1.0, 0.0, 0.0],
-        control: mdlc::bc::Control::Pid,
-        step_timeout: 2.0,
-        repeat: None,
-        inputs: vec![],
-        consts: vec![],
-        registers: 8,
-        code: code.clone(),
-        phases: vec![Phase { kind: PhaseKind::Slot { hold: true }, init: 0..0, tick: 0..n, duration: 1, substeps: None }],
-        spans: vec![],
-    };
-    let bytes = encode(&p);
-    let entry = HEADER_LEN + SECTION_ENTRY_LEN * SECTIONS.iter().position(|s| *s == "code").unwrap();
-    let code_at = u32::from_le_bytes(bytes[entry + 2..entry + 6].try_into().unwrap()) as usize;
-    // the code section: registers (u16), count (u32), then the records
-    let record = |pc: usize| &bytes[code_at + 6 + OP_LEN * pc..][..2];
-    let listing = disasm(&p, None);
-    let mnemonic = |pc: usize| {
-        listing
-            .lines()
-            .find_map(|l| {
-                let (at, rest) = l.trim_start().split_once(": ")?;
-                (at.parse::<usize>().ok()? == pc).then(|| rest.split_whitespace().next().unwrap().to_string())
-            })
-            .unwrap_or_else(|| panic!("no line for pc {pc} in\n{listing}"))
-    };
-    code.iter()
-        .enumerate()
-        .map(|(pc, op)| {
-            let debug = format!("{op:?}");
-            let variant = debug.split(|c: char| !c.is_alphanumeric()).next().unwrap().to_string();
-            (variant, record(pc)[0], record(pc)[1], mnemonic(pc))
-        })
-        .collect()
+    out
 }
 
 #[test]
@@ -199,14 +121,13 @@ fn every_instruction_is_documented_with_its_opcode_function_id_and_mnemonic() {
     let table = numbered_rows(part(&doc, "### Instructions"));
     let functions = numbered_rows(part(&doc, "### Functions"));
     let ops = instructions();
-    assert_eq!(ops.len(), 16 - 2 + Func1::ALL.len() + Func2::ALL.len());
     for (variant, opcode, func, mnemonic) in &ops {
         let row = table
             .iter()
             .find(|r| r[0] == opcode.to_string())
             .unwrap_or_else(|| panic!("docs/bytecode.md, Instructions: no row for opcode {opcode} (`{variant}`)"));
         assert!(row.contains(&format!("`{variant}`")), "opcode {opcode} is `{variant}`, the docs say {row:?}");
-        if matches!(variant.as_str(), "Call1" | "Call2") {
+        if let Some(func) = func {
             let documented = functions.iter().any(|r| r[..3] == [opcode.to_string(), func.to_string(), format!("`{mnemonic}`")]);
             assert!(documented, "docs/bytecode.md, Functions: no row `| {opcode} | {func} | `{mnemonic}` |`");
         } else {
@@ -219,17 +140,49 @@ fn every_instruction_is_documented_with_its_opcode_function_id_and_mnemonic() {
     let opcodes: BTreeSet<String> = ops.iter().map(|o| o.1.to_string()).collect();
     let documented: BTreeSet<String> = table.iter().map(|r| r[0].clone()).collect();
     assert_eq!(documented, opcodes, "the opcodes of docs/bytecode.md, Instructions");
-    let calls = ops.iter().filter(|o| o.0.starts_with("Call")).count();
+    let calls = ops.iter().filter(|o| o.2.is_some()).count();
     assert_eq!(functions.len(), calls, "docs/bytecode.md, Functions has {} rows for {calls} functions", functions.len());
 }
 
+/// The instruction table's operands are the ones docs/bytecode.md lists, kind for kind.
 #[test]
-fn every_section_of_the_format_is_documented_with_its_id() {
+fn every_operand_is_documented_with_its_kind() {
     let doc = bytecode_md();
-    let rows = numbered_rows(part(&doc, "### Sections"));
-    let documented: Vec<(String, String)> = rows.iter().map(|r| (r[0].clone(), r[1].clone())).collect();
-    let sections: Vec<(String, String)> = SECTIONS.iter().enumerate().map(|(i, s)| ((i + 1).to_string(), format!("`{s}`"))).collect();
-    assert_eq!(documented, sections, "docs/bytecode.md, Sections");
+    let table = numbered_rows(part(&doc, "### Instructions"));
+    for info in INSTRUCTIONS {
+        let row = table.iter().find(|r| r[0] == info.opcode.to_string()).unwrap();
+        let operands: Vec<String> = info
+            .operands
+            .iter()
+            .map(|o| match o.kind {
+                Kind::Read => format!("{} r", o.name),
+                Kind::Write => format!("{} w", o.name),
+                Kind::Update => format!("{} rw", o.name),
+                Kind::ReadBlock(n) => format!("{} r×{n}", o.name),
+                Kind::WriteBlock(n) => format!("{} w×{n}", o.name),
+                Kind::Joint => format!("{} joint", o.name),
+                Kind::Func1 | Kind::Func2 => format!("{} function", o.name),
+                Kind::Leg => format!("{} leg", o.name),
+            })
+            .collect();
+        assert_eq!(row[3], operands.join(", "), "docs/bytecode.md, Instructions, opcode {} (`{}`)", info.opcode, info.variant);
+    }
+}
+
+/// Every part of the body the loader names in its errors is documented, and only those.
+#[test]
+fn every_part_of_the_body_is_documented_in_order() {
+    let doc = bytecode_md();
+    let rows = numbered_rows(part(&doc, "### The body"));
+    let documented: Vec<String> = rows.iter().map(|r| r[1].trim_matches('`').to_string()).collect();
+    assert_eq!(documented[0], "settings", "docs/bytecode.md, The body starts with the settings");
+    let src = std::fs::read_to_string(root().join("src/bc/load.rs")).unwrap();
+    let named: BTreeSet<String> = ["part = \"", "part: \""]
+        .iter()
+        .flat_map(|p| src.match_indices(p).map(|(i, m)| src[i + m.len()..].split('"').next().unwrap().to_string()).collect::<Vec<_>>())
+        .collect();
+    let documented: BTreeSet<String> = documented.into_iter().chain(["header".to_string()]).collect();
+    assert_eq!(documented, named, "docs/bytecode.md, The body (and the header) against the parts src/bc/load.rs names");
 }
 
 /// The variants of `LoadError`, read from its definition in src/bc/load.rs.
@@ -251,7 +204,10 @@ fn the_verifier_table_names_every_load_error_and_no_other() {
     let variants = load_error_variants();
     assert!(variants.len() >= 30 && variants.contains("BadMagic") && variants.contains("SpanReversed"), "{variants:?}");
     let doc = bytecode_md();
-    let documented: BTreeSet<String> = numbered_rows(part(&doc, "## The verifier")).iter().map(|r| r.last().unwrap().trim_matches('`').to_string()).collect();
+    let documented: BTreeSet<String> = numbered_rows(part(&doc, "## The verifier"))
+        .iter()
+        .flat_map(|r| r.last().unwrap().split(", ").map(|e| e.trim_matches('`').to_string()).collect::<Vec<_>>())
+        .collect();
     let missing: Vec<_> = variants.difference(&documented).collect();
     let stale: Vec<_> = documented.difference(&variants).collect();
     assert!(missing.is_empty(), "LoadError variants without a rule in docs/bytecode.md, The verifier: {missing:?}");

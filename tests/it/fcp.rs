@@ -121,13 +121,10 @@ fn the_control_law_is_carried_in_the_bytecode_file() {
     let fcp_program = compiled(&fcp(r#"<slot delta="0.02"><move id="0" angle="10"/></slot>"#));
     let seed_program = compiled(r#"<behavior name="b" type="slot"><slot name="s" delta="200"><move id="0" angle="10"/></slot></behavior>"#);
     for (program, control) in [(fcp_program, Control::FcpStep), (seed_program, Control::Pid)] {
-        let bytes = mdlc::bc::encode::encode(&program);
-        let loaded = mdlc::bc::load::load(&bytes).expect("loads");
+        let bytes = mdlc::bc::encode::encode(&program, false);
+        let loaded = mdlc::bc::load::load(&bytes, &robot).expect("loads");
         assert_eq!(loaded.program().control, control);
     }
-    // The version-1 golden file, made before the flag existed, is a PID program.
-    let golden = std::fs::read(root().join("tests/golden/v1.mdlb")).expect("the golden file");
-    assert_eq!(mdlc::bc::load::load(&golden).expect("loads").program().control, Control::Pid);
 }
 
 /// FCP's slot engine and joint control as FCPCodebase writes them (`Slot_Engine.execute`,

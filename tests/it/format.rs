@@ -2,9 +2,11 @@
 //! rejection of the loader and verifier, and garbage that must be refused without a panic.
 
 use crate::support::Rng;
-use mdlc::bc::encode::{crc32, encode, FLAG_SPANS, HEADER_LEN, SECTIONS, SECTION_ENTRY_LEN, VERSION};
-use mdlc::bc::load::{load, verify, LoadError};
-use mdlc::bc::{Func1, Func2, Input, JointInfo, Op, Phase, PhaseKind, Program};
+use mdlc::bc::encode::{crc32, encode, FLAG_FCP_STEP, FLAG_SOURCES, HEADER_LEN, VERSION};
+use mdlc::bc::load::{header, load, verify, LoadError, MAX_BODY};
+use mdlc::bc::program::joint_table;
+use mdlc::bc::{Func1, Func2, Input, Op, Phase, PhaseKind, Program};
+use mdlc::robot::Robot;
 use mdlc::span::Span;
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -26,12 +28,12 @@ fn t(i: usize) -> u16 {
     (1 + INPUTS + CONSTS + i) as u16
 }
 
-fn joint(name: &str, min: f64, max: f64) -> JointInfo {
-    JointInfo { name: name.into(), min, max, max_speed: 351.77 }
+fn nao() -> Robot {
+    Robot::builtin("nao").unwrap()
 }
 
-/// A small but complete program: every instruction, every phase kind, every input kind, a span
-/// table. Built by hand so that it does not depend on the compiler.
+/// A small but complete program for the NAO: every instruction, every phase kind, every input
+/// kind, a source table. Built by hand so that it does not depend on the compiler.
 fn sample() -> Program {
     let gains = |joint| Op::Emit { joint, pos: t(1), vel: t(2), kp: c(4), ki: c(5), kd: c(6) };
     let code = vec![
@@ -63,12 +65,16 @@ fn sample() -> Program {
         Op::FourierTerm { pos: t(1), vel: t(2), amp: inp(5), omega: c(7), phase: c(8), offset: c(5) },
         Op::FourierTerm { pos: t(1), vel: t(2), amp: c(1), omega: c(7), phase: c(2), offset: c(8) },
         gains(2),
+        // phase 5, periodic: one `odw` (the right leg, trailing) on constant blocks
+        Op::Odw { leg: 3, out: t(0), args: c(0), geom: c(9) },
+        Op::Emit { joint: 0, pos: t(0), vel: c(5), kp: c(4), ki: c(5), kd: c(6) },
     ];
     let phase = |kind, init: std::ops::Range<u32>, tick: std::ops::Range<u32>, duration, substeps| Phase { kind, init, tick, duration, substeps };
+    let robot = nao();
     Program {
         robot: "nao".into(),
-        joints: vec![joint("HeadYaw", -119.5, 119.5), joint("LKneePitch", -5.29, 121.04), joint("RKneePitch", -5.9, 121.47)],
-        sensors: vec!["gyro.x".into(), "gyro.y".into()],
+        joints: joint_table(&robot),
+        sensors: robot.sensors.iter().map(|s| s.name.clone()).collect(),
         params: vec![("amp".into(), 10.0)],
         default_gains: [8.0, 0.0, 0.05],
         control: mdlc::bc::Control::Pid,
@@ -84,19 +90,10 @@ fn sample() -> Program {
             phase(PhaseKind::Steps, 14..15, 15..18, c(0), Some(t(0))),
             phase(PhaseKind::Wait, 18..18, 18..18, c(9), None),
             phase(PhaseKind::Periodic, 18..19, 19..24, t(0), None),
+            phase(PhaseKind::Periodic, 24..24, 24..26, c(0), None),
         ],
         spans: vec![(0, Span::new(10, 14)), (1, Span::new(20, 31)), (10, Span::new(5, 60)), (21, Span::new(100, 140))],
     }
-}
-
-/// `sample()` with version 3's instruction: a sixth phase, periodic, whose tick block runs one
-/// `odw` (the right leg, trailing) on constant blocks and emits its hip yaw-pitch.
-fn sample_v3() -> Program {
-    let mut p = sample();
-    p.code.push(Op::Odw { leg: 3, out: t(0), args: c(0), geom: c(9) });
-    p.code.push(Op::Emit { joint: 0, pos: t(0), vel: c(5), kp: c(4), ki: c(5), kd: c(6) });
-    p.phases.push(Phase { kind: PhaseKind::Periodic, init: 24..24, tick: 24..26, duration: c(0), substeps: None });
-    p
 }
 
 fn stripped() -> Program {
@@ -105,12 +102,8 @@ fn stripped() -> Program {
 
 fn empty() -> Program {
     Program {
-        robot: String::new(),
-        joints: vec![],
-        sensors: vec![],
         params: vec![],
         default_gains: [0.0; 3],
-        control: mdlc::bc::Control::Pid,
         step_timeout: 2.0,
         repeat: None,
         inputs: vec![],
@@ -119,70 +112,16 @@ fn empty() -> Program {
         code: vec![],
         phases: vec![],
         spans: vec![],
+        ..sample()
     }
 }
 
-/// The file's sections, as the section table cuts it, and its flags.
-fn split(bytes: &[u8]) -> (u16, Vec<Vec<u8>>) {
-    let u16_at = |i: usize| u16::from_le_bytes([bytes[i], bytes[i + 1]]);
-    let u32_at = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().unwrap()) as usize;
-    let count = u16_at(8) as usize;
-    let sections = (0..count)
-        .map(|i| {
-            let e = HEADER_LEN + SECTION_ENTRY_LEN * i;
-            assert_eq!(u16_at(e) as usize, i + 1);
-            bytes[u32_at(e + 2)..u32_at(e + 2) + u32_at(e + 6)].to_vec()
-        })
-        .collect();
-    (u16_at(6), sections)
-}
-
-/// A file of the current version made of these sections, with a correct table and checksum.
-fn join(flags: u16, sections: &[Vec<u8>]) -> Vec<u8> {
-    let mut out = b"MDLB".to_vec();
-    out.extend_from_slice(&VERSION.to_le_bytes());
-    out.extend_from_slice(&flags.to_le_bytes());
-    out.extend_from_slice(&(sections.len() as u16).to_le_bytes());
-    let mut offset = HEADER_LEN + SECTION_ENTRY_LEN * sections.len();
-    for (i, s) in sections.iter().enumerate() {
-        out.extend_from_slice(&(i as u16 + 1).to_le_bytes());
-        out.extend_from_slice(&(offset as u32).to_le_bytes());
-        out.extend_from_slice(&(s.len() as u32).to_le_bytes());
-        offset += s.len();
-    }
-    for s in sections {
-        out.extend_from_slice(s);
-    }
-    out.extend_from_slice(&[0; 4]);
-    reseal(out)
-}
-
-/// Recomputes the checksum of a file whose bytes were edited.
-fn reseal(mut bytes: Vec<u8>) -> Vec<u8> {
-    let body = bytes.len() - 4;
-    let crc = crc32(&bytes[..body]);
-    bytes[body..].copy_from_slice(&crc.to_le_bytes());
-    bytes
-}
-
-fn section(name: &str) -> usize {
-    SECTIONS.iter().position(|s| *s == name).unwrap()
-}
-
-/// The sample file with one section edited.
-fn edit(name: &str, f: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
-    let (flags, mut sections) = split(&encode(&sample()));
-    f(&mut sections[section(name)]);
-    join(flags, &sections)
-}
-
-/// Byte offset of instruction `pc` in the code section (registers u16, count u32, records).
-fn op_at(pc: usize) -> usize {
-    6 + 16 * pc
+fn loads(bytes: &[u8]) -> Result<Program, LoadError> {
+    load(bytes, &nao()).map(|v| v.program().clone())
 }
 
 fn refused(bytes: &[u8]) -> LoadError {
-    match load(bytes) {
+    match load(bytes, &nao()) {
         Ok(_) => panic!("the loader accepted a bad file"),
         Err(e) => e,
     }
@@ -190,11 +129,66 @@ fn refused(bytes: &[u8]) -> LoadError {
 
 /// `p` is refused by `verify` and, written to a file, by `load`, with the same error.
 fn rejected(p: Program) -> LoadError {
-    let from_file = refused(&encode(&p));
+    let from_file = refused(&encode(&p, false));
     let e = verify(p).expect_err("the verifier accepted a bad program");
     // compared as text: a NaN in an error is not equal to itself
     assert_eq!(format!("{e:?}"), format!("{from_file:?}"));
     e
+}
+
+/// Recomputes the checksum of a file whose bytes were edited.
+fn reseal(mut bytes: Vec<u8>) -> Vec<u8> {
+    let end = bytes.len() - 4;
+    let crc = crc32(&bytes[..end]);
+    bytes[end..].copy_from_slice(&crc.to_le_bytes());
+    bytes
+}
+
+/// The body of a file, inflated.
+fn body_of(bytes: &[u8]) -> Vec<u8> {
+    let h = header(bytes).unwrap();
+    miniz_oxide::inflate::decompress_to_vec(&bytes[h.body_at..bytes.len() - 4]).unwrap()
+}
+
+/// The file `bytes` with its body replaced by `body` (declared with its length).
+fn with_body(bytes: &[u8], body: &[u8]) -> Vec<u8> {
+    let h = header(bytes).unwrap();
+    let mut out = bytes[..h.body_at - 4].to_vec();
+    out.extend_from_slice(&(body.len() as u32).to_le_bytes());
+    out.extend_from_slice(&miniz_oxide::deflate::compress_to_vec(body, 6));
+    out.extend_from_slice(&[0; 4]);
+    reseal(out)
+}
+
+/// The sample file with its body edited.
+fn edit(f: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
+    let bytes = encode(&sample(), false);
+    let mut body = body_of(&bytes);
+    f(&mut body);
+    with_body(&bytes, &body)
+}
+
+/// Where the sample's body parts start (docs/bytecode.md, "The body"), checked against the
+/// bytes they must hold there.
+struct Layout;
+
+impl Layout {
+    /// The parameter count: after the gains 8, 0, 0.05 (2 bytes each), the step timeout 2.5 (2)
+    /// and the repeat count 4 (1, as 6).
+    const PARAMS: usize = 9;
+    /// The input count: after the 1 parameter, `amp` (1 + 3 bytes) = 10 (2 bytes: 1e1).
+    const INPUTS: usize = Layout::PARAMS + 1 + 4 + 2;
+    /// The first instruction's opcode: after the 6 inputs (1 byte each), the 16 constants, the
+    /// register count and the instruction count.
+    fn code(body: &[u8]) -> usize {
+        let consts = Layout::INPUTS + 1 + INPUTS;
+        assert_eq!(body[consts], CONSTS as u8);
+        // 0.5, 30, -pi/2, pi/2, 8, 0, 0.05, 2pi/0.4, 0.25, 5, 2, 1, 0.4, 2, -45, 45: each 2
+        // bytes as a decimal, but the three that are not short decimals (9 bytes as f64)
+        let registers = consts + 1 + 13 * 2 + 3 * 9;
+        assert_eq!((body[registers], body[registers + 1]), (t(10) as u8, 26));
+        registers + 2
+    }
 }
 
 #[test]
@@ -206,80 +200,75 @@ fn the_sample_program_is_valid() {
 
 #[test]
 fn encode_then_load_gives_the_same_program() {
-    for p in [sample(), stripped(), empty()] {
-        let loaded = load(&encode(&p)).unwrap();
-        assert_eq!(loaded.program(), &p);
+    for p in [sample(), stripped(), empty(), Program { control: mdlc::bc::Control::FcpStep, ..sample() }] {
+        assert_eq!(loads(&encode(&p, false)).unwrap(), p);
     }
+    assert_eq!(loads(&encode(&sample(), true)).unwrap(), stripped());
 }
 
 #[test]
-fn the_span_flag_says_whether_the_span_table_is_there() {
-    let (flags, sections) = split(&encode(&sample()));
-    assert_eq!((flags, sections.len()), (FLAG_SPANS, 10));
-    let (flags, sections) = split(&encode(&stripped()));
-    assert_eq!((flags, sections.len()), (0, 9));
+fn the_source_flag_says_whether_the_source_table_is_there() {
+    let flags = |b: &[u8]| header(b).unwrap().flags;
+    assert_eq!(flags(&encode(&sample(), false)), FLAG_SOURCES);
+    assert_eq!(flags(&encode(&sample(), true)), 0);
+    assert_eq!(flags(&encode(&stripped(), false)), 0);
+    assert_eq!(flags(&encode(&Program { control: mdlc::bc::Control::FcpStep, ..sample() }, false)), FLAG_SOURCES | FLAG_FCP_STEP);
+    assert!(encode(&sample(), true).len() < encode(&sample(), false).len());
 }
 
 #[test]
 fn encoding_is_deterministic_and_matches_the_documented_layout() {
-    let bytes = encode(&sample());
-    assert_eq!(bytes, encode(&sample().clone()));
-    let (flags, sections) = split(&bytes);
-    assert_eq!(join(flags, &sections), bytes);
-    assert_eq!(&bytes[..6], b"MDLB\x03\x00");
-    // version 2: the robot section has the step timeout; version 3: then the repeat count
-    let robot = &sections[section("robot")];
-    assert_eq!((robot.len(), &robot[28..36], &robot[36..]), (40, &2.5f64.to_le_bytes()[..], &4u32.to_le_bytes()[..]));
-    let code = &sections[section("code")];
-    assert_eq!(code.len(), 6 + 16 * sample().code.len());
-    // SineInterp at pc 10: opcode 12, no function, its seven register operands
-    let rec = &code[op_at(10)..op_at(11)];
-    let ops: Vec<u16> = rec[2..].chunks(2).map(|b| u16::from_le_bytes([b[0], b[1]])).collect();
-    assert_eq!(rec[..2], [12, 0]);
-    assert_eq!(ops, [t(1), t(2), inp(2), t(9), c(2), c(3), t(0)]);
+    let bytes = encode(&sample(), false);
+    assert_eq!(bytes, encode(&sample().clone(), false));
+    // header: magic, version 4, flags, the robot's name (length 3), digest, body length
+    assert_eq!(&bytes[..HEADER_LEN], b"MDLB\x04\x00\x01\x00");
+    assert_eq!(&bytes[HEADER_LEN..HEADER_LEN + 4], b"\x03nao");
+    let h = header(&bytes).unwrap();
+    assert_eq!((h.robot.as_str(), h.digest, h.body_at), ("nao", sample().digest(), HEADER_LEN + 4 + 8 + 4));
+    let body = body_of(&bytes);
+    assert_eq!(body.len(), h.body_len as usize);
+    // gains 8 (decimal 8e0), 0, 0.05 (5e-2), the step timeout 2.5 (25e-1), the repeat count 4 (as 4 + 2)
+    assert_eq!(body[..Layout::PARAMS], [0, 16, 0, 0, 12, 10, 4, 50, 6]);
+    assert_eq!(body[Layout::PARAMS..Layout::INPUTS], [1, 3, b'a', b'm', b'p', 8, 2]);
+    // inputs: index << 2 | kind
+    assert_eq!(body[Layout::INPUTS..Layout::INPUTS + 7], [6, 0, 1 << 2 | 1, 2, 1 << 2 | 2, 2 << 2 | 2, 3]);
+    // pc 0, mov t0, c0: opcode 1, then each operand as its difference from 0
+    let code = Layout::code(&body);
+    assert_eq!(body[code..code + 3], [1, 2 * t(0) as u8, 2 * c(0) as u8]);
 }
 
-const GOLDEN: &str = "tests/golden/v3.mdlb";
-/// The last version-2 golden file (before the repeat count and `odw`).
-const GOLDEN_V2: &str = "tests/golden/v2.mdlb";
-/// The version 1 file, never regenerated: what mdlc before the step timeout wrote.
-const GOLDEN_V1: &str = "tests/golden/v1.mdlb";
+const GOLDEN: &str = "tests/golden/v4.mdlb";
 
-/// The checked-in file pins version 3's bytes. If this fails, the encoding changed: that is a
+/// The checked-in file pins version 4's bytes. If this fails, the encoding changed: that is a
 /// new format version (bump `encode::VERSION`, describe it in docs/bytecode.md, and add
 /// `tests/golden/v<N>.mdlb`). Regenerate on purpose with `MDLC_BLESS_GOLDEN=1 cargo test`.
 #[test]
-fn the_golden_file_has_the_bytes_of_version_3() {
+fn the_golden_file_has_the_bytes_of_version_4() {
     let path = crate::support::root().join(GOLDEN);
-    let bytes = encode(&sample_v3());
+    let bytes = encode(&sample(), false);
     if std::env::var_os("MDLC_BLESS_GOLDEN").is_some_and(|v| v == "1") {
         std::fs::write(&path, &bytes).unwrap();
     }
     let golden = std::fs::read(&path).unwrap_or_else(|e| panic!("cannot read {GOLDEN}: {e}"));
     assert!(
         golden == bytes,
-        "encode(sample_v3()) no longer gives the bytes of {GOLDEN}. A change to the bytes is a new format \
+        "encode(sample()) no longer gives the bytes of {GOLDEN}. A change to the bytes is a new format \
          version: bump encode::VERSION and document it in docs/bytecode.md; only then regenerate with \
          MDLC_BLESS_GOLDEN=1 cargo test"
     );
+    assert_eq!(loads(&golden).unwrap(), sample());
 }
 
+/// Versions 1 to 3 embedded the joint table and used fixed-size records; they are refused with
+/// a message that says to rebuild (their golden files stay, to show it).
 #[test]
-fn the_golden_file_loads_as_the_sample_program() {
-    let golden = std::fs::read(crate::support::root().join(GOLDEN)).unwrap();
-    assert_eq!(load(&golden).unwrap().program(), &sample_v3());
-}
-
-/// `odw` is version 3's: in a file that says version 2 it is an unknown opcode.
-#[test]
-fn a_version_2_file_with_odw_is_refused() {
-    // Version 2's robot section ends after the step timeout, before version 3's repeat count.
-    let (flags, mut sections) = split(&encode(&Program { repeat: None, ..sample_v3() }));
-    sections[section("robot")].truncate(36);
-    let mut bytes = join(flags, &sections);
-    bytes[4..6].copy_from_slice(&2u16.to_le_bytes());
-    let e = refused(&reseal(bytes));
-    assert!(matches!(e, LoadError::UnknownOpcode { pc: 24, opcode: 16, .. }), "{e}");
+fn the_files_of_versions_1_to_3_are_refused_with_a_rebuild() {
+    for v in 1..=3u16 {
+        let golden = std::fs::read(crate::support::root().join(format!("tests/golden/v{v}.mdlb"))).unwrap();
+        let e = refused(&golden);
+        assert_eq!(e, LoadError::UnsupportedVersion { found: v });
+        assert!(e.to_string().ends_with("rebuild the file from its source with `mdlc build`"), "{e}");
+    }
 }
 
 /// The verifier checks `odw`'s operands: the leg, every register of its three blocks against
@@ -287,11 +276,11 @@ fn a_version_2_file_with_odw_is_refused() {
 #[test]
 fn the_verifier_checks_the_operands_of_odw() {
     let with = |op: Op| {
-        let mut p = sample_v3();
+        let mut p = sample();
         p.code[24] = op;
         p
     };
-    let e = rejected(with(Op::Odw { leg: 4, out: t(0), args: c(0), geom: c(9) }));
+    let e = verify(with(Op::Odw { leg: 4, out: t(0), args: c(0), geom: c(9) })).unwrap_err();
     assert_eq!(e, LoadError::OdwLeg { pc: 24, leg: 4 });
     // out t(5)..t(10): t(10) is the register count.
     let e = rejected(with(Op::Odw { leg: 0, out: t(5), args: c(0), geom: c(9) }));
@@ -309,29 +298,28 @@ fn the_verifier_checks_the_operands_of_odw() {
     assert!(LoadError::OdwLeg { pc: 24, leg: 4 }.to_string().contains("not 4"));
 }
 
-/// Version 1 has no step timeout; its files still load, with the 2 s every engine used then.
-#[test]
-fn the_version_1_golden_file_still_loads_with_the_default_step_timeout() {
-    let golden = std::fs::read(crate::support::root().join(GOLDEN_V1)).unwrap();
-    assert_eq!(&golden[4..6], &[1, 0]);
-    assert_eq!(load(&golden).unwrap().program(), &Program { step_timeout: 2.0, repeat: None, ..sample() });
-}
-
-/// Version 2 has no repeat count; its files still load, running once as they did then.
-#[test]
-fn the_version_2_golden_file_still_loads_without_a_repeat_count() {
-    let golden = std::fs::read(crate::support::root().join(GOLDEN_V2)).unwrap();
-    assert_eq!(&golden[4..6], &[2, 0]);
-    assert_eq!(load(&golden).unwrap().program(), &Program { repeat: None, ..sample() });
-}
-
 #[test]
 fn every_repeat_count_round_trips() {
     use mdlc::bc::program::Repeat;
-    for repeat in [None, Some(Repeat::Times(1)), Some(Repeat::Times(u32::MAX - 1)), Some(Repeat::Forever)] {
+    for repeat in [None, Some(Repeat::Times(0)), Some(Repeat::Times(1)), Some(Repeat::Times(u32::MAX)), Some(Repeat::Forever)] {
         let p = Program { repeat, ..sample() };
-        assert_eq!(load(&encode(&p)).unwrap().program(), &p);
+        assert_eq!(loads(&encode(&p, false)).unwrap(), p);
     }
+    // the repeat count at offset 8 as 2^32 + 2 times: more than a u32
+    let e = refused(&edit(|b| drop(b.splice(8..9, [0x82, 0x80, 0x80, 0x80, 0x10]))));
+    assert!(matches!(e, LoadError::BadField { part: "settings", offset: 8, what: "repeat count", .. }), "{e}");
+}
+
+#[test]
+fn every_number_round_trips_bit_for_bit() {
+    let mut rng = Rng(7);
+    let mut consts = vec![0.0, -0.0, 1e-300, 5e-324, f64::MAX, -f64::MIN_POSITIVE, 0.1, 1.0 / 3.0, 0.1f32 as f64, -35.454876, 123456789.0];
+    consts.extend((0..200).map(|_| f64::from_bits(rng.next() >> 2)));
+    consts.retain(|x| x.is_finite());
+    let n = consts.len();
+    let p = Program { consts, registers: (1 + INPUTS + n) as u16, code: vec![], phases: vec![], spans: vec![], ..sample() };
+    let back = loads(&encode(&p, false)).unwrap();
+    assert_eq!(back.consts.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), p.consts.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
 }
 
 #[test]
@@ -347,7 +335,7 @@ fn a_step_timeout_that_is_not_a_positive_number_is_refused() {
 
 #[test]
 fn a_file_without_the_magic_is_refused() {
-    let mut bytes = encode(&sample());
+    let mut bytes = encode(&sample(), false);
     bytes[0] = b'X';
     assert_eq!(refused(&bytes), LoadError::BadMagic { found: b"XDLB".to_vec() });
     assert!(refused(b"<behavior/>").to_string().starts_with("not a .mdlb file"));
@@ -355,188 +343,168 @@ fn a_file_without_the_magic_is_refused() {
 
 #[test]
 fn another_version_is_refused_with_the_supported_one() {
-    for v in [0u16, 4, 0xFFFF] {
-        let mut bytes = encode(&sample());
+    for v in [0u16, 3, 5, 0xFFFF] {
+        let mut bytes = encode(&sample(), false);
         bytes[4..6].copy_from_slice(&v.to_le_bytes());
         let e = refused(&reseal(bytes));
         assert_eq!(e, LoadError::UnsupportedVersion { found: v });
-        assert!(e.to_string().contains(&format!("format version {v} is not supported")), "{e}");
-        assert!(e.to_string().contains("reads versions 1 to 3"), "{e}");
+        assert!(e.to_string().contains(&format!("format version {v} is not read by this mdlc, which reads version {VERSION}")), "{e}");
     }
 }
 
 #[test]
 fn a_damaged_byte_fails_the_checksum() {
-    let mut bytes = encode(&sample());
+    let mut bytes = encode(&sample(), false);
     let n = bytes.len();
     bytes[n / 2] ^= 0x10;
     assert!(matches!(refused(&bytes), LoadError::ChecksumMismatch { .. }));
-    let mut bytes = encode(&sample());
+    let mut bytes = encode(&sample(), false);
     bytes[n - 1] ^= 1;
     assert!(refused(&bytes).to_string().starts_with("checksum mismatch"));
 }
 
 #[test]
 fn a_truncated_file_is_refused() {
-    let bytes = encode(&sample());
-    for len in [5, 6, 9, 13] {
-        assert!(matches!(refused(&bytes[..len]), LoadError::Truncated { section: "header", .. }), "{len}");
+    let bytes = encode(&sample(), false);
+    for len in [5, 6, 9, 11] {
+        assert!(matches!(refused(&bytes[..len]), LoadError::Truncated { part: "header", .. }), "{len}");
     }
-    // cut inside the section table, resealed so that the checksum passes
-    let cut = reseal(bytes[..HEADER_LEN + 5 + 4].to_vec());
-    assert!(matches!(refused(&cut), LoadError::Truncated { section: "section table", .. }));
+    // cut inside the header's digest, resealed so that the checksum passes
+    let cut = reseal(bytes[..HEADER_LEN + 4 + 3 + 4].to_vec());
+    assert!(matches!(refused(&cut), LoadError::Truncated { part: "header", .. }));
     // cut anywhere else: the checksum no longer matches
     assert!(matches!(refused(&bytes[..bytes.len() - 1]), LoadError::ChecksumMismatch { .. }));
 }
 
 #[test]
 fn unknown_header_flags_are_refused() {
-    let mut bytes = encode(&sample());
+    let mut bytes = encode(&sample(), false);
     bytes[6] |= 0b100;
     assert_eq!(refused(&reseal(bytes)), LoadError::UnknownFlags { flags: 0b101 });
 }
 
 #[test]
-fn the_fcp_control_flag_is_version_2s_and_a_version_1_file_with_it_is_refused() {
-    let mut fcp = encode(&Program { control: mdlc::bc::Control::FcpStep, ..sample() });
-    assert_eq!(fcp[6], 0b11, "spans and FCP's step control");
-    assert_eq!(load(&fcp).unwrap().program().control, mdlc::bc::Control::FcpStep);
-    let mut v1 = std::fs::read(crate::support::root().join("tests/golden/v1.mdlb")).unwrap();
-    v1[6] |= 0b10;
-    assert_eq!(refused(&reseal(v1)), LoadError::UnknownFlags { flags: 0b11 });
-    // Without the flag, version 2 is the PID.
-    fcp[6] &= !0b10;
-    assert_eq!(load(&reseal(fcp)).unwrap().program().control, mdlc::bc::Control::Pid);
+fn a_file_loads_only_for_the_robot_it_was_built_for() {
+    let bytes = encode(&sample(), false);
+    let e = load(&bytes, &Robot::builtin("t1").unwrap()).unwrap_err();
+    assert_eq!(e, LoadError::WrongRobot { built_for: "nao".into(), given: "t1".into() });
+    // the same name, other joints: the digest tells
+    let mut other = nao();
+    other.joints[3].max += 1.0;
+    let e = load(&bytes, &other).unwrap_err();
+    assert!(matches!(e, LoadError::RobotDigest { ref robot, stored, computed } if robot == "nao" && stored == sample().digest() && computed != stored), "{e}");
+    assert!(e.to_string().ends_with("rebuild it from its source with `mdlc build`"), "{e}");
+    let mut other = nao();
+    other.sensors.pop();
+    assert!(matches!(load(&bytes, &other).unwrap_err(), LoadError::RobotDigest { .. }));
 }
 
 #[test]
-fn the_span_flag_and_the_section_count_must_agree() {
-    let (_, sections) = split(&encode(&sample()));
-    assert!(matches!(refused(&join(0, &sections)), LoadError::SectionTable { offset: 8, .. }));
-    let (_, sections) = split(&encode(&stripped()));
-    assert!(matches!(refused(&join(FLAG_SPANS, &sections)), LoadError::SectionTable { offset: 8, .. }));
+fn the_body_must_inflate_to_its_declared_length() {
+    let bytes = encode(&sample(), false);
+    let h = header(&bytes).unwrap();
+    let declare = |n: u32| {
+        let mut b = bytes.clone();
+        b[h.body_at - 4..h.body_at].copy_from_slice(&n.to_le_bytes());
+        reseal(b)
+    };
+    assert_eq!(refused(&declare(h.body_len + 1)), LoadError::BodyLength { declared: h.body_len + 1, actual: Some(h.body_len as usize) });
+    assert_eq!(refused(&declare(h.body_len - 1)), LoadError::BodyLength { declared: h.body_len - 1, actual: Some(h.body_len as usize) });
+    // a declared length over the limit is refused before anything is inflated
+    assert_eq!(refused(&declare(MAX_BODY + 1)), LoadError::BodyLength { declared: MAX_BODY + 1, actual: None });
+    // a stream that is not DEFLATE
+    let mut b = bytes[..h.body_at].to_vec();
+    b.extend_from_slice(&[0xff; 16]);
+    b.extend_from_slice(&[0; 4]);
+    assert!(matches!(refused(&reseal(b)), LoadError::Inflate { .. }));
 }
 
 #[test]
-fn a_section_table_with_a_gap_a_wrong_id_or_a_section_past_the_end_is_refused() {
-    let bytes = encode(&sample());
-    let entry = |i: usize| HEADER_LEN + SECTION_ENTRY_LEN * i;
-
-    let mut b = bytes.clone();
-    b[entry(3)] = 7;
-    let e = refused(&reseal(b));
-    assert!(matches!(e, LoadError::SectionTable { offset, .. } if offset == entry(3)), "{e}");
-    assert!(e.to_string().contains("expected 4 (`sensors`)"), "{e}");
-
-    let mut b = bytes.clone();
-    b[entry(2) + 2] = b[entry(2) + 2].wrapping_add(1);
-    assert!(matches!(refused(&reseal(b)), LoadError::SectionTable { .. }));
-
-    // the last section claims more than the file has
-    let mut b = bytes.clone();
-    b[entry(9) + 6] += 1;
-    assert!(matches!(refused(&reseal(b)), LoadError::Truncated { section: "spans", .. }));
-
-    // bytes between the last section and the checksum
-    let mut b = bytes.clone();
-    b.insert(bytes.len() - 4, 0);
-    let e = refused(&reseal(b));
-    assert!(matches!(e, LoadError::SectionTable { offset, .. } if offset == bytes.len() - 4), "{e}");
+fn a_body_longer_than_its_parts_is_overlong() {
+    let e = refused(&edit(|b| b.push(0)));
+    assert!(matches!(e, LoadError::Overlong { extra: 1, .. }), "{e}");
+    let e = refused(&with_body(&encode(&sample(), true), &[body_of(&encode(&sample(), true)), vec![7, 7]].concat()));
+    assert!(matches!(e, LoadError::Overlong { extra: 2, .. }), "{e}");
 }
 
 #[test]
-fn a_record_running_past_its_section_is_truncated() {
-    // the last string claims one byte more than the strings section holds
-    let bytes = edit("strings", |s| {
-        let last = s.len() - "amp".len() - 4;
-        s[last] += 1;
-    });
-    assert!(matches!(refused(&bytes), LoadError::Truncated { section: "strings", needed: 4, available: 3, .. }));
-    let bytes = edit("robot", |s| s.truncate(s.len() - 1));
-    assert!(matches!(refused(&bytes), LoadError::Truncated { section: "robot", .. }));
-}
-
-#[test]
-fn a_section_longer_than_its_records_is_overlong() {
-    for name in SECTIONS {
-        let bytes = edit(name, |s| s.push(0));
-        let e = refused(&bytes);
-        assert!(matches!(e, LoadError::Overlong { section, extra: 1, .. } if section == name), "{name}: {e}");
+fn a_body_cut_short_is_truncated() {
+    for cut in [1, 5, 40] {
+        let e = refused(&edit(|b| b.truncate(b.len() - cut)));
+        assert!(matches!(e, LoadError::Truncated { .. } | LoadError::SpanPc { .. }), "{cut}: {e}");
     }
+    let e = refused(&edit(|b| b.truncate(Layout::PARAMS)));
+    assert!(matches!(e, LoadError::Truncated { part: "params", offset: 9, .. }), "{e}");
 }
 
 #[test]
-fn a_count_larger_than_the_section_is_refused_before_allocating() {
-    for (name, at) in [("strings", 0), ("joints", 0), ("sensors", 0), ("params", 0), ("inputs", 0), ("consts", 0), ("code", 2), ("phases", 0), ("spans", 0)] {
-        let bytes = edit(name, |s| s[at..at + 4].copy_from_slice(&u32::MAX.to_le_bytes()));
-        let e = refused(&bytes);
-        assert!(matches!(e, LoadError::Count { section, count: u32::MAX, .. } if section == name), "{name}: {e}");
+fn a_count_larger_than_what_is_left_is_refused_before_allocating() {
+    for (at, part) in [(Layout::PARAMS, "params"), (Layout::INPUTS, "inputs")] {
+        let e = refused(&edit(|b| drop(b.splice(at..at + 1, [0xff, 0xff, 0xff, 0xff, 0x0f]))));
+        assert!(matches!(e, LoadError::Count { part: p, count: 0xffff_ffff, .. } if p == part), "{e}");
     }
-    // a huge string length in a small file
-    let bytes = edit("strings", |s| s[4..8].copy_from_slice(&u32::MAX.to_le_bytes()));
-    assert!(matches!(refused(&bytes), LoadError::Truncated { section: "strings", .. }));
+    // a parameter name longer than the body
+    let e = refused(&edit(|b| drop(b.splice(Layout::PARAMS + 1..Layout::PARAMS + 2, [0xff, 0x7f]))));
+    assert!(matches!(e, LoadError::Count { part: "params", count: 0x3fff, .. }), "{e}");
 }
 
 #[test]
-fn a_name_that_is_not_utf8_is_refused() {
-    // the strings section: count, then "nao" with its length at offset 4
-    let bytes = edit("strings", |s| s[8] = 0xFF);
-    let e = refused(&bytes);
+fn a_parameter_name_that_is_not_utf8_is_refused() {
+    let e = refused(&edit(|b| b[Layout::PARAMS + 2] = 0xFF));
     assert!(matches!(e, LoadError::InvalidUtf8 { index: 0, .. }), "{e}");
     assert!(e.to_string().contains("not valid UTF-8"));
 }
 
 #[test]
-fn a_name_must_use_a_string_of_its_own_that_exists() {
-    let bytes = edit("robot", |s| s[..4].copy_from_slice(&99u32.to_le_bytes()));
-    assert!(matches!(refused(&bytes), LoadError::StringIndex { section: "robot", index: 99, .. }));
-    // sensor 1 names the string of sensor 0
-    let bytes = edit("sensors", |s| s[8] = s[4]);
-    let e = refused(&bytes);
-    assert!(matches!(e, LoadError::StringIndex { section: "sensors", .. }), "{e}");
-    assert!(e.to_string().contains("another name already uses"), "{e}");
-}
-
-#[test]
 fn an_unknown_opcode_is_refused_with_its_pc() {
     for opcode in [0u8, 17, 255] {
-        let bytes = edit("code", |s| s[op_at(3)] = opcode);
-        let e = refused(&bytes);
-        assert!(matches!(e, LoadError::UnknownOpcode { pc: 3, opcode: o, .. } if o == opcode), "{e}");
-        assert!(e.to_string().contains("at pc 3"), "{e}");
+        let e = refused(&edit(|b| {
+            let at = Layout::code(b);
+            b[at] = opcode;
+        }));
+        assert!(matches!(e, LoadError::UnknownOpcode { pc: 0, opcode: o, .. } if o == opcode), "{e}");
+        assert!(e.to_string().contains("at pc 0"), "{e}");
     }
 }
 
 #[test]
 fn an_unknown_function_id_is_refused() {
-    // pc 1 is Call1 (10 functions), pc 8 is Call2 (3 functions)
-    let e = refused(&edit("code", |s| s[op_at(1) + 1] = 10));
+    // pc 1 is Call1 (10 functions): opcode 8, then its function id as a difference from 0
+    let e = refused(&edit(|b| {
+        let at = Layout::code(b) + 3;
+        assert_eq!(b[at..at + 2], [8, 2 * Func1::Abs as u8]);
+        b[at + 1] = 20;
+    }));
     assert!(matches!(e, LoadError::UnknownFunction { pc: 1, id: 10, .. }), "{e}");
-    let e = refused(&edit("code", |s| s[op_at(8) + 1] = 3));
-    assert!(matches!(e, LoadError::UnknownFunction { pc: 8, id: 3, .. }), "{e}");
 }
 
 #[test]
-fn unused_bytes_of_a_record_must_be_zero() {
-    // pc 0 is Mov: no function, operands 3..7 unused
-    let e = refused(&edit("code", |s| s[op_at(0) + 1] = 1));
-    assert!(matches!(e, LoadError::BadField { section: "code", .. }), "{e}");
-    let e = refused(&edit("code", |s| s[op_at(0) + 2 + 2 * 6] = 1));
-    assert!(matches!(e, LoadError::BadField { section: "code", value: 1, .. }), "{e}");
+fn an_operand_beyond_sixteen_bits_is_refused() {
+    let e = refused(&edit(|b| {
+        let at = Layout::code(b) + 1;
+        b.splice(at..at + 1, [0xfe, 0xff, 0x07]);
+    }));
+    assert!(matches!(e, LoadError::BadField { part: "code", what: "operand (beyond 0..=65535)", .. }), "{e}");
+    let e = refused(&edit(|b| {
+        let at = Layout::code(b) + 1;
+        b.splice(at..at + 1, [0x80; 11]);
+    }));
+    assert!(matches!(e, LoadError::BadField { what: "integer (over 64 bits)", .. }), "{e}");
 }
 
 #[test]
-fn unknown_input_and_phase_kinds_and_phase_flags_are_refused() {
-    let e = refused(&edit("inputs", |s| s[4] = 4));
-    assert!(matches!(e, LoadError::BadField { section: "inputs", offset: _, what: "input kind", value: 4 }), "{e}");
-    let e = refused(&edit("phases", |s| s[4] = 4));
-    assert!(matches!(e, LoadError::BadField { section: "phases", what: "phase kind", value: 4, .. }), "{e}");
-    // phase 2 is a step phase: the hold flag is for slots only
-    let e = refused(&edit("phases", |s| s[4 + 22 * 2 + 1] |= 1));
-    assert!(matches!(e, LoadError::BadField { section: "phases", what: "phase flags", .. }), "{e}");
-    // phase 0 has no sub-steps, so its sub-step field must be zero
-    let e = refused(&edit("phases", |s| s[4 + 4] = 1));
-    assert!(matches!(e, LoadError::BadField { section: "phases", value: 1, .. }), "{e}");
+fn unknown_number_forms_and_phase_flags_are_refused() {
+    let e = refused(&edit(|b| b[0] = 3));
+    assert!(matches!(e, LoadError::BadField { part: "settings", offset: 0, what: "number form", value: 3 }), "{e}");
+    let e = refused(&edit(|b| b[0] = 1 << 2 | 1));
+    assert!(matches!(e, LoadError::BadField { what: "number form", .. }), "{e}");
+    // the last phase (periodic, kind 3): the hold flag is for slots only
+    let mut stripped_body = body_of(&encode(&stripped(), false));
+    let last = stripped_body.len() - 6;
+    assert_eq!(stripped_body[last], 3);
+    stripped_body[last] |= 4;
+    let e = refused(&with_body(&encode(&stripped(), false), &stripped_body));
+    assert!(matches!(e, LoadError::BadField { part: "phases", what: "phase kind and flags", value: 7, .. }), "{e}");
 }
 
 // ---- the verifier
@@ -575,10 +543,11 @@ fn no_instruction_writes_time_an_input_or_a_constant() {
 
 #[test]
 fn input_indices_are_checked_against_sensors_joints_and_params() {
+    let (sensors, joints) = (sample().sensors.len() as u16, sample().joints.len() as u16);
     for (i, bad, kind) in [
-        (0, Input::Sensor(2), "sensor"),
-        (1, Input::Joint(3), "joint"),
-        (2, Input::StartAngle(3), "the start angle of joint"),
+        (0, Input::Sensor(sensors), "sensor"),
+        (1, Input::Joint(joints), "joint"),
+        (2, Input::StartAngle(joints), "the start angle of joint"),
         (5, Input::Param(1), "parameter"),
     ] {
         let mut p = sample();
@@ -591,18 +560,19 @@ fn input_indices_are_checked_against_sensors_joints_and_params() {
 #[test]
 fn emit_and_step_command_joints_that_exist() {
     let mut p = sample();
-    p.code[23] = Op::Emit { joint: 3, pos: t(1), vel: t(2), kp: c(4), ki: c(5), kd: c(6) };
-    assert_eq!(rejected(p), LoadError::JointIndex { pc: 23, joint: 3, joints: 3 });
+    let joints = sample().joints.len();
+    p.code[23] = Op::Emit { joint: joints as u16, pos: t(1), vel: t(2), kp: c(4), ki: c(5), kd: c(6) };
+    assert_eq!(rejected(p), LoadError::JointIndex { pc: 23, joint: joints as u16, joints });
     let mut p = sample();
-    p.code[15] = Op::Step { joint: 7, from: inp(3), to: c(1), tol: c(11), gain: c(4) };
-    assert_eq!(rejected(p), LoadError::JointIndex { pc: 15, joint: 7, joints: 3 });
+    p.code[15] = Op::Step { joint: 700, from: inp(3), to: c(1), tol: c(11), gain: c(4) };
+    assert_eq!(rejected(p), LoadError::JointIndex { pc: 15, joint: 700, joints });
 }
 
 #[test]
 fn phase_code_ranges_are_in_bounds_forwards_and_disjoint() {
     let mut p = sample();
-    p.phases[4].tick = 19..25;
-    assert_eq!(rejected(p), LoadError::PhaseRange { phase: 4, block: "tick", start: 19, end: 25, code: 24 });
+    p.phases[4].tick = 19..27;
+    assert_eq!(rejected(p), LoadError::PhaseRange { phase: 4, block: "tick", start: 19, end: 27, code: 26 });
     let mut p = sample();
     p.phases[0].init = std::ops::Range { start: 1, end: 0 };
     let e = rejected(p);
@@ -687,16 +657,17 @@ fn constants_params_gains_and_joint_limits_are_finite() {
         p.consts[7] = bad;
         let e = rejected(p);
         assert!(matches!(&e, LoadError::NonFinite { what, .. } if what == "constant 7"), "{e}");
+        // The joint table comes from the robot, not the file: only `verify` sees these.
         let mut p = sample();
         p.joints[1].min = bad;
-        let e = rejected(p);
-        assert!(matches!(&e, LoadError::NonFinite { what, .. } if what == "the minimum of joint `LKneePitch`"), "{e}");
+        let e = verify(p).unwrap_err();
+        assert!(matches!(&e, LoadError::NonFinite { what, .. } if what == "the minimum of joint `Head2`"), "{e}");
         let mut p = sample();
         p.joints[2].max = bad;
-        assert!(matches!(rejected(p), LoadError::NonFinite { .. }));
+        assert!(matches!(verify(p).unwrap_err(), LoadError::NonFinite { .. }));
         let mut p = sample();
         p.joints[0].max_speed = bad;
-        assert!(matches!(rejected(p), LoadError::NonFinite { .. }));
+        assert!(matches!(verify(p).unwrap_err(), LoadError::NonFinite { .. }));
         let mut p = sample();
         p.params[0].1 = bad;
         assert!(matches!(&rejected(p), LoadError::NonFinite { what, .. } if what == "parameter `amp`"));
@@ -709,22 +680,22 @@ fn constants_params_gains_and_joint_limits_are_finite() {
 #[test]
 fn a_joint_range_is_not_reversed_and_its_speed_is_positive() {
     let mut p = sample();
-    p.joints[0].min = 120.0;
-    let e = rejected(p);
-    assert_eq!(e, LoadError::JointRange { joint: "HeadYaw".into(), min: 120.0, max: 119.5 });
-    assert_eq!(e.to_string(), "joint `HeadYaw` has its minimum 120° above its maximum 119.5°");
+    p.joints[0].min = 121.0;
+    let e = verify(p).unwrap_err();
+    assert_eq!(e, LoadError::JointRange { joint: "Head1".into(), min: 121.0, max: 120.0 });
+    assert_eq!(e.to_string(), "joint `Head1` has its minimum 121° above its maximum 120°");
     for speed in [0.0, -1.0] {
         let mut p = sample();
         p.joints[1].max_speed = speed;
-        assert!(matches!(rejected(p), LoadError::MaxSpeed { .. }));
+        assert!(matches!(verify(p).unwrap_err(), LoadError::MaxSpeed { .. }));
     }
 }
 
 #[test]
 fn spans_are_for_existing_pcs_in_increasing_order() {
     let mut p = sample();
-    p.spans.push((24, Span::new(0, 1)));
-    assert_eq!(rejected(p), LoadError::SpanPc { index: 4, pc: 24, code: 24 });
+    p.spans.push((26, Span::new(0, 1)));
+    assert_eq!(rejected(p), LoadError::SpanPc { index: 4, pc: 26, code: 26 });
     let mut p = sample();
     p.spans.swap(1, 2);
     assert_eq!(rejected(p), LoadError::SpanOrder { index: 2, pc: 1, previous: 10 });
@@ -740,9 +711,9 @@ fn spans_are_for_existing_pcs_in_increasing_order() {
 
 /// Loads `bytes`; if they load, their program must survive another round trip.
 fn load_or_refuse(bytes: &[u8]) -> bool {
-    match load(bytes) {
+    match load(bytes, &nao()) {
         Ok(v) => {
-            let again = load(&encode(v.program())).expect("a loaded program encodes to a loadable file");
+            let again = load(&encode(v.program(), false), &nao()).expect("a loaded program encodes to a loadable file");
             assert_eq!(again, v);
             true
         }
@@ -756,12 +727,14 @@ fn load_or_refuse(bytes: &[u8]) -> bool {
 #[test]
 fn random_bytes_are_refused_without_a_panic() {
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    let good = encode(&sample(), false);
+    let body_at = header(&good).unwrap().body_at;
     for i in 0..3000 {
         let len = rng.below(300);
         let mut bytes: Vec<u8> = (0..len).map(|_| rng.next() as u8).collect();
         // a third start like a real file, and a third of those are resealed to pass the checksum
-        if i % 3 == 0 && len >= 14 {
-            bytes[..6].copy_from_slice(b"MDLB\x01\x00");
+        if i % 3 == 0 && len >= body_at + 4 {
+            bytes[..body_at].copy_from_slice(&good[..body_at]);
             if i % 9 == 0 {
                 bytes = reseal(bytes);
             }
@@ -771,35 +744,32 @@ fn random_bytes_are_refused_without_a_panic() {
 }
 
 #[test]
+fn random_bodies_load_or_are_refused_without_a_panic() {
+    let mut rng = Rng(0xC0FF_EE00);
+    let good = encode(&sample(), false);
+    let body = body_of(&good);
+    let mut loaded = 0;
+    for _ in 0..3000 {
+        let mut b = body.clone();
+        for _ in 0..1 + rng.below(3) {
+            let at = rng.below(b.len());
+            b[at] = rng.next() as u8;
+        }
+        if load_or_refuse(&with_body(&good, &b)) {
+            loaded += 1;
+        }
+    }
+    // values (constants, registers, spans) can change and still load; most changes cannot
+    assert!(loaded > 0 && loaded < 3000 / 2, "{loaded} corrupted bodies loaded");
+}
+
+#[test]
 fn every_single_byte_corruption_is_refused_by_the_checksum() {
-    let good = encode(&sample());
+    let good = encode(&sample(), false);
     let mut rng = Rng(12345);
     for at in 0..good.len() {
         let mut bytes = good.clone();
         bytes[at] ^= 1 + rng.below(255) as u8;
-        assert!(load(&bytes).is_err(), "corrupted byte {at} was accepted");
+        assert!(load(&bytes, &nao()).is_err(), "corrupted byte {at} was accepted");
     }
-}
-
-#[test]
-fn resealed_single_byte_corruptions_load_or_are_refused_without_a_panic() {
-    let good = encode(&sample());
-    let mut rng = Rng(0xDEAD_BEEF);
-    let mut loaded = 0;
-    for at in 0..good.len() - 4 {
-        for _ in 0..8 {
-            let mut bytes = good.clone();
-            bytes[at] = match rng.below(4) {
-                0 => 0,
-                1 => 0xFF,
-                2 => bytes[at].wrapping_add(1),
-                _ => rng.next() as u8,
-            };
-            if bytes[at] != good[at] && load_or_refuse(&reseal(bytes)) {
-                loaded += 1;
-            }
-        }
-    }
-    // values (constants, limits, names, spans) can change and still load; structure cannot
-    assert!(loaded > 0 && loaded < (good.len() - 4) * 8 / 2, "{loaded} corruptions loaded");
 }

@@ -38,7 +38,7 @@ fn a_walk_checks_builds_and_disassembles_from_its_mdlb() {
     let o = mdlc(&["build", "examples/nao/odw_forward.xml", "-o", out.to_str().unwrap()], None);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let bytes = std::fs::read(&out).unwrap();
-    assert_eq!(&bytes[..6], b"MDLB\x03\x00");
+    assert_eq!(&bytes[..6], b"MDLB\x04\x00");
     let o = mdlc(&["disasm", out.to_str().unwrap()], None);
     std::fs::remove_dir_all(&dir).unwrap();
     assert_eq!(o.status.code(), Some(0));
