@@ -77,10 +77,10 @@ pub struct Program {
     /// The joint control law (header flag `FLAG_FCP_STEP` when FCP's).
     pub control: Control,
     /// Seconds after which a steps phase that has not converged ends anyway (the file's
-    /// `timeout`, 2 s by default; files of format version 1 have none and get 2 s).
+    /// `timeout`, 2 s by default).
     pub step_timeout: f64,
     /// How many times the program runs when the run does not say (the file's `repeat`
-    /// directive; files before format version 3 have none).
+    /// directive).
     pub repeat: Option<Repeat>,
     pub inputs: Vec<Input>,
     pub consts: Vec<f64>,
