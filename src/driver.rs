@@ -164,7 +164,7 @@ pub enum ExpressionError {
     /// It does not parse or lower (the first error's message).
     NotAnExpression { text: String, why: String },
     /// The compiler refused it (too many registers or constants).
-    Compile(String),
+    Compile(crate::bc::compile::CompileError),
     /// The compiled program did not verify: a bug in the compiler.
     Verify(String),
 }
@@ -173,7 +173,7 @@ impl fmt::Display for ExpressionError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ExpressionError::NotAnExpression { text, why } => write!(f, "`{text}` is not an expression mdlc can compile: {why}"),
-            ExpressionError::Compile(why) => f.write_str(why),
+            ExpressionError::Compile(why) => write!(f, "{why}"),
             ExpressionError::Verify(why) => write!(f, "the compiled expression does not verify: {why}"),
         }
     }

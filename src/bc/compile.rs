@@ -45,13 +45,66 @@ use crate::robot::Robot;
 use crate::span::Span;
 use std::collections::HashMap;
 use std::f64::consts::TAU;
+use std::fmt;
+
+/// Why a motion did not compile. The first six are motions the checker would have refused (a
+/// bug in the caller: the motion was not checked, or not against this robot); the last two are
+/// the bytecode's limits, which a checked motion can reach by its size alone.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CompileError {
+    /// The motion was resolved against another robot.
+    WrongRobot { motion: String, robot: String },
+    /// A sensor index that is not one of the robot's sensors.
+    UnknownSensor { index: u32, robot: String },
+    /// A joint id that is not one of the robot's joints.
+    UnknownJoint { id: u32, robot: String },
+    /// A parameter index that is not one of the motion's parameters.
+    UnknownParam { index: u32 },
+    /// A parameter read with no value (its name as the IR printer writes it).
+    ParamWithoutValue { name: String },
+    /// A function called with another number of arguments than it takes.
+    Arity { func: &'static str, arity: usize, given: usize },
+    /// A function the bytecode has no instruction for (`args`: the operand count looked for).
+    NoInstruction { func: &'static str, args: Option<usize> },
+    /// An index (`what`: register, constant, input, …) beyond the bytecode's 16 bits.
+    TooManyIndices { what: &'static str, index: u64 },
+    /// More instructions than a 32-bit pc addresses.
+    TooManyInstructions,
+}
+
+impl CompileError {
+    /// Whether the error is one of the bytecode's limits, not a motion the checker refuses.
+    pub fn is_limit(&self) -> bool {
+        matches!(self, CompileError::TooManyIndices { .. } | CompileError::TooManyInstructions)
+    }
+}
+
+impl fmt::Display for CompileError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CompileError::WrongRobot { motion, robot } => write!(f, "the motion was resolved against robot `{motion}`, not `{robot}`"),
+            CompileError::UnknownSensor { index, robot } => write!(f, "sensor index {index} is not a sensor of `{robot}`"),
+            CompileError::UnknownJoint { id, robot } => write!(f, "joint id {id} is not a joint of `{robot}`"),
+            CompileError::UnknownParam { index } => write!(f, "parameter index {index} is not a parameter of the motion"),
+            CompileError::ParamWithoutValue { name } => write!(f, "parameter `{name}` has no value"),
+            CompileError::Arity { func, arity, given } => write!(f, "`{func}` takes {arity} arguments, given {given}"),
+            CompileError::NoInstruction { args: Some(1), .. } => f.write_str("no one-argument instruction"),
+            CompileError::NoInstruction { args: Some(2), .. } => f.write_str("no two-argument instruction"),
+            CompileError::NoInstruction { func, .. } => write!(f, "`{func}` has no instruction"),
+            CompileError::TooManyIndices { what, index } => write!(f, "{what} index {index} does not fit the bytecode's 16-bit registers and indices"),
+            CompileError::TooManyInstructions => write!(f, "the program has more than {} instructions", u32::MAX),
+        }
+    }
+}
+
+impl std::error::Error for CompileError {}
 
 /// Compiles a motion that checked without errors against `robot`. An `Err` means the motion is
 /// not one the checker passes (a wrong robot, an unresolved index, a parameter with no value) or
 /// the program would need more than 65 535 registers.
-pub fn compile(m: &Motion, robot: &Robot) -> Result<Program, String> {
+pub fn compile(m: &Motion, robot: &Robot) -> Result<Program, CompileError> {
     if m.robot != robot.name {
-        return Err(format!("the motion was resolved against robot `{}`, not `{}`", m.robot, robot.name));
+        return Err(CompileError::WrongRobot { motion: m.robot.clone(), robot: robot.name.clone() });
     }
     let mut c = Compiler::new(m, robot);
     for phase in &m.phases {
@@ -64,7 +117,7 @@ pub fn compile(m: &Motion, robot: &Robot) -> Result<Program, String> {
 /// single formula: a program of one periodic phase, no joints commanded, whose init block
 /// computes what depends only on parameters and whose tick block computes the rest. Returns the
 /// program and the register that holds the value after both blocks ran; `t` is `r0`.
-pub fn compile_expression(e: &Expr, params: &[ir::Param], robot: &Robot) -> Result<(Program, Reg), String> {
+pub fn compile_expression(e: &Expr, params: &[ir::Param], robot: &Robot) -> Result<(Program, Reg), CompileError> {
     let m = Motion {
         robot: robot.name.clone(),
         params: params.to_vec(),
@@ -186,7 +239,7 @@ impl<'a> Compiler<'a> {
         }
     }
 
-    fn phase(&mut self, phase: &ir::Phase) -> Result<(), String> {
+    fn phase(&mut self, phase: &ir::Phase) -> Result<(), CompileError> {
         let (kind, duration, substeps) = match phase {
             ir::Phase::Slot(s) => self.slot(s)?,
             ir::Phase::Steps(ir::Steps::Moves { targets, gain, substeps, .. }) => self.steps(targets, gain, substeps)?,
@@ -204,7 +257,7 @@ impl<'a> Compiler<'a> {
         Ok(())
     }
 
-    fn slot(&mut self, s: &ir::Slot) -> Result<(PhaseKind, Val, Option<Val>), String> {
+    fn slot(&mut self, s: &ir::Slot) -> Result<(PhaseKind, Val, Option<Val>), CompileError> {
         let duration = self.once(&s.duration)?;
         let dur = self.reg(duration)?;
         for mv in &s.moves {
@@ -228,7 +281,7 @@ impl<'a> Compiler<'a> {
         Ok((PhaseKind::Slot { hold: s.interp == Interp::Sine }, duration, None))
     }
 
-    fn steps(&mut self, targets: &[ir::StepTarget], gain: &Option<Expr>, substeps: &Option<Expr>) -> Result<(PhaseKind, Val, Option<Val>), String> {
+    fn steps(&mut self, targets: &[ir::StepTarget], gain: &Option<Expr>, substeps: &Option<Expr>) -> Result<(PhaseKind, Val, Option<Val>), CompileError> {
         let substeps = match substeps {
             Some(n) => self.once(n)?,
             None => constant(1.0),
@@ -246,7 +299,7 @@ impl<'a> Compiler<'a> {
         Ok((PhaseKind::Steps, constant(0.0), Some(substeps)))
     }
 
-    fn periodic(&mut self, p: &ir::Periodic) -> Result<(PhaseKind, Val, Option<Val>), String> {
+    fn periodic(&mut self, p: &ir::Periodic) -> Result<(PhaseKind, Val, Option<Val>), CompileError> {
         let cycle = match &p.cycle {
             Some(c) => self.once(c)?,
             None => self.longest_period(p)?,
@@ -280,7 +333,7 @@ impl<'a> Compiler<'a> {
     /// tick computes φ_gait = φ₀ + Ψ·(s/T) and the controls, copies them into consecutive
     /// temporaries with the leg dimensions (copied once, in the init block), and per leg runs
     /// `odw` into six temporaries and emits its joints (velocity 0).
-    fn walk(&mut self, w: &ir::Walk) -> Result<(PhaseKind, Val, Option<Val>), String> {
+    fn walk(&mut self, w: &ir::Walk) -> Result<(PhaseKind, Val, Option<Val>), CompileError> {
         let span = w.span;
         let psi0 = self.once(&w.psi)?;
         let cycle = self.node(Node::Bin(BinOp::Div, constant(TAU * crate::runtime::CYCLE), psi0), w.psi.span, Ctx::Init)?;
@@ -323,7 +376,7 @@ impl<'a> Compiler<'a> {
 
     /// `values` copied into new consecutive temporaries of `level` (tick or init block); the
     /// first of them.
-    fn gather(&mut self, values: &[Val], level: Level, span: Span) -> Result<Val, String> {
+    fn gather(&mut self, values: &[Val], level: Level, span: Span) -> Result<Val, CompileError> {
         let temps = values.iter().map(|_| self.temp(level)).collect::<Result<Vec<_>, _>>()?;
         for (&t, &v) in temps.iter().zip(values) {
             let op = Op::Mov { dst: self.reg(t)?, a: self.reg(v)? };
@@ -335,7 +388,7 @@ impl<'a> Compiler<'a> {
 
     /// The longest period of all terms, evaluated at the phase's start (each distinct period
     /// once); 0 s when there is no term.
-    fn longest_period(&mut self, p: &ir::Periodic) -> Result<Val, String> {
+    fn longest_period(&mut self, p: &ir::Periodic) -> Result<Val, CompileError> {
         let mut seen = Vec::new();
         let mut longest = None;
         for t in p.oscillators.iter().flat_map(|o| &o.terms) {
@@ -352,7 +405,7 @@ impl<'a> Compiler<'a> {
         Ok(longest.unwrap_or(constant(0.0)))
     }
 
-    fn emit(&mut self, joint: u16, pos: Val, vel: Val, gains: &Gains, span: Span) -> Result<(), String> {
+    fn emit(&mut self, joint: u16, pos: Val, vel: Val, gains: &Gains, span: Span) -> Result<(), CompileError> {
         let d = self.robot.default_gains;
         let kp = self.gain(&gains.kp, d.kp)?;
         let ki = self.gain(&gains.ki, d.ki)?;
@@ -362,7 +415,7 @@ impl<'a> Compiler<'a> {
         Ok(())
     }
 
-    fn gain(&mut self, written: &Option<Expr>, default: f64) -> Result<Val, String> {
+    fn gain(&mut self, written: &Option<Expr>, default: f64) -> Result<Val, CompileError> {
         match written {
             Some(e) => self.expr(e, Ctx::Tick),
             None => Ok(constant(default)),
@@ -371,7 +424,7 @@ impl<'a> Compiler<'a> {
 
     /// An expression the phase evaluates once, at its start, frozen in a register of the init
     /// block (a sensor read directly is copied, so later ticks do not change it).
-    fn once(&mut self, e: &Expr) -> Result<Val, String> {
+    fn once(&mut self, e: &Expr) -> Result<Val, CompileError> {
         let v = self.expr(e, Ctx::Init)?;
         if self.level(v) == Level::Tick {
             return self.node(Node::Mov(v), e.span, Ctx::Init);
@@ -379,7 +432,7 @@ impl<'a> Compiler<'a> {
         Ok(v)
     }
 
-    fn expr(&mut self, e: &Expr, ctx: Ctx) -> Result<Val, String> {
+    fn expr(&mut self, e: &Expr, ctx: Ctx) -> Result<Val, CompileError> {
         match &e.kind {
             ExprKind::Const(v) => Ok(constant(*v)),
             ExprKind::Time => match ctx {
@@ -388,7 +441,7 @@ impl<'a> Compiler<'a> {
             },
             ExprKind::Sensor(i) => match self.robot.sensors.get(*i as usize) {
                 Some(_) => self.input(Input::Sensor(index(*i, "sensor")?)),
-                None => Err(format!("sensor index {i} is not a sensor of `{}`", self.robot.name)),
+                None => Err(CompileError::UnknownSensor { index: *i, robot: self.robot.name.clone() }),
             },
             ExprKind::JointAngle(j) => {
                 let joint = self.joint(*j)?;
@@ -396,8 +449,8 @@ impl<'a> Compiler<'a> {
             }
             ExprKind::Param(i) => match self.m.params.get(*i as usize) {
                 Some(p) if p.value.is_some() => self.input(Input::Param(index(*i, "parameter")?)),
-                Some(p) => Err(format!("parameter `{}` has no value", crate::ir::pretty::param_name(&p.name))),
-                None => Err(format!("parameter index {i} is not a parameter of the motion")),
+                Some(p) => Err(CompileError::ParamWithoutValue { name: crate::ir::pretty::param_name(&p.name) }),
+                None => Err(CompileError::UnknownParam { index: *i }),
             },
             ExprKind::Neg(a) => {
                 let a = self.expr(a, ctx)?;
@@ -413,14 +466,14 @@ impl<'a> Compiler<'a> {
             }
             ExprKind::Call(f, args) => {
                 if args.len() != f.arity() {
-                    return Err(format!("`{}` takes {} arguments, given {}", f.name(), f.arity(), args.len()));
+                    return Err(CompileError::Arity { func: f.name(), arity: f.arity(), given: args.len() });
                 }
                 let args = args.iter().map(|a| self.expr(a, ctx)).collect::<Result<Vec<_>, _>>()?;
                 let node = match (f, args.as_slice()) {
                     (Func::Clamp, &[x, lo, hi]) => Node::Clamp(x, lo, hi),
-                    (_, &[a]) => Node::Call1(func1(*f).ok_or("no one-argument instruction")?, a),
-                    (_, &[a, b]) => Node::Call2(func2(*f).ok_or("no two-argument instruction")?, a, b),
-                    _ => return Err(format!("`{}` has no instruction", f.name())),
+                    (_, &[a]) => Node::Call1(func1(*f).ok_or(CompileError::NoInstruction { func: f.name(), args: Some(1) })?, a),
+                    (_, &[a, b]) => Node::Call2(func2(*f).ok_or(CompileError::NoInstruction { func: f.name(), args: Some(2) })?, a, b),
+                    _ => return Err(CompileError::NoInstruction { func: f.name(), args: None }),
                 };
                 self.node(node, e.span, ctx)
             }
@@ -429,7 +482,7 @@ impl<'a> Compiler<'a> {
 
     /// The value of `n`: folded if its operands are constants, else the register of the block
     /// that already computes it, else a new instruction in the block its level and `ctx` say.
-    fn node(&mut self, n: Node, span: Span, ctx: Ctx) -> Result<Val, String> {
+    fn node(&mut self, n: Node, span: Span, ctx: Ctx) -> Result<Val, CompileError> {
         let level = n.operands().into_iter().map(|v| self.level(v)).max().unwrap_or(Level::Const);
         if level == Level::Const {
             return Ok(constant(fold(n)));
@@ -446,7 +499,7 @@ impl<'a> Compiler<'a> {
         Ok(dst)
     }
 
-    fn op(&mut self, n: Node, dst: Val) -> Result<Op, String> {
+    fn op(&mut self, n: Node, dst: Val) -> Result<Op, CompileError> {
         let dst = self.reg(dst)?;
         Ok(match n {
             Node::Mov(a) => Op::Mov { dst, a: self.reg(a)? },
@@ -487,14 +540,14 @@ impl<'a> Compiler<'a> {
         }
     }
 
-    fn joint(&self, id: u32) -> Result<u16, String> {
+    fn joint(&self, id: u32) -> Result<u16, CompileError> {
         match self.robot.joint(id) {
             Some(_) => index(id, "joint"),
-            None => Err(format!("joint id {id} is not a joint of `{}`", self.robot.name)),
+            None => Err(CompileError::UnknownJoint { id, robot: self.robot.name.clone() }),
         }
     }
 
-    fn input(&mut self, input: Input) -> Result<Val, String> {
+    fn input(&mut self, input: Input) -> Result<Val, CompileError> {
         let i = match self.inputs.iter().position(|x| *x == input) {
             Some(i) => i,
             None => {
@@ -505,14 +558,14 @@ impl<'a> Compiler<'a> {
         Ok(Val::Input(index(i, "input")?))
     }
 
-    fn temp(&mut self, level: Level) -> Result<Val, String> {
+    fn temp(&mut self, level: Level) -> Result<Val, CompileError> {
         let k = index(self.temps.len(), "temporary")?;
         self.temps.push(level);
         Ok(Val::Temp(k))
     }
 
     /// The virtual register of `v`.
-    fn reg(&mut self, v: Val) -> Result<Reg, String> {
+    fn reg(&mut self, v: Val) -> Result<Reg, CompileError> {
         if let Some(&r) = self.vregs.get(&v) {
             return Ok(r);
         }
@@ -528,7 +581,7 @@ impl<'a> Compiler<'a> {
     }
 
     /// Moves a finished block into the program's code, returning its pc range.
-    fn append(&mut self, block: Block) -> Result<std::ops::Range<u32>, String> {
+    fn append(&mut self, block: Block) -> Result<std::ops::Range<u32>, CompileError> {
         let start = self.code.len();
         for (op, span) in block.ops {
             self.spans.push((pc(self.code.len())?, span));
@@ -550,7 +603,7 @@ impl<'a> Compiler<'a> {
     }
 
     /// Lays out the registers and renumbers every operand.
-    fn finish(self) -> Result<Program, String> {
+    fn finish(self) -> Result<Program, CompileError> {
         let first_temp = 1 + self.inputs.len() + self.consts.len();
         let registers = index(first_temp + self.max_temps, "register")?;
         let phys: Vec<Reg> = self.vals.iter().map(|&v| self.physical(v)).collect();
@@ -624,12 +677,12 @@ fn func2(f: Func) -> Option<Func2> {
 }
 
 /// `i` as a 16-bit index, or why not.
-fn index(i: impl TryInto<u16> + Copy + std::fmt::Display, what: &str) -> Result<u16, String> {
-    i.try_into().map_err(|_| format!("{what} index {i} does not fit the bytecode's 16-bit registers and indices"))
+fn index(i: impl TryInto<u16> + TryInto<u64> + Copy, what: &'static str) -> Result<u16, CompileError> {
+    i.try_into().map_err(|_| CompileError::TooManyIndices { what, index: TryInto::<u64>::try_into(i).unwrap_or(u64::MAX) })
 }
 
-fn pc(i: usize) -> Result<u32, String> {
-    u32::try_from(i).map_err(|_| format!("the program has more than {} instructions", u32::MAX))
+fn pc(i: usize) -> Result<u32, CompileError> {
+    u32::try_from(i).map_err(|_| CompileError::TooManyInstructions)
 }
 
 /// `op` with every register operand replaced by `f(register)`.

@@ -3,7 +3,7 @@
 //! write, a deduplicated pool, shared and folded values).
 
 use crate::support::*;
-use mdlc::bc::compile::compile;
+use mdlc::bc::compile::{compile, CompileError};
 use mdlc::bc::disasm::disasm;
 use mdlc::bc::{Func2, Input, Op, PhaseKind, Program, Reg};
 use mdlc::driver::{self, Options};
@@ -264,7 +264,7 @@ fn a_step_script_compiles_to_step_moves_from_the_start_angles_and_a_wait() {
 fn a_motion_is_compiled_only_for_the_robot_it_was_resolved_against() {
     let m = slot_motion(*num(10.0));
     let t1 = Robot::builtin("t1").unwrap();
-    assert_eq!(compile(&m, &t1).unwrap_err(), "the motion was resolved against robot `nao`, not `t1`");
+    assert_eq!(compile(&m, &t1).unwrap_err().to_string(), "the motion was resolved against robot `nao`, not `t1`");
 }
 
 fn leaf(kind: ExprKind) -> Box<Expr> {
@@ -303,11 +303,14 @@ fn a_motion_the_checker_would_refuse_is_an_error_not_a_panic() {
         (ExprKind::Param(0), "parameter index 0 is not a parameter of the motion"),
     ];
     for (kind, message) in cases {
-        assert_eq!(compile(&slot_motion(*leaf(kind)), &robot).unwrap_err(), message);
+        let e = compile(&slot_motion(*leaf(kind)), &robot).unwrap_err();
+        assert!(!e.is_limit(), "{e:?}");
+        assert_eq!(e.to_string(), message);
     }
     let mut m = slot_motion(*leaf(ExprKind::Param(0)));
     m.params.push(ir::Param { name: "p3".into(), value: None, range: None, span: Span::default(), used_at: None });
-    assert_eq!(compile(&m, &robot).unwrap_err(), "parameter `p3` has no value");
+    assert_eq!(compile(&m, &robot).unwrap_err(), CompileError::ParamWithoutValue { name: "p3".into() });
+    assert_eq!(compile(&m, &robot).unwrap_err().to_string(), "parameter `p3` has no value");
 }
 
 #[test]
