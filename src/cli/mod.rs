@@ -226,7 +226,7 @@ pub fn misfit_param(given: &[mdlc::lower::Given], files: impl IntoIterator<Item 
     for params in files {
         has.extend(params?);
     }
-    given.iter().find_map(|g| mdlc::lower::check_given(g, &has).err())
+    given.iter().find_map(|g| mdlc::lower::check_given(g, &has).err()).map(|e| e.to_string())
 }
 
 /// `--joints NAME,NAME`: joint ids of `robot` by name or alias, or an error naming the unknown one.

@@ -14,6 +14,35 @@ use crate::robot::{Joint, Robot};
 use crate::syntax::ast::{self, Dialect, Expr, ExprKind, JointRef};
 
 use super::expr::JOINT_PREFIX;
+use std::fmt;
+
+/// Why a text cannot be mirrored.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MirrorError {
+    /// The robot file gives no `mirror` and `mirror_sign`.
+    NoMirrorTable { robot: String },
+    /// The behavior says `mirror="true"`.
+    AlreadyMirrored,
+    /// A step script's joint id that is not the robot's.
+    NoJointId { robot: String, id: u32 },
+    /// A joint reference (name, alias, entity or id) that is not the robot's.
+    NoJoint { robot: String, name: String },
+}
+
+impl fmt::Display for MirrorError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            MirrorError::NoMirrorTable { robot } => write!(f, "robot `{robot}` has no mirror table (`mirror` and `mirror_sign` in its robot file)"),
+            MirrorError::AlreadyMirrored => {
+                f.write_str("the behavior already runs mirrored (`mirror=\"true\"`): remove the attribute to run it as the other side")
+            }
+            MirrorError::NoJointId { robot, id } => write!(f, "robot `{robot}` has no joint {id}"),
+            MirrorError::NoJoint { robot, name } => write!(f, "robot `{robot}` has no joint `{name}`"),
+        }
+    }
+}
+
+impl std::error::Error for MirrorError {}
 
 /// One replacement of a stretch of the source.
 struct Edit {
@@ -23,12 +52,12 @@ struct Edit {
 }
 
 /// The mirrored text of `src`, parsed as `file`, on `robot`; or why it cannot be mirrored.
-pub fn mirror_text(src: &str, file: &ast::File, robot: &Robot) -> Result<String, String> {
+pub fn mirror_text(src: &str, file: &ast::File, robot: &Robot) -> Result<String, MirrorError> {
     if !robot.mirror_table {
-        return Err(format!("robot `{}` has no mirror table (`mirror` and `mirror_sign` in its robot file)", robot.name));
+        return Err(MirrorError::NoMirrorTable { robot: robot.name.clone() });
     }
     if file.mirror().is_some_and(|f| f.on) {
-        return Err("the behavior already runs mirrored (`mirror=\"true\"`): remove the attribute to run it as the other side".to_string());
+        return Err(MirrorError::AlreadyMirrored);
     }
     let mx = Rewrite { src, robot };
     let mut edits = Vec::new();
@@ -44,10 +73,10 @@ pub fn mirror_text(src: &str, file: &ast::File, robot: &Robot) -> Result<String,
                             // `j8` (or `J8`): keep the letter, change the number.
                             let prefix: String = id_text.chars().take_while(|c| !c.is_ascii_digit()).collect();
                             edits.push(Edit { start: m.joint_span.start, end: m.joint_span.end, text: format!("{prefix}{}", mirror.id) });
-                            edits.push(mx.value(&m.angle, sign)?);
+                            edits.push(mx.value(&m.angle, sign));
                             edits.extend(mx.reads(&m.tolerance));
                             if let Some((a, t)) = &m.second {
-                                edits.push(mx.value(a, sign)?);
+                                edits.push(mx.value(a, sign));
                                 edits.extend(mx.reads(t));
                             }
                         }
@@ -66,7 +95,7 @@ pub fn mirror_text(src: &str, file: &ast::File, robot: &Robot) -> Result<String,
                     edits.push(mx.reference(&m.joint, j, mirror, b.dialect));
                     let shown = |x: &Joint| if b.dialect == Dialect::Fcp { x.fcp_sign } else { 1.0 };
                     if let Some(a) = &m.angle {
-                        edits.push(mx.value(a, shown(mirror) * sign * shown(j))?);
+                        edits.push(mx.value(a, shown(mirror) * sign * shown(j)));
                     }
                     for e in [&m.phasei, &m.phasef, &m.kp, &m.ki, &m.kd].into_iter().flatten() {
                         edits.extend(mx.reads(e));
@@ -86,7 +115,7 @@ pub fn mirror_text(src: &str, file: &ast::File, robot: &Robot) -> Result<String,
                 }
                 for s in &fj.sines {
                     for e in [&s.amplitude, &s.offset].into_iter().flatten() {
-                        edits.push(mx.value(e, sign)?);
+                        edits.push(mx.value(e, sign));
                     }
                     for e in [&s.period, &s.phase].into_iter().flatten() {
                         edits.extend(mx.reads(e));
@@ -97,7 +126,7 @@ pub fn mirror_text(src: &str, file: &ast::File, robot: &Robot) -> Result<String,
         ast::File::Odw(b) => {
             for w in &b.walks {
                 for e in [&w.ar, &w.ay].into_iter().flatten() {
-                    edits.push(mx.value(e, -1.0)?);
+                    edits.push(mx.value(e, -1.0));
                 }
                 for e in [&w.ap, &w.psi, &w.vshort, &w.oshort, &w.vload, &w.vswing, &w.oswing, &w.phase, &w.kp, &w.ki, &w.kd].into_iter().flatten() {
                     edits.extend(mx.reads(e));
@@ -132,14 +161,14 @@ struct Rewrite<'a> {
 }
 
 impl<'a> Rewrite<'a> {
-    fn joint_by_id(&self, id: u32) -> Result<(&'a Joint, f64), String> {
-        let j = self.robot.joint(id).ok_or_else(|| format!("robot `{}` has no joint {id}", self.robot.name))?;
+    fn joint_by_id(&self, id: u32) -> Result<(&'a Joint, f64), MirrorError> {
+        let j = self.robot.joint(id).ok_or_else(|| MirrorError::NoJointId { robot: self.robot.name.clone(), id })?;
         Ok((&self.robot.joints[j.mirror as usize], j.mirror_sign))
     }
 
     /// The joint a reference names, as `lower` resolves it, its mirror and the pair's sign.
-    fn joint_ref(&self, r: &JointRef, dialect: Dialect) -> Result<(&'a Joint, &'a Joint, f64), String> {
-        let j = super::resolve_joint(self.robot, r, dialect).map_err(|_| format!("robot `{}` has no joint `{}`", self.robot.name, r.text))?;
+    fn joint_ref(&self, r: &JointRef, dialect: Dialect) -> Result<(&'a Joint, &'a Joint, f64), MirrorError> {
+        let j = super::resolve_joint(self.robot, r, dialect).map_err(|_| MirrorError::NoJoint { robot: self.robot.name.clone(), name: r.text.clone() })?;
         Ok((j, &self.robot.joints[j.mirror as usize], j.mirror_sign))
     }
 
@@ -165,13 +194,13 @@ impl<'a> Rewrite<'a> {
     }
 
     /// The whole of `e` rewritten: its reads mirrored, and the value times `sign`.
-    fn value(&self, e: &Expr, sign: f64) -> Result<Edit, String> {
+    fn value(&self, e: &Expr, sign: f64) -> Edit {
         let inner = self.text_of(e);
         let text = if sign > 0.0 {
             inner
         } else if let ExprKind::Number(v) = e.kind {
             if v == 0.0 {
-                return Ok(Edit { start: e.span.start, end: e.span.end, text: inner });
+                return Edit { start: e.span.start, end: e.span.end, text: inner };
             }
             // A literal negated as a literal: `60` ↔ `-60`.
             match inner.strip_prefix('-') {
@@ -188,7 +217,7 @@ impl<'a> Rewrite<'a> {
         } else {
             format!("-({inner})")
         };
-        Ok(Edit { start: e.span.start, end: e.span.end, text })
+        Edit { start: e.span.start, end: e.span.end, text }
     }
 
     /// Edits for the joint and sensor reads inside `e` (its other text stays).

@@ -313,20 +313,44 @@ impl<'a> Lower<'a> {
 
 /// Whether `--param` `given` fits the parameters of the files it is given to: it names one, and
 /// its value lies in that one's declared range. The error says why not.
-pub fn check_given(given: &Given, params: &[ir::Param]) -> Result<(), String> {
+pub fn check_given(given: &Given, params: &[ir::Param]) -> Result<(), GivenError> {
     let key = param_key(&given.name);
     let Some(p) = params.iter().find(|p| param_key(&p.name) == key) else {
-        let names: Vec<String> = params.iter().map(|p| shown_param(&p.name)).collect();
-        let names = if names.is_empty() { "none".to_string() } else { names.join(", ") };
-        return Err(format!("--param {}: no such parameter (parameters: {names})", given.name));
+        let params = params.iter().map(|p| shown_param(&p.name)).collect();
+        return Err(GivenError::NoSuchParam { given: given.name.clone(), params });
     };
     match p.range {
         Some((lo, hi)) if !(lo..=hi).contains(&given.value) => {
-            Err(format!("--param {}={}: outside the range {lo} to {hi} declared for `{}`", given.name, given.value, shown_param(&p.name)))
+            Err(GivenError::OutOfRange { given: given.name.clone(), value: given.value, param: shown_param(&p.name), range: (lo, hi) })
         }
         _ => Ok(()),
     }
 }
+
+/// Why a `--param` does not fit the files it is given to ([`check_given`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum GivenError {
+    /// It names none of the files' parameters (`params`: theirs, as the files write them).
+    NoSuchParam { given: String, params: Vec<String> },
+    /// Its value lies outside the range the parameter `param` declares.
+    OutOfRange { given: String, value: f64, param: String, range: (f64, f64) },
+}
+
+impl std::fmt::Display for GivenError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GivenError::NoSuchParam { given, params } => {
+                let names = if params.is_empty() { "none".to_string() } else { params.join(", ") };
+                write!(f, "--param {given}: no such parameter (parameters: {names})")
+            }
+            GivenError::OutOfRange { given, value, param, range: (lo, hi) } => {
+                write!(f, "--param {given}={value}: outside the range {lo} to {hi} declared for `{param}`")
+            }
+        }
+    }
+}
+
+impl std::error::Error for GivenError {}
 
 /// A parameter as a file writes it: `p3`, `$depth`.
 fn shown_param(name: &str) -> String {
@@ -522,9 +546,11 @@ mod tests {
         for ok in [given("3", 1e6), given("p3", -1.0), given("depth", 0.0), given("$depth", 20.0)] {
             assert_eq!(check_given(&ok, &params), Ok(()), "{ok:?}");
         }
-        assert_eq!(check_given(&given("dept", 1.0), &params), Err("--param dept: no such parameter (parameters: p3, $depth)".to_string()));
-        assert_eq!(check_given(&given("depth", 20.5), &params), Err("--param depth=20.5: outside the range 0 to 20 declared for `$depth`".to_string()));
-        assert!(check_given(&given("p4", 1.0), &params).is_err());
-        assert_eq!(check_given(&given("x", 1.0), &[]), Err("--param x: no such parameter (parameters: none)".to_string()));
+        let message = |g: &Given, params: &[ir::Param]| check_given(g, params).map_err(|e| e.to_string());
+        assert_eq!(message(&given("dept", 1.0), &params), Err("--param dept: no such parameter (parameters: p3, $depth)".to_string()));
+        assert_eq!(message(&given("depth", 20.5), &params), Err("--param depth=20.5: outside the range 0 to 20 declared for `$depth`".to_string()));
+        assert!(matches!(check_given(&given("depth", 20.5), &params), Err(GivenError::OutOfRange { range: (0.0, 20.0), .. })));
+        assert!(matches!(check_given(&given("p4", 1.0), &params), Err(GivenError::NoSuchParam { .. })));
+        assert_eq!(message(&given("x", 1.0), &[]), Err("--param x: no such parameter (parameters: none)".to_string()));
     }
 }
