@@ -15,7 +15,9 @@
 //! vectors come from the robot's MJCF model ([`Geometry::of`]). It allocates nothing, has no
 //! loop and no state: the same inputs give the same angles.
 
+use crate::robot::kinematics::KinematicsError;
 use crate::robot::mjcf::Model;
+use std::fmt;
 use nalgebra::{Rotation3, Vector3};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
 
@@ -221,6 +223,48 @@ pub struct Geometry {
     pub shank_tilt: f64,
 }
 
+/// Why a robot has no legs the walk can drive ([`legs`], [`Geometry::of`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum LegError {
+    /// The robot has no built-in MJCF model.
+    NoModel { robot: String },
+    /// Its MJCF model does not read (the reader's message).
+    ModelUnread { robot: String, message: String },
+    /// The robot has no joint of a NAO leg's name.
+    NoJoint { robot: String, joint: String, side: Side },
+    /// The model has no hinge of a NAO leg's name.
+    NoHinge { name: String },
+    /// Forward kinematics of the zero pose failed.
+    Kinematics(KinematicsError),
+    /// A joint turns about another axis (torso frame, zero pose) than a NAO leg's.
+    Axis { side: Side, joint: String, axis: [f64; 3], want: [f64; 3] },
+    /// The three hip axes do not meet in one point.
+    HipAxesApart { side: Side, joint: String },
+    /// The leg has a sideways offset below the hip, or a segment that does not point down.
+    NotHanging { side: Side },
+}
+
+impl fmt::Display for LegError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            LegError::NoModel { robot } => write!(f, "robot `{robot}` has no MJCF model, from which the walk takes its leg dimensions"),
+            LegError::ModelUnread { robot, message } => write!(f, "robot `{robot}`'s MJCF model does not read: {message}"),
+            LegError::NoJoint { robot, joint, side } => write!(f, "robot `{robot}` has no joint `{joint}` (the {} leg of a NAO)", side.name()),
+            LegError::NoHinge { name } => write!(f, "the model has no hinge `{name}`"),
+            LegError::Kinematics(e) => write!(f, "{e}"),
+            LegError::Axis { side, joint, axis: [x, y, z], want: [wx, wy, wz] } => write!(
+                f,
+                "the {} leg's joint `{joint}` turns about ({x:.3}, {y:.3}, {z:.3}), not ({wx:.3}, {wy:.3}, {wz:.3}) as a NAO leg's",
+                side.name()
+            ),
+            LegError::HipAxesApart { side, joint } => write!(f, "the {} hip's axes do not meet in one point (`{joint}`)", side.name()),
+            LegError::NotHanging { side } => write!(f, "the {} leg does not hang straight down in the zero pose", side.name()),
+        }
+    }
+}
+
+impl std::error::Error for LegError {}
+
 /// The model joints of one leg, hip first, as [`Geometry::of`] found them.
 pub const LEG_JOINTS: usize = 6;
 
@@ -228,12 +272,12 @@ impl Geometry {
     /// The geometry of one leg of `model`, whose joints are named `names` (hip yaw-pitch, hip
     /// roll, hip pitch, knee, ankle pitch, ankle roll), checked to be a leg of the kind the
     /// analytic solution assumes. Errors say what is missing or different.
-    pub fn of(model: &Model, side: Side, names: [&str; LEG_JOINTS]) -> Result<Geometry, String> {
+    pub fn of(model: &Model, side: Side, names: [&str; LEG_JOINTS]) -> Result<Geometry, LegError> {
         let mut ids = [0usize; LEG_JOINTS];
         for (k, name) in names.iter().enumerate() {
-            ids[k] = model.joint(name).ok_or_else(|| format!("the model has no hinge `{name}`"))?;
+            ids[k] = model.joint(name).ok_or_else(|| LegError::NoHinge { name: name.to_string() })?;
         }
-        let poses = model.forward(&model.zero_angles())?;
+        let poses = model.forward(&model.zero_angles()).map_err(LegError::Kinematics)?;
         // Each joint's anchor and axis in the torso frame at zero angles.
         let at = |k: usize| {
             let j = &model.joints[ids[k]];
@@ -248,23 +292,13 @@ impl Geometry {
         for (k, want) in expected.iter().enumerate() {
             let (_, axis) = at(k);
             if (axis - want).norm() > 1e-6 {
-                return Err(format!(
-                    "the {} leg's joint `{}` turns about ({:.3}, {:.3}, {:.3}), not ({:.3}, {:.3}, {:.3}) as a NAO leg's",
-                    side.name(),
-                    names[k],
-                    axis.x,
-                    axis.y,
-                    axis.z,
-                    want.x,
-                    want.y,
-                    want.z
-                ));
+                return Err(LegError::Axis { side, joint: names[k].to_string(), axis: axis.into(), want: (*want).into() });
             }
         }
         let (hip, _) = at(0);
         for (k, name) in names.iter().enumerate().take(3).skip(1) {
             if (at(k).0 - hip).norm() > 1e-6 {
-                return Err(format!("the {} hip's axes do not meet in one point (`{name}`)", side.name()));
+                return Err(LegError::HipAxesApart { side, joint: name.to_string() });
             }
         }
         let (knee, _) = at(3);
@@ -273,7 +307,7 @@ impl Geometry {
         let shank = ankle - knee;
         // The legs lie in their x-z plane (no sideways offset below the hip).
         if thigh.y.abs() > 1e-6 || shank.y.abs() > 1e-6 || thigh.z >= 0.0 || shank.z >= 0.0 {
-            return Err(format!("the {} leg does not hang straight down in the zero pose", side.name()));
+            return Err(LegError::NotHanging { side });
         }
         Ok(Geometry { thigh: thigh.norm(), thigh_tilt: thigh.x.atan2(-thigh.z), shank: shank.norm(), shank_tilt: shank.x.atan2(-shank.z) })
     }
@@ -353,16 +387,16 @@ pub const NAO_LEG: [[&str; LEG_JOINTS]; 2] = [["llj1", "llj2", "llj3", "llj4", "
 
 /// What the walk needs of a robot: per leg, its six joint ids (as [`NAO_LEG`]) and its geometry,
 /// read from the robot's MJCF model. Errors say what is missing.
-pub fn legs(robot: &crate::robot::Robot) -> Result<[([u32; LEG_JOINTS], Geometry); 2], String> {
+pub fn legs(robot: &crate::robot::Robot) -> Result<[([u32; LEG_JOINTS], Geometry); 2], LegError> {
     let Some(mjcf) = robot.servers.iter().find_map(|s| s.mjcf) else {
-        return Err(format!("robot `{}` has no MJCF model, from which the walk takes its leg dimensions", robot.name));
+        return Err(LegError::NoModel { robot: robot.name.clone() });
     };
-    let model = Model::parse(mjcf).map_err(|e| format!("robot `{}`'s MJCF model does not read: {}", robot.name, e.message))?;
+    let model = Model::parse(mjcf).map_err(|e| LegError::ModelUnread { robot: robot.name.clone(), message: e.message })?;
     let mut out = [([0u32; LEG_JOINTS], Geometry { thigh: 0.0, thigh_tilt: 0.0, shank: 0.0, shank_tilt: 0.0 }); 2];
     for (k, side) in Side::BOTH.into_iter().enumerate() {
         let names = NAO_LEG[k];
         for (i, name) in names.iter().enumerate() {
-            let joint = robot.joint_by_name(name).ok_or_else(|| format!("robot `{}` has no joint `{name}` (the {} leg of a NAO)", robot.name, side.name()))?;
+            let joint = robot.joint_by_name(name).ok_or_else(|| LegError::NoJoint { robot: robot.name.clone(), joint: name.to_string(), side })?;
             out[k].0[i] = joint.id;
         }
         out[k].1 = Geometry::of(&model, side, names)?;

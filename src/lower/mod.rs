@@ -187,7 +187,7 @@ impl<'a> Lower<'a> {
         let legs = match ir::odw::legs(self.robot) {
             Ok(legs) => Some(legs),
             Err(why) => {
-                self.diags.push(msg::no_legs(self.robot, &why, b.robot.as_ref().map_or(w.name_span, |r| r.span)));
+                self.diags.push(msg::no_legs(self.robot, &why.to_string(), b.robot.as_ref().map_or(w.name_span, |r| r.span)));
                 None
             }
         };

@@ -11,6 +11,52 @@
 use nalgebra::{Isometry3, Matrix6, Translation3, UnitQuaternion, Vector3, Vector6};
 
 use super::mjcf::Model;
+use std::fmt;
+
+/// Why a kinematics query has no answer: a name the model does not have, a chain that does not
+/// exist, or angles or a target that do not fit the model.
+#[derive(Clone, Debug, PartialEq)]
+pub enum KinematicsError {
+    /// No hinge joint of this name.
+    NoJoint { name: String },
+    /// No body of this name.
+    NoBody { name: String },
+    /// No body or site of this name (a chain's tip).
+    NoBodyOrSite { name: String },
+    /// The tip is not a descendant of the base.
+    NotBelow { tip: String, base: String },
+    /// The bodies from the base to the tip have no joints.
+    NoJointBetween { tip: String, base: String },
+    /// A foot body without a geom that gives a sole.
+    NoSoleGeom { body: String },
+    /// Another number of angles than the model has hinge joints.
+    AngleCount { given: usize, joints: usize },
+    /// Angle `joint` (named `name`) is NaN or infinite.
+    AngleNotFinite { joint: usize, name: String },
+    /// An output slice of another length than the angles.
+    OutputLength { room: usize, joints: usize },
+    /// The IK target has a NaN or infinite coordinate.
+    TargetNotFinite,
+}
+
+impl fmt::Display for KinematicsError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            KinematicsError::NoJoint { name } => write!(f, "the model has no joint `{name}`"),
+            KinematicsError::NoBody { name } => write!(f, "the model has no body `{name}`"),
+            KinematicsError::NoBodyOrSite { name } => write!(f, "the model has no body or site `{name}`"),
+            KinematicsError::NotBelow { tip, base } => write!(f, "`{tip}` is not below `{base}`"),
+            KinematicsError::NoJointBetween { tip, base } => write!(f, "no joint moves `{tip}` relative to `{base}`"),
+            KinematicsError::NoSoleGeom { body } => write!(f, "body `{body}` has no box, sphere, capsule, cylinder or ellipsoid geom"),
+            KinematicsError::AngleCount { given, joints } => write!(f, "{given} joint angles given, the model has {joints} hinge joints"),
+            KinematicsError::AngleNotFinite { joint, name } => write!(f, "the angle of joint {joint} (`{name}`) is not finite"),
+            KinematicsError::OutputLength { room, joints } => write!(f, "the output has room for {room} angles, the model has {joints}"),
+            KinematicsError::TargetNotFinite => f.write_str("the target is not finite"),
+        }
+    }
+}
+
+impl std::error::Error for KinematicsError {}
 
 /// The pose of every body, indexed like [`Model::bodies`], in the root body's frame.
 #[derive(Clone, Debug, PartialEq)]
@@ -26,24 +72,24 @@ impl Model {
 
     /// An angle vector (degrees, joint order) from `(joint name, degrees)` pairs; joints not
     /// named are 0.
-    pub fn angles_by_name(&self, named: &[(&str, f64)]) -> Result<Vec<f64>, String> {
+    pub fn angles_by_name(&self, named: &[(&str, f64)]) -> Result<Vec<f64>, KinematicsError> {
         let mut q = self.zero_angles();
         for &(name, angle) in named {
-            let j = self.joint(name).ok_or_else(|| format!("the model has no joint `{name}`"))?;
+            let j = self.joint(name).ok_or_else(|| KinematicsError::NoJoint { name: name.to_string() })?;
             q[j] = angle;
         }
         Ok(q)
     }
 
     /// Forward kinematics for joint angles in degrees, in joint order.
-    pub fn forward(&self, angles_deg: &[f64]) -> Result<Poses, String> {
+    pub fn forward(&self, angles_deg: &[f64]) -> Result<Poses, KinematicsError> {
         let mut poses = Poses { bodies: vec![Isometry3::identity(); self.bodies.len()] };
         self.forward_into(angles_deg, &mut poses)?;
         Ok(poses)
     }
 
     /// [`Model::forward`] into existing storage (no allocation once `poses` has the size).
-    pub fn forward_into(&self, angles_deg: &[f64], poses: &mut Poses) -> Result<(), String> {
+    pub fn forward_into(&self, angles_deg: &[f64], poses: &mut Poses) -> Result<(), KinematicsError> {
         self.check_len(angles_deg)?;
         poses.bodies.resize(self.bodies.len(), Isometry3::identity());
         for (i, body) in self.bodies.iter().enumerate() {
@@ -60,12 +106,12 @@ impl Model {
         Ok(())
     }
 
-    fn check_len(&self, angles: &[f64]) -> Result<(), String> {
+    fn check_len(&self, angles: &[f64]) -> Result<(), KinematicsError> {
         if angles.len() != self.joints.len() {
-            return Err(format!("{} joint angles given, the model has {} hinge joints", angles.len(), self.joints.len()));
+            return Err(KinematicsError::AngleCount { given: angles.len(), joints: self.joints.len() });
         }
         if let Some(i) = angles.iter().position(|a| !a.is_finite()) {
-            return Err(format!("the angle of joint {i} (`{}`) is not finite", self.joints[i].name));
+            return Err(KinematicsError::AngleNotFinite { joint: i, name: self.joints[i].name.clone() });
         }
         Ok(())
     }
@@ -136,12 +182,12 @@ impl Model {
     /// The chain from body `base` to `tip` (a body or a site): the joints of the bodies below
     /// `base` on the way to the tip. Joints above, between the root and `base` (T1's waist),
     /// keep the angles they are given.
-    pub fn chain(&self, base: &str, tip: &str) -> Result<Chain, String> {
-        let base_id = self.body(base).ok_or_else(|| format!("the model has no body `{base}`"))?;
+    pub fn chain(&self, base: &str, tip: &str) -> Result<Chain, KinematicsError> {
+        let base_id = self.body(base).ok_or_else(|| KinematicsError::NoBody { name: base.to_string() })?;
         let (tip_body, tip_offset) = match (self.body(tip), self.site(tip)) {
             (Some(b), _) => (b, Isometry3::identity()),
             (None, Some(s)) => (self.sites[s].body, self.sites[s].offset),
-            (None, None) => return Err(format!("the model has no body or site `{tip}`")),
+            (None, None) => return Err(KinematicsError::NoBodyOrSite { name: tip.to_string() }),
         };
         // Bodies from the tip up to the root.
         let mut up = vec![tip_body];
@@ -151,11 +197,11 @@ impl Model {
             at = p;
         }
         let Some(at) = up.iter().position(|&b| b == base_id) else {
-            return Err(format!("`{tip}` is not below `{base}`"));
+            return Err(KinematicsError::NotBelow { tip: tip.to_string(), base: base.to_string() });
         };
         let joints: Vec<usize> = up[..at].iter().rev().flat_map(|&b| self.bodies[b].joints.iter().copied()).collect();
         if joints.is_empty() {
-            return Err(format!("no joint moves `{tip}` relative to `{base}`"));
+            return Err(KinematicsError::NoJointBetween { tip: tip.to_string(), base: base.to_string() });
         }
         // Without the root, which is the reference frame.
         up.pop();
@@ -164,10 +210,10 @@ impl Model {
     }
 
     /// [`Model::chain`] to the sole of a foot body ([`Model::sole_offset`]).
-    pub fn sole_chain(&self, base: &str, foot: &str) -> Result<Chain, String> {
+    pub fn sole_chain(&self, base: &str, foot: &str) -> Result<Chain, KinematicsError> {
         let mut chain = self.chain(base, foot)?;
-        let b = self.body(foot).ok_or_else(|| format!("the model has no body `{foot}`"))?;
-        chain.tip_offset = self.sole_offset(b).ok_or_else(|| format!("body `{foot}` has no box, sphere, capsule, cylinder or ellipsoid geom"))?;
+        let b = self.body(foot).ok_or_else(|| KinematicsError::NoBody { name: foot.to_string() })?;
+        chain.tip_offset = self.sole_offset(b).ok_or_else(|| KinematicsError::NoSoleGeom { body: foot.to_string() })?;
         Ok(chain)
     }
 }
@@ -290,13 +336,13 @@ impl<'m> IkSolver<'m> {
     /// again from other angles of the chain's joints (their mid-range, then fixed pseudo-random
     /// ones: the result depends only on the arguments), up to [`IkOptions::restarts`] times, and
     /// keeps the best solution.
-    pub fn solve(&mut self, target: &Target, seed_deg: &[f64], out_deg: &mut [f64]) -> Result<IkReport, String> {
+    pub fn solve(&mut self, target: &Target, seed_deg: &[f64], out_deg: &mut [f64]) -> Result<IkReport, KinematicsError> {
         self.model.check_len(seed_deg)?;
         if out_deg.len() != seed_deg.len() {
-            return Err(format!("the output has room for {} angles, the model has {}", out_deg.len(), seed_deg.len()));
+            return Err(KinematicsError::OutputLength { room: out_deg.len(), joints: seed_deg.len() });
         }
         if !target.position.iter().all(|v| v.is_finite()) || target.orientation.is_some_and(|r| !r.coords.iter().all(|v| v.is_finite())) {
-            return Err("the target is not finite".into());
+            return Err(KinematicsError::TargetNotFinite);
         }
         let model = self.model;
         let mut rng: u64 = 0x9e37_79b9_7f4a_7c15;
@@ -552,7 +598,7 @@ mod tests {
             let turned = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), (a + b).to_radians());
             assert!(foot.rotation.angle_to(&turned) < 1e-12);
         }
-        assert_eq!(m.forward(&[0.0]).unwrap_err(), "1 joint angles given, the model has 2 hinge joints");
+        assert_eq!(m.forward(&[0.0]).unwrap_err().to_string(), "1 joint angles given, the model has 2 hinge joints");
         assert!(m.forward(&[f64::NAN, 0.0]).is_err());
     }
 
@@ -648,9 +694,10 @@ mod tests {
         let m = leg();
         assert_eq!(m.chain("thigh", "foot").unwrap().joints, [1]);
         assert_eq!(m.sole_chain("torso", "foot").unwrap().tip_offset.translation.vector, Vector3::new(0.02, 0.0, -0.03));
-        assert_eq!(m.chain("shank", "foot").unwrap_err(), "no joint moves `foot` relative to `shank`");
-        assert_eq!(m.chain("foot", "thigh").unwrap_err(), "`thigh` is not below `foot`");
-        assert_eq!(m.chain("torso", "toe").unwrap_err(), "the model has no body or site `toe`");
+        assert_eq!(m.chain("shank", "foot").unwrap_err().to_string(), "no joint moves `foot` relative to `shank`");
+        assert_eq!(m.chain("foot", "thigh").unwrap_err(), KinematicsError::NotBelow { tip: "thigh".into(), base: "foot".into() });
+        assert_eq!(m.chain("foot", "thigh").unwrap_err().to_string(), "`thigh` is not below `foot`");
+        assert_eq!(m.chain("torso", "toe").unwrap_err().to_string(), "the model has no body or site `toe`");
         assert!(m.sole_chain("torso", "ankle").is_err(), "a site is no foot body");
     }
 }

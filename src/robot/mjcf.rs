@@ -27,7 +27,7 @@
 
 use std::collections::HashMap;
 use std::fmt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
 
@@ -181,6 +181,30 @@ impl fmt::Display for MjcfError {
 
 impl std::error::Error for MjcfError {}
 
+/// Why [`Model::load`] has no model: the file cannot be read, or what it says is not one.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LoadError {
+    Read { path: PathBuf, reason: String },
+    Invalid { path: PathBuf, error: MjcfError },
+}
+
+impl fmt::Display for LoadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            LoadError::Read { path, reason } => write!(f, "{}: {reason}", path.display()),
+            LoadError::Invalid { path, error } => {
+                write!(f, "{}:{}:{}: {}", path.display(), error.line, error.column, error.message)?;
+                if let Some(help) = &error.help {
+                    write!(f, " ({help})")?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+impl std::error::Error for LoadError {}
+
 impl miette::Diagnostic for MjcfError {
     fn help<'a>(&'a self) -> Option<Box<dyn fmt::Display + 'a>> {
         self.help.as_ref().map(|h| Box::new(h) as Box<dyn fmt::Display>)
@@ -198,12 +222,9 @@ impl Model {
     }
 
     /// Reads an MJCF file; the error names the file and line.
-    pub fn load(path: &Path) -> Result<Model, String> {
-        let src = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        Model::parse(&src).map_err(|e| {
-            let help = e.help.as_ref().map_or(String::new(), |h| format!(" ({h})"));
-            format!("{}:{}:{}: {}{help}", path.display(), e.line, e.column, e.message)
-        })
+    pub fn load(path: &Path) -> Result<Model, LoadError> {
+        let src = std::fs::read_to_string(path).map_err(|e| LoadError::Read { path: path.to_path_buf(), reason: e.to_string() })?;
+        Model::parse(&src).map_err(|error| LoadError::Invalid { path: path.to_path_buf(), error })
     }
 
     pub fn body(&self, name: &str) -> Option<usize> {
@@ -1009,6 +1030,9 @@ mod tests {
         let e = Model::load(&path).unwrap_err();
         let missing = Model::load(&dir.join("none.xml")).unwrap_err();
         std::fs::remove_dir_all(&dir).unwrap();
+        assert!(matches!(&e, LoadError::Invalid { error, .. } if error.line == 2), "{e:?}");
+        assert!(matches!(&missing, LoadError::Read { .. }), "{missing:?}");
+        let (e, missing) = (e.to_string(), missing.to_string());
         let shown = e.replace(&path.display().to_string(), "robot.xml");
         assert_eq!(shown, "robot.xml:2:22: joint type `slide` is not supported for kinematics (only hinge joints and the root's free joint are read)");
         assert!(missing.contains("none.xml"), "{missing}");

@@ -118,7 +118,7 @@ fn the_nao_legs_are_read_from_its_model() {
         assert!(super::legs(&r).is_ok(), "nao{n}");
     }
     let t1 = Robot::builtin("t1").unwrap();
-    assert!(super::legs(&t1).unwrap_err().contains("t1"));
+    assert!(super::legs(&t1).unwrap_err().to_string().contains("t1"));
 }
 
 #[test]
