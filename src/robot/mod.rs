@@ -155,9 +155,18 @@ pub struct Server {
 pub enum RobotError {
     /// The robot file cannot be read.
     Read { path: PathBuf, reason: String },
-    /// The robot file is not valid TOML, or does not follow the schema (the module docs); the
-    /// text says where and what.
+    /// The robot file is not valid TOML, or its tables, keys or types are not the schema's (the
+    /// module docs): toml's message, and where (line, column; 1-based) if it says.
+    Toml { at: Option<(usize, usize)>, message: String },
+    /// A value in the robot file breaks a rule of the schema (the module docs); the text says
+    /// where and what.
     Invalid(String),
+    /// `base` names no built-in robot.
+    UnknownBase { base: String },
+    /// `base` names a built-in robot that has a `base` itself.
+    BaseHasBase { base: String },
+    /// An error in the built-in robot that `base` names (a build defect).
+    Base { base: String, error: Box<RobotError> },
     /// An error in the robot file at `path`.
     InFile { path: PathBuf, error: Box<RobotError> },
     /// The robot does not run on the server of this protocol.
@@ -171,6 +180,11 @@ impl fmt::Display for RobotError {
         match self {
             RobotError::Read { path, reason } => write!(f, "cannot read `{}`: {reason}", path.display()),
             RobotError::Invalid(what) | RobotError::Model(what) => f.write_str(what),
+            RobotError::Toml { at: Some((line, column)), message } => write!(f, "line {line}, column {column}: {message}"),
+            RobotError::Toml { at: None, message } => f.write_str(message),
+            RobotError::UnknownBase { base } => write!(f, "unknown `base` robot `{base}`; built-in robots are {}", BUILTIN_NAMES.join(", ")),
+            RobotError::BaseHasBase { base } => write!(f, "`base` robot `{base}` has a `base` itself; name a robot without one"),
+            RobotError::Base { base, error } => write!(f, "base `{base}`: {error}"),
             RobotError::InFile { path, error } => write!(f, "`{}`: {error}", path.display()),
             RobotError::NoServer { robot, protocol, runs_on } => {
                 let runs_on: Vec<&str> = runs_on.iter().map(|p| p.name()).collect();
@@ -353,7 +367,7 @@ impl Robot {
 
     /// Parses and validates a robot TOML file (schema in the module docs).
     pub fn from_toml(text: &str) -> Result<Robot, RobotError> {
-        parse(text).and_then(|file| Robot::from_file(file, Origin::Text)).map_err(RobotError::Invalid)
+        parse(text).and_then(|file| Robot::from_file(file, Origin::Text))
     }
 
     /// Reads and parses a robot TOML file.
@@ -361,7 +375,7 @@ impl Robot {
         let text = std::fs::read_to_string(path).map_err(|e| RobotError::Read { path: path.to_path_buf(), reason: e.to_string() })?;
         parse(&text)
             .and_then(|file| Robot::from_file(file, Origin::File(path)))
-            .map_err(|e| RobotError::InFile { path: path.to_path_buf(), error: Box::new(RobotError::Invalid(e)) })
+            .map_err(|e| RobotError::InFile { path: path.to_path_buf(), error: Box::new(e) })
     }
 
     /// This robot on the server of `protocol`, if it runs on one.
@@ -401,7 +415,7 @@ impl Robot {
         self.sensors.iter().find(|s| s.name == name)
     }
 
-    fn from_file(file: RobotFile, origin: Origin) -> Result<Robot, String> {
+    fn from_file(file: RobotFile, origin: Origin) -> Result<Robot, RobotError> {
         let servers = match &file.server {
             Some(s) => Some(servers(s, origin)?),
             None => None,
@@ -409,16 +423,17 @@ impl Robot {
         let mut robot = match &file.base {
             Some(base) => {
                 let Some((_, text, mjcf)) = BUILTINS.iter().find(|(n, _, _)| n.eq_ignore_ascii_case(base)) else {
-                    return Err(format!("unknown `base` robot `{base}`; built-in robots are {}", BUILTIN_NAMES.join(", ")));
+                    return Err(RobotError::UnknownBase { base: base.clone() });
                 };
-                let base_file = parse(text).map_err(|e| format!("base `{base}`: {e}"))?;
+                let in_base = |e: RobotError| RobotError::Base { base: base.clone(), error: Box::new(e) };
+                let base_file = parse(text).map_err(in_base)?;
                 if base_file.base.is_some() {
-                    return Err(format!("`base` robot `{base}` has a `base` itself; name a robot without one"));
+                    return Err(RobotError::BaseHasBase { base: base.clone() });
                 }
-                Robot::from_file(base_file, Origin::Builtin(*mjcf)).map_err(|e| format!("base `{base}`: {e}"))?
+                Robot::from_file(base_file, Origin::Builtin(*mjcf)).map_err(in_base)?
             }
             None => {
-                let missing = |key: &str| format!("`{key}` is missing (required unless `base` is given)");
+                let missing = |key: &str| invalid(format!("`{key}` is missing (required unless `base` is given)"));
                 Robot {
                     name: String::new(),
                     description: file.description.clone().ok_or_else(|| missing("description"))?,
@@ -451,17 +466,17 @@ impl Robot {
         }
         if let Some(h) = file.torso_height {
             if !h.is_finite() || h <= 0.0 {
-                return Err(format!("`torso_height` must be a finite number > 0 (m), got {h}"));
+                return Err(invalid(format!("`torso_height` must be a finite number > 0 (m), got {h}")));
             }
             robot.torso_height = Some(h);
         }
         if !file.overrides.is_empty() && file.base.is_none() {
-            return Err("`override` needs a `base` robot whose joints it changes".to_string());
+            return Err(invalid("`override` needs a `base` robot whose joints it changes"));
         }
         for (name, o) in file.overrides {
             let Some(joint) = robot.joints.iter_mut().find(|j| j.name.eq_ignore_ascii_case(&name) || j.aliases.iter().any(|a| a.eq_ignore_ascii_case(&name)))
             else {
-                return Err(format!("`override.{name}`: the base robot has no joint `{name}`"));
+                return Err(invalid(format!("`override.{name}`: the base robot has no joint `{name}`")));
             };
             if let Some(v) = o.min {
                 joint.min = v;
@@ -476,7 +491,7 @@ impl Robot {
         let first_new = robot.joints.len();
         let mut mirrors: Vec<Option<String>> = Vec::new();
         for j in file.joints {
-            let id = u32::try_from(robot.joints.len()).map_err(|_| "too many joints".to_string())?;
+            let id = u32::try_from(robot.joints.len()).map_err(|_| invalid("too many joints"))?;
             robot.mirror_table |= j.mirror.is_some() || j.mirror_sign.is_some();
             mirrors.push(j.mirror);
             robot.joints.push(Joint {
@@ -495,7 +510,7 @@ impl Robot {
                 mirror_sign: j.mirror_sign.unwrap_or(1.0),
             });
             if j.fcp_sign.is_some() && j.fcp_id.is_none() {
-                return Err(format!("{}: `fcp_sign` is given without `fcp_id`", joint_label(robot.joints.last())));
+                return Err(invalid(format!("{}: `fcp_sign` is given without `fcp_id`", joint_label(robot.joints.last()))));
             }
         }
         // Mirror names resolve once every joint is known (a left joint names the right one after it).
@@ -503,7 +518,7 @@ impl Robot {
             let Some(name) = name else { continue };
             let i = first_new + k;
             let Some(m) = robot.joint_by_name(&name).map(|m| m.id) else {
-                return Err(format!("{}: `mirror` names no joint of the robot: `{name}`", joint_label(robot.joints.get(i))));
+                return Err(invalid(format!("{}: `mirror` names no joint of the robot: `{name}`", joint_label(robot.joints.get(i)))));
             };
             robot.joints[i].mirror = m;
         }
@@ -511,7 +526,7 @@ impl Robot {
         let mut sensor_mirrors = Vec::new();
         for s in file.sensors {
             robot.mirror_table |= s.mirror.is_some() || s.mirror_sign.is_some();
-            let index = u32::try_from(robot.sensors.len()).map_err(|_| "too many sensors".to_string())?;
+            let index = u32::try_from(robot.sensors.len()).map_err(|_| invalid("too many sensors"))?;
             sensor_mirrors.push(s.mirror);
             robot.sensors.push(SensorDecl {
                 name: s.name,
@@ -527,7 +542,7 @@ impl Robot {
             let Some(name) = name else { continue };
             let i = first_sensor + k;
             let Some(m) = robot.sensors.iter().position(|s| s.name == name) else {
-                return Err(format!("sensor `{}`: `mirror` names no sensor of the robot: `{name}`", robot.sensors[i].name));
+                return Err(invalid(format!("sensor `{}`: `mirror` names no sensor of the robot: `{name}`", robot.sensors[i].name)));
             };
             robot.sensors[i].mirror = m as u32;
         }
@@ -535,24 +550,24 @@ impl Robot {
         Ok(robot)
     }
 
-    fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), RobotError> {
         if !is_identifier(&self.name) {
-            return Err(format!("`name` `{}` is not an identifier (letters, digits, `_`)", self.name));
+            return Err(invalid(format!("`name` `{}` is not an identifier (letters, digits, `_`)", self.name)));
         }
         for server in &self.servers {
             let model = &server.model;
             if model.trim().is_empty() || model.contains(['(', ')']) || model.chars().any(char::is_control) {
-                return Err(format!("`server.model` `{model}` must be non-empty and contain no parentheses or control characters"));
+                return Err(invalid(format!("`server.model` `{model}` must be non-empty and contain no parentheses or control characters")));
             }
         }
         let g = self.default_gains;
         for (key, v) in [("kp", g.kp), ("ki", g.ki), ("kd", g.kd)] {
             if !v.is_finite() || v < 0.0 {
-                return Err(format!("`gains.{key}` must be a finite number ≥ 0, got {v}"));
+                return Err(invalid(format!("`gains.{key}` must be a finite number ≥ 0, got {v}")));
             }
         }
         if self.joints.is_empty() {
-            return Err("the robot has no joints".to_string());
+            return Err(invalid("the robot has no joints"));
         }
 
         // Lower-cased name or alias → index of the joint that declares it.
@@ -565,46 +580,46 @@ impl Robot {
             let other = |k: usize| joint_label(self.joints.get(k));
             for (field, name) in std::iter::once(("name", &j.name)).chain(j.aliases.iter().map(|a| ("alias", a))) {
                 if !is_identifier(name) {
-                    return Err(format!("{here}: {field} `{name}` is not an identifier (letters, digits, `_`)"));
+                    return Err(invalid(format!("{here}: {field} `{name}` is not an identifier (letters, digits, `_`)")));
                 }
                 if let Some(&k) = names.get(&name.to_ascii_lowercase()) {
-                    return Err(format!("{here}: {field} `{name}` is already a name of {} (case is ignored)", other(k)));
+                    return Err(invalid(format!("{here}: {field} `{name}` is already a name of {} (case is ignored)", other(k))));
                 }
                 names.insert(name.to_ascii_lowercase(), i);
             }
             for (field, value, seen) in [("perceptor", j.perceptor.as_str(), &mut perceptors), ("effector", j.effector.as_str(), &mut effectors)] {
                 if !is_identifier(value) {
-                    return Err(format!("{here}: `{field}` `{value}` is not an identifier (letters, digits, `_`)"));
+                    return Err(invalid(format!("{here}: `{field}` `{value}` is not an identifier (letters, digits, `_`)")));
                 }
                 if let Some(&k) = seen.get(value) {
-                    return Err(format!("{here}: `{field}` `{value}` is already used by {}", other(k)));
+                    return Err(invalid(format!("{here}: `{field}` `{value}` is already used by {}", other(k))));
                 }
                 seen.insert(value, i);
             }
             for (field, v) in [("min", j.min), ("max", j.max), ("max_speed", j.max_speed)] {
                 if !v.is_finite() {
-                    return Err(format!("{here}: `{field}` must be a finite number, got {v}"));
+                    return Err(invalid(format!("{here}: `{field}` must be a finite number, got {v}")));
                 }
             }
             if j.min > j.max {
-                return Err(format!("{here}: `min` {}° is greater than `max` {}°", j.min, j.max));
+                return Err(invalid(format!("{here}: `min` {}° is greater than `max` {}°", j.min, j.max)));
             }
             if j.max_speed <= 0.0 {
-                return Err(format!("{here}: `max_speed` must be > 0 deg/s, got {} deg/s", j.max_speed));
+                return Err(invalid(format!("{here}: `max_speed` must be > 0 deg/s, got {} deg/s", j.max_speed)));
             }
             if j.fcp_sign != 1.0 && j.fcp_sign != -1.0 {
-                return Err(format!("{here}: `fcp_sign` must be 1 or -1, got {}", j.fcp_sign));
+                return Err(invalid(format!("{here}: `fcp_sign` must be 1 or -1, got {}", j.fcp_sign)));
             }
             if let Some(id) = j.fcp_id {
                 if let Some(&k) = fcp_ids.get(&id) {
-                    return Err(format!("{here}: `fcp_id` {id} is already used by {}", other(k)));
+                    return Err(invalid(format!("{here}: `fcp_id` {id} is already used by {}", other(k))));
                 }
                 fcp_ids.insert(id, i);
             }
             if let Some(pd) = j.pd {
                 for (field, v) in [("kp", pd.kp), ("kd", pd.kd)] {
                     if !v.is_finite() || v < 0.0 {
-                        return Err(format!("{here}: `pd.{field}` must be a finite number ≥ 0, got {v}"));
+                        return Err(invalid(format!("{here}: `pd.{field}` must be a finite number ≥ 0, got {v}")));
                     }
                 }
             }
@@ -614,26 +629,26 @@ impl Robot {
         for s in &self.sensors {
             let here = format!("sensor `{}`", s.name);
             if s.name.is_empty() || !s.name.split('.').all(is_identifier) {
-                return Err(format!("{here}: the name must be identifiers joined by `.` (like `gyro.x`)"));
+                return Err(invalid(format!("{here}: the name must be identifiers joined by `.` (like `gyro.x`)")));
             }
             if let Some(first) = sensors.get(&s.name.to_ascii_lowercase()) {
-                return Err(format!("{here}: the name is already declared as sensor `{first}` (case is ignored)"));
+                return Err(invalid(format!("{here}: the name is already declared as sensor `{first}` (case is ignored)")));
             }
             sensors.insert(s.name.to_ascii_lowercase(), &s.name);
             for (field, v) in [("min", s.min), ("max", s.max)] {
                 if !v.is_finite() {
-                    return Err(format!("{here}: `{field}` must be a finite number, got {v}"));
+                    return Err(invalid(format!("{here}: `{field}` must be a finite number, got {v}")));
                 }
             }
             if s.min > s.max {
-                return Err(format!("{here}: `min` {0} {1} is greater than `max` {2} {1}", s.min, s.unit, s.max));
+                return Err(invalid(format!("{here}: `min` {0} {1} is greater than `max` {2} {1}", s.min, s.unit, s.max)));
             }
         }
         self.validate_mirror()
     }
 
     /// Each joint and its mirror name each other with one sign, ±1; so do sensors.
-    fn validate_mirror(&self) -> Result<(), String> {
+    fn validate_mirror(&self) -> Result<(), RobotError> {
         let pairs = self.joints.iter().map(|j| (joint_label(Some(j)), j.id, j.mirror, j.mirror_sign, "joint"));
         let sensors = self.sensors.iter().enumerate().map(|(i, s)| (format!("sensor `{}`", s.name), i as u32, s.mirror, s.mirror_sign, "sensor"));
         let back = |kind: &str, m: u32| -> (u32, f64, String) {
@@ -647,14 +662,14 @@ impl Robot {
         };
         for (here, i, m, sign, kind) in pairs.chain(sensors) {
             if sign != 1.0 && sign != -1.0 {
-                return Err(format!("{here}: `mirror_sign` must be 1 or -1, got {sign}"));
+                return Err(invalid(format!("{here}: `mirror_sign` must be 1 or -1, got {sign}")));
             }
             let (m_back, m_sign, there) = back(kind, m);
             if m_back != i {
-                return Err(format!("{here}: its `mirror` is {there}, whose `mirror` is not it: a mirror pair names each other"));
+                return Err(invalid(format!("{here}: its `mirror` is {there}, whose `mirror` is not it: a mirror pair names each other")));
             }
             if m_sign != sign {
-                return Err(format!("{here}: `mirror_sign` {sign} differs from its mirror {there}'s {m_sign}: a pair has one sign"));
+                return Err(invalid(format!("{here}: `mirror_sign` {sign} differs from its mirror {there}'s {m_sign}: a pair has one sign")));
             }
         }
         Ok(())
@@ -679,31 +694,31 @@ fn builtin_text(name: &str) -> Option<&'static str> {
 
 /// The `server` entries of a robot file: one table or an array of them, at most one per
 /// protocol, with `model = "robot.xml"` resolved for where the file came from.
-fn servers(value: &toml::Value, origin: Origin) -> Result<Vec<Server>, String> {
+fn servers(value: &toml::Value, origin: Origin) -> Result<Vec<Server>, RobotError> {
     let entries = match value {
         toml::Value::Array(a) => a.iter().collect(),
         other => vec![other],
     };
     if entries.is_empty() {
-        return Err("`server` is an empty list: name at least one server".to_string());
+        return Err(invalid("`server` is an empty list: name at least one server"));
     }
     let mut out: Vec<Server> = Vec::new();
     for (i, entry) in entries.into_iter().enumerate() {
         let here = if matches!(value, toml::Value::Array(_)) { format!("`server` {}", i + 1) } else { "`server`".to_string() };
-        let f = ServerFile::deserialize(entry.clone()).map_err(|e| format!("{here}: {}", e.message().trim_end()))?;
+        let f = ServerFile::deserialize(entry.clone()).map_err(|e| invalid(format!("{here}: {}", e.message().trim_end())))?;
         if out.iter().any(|s| s.protocol == f.protocol) {
-            return Err(format!("{here}: a second server for protocol `{}`; give each protocol once", f.protocol.name()));
+            return Err(invalid(format!("{here}: a second server for protocol `{}`; give each protocol once", f.protocol.name())));
         }
         let rcssmj_only = |key: &str| format!("{here}: `{key}` is for rcssmj servers (SimSpark takes velocities only)");
         if f.protocol == Protocol::Simspark && f.control.is_some() {
-            return Err(rcssmj_only("control"));
+            return Err(invalid(rcssmj_only("control")));
         }
         if f.protocol == Protocol::Simspark && f.velocity_gain.is_some() {
-            return Err(rcssmj_only("velocity_gain"));
+            return Err(invalid(rcssmj_only("velocity_gain")));
         }
         if let Some(g) = f.velocity_gain {
             if !g.is_finite() || g <= 0.0 {
-                return Err(format!("{here}: `velocity_gain` must be a finite number > 0 (N·m·s/rad), got {g}"));
+                return Err(invalid(format!("{here}: `velocity_gain` must be a finite number > 0 (N·m·s/rad), got {g}")));
             }
         }
         let mut server = Server { protocol: f.protocol, model: f.model, mjcf: None, control: f.control.unwrap_or_default(), velocity_gain: f.velocity_gain };
@@ -715,16 +730,16 @@ fn servers(value: &toml::Value, origin: Origin) -> Result<Vec<Server>, String> {
                 }
                 Origin::File(path) => {
                     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-                    let dir = dir.canonicalize().map_err(|e| format!("{here}: cannot resolve the directory of `{}`: {e}", path.display()))?;
+                    let dir = dir.canonicalize().map_err(|e| invalid(format!("{here}: cannot resolve the directory of `{}`: {e}", path.display())))?;
                     if !dir.join(MJCF_BESIDE).is_file() {
-                        return Err(format!("{here}: `model = \"{MJCF_BESIDE}\"` names the MJCF file beside the robot file, and `{}` has none", dir.display()));
+                        return Err(invalid(format!("{here}: `model = \"{MJCF_BESIDE}\"` names the MJCF file beside the robot file, and `{}` has none", dir.display())));
                     }
                     server.model = dir.to_string_lossy().into_owned();
                 }
                 Origin::Builtin(None) | Origin::Text => {
-                    return Err(format!(
+                    return Err(invalid(format!(
                         "{here}: `model = \"{MJCF_BESIDE}\"` names the MJCF file beside the robot file, and this robot file has no place (load it from a file)"
-                    ));
+                    )));
                 }
             }
         }
@@ -746,18 +761,20 @@ fn is_identifier(s: &str) -> bool {
 }
 
 /// Parses the TOML text; errors read `line L, column C: <toml's message>`.
-fn parse(text: &str) -> Result<RobotFile, String> {
+fn parse(text: &str) -> Result<RobotFile, RobotError> {
     toml::from_str(text).map_err(|e: toml::de::Error| {
-        let message = e.message().trim_end();
-        match e.span().and_then(|span| text.get(..span.start)) {
-            Some(before) => {
-                let line = before.matches('\n').count() + 1;
-                let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-                format!("line {line}, column {column}: {message}")
-            }
-            None => message.to_string(),
-        }
+        let at = e.span().and_then(|span| text.get(..span.start)).map(|before| {
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            (line, column)
+        });
+        RobotError::Toml { at, message: e.message().trim_end().to_string() }
     })
+}
+
+/// A robot file's value that breaks a rule of the schema.
+fn invalid(what: impl Into<String>) -> RobotError {
+    RobotError::Invalid(what.into())
 }
 
 #[derive(Deserialize)]

@@ -346,7 +346,9 @@ fn speeds_must_be_positive_and_sensor_ranges_ordered() {
 
 #[test]
 fn unknown_fields_are_rejected_with_their_position() {
-    let e = error_of(minimal_with("max_speed = 100, fcp_id = 1", "max_speed = 100, speed = 3, fcp_id = 1"));
+    let e = minimal_with("max_speed = 100, fcp_id = 1", "max_speed = 100, speed = 3, fcp_id = 1");
+    assert!(matches!(&e, Err(RobotError::Toml { at: Some((6, _)), .. })), "{e:?}");
+    let e = error_of(e);
     assert!(e.starts_with("line 6, column ") && e.contains("unknown field `speed`"), "{e}");
     let e = error_of(minimal_with("[gains]", "colour = \"red\"\n[gains]"));
     assert!(e.contains("unknown field `colour`"), "{e}");
@@ -389,6 +391,7 @@ kd = 0
 
 #[test]
 fn base_and_override_errors_are_reported() {
+    assert_eq!(Robot::from_toml("name = \"x\"\nbase = \"nao9\"").unwrap_err(), RobotError::UnknownBase { base: "nao9".into() });
     let e = error_of(Robot::from_toml("name = \"x\"\nbase = \"nao9\""));
     assert!(e.starts_with("unknown `base` robot `nao9`; built-in robots are nao, nao0"), "{e}");
     let e = error_of(Robot::from_toml("name = \"x\"\nbase = \"nao2\""));
