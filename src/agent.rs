@@ -19,7 +19,7 @@
 //! 0.01 s step.
 
 use crate::metrics::{AverageVelocity, Fall, FallDetector, Oscillation, TrackingError};
-use crate::net::{ActionEncoder, Beam, Feet, FrameError, FrameReader, FrameWriter, PdTarget, Perception, PerceptionParser};
+use crate::net::{ActionEncoder, ActionError, Beam, Feet, FrameError, FrameReader, FrameWriter, PdTarget, Perception, PerceptionParser};
 use crate::robot::{Protocol, Robot};
 use crate::vm::{Commands, Engine, JointCommand, Sensors, CYCLE};
 use std::fmt;
@@ -62,17 +62,17 @@ impl Options {
 
     /// What [`run`] would refuse to send, found without a server: a team name, uniform number or
     /// beam that `robot`'s server cannot take.
-    pub fn check(&self, robot: &Robot) -> Result<(), String> {
+    pub fn check(&self, robot: &Robot) -> Result<(), SetupError> {
         fit_for_control(robot, self.control(robot))?;
-        let mut encoder = ActionEncoder::new(robot).map_err(|e| format!("robot `{}`: {e}", robot.name))?;
-        encoder.init(&self.team, self.unum).map_err(|e| e.to_string())?;
+        let mut encoder = ActionEncoder::new(robot).map_err(|error| SetupError::Robot { robot: robot.name.clone(), error })?;
+        encoder.init(&self.team, self.unum).map_err(SetupError::Init)?;
         if let Some(beam) = self.beam {
             let n = robot.joints.len();
             match robot.server.protocol {
                 Protocol::Rcssmj => encoder.rcssmj(&vec![PdTarget::default(); n], Some(beam)).map(drop),
                 Protocol::Simspark => encoder.simspark(&vec![0.0; n], Some(beam)).map(drop),
             }
-            .map_err(|e| format!("--beam: {e}"))?;
+            .map_err(SetupError::Beam)?;
         }
         Ok(())
     }
@@ -81,26 +81,54 @@ impl Options {
 /// Whether `robot` has what `control` needs on its server: on rcssservermj every joint's `pd`
 /// gains (position control sends kp and kd, velocity control kd = kp over the agent's `[gains]`
 /// kp). SimSpark takes velocities from the agent's PID only, whose `[gains]` every robot has.
-pub fn fit_for_control(robot: &Robot, control: Control) -> Result<(), String> {
+pub fn fit_for_control(robot: &Robot, control: Control) -> Result<(), SetupError> {
     if robot.server.protocol != Protocol::Rcssmj || (control == Control::Velocity && robot.server.velocity_gain.is_some()) {
         return Ok(());
     }
     let Some(j) = robot.joints.iter().find(|j| j.pd.is_none()) else { return Ok(()) };
-    let (name, uses) = match control {
-        Control::Position => ("position", "its kp and kd (sent every cycle)"),
-        Control::Velocity => ("velocity", "its kp (the velocity gain sent every cycle is pd.kp / [gains] kp)"),
-    };
     let others = robot.joints.iter().filter(|j| j.pd.is_none()).count() - 1;
-    let more = match others {
-        0 => String::new(),
-        1 => " (and 1 more joint)".to_string(),
-        n => format!(" (and {n} more joints)"),
-    };
-    Err(format!(
-        "joint `{}` of robot `{}` has no `pd` gains{more}: --control {name} on rcssservermj needs {uses}; give the joint `pd = {{ kp = …, kd = … }}` in the robot file (robots/t1.toml and robots/k1.toml hold measured ones)",
-        j.name, robot.name
-    ))
+    Err(SetupError::NoPdGains { joint: j.name.clone(), robot: robot.name.clone(), others, control })
 }
+
+/// What [`Options::check`] and [`fit_for_control`] refuse before a run starts.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SetupError {
+    /// A joint (and `others` more) without the `pd` gains that `control` needs on rcssservermj.
+    NoPdGains { joint: String, robot: String, others: usize, control: Control },
+    /// The robot's effector names cannot be sent.
+    Robot { robot: String, error: ActionError },
+    /// The team name or uniform number cannot be sent.
+    Init(ActionError),
+    /// The `--beam` cannot be sent.
+    Beam(ActionError),
+}
+
+impl fmt::Display for SetupError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SetupError::NoPdGains { joint, robot, others, control } => {
+                let (name, uses) = match control {
+                    Control::Position => ("position", "its kp and kd (sent every cycle)"),
+                    Control::Velocity => ("velocity", "its kp (the velocity gain sent every cycle is pd.kp / [gains] kp)"),
+                };
+                let more = match others {
+                    0 => String::new(),
+                    1 => " (and 1 more joint)".to_string(),
+                    n => format!(" (and {n} more joints)"),
+                };
+                write!(
+                    f,
+                    "joint `{joint}` of robot `{robot}` has no `pd` gains{more}: --control {name} on rcssservermj needs {uses}; give the joint `pd = {{ kp = …, kd = … }}` in the robot file (robots/t1.toml and robots/k1.toml hold measured ones)"
+                )
+            }
+            SetupError::Robot { robot, error } => write!(f, "robot `{robot}`: {error}"),
+            SetupError::Init(error) => write!(f, "{error}"),
+            SetupError::Beam(error) => write!(f, "--beam: {error}"),
+        }
+    }
+}
+
+impl std::error::Error for SetupError {}
 
 impl Default for Options {
     fn default() -> Options {
@@ -335,7 +363,7 @@ impl Session {
     pub fn connect(stream: TcpStream, robot: &Robot, opts: &Options) -> Result<Session, RunError> {
         let protocol = robot.server.protocol;
         let control = opts.control(robot);
-        fit_for_control(robot, control).map_err(RunError::Setup)?;
+        fit_for_control(robot, control).map_err(|e| RunError::Setup(e.to_string()))?;
         // Per joint (kp, kd) for position control, and the velocity gain for velocity control:
         // the robot file's servo gain, or kd = kp / Kp, which gives the loop the stiffness of
         // position control (kd·Kp = kp) with the robot's default Kp (eq. 5.8: ω = Kp·e).

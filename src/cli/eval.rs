@@ -170,10 +170,10 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
         ));
     };
     if let Err(e) = args.options.check(robot) {
-        return usage(e);
+        return usage(e.to_string());
     }
     if let Err(e) = agent::fit_for_control(robot, args.options.control(robot)) {
-        return usage(e);
+        return usage(e.to_string());
     }
     let sources: Vec<&Source> = std::iter::once(source).chain(prep).collect();
     if let Err(code) = super::check_params(&sources) {

@@ -65,7 +65,7 @@ fn ready(source: &Source, prep: Option<&Source>, args: &Args) -> Result<Ready, i
             robot.name
         )));
     }
-    args.options.check(robot).map_err(usage)?;
+    args.options.check(robot).map_err(|e| usage(e.to_string()))?;
     let chosen = super::joint_ids(robot, &args.joints).map_err(usage)?;
     if args.plot.is_none() && chosen.is_some() {
         return Err(usage("--joints chooses the panels of --plot: give --plot FILE.svg too".into()));
