@@ -40,6 +40,24 @@ impl Panels {
     }
 }
 
+/// Why a figure could not be drawn: the drawing library's message.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlotError(pub String);
+
+impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for PlotError {
+    fn from(e: DrawingAreaErrorKind<E>) -> PlotError {
+        PlotError(e.to_string())
+    }
+}
+
+impl std::fmt::Display for PlotError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for PlotError {}
+
 /// Whether joint `j`'s target changes over the cycles it is active.
 pub fn moves(trace: &Trace, j: usize) -> bool {
     let (lo, hi) =
@@ -51,7 +69,7 @@ pub fn moves(trace: &Trace, j: usize) -> bool {
 /// beyond sixteen); target solid red, `actual` dashed blue, degrees over seconds. The units are
 /// said once in the header, so that no text is rotated or squeezed under the tick labels. The legend and
 /// the note on joints left out sit in the header above the panels, clear of every curve.
-pub fn svg(trace: &Trace, names: &[String], title: &str, panels: &Panels, actual: &str) -> Result<String, String> {
+pub fn svg(trace: &Trace, names: &[String], title: &str, panels: &Panels, actual: &str) -> Result<String, PlotError> {
     let joints = &panels.shown;
     let n = joints.len().max(1);
     let cols = match n {
@@ -67,13 +85,12 @@ pub fn svg(trace: &Trace, names: &[String], title: &str, panels: &Panels, actual
     let mut out = String::new();
     {
         let root = SVGBackend::with_string(&mut out, (width, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE)?;
         let (head, body) = root.split_vertically(header);
-        let e = |e: DrawingAreaErrorKind<_>| e.to_string();
         let text = header_text;
         legend_header(&head, title, "target", (actual, 130), ("angle (°) over time (s)", 360))?;
         for (k, line) in note.iter().enumerate() {
-            head.draw(&text(line, 12, 68 + 18 * k as i32, 14.0, RGBColor(140, 0, 0))).map_err(e)?;
+            head.draw(&text(line, 12, 68 + 18 * k as i32, 14.0, RGBColor(140, 0, 0)))?;
         }
         let areas = body.split_evenly((rows, cols));
         let t_end = trace.time.last().copied().unwrap_or(1.0).max(crate::vm::CYCLE);
@@ -93,12 +110,12 @@ pub fn svg(trace: &Trace, names: &[String], title: &str, panels: &Panels, actual
                 .x_label_area_size(28)
                 .y_label_area_size(52)
                 .build_cartesian_2d(0f64..t_end, (lo - pad)..(hi + pad))
-                .map_err(|e| e.to_string())?;
-            chart.configure_mesh().bold_line_style(RGBColor(215, 215, 215)).light_line_style(RGBColor(245, 245, 245)).draw().map_err(|e| e.to_string())?;
-            chart.draw_series(LineSeries::new(target, RED.stroke_width(2))).map_err(|e| e.to_string())?;
-            chart.draw_series(DashedLineSeries::new(measured, 6, 4, BLUE.stroke_width(2))).map_err(|e| e.to_string())?;
+                ?;
+            chart.configure_mesh().bold_line_style(RGBColor(215, 215, 215)).light_line_style(RGBColor(245, 245, 245)).draw()?;
+            chart.draw_series(LineSeries::new(target, RED.stroke_width(2)))?;
+            chart.draw_series(DashedLineSeries::new(measured, 6, 4, BLUE.stroke_width(2)))?;
         }
-        root.present().map_err(|e| e.to_string())?;
+        root.present()?;
     }
     Ok(out)
 }
@@ -129,7 +146,7 @@ fn note_lines(panels: &Panels, names: &[String]) -> Vec<String> {
 /// over time the forward velocity for walks (7.22, over a 1 s window), the lateral velocity for
 /// side walks, the heading for turns, the ball's distance from its start for kicks (7.61), the
 /// torso height for catches and get-ups.
-pub fn eval_svg(metric: Metric, runs: &[(&Episode, &Outcome)], title: &str) -> Result<String, String> {
+pub fn eval_svg(metric: Metric, runs: &[(&Episode, &Outcome)], title: &str) -> Result<String, PlotError> {
     let (width, height) = (1000u32, 860u32);
     let colors = [RGBColor(200, 30, 30), RGBColor(30, 80, 200), RGBColor(20, 140, 60), RGBColor(180, 110, 0), RGBColor(120, 40, 160)];
     let paths: Vec<Vec<(f64, f64)>> =
@@ -201,10 +218,10 @@ pub fn eval_svg(metric: Metric, runs: &[(&Episode, &Outcome)], title: &str) -> R
     let mut out = String::new();
     {
         let root = SVGBackend::with_string(&mut out, (width, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE)?;
         let (head, body) = root.split_vertically(44);
         let left = Pos::new(HPos::Left, VPos::Center);
-        head.draw(&Text::new(title.to_string(), (12, 22), ("sans-serif", 20.0).into_font().color(&BLACK).pos(left))).map_err(|e| e.to_string())?;
+        head.draw(&Text::new(title.to_string(), (12, 22), ("sans-serif", 20.0).into_font().color(&BLACK).pos(left)))?;
         let (top, bottom) = body.split_vertically(430);
         let xy = if uses_com { "centre of mass in the ground plane (m)" } else { "torso in the ground plane (m)" };
         for (area, series, caption, square) in [(&top, &paths, xy, true), (&bottom, &over_time, y_label, false)] {
@@ -223,20 +240,20 @@ pub fn eval_svg(metric: Metric, runs: &[(&Episode, &Outcome)], title: &str) -> R
                 .x_label_area_size(44)
                 .y_label_area_size(56)
                 .build_cartesian_2d(x0..x1, y0..y1)
-                .map_err(|e| e.to_string())?;
+                ?;
             chart
                 .configure_mesh()
                 .x_desc(if square { "x (m)" } else { "time (s)" })
                 .bold_line_style(RGBColor(215, 215, 215))
                 .light_line_style(RGBColor(245, 245, 245))
                 .draw()
-                .map_err(|e| e.to_string())?;
+                ?;
             for (k, s) in series.iter().enumerate() {
                 let c = colors[k % colors.len()];
-                chart.draw_series(LineSeries::new(s.iter().copied(), c.stroke_width(2))).map_err(|e| e.to_string())?;
+                chart.draw_series(LineSeries::new(s.iter().copied(), c.stroke_width(2)))?;
             }
         }
-        root.present().map_err(|e| e.to_string())?;
+        root.present()?;
     }
     Ok(out)
 }
@@ -276,18 +293,17 @@ pub(crate) fn legend_header<DB: DrawingBackend>(
     solid: &str,
     dashed: (&str, i32),
     note: (&str, i32),
-) -> Result<(), String> {
-    let e = |e: DrawingAreaErrorKind<_>| e.to_string();
-    head.draw(&header_text(title, 12, 18, 22.0, BLACK)).map_err(e)?;
+) -> Result<(), PlotError> {
+    head.draw(&header_text(title, 12, 18, 22.0, BLACK))?;
     let y = 46;
-    head.draw(&PathElement::new(vec![(14, y), (44, y)], RED.stroke_width(2))).map_err(e)?;
-    head.draw(&header_text(solid, 50, y, 15.0, BLACK)).map_err(e)?;
+    head.draw(&PathElement::new(vec![(14, y), (44, y)], RED.stroke_width(2)))?;
+    head.draw(&header_text(solid, 50, y, 15.0, BLACK))?;
     for k in 0..3 {
         let x = dashed.1 + k * 11;
-        head.draw(&PathElement::new(vec![(x, y), (x + 6, y)], BLUE.stroke_width(2))).map_err(e)?;
+        head.draw(&PathElement::new(vec![(x, y), (x + 6, y)], BLUE.stroke_width(2)))?;
     }
-    head.draw(&header_text(dashed.0, dashed.1 + 38, y, 15.0, BLACK)).map_err(e)?;
-    head.draw(&header_text(note.0, note.1, y, 15.0, RGBColor(90, 90, 90))).map_err(e)?;
+    head.draw(&header_text(dashed.0, dashed.1 + 38, y, 15.0, BLACK))?;
+    head.draw(&header_text(note.0, note.1, y, 15.0, RGBColor(90, 90, 90)))?;
     Ok(())
 }
 

@@ -5,12 +5,12 @@ use plotters::prelude::*;
 
 /// The figure of `history` (per generation: lowest score, mean score); `title` on top, `unit`
 /// says what a score is.
-pub fn fitness_svg(history: &[(f64, f64)], title: &str, unit: &str) -> Result<String, String> {
+pub fn fitness_svg(history: &[(f64, f64)], title: &str, unit: &str) -> Result<String, crate::plot::PlotError> {
     let (width, height) = (1000u32, 560u32);
     let mut out = String::new();
     {
         let root = SVGBackend::with_string(&mut out, (width, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE)?;
         let (head, body) = root.split_vertically(62);
         let note = format!("score ({unit}; lower is better) per generation");
         crate::plot::legend_header(&head, title, "best of the generation", ("mean of the generation", 250), (&note, 500))?;
@@ -25,18 +25,18 @@ pub fn fitness_svg(history: &[(f64, f64)], title: &str, unit: &str) -> Result<St
             .x_label_area_size(32)
             .y_label_area_size(64)
             .build_cartesian_2d(1f64..x_end, (lo - pad)..(hi + pad))
-            .map_err(|e| e.to_string())?;
+            ?;
         chart
             .configure_mesh()
             .bold_line_style(RGBColor(215, 215, 215))
             .light_line_style(RGBColor(245, 245, 245))
             .x_desc("generation")
             .draw()
-            .map_err(|e| e.to_string())?;
-        chart.draw_series(LineSeries::new(best.clone(), RED.stroke_width(2))).map_err(|e| e.to_string())?;
-        chart.draw_series(best.iter().map(|&p| Circle::new(p, 3, RED.filled()))).map_err(|e| e.to_string())?;
-        chart.draw_series(DashedLineSeries::new(mean, 6, 4, BLUE.stroke_width(2))).map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
+            ?;
+        chart.draw_series(LineSeries::new(best.clone(), RED.stroke_width(2)))?;
+        chart.draw_series(best.iter().map(|&p| Circle::new(p, 3, RED.filled())))?;
+        chart.draw_series(DashedLineSeries::new(mean, 6, 4, BLUE.stroke_width(2)))?;
+        root.present()?;
     }
     Ok(out)
 }
