@@ -85,7 +85,7 @@ enum Command {
     /// table, a file that already runs mirrored, or a file that cannot be read or written.
     ///
     /// Examples:
-    ///   mdlc mirror examples/nao/side_walk_right.xml -o side_walk_left.xml
+    ///   mdlc mirror examples/nao/side_walk_left.xml -o side_walk_right.xml
     ///   mdlc mirror tests/data/fcpcodebase/common/Dive_Left.xml     # FCP's Dive_Right, move for move
     #[command(verbatim_doc_comment)]
     Mirror {
