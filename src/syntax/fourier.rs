@@ -16,8 +16,8 @@
 
 use super::ast::{Expr, FourierBehavior, FourierJoint, Sine};
 use super::xml::{
-    check_attrs, check_root, escape, expr_attr, expr_of, joint_ref, msg, no_children, no_content, no_text, print_attr, print_doctype, print_expr_attr,
-    print_joint, print_params, read_param, required, text_expr, unknown_element, Element,
+    check_attrs, escape, expr_attr, expr_of, joint_ref, msg, no_children, no_content, no_text, print_attr, print_doctype, print_expr_attr,
+    print_joint, print_params, read_header, read_param, required, text_expr, unknown_element, Element, ROOT_ATTRS,
 };
 use crate::diag::Diag;
 
@@ -25,15 +25,9 @@ const DELTA_HELP: &str = "the cycle duration in s, for example `<delta>0.4</delt
 
 pub fn read(root: &Element, diags: &mut Vec<Diag>) -> FourierBehavior {
     let mut b = FourierBehavior { name: None, robot: None, mirror: None, params: Vec::new(), deltas: Vec::new(), joints: Vec::new(), span: root.span };
-    if !check_root(root, diags) {
-        return b;
-    }
+    let Some(header) = read_header(root, &ROOT_ATTRS, "name", diags) else { return b };
+    (b.name, b.robot, b.mirror) = (header.name, header.robot, header.mirror);
     let entities = &root.entities;
-    check_attrs(root, &["name", "type", "robot", "mirror"], diags);
-    no_text(root, diags);
-    b.name = root.attr("name").map(|a| a.value.text.clone());
-    b.robot = super::xml::robot_attr(root);
-    b.mirror = super::xml::mirror_attr(root, diags);
     for child in &root.children {
         match child.name.as_str() {
             "fourier" => {

@@ -13,7 +13,7 @@
 //! when there is none or more than one).
 
 use super::ast::{OdwBehavior, Walk};
-use super::xml::{check_attrs, check_root, expr_attr, no_content, no_text, read_param, required, unknown_element, Element};
+use super::xml::{check_attrs, expr_attr, no_content, read_header, read_param, required, unknown_element, Element, ROOT_ATTRS};
 use crate::diag::Diag;
 
 /// The attributes of `<walk>`.
@@ -21,15 +21,9 @@ pub const WALK_ATTRS: [&str; 14] = ["psi", "ar", "ap", "ay", "vshort", "oshort",
 
 pub fn read(root: &Element, diags: &mut Vec<Diag>) -> OdwBehavior {
     let mut b = OdwBehavior { name: None, robot: None, mirror: None, params: Vec::new(), walks: Vec::new(), span: root.span };
-    if !check_root(root, diags) {
-        return b;
-    }
+    let Some(header) = read_header(root, &ROOT_ATTRS, "name", diags) else { return b };
+    (b.name, b.robot, b.mirror) = (header.name, header.robot, header.mirror);
     let entities = &root.entities;
-    check_attrs(root, &["name", "type", "robot", "mirror"], diags);
-    no_text(root, diags);
-    b.name = root.attr("name").map(|a| a.value.text.clone());
-    b.robot = super::xml::robot_attr(root);
-    b.mirror = super::xml::mirror_attr(root, diags);
     for child in &root.children {
         match child.name.as_str() {
             "walk" => b.walks.push(read_walk(child, entities, diags)),

@@ -21,8 +21,8 @@
 
 use super::ast::{Dialect, Move, Slot, SlotBehavior};
 use super::xml::{
-    check_attrs, check_root, expr_attr, expr_of, joint_ref, msg, no_content, no_text, print_attr, print_doctype, print_expr_attr, print_joint, print_params,
-    read_param, required, unknown_element, Element,
+    check_attrs, expr_attr, expr_of, joint_ref, msg, no_content, no_text, print_attr, print_doctype, print_expr_attr, print_joint, print_params,
+    read_header, read_param, required, unknown_element, Element, ROOT_ATTRS,
 };
 use crate::diag::Diag;
 
@@ -39,18 +39,12 @@ const FCP_MOVE: &[&str] = &["id", "angle"];
 
 pub fn read(root: &Element, dialect: Dialect, diags: &mut Vec<Diag>) -> SlotBehavior {
     let mut b = SlotBehavior { dialect, name: None, robot: None, auto_head: None, mirror: None, params: Vec::new(), slots: Vec::new(), span: root.span };
-    if !check_root(root, diags) {
-        return b;
-    }
     let (root_attrs, name_attr) = match dialect {
-        Dialect::Seed => (&["name", "type", "robot", "mirror"][..], "name"),
+        Dialect::Seed => (&ROOT_ATTRS[..], "name"),
         Dialect::Fcp => (&["description", "auto_head", "robot", "mirror"][..], "description"),
     };
-    check_attrs(root, root_attrs, diags);
-    no_text(root, diags);
-    b.name = root.attr(name_attr).map(|a| a.value.text.clone());
-    b.robot = super::xml::robot_attr(root);
-    b.mirror = super::xml::mirror_attr(root, diags);
+    let Some(header) = read_header(root, root_attrs, name_attr, diags) else { return b };
+    (b.name, b.robot, b.mirror) = (header.name, header.robot, header.mirror);
     if dialect == Dialect::Fcp {
         b.auto_head = root.attr("auto_head").and_then(|a| flag(a, diags));
     }

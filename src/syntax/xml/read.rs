@@ -1,4 +1,4 @@
-//! The helpers the slot and Fourier readers share to read an element tree into their ASTs: the
+//! The helpers the slot, Fourier and ODW readers share to read an element tree into their ASTs: the
 //! root, the attributes and content an element may have, required attributes, expressions and
 //! joint references in attributes, `<param>`.
 
@@ -11,9 +11,33 @@ use crate::syntax::ast::{Expr, Flag, JointRef, ParamDecl, RobotName};
 /// The behavior types a root's `type` may name.
 const BEHAVIOR_TYPES: [&str; 3] = ["slot", "fourier", "odw"];
 
+/// The attributes a seed-dialect root `<behavior>` may have (slot, Fourier and ODW alike).
+pub(in crate::syntax) const ROOT_ATTRS: [&str; 4] = ["name", "type", "robot", "mirror"];
+
+/// What a behavior's root says of itself, whatever its language.
+pub(in crate::syntax) struct Header {
+    /// The attribute that names the behavior (`name`, FCP's `description`), as written.
+    pub name: Option<String>,
+    pub robot: Option<RobotName>,
+    pub mirror: Option<Flag>,
+}
+
+/// Reads the root of a behavior: checks that it is one ([`check_root`]; `None` if not, and
+/// nothing more is read), that it has no attribute outside `allowed` and no text, and reads its
+/// name (attribute `name_attr`), `robot` and `mirror`.
+pub(in crate::syntax) fn read_header(root: &Element, allowed: &[&str], name_attr: &str, diags: &mut Vec<Diag>) -> Option<Header> {
+    if !check_root(root, diags) {
+        return None;
+    }
+    check_attrs(root, allowed, diags);
+    no_text(root, diags);
+    let name = root.attr(name_attr).map(|a| a.value.text.clone());
+    Some(Header { name, robot: robot_attr(root), mirror: mirror_attr(root, diags) })
+}
+
 /// Checks that the root is `<behavior>` and that its `type`, if any, is one of [`BEHAVIOR_TYPES`].
 /// False if the root is something else (nothing more is read).
-pub(in crate::syntax) fn check_root(root: &Element, diags: &mut Vec<Diag>) -> bool {
+fn check_root(root: &Element, diags: &mut Vec<Diag>) -> bool {
     if root.name != "behavior" {
         diags.push(msg::unexpected_root(root));
         return false;
@@ -28,12 +52,12 @@ pub(in crate::syntax) fn check_root(root: &Element, diags: &mut Vec<Diag>) -> bo
 }
 
 /// The root's `robot="NAME"`, the robot the behavior is written for (checked when lowering).
-pub(in crate::syntax) fn robot_attr(root: &Element) -> Option<RobotName> {
+fn robot_attr(root: &Element) -> Option<RobotName> {
     root.attr("robot").map(|a| RobotName { name: a.value.text.trim().to_string(), span: a.value_span })
 }
 
 /// The root's `mirror="true|false"`; another value is an error.
-pub(in crate::syntax) fn mirror_attr(root: &Element, diags: &mut Vec<Diag>) -> Option<Flag> {
+fn mirror_attr(root: &Element, diags: &mut Vec<Diag>) -> Option<Flag> {
     let a = root.attr("mirror")?;
     let on = match a.value.text.trim() {
         "true" | "1" => true,
