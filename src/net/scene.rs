@@ -22,7 +22,7 @@
 //! its own forward, left and up axes (SimSpark's torso frame is x right, y forward, z up,
 //! simspark.md §9; rcssservermj's T1 torso frame is x forward, y left, z up).
 
-use super::perception::Side;
+use super::perception::{Side, PLAY_MODES};
 use super::sexp::{self, Scanner, SexpError, SexpErrorKind, Token};
 use crate::robot::Protocol;
 use std::fmt;
@@ -35,59 +35,29 @@ pub const MAX_NODES: usize = 1 << 16;
 /// position on a field.
 pub const MAX_COORD: f64 = 1e6;
 
+/// The play modes both servers number alike: the first 19 of [`PLAY_MODES`], `BeforeKickOff`
+/// (0) to `direct_free_kick_right` (18).
+const SHARED_PLAY_MODES: usize = 19;
+
 /// The play modes of SimSpark, in index order (simspark.md §8.2), used until the header names
-/// them.
-pub const SIMSPARK_PLAY_MODES: [&str; 21] = [
-    "BeforeKickOff",
-    "KickOff_Left",
-    "KickOff_Right",
-    "PlayOn",
-    "KickIn_Left",
-    "KickIn_Right",
-    "corner_kick_left",
-    "corner_kick_right",
-    "goal_kick_left",
-    "goal_kick_right",
-    "offside_left",
-    "offside_right",
-    "GameOver",
-    "Goal_Left",
-    "Goal_Right",
-    "free_kick_left",
-    "free_kick_right",
-    "direct_free_kick_left",
-    "direct_free_kick_right",
-    "pass_left",
-    "pass_right",
-];
+/// them: the shared ones, then `pass_left`, `pass_right`.
+pub const SIMSPARK_PLAY_MODES: [&str; 21] = numbering(19..21);
 
 /// The play modes of rcssservermj, in index order (rcssservermj.md §11.3), used until a `ge`
-/// part names them.
-pub const RCSSMJ_PLAY_MODES: [&str; 23] = [
-    "BeforeKickOff",
-    "KickOff_Left",
-    "KickOff_Right",
-    "PlayOn",
-    "KickIn_Left",
-    "KickIn_Right",
-    "corner_kick_left",
-    "corner_kick_right",
-    "goal_kick_left",
-    "goal_kick_right",
-    "offside_left",
-    "offside_right",
-    "GameOver",
-    "Goal_Left",
-    "Goal_Right",
-    "free_kick_left",
-    "free_kick_right",
-    "direct_free_kick_left",
-    "direct_free_kick_right",
-    "penalty_kick_left",
-    "penalty_kick_right",
-    "penalty_shoot_left",
-    "penalty_shoot_right",
-];
+/// part names them: the shared ones, then `penalty_kick_*` and `penalty_shoot_*`.
+pub const RCSSMJ_PLAY_MODES: [&str; 23] = numbering(21..25);
+
+/// A server's numbering of the play modes: the shared ones, then the names of `PLAY_MODES[own]`.
+const fn numbering<const N: usize>(own: std::ops::Range<usize>) -> [&'static str; N] {
+    assert!(N == SHARED_PLAY_MODES + (own.end - own.start));
+    let mut out = [""; N];
+    let mut k = 0;
+    while k < N {
+        out[k] = PLAY_MODES[if k < SHARED_PLAY_MODES { k } else { own.start + k - SHARED_PLAY_MODES }].0;
+        k += 1;
+    }
+    out
+}
 
 /// A frame the tracker refused: what and at which byte. The tracked state is unchanged.
 #[derive(Clone, Debug, PartialEq)]
@@ -928,6 +898,14 @@ mod tests {
     // The seed scenes of the `monitor` fuzz target (fuzz/fuzz_targets/monitor.rs).
     const SIMSPARK_FULL: &[u8] = b"((time 0)(play_mode 0))(RSG 0 1)((nd TRF (SLT 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0.042 1)(nd StaticMesh (load models/soccerball.obj)))(nd TRF (SLT 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1)(nd TRF (SLT 0 -1 0 0 1 0 0 0 0 0 1 0 -3 1 0.38 1)(nd TRF (SLT 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1)(nd StaticMesh (load models/naobody0.obj) (resetMaterials matNum2 matLeft))))))";
     const RCSSMJ_FULL: &[u8] = b"((RSMP 1 0)((gt 1 0)1.00)((sg 1 0)full(nd TRF(SLT 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1)(nd DSC(ball)(nd TRF(SLT 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0.11 1)))(nd DSC(agent A 1)(nd TRF(SLT 1 0 0 0 0 1 0 0 0 0 1 0 -2 1 0.67 1)(nd)))))((gs 1 0)(time 0)(play_mode 0)(team_left A)(team_right B)))";
+
+    #[test]
+    fn each_server_numbers_the_shared_play_modes_alike_then_its_own() {
+        assert_eq!(SIMSPARK_PLAY_MODES[..SHARED_PLAY_MODES], RCSSMJ_PLAY_MODES[..SHARED_PLAY_MODES]);
+        assert_eq!((SIMSPARK_PLAY_MODES[3], SIMSPARK_PLAY_MODES[12], SIMSPARK_PLAY_MODES[18]), ("PlayOn", "GameOver", "direct_free_kick_right"));
+        assert_eq!(SIMSPARK_PLAY_MODES[SHARED_PLAY_MODES..], ["pass_left", "pass_right"]);
+        assert_eq!(RCSSMJ_PLAY_MODES[SHARED_PLAY_MODES..], ["penalty_kick_left", "penalty_kick_right", "penalty_shoot_left", "penalty_shoot_right"]);
+    }
 
     #[test]
     fn simspark_torso_axes_are_read_as_right_forward_up() {

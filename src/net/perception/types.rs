@@ -44,7 +44,9 @@ pub enum PlayMode {
     Unknown,
 }
 
-pub(super) const PLAY_MODES: [(&str, PlayMode); 25] = {
+/// Every play mode by name, those both servers have first, in their numbering; then SimSpark's
+/// `pass_*`, then rcssservermj's `penalty_*` (`net::scene` numbers each server's from this).
+pub(in crate::net) const PLAY_MODES: [(&str, PlayMode); 25] = {
     use PlayMode::*;
     [
         ("BeforeKickOff", BeforeKickOff),
