@@ -11,6 +11,8 @@ fn joint<'r>(robot: &'r Robot, name: &str) -> &'r Joint {
     robot.joint_by_name(name).unwrap_or_else(|| panic!("{} has no joint `{name}`", robot.name))
 }
 
+/// The seed's NAO entity names, which are the built-in NAO's joint names; the index is the joint
+/// id (docs/language.md). Other tests take the names from the robot model, which this pins.
 const SEED_NAMES: [&str; 22] = [
     "Head1",
     "Head2",

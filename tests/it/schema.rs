@@ -7,32 +7,6 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
-/// The seed's NAO entity names; the index is the joint id (docs/language.md).
-const NAO_ENTITIES: [&str; 22] = [
-    "Head1",
-    "Head2",
-    "LHip",
-    "RHip",
-    "LThigh1",
-    "RThigh1",
-    "LThigh2",
-    "RThigh2",
-    "LKnee",
-    "RKnee",
-    "LAnkle1",
-    "RAnkle1",
-    "LAnkle2",
-    "RAnkle2",
-    "LShoulder1",
-    "RShoulder1",
-    "LShoulder2",
-    "RShoulder2",
-    "LUpperArm",
-    "RUpperArm",
-    "LElbow",
-    "RElbow",
-];
-
 fn schema(name: &str) -> PathBuf {
     root().join("docs/schema").join(name)
 }
@@ -53,7 +27,9 @@ fn schema_for(src: &str) -> PathBuf {
 /// declarations, coming first, win).
 fn with_nao_entities(src: &str) -> String {
     let src = src.strip_prefix('\u{feff}').unwrap_or(src);
-    let decls: String = NAO_ENTITIES.iter().enumerate().map(|(id, name)| format!("<!ENTITY {name} \"{id:2}\">")).collect();
+    // The entities mdlc builds in are the NAO's joint names, by id (docs/language.md; the robot
+    // tests pin them to the seed's list).
+    let decls: String = nao().joints.iter().map(|j| format!("<!ENTITY {} \"{:2}\">", j.name, j.id)).collect();
     let Some(doctype) = src.find("<!DOCTYPE") else {
         let at = if src.starts_with("<?xml") { src.find("?>").map_or(0, |i| i + 2) } else { 0 };
         return format!("{}<!DOCTYPE behavior [{decls}]>{}", &src[..at], &src[at..]);
