@@ -108,6 +108,26 @@ impl NameError {
     }
 }
 
+/// Why the command line's `--allow`, `--warn` and `--deny` were refused ([`Levels::from_args`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ArgError {
+    /// `name`, given with `level`, is not a lint that level can be set on.
+    BadName { name: String, level: Level, error: NameError },
+    /// `name` is given at two levels.
+    TwoLevels { name: String, first: Level, second: Level },
+}
+
+impl std::fmt::Display for ArgError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ArgError::BadName { name, level, error } => write!(f, "--{} {name}: {}; {}", level.name(), error.message(name, *level), error.help()),
+            ArgError::TwoLevels { name, first, second } => write!(f, "`{name}` is given both --{} and --{}: choose one", first.name(), second.name()),
+        }
+    }
+}
+
+impl std::error::Error for ArgError {}
+
 /// Looks a name up: `warnings`, a full code, or a tail of one after a `::` that names one code.
 pub fn lookup(name: &str, level: Level) -> Result<Target, NameError> {
     if name == WARNINGS {
@@ -180,17 +200,13 @@ impl Levels {
     /// The command line's `--allow`, `--warn` and `--deny` (each a list of names). A name given
     /// at two levels is refused: their order on the command line is not kept. The error is the
     /// message for the user (exit status 2).
-    pub fn from_args(allow: &[String], warn: &[String], deny: &[String]) -> Result<Levels, String> {
+    pub fn from_args(allow: &[String], warn: &[String], deny: &[String]) -> Result<Levels, ArgError> {
         let mut levels = Levels::default();
         for (names, level) in [(allow, Level::Allow), (warn, Level::Warn), (deny, Level::Deny)] {
             for name in names {
-                let flag = format!("--{}", level.name());
-                let target = lookup(name, level).map_err(|e| {
-                    let help = e.help();
-                    format!("{flag} {name}: {}; {help}", e.message(name, level))
-                })?;
+                let target = lookup(name, level).map_err(|error| ArgError::BadName { name: name.clone(), level, error })?;
                 if let Some((other, _)) = levels.get(target).filter(|&(l, _)| l != level) {
-                    return Err(format!("`{name}` is given both --{} and {flag}: choose one", other.name()));
+                    return Err(ArgError::TwoLevels { name: name.clone(), first: other, second: level });
                 }
                 levels.set(target, level);
             }
@@ -383,14 +399,15 @@ mod tests {
         assert_eq!(lookup("joint_limit", Level::Warn), Err(NameError::NotAWarning("mdl::check::joint_limit")));
         // A code that is a warning only when a problem may happen can be allowed (its warnings).
         assert_eq!(lookup("nonpositive_duration", Level::Allow), Ok(Target::Code("mdl::check::nonpositive_duration")));
-        let e = Levels::from_args(&["joint_limit".into()], &[], &[]).unwrap_err();
+        let e = Levels::from_args(&["joint_limit".into()], &[], &[]).unwrap_err().to_string();
         assert_eq!(e, "--allow joint_limit: `mdl::check::joint_limit` is an error: only warnings can be allowed; an error stays an error; fix what it reports");
     }
 
     #[test]
     fn the_command_line_refuses_one_code_at_two_levels() {
         let e = Levels::from_args(&["joint_limit_clamped".into()], &[], &["mdl::check::joint_limit_clamped".into()]).unwrap_err();
-        assert_eq!(e, "`mdl::check::joint_limit_clamped` is given both --allow and --deny: choose one");
+        assert!(matches!(e, ArgError::TwoLevels { first: Level::Allow, second: Level::Deny, .. }), "{e:?}");
+        assert_eq!(e.to_string(), "`mdl::check::joint_limit_clamped` is given both --allow and --deny: choose one");
         // A code and the group are different targets.
         assert!(Levels::from_args(&["joint_limit_clamped".into()], &[], &["warnings".into()]).is_ok());
     }

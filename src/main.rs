@@ -487,7 +487,7 @@ impl Reading {
             deny.push(mdlc::lint::WARNINGS.to_string());
         }
         let levels = mdlc::lint::Levels::from_args(&self.allow, &self.warn, &deny).map_err(|e| {
-            report(&e);
+            report(&e.to_string());
             exit::USAGE
         })?;
         Ok(mdlc::driver::Options {
