@@ -109,8 +109,7 @@ pub fn svg(trace: &Trace, names: &[String], title: &str, panels: &Panels, actual
                 .margin(8)
                 .x_label_area_size(28)
                 .y_label_area_size(52)
-                .build_cartesian_2d(0f64..t_end, (lo - pad)..(hi + pad))
-                ?;
+                .build_cartesian_2d(0f64..t_end, (lo - pad)..(hi + pad))?;
             chart.configure_mesh().bold_line_style(RGBColor(215, 215, 215)).light_line_style(RGBColor(245, 245, 245)).draw()?;
             chart.draw_series(LineSeries::new(target, RED.stroke_width(2)))?;
             chart.draw_series(DashedLineSeries::new(measured, 6, 4, BLUE.stroke_width(2)))?;
@@ -239,15 +238,13 @@ pub fn eval_svg(metric: Metric, runs: &[(&Episode, &Outcome)], title: &str) -> R
                 .margin_top(16)
                 .x_label_area_size(44)
                 .y_label_area_size(56)
-                .build_cartesian_2d(x0..x1, y0..y1)
-                ?;
+                .build_cartesian_2d(x0..x1, y0..y1)?;
             chart
                 .configure_mesh()
                 .x_desc(if square { "x (m)" } else { "time (s)" })
                 .bold_line_style(RGBColor(215, 215, 215))
                 .light_line_style(RGBColor(245, 245, 245))
-                .draw()
-                ?;
+                .draw()?;
             for (k, s) in series.iter().enumerate() {
                 let c = colors[k % colors.len()];
                 chart.draw_series(LineSeries::new(s.iter().copied(), c.stroke_width(2)))?;

@@ -17,9 +17,9 @@
 
 use crate::robot::kinematics::KinematicsError;
 use crate::robot::mjcf::Model;
-use std::fmt;
 use nalgebra::{Rotation3, Vector3};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
+use std::fmt;
 
 /// η_min (§6.4.1, "Output of the walking engine"): the relative leg length at γ = −1.
 pub const ETA_MIN: f64 = 0.775;
@@ -252,11 +252,9 @@ impl fmt::Display for LegError {
             LegError::NoJoint { robot, joint, side } => write!(f, "robot `{robot}` has no joint `{joint}` (the {} leg of a NAO)", side.name()),
             LegError::NoHinge { name } => write!(f, "the model has no hinge `{name}`"),
             LegError::Kinematics(e) => write!(f, "{e}"),
-            LegError::Axis { side, joint, axis: [x, y, z], want: [wx, wy, wz] } => write!(
-                f,
-                "the {} leg's joint `{joint}` turns about ({x:.3}, {y:.3}, {z:.3}), not ({wx:.3}, {wy:.3}, {wz:.3}) as a NAO leg's",
-                side.name()
-            ),
+            LegError::Axis { side, joint, axis: [x, y, z], want: [wx, wy, wz] } => {
+                write!(f, "the {} leg's joint `{joint}` turns about ({x:.3}, {y:.3}, {z:.3}), not ({wx:.3}, {wy:.3}, {wz:.3}) as a NAO leg's", side.name())
+            }
             LegError::HipAxesApart { side, joint } => write!(f, "the {} hip's axes do not meet in one point (`{joint}`)", side.name()),
             LegError::NotHanging { side } => write!(f, "the {} leg does not hang straight down in the zero pose", side.name()),
         }

@@ -20,19 +20,9 @@ pub fn fitness_svg(history: &[(f64, f64)], title: &str, unit: &str) -> Result<St
         let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
         let pad = ((hi - lo) * 0.1).max(1e-3);
         let x_end = (history.len() as f64).max(2.0);
-        let mut chart = ChartBuilder::on(&body)
-            .margin(12)
-            .x_label_area_size(32)
-            .y_label_area_size(64)
-            .build_cartesian_2d(1f64..x_end, (lo - pad)..(hi + pad))
-            ?;
-        chart
-            .configure_mesh()
-            .bold_line_style(RGBColor(215, 215, 215))
-            .light_line_style(RGBColor(245, 245, 245))
-            .x_desc("generation")
-            .draw()
-            ?;
+        let mut chart =
+            ChartBuilder::on(&body).margin(12).x_label_area_size(32).y_label_area_size(64).build_cartesian_2d(1f64..x_end, (lo - pad)..(hi + pad))?;
+        chart.configure_mesh().bold_line_style(RGBColor(215, 215, 215)).light_line_style(RGBColor(245, 245, 245)).x_desc("generation").draw()?;
         chart.draw_series(LineSeries::new(best.clone(), RED.stroke_width(2)))?;
         chart.draw_series(best.iter().map(|&p| Circle::new(p, 3, RED.filled())))?;
         chart.draw_series(DashedLineSeries::new(mean, 6, 4, BLUE.stroke_width(2)))?;

@@ -732,7 +732,10 @@ fn servers(value: &toml::Value, origin: Origin) -> Result<Vec<Server>, RobotErro
                     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
                     let dir = dir.canonicalize().map_err(|e| invalid(format!("{here}: cannot resolve the directory of `{}`: {e}", path.display())))?;
                     if !dir.join(MJCF_BESIDE).is_file() {
-                        return Err(invalid(format!("{here}: `model = \"{MJCF_BESIDE}\"` names the MJCF file beside the robot file, and `{}` has none", dir.display())));
+                        return Err(invalid(format!(
+                            "{here}: `model = \"{MJCF_BESIDE}\"` names the MJCF file beside the robot file, and `{}` has none",
+                            dir.display()
+                        )));
                     }
                     server.model = dir.to_string_lossy().into_owned();
                 }

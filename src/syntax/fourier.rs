@@ -16,8 +16,8 @@
 
 use super::ast::{Expr, FourierBehavior, FourierJoint, Sine};
 use super::xml::{
-    check_attrs, escape, expr_attr, expr_of, joint_ref, msg, no_children, no_content, no_text, print_attr, print_doctype, print_expr_attr,
-    print_joint, print_params, read_header, read_param, required, text_expr, unknown_element, Element, ROOT_ATTRS,
+    check_attrs, escape, expr_attr, expr_of, joint_ref, msg, no_children, no_content, no_text, print_attr, print_doctype, print_expr_attr, print_joint,
+    print_params, read_header, read_param, required, text_expr, unknown_element, Element, ROOT_ATTRS,
 };
 use crate::diag::Diag;
 

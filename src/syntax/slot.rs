@@ -21,8 +21,8 @@
 
 use super::ast::{Dialect, Move, Slot, SlotBehavior};
 use super::xml::{
-    check_attrs, expr_attr, expr_of, joint_ref, msg, no_content, no_text, print_attr, print_doctype, print_expr_attr, print_joint, print_params,
-    read_header, read_param, required, unknown_element, Element, ROOT_ATTRS,
+    check_attrs, expr_attr, expr_of, joint_ref, msg, no_content, no_text, print_attr, print_doctype, print_expr_attr, print_joint, print_params, read_header,
+    read_param, required, unknown_element, Element, ROOT_ATTRS,
 };
 use crate::diag::Diag;
 

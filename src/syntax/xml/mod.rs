@@ -42,8 +42,7 @@ pub(super) use print::{escape, print_attr, print_doctype, print_expr_attr, print
 #[cfg(test)]
 pub(super) use print::{unspan, unspan_params};
 pub(super) use read::{
-    check_attrs, expr_attr, expr_of, joint_ref, no_children, no_content, no_text, read_header, read_param, required, text_expr, ROOT_ATTRS,
-    unknown_element,
+    check_attrs, expr_attr, expr_of, joint_ref, no_children, no_content, no_text, read_header, read_param, required, text_expr, unknown_element, ROOT_ATTRS,
 };
 
 #[derive(Clone, Debug, PartialEq)]
