@@ -92,7 +92,7 @@ enum Command {
     /// table, a file that already runs mirrored, or a file that cannot be read or written.
     ///
     /// Examples:
-    ///   mdlc mirror examples/nao/side_walk_right.xml -o side_walk_left.xml
+    ///   mdlc mirror examples/nao/side_walk_left.xml -o side_walk_right.xml
     ///   mdlc mirror tests/data/fcpcodebase/common/Dive_Left.xml     # FCP's Dive_Right, move for move
     #[command(verbatim_doc_comment)]
     Mirror {
@@ -494,7 +494,7 @@ impl Reading {
             deny.push(mdlc::lint::WARNINGS.to_string());
         }
         let levels = mdlc::lint::Levels::from_args(&self.allow, &self.warn, &deny).map_err(|e| {
-            report(&e);
+            report(&e.to_string());
             exit::USAGE
         })?;
         Ok(mdlc::driver::Options {
