@@ -1,5 +1,6 @@
-//! The codec allocates nothing once warm: reading a frame, parsing a perception and encoding an
-//! action, for both servers, and applying a monitor diff, on messages from tests/data/recordings.
+//! Nothing per cycle allocates once warm: reading a frame, parsing a perception and encoding an
+//! action, for both servers, and applying a monitor diff, on messages from tests/data/recordings;
+//! and a tick of the engine, on behaviors of every kind.
 //! A separate test binary because it installs a counting global allocator; one test function, so
 //! no other test thread allocates while it counts.
 
@@ -93,4 +94,38 @@ fn a_warm_codec_allocates_nothing() {
         assert!(tracker.apply(&msgs[3].as_bytes()[..2000]).is_err());
     });
     assert_eq!(count, 0, "monitor diffs: allocations once warm");
+
+    // The engine: a tick allocates nothing, from the first on, through phase changes, a
+    // preparation program and repetitions.
+    let nao = Robot::builtin("nao").unwrap();
+    let program = |file: &str| {
+        let src = std::fs::read(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file)).unwrap();
+        let checked = mdlc::driver::check(&src, &nao, &mdlc::driver::Options::default());
+        mdlc::bc::load::verify(mdlc::bc::compile::compile(&checked.motion.unwrap(), &nao).unwrap()).unwrap()
+    };
+    let runs = [
+        ("examples/nao/kick.xml", Some("examples/nao/example1.xml")),
+        ("examples/nao/pfs_forward_walk.xml", None),
+        ("examples/nao/bend_stretch.step", None),
+        ("examples/nao/odw_forward.xml", None),
+        ("tests/fixtures/odw/pass/steered.xml", None),
+        ("tests/data/fcpcodebase/r0/Get_Up_Front.xml", None),
+    ];
+    for (main, prep) in runs {
+        let config = mdlc::vm::Config { repeat: Some(2), ..mdlc::vm::Config::default() };
+        let mut engine = mdlc::vm::Engine::new(program(main), prep.map(program), config);
+        let sensors: Vec<mdlc::vm::Sensors> = (0..600)
+            .map(|k| mdlc::vm::Sensors {
+                time: k as f64 * mdlc::vm::CYCLE,
+                joints: vec![(k % 7) as f64; nao.joints.len()],
+                sensors: vec![0.5; nao.sensors.len()],
+            })
+            .collect();
+        let count = allocations_during(|| {
+            for s in &sensors {
+                engine.tick(s);
+            }
+        });
+        assert_eq!(count, 0, "{main}: allocations in the engine's ticks");
+    }
 }

@@ -423,7 +423,9 @@ impl Loaded {
     }
 
     fn run(&mut self, block: std::ops::Range<u32>, cx: &mut Cx) {
-        exec(&self.code[block.start as usize..block.end as usize], &mut self.regs, cx);
+        // SAFETY: `self.code` is the translation of this verified program's blocks and
+        // `self.regs` its register file, sized to its register count when it was loaded.
+        unsafe { exec(&self.code[block.start as usize..block.end as usize], &mut self.regs, cx) };
     }
 }
 
@@ -442,19 +444,22 @@ pub(super) fn translate(p: &Program) -> (Vec<Inst>, Vec<Blocks>) {
     (code, blocks)
 }
 
-/// Runs straight-line code on a register file: the interpreter proper. The code must come from a
-/// verified program whose registers `r` holds and whose joints `cx` holds.
+/// Runs straight-line code on a register file: the interpreter proper.
 ///
-/// Registers are read and written without bounds checks: the verifier proved every operand of
-/// the code below the program's register count, and both callers (`Loaded::run`,
-/// `Expression::eval`) pass the register file of that program, whose length is that count.
-pub(super) fn exec(code: &[Inst], r: &mut [f64], cx: &mut Cx) {
+/// # Safety
+///
+/// Registers are read and written without bounds checks, so every register operand of `code`
+/// must be below `r.len()`: `code` must be the translation of blocks of a verified program (the
+/// verifier proved each operand below the program's register count) and `r` that program's
+/// register file, whose length is that count. Both callers (`Loaded::run`,
+/// `Expression::eval`) hold the two together. Joint operands are checked against `cx`.
+pub(super) unsafe fn exec(code: &[Inst], r: &mut [f64], cx: &mut Cx) {
     macro_rules! g {
         ($i:expr) => {{
             let i = $i as usize;
             debug_assert!(i < r.len());
-            // SAFETY: `i` is an operand of verified code, below the program's register count,
-            // which is `r.len()` (see above); checked in debug builds.
+            // SAFETY: `i` is a register operand of `code`, below `r.len()` by `exec`'s contract;
+            // checked in debug builds.
             unsafe { *r.get_unchecked(i) }
         }};
     }
@@ -462,7 +467,7 @@ pub(super) fn exec(code: &[Inst], r: &mut [f64], cx: &mut Cx) {
         ($i:expr) => {{
             let i = $i as usize;
             debug_assert!(i < r.len());
-            // SAFETY: as for `g`: a verified operand, below `r.len()`.
+            // SAFETY: as for `g`: a register operand, below `r.len()` by the contract.
             unsafe { r.get_unchecked_mut(i) }
         }};
     }

@@ -47,7 +47,9 @@ impl Expression {
         }
         let mut cx = Cx { joints: &mut [], measured: &[], fraction: 1.0, within: true, worst: None };
         // The one phase's init block, then its tick block: they are the whole code, in order.
-        exec(&self.code, &mut self.regs, &mut cx);
+        // SAFETY: `self.code` is the translation of a verified program and `self.regs` its
+        // register file, sized to its register count in `from_verified`.
+        unsafe { exec(&self.code, &mut self.regs, &mut cx) };
         self.regs[self.result]
     }
 }
