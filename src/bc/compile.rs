@@ -38,7 +38,7 @@
 //! writes stay live for the tick block. While compiling, operands are virtual registers (the
 //! layout is known only once every input and constant has been seen), renumbered at the end.
 
-use super::op::{odw_leg, Func1, Func2, Op, Reg, ODW_ARGS, ODW_OUT};
+use super::op::{odw_leg, Op, Reg, ODW_ARGS, ODW_OUT};
 use super::program::{Input, JointInfo, Phase, PhaseKind, Program};
 use crate::ir::{self, apply_binary, BinOp, Expr, ExprKind, Func, Gains, Interp, Motion};
 use crate::robot::Robot;
@@ -178,8 +178,10 @@ enum Node {
     Mov(Val),
     Neg(Val),
     Bin(BinOp, Val, Val),
-    Call1(Func1, Val),
-    Call2(Func2, Val, Val),
+    /// A one-argument function.
+    Call1(Func, Val),
+    /// A two-argument function.
+    Call2(Func, Val, Val),
     Clamp(Val, Val, Val),
 }
 
@@ -399,7 +401,7 @@ impl<'a> Compiler<'a> {
             seen.push(period);
             longest = Some(match longest {
                 None => period,
-                Some(l) => self.node(Node::Call2(Func2::Max, l, period), t.period.span, Ctx::Init)?,
+                Some(l) => self.node(Node::Call2(Func::Max, l, period), t.period.span, Ctx::Init)?,
             });
         }
         Ok(longest.unwrap_or(constant(0.0)))
@@ -471,8 +473,8 @@ impl<'a> Compiler<'a> {
                 let args = args.iter().map(|a| self.expr(a, ctx)).collect::<Result<Vec<_>, _>>()?;
                 let node = match (f, args.as_slice()) {
                     (Func::Clamp, &[x, lo, hi]) => Node::Clamp(x, lo, hi),
-                    (_, &[a]) => Node::Call1(func1(*f).ok_or(CompileError::NoInstruction { func: f.name(), args: Some(1) })?, a),
-                    (_, &[a, b]) => Node::Call2(func2(*f).ok_or(CompileError::NoInstruction { func: f.name(), args: Some(2) })?, a, b),
+                    (_, &[a]) => Node::Call1(*f, a),
+                    (_, &[a, b]) => Node::Call2(*f, a, b),
                     _ => return Err(CompileError::NoInstruction { func: f.name(), args: None }),
                 };
                 self.node(node, e.span, ctx)
@@ -645,34 +647,9 @@ fn fold(n: Node) -> f64 {
         Node::Mov(a) => c(a),
         Node::Neg(a) => -c(a),
         Node::Bin(op, a, b) => apply_binary(op, c(a), c(b)),
-        Node::Call1(f, a) => f.apply(c(a)),
-        Node::Call2(f, a, b) => f.apply(c(a), c(b)),
+        Node::Call1(f, a) => f.apply1(c(a)),
+        Node::Call2(f, a, b) => f.apply2(c(a), c(b)),
         Node::Clamp(x, lo, hi) => crate::math::clamp(c(x), c(lo), c(hi)),
-    }
-}
-
-fn func1(f: Func) -> Option<Func1> {
-    Some(match f {
-        Func::Sin => Func1::Sin,
-        Func::Cos => Func1::Cos,
-        Func::Tan => Func1::Tan,
-        Func::Asin => Func1::Asin,
-        Func::Acos => Func1::Acos,
-        Func::Atan => Func1::Atan,
-        Func::Sqrt => Func1::Sqrt,
-        Func::Abs => Func1::Abs,
-        Func::Exp => Func1::Exp,
-        Func::Ln => Func1::Ln,
-        Func::Atan2 | Func::Min | Func::Max | Func::Clamp => return None,
-    })
-}
-
-fn func2(f: Func) -> Option<Func2> {
-    match f {
-        Func::Atan2 => Some(Func2::Atan2),
-        Func::Min => Some(Func2::Min),
-        Func::Max => Some(Func2::Max),
-        _ => None,
     }
 }
 

@@ -11,7 +11,7 @@
 //! `# line:col` of the IR node it came from and the start of that node's text. Programs that
 //! did not pass the verifier print too (an out-of-range index is printed bare).
 
-use super::op::{block, Func1, Func2, Kind, Op, Reg};
+use super::op::{block, Func, Kind, Op, Reg};
 use super::program::{Control, Input, PhaseKind, Program};
 use crate::ir::pretty::{num, param_name};
 use crate::span::Span;
@@ -164,8 +164,8 @@ impl Disasm<'_> {
             Kind::WriteBlock(n) => format!("r{}-r{}", x, x.saturating_add(n - 1)),
             Kind::ReadBlock(n) => block(x, n).map(|r| self.reg(r)).collect::<Vec<_>>().join(" "),
             Kind::Joint => self.joint(x),
-            Kind::Func1 => Func1::ALL.get(x as usize).map_or("?", |f| f.name()).to_string(),
-            Kind::Func2 => Func2::ALL.get(x as usize).map_or("?", |f| f.name()).to_string(),
+            Kind::Func1 => Func::UNARY.get(x as usize).map_or("?", |f| f.name()).to_string(),
+            Kind::Func2 => Func::BINARY.get(x as usize).map_or("?", |f| f.name()).to_string(),
             Kind::Leg => format!("{} {}", if x & 1 == 0 { "left" } else { "right" }, if x & 2 == 0 { "leading" } else { "trailing" }),
         }
     }

@@ -137,6 +137,14 @@ pub enum LoadError {
         joint: u16,
         joints: usize,
     },
+    /// A `call1` of a function that does not take one argument, or a `call2` of one that does
+    /// not take two.
+    FunctionArity {
+        pc: usize,
+        function: &'static str,
+        given: usize,
+        arity: usize,
+    },
     /// The leg operand of `odw` is not 0–3.
     OdwLeg {
         pc: usize,
@@ -255,6 +263,7 @@ impl fmt::Display for LoadError {
                 "pc {pc} writes r{reg}, which holds time, an input or a constant (temporaries start at r{first_temp})"
             ),
             JointIndex { pc, joint, joints } => write!(f, "pc {pc} commands joint {joint}, but the program has {joints} joints"),
+            FunctionArity { pc, function, given, arity } => write!(f, "pc {pc} calls `{function}` with {given} argument(s), but it takes {arity}"),
             OdwLeg { pc, leg } => write!(f, "pc {pc}: the leg of `odw` is 0 to 3 (bit 0 the side, bit 1 trailing), not {leg}"),
             Misplaced { pc, phase, message } => write!(f, "pc {pc} in phase {phase}: {message}"),
             PhaseRange { phase, block, start, end, code } => write!(
@@ -675,10 +684,14 @@ fn check(p: &Program) -> Result<(), LoadError> {
         if let Some(joint) = op.joint().filter(|&j| j as usize >= p.joints.len()) {
             return Err(LoadError::JointIndex { pc, joint, joints: p.joints.len() });
         }
-        if let Op::Odw { leg, .. } = *op {
-            if leg > 3 {
-                return Err(LoadError::OdwLeg { pc, leg });
-            }
+        let called = match *op {
+            Op::Odw { leg, .. } if leg > 3 => return Err(LoadError::OdwLeg { pc, leg }),
+            Op::Call1 { f, .. } => Some((f, 1)),
+            Op::Call2 { f, .. } => Some((f, 2)),
+            _ => None,
+        };
+        if let Some((f, given)) = called.filter(|&(f, given)| f.arity() != given) {
+            return Err(LoadError::FunctionArity { pc, function: f.name(), given, arity: f.arity() });
         }
     }
 

@@ -14,5 +14,5 @@ pub mod op;
 pub mod program;
 mod wire;
 
-pub use op::{Func1, Func2, Op, Reg};
+pub use op::{Func, Op, Reg};
 pub use program::{Control, Input, JointInfo, Phase, PhaseKind, Program, Verified};

@@ -14,38 +14,13 @@
 //! `Program::registers` and that no block reads a temporary it (or, for a tick block, its phase's
 //! init block) has not written.
 
-use std::fmt;
+pub use crate::ir::Func;
 
 #[cfg(test)]
 mod tests;
 
 /// A register index.
 pub type Reg = u16;
-
-/// One-argument functions (radians for the trigonometric ones).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[repr(u8)]
-pub enum Func1 {
-    Sin,
-    Cos,
-    Tan,
-    Asin,
-    Acos,
-    Atan,
-    Sqrt,
-    Abs,
-    Exp,
-    Ln,
-}
-
-/// Two-argument functions.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[repr(u8)]
-pub enum Func2 {
-    Atan2,
-    Min,
-    Max,
-}
 
 /// How an instruction uses one of its operands (the verifier's access lists, the encoding's
 /// field types and the disassembly all follow from it).
@@ -63,9 +38,9 @@ pub enum Kind {
     WriteBlock(u16),
     /// A joint id (an index into the joint table), not a register.
     Joint,
-    /// A [`Func1`] id.
+    /// The id of a one-argument [`Func`] (its index in `Func::UNARY`).
     Func1,
-    /// A [`Func2`] id.
+    /// The id of a two-argument [`Func`] (its index in `Func::BINARY`).
     Func2,
     /// The leg of `odw` (0–3: bit 0 the side, bit 1 trailing).
     Leg,
@@ -138,10 +113,10 @@ macro_rules! field_type {
         u16
     };
     (Func1) => {
-        Func1
+        Func
     };
     (Func2) => {
-        Func2
+        Func
     };
 }
 
@@ -154,13 +129,14 @@ macro_rules! field_kind {
     };
 }
 
-/// The operand as a number.
+/// The operand as a number (a function of the wrong arity, which the verifier refuses, as
+/// `u16::MAX`).
 macro_rules! to_number {
     (Func1, $v:expr) => {
-        $v as u16
+        $v.id().filter(|_| $v.arity() == 1).unwrap_or(u16::MAX)
     };
     (Func2, $v:expr) => {
-        $v as u16
+        $v.id().filter(|_| $v.arity() == 2).unwrap_or(u16::MAX)
     };
     ($kind:ident, $v:expr) => {
         $v
@@ -170,10 +146,10 @@ macro_rules! to_number {
 /// The operand from a number, checked.
 macro_rules! from_number {
     (Func1, $x:expr, $i:expr) => {
-        Func1::ALL.get($x as usize).copied().ok_or(Bad::Function($i))?
+        Func::UNARY.get($x as usize).copied().ok_or(Bad::Function($i))?
     };
     (Func2, $x:expr, $i:expr) => {
-        Func2::ALL.get($x as usize).copied().ok_or(Bad::Function($i))?
+        Func::BINARY.get($x as usize).copied().ok_or(Bad::Function($i))?
     };
     (Leg, $x:expr, $i:expr) => {
         if $x <= 3 {
@@ -359,74 +335,4 @@ pub fn block(base: Reg, n: u16) -> impl Iterator<Item = Reg> {
 /// The `leg` operand of `Odw`: the side and whether the leg leads.
 pub fn odw_leg(side: crate::ir::odw::Side, leads: bool) -> u16 {
     side.code() | if leads { 0 } else { 2 }
-}
-
-impl Func1 {
-    /// The same meaning as `ir::Func::apply`.
-    #[inline]
-    pub fn apply(self, x: f64) -> f64 {
-        match self {
-            Func1::Sin => x.sin(),
-            Func1::Cos => x.cos(),
-            Func1::Tan => x.tan(),
-            Func1::Asin => x.asin(),
-            Func1::Acos => x.acos(),
-            Func1::Atan => x.atan(),
-            Func1::Sqrt => x.sqrt(),
-            Func1::Abs => x.abs(),
-            Func1::Exp => x.exp(),
-            Func1::Ln => x.ln(),
-        }
-    }
-
-    pub const ALL: [Func1; 10] = [Func1::Sin, Func1::Cos, Func1::Tan, Func1::Asin, Func1::Acos, Func1::Atan, Func1::Sqrt, Func1::Abs, Func1::Exp, Func1::Ln];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Func1::Sin => "sin",
-            Func1::Cos => "cos",
-            Func1::Tan => "tan",
-            Func1::Asin => "asin",
-            Func1::Acos => "acos",
-            Func1::Atan => "atan",
-            Func1::Sqrt => "sqrt",
-            Func1::Abs => "abs",
-            Func1::Exp => "exp",
-            Func1::Ln => "ln",
-        }
-    }
-}
-
-impl Func2 {
-    /// The same meaning as `ir::Func::apply`.
-    #[inline]
-    pub fn apply(self, a: f64, b: f64) -> f64 {
-        match self {
-            Func2::Atan2 => a.atan2(b),
-            Func2::Min => crate::math::min(a, b),
-            Func2::Max => crate::math::max(a, b),
-        }
-    }
-
-    pub const ALL: [Func2; 3] = [Func2::Atan2, Func2::Min, Func2::Max];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Func2::Atan2 => "atan2",
-            Func2::Min => "min",
-            Func2::Max => "max",
-        }
-    }
-}
-
-impl fmt::Display for Func1 {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl fmt::Display for Func2 {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
 }

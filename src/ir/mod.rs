@@ -347,6 +347,18 @@ impl Func {
         }
     }
 
+    /// The one-argument functions, in the order of their ids in the bytecode (`call1`).
+    pub const UNARY: [Func; 10] = [Func::Sin, Func::Cos, Func::Tan, Func::Asin, Func::Acos, Func::Atan, Func::Sqrt, Func::Abs, Func::Exp, Func::Ln];
+    /// The two-argument functions, in the order of their ids in the bytecode (`call2`).
+    pub const BINARY: [Func; 3] = [Func::Atan2, Func::Min, Func::Max];
+
+    /// Its id in the bytecode: its index in [`Func::UNARY`] or [`Func::BINARY`] (`clamp`, the
+    /// one three-argument function, is an instruction of its own and has none).
+    pub fn id(self) -> Option<u16> {
+        let list: &[Func] = if self.arity() == 1 { &Func::UNARY } else { &Func::BINARY };
+        list.iter().position(|&f| f == self).map(|i| i as u16)
+    }
+
     pub fn from_name(name: &str) -> Option<Func> {
         Func::ALL.into_iter().find(|f| f.name() == name)
     }
@@ -360,24 +372,44 @@ impl Func {
         }
     }
 
-    /// Applies the function to plain numbers: the one definition of each function's meaning
-    /// (NaN propagates everywhere, see `crate::math`).
+    /// Applies the function to plain numbers (as many as its arity; missing ones are NaN).
     pub fn apply(self, a: &[f64]) -> f64 {
+        let x = |i: usize| a.get(i).copied().unwrap_or(f64::NAN);
+        match self.arity() {
+            1 => self.apply1(x(0)),
+            2 => self.apply2(x(0), x(1)),
+            _ => crate::math::clamp(x(0), x(1), x(2)),
+        }
+    }
+
+    /// A one-argument function's value: the one definition of each function's meaning (NaN
+    /// propagates everywhere, see `crate::math`), shared by the reference interpreter and the
+    /// engine. NaN for a function of another arity.
+    #[inline]
+    pub fn apply1(self, x: f64) -> f64 {
         match self {
-            Func::Sin => a[0].sin(),
-            Func::Cos => a[0].cos(),
-            Func::Tan => a[0].tan(),
-            Func::Asin => a[0].asin(),
-            Func::Acos => a[0].acos(),
-            Func::Atan => a[0].atan(),
-            Func::Atan2 => a[0].atan2(a[1]),
-            Func::Sqrt => a[0].sqrt(),
-            Func::Abs => a[0].abs(),
-            Func::Min => crate::math::min(a[0], a[1]),
-            Func::Max => crate::math::max(a[0], a[1]),
-            Func::Clamp => crate::math::clamp(a[0], a[1], a[2]),
-            Func::Exp => a[0].exp(),
-            Func::Ln => a[0].ln(),
+            Func::Sin => x.sin(),
+            Func::Cos => x.cos(),
+            Func::Tan => x.tan(),
+            Func::Asin => x.asin(),
+            Func::Acos => x.acos(),
+            Func::Atan => x.atan(),
+            Func::Sqrt => x.sqrt(),
+            Func::Abs => x.abs(),
+            Func::Exp => x.exp(),
+            Func::Ln => x.ln(),
+            Func::Atan2 | Func::Min | Func::Max | Func::Clamp => f64::NAN,
+        }
+    }
+
+    /// A two-argument function's value; NaN for a function of another arity.
+    #[inline]
+    pub fn apply2(self, a: f64, b: f64) -> f64 {
+        match self {
+            Func::Atan2 => a.atan2(b),
+            Func::Min => crate::math::min(a, b),
+            Func::Max => crate::math::max(a, b),
+            _ => f64::NAN,
         }
     }
 }

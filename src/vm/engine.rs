@@ -481,7 +481,7 @@ pub(super) unsafe fn exec(code: &[Inst], r: &mut [f64], cx: &mut Cx) {
                 continue;
             }
             Inst::CallMul { t, d, f, x, k } => {
-                let v = f.apply(g!(x));
+                let v = f.apply1(g!(x));
                 *w!(t) = v;
                 *w!(d) = g!(k) * v;
                 continue;
@@ -495,8 +495,8 @@ pub(super) unsafe fn exec(code: &[Inst], r: &mut [f64], cx: &mut Cx) {
             Op::Mul { dst, a, b } => *w!(dst) = g!(a) * g!(b),
             Op::Div { dst, a, b } => *w!(dst) = g!(a) / g!(b),
             Op::Pow { dst, a, b } => *w!(dst) = g!(a).powf(g!(b)),
-            Op::Call1 { f, dst, a } => *w!(dst) = f.apply(g!(a)),
-            Op::Call2 { f, dst, a, b } => *w!(dst) = f.apply(g!(a), g!(b)),
+            Op::Call1 { f, dst, a } => *w!(dst) = f.apply1(g!(a)),
+            Op::Call2 { f, dst, a, b } => *w!(dst) = f.apply2(g!(a), g!(b)),
             Op::Clamp { dst, x, lo, hi } => *w!(dst) = crate::math::clamp(g!(x), g!(lo), g!(hi)),
             Op::FourierTerm { pos, vel, amp, omega, phase, offset } => {
                 let (a, w) = (g!(amp), g!(omega));

@@ -6,7 +6,7 @@
 //! instructions: the first value is rounded and stored in its register (later instructions may
 //! read it), then used.
 
-use crate::bc::op::{Func1, Op, Reg};
+use crate::bc::op::{Func, Op, Reg};
 
 /// An instruction as the interpreter runs it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,7 +24,7 @@ pub(super) enum Inst {
     CallMul {
         t: Reg,
         d: Reg,
-        f: Func1,
+        f: Func,
         x: Reg,
         k: Reg,
     },
@@ -106,14 +106,14 @@ mod tests {
     #[test]
     fn a_scaled_function_value_is_fused_unless_its_product_is_summed_next() {
         let code = [
-            Op::Call1 { f: Func1::Sin, dst: 5, a: 1 },
+            Op::Call1 { f: Func::Sin, dst: 5, a: 1 },
             Op::Mul { dst: 6, a: 2, b: 5 },
-            Op::Call1 { f: Func1::Cos, dst: 7, a: 1 },
+            Op::Call1 { f: Func::Cos, dst: 7, a: 1 },
             Op::Mul { dst: 8, a: 7, b: 3 },
             Op::Add { dst: 9, a: 8, b: 6 },
         ];
         let mut out = Vec::new();
         fuse(&code, &mut out);
-        assert_eq!(out, vec![Inst::CallMul { t: 5, d: 6, f: Func1::Sin, x: 1, k: 2 }, Inst::Op(code[2]), Inst::MulAdd { t: 8, d: 9, a: 7, b: 3, c: 6 },]);
+        assert_eq!(out, vec![Inst::CallMul { t: 5, d: 6, f: Func::Sin, x: 1, k: 2 }, Inst::Op(code[2]), Inst::MulAdd { t: 8, d: 9, a: 7, b: 3, c: 6 },]);
     }
 }

@@ -5,7 +5,7 @@
 use crate::support::*;
 use mdlc::bc::compile::{compile, CompileError};
 use mdlc::bc::disasm::disasm;
-use mdlc::bc::{Func2, Input, Op, PhaseKind, Program, Reg};
+use mdlc::bc::{Func, Input, Op, PhaseKind, Program, Reg};
 use mdlc::driver::{self, Options};
 use mdlc::ir::{self, BinOp, Expr, ExprKind, Motion};
 use mdlc::robot::Robot;
@@ -134,7 +134,7 @@ fn the_pfs_walk_computes_its_shared_omega_once_per_phase_and_its_tick_is_fused()
     // gain, `$kp0 + ($kp - $kp0) * min(t / $ramp, 1)`, once for all twelve joints: a division,
     // a minimum, a product and a sum (the difference is a constant of the phase's init).
     assert_eq!(count(&p, tick.clone(), |op| matches!(op, Op::Mov { .. })), 24);
-    assert_eq!(count(&p, tick.clone(), |op| matches!(op, Op::Call2 { f: Func2::Min, .. })), 1);
+    assert_eq!(count(&p, tick.clone(), |op| matches!(op, Op::Call2 { f: Func::Min, .. })), 1);
     assert_eq!(tick.len(), 48 + 4);
     // 2π/$T once, `$phi + pi` once per distinct phase and the ramp's `$kp - $kp0`, all in the
     // init block.

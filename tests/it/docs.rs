@@ -68,7 +68,7 @@ fn every_code_has_a_fail_fixture_named_after_it() {
 // ---- docs/bytecode.md: every instruction, section and load error of the code is documented
 
 use mdlc::bc::op::{Kind, INSTRUCTIONS};
-use mdlc::bc::{Func1, Func2};
+use mdlc::bc::Func;
 
 fn bytecode_md() -> String {
     std::fs::read_to_string(root().join("docs/bytecode.md")).unwrap()
@@ -107,8 +107,8 @@ fn instructions() -> Vec<(String, u8, Option<u8>, String)> {
     for info in INSTRUCTIONS {
         let first = info.syntax.split_whitespace().next().unwrap().to_string();
         match info.variant {
-            "Call1" => out.extend(Func1::ALL.iter().map(|f| (info.variant.to_string(), info.opcode, Some(*f as u8), f.name().to_string()))),
-            "Call2" => out.extend(Func2::ALL.iter().map(|f| (info.variant.to_string(), info.opcode, Some(*f as u8), f.name().to_string()))),
+            "Call1" => out.extend(Func::UNARY.iter().map(|f| (info.variant.to_string(), info.opcode, f.id().map(|i| i as u8), f.name().to_string()))),
+            "Call2" => out.extend(Func::BINARY.iter().map(|f| (info.variant.to_string(), info.opcode, f.id().map(|i| i as u8), f.name().to_string()))),
             _ => out.push((info.variant.to_string(), info.opcode, None, first)),
         }
     }

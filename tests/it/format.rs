@@ -5,7 +5,7 @@ use crate::support::Rng;
 use mdlc::bc::encode::{crc32, encode, FLAG_FCP_STEP, FLAG_SOURCES, HEADER_LEN, VERSION};
 use mdlc::bc::load::{header, load, verify, LoadError, MAX_BODY};
 use mdlc::bc::program::joint_table;
-use mdlc::bc::{Func1, Func2, Input, Op, Phase, PhaseKind, Program};
+use mdlc::bc::{Func, Input, Op, Phase, PhaseKind, Program};
 use mdlc::robot::Robot;
 use mdlc::span::Span;
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -39,14 +39,14 @@ fn sample() -> Program {
     let code = vec![
         // phase 0, a seed slot: init 0..1, tick 1..12
         Op::Mov { dst: t(0), a: c(0) },
-        Op::Call1 { f: Func1::Abs, dst: t(3), a: inp(0) },
+        Op::Call1 { f: Func::Abs, dst: t(3), a: inp(0) },
         Op::Add { dst: t(4), a: c(1), b: t(3) },
         Op::Pow { dst: t(5), a: inp(5), b: c(13) },
         Op::Div { dst: t(6), a: t(5), b: c(12) },
         Op::Sub { dst: t(7), a: t(4), b: t(6) },
         Op::Mul { dst: t(7), a: t(7), b: c(11) },
         Op::Neg { dst: t(8), a: c(14) },
-        Op::Call2 { f: Func2::Min, dst: t(9), a: t(7), b: t(8) },
+        Op::Call2 { f: Func::Min, dst: t(9), a: t(7), b: t(8) },
         Op::Clamp { dst: t(9), x: t(9), lo: c(14), hi: c(15) },
         Op::SineInterp { pos: t(1), vel: t(2), from: inp(2), to: t(9), phasei: c(2), phasef: c(3), duration: t(0) },
         gains(0),
@@ -56,7 +56,7 @@ fn sample() -> Program {
         // phase 2, a step sequence: init 14..15, tick 15..18
         Op::Mov { dst: t(0), a: c(10) },
         Op::Step { joint: 1, from: inp(3), to: c(1), tol: c(11), gain: c(4) },
-        Op::Call2 { f: Func2::Atan2, dst: t(1), a: c(11), b: inp(1) },
+        Op::Call2 { f: Func::Atan2, dst: t(1), a: c(11), b: inp(1) },
         Op::Step { joint: 2, from: inp(4), to: t(1), tol: c(11), gain: c(4) },
         // phase 3, a wait: no code; phase 4, periodic: init 18..19, tick 19..24
         Op::Mov { dst: t(0), a: c(12) },
@@ -472,10 +472,23 @@ fn an_unknown_function_id_is_refused() {
     // pc 1 is Call1 (10 functions): opcode 8, then its function id as a difference from 0
     let e = refused(&edit(|b| {
         let at = Layout::code(b) + 3;
-        assert_eq!(b[at..at + 2], [8, 2 * Func1::Abs as u8]);
+        assert_eq!(b[at..at + 2], [8, 2 * Func::Abs.id().unwrap() as u8]);
         b[at + 1] = 20;
     }));
     assert!(matches!(e, LoadError::UnknownFunction { pc: 1, id: 10, .. }), "{e}");
+}
+
+#[test]
+fn a_function_is_called_with_its_arity() {
+    let mut p = sample();
+    p.code[1] = Op::Call1 { f: Func::Min, dst: t(3), a: inp(0) };
+    let e = verify(p.clone()).unwrap_err();
+    assert_eq!(e, LoadError::FunctionArity { pc: 1, function: "min", given: 1, arity: 2 });
+    assert_eq!(e.to_string(), "pc 1 calls `min` with 1 argument(s), but it takes 2");
+    // written to a file, it has no id among the one-argument functions
+    assert!(matches!(refused(&encode(&p, false)), LoadError::UnknownFunction { pc: 1, id: u16::MAX, .. }));
+    p.code[1] = Op::Call2 { f: Func::Clamp, dst: t(3), a: inp(0), b: c(0) };
+    assert!(matches!(verify(p).unwrap_err(), LoadError::FunctionArity { pc: 1, given: 2, arity: 3, .. }));
 }
 
 #[test]

@@ -50,7 +50,7 @@ fn function_ids_and_the_leg_are_checked() {
     assert_eq!(Op::from_operands(8, &[10, 1, 2]), Err(Bad::Function(0)));
     assert_eq!(Op::from_operands(9, &[3, 1, 2, 3]), Err(Bad::Function(0)));
     assert_eq!(Op::from_operands(16, &[4, 1, 2, 3]), Err(Bad::Leg(0)));
-    assert_eq!(Op::from_operands(9, &[2, 1, 2, 3]), Ok(Op::Call2 { f: Func2::Max, dst: 1, a: 2, b: 3 }));
+    assert_eq!(Op::from_operands(9, &[2, 1, 2, 3]), Ok(Op::Call2 { f: Func::Max, dst: 1, a: 2, b: 3 }));
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! Hand-built programs (the compiler is tested separately) checked against the thesis equations.
 
 use super::*;
-use crate::bc::op::{Func1, Func2, Reg};
+use crate::bc::op::{Func, Reg};
 use crate::bc::program::Phase;
 use crate::test_rng::Rng;
 use std::f64::consts::PI;
@@ -591,11 +591,11 @@ fn functions_and_arithmetic_follow_the_ir_meaning() {
         |b, _| {
             let (s0, p0, two, ten, zero, hi) = (b.input(Input::Sensor(0)), b.input(Input::Param(0)), b.c(2.0), b.c(10.0), b.c(0.0), b.c(80.0));
             let t: Vec<Reg> = (0..7).map(|_| b.temp()).collect();
-            b.op(Op::Call1 { f: Func1::Abs, dst: t[0], a: s0 });
-            b.op(Op::Call2 { f: Func2::Max, dst: t[1], a: t[0], b: p0 });
+            b.op(Op::Call1 { f: Func::Abs, dst: t[0], a: s0 });
+            b.op(Op::Call2 { f: Func::Max, dst: t[1], a: t[0], b: p0 });
             b.op(Op::Pow { dst: t[2], a: t[1], b: two });
             b.op(Op::Div { dst: t[3], a: t[2], b: ten });
-            b.op(Op::Call1 { f: Func1::Cos, dst: t[4], a: zero });
+            b.op(Op::Call1 { f: Func::Cos, dst: t[4], a: zero });
             b.op(Op::Sub { dst: t[5], a: t[3], b: t[4] });
             b.op(Op::Clamp { dst: t[6], x: t[5], lo: zero, hi });
             b.emit(1, t[6], zero);
@@ -641,8 +641,8 @@ fn random_block(b: &mut B, readable: &mut Vec<Reg>, r: &mut Rng, len: usize, com
             4 => Op::Mul { dst, a: x, b: y },
             5 => Op::Div { dst, a: x, b: y },
             6 => Op::Pow { dst, a: x, b: y },
-            7 => Op::Call1 { f: Func1::ALL[r.below(10)], dst, a: x },
-            8 => Op::Call2 { f: Func2::ALL[r.below(3)], dst, a: x, b: y },
+            7 => Op::Call1 { f: Func::UNARY[r.below(10)], dst, a: x },
+            8 => Op::Call2 { f: Func::BINARY[r.below(3)], dst, a: x, b: y },
             9 => Op::Clamp { dst, x, lo: y, hi: z },
             10 => {
                 b.op(Op::Mov { dst, a: x });
