@@ -189,9 +189,12 @@ pub fn run(args: Args) -> i32 {
     if let (Some(out), Some(best)) = (&args.out, &outcome.best) {
         let values = opt.config.space.assignment(&best.values);
         let lines = provenance(&spec, metric, &opt.config, best, outcome.evaluations);
-        match mdlc::optimize::writeback::write_back(&behavior_text, &values, &lines).map(|t| std::fs::write(out, t).map_err(|e| e.to_string())) {
-            Ok(Ok(())) => text.push_str(&format!("wrote {out}: `{}` with the best values\n", spec.file)),
-            Ok(Err(e)) | Err(e) => {
+        let written = mdlc::optimize::writeback::write_back(&behavior_text, &values, &lines)
+            .map_err(|e| e.to_string())
+            .and_then(|t| std::fs::write(out, t).map_err(|e| e.to_string()));
+        match written {
+            Ok(()) => text.push_str(&format!("wrote {out}: `{}` with the best values\n", spec.file)),
+            Err(e) => {
                 report(&format!("cannot write `{out}`: {e}"));
                 code = exit::USAGE;
             }
@@ -252,7 +255,7 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
     if let Some(s) = args.sigma {
         settings.sigma = s;
     }
-    settings.check(algorithm).map_err(usage)?;
+    settings.check(algorithm).map_err(|e| usage(e.to_string()))?;
     if let Some(p) = &args.prep {
         Source::read(p, Some(source.robot.clone()), mdlc::driver::Options::default(), args.color)?.compile()?;
     }

@@ -87,19 +87,45 @@ impl Default for Settings {
     }
 }
 
+/// Why an algorithm's settings cannot run.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SettingsError {
+    NoNeighbours,
+    Step(f64),
+    Population(usize),
+    Elite { elite: usize, population: usize },
+    Rates,
+    Sigma(f64),
+    Lambda,
+}
+
+impl std::fmt::Display for SettingsError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SettingsError::NoNeighbours => f.write_str("hill climbing needs at least 1 neighbour"),
+            SettingsError::Step(_) => f.write_str("the hill-climbing step must be in (0, 1]"),
+            SettingsError::Population(_) => f.write_str("the population must have at least 2 individuals"),
+            SettingsError::Elite { elite, population } => write!(f, "the elite ({elite}) must be smaller than the population ({population})"),
+            SettingsError::Rates => f.write_str("the crossover fraction and the mutation rate are in [0, 1]"),
+            SettingsError::Sigma(_) => f.write_str("the CMA-ES step size must be in (0, 1]"),
+            SettingsError::Lambda => f.write_str("CMA-ES needs at least 2 candidates per generation"),
+        }
+    }
+}
+
+impl std::error::Error for SettingsError {}
+
 impl Settings {
     /// Why these settings cannot run, if they cannot.
-    pub fn check(&self, kind: Kind) -> Result<(), String> {
+    pub fn check(&self, kind: Kind) -> Result<(), SettingsError> {
         match kind {
-            Kind::Hc if self.neighbours == 0 => Err("hill climbing needs at least 1 neighbour".into()),
-            Kind::Hc if !(self.step > 0.0 && self.step <= 1.0) => Err("the hill-climbing step must be in (0, 1]".into()),
-            Kind::Ga if self.population < 2 => Err("the population must have at least 2 individuals".into()),
-            Kind::Ga if self.elite >= self.population => Err(format!("the elite ({}) must be smaller than the population ({})", self.elite, self.population)),
-            Kind::Ga if !(0.0..=1.0).contains(&self.crossover) || !(0.0..=1.0).contains(&self.mutation) => {
-                Err("the crossover fraction and the mutation rate are in [0, 1]".into())
-            }
-            Kind::Cmaes if !(self.sigma > 0.0 && self.sigma <= 1.0) => Err("the CMA-ES step size must be in (0, 1]".into()),
-            Kind::Cmaes if self.lambda == 1 => Err("CMA-ES needs at least 2 candidates per generation".into()),
+            Kind::Hc if self.neighbours == 0 => Err(SettingsError::NoNeighbours),
+            Kind::Hc if !(self.step > 0.0 && self.step <= 1.0) => Err(SettingsError::Step(self.step)),
+            Kind::Ga if self.population < 2 => Err(SettingsError::Population(self.population)),
+            Kind::Ga if self.elite >= self.population => Err(SettingsError::Elite { elite: self.elite, population: self.population }),
+            Kind::Ga if !(0.0..=1.0).contains(&self.crossover) || !(0.0..=1.0).contains(&self.mutation) => Err(SettingsError::Rates),
+            Kind::Cmaes if !(self.sigma > 0.0 && self.sigma <= 1.0) => Err(SettingsError::Sigma(self.sigma)),
+            Kind::Cmaes if self.lambda == 1 => Err(SettingsError::Lambda),
             _ => Ok(()),
         }
     }

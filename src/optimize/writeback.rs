@@ -3,31 +3,62 @@
 //! that comments and layout stay; a header comment records how the values were found.
 
 use crate::syntax::{self, ast};
+use std::fmt;
+
+/// Why the values cannot be written back.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum WriteBackError {
+    /// A step script: it declares no `<param>`.
+    StepScript,
+    /// The behavior does not parse.
+    Unparsed,
+    NoSuchParam(String),
+    /// The parameter is declared without a `value`.
+    NoValue(String),
+    /// The value's span is not in the text (a value from an entity).
+    Misplaced(String),
+    Overlap,
+}
+
+impl fmt::Display for WriteBackError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            WriteBackError::StepScript => f.write_str("a step script declares no `<param>` to write values into"),
+            WriteBackError::Unparsed => f.write_str("the behavior does not parse"),
+            WriteBackError::NoSuchParam(name) => write!(f, "the behavior declares no parameter `{name}`"),
+            WriteBackError::NoValue(name) => write!(f, "parameter `{name}` has no `value` to replace"),
+            WriteBackError::Misplaced(name) => write!(f, "the value of `{name}` is not where the file has it"),
+            WriteBackError::Overlap => f.write_str("two parameters' values overlap in the text (an entity?)"),
+        }
+    }
+}
+
+impl std::error::Error for WriteBackError {}
 
 /// `src` with each parameter of `values` given its value in its `<param value="...">`, and
 /// `provenance` (lines without `--`) as a comment before the behavior; or why not.
-pub fn write_back(src: &str, values: &[(String, f64)], provenance: &[String]) -> Result<String, String> {
+pub fn write_back(src: &str, values: &[(String, f64)], provenance: &[String]) -> Result<String, WriteBackError> {
     let (file, _) = syntax::parse_file(src, None, None);
     let params = match &file {
         Some(ast::File::Slot(b)) => &b.params,
         Some(ast::File::Fourier(b)) => &b.params,
         Some(ast::File::Odw(b)) => &b.params,
-        Some(ast::File::Step(_)) => return Err("a step script declares no `<param>` to write values into".into()),
-        None => return Err("the behavior does not parse".into()),
+        Some(ast::File::Step(_)) => return Err(WriteBackError::StepScript),
+        None => return Err(WriteBackError::Unparsed),
     };
     let mut edits: Vec<(usize, usize, String)> = Vec::new();
     for (name, v) in values {
-        let p = params.iter().find(|p| &p.name == name).ok_or_else(|| format!("the behavior declares no parameter `{name}`"))?;
-        let e = p.value.as_ref().ok_or_else(|| format!("parameter `{name}` has no `value` to replace"))?;
+        let p = params.iter().find(|p| &p.name == name).ok_or_else(|| WriteBackError::NoSuchParam(name.clone()))?;
+        let e = p.value.as_ref().ok_or_else(|| WriteBackError::NoValue(name.clone()))?;
         let (start, end) = (e.span.start, e.span.end);
         if end > src.len() || start > end || !src.is_char_boundary(start) || !src.is_char_boundary(end) {
-            return Err(format!("the value of `{name}` is not where the file has it"));
+            return Err(WriteBackError::Misplaced(name.clone()));
         }
         edits.push((start, end, number(*v)));
     }
     edits.sort_by_key(|e| e.0);
     if edits.windows(2).any(|w| w[0].1 > w[1].0) {
-        return Err("two parameters' values overlap in the text (an entity?)".into());
+        return Err(WriteBackError::Overlap);
     }
     let mut out = String::with_capacity(src.len() + 512);
     // The header goes after an XML declaration, else first.
@@ -76,6 +107,6 @@ mod tests {
             out,
             "<?xml version=\"1.0\"?>\n<!--\n  found by - - hc\n-->\n<!-- a comment -->\n<behavior name=\"x\" type=\"fourier\">\n  <param name=\"kp\" value=\"4.5\" min=\"0\" max=\"20\" />\n  <param name=\"kd\"  value=\" 0.25 \" min=\"0\" max=\"2\"/>\n</behavior>\n"
         );
-        assert!(write_back(src, &[("kq".into(), 1.0)], &[]).is_err());
+        assert_eq!(write_back(src, &[("kq".into(), 1.0)], &[]), Err(WriteBackError::NoSuchParam("kq".into())));
     }
 }
