@@ -634,6 +634,14 @@ fn finite(what: impl FnOnce() -> String, value: f64) -> Result<(), LoadError> {
 }
 
 fn check(p: &Program) -> Result<(), LoadError> {
+    check_numbers(p)?;
+    check_code(p)?;
+    check_phases(p)?;
+    check_spans(p)
+}
+
+/// Rules 23–27: the joint table, the gains, parameters, constants and the step timeout.
+fn check_numbers(p: &Program) -> Result<(), LoadError> {
     for j in &p.joints {
         finite(|| format!("the minimum of joint `{}`", j.name), j.min)?;
         finite(|| format!("the maximum of joint `{}`", j.name), j.max)?;
@@ -657,7 +665,11 @@ fn check(p: &Program) -> Result<(), LoadError> {
     for (i, c) in p.consts.iter().enumerate() {
         finite(|| format!("constant {i}"), *c)?;
     }
+    Ok(())
+}
 
+/// Rules 28–32, 43 and 44: the register layout, the inputs and every instruction's operands.
+fn check_code(p: &Program) -> Result<(), LoadError> {
     let first_temp = p.first_temp();
     if (p.registers as usize) < first_temp {
         return Err(LoadError::TooFewRegisters { registers: p.registers, needed: first_temp });
@@ -695,6 +707,12 @@ fn check(p: &Program) -> Result<(), LoadError> {
         }
     }
 
+    Ok(())
+}
+
+/// Rules 33–39: the phase table and the data flow of each phase's blocks.
+fn check_phases(p: &Program) -> Result<(), LoadError> {
+    let first_temp = p.first_temp();
     let mut blocks = Vec::new();
     for (phase, ph) in p.phases.iter().enumerate() {
         for (block, r) in [("init", &ph.init), ("tick", &ph.tick)] {
@@ -734,6 +752,11 @@ fn check(p: &Program) -> Result<(), LoadError> {
         flow(p, phase, "tick", ph.tick.clone(), &mut written)?;
     }
 
+    Ok(())
+}
+
+/// Rules 40–42: the source table.
+fn check_spans(p: &Program) -> Result<(), LoadError> {
     for (index, &(pc, span)) in p.spans.iter().enumerate() {
         if pc as usize >= p.code.len() {
             return Err(LoadError::SpanPc { index, pc, code: p.code.len() });
