@@ -1,7 +1,7 @@
 //! Hand-built programs (the compiler is tested separately) checked against the thesis equations.
 
 use super::*;
-use crate::bc::op::{Func, Reg};
+use crate::bc::op::{Func, Info, Kind, Reg, INSTRUCTIONS};
 use crate::bc::program::Phase;
 use crate::test_rng::Rng;
 use std::f64::consts::PI;
@@ -621,44 +621,54 @@ impl Rng {
     }
 }
 
-/// `len` random ops; `commands`: the block may command joints (a tick block; an init block may
-/// not, the verifier says), and `steps`: by `step` (a steps phase's) as well as `emit`.
+/// `len` random instructions, of every kind the table has: `commands`: the block may command
+/// joints (a tick block; an init block may not, the verifier says), and `steps`: by `step` (a
+/// steps phase's) as well as `emit`. Operands come from `bc::op::INSTRUCTIONS`: a read is of a
+/// register already defined, an accumulator and a block read are first filled by `mov`s, a
+/// write is to a fresh temporary, which later instructions may read.
 fn random_block(b: &mut B, readable: &mut Vec<Reg>, r: &mut Rng, len: usize, commands: bool, steps: bool) {
+    let allowed: Vec<&Info> =
+        INSTRUCTIONS.iter().filter(|i| commands || !i.operands.iter().any(|o| o.kind == Kind::Joint)).filter(|i| steps || i.variant != "Step").collect();
     for _ in 0..len {
-        let mut pick = || readable[r.below(readable.len())];
-        let (x, y, z, w, u, v) = (pick(), pick(), pick(), pick(), pick(), pick());
-        let joint = r.below(3) as u16;
-        let dst = b.temp();
-        let op = match r.below(match (commands, steps) {
-            (false, _) => 13,
-            (true, false) => 14,
-            (true, true) => 15,
-        }) {
-            0 => Op::Mov { dst, a: x },
-            1 => Op::Neg { dst, a: x },
-            2 => Op::Add { dst, a: x, b: y },
-            3 => Op::Sub { dst, a: x, b: y },
-            4 => Op::Mul { dst, a: x, b: y },
-            5 => Op::Div { dst, a: x, b: y },
-            6 => Op::Pow { dst, a: x, b: y },
-            7 => Op::Call1 { f: Func::UNARY[r.below(10)], dst, a: x },
-            8 => Op::Call2 { f: Func::BINARY[r.below(3)], dst, a: x, b: y },
-            9 => Op::Clamp { dst, x, lo: y, hi: z },
-            10 => {
-                b.op(Op::Mov { dst, a: x });
-                Op::FourierTerm { pos: dst, vel: dst, amp: y, omega: z, phase: w, offset: u }
+        let info = allowed[r.below(allowed.len())];
+        let mut x = Vec::new();
+        let mut written = Vec::new();
+        for o in info.operands {
+            let pick = |r: &mut Rng| readable[r.below(readable.len())];
+            let fresh = |b: &mut B, n: u16| {
+                let base = b.temp();
+                for _ in 1..n {
+                    b.temp();
+                }
+                base
+            };
+            x.push(match o.kind {
+                Kind::Read => pick(r),
+                Kind::Write => fresh(b, 1),
+                Kind::WriteBlock(n) => fresh(b, n),
+                Kind::Update | Kind::ReadBlock(_) => {
+                    let n = if let Kind::ReadBlock(n) = o.kind { n } else { 1 };
+                    let base = fresh(b, n);
+                    for k in 0..n {
+                        let a = pick(r);
+                        b.op(Op::Mov { dst: base + k, a });
+                    }
+                    base
+                }
+                Kind::Joint => r.below(3) as u16,
+                Kind::Func1 => r.below(Func::UNARY.len()) as u16,
+                Kind::Func2 => r.below(Func::BINARY.len()) as u16,
+                Kind::Leg => r.below(4) as u16,
+            });
+            if let Kind::Write | Kind::Update = o.kind {
+                written.push(*x.last().unwrap());
             }
-            11 => Op::SineInterp { pos: dst, vel: dst, from: x, to: y, phasei: z, phasef: w, duration: u },
-            12 => Op::LinearInterp { pos: dst, vel: dst, from: x, to: y, duration: u },
-            13 => Op::Emit { joint, pos: x, vel: y, kp: z, ki: w, kd: v },
-            _ => Op::Step { joint, from: x, to: y, tol: z, gain: w },
-        };
-        // Emit and Step write no register.
-        let writes = !matches!(op, Op::Emit { .. } | Op::Step { .. });
-        b.op(op);
-        if writes {
-            readable.push(dst);
+            if let Kind::WriteBlock(n) = o.kind {
+                written.extend(crate::bc::op::block(*x.last().unwrap(), n));
+            }
         }
+        b.op(Op::from_operands(info.opcode, &x).expect("valid operands"));
+        readable.extend(written);
     }
 }
 
