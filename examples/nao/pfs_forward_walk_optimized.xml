@@ -1,14 +1,16 @@
 <!--
   Parameters found by mdlc optimize for examples/nao/pfs_forward_walk.xml.
-  The command: mdlc optimize examples/nao/pfs_forward_walk.xml, metric walk, algorithm hc, space
-  examples/nao/pfs_forward_walk.space.toml (Table 7.9), runs 2, jobs 2, seed 1, stopped by Ctrl-C
-  after 11 minutes on a 2-core machine (the best came at evaluation 127, after about 7 minutes).
-  Then mdlc eval of this file, metric walk, 10 runs: 1.028 +- 0.010 m/s forward, 0 falls in 10,
-  lateral 0.00-0.20 m/s, drift 1.3-3.5 deg/s (the file it came from: 0.609 m/s, drifting right
-  0.54 m/s). The comments below are that file's, about Table 7.11's values.
+  The command: mdlc optimize examples/nao/pfs_forward_walk.xml, metric walk, algorithm cmaes,
+  sigma 0.1, space examples/nao/pfs_forward_walk.space.toml (Table 7.9), runs 2, jobs 1, seed 1,
+  time 2h, from the file's values (0.609 m/s), on a 2-core machine shared with a
+  genetic-algorithm search of the same walk: 1283 evaluations in 2 hours, the best at
+  evaluation 1138 (docs/optimize.md has the fitness curve).
+  Then mdlc eval of this file, metric walk, 10 runs: 1.146 +- 0.019 m/s forward, 0 falls in 10,
+  lateral -0.05 to -0.24 m/s, drift 0.0 to -1.7 deg/s (the file it came from: 0.609 m/s,
+  drifting right 0.54 m/s). The comments below are that file's, about Table 7.11's values.
   Objective: walk (forward velocity, m/s), maximised, worst of 2 runs per candidate (fall penalty 1).
-  Algorithm: hill climbing (hc), seed 1, budget none, 210 evaluations made.
-  Measured: score -1.020257240773374 at evaluation 127 (run seed 413736987): walk 1.0203 m/s worst, 0 falls.
+  Algorithm: CMA-ES (cmaes: initial step 0.1 of every range), seed 1, time 2 h, 1283 evaluations made.
+  Measured: score -1.1599864208555588 at evaluation 1138 (run seed 705851420): walk 1.1600 m/s worst, 0 falls.
   Searched: T in [0.2, 1], A1 in [45, 60], A2 in [0, 7], A3 in [40, 60], A4 in [30, 40], A5 in [45, 60], A6 in [0, 7], phi1 in [-3.141592653589793, 3.141592653589793], phi2 in [-3.141592653589793, 3.141592653589793], phi3 in [-3.141592653589793, 3.141592653589793], phi4 in [-3.141592653589793, 3.141592653589793], phi5 in [-3.141592653589793, 3.141592653589793], phi6 in [-3.141592653589793, 3.141592653589793], alpha1 in [-100, -80], alpha2 in [-7, 7], alpha3 in [20, 40], alpha4 in [-40, 30], alpha5 in [20, 40], alpha6 in [-7, 7].
 -->
 <!-- expect: warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit -->
@@ -46,25 +48,25 @@
     <param name="kp0" value="3" min="0" max="20" />
     <param name="ramp" value="2" min="0.02" max="10" />
     <param name="kd" value="0.1" min="0" max="2" />
-    <param name="T" value="0.2551119622006043" />
-    <param name="A1" value="55.549842895219456" />
-    <param name="A2" value="5.000426287675674" />
-    <param name="A3" value="56.545193734648734" />
-    <param name="A4" value="39.825601657666724" />
-    <param name="A5" value="45.74833178809487" />
-    <param name="A6" value="4.578897464097468" />
-    <param name="phi1" value="2.741877501662869" />
-    <param name="phi2" value="-1.8160775086559744" />
-    <param name="phi3" value="1.1367296921395003" />
-    <param name="phi4" value="-1.2985182638222712" />
-    <param name="phi5" value="2.1455414156311043" />
-    <param name="phi6" value="0.04756427365655469" />
-    <param name="alpha1" value="-89.29126334679883" />
-    <param name="alpha2" value="2.536819706498086" />
-    <param name="alpha3" value="39.27992803656451" />
-    <param name="alpha4" value="-30.153378405973278" />
-    <param name="alpha5" value="27.263241415904474" />
-    <param name="alpha6" value="-0.9965308467644833" />
+    <param name="T" value="0.2602109265794087" />
+    <param name="A1" value="58.61710397296045" />
+    <param name="A2" value="5.377441861977546" />
+    <param name="A3" value="55.0518383346535" />
+    <param name="A4" value="38.25637944317868" />
+    <param name="A5" value="47.20663719566676" />
+    <param name="A6" value="5.744603541247237" />
+    <param name="phi1" value="2.812210950113677" />
+    <param name="phi2" value="-2.4189896191673173" />
+    <param name="phi3" value="0.5544033895402731" />
+    <param name="phi4" value="-1.5414418979434994" />
+    <param name="phi5" value="1.5506016126217945" />
+    <param name="phi6" value="-0.95272824148085" />
+    <param name="alpha1" value="-82.99917318942704" />
+    <param name="alpha2" value="3.161635587387998" />
+    <param name="alpha3" value="34.14950424406361" />
+    <param name="alpha4" value="-38.9842657195483" />
+    <param name="alpha5" value="30.648004416116038" />
+    <param name="alpha6" value="-1.4756216684348384" />
 
     <!-- eq. 7.2, 7.3: shoulder pitch -->
     <fourier joint="&LShoulder1;" kp="$kp0 + ($kp - $kp0) * min(t / $ramp, 1)" kd="$kd"><sine amplitude="$A1" period="$T" phase="$phi1" offset="$alpha1" /></fourier>
