@@ -328,84 +328,7 @@ enum Command {
     ///   mdlc optimize --resume walk.optimize --out walk-best.xml
     ///   mdlc optimize walk.xml --metric walk --algorithm ga --cluster ray://127.0.0.1:10001 --jobs 8
     #[command(verbatim_doc_comment)]
-    Optimize {
-        /// The behavior whose parameters are searched (not needed with --resume).
-        #[arg(value_name = "FILE", required_unless_present = "resume")]
-        file: Option<String>,
-        /// What to optimize: a measure of `mdlc eval`, or the thesis's fitness (eq. 7.1).
-        #[arg(long, value_enum, required_unless_present = "resume", conflicts_with = "resume")]
-        metric: Option<MetricArg>,
-        /// The search algorithm.
-        #[arg(long, value_enum, required_unless_present = "resume", conflicts_with = "resume")]
-        algorithm: Option<AlgorithmArg>,
-        /// Evaluations in all (with --resume: a new total for the same search).
-        #[arg(long, value_name = "EVALS", value_parser = cli::optimize::parse_budget)]
-        budget: Option<u64>,
-        /// Stop after this much wall time (seconds, or 90s, 30m, 2h); what is under way finishes.
-        #[arg(long, value_name = "DURATION", value_parser = cli::optimize::parse_duration)]
-        time: Option<std::time::Duration>,
-        /// Runs per candidate.
-        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000), conflicts_with = "resume")]
-        runs: u32,
-        /// Evaluations at once (default: the number of cores).
-        #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..=256))]
-        jobs: Option<u64>,
-        /// The search's seed: the same seed, the same search.
-        #[arg(long, default_value_t = 1, conflicts_with = "resume")]
-        seed: u64,
-        /// Write the best behavior here: the file with the found values and a provenance comment.
-        #[arg(long, value_name = "FILE")]
-        out: Option<String>,
-        /// The search directory (default: FILE's stem + `.optimize`); it must be new or empty.
-        #[arg(long, value_name = "DIR", conflicts_with = "resume")]
-        dir: Option<String>,
-        /// Continue the search in DIR (its settings are DIR's; --budget, --time, --jobs, --out
-        /// and --cluster may be given).
-        #[arg(long, value_name = "DIR")]
-        resume: Option<String>,
-        /// A TOML file that narrows ranges (`kp = [2, 6]`), fixes values (`kd = 0.1`) or chooses
-        /// the searched parameters (`search = ["kp"]`); docs/optimize.md.
-        #[arg(long, value_name = "FILE.toml", conflicts_with = "resume")]
-        space: Option<String>,
-        /// How a candidate's runs make its score.
-        #[arg(long, value_enum, default_value_t = AggregateArg::Worst, conflicts_with = "resume")]
-        aggregate: AggregateArg,
-        /// Whether the measure is better high or low (default: low for getup and fitness).
-        #[arg(long, value_enum, conflicts_with = "resume")]
-        goal: Option<GoalArg>,
-        /// Added to a run's score when the robot fell (default 1; catch 0).
-        #[arg(long, value_name = "X", allow_negative_numbers = true, conflicts_with = "resume")]
-        fall_penalty: Option<f64>,
-        /// The GA's population (default 100, Tables 7.5 and 7.10).
-        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(2..=100000), conflicts_with = "resume")]
-        population: Option<u64>,
-        /// Where the GA's first population is drawn: uniformly in the ranges (Table 7.5), or
-        /// the file's values and neighbours of them (each parameter within ±10 % of its range).
-        #[arg(long, value_enum, conflicts_with = "resume")]
-        init: Option<InitArg>,
-        /// CMA-ES's initial step size, as a share of every range (default 0.3; 0.05–0.1 for a
-        /// behavior that works and lives in a narrow basin, such as a walk).
-        #[arg(long, value_name = "S", value_parser = parse_share, conflicts_with = "resume")]
-        sigma: Option<f64>,
-        /// Seconds of behavior time per run (as `mdlc eval --duration`).
-        #[arg(long, value_name = "S", value_parser = parse_seconds, conflicts_with = "resume")]
-        duration: Option<f64>,
-        /// Gaits are measured from this many seconds into the behavior (as `mdlc eval --from`).
-        #[arg(long, value_name = "S", value_parser = parse_nonnegative_seconds, conflicts_with = "resume")]
-        from: Option<f64>,
-        /// A behavior to run first in every run (as `mdlc eval --prep`).
-        #[arg(long, value_name = "FILE", conflicts_with = "resume")]
-        prep: Option<String>,
-        /// The robot (as `mdlc check --robot`).
-        #[arg(long, value_name = "ROBOT", conflicts_with = "resume")]
-        robot: Option<String>,
-        /// Run the evaluations on a Ray cluster (ray://HOST:PORT) through scripts/ray_executor.py.
-        #[arg(long, value_name = "ray://HOST:PORT")]
-        cluster: Option<String>,
-        /// Colour the diagnostics: auto, always, never.
-        #[arg(long, value_enum, default_value_t = cli::check::Color::Auto)]
-        color: cli::check::Color,
-    },
+    Optimize(cli::optimize::Args),
     /// Show a robot model: joint ids, names, ranges, speeds and the sensors expressions may read.
     ///
     /// Examples:
@@ -606,7 +529,7 @@ impl On {
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
-enum MetricArg {
+pub(crate) enum MetricArg {
     Walk,
     Side,
     Turn,
@@ -617,7 +540,7 @@ enum MetricArg {
 }
 
 impl MetricArg {
-    fn metric(self) -> mdlc::eval::Metric {
+    pub(crate) fn metric(self) -> mdlc::eval::Metric {
         use mdlc::eval::Metric;
         match self {
             MetricArg::Walk => Metric::Walk,
@@ -629,38 +552,6 @@ impl MetricArg {
             MetricArg::Fitness => Metric::Fitness,
         }
     }
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum AlgorithmArg {
-    /// hill climbing (Table 7.3)
-    Hc,
-    /// genetic algorithm (Tables 7.5, 7.10)
-    Ga,
-    /// CMA-ES
-    Cmaes,
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum InitArg {
-    /// uniformly in the ranges (Table 7.5)
-    Random,
-    /// the file's values and neighbours of them
-    Start,
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum AggregateArg {
-    /// the worst run's score (the thesis's choice)
-    Worst,
-    /// the mean of the runs' scores
-    Mean,
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum GoalArg {
-    Max,
-    Min,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -760,21 +651,21 @@ impl DialectArg {
     }
 }
 
-fn parse_nonnegative_seconds(s: &str) -> Result<f64, String> {
+pub(crate) fn parse_nonnegative_seconds(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
         Ok(v) if v.is_finite() && (0.0..=24.0 * 3600.0).contains(&v) => Ok(v),
         _ => Err(format!("`{s}` is not a time in seconds (a number ≥ 0, at most a day)")),
     }
 }
 
-fn parse_seconds(s: &str) -> Result<f64, String> {
+pub(crate) fn parse_seconds(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 && v <= 24.0 * 3600.0 => Ok(v),
         _ => Err(format!("`{s}` is not a duration in seconds (a positive number, at most a day)")),
     }
 }
 
-fn parse_share(s: &str) -> Result<f64, String> {
+pub(crate) fn parse_share(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
         Ok(v) if v > 0.0 && v <= 1.0 => Ok(v),
         _ => Err(format!("`{s}` is not a share of a range (a number in (0, 1])")),
@@ -838,73 +729,7 @@ fn main() {
             };
             eval_command(input, &on, prep, ball, args)
         }
-        Command::Optimize {
-            file,
-            metric,
-            algorithm,
-            budget,
-            time,
-            runs,
-            jobs,
-            seed,
-            out,
-            dir,
-            resume,
-            space,
-            aggregate,
-            goal,
-            fall_penalty,
-            population,
-            init,
-            sigma,
-            duration,
-            from,
-            prep,
-            robot,
-            cluster,
-            color,
-        } => {
-            use mdlc::optimize::{algo::Kind, objective};
-            cli::optimize::run(cli::optimize::Args {
-                file,
-                metric: metric.map(MetricArg::metric),
-                algorithm: algorithm.map(|a| match a {
-                    AlgorithmArg::Hc => Kind::Hc,
-                    AlgorithmArg::Ga => Kind::Ga,
-                    AlgorithmArg::Cmaes => Kind::Cmaes,
-                }),
-                budget,
-                time,
-                runs,
-                jobs: jobs.map(|j| j as usize),
-                seed,
-                out,
-                dir,
-                resume,
-                space,
-                aggregate: match aggregate {
-                    AggregateArg::Worst => objective::Aggregate::Worst,
-                    AggregateArg::Mean => objective::Aggregate::Mean,
-                },
-                goal: goal.map(|g| match g {
-                    GoalArg::Max => objective::Goal::Max,
-                    GoalArg::Min => objective::Goal::Min,
-                }),
-                fall_penalty,
-                population: population.map(|p| p as usize),
-                init: init.map(|i| match i {
-                    InitArg::Random => mdlc::optimize::algo::Init::Random,
-                    InitArg::Start => mdlc::optimize::algo::Init::Start,
-                }),
-                sigma,
-                duration,
-                from,
-                prep,
-                robot,
-                cluster,
-                color,
-            })
-        }
+        Command::Optimize(args) => cli::optimize::run(args),
         Command::Mirror { file, reading, output } => match (Input { file, reading }).source() {
             Ok(source) => cli::mirror::run(&source, output.as_deref()),
             Err(code) => code,

@@ -22,31 +22,154 @@ const MISSING: f64 = 100.0;
 /// How many times a job whose server died is run again before the search stops.
 const RETRIES: u32 = 2;
 
+/// `mdlc optimize`'s command line.
+#[derive(clap::Args)]
 pub struct Args {
+    /// The behavior whose parameters are searched (not needed with --resume).
+    #[arg(value_name = "FILE", required_unless_present = "resume")]
     pub file: Option<String>,
-    pub metric: Option<Metric>,
-    pub algorithm: Option<Kind>,
+    /// What to optimize: a measure of `mdlc eval`, or the thesis's fitness (eq. 7.1).
+    #[arg(long, value_enum, required_unless_present = "resume", conflicts_with = "resume")]
+    pub metric: Option<crate::MetricArg>,
+    /// The search algorithm.
+    #[arg(long, value_enum, required_unless_present = "resume", conflicts_with = "resume")]
+    pub algorithm: Option<AlgorithmArg>,
+    /// Evaluations in all (with --resume: a new total for the same search).
+    #[arg(long, value_name = "EVALS", value_parser = parse_budget)]
     pub budget: Option<u64>,
-    pub time: Option<Duration>,
+    /// Stop after this much wall time (seconds, or 90s, 30m, 2h); what is under way finishes.
+    #[arg(long, value_name = "DURATION", value_parser = parse_duration)]
+    pub time: Option<std::time::Duration>,
+    /// Runs per candidate.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000), conflicts_with = "resume")]
     pub runs: u32,
+    /// Evaluations at once (default: the number of cores).
+    #[arg(long, value_name = "K", value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=256))]
     pub jobs: Option<usize>,
+    /// The search's seed: the same seed, the same search.
+    #[arg(long, default_value_t = 1, conflicts_with = "resume")]
     pub seed: u64,
+    /// Write the best behavior here: the file with the found values and a provenance comment.
+    #[arg(long, value_name = "FILE")]
     pub out: Option<String>,
+    /// The search directory (default: FILE's stem + `.optimize`); it must be new or empty.
+    #[arg(long, value_name = "DIR", conflicts_with = "resume")]
     pub dir: Option<String>,
+    /// Continue the search in DIR (its settings are DIR's; --budget, --time, --jobs, --out
+    /// and --cluster may be given).
+    #[arg(long, value_name = "DIR")]
     pub resume: Option<String>,
+    /// A TOML file that narrows ranges (`kp = [2, 6]`), fixes values (`kd = 0.1`) or chooses
+    /// the searched parameters (`search = ["kp"]`); docs/optimize.md.
+    #[arg(long, value_name = "FILE.toml", conflicts_with = "resume")]
     pub space: Option<String>,
-    pub aggregate: Aggregate,
-    pub goal: Option<Goal>,
+    /// How a candidate's runs make its score.
+    #[arg(long, value_enum, default_value_t = AggregateArg::Worst, conflicts_with = "resume")]
+    pub aggregate: AggregateArg,
+    /// Whether the measure is better high or low (default: low for getup and fitness).
+    #[arg(long, value_enum, conflicts_with = "resume")]
+    pub goal: Option<GoalArg>,
+    /// Added to a run's score when the robot fell (default 1; catch 0).
+    #[arg(long, value_name = "X", allow_negative_numbers = true, conflicts_with = "resume")]
     pub fall_penalty: Option<f64>,
+    /// The GA's population (default 100, Tables 7.5 and 7.10).
+    #[arg(long, value_name = "N", value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(2..=100000), conflicts_with = "resume")]
     pub population: Option<usize>,
-    pub init: Option<Init>,
+    /// Where the GA's first population is drawn: uniformly in the ranges (Table 7.5), or
+    /// the file's values and neighbours of them (each parameter within ±10 % of its range).
+    #[arg(long, value_enum, conflicts_with = "resume")]
+    pub init: Option<InitArg>,
+    /// CMA-ES's initial step size, as a share of every range (default 0.3; 0.05–0.1 for a
+    /// behavior that works and lives in a narrow basin, such as a walk).
+    #[arg(long, value_name = "S", value_parser = crate::parse_share, conflicts_with = "resume")]
     pub sigma: Option<f64>,
+    /// Seconds of behavior time per run (as `mdlc eval --duration`).
+    #[arg(long, value_name = "S", value_parser = crate::parse_seconds, conflicts_with = "resume")]
     pub duration: Option<f64>,
+    /// Gaits are measured from this many seconds into the behavior (as `mdlc eval --from`).
+    #[arg(long, value_name = "S", value_parser = crate::parse_nonnegative_seconds, conflicts_with = "resume")]
     pub from: Option<f64>,
+    /// A behavior to run first in every run (as `mdlc eval --prep`).
+    #[arg(long, value_name = "FILE", conflicts_with = "resume")]
     pub prep: Option<String>,
+    /// The robot (as `mdlc check --robot`).
+    #[arg(long, value_name = "ROBOT", conflicts_with = "resume")]
     pub robot: Option<String>,
+    /// Run the evaluations on a Ray cluster (ray://HOST:PORT) through scripts/ray_executor.py.
+    #[arg(long, value_name = "ray://HOST:PORT")]
     pub cluster: Option<String>,
+    /// Colour the diagnostics: auto, always, never.
+    #[arg(long, value_enum, default_value_t = super::check::Color::Auto)]
     pub color: super::check::Color,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum AlgorithmArg {
+    /// hill climbing (Table 7.3)
+    Hc,
+    /// genetic algorithm (Tables 7.5, 7.10)
+    Ga,
+    /// CMA-ES
+    Cmaes,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum InitArg {
+    /// uniformly in the ranges (Table 7.5)
+    Random,
+    /// the file's values and neighbours of them
+    Start,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum AggregateArg {
+    /// the worst run's score (the thesis's choice)
+    Worst,
+    /// the mean of the runs' scores
+    Mean,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum GoalArg {
+    Max,
+    Min,
+}
+
+impl AlgorithmArg {
+    fn kind(self) -> Kind {
+        match self {
+            AlgorithmArg::Hc => Kind::Hc,
+            AlgorithmArg::Ga => Kind::Ga,
+            AlgorithmArg::Cmaes => Kind::Cmaes,
+        }
+    }
+}
+
+impl AggregateArg {
+    fn aggregate(self) -> Aggregate {
+        match self {
+            AggregateArg::Worst => Aggregate::Worst,
+            AggregateArg::Mean => Aggregate::Mean,
+        }
+    }
+}
+
+impl GoalArg {
+    fn goal(self) -> Goal {
+        match self {
+            GoalArg::Max => Goal::Max,
+            GoalArg::Min => Goal::Min,
+        }
+    }
+}
+
+impl InitArg {
+    fn init(self) -> Init {
+        match self {
+            InitArg::Random => Init::Random,
+            InitArg::Start => Init::Start,
+        }
+    }
 }
 
 /// What a job needs beside its parameters and seed (kept in settings.json as `job`).
@@ -214,8 +337,10 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
         exit::USAGE
     };
     let Some(file) = &args.file else { return Err(usage("give the behavior to optimize (FILE), or a search to continue with --resume DIR".into())) };
-    let Some(metric) = args.metric else { return Err(usage("give the measure to optimize with --metric walk|side|turn|kick|catch|getup|fitness".into())) };
-    let Some(algorithm) = args.algorithm else { return Err(usage("give the algorithm with --algorithm hc|ga|cmaes".into())) };
+    let Some(metric) = args.metric.map(crate::MetricArg::metric) else {
+        return Err(usage("give the measure to optimize with --metric walk|side|turn|kick|catch|getup|fitness".into()));
+    };
+    let Some(algorithm) = args.algorithm.map(AlgorithmArg::kind) else { return Err(usage("give the algorithm with --algorithm hc|ga|cmaes".into())) };
     if args.fall_penalty.is_some_and(|p| !p.is_finite() || p < 0.0) {
         return Err(usage("--fall-penalty is a finite number ≥ 0".into()));
     }
@@ -250,7 +375,7 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
         settings.elite = settings.elite.min(p.saturating_sub(1));
     }
     if let Some(i) = args.init {
-        settings.init = i;
+        settings.init = i.init();
     }
     if let Some(s) = args.sigma {
         settings.sigma = s;
@@ -272,7 +397,7 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
         from: args.from,
         robot: args.robot.clone(),
     };
-    let goal = args.goal.unwrap_or(default_goal(metric));
+    let goal = args.goal.map_or(default_goal(metric), GoalArg::goal);
     let fall_penalty = args.fall_penalty.unwrap_or(if metric == Metric::Catch { 0.0 } else { 1.0 });
     let config = Config {
         format: run::FORMAT,
@@ -280,7 +405,7 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
         settings,
         seed: args.seed,
         runs: args.runs,
-        objective: Objective { goal, aggregate: args.aggregate, fall_penalty, missing: MISSING },
+        objective: Objective { goal, aggregate: args.aggregate.aggregate(), fall_penalty, missing: MISSING },
         space,
         budget: args.budget,
         job: serde_json::to_value(&spec).unwrap_or_default(),
