@@ -6,7 +6,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use mdlc::bc::encode::{crc32, encode, FLAG_SOURCES, HEADER_LEN, MAGIC, VERSION};
+use mdlc::bc::encode::{crc32, encode, seal, FLAG_FCP_STEP, FLAG_SOURCES, HEADER_LEN};
 use mdlc::bc::load::load;
 use mdlc::robot::Robot;
 use std::sync::OnceLock;
@@ -22,6 +22,7 @@ fn nao() -> &'static (Robot, u64) {
     })
 }
 
+/// `bytes` and their CRC-32.
 fn sealed(mut bytes: Vec<u8>) -> Vec<u8> {
     let crc = crc32(&bytes);
     bytes.extend_from_slice(&crc.to_le_bytes());
@@ -34,15 +35,8 @@ fuzz_target!(|data: &[u8]| {
     let file = if mode & 1 == 0 && rest.len() >= HEADER_LEN + 4 {
         sealed(rest[..rest.len() - 4].to_vec())
     } else {
-        let mut f = MAGIC.to_vec();
-        f.extend_from_slice(&VERSION.to_le_bytes());
-        f.extend_from_slice(&(u16::from(mode >> 1 & 1) * FLAG_SOURCES | u16::from(mode >> 2 & 1) << 1).to_le_bytes());
-        f.push(3);
-        f.extend_from_slice(b"nao");
-        f.extend_from_slice(&digest.to_le_bytes());
-        f.extend_from_slice(&(rest.len() as u32).to_le_bytes());
-        f.extend_from_slice(&miniz_oxide::deflate::compress_to_vec(rest, 1));
-        sealed(f)
+        let flags = if mode & 2 != 0 { FLAG_SOURCES } else { 0 } | if mode & 4 != 0 { FLAG_FCP_STEP } else { 0 };
+        seal(flags, "nao", *digest, rest)
     };
     if let Ok(v) = load(&file, robot) {
         let again = load(&encode(v.program(), false), robot).expect("a loaded program encodes to a loadable file");

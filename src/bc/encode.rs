@@ -29,7 +29,7 @@ pub const HEADER_LEN: usize = 8;
 const LEVEL: u8 = 9;
 
 /// The repeat count as the body stores it: 0 none given, 1 forever, n + 2 that many times.
-pub fn repeat_code(repeat: Option<Repeat>) -> u64 {
+fn repeat_code(repeat: Option<Repeat>) -> u64 {
     match repeat {
         None => 0,
         Some(Repeat::Forever) => 1,
@@ -39,21 +39,27 @@ pub fn repeat_code(repeat: Option<Repeat>) -> u64 {
 
 /// The `.mdlb` bytes of `p`, with its source table unless `strip`.
 pub fn encode(p: &Program, strip: bool) -> Vec<u8> {
-    let body = body(p, strip);
-    let mut out = Vec::with_capacity(64 + body.len() / 2);
-    out.extend_from_slice(&MAGIC);
-    out.extend_from_slice(&VERSION.to_le_bytes());
     let sources = if strip || p.spans.is_empty() { 0 } else { FLAG_SOURCES };
     let control = match p.control {
         Control::Pid => 0,
         Control::FcpStep => FLAG_FCP_STEP,
     };
-    out.extend_from_slice(&(sources | control).to_le_bytes());
-    put_uint(&mut out, p.robot.len() as u64);
-    out.extend_from_slice(p.robot.as_bytes());
-    out.extend_from_slice(&p.digest().to_le_bytes());
+    seal(sources | control, &p.robot, p.digest(), &body(p, strip))
+}
+
+/// A file of these header fields and this (uncompressed) body: the header, the compressed body
+/// and the checksum. `encode` writes every file through it; tests and the fuzz target use it to
+/// make files of bodies of their own.
+pub fn seal(flags: u16, robot: &str, digest: u64, body: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(64 + body.len() / 2);
+    out.extend_from_slice(&MAGIC);
+    out.extend_from_slice(&VERSION.to_le_bytes());
+    out.extend_from_slice(&flags.to_le_bytes());
+    put_uint(&mut out, robot.len() as u64);
+    out.extend_from_slice(robot.as_bytes());
+    out.extend_from_slice(&digest.to_le_bytes());
     out.extend_from_slice(&(body.len() as u32).to_le_bytes());
-    out.extend_from_slice(&miniz_oxide::deflate::compress_to_vec(&body, LEVEL));
+    out.extend_from_slice(&miniz_oxide::deflate::compress_to_vec(body, LEVEL));
     let crc = crc32(&out);
     out.extend_from_slice(&crc.to_le_bytes());
     out

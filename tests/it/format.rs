@@ -2,7 +2,7 @@
 //! rejection of the loader and verifier, and garbage that must be refused without a panic.
 
 use crate::support::Rng;
-use mdlc::bc::encode::{crc32, encode, FLAG_FCP_STEP, FLAG_SOURCES, HEADER_LEN, VERSION};
+use mdlc::bc::encode::{crc32, encode, seal, FLAG_FCP_STEP, FLAG_SOURCES, HEADER_LEN, VERSION};
 use mdlc::bc::load::{header, load, verify, LoadError, MAX_BODY};
 use mdlc::bc::program::joint_table;
 use mdlc::bc::{Func, Input, Op, Phase, PhaseKind, Program};
@@ -153,11 +153,7 @@ fn body_of(bytes: &[u8]) -> Vec<u8> {
 /// The file `bytes` with its body replaced by `body` (declared with its length).
 fn with_body(bytes: &[u8], body: &[u8]) -> Vec<u8> {
     let h = header(bytes).unwrap();
-    let mut out = bytes[..h.body_at - 4].to_vec();
-    out.extend_from_slice(&(body.len() as u32).to_le_bytes());
-    out.extend_from_slice(&miniz_oxide::deflate::compress_to_vec(body, 6));
-    out.extend_from_slice(&[0; 4]);
-    reseal(out)
+    seal(h.flags, &h.robot, h.digest, body)
 }
 
 /// The sample file with its body edited.
