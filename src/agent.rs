@@ -549,6 +549,37 @@ impl Session {
         Ok(())
     }
 
+    /// Drives every joint towards `angles` (degrees, by joint id; within each joint's range)
+    /// for up to `cycles` perceptions, by a P law with the robot's default Kp (the PID of eq.
+    /// 5.8 without I and D, within each joint's speed), calling `each` after every answered
+    /// one. Returns early, true, once every joint is within `within` degrees of its angle.
+    /// SimSpark's `move` keeps the joints' angles (simspark.md §8.3): eval brings them to the
+    /// zero pose with this before it places the robot standing.
+    pub fn pose(&mut self, angles: &[f64], cycles: u64, within: f64, each: &mut dyn FnMut(&Perception)) -> Result<bool, RunError> {
+        let kp = self.robot.default_gains.kp;
+        let mut commands = vec![JointCommand::default(); self.robot.joints.len()];
+        let mut answered = 0;
+        while answered < cycles {
+            let Read::Perception { .. } = self.read()? else { continue };
+            let mut reached = true;
+            for (j, c) in commands.iter_mut().enumerate() {
+                let joint = &self.robot.joints[j];
+                let target = angles.get(j).copied().unwrap_or(0.0).clamp(joint.min, joint.max);
+                let error = target - self.sensors.joints[j];
+                reached &= error.abs() <= within;
+                *c = JointCommand { active: true, target, velocity: 0.0, command: (kp * error).clamp(-joint.max_speed, joint.max_speed) };
+            }
+            // Every perception is answered (a sync server waits for it), the last one too.
+            self.act(&commands, self.control, false)?;
+            answered += 1;
+            each(&self.perception);
+            if reached {
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+
     /// Runs `engine` until the behavior ends (or `duration` passes, or `stop` says so), calling
     /// `observe` after every tick. Times count from this episode's first perception.
     pub fn episode(

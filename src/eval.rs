@@ -4,6 +4,7 @@
 //! threshold.
 
 use crate::metrics::{self, Fall, FallDetector, Oscillation};
+use crate::net::trainer::RobotId;
 use crate::robot::kinematics::Poses;
 use crate::robot::mjcf::Model;
 use crate::robot::{Axis, Robot};
@@ -149,15 +150,30 @@ pub const STAND_HOLD_S: f64 = 0.5;
 pub const BALL_REST_SPEED: f64 = 0.02;
 pub const BALL_REST_S: f64 = 0.5;
 
+/// A torso that moves more than [`JUMP_TORSO_M`] between two ground-truth samples, faster than
+/// this, was moved by the server (SimSpark's referee), not by its legs: a falling NAO's torso
+/// stays under 3 m/s (m/s).
+pub const JUMP_TORSO_SPEED: f64 = 6.0;
+pub const JUMP_TORSO_M: f64 = 0.3;
+/// The same for the ball: a kick sends it at under 10 m/s; a referee's drop moves it metres at
+/// once (m/s, m).
+pub const JUMP_BALL_SPEED: f64 = 25.0;
+pub const JUMP_BALL_M: f64 = 1.0;
+
 /// What one run achieved.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Outcome {
+    /// Why the run was not measured: the server moved the robot or the ball by itself
+    /// ([`jump`]), or changed the play mode. A refused run has no value and no fall.
+    pub refused: Option<String>,
     /// The metric's value; `None` with `note` saying why (no fall in a catch, never stood up…).
     pub value: Option<f64>,
     pub note: Option<String>,
     /// The measuring window, s since the episode started.
     pub window: (f64, f64),
-    /// Average velocity over the window in the heading at its start (eq. B.1), m/s.
+    /// Average velocity over the window (eq. B.1), split along the heading the robot had when
+    /// the main behavior started, standing still (a gait's heading swings with every step, so
+    /// the heading at the window's start depends on the phase of the step), m/s.
     pub forward: Option<f64>,
     pub lateral: Option<f64>,
     /// Change of heading over the window per second, deg/s (a walk's curving; a turn's value).
@@ -244,10 +260,86 @@ pub fn tilt(quat: [f64; 4]) -> f64 {
     up[2].clamp(-1.0, 1.0).acos().to_degrees()
 }
 
-/// Measures `metric` on `run`; gaits from `stable_from` s after the main behavior started.
+/// Where the ground truth jumps: the torso or the ball moved between two consecutive samples
+/// further and faster than anything on the field moves by itself ([`JUMP_TORSO_SPEED`],
+/// [`JUMP_BALL_SPEED`]). Says what moved, where and when.
+pub fn jump(run: &Episode) -> Option<String> {
+    let mut torso: Option<(f64, [f64; 3])> = None;
+    let mut ball: Option<(f64, [f64; 3])> = None;
+    let far = |a: [f64; 3], b: [f64; 3]| (0..3).map(|i| (b[i] - a[i]).powi(2)).sum::<f64>().sqrt();
+    for s in &run.samples {
+        if let Some(p) = s.torso {
+            let now = (s.pose_time(), p.pos);
+            if let Some((t0, p0)) = torso {
+                let (d, dt) = (far(p0, p.pos), (now.0 - t0).max(crate::runtime::CYCLE));
+                if d > JUMP_TORSO_M && d / dt > JUMP_TORSO_SPEED {
+                    return Some(format!(
+                        "the server moved the robot: its torso went from ({:.2}, {:.2}) to ({:.2}, {:.2}) m between {t0:.2} and {:.2} s",
+                        p0[0], p0[1], p.pos[0], p.pos[1], now.0
+                    ));
+                }
+            }
+            torso = Some(now);
+        }
+        if let Some(b) = s.ball {
+            if let Some((t0, b0)) = ball {
+                // The ball's samples are timed by the agent's cycle; the monitor's frames come in
+                // bursts, so its interval is at least one frame.
+                let (d, dt) = (far(b0, b), (s.t - t0).max(2.0 * crate::runtime::CYCLE));
+                if d > JUMP_BALL_M && d / dt > JUMP_BALL_SPEED {
+                    return Some(format!(
+                        "the server moved the ball: from ({:.2}, {:.2}) to ({:.2}, {:.2}) m between {t0:.2} and {:.2} s",
+                        b0[0], b0[1], b[0], b[1], s.t
+                    ));
+                }
+            }
+            ball = Some((s.t, b));
+        }
+    }
+    None
+}
+
+/// A robot's ground truth over a span of time, from a monitor's frames (SimSpark's: they come in
+/// bursts, so they are not sampled as they arrive but read afterwards from the monitor's
+/// history), timed by the game clock the frames and the agent's perceptions share.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Truth {
+    /// The torso's pose (and the ball) per frame; `t` and `torso_t` count from the span's start.
+    pub frames: Vec<Sample>,
+    /// When (s from the start) and to which play mode the server left PlayOn, if it did.
+    pub left_play_on: Option<(f64, String)>,
+}
+
+impl Truth {
+    /// The frames of `history` whose game time is in `[start, start + duration]`, for `robot`
+    /// (whose torso's forward axis is `forward`).
+    pub fn of(history: &[crate::net::monitor::Sample], robot: RobotId, forward: Axis, start: f64, duration: f64) -> Truth {
+        let mut truth = Truth::default();
+        for f in history {
+            let Some(t) = f.play_time.map(|c| c - start).filter(|t| (-1e-6..=duration + 1e-6).contains(t)) else { continue };
+            if truth.left_play_on.is_none() && f.play_mode.as_deref().is_some_and(|m| m != "PlayOn") {
+                truth.left_play_on = Some((t, f.play_mode.clone().unwrap_or_default()));
+            }
+            let torso = f
+                .torsos
+                .iter()
+                .find(|r| r.side == Some(robot.side) && r.unum == robot.unum)
+                .map(|r| Pose { pos: r.pos, quat: quat_from_axes(r.forward, r.left, r.up, forward) });
+            truth.frames.push(Sample { t, torso, ball: f.ball, torso_t: Some(t), ..Sample::default() });
+        }
+        truth
+    }
+}
+
+/// Measures `metric` on `run`; gaits from `stable_from` s after the main behavior started. A
+/// run whose ground truth jumps ([`jump`]) is refused, not measured.
 pub fn measure(metric: Metric, run: &Episode, stable_from: f64) -> Outcome {
     let main: Vec<&Sample> = run.samples.iter().filter(|s| s.t >= run.main_start).collect();
     let mut out = Outcome::default();
+    if let Some(why) = jump(run) {
+        out.refused = Some(why);
+        return out;
+    }
     let mut osc = Oscillation::default();
     for g in main.iter().filter_map(|s| s.gyro) {
         osc.add(g);
@@ -270,11 +362,11 @@ pub fn measure(metric: Metric, run: &Episode, stable_from: f64) -> Outcome {
         Metric::Walk | Metric::Side | Metric::Turn => {
             let from = run.main_start + stable_from;
             let posed: Vec<(f64, Pose)> = main.iter().filter(|s| s.pose_time() >= from - 1e-9).filter_map(|s| s.torso.map(|p| (s.pose_time(), p))).collect();
-            match (posed.first(), posed.last()) {
-                (Some(&(t0, p0)), Some(&(t1, p1))) if t1 - t0 > 0.0 => {
+            let heading = main.iter().find_map(|s| s.torso).map(|p| metrics::heading(p.quat, run.forward));
+            match (posed.first(), posed.last(), heading) {
+                (Some(&(t0, p0)), Some(&(t1, p1)), Some(h0)) if t1 - t0 > 0.0 => {
                     out.window = (t0, t1);
                     let dt = t1 - t0;
-                    let h0 = metrics::heading(p0.quat, run.forward);
                     let (dx, dy) = (p1.pos[0] - p0.pos[0], p1.pos[1] - p0.pos[1]);
                     let (s, c) = h0.sin_cos();
                     out.forward = Some((c * dx + s * dy) / dt);
@@ -481,11 +573,41 @@ mod tests {
     }
 
     #[test]
+    fn a_run_whose_ground_truth_jumps_is_refused_whatever_the_metric() {
+        // SimSpark's referee put a walking robot back from x = −0.07 to −2.50 m between two
+        // monitor frames (0.04 s).
+        let walk = |t: f64| Pose { pos: [-3.0 + 0.5 * t - if t >= 6.0 { 2.43 } else { 0.0 }, 0.0, 0.38], quat: UPRIGHT };
+        for metric in [Metric::Walk, Metric::Catch, Metric::Kick] {
+            let o = measure(metric, &episode(moving(12.0, walk)), 2.0);
+            let why = o.refused.as_deref().unwrap_or_default();
+            assert!(
+                why.starts_with("the server moved the robot: its torso went from (-0.01, 0.00) to (-2.43, 0.00) m between 5.98 and 6.00 s"),
+                "{metric:?}: {o:?}"
+            );
+            assert_eq!((o.value, o.fell), (None, None));
+        }
+        // The ball dropped elsewhere: 3 m in a frame; a kicked ball (8 m/s) is no jump.
+        let ball = |jump: f64| -> Vec<Sample> {
+            moving(4.0, |_| Pose { pos: [0.0, 0.0, 0.38], quat: UPRIGHT })
+                .into_iter()
+                .map(|s| Sample { ball: Some([if s.t >= 2.0 { 8.0 * (s.t - 2.0).min(0.5) + jump } else { 0.0 }, 0.0, 0.04]), ..s })
+                .collect()
+        };
+        assert!(measure(Metric::Kick, &episode(ball(3.0)), 0.0).refused.is_some_and(|w| w.starts_with("the server moved the ball")));
+        let kicked = measure(Metric::Kick, &episode(ball(0.0)), 0.0);
+        assert_eq!((kicked.refused, kicked.value), (None, Some(4.0)));
+        // A fall is fast, but not that fast: 0.25 m down in 0.02 s is no jump.
+        let fall = moving(2.0, |t| Pose { pos: [0.0, 0.0, if t < 1.0 { 0.38 } else { 0.13 }], quat: UPRIGHT });
+        assert_eq!(jump(&episode(fall)), None);
+    }
+
+    #[test]
     fn a_catch_is_the_time_to_fall_and_a_getup_the_time_to_stand() {
-        // Face down (pitched 90° forward about y) from 1.5 s.
+        // Face down (pitched 90° forward about y) from 1.5 s, down from 0.4 m to 0.12 m (a drop
+        // of less than 0.3 m between two samples: not a jump).
         let face_down = [std::f64::consts::FRAC_1_SQRT_2, 0.0, std::f64::consts::FRAC_1_SQRT_2, 0.0];
         let mut run =
-            episode(moving(5.0, |t| if t < 1.5 { Pose { pos: [0.0, 0.0, 0.4], quat: UPRIGHT } } else { Pose { pos: [0.0, 0.0, 0.06], quat: face_down } }));
+            episode(moving(5.0, |t| if t < 1.5 { Pose { pos: [0.0, 0.0, 0.4], quat: UPRIGHT } } else { Pose { pos: [0.0, 0.0, 0.12], quat: face_down } }));
         run.main_start = 0.5;
         let o = measure(Metric::Catch, &run, 0.0);
         assert_eq!(o.fell, Some((1.5, Fall::Face)));

@@ -158,13 +158,14 @@ enum Command {
     /// errors (such as a robot without the gains its control needs) are reported before the
     /// file's diagnostics, and a file with errors stops the run before any server starts.
     ///
-    /// Without --server, mdlc starts a local rcssservermj itself (from the project's Python
-    /// environment, made by scripts/setup-python), runs the behavior on it as fast as the
-    /// server goes (not in real time; --realtime paces it) and stops it. With --server, it
-    /// connects to a server you run (rcssservermj, or SimSpark rcssserver3d for the NAO with
-    /// --protocol simspark). The robot is the one the file names (robot="t1"), else the NAO
-    /// (on rcssservermj its MJCF model, robots/nao0, which mdlc hands to the server);
-    /// --robot overrides it.
+    /// mdlc starts a local server itself: rcssservermj (from the project's Python environment,
+    /// made by scripts/setup-python), or with --server simspark SimSpark rcssserver3d, the
+    /// NAO's (built once by scripts/setup-simspark); it runs the behavior on it as fast as the
+    /// server goes (not in real time; --realtime paces it) and stops it. With --server
+    /// HOST:PORT it connects to a server you run (--protocol simspark for a SimSpark, whose
+    /// --monitor port gives the summary ground truth). The robot is the one the file names
+    /// (robot="t1"), else the NAO (on rcssservermj its MJCF model, robots/nao0, which mdlc
+    /// hands to the server); --robot overrides it.
     ///
     /// Exit status: 0 done, 1 the behavior has errors, 2 bad usage, an output file that cannot be
     /// written, or a robot the server does not run, 3 the server could not be started or reached,
@@ -175,7 +176,8 @@ enum Command {
     ///   mdlc run examples/t1/wave.xml --control velocity --record wave.csv --plot wave.svg
     ///   mdlc run examples/k1/stand.xml --robot k1 --format json
     ///   mdlc run examples/nao/pfs_forward_walk.xml --duration 12
-    ///   mdlc run walk.xml --robot nao --server 127.0.0.1:3100 --protocol simspark --prep stand.xml
+    ///   mdlc run examples/nao/pfs_forward_walk.xml --server simspark --beam -10 0 0
+    ///   mdlc run walk.xml --robot nao --server 127.0.0.1:3100 --protocol simspark --monitor 127.0.0.1:3200
     #[command(verbatim_doc_comment)]
     Run {
         #[command(flatten)]
@@ -185,6 +187,10 @@ enum Command {
         /// A behavior to run first (e.g. a stand that brings the robot to the walk's first pose).
         #[arg(long, value_name = "FILE")]
         prep: Option<String>,
+        /// SimSpark: the monitor port of the server at --server, for ground truth (the torso's
+        /// path, height and falls) in the summary; the managed SimSpark's is used without it.
+        #[arg(long, value_name = "HOST:PORT")]
+        monitor: Option<String>,
         /// How many times to run the behavior, at least 1 (a gait: how many cycles).
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
         repeat: Option<u32>,
@@ -222,13 +228,14 @@ enum Command {
     ///            plus the torso oscillation in rad/s, until the robot is within 0.2 m of it
     /// Every run also reports falls, the torso average oscillation (eq. B.2) and its start.
     ///
-    /// Without --server, mdlc starts --jobs local rcssservermj servers (default: one per core)
-    /// and runs the runs on them in parallel; each server keeps one agent connection for its
-    /// runs, and its monitor port places the robot (and the ball) before each. Runs differ by
-    /// their seed: the start's yaw (±2°) and how long the robot stands first (0.5–0.7 s).
-    /// Ground truth is the server's own torso pose and its monitor stream (the ball); on
-    /// SimSpark (--protocol simspark --server HOST:3100 --monitor HOST:3200) the monitor's
-    /// scene graph.
+    /// mdlc starts --jobs local servers (default: one per core; rcssservermj, or SimSpark with
+    /// --server simspark) and runs the runs on them in parallel; each server keeps one agent
+    /// connection for its runs, and its monitor port places the robot (and the ball) before
+    /// each. Runs differ by their seed: the start's yaw (±2°) and how long the robot stands
+    /// first (0.5–0.7 s). Ground truth is rcssservermj's own torso pose and its monitor stream
+    /// (the ball); on SimSpark the monitor's scene graph, and a run in which the server moved
+    /// the robot or the ball by itself is refused (docs/eval.md). With --server HOST:PORT and
+    /// --monitor HOST:PORT it runs on a server you run.
     ///
     /// Exit status: 0 measured, 1 the behavior has errors, 2 bad usage, 3 a server could not be
     /// started, reached or died; 130 stopped by Ctrl-C.
@@ -237,6 +244,7 @@ enum Command {
     ///   mdlc eval examples/nao/pfs_forward_walk.xml --metric walk --runs 10
     ///   mdlc eval examples/nao/pfs_forward_walk.xml --metric walk --param kp=4 --format json
     ///   mdlc eval examples/nao/turn_left.xml --metric turn --plot turn.svg
+    ///   mdlc eval examples/nao/pfs_forward_walk.xml --metric walk --server simspark --param kp=3
     ///   mdlc eval walk.xml --metric walk --protocol simspark --server 127.0.0.1:3100 --monitor 127.0.0.1:3200
     #[command(verbatim_doc_comment)]
     Eval {
@@ -297,7 +305,8 @@ enum Command {
     ///
     /// The searched parameters are those the file declares with a range (<param name value min
     /// max>); --space FILE.toml narrows ranges, fixes values or chooses which. Each candidate is
-    /// run --runs times (`mdlc eval --params`, on its own managed server, --jobs at once) and
+    /// run --runs times (`mdlc eval --params`, on its own managed server, rcssservermj or
+    /// --server simspark, --jobs at once) and
     /// scored by its worst run (or the mean, --aggregate mean); a fall costs --fall-penalty.
     /// Lower scores are better: a measure that is better high (walk, side, turn, kick, catch)
     /// is scored negated.
@@ -456,11 +465,14 @@ impl Input {
 /// Which server, and how the agent takes part in it: the options `run` and `eval` share.
 #[derive(clap::Args)]
 struct On {
-    /// Connect to this server instead of starting one.
-    #[arg(long, value_name = "HOST:PORT")]
+    /// The server: rcssservermj or simspark, which mdlc starts itself (SimSpark once
+    /// scripts/setup-simspark has built it), or HOST:PORT, a server you run (its protocol is
+    /// --protocol's). Default: the robot's own server (every built-in robot: rcssservermj).
+    #[arg(long, value_name = "rcssservermj|simspark|HOST:PORT")]
     server: Option<String>,
-    /// The server's protocol: rcssmj (the default, and the server mdlc starts itself; every
-    /// built-in robot) or simspark (the NAOs, on a rcssserver3d you run, with --server).
+    /// The protocol of the server at --server HOST:PORT: rcssmj (rcssservermj; every built-in
+    /// robot) or simspark (SimSpark rcssserver3d; the NAOs). Without --server: the server mdlc
+    /// starts (as --server rcssservermj or simspark).
     #[arg(long, value_enum)]
     protocol: Option<ProtocolArg>,
     /// Run the managed server in real time (20 ms per cycle) instead of as fast as it goes.
@@ -507,14 +519,36 @@ impl On {
         Ok((source, prep))
     }
 
+    /// A server mdlc starts, named by --server.
+    fn managed(&self) -> Option<mdlc::server::Kind> {
+        self.server.as_deref().and_then(mdlc::server::Kind::from_name)
+    }
+
+    /// --server HOST:PORT: a server you run.
+    fn address(&self) -> Option<String> {
+        self.server.clone().filter(|_| self.managed().is_none())
+    }
+
     /// The file's robot on the server asked for (the robot's default server without
-    /// --protocol).
+    /// --protocol or a --server that names one).
     fn robot_for(&self, source: &mut cli::Source) -> Result<(), i32> {
-        let Some(p) = self.protocol else { return Ok(()) };
-        let wanted = match p {
+        let given = self.protocol.map(|p| match p {
             ProtocolArg::Rcssmj => mdlc::robot::Protocol::Rcssmj,
             ProtocolArg::Simspark => mdlc::robot::Protocol::Simspark,
-        };
+        });
+        let named = self.managed().map(mdlc::server::Kind::protocol);
+        if let (Some(g), Some(n)) = (given, named) {
+            if g != n {
+                cli::report(&format!(
+                    "--server {} speaks the {} protocol, not --protocol {}: leave --protocol out",
+                    self.server.as_deref().unwrap_or(""),
+                    n.name(),
+                    g.name()
+                ));
+                return Err(cli::exit::USAGE);
+            }
+        }
+        let Some(wanted) = named.or(given) else { return Ok(()) };
         match source.robot.on(wanted) {
             Ok(r) => {
                 source.robot = r;
@@ -574,6 +608,7 @@ fn run_command(
     on: On,
     beam: Option<Vec<f64>>,
     prep: Option<String>,
+    monitor: Option<String>,
     repeat: Option<u32>,
     duration: Option<f64>,
     record: Option<String>,
@@ -588,7 +623,7 @@ fn run_command(
     let mut options = on.options();
     options.beam = beam.map(|b| mdlc::net::Beam { x: b[0], y: b[1], theta: b[2] });
     options.duration = duration;
-    let args = cli::run::Args { server: on.server, realtime: on.realtime, repeat, duration, options, record, plot, format, joints };
+    let args = cli::run::Args { server: on.address(), monitor, realtime: on.realtime, repeat, duration, options, record, plot, format, joints };
     cli::run::run(&source, prep.as_ref(), args)
 }
 
@@ -697,8 +732,8 @@ fn main() {
             Ok((robot, options)) => cli::check::run(cli::check::Args { files, robot, options, format, color: reading.color }),
             Err(code) => code,
         },
-        Command::Run { input, on, prep, repeat, duration, beam, record, plot, joints, format } => {
-            run_command(input, on, beam, prep, repeat, duration, record, plot, joints, format)
+        Command::Run { input, on, prep, monitor, repeat, duration, beam, record, plot, joints, format } => {
+            run_command(input, on, beam, prep, monitor, repeat, duration, record, plot, joints, format)
         }
         Command::Eval { mut input, metric, runs, jobs, on, monitor, prep, duration, from, start, at, ball, seed, params_json, format, plot } => {
             if let Some(json) = params_json {
@@ -714,7 +749,7 @@ fn main() {
                 metric: metric.metric(),
                 runs,
                 jobs: jobs.map(|j| j as usize),
-                server: on.server.clone(),
+                server: on.address(),
                 monitor,
                 realtime: on.realtime,
                 options: on.options(),

@@ -1,11 +1,11 @@
 //! `mdlc eval`: a behavior run N times from a defined start, measured from ground truth
-//! (`mdlc::eval`), on managed rcssservermj servers in parallel or on a server you run.
+//! (`mdlc::eval`), on managed rcssservermj or SimSpark servers in parallel or on a server you run.
 //!
 //! Each worker owns one server, one agent connection and one monitor connection for all its
 //! runs (a join or leave disturbs the server, rcssservermj.md §5.3). A run: the monitor places
 //! the robot (and the ball), the agent holds still while the placement shows and then stands in
 //! the zero pose for a moment, the behavior runs as an episode, and the measures are taken from
-//! what was recorded.
+//! what was recorded (on SimSpark, afterwards from the monitor's history: `simspark_truth`).
 
 use super::{exit, report, say, Source};
 use mdlc::agent::{self, RunError, Session, Summary};
@@ -13,6 +13,7 @@ use mdlc::bc::Verified;
 use mdlc::eval::{self, Episode, Metric, Outcome, Pose, Sample};
 use mdlc::net::monitor::{MonitorClient, MonitorOptions};
 use mdlc::net::perception::Side;
+use mdlc::net::scene::Scene;
 use mdlc::net::trainer::RobotId;
 use mdlc::robot::{Protocol, Robot};
 use mdlc::server::{self, ManagedServer, Pacing, ServerOptions};
@@ -28,9 +29,9 @@ use std::time::Duration;
 pub enum Start {
     /// Standing in the zero pose.
     Stand,
-    /// Lying on its front (rcssservermj only).
+    /// Lying on its front (on SimSpark laid down by a fall, docs/eval.md).
     FaceDown,
-    /// Lying on its back (rcssservermj only).
+    /// Lying on its back (on SimSpark laid down by a fall).
     FaceUp,
 }
 
@@ -92,12 +93,24 @@ const STILL: u64 = 5;
 const PLACED_JOINT_DEG: f64 = 5.0;
 /// The most cycles a placement may take to show, and how many times it is sent.
 const PLACEMENT_WAIT: u64 = 50;
+/// SimSpark: how high above its standing height the robot hangs while its joints go to 0 (m),
+/// the most cycles that may take (from lying bent: about 1.2 s at Kp 3), and how upright, at
+/// what height, it must stand after it was put down (°, m).
+const HANG: f64 = 0.2;
+/// How close to 0 every joint is brought in the air (°).
+const POSED_DEG: f64 = 0.5;
+const POSE_WAIT: u64 = 100;
+const PLACED_TILT_DEG: f64 = 5.0;
+const PLACED_HEIGHT_M: f64 = 0.03;
 const PLACEMENT_ATTEMPTS: u32 = 3;
 /// Simulation time between two monitor frames on both servers (every second cycle), s.
 const MONITOR_FRAME: f64 = 2.0 * CYCLE;
 /// Where the ball waits when the metric is not a kick: this far to the robot's left at its
 /// start (m).
 const BALL_AWAY: f64 = 8.0;
+/// SimSpark: the most cycles the robot is held after an episode while the monitor's frames of
+/// it come in.
+const CATCH_UP: u64 = 150;
 /// Cycles before the first run, while the robot joins and the monitor learns the scene.
 const JOIN: u64 = 10;
 
@@ -147,21 +160,12 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
         report(&m);
         exit::USAGE
     };
-    if protocol == Protocol::Simspark && (args.server.is_none() || args.monitor.is_none()) {
-        return usage(format!(
-            "robot `{}` on SimSpark: give the server you run with --server HOST:3100 and its monitor port with --monitor HOST:3200 (placement and ground truth come from it; docs/eval.md)",
-            robot.name
-        ));
-    }
-    if protocol == Protocol::Simspark && start != Start::Stand {
-        let why = if args.start.is_some() { format!("--start {}", start.name()) } else { format!("--metric getup starts the robot lying ({})", start.name()) };
-        return usage(format!("{why}: SimSpark's monitor cannot place a robot lying; give --start stand and a --prep behavior that falls (docs/eval.md)"));
-    }
     if args.server.is_some() && args.jobs.is_some_and(|j| j > 1) {
         return usage("--jobs runs servers that mdlc starts: with --server there is one server, so one job".to_string());
     }
-    if args.server.is_some() && protocol == Protocol::Rcssmj && args.monitor.is_none() {
-        return usage("with --server, give the server's monitor port with --monitor HOST:PORT: it places the robot between runs (docs/eval.md)".to_string());
+    if args.server.is_some() && args.monitor.is_none() {
+        let port = if protocol == Protocol::Simspark { "3200" } else { "PORT" };
+        return usage(format!("with --server, give the server's monitor port with --monitor HOST:{port}: it places the robot between runs, and its ground truth measures them (docs/eval.md)"));
     }
     let Some(standing) = robot.torso_height else {
         return usage(format!(
@@ -190,12 +194,9 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
     if let Err(e) = server::install_interrupt_handler() {
         return usage(e.to_string());
     }
-    if args.server.is_none() {
-        if let Err(e @ server::ServerError::NotInstalled { .. }) = server::locate_executable() {
-            if !super::run::set_up_python(&e) {
-                return exit::SERVER;
-            }
-        }
+    let kind = server::Kind::of(protocol);
+    if args.server.is_none() && !super::run::installed(kind) {
+        return exit::SERVER;
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let jobs = if args.server.is_some() { 1 } else { args.jobs.unwrap_or(cores).clamp(1, args.runs as usize) };
@@ -214,7 +215,7 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
         args.runs,
         source.name,
         plan.duration,
-        if args.server.is_some() { "the server at".to_string() } else { format!("{jobs} rcssservermj server{}", if jobs == 1 { "" } else { "s" }) },
+        if args.server.is_some() { "the server at".to_string() } else { format!("{jobs} {} server{}", kind.name(), if jobs == 1 { "" } else { "s" }) },
         args.server.as_deref().unwrap_or("that mdlc starts")
     ));
 
@@ -311,7 +312,8 @@ fn worker(plan: &Plan, next: &AtomicU32, tx: &mpsc::Sender<Result<RunResult, Str
         }
         None => {
             let pacing = if args.realtime { Pacing::RealTime } else { Pacing::Fast };
-            let s = ManagedServer::start(&ServerOptions { pacing, ..ServerOptions::default() }).map_err(|e| e.to_string())?;
+            let kind = server::Kind::of(plan.robot.server.protocol);
+            let s = ManagedServer::start(&ServerOptions { kind, pacing, ..ServerOptions::default() }).map_err(|e| e.to_string())?;
             let addrs = (s.agent_addr(), s.monitor_addr());
             managed = Some(s);
             addrs
@@ -349,15 +351,19 @@ fn runs(
     let args = plan.args;
     let protocol = robot.server.protocol;
     let mut session = Session::connect(connect(agent_addr)?, robot, &args.options).map_err(gone)?;
-    let monitor = MonitorClient::connect(monitor_addr, protocol, &MonitorOptions::default())
+    // Every frame of a run, with the placement before it (SimSpark's truth is read afterwards).
+    let history = ((plan.duration + 20.0) / MONITOR_FRAME) as usize;
+    let monitor = MonitorClient::connect(monitor_addr, protocol, &MonitorOptions { history, ..MonitorOptions::default() })
         .map_err(|e| format!("cannot use the monitor port at {monitor_addr}: {e}"))?;
     // Join, and learn which side the team plays on.
     let mut side = None;
     session.hold(JOIN, JOIN, &mut |p| side = side.or(p.side)).map_err(gone)?;
     let me = RobotId { side: side.unwrap_or(Side::Left), unum: args.options.unum };
-    if protocol == Protocol::Simspark && args.metric == Metric::Kick {
-        // SimSpark keeps the ball at the centre before kick-off (simspark.md §8.3).
-        monitor.kick_off(me.side).map_err(|e| e.to_string())?;
+    if protocol == Protocol::Simspark {
+        // Before kick-off SimSpark's referee moves a player that enters the other half back
+        // into its own, and keeps the ball at the centre (simspark.md §8.3); in PlayOn it moves
+        // nobody who keeps the rules, and the ball can be placed.
+        monitor.play_on().map_err(|e| format!("cannot set the play mode: {e}"))?;
     }
     // The MJCF model is read once for all of this worker's runs.
     let mut body = eval::Body::of(robot);
@@ -373,9 +379,8 @@ fn runs(
     }
 }
 
-/// Places the robot for a run (standing, or lying as the plan starts), and the ball: at the foot
-/// for a kick, otherwise out of the way (it starts at the centre, and a walk from the default
-/// start would trip over it), 8 m to the left of the start.
+/// rcssservermj: places the robot for a run (standing, or lying as the plan starts), and the
+/// ball ([`place_ball`]).
 fn place(plan: &Plan, monitor: &MonitorClient, me: RobotId, yaw: f64) -> Result<(), String> {
     let args = plan.args;
     match plan.start {
@@ -392,6 +397,14 @@ fn place(plan: &Plan, monitor: &MonitorClient, me: RobotId, yaw: f64) -> Result<
         }
     }
     .map_err(|e| format!("cannot place the robot: {e}"))?;
+    place_ball(plan, monitor, yaw)
+}
+
+/// Places the ball, resting on the ground (SimSpark's has a radius of 0.042 m, rcssservermj's
+/// 0.11 m): at the foot for a kick, otherwise out of the way (it starts at the centre, and a walk
+/// from the default start would trip over it), 8 m to the left of the start.
+fn place_ball(plan: &Plan, monitor: &MonitorClient, yaw: f64) -> Result<(), String> {
+    let args = plan.args;
     let z = if plan.robot.server.protocol == Protocol::Simspark { 0.042 } else { 0.11 };
     let (s, c) = yaw.to_radians().sin_cos();
     let [f, l] = if matches!(args.metric, Metric::Kick | Metric::Fitness) { args.ball } else { [0.0, BALL_AWAY] };
@@ -415,6 +428,134 @@ fn placement_shows(session: &mut Session, at: [f64; 3]) -> Result<bool, String> 
     Ok(false)
 }
 
+/// SimSpark: places the robot standing in the zero pose at the start, and the ball, then lets
+/// it stand `settle` cycles, and checks from the monitor's ground truth that it stands there.
+///
+/// SimSpark's `move` turns the whole robot rigidly so that its torso is upright where it is
+/// put, and keeps every joint's angle (simspark.md §8.3): a robot placed straight from the end
+/// of the last run, bent or lying, would stand on folded legs or fall at once. So the robot is
+/// first held in the air above the start (moved there again every cycle, which also stops it)
+/// while the agent drives its joints to 0, then put down upright at its standing height. The
+/// game clock is set back to 0 on the way, so that the half never ends (300 s).
+fn place_on_simspark(plan: &Plan, session: &mut Session, monitor: &MonitorClient, me: RobotId, yaw: f64, settle: u64) -> Result<(), String> {
+    let args = plan.args;
+    let zero = vec![0.0; plan.robot.joints.len()];
+    let [x, y] = [args.at[0], args.at[1]];
+    let placing = |e| format!("cannot place the robot: {e}");
+    for _ in 0..PLACEMENT_ATTEMPTS {
+        monitor.set_game_time(0.0).map_err(placing)?;
+        let mut error = None;
+        let posed = session
+            .pose(&zero, POSE_WAIT, POSED_DEG, &mut |_| {
+                if let Err(e) = monitor.place_robot(me, [x, y, plan.standing + HANG], yaw) {
+                    error.get_or_insert(e);
+                }
+            })
+            .map_err(gone)?;
+        if let Some(e) = error {
+            return Err(placing(e));
+        }
+        if !posed {
+            continue;
+        }
+        // At its standing height exactly: 1 mm higher or lower, more of the walks that follow
+        // curve (measured, docs/eval.md).
+        monitor.place_robot(me, [x, y, plan.standing], yaw).map_err(placing)?;
+        place_ball(plan, monitor, yaw)?;
+        if plan.start != Start::Stand {
+            if lay_down(plan, session, monitor, me)? {
+                return Ok(());
+            }
+            continue;
+        }
+        // Held in the zero pose by the P law: SimSpark's motors at zero velocity alone (`hold`)
+        // let more of the walks that follow curve (measured: 3 of 10 runs curved more than 15°/s,
+        // against none).
+        session.pose(&zero, STILL + settle, 0.0, &mut |_| {}).map_err(gone)?;
+        let stands = when_seen(session, monitor, &zero, |s| {
+            s.robot(me.side, me.unum)
+                .is_some_and(|r| near(r.pos, args.at) && r.tilt_deg() <= PLACED_TILT_DEG && (r.pos[2] - plan.standing).abs() <= PLACED_HEIGHT_M)
+        })?;
+        if stands {
+            return Ok(());
+        }
+    }
+    Err(format!("the robot did not stand where it was placed, {PLACEMENT_ATTEMPTS} times (the monitor's ground truth)"))
+}
+
+/// The NAO's joint angles (degrees, by name) that tip it over from standing in the zero pose:
+/// forward, hips flexed over toes lifted (face down); backward, knees folded under a hip
+/// stretched back over toes pressed down (face up). Joints not named go to 0. Lying, the arms
+/// lie along the body (shoulder pitch −90°; in the zero pose they point forward, and lying face
+/// down on them props the torso 0.18 m up, measured), every other joint at 0.
+const LYING: [(&str, f64); 2] = [("LShoulder1", -90.0), ("RShoulder1", -90.0)];
+const FALL_FORWARD: [(&str, f64); 4] = [("LThigh2", 90.0), ("RThigh2", 90.0), ("LAnkle1", 30.0), ("RAnkle1", 30.0)];
+const FALL_BACKWARD: [(&str, f64); 6] = [("LThigh2", -25.0), ("RThigh2", -25.0), ("LKnee", -120.0), ("RKnee", -120.0), ("LAnkle1", -45.0), ("RAnkle1", -45.0)];
+/// The most cycles a fall may take, and how the torso lies: tilted this much at least, its
+/// forward axis this far below (face down) or above (face up) the horizontal (° , share).
+const FALL_WAIT: u64 = 100;
+const LYING_TILT_DEG: f64 = 60.0;
+const LYING_FORWARD_Z: f64 = 0.5;
+
+/// SimSpark: from standing at the start, lays the robot down as the plan starts, by a fall
+/// (no trainer command turns it over: `move` sets it upright, `pos` keeps its orientation), with
+/// its joints at 0 afterwards, and puts it back at the start, lying. True when the monitor's
+/// ground truth shows it lying there as asked.
+fn lay_down(plan: &Plan, session: &mut Session, monitor: &MonitorClient, me: RobotId) -> Result<bool, String> {
+    let face_down = plan.start == Start::FaceDown;
+    let robot = plan.robot;
+    let posture = |angles: &[(&str, f64)]| {
+        let mut pose = vec![0.0; robot.joints.len()];
+        for (name, angle) in angles {
+            let Some(j) = robot.joint_by_name(name) else {
+                return Err(format!("robot `{}` has no joint `{name}`: eval on SimSpark lays only a NAO down (docs/eval.md)", robot.name));
+            };
+            pose[j.id as usize] = *angle;
+        }
+        Ok(pose)
+    };
+    let pose = posture(if face_down { &FALL_FORWARD } else { &FALL_BACKWARD })?;
+    let rest = posture(&LYING)?;
+    let lying = |s: &Scene| {
+        s.robot(me.side, me.unum)
+            .filter(|r| r.tilt_deg() >= LYING_TILT_DEG && if face_down { r.forward[2] <= -LYING_FORWARD_Z } else { r.forward[2] >= LYING_FORWARD_Z })
+            .map(|r| r.pos)
+    };
+    let mut fell = false;
+    for _ in 0..FALL_WAIT {
+        session.pose(&pose, 1, 0.0, &mut |_| {}).map_err(gone)?;
+        // The latest frames may be a burst behind: the fall is checked again below.
+        if monitor.with_scene(lying).map_err(|e| format!("the monitor port failed: {e}"))?.is_some() {
+            fell = true;
+            break;
+        }
+    }
+    if !fell {
+        return Ok(false);
+    }
+    session.pose(&rest, POSE_WAIT, PLACED_JOINT_DEG / 2.0, &mut |_| {}).map_err(gone)?;
+    let Some(at) = when_seen(session, monitor, &rest, lying)? else { return Ok(false) };
+    let args = plan.args;
+    monitor.place_robot_pos(me, [args.at[0], args.at[1], at[2] + 0.02]).map_err(|e| format!("cannot place the robot: {e}"))?;
+    session.pose(&rest, STILL + SETTLE, 0.0, &mut |_| {}).map_err(gone)?;
+    Ok(when_seen(session, monitor, &rest, lying)?.is_some_and(|pos| near(pos, args.at)))
+}
+
+/// SimSpark: `f` of the monitor's scene once its frames have caught up with the agent's game
+/// clock as it is now (they come in bursts, up to about 0.6 s of simulation behind), the robot
+/// held in `pose` meanwhile.
+fn when_seen<T>(session: &mut Session, monitor: &MonitorClient, pose: &[f64], f: impl Fn(&Scene) -> T) -> Result<T, String> {
+    let mut target = None;
+    for _ in 0..CATCH_UP {
+        session.pose(pose, 1, 0.0, &mut |p| target = target.or(p.game_time)).map_err(gone)?;
+        let seen = monitor.with_scene(|s| s.play_time.zip(target).is_some_and(|(shown, target)| shown >= target - 1e-6).then(|| f(s)));
+        if let Some(v) = seen.map_err(|e| format!("the monitor port failed: {e}"))? {
+            return Ok(v);
+        }
+    }
+    Err(format!("the monitor's frames did not reach the agent's game time {target:?} within {CATCH_UP} cycles"))
+}
+
 /// One run; `body` is the robot's kinematic model for the centre of mass, if it has one.
 fn one_run(
     plan: &Plan,
@@ -435,52 +576,110 @@ fn one_run(
     // machine), so that a run's start is its seed's; a placement that does not show (the robot
     // fell again before a perception showed it, on a loaded machine) is sent again. SimSpark's
     // agent has no pose to see it by; there the settling counts from the command.
-    let mut attempts = 0;
-    loop {
-        place(plan, monitor, me, yaw)?;
-        if protocol != Protocol::Rcssmj || placement_shows(session, args.at)? {
-            break;
+    if protocol == Protocol::Simspark {
+        place_on_simspark(plan, session, monitor, me, yaw, jitter.settle)?;
+    } else {
+        let mut attempts = 0;
+        loop {
+            place(plan, monitor, me, yaw)?;
+            if placement_shows(session, args.at)? {
+                break;
+            }
+            attempts += 1;
+            if attempts == PLACEMENT_ATTEMPTS {
+                return Err(format!("the robot's placement did not show within {PLACEMENT_WAIT} cycles, {PLACEMENT_ATTEMPTS} times"));
+            }
         }
-        attempts += 1;
-        if attempts == PLACEMENT_ATTEMPTS {
-            return Err(format!("the robot's placement did not show within {PLACEMENT_WAIT} cycles, {PLACEMENT_ATTEMPTS} times"));
-        }
+        session.hold(STILL + jitter.settle, STILL, &mut |_| {}).map_err(gone)?;
     }
-    session.hold(STILL + jitter.settle, STILL, &mut |_| {}).map_err(gone)?;
 
     let config = Config { duration: Some(plan.duration), start: agent::start_for(protocol), ..Config::default() };
     let mut engine = Engine::new(plan.main.clone(), plan.prep.cloned(), config);
     let mut samples: Vec<Sample> = Vec::with_capacity((plan.duration / CYCLE) as usize + 2);
     let mut monitor_error = None;
-    let mut first_frame = None;
+    // SimSpark: the joint angles of every cycle, for the centre of mass at the monitor's frames;
+    // the game clock at the episode's first perception, and the frames read by then.
+    let mut joints: Vec<Vec<f64>> = Vec::new();
+    let mut clock_start = None;
+    let frames_before = monitor.frames().map_err(|e| format!("the monitor port failed: {e}"))?;
     let summary = session
         .episode(&mut engine, Some(plan.duration), &server::interrupted, &mut |c| {
-            let seen = monitor.with_scene(|s| (s.ball, s.frames, s.robot(me.side, me.unum).map(|r| (r.pos, r.forward, r.left, r.up))));
-            let (ball, frames, truth) = match seen {
-                Ok(x) => x,
+            if protocol == Protocol::Simspark {
+                // The ground truth comes afterwards, frame by frame (`simspark_truth`).
+                clock_start = clock_start.or(c.perception.game_time);
+                joints.push(c.sensors.joints.clone());
+                samples.push(Sample { t: c.time, gyro: c.perception.gyro, ..Sample::default() });
+                return;
+            }
+            let ball = match monitor.with_scene(|s| s.ball) {
+                Ok(b) => b,
                 Err(e) => {
                     monitor_error.get_or_insert(e);
-                    (None, 0, None)
+                    None
                 }
             };
-            let (torso, torso_t) = match (c.perception.pos, c.perception.quat) {
-                (Some(pos), Some(quat)) => (Some(Pose { pos, quat }), None),
-                _ => {
-                    let first = *first_frame.get_or_insert(frames);
-                    let t = frames.saturating_sub(first) as f64 * MONITOR_FRAME;
-                    (truth.map(|(pos, f, l, u)| Pose { pos, quat: eval::quat_from_axes(f, l, u, robot.torso_forward) }), Some(t))
-                }
-            };
+            let torso = c.perception.pos.zip(c.perception.quat).map(|(pos, quat)| Pose { pos, quat });
             let com = body.as_mut().zip(torso).and_then(|(b, p)| b.com(&c.sensors.joints, &p));
-            samples.push(Sample { t: c.time, torso, com, gyro: c.perception.gyro, ball, torso_t });
+            samples.push(Sample { t: c.time, torso, com, gyro: c.perception.gyro, ball, torso_t: None });
         })
         .map_err(gone)?;
     if let Some(e) = monitor_error {
         return Err(format!("the monitor port failed: {e}"));
     }
+    let mut refused = None;
+    if protocol == Protocol::Simspark {
+        let Some(clock_start) = clock_start else {
+            return Err("SimSpark's perceptions carry no game time (GS t): the monitor's frames cannot be timed".to_string());
+        };
+        let end = samples.last().map_or(0.0, |s| s.t);
+        let truth = simspark_truth(session, monitor, robot, me, frames_before, (clock_start, end))?;
+        for f in &truth.frames {
+            let cycle = ((f.t / CYCLE).round() as usize).min(joints.len().saturating_sub(1));
+            let com = body.as_mut().zip(f.torso).zip(joints.get(cycle)).and_then(|((b, p), q)| b.com(q, &p));
+            samples.push(Sample { com, ..*f });
+        }
+        samples.sort_by(|a, b| a.t.total_cmp(&b.t));
+        refused = truth
+            .left_play_on
+            .map(|(t, mode)| format!("the server changed the play mode to {mode} at {t:.2} s, in which its referee moves players and the ball"));
+    }
     let episode = Episode { samples, main_start: summary.main_start.unwrap_or(0.0), forward: robot.torso_forward, standing_height: plan.standing };
-    let outcome = eval::measure(args.metric, &episode, plan.from);
+    let mut outcome = eval::measure(args.metric, &episode, plan.from);
+    if let (None, Some(why)) = (&outcome.refused, refused) {
+        outcome = Outcome { refused: Some(why), ..Outcome::default() };
+    }
     Ok(RunResult { index, jitter, start, episode, summary, outcome })
+}
+
+/// Collects [`eval::Truth`] for the episode that began at game time `clock.0` and lasted `clock.1`
+/// s: SimSpark sends its monitor frames in bursts (about 0.6 s of simulation at once when it
+/// runs as fast as it goes), so the robot is held still until the frames up to the episode's
+/// end have come, then they are taken from the monitor's history (those read after
+/// `frames_before`; the game clock was set back to 0 for this run, so earlier runs' frames
+/// could have the same times).
+fn simspark_truth(
+    session: &mut Session,
+    monitor: &MonitorClient,
+    robot: &Robot,
+    me: RobotId,
+    frames_before: u64,
+    clock: (f64, f64),
+) -> Result<eval::Truth, String> {
+    let (start, duration) = clock;
+    let failed = |e| format!("the monitor port failed: {e}");
+    let caught_up = || monitor.with_scene(|s| s.play_time.is_some_and(|t| t >= start + duration - 1e-6));
+    for _ in 0..CATCH_UP {
+        if caught_up().map_err(failed)? {
+            break;
+        }
+        session.hold(1, 0, &mut |_| {}).map_err(gone)?;
+    }
+    if !caught_up().map_err(failed)? {
+        return Err(format!("the monitor's frames did not reach the episode's end within {CATCH_UP} cycles after it"));
+    }
+    let history = monitor.history().map_err(failed)?;
+    let after = history.iter().position(|f| f.frame >= frames_before).unwrap_or(history.len());
+    Ok(eval::Truth::of(&history[after..], me, robot.torso_forward, start, duration))
 }
 
 /// Whether a torso at `pos` stands where `at` (x, y, yaw) places it: within 5 cm.
@@ -581,6 +780,9 @@ fn human(name: &str, plan: &Plan, results: &[RunResult]) -> String {
         if let Some(n) = &r.outcome.note {
             out.push_str(&format!("      note: {n}\n"));
         }
+        if let Some(n) = &r.outcome.refused {
+            out.push_str(&format!("      refused, not measured: {n}\n"));
+        }
     }
     let falls = results.iter().filter(|r| r.outcome.fell.is_some()).count();
     let v = values(results);
@@ -599,6 +801,13 @@ fn human(name: &str, plan: &Plan, results: &[RunResult]) -> String {
     }
     if let Some((m, sd)) = eval::mean_sd(&results.iter().filter_map(|r| r.outcome.oscillation).collect::<Vec<_>>()) {
         out.push_str(&format!("torso average oscillation: {m:.1} ± {sd:.1} deg/s (eq. B.2)\n"));
+    }
+    let refused = results.iter().filter(|r| r.outcome.refused.is_some()).count();
+    if refused > 0 {
+        out.push_str(&format!(
+            "refused: {refused} of {} runs, in which the server moved the robot or the ball by itself (not in the figures above)\n",
+            results.len()
+        ));
     }
     let missed: u64 = results.iter().map(|r| r.summary.missed).sum();
     if missed > 0 {
@@ -621,6 +830,7 @@ fn json(name: &str, plan: &Plan, results: &[RunResult]) -> serde_json::Value {
                 "start": { "x": r.start[0], "y": r.start[1], "yaw_deg": r.start[2], "pose": plan.start.name(), "settle_s": r.jitter.settle as f64 * CYCLE },
                 "value": o.value,
                 "note": o.note,
+                "refused": o.refused,
                 "window_s": [o.window.0, o.window.1],
                 "forward_m_s": o.forward,
                 "lateral_m_s": o.lateral,
@@ -646,6 +856,7 @@ fn json(name: &str, plan: &Plan, results: &[RunResult]) -> serde_json::Value {
         "mean": stats.map(|s| s.0),
         "sd": stats.map(|s| s.1),
         "falls": results.iter().filter(|r| r.outcome.fell.is_some()).count(),
+        "refused": results.iter().filter(|r| r.outcome.refused.is_some()).count(),
         "values": v,
         "details": details,
     })

@@ -95,12 +95,31 @@ pub struct Args {
     /// The robot (as `mdlc check --robot`).
     #[arg(long, value_name = "ROBOT", conflicts_with = "resume")]
     pub robot: Option<String>,
+    /// The server each evaluation starts: rcssservermj, or simspark (the NAO's; built by
+    /// scripts/setup-simspark). Default: the robot's own (every built-in robot: rcssservermj).
+    #[arg(long, value_enum, conflicts_with = "resume")]
+    pub server: Option<ServerArg>,
     /// Run the evaluations on a Ray cluster (ray://HOST:PORT) through scripts/ray_executor.py.
     #[arg(long, value_name = "ray://HOST:PORT")]
     pub cluster: Option<String>,
     /// Colour the diagnostics: auto, always, never.
     #[arg(long, value_enum, default_value_t = super::check::Color::Auto)]
     pub color: super::check::Color,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum ServerArg {
+    Rcssservermj,
+    Simspark,
+}
+
+impl ServerArg {
+    fn kind(self) -> server::Kind {
+        match self {
+            ServerArg::Rcssservermj => server::Kind::Rcssservermj,
+            ServerArg::Simspark => server::Kind::Simspark,
+        }
+    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -184,6 +203,9 @@ struct JobSpec {
     duration: Option<f64>,
     from: Option<f64>,
     robot: Option<String>,
+    /// The managed server each job starts (`rcssservermj`, `simspark`); none: the robot's own.
+    #[serde(default)]
+    server: Option<String>,
 }
 
 fn metric_by_name(name: &str) -> Option<Metric> {
@@ -254,7 +276,13 @@ pub fn run(args: Args) -> i32 {
             return exit::USAGE;
         }
     };
+    // The evaluations start their own servers: SimSpark must be built, rcssservermj installed.
+    let simspark = spec.server.as_deref() == Some(server::Kind::Simspark.name());
+    if simspark && args.cluster.is_none() && !super::run::installed(server::Kind::Simspark) {
+        return exit::SERVER;
+    }
     let server_exe = match server::locate_executable() {
+        _ if simspark => None,
         Ok(p) => Some(p),
         Err(e @ server::ServerError::NotInstalled { .. }) if args.cluster.is_none() => {
             if !super::run::set_up_python(&e) {
@@ -396,6 +424,7 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
         duration: args.duration,
         from: args.from,
         robot: args.robot.clone(),
+        server: args.server.map(|s| s.kind().name().to_string()),
     };
     let goal = args.goal.map_or(default_goal(metric), GoalArg::goal);
     let fall_penalty = args.fall_penalty.unwrap_or(if metric == Metric::Catch { 0.0 } else { 1.0 });
@@ -486,6 +515,9 @@ fn shared_args(spec: &JobSpec, runs: u32) -> Vec<String> {
     }
     if let Some(r) = &spec.robot {
         a.extend(["--robot".to_string(), r.clone()]);
+    }
+    if let Some(s) = &spec.server {
+        a.extend(["--server".to_string(), s.clone()]);
     }
     a
 }

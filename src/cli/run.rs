@@ -2,6 +2,10 @@
 
 use super::{exit, report, say, Source};
 use mdlc::agent::{self, Cycle, RunError, Summary};
+use mdlc::eval;
+use mdlc::metrics::{self, AverageVelocity, FallDetector};
+use mdlc::net::monitor::{MonitorClient, MonitorOptions};
+use mdlc::net::trainer::RobotId;
 use mdlc::offline::Trace;
 use mdlc::robot::{Protocol, Robot};
 use mdlc::server::{self, ManagedServer, Pacing, ServerOptions};
@@ -13,6 +17,8 @@ use std::time::Duration;
 
 pub struct Args {
     pub server: Option<String>,
+    /// SimSpark's monitor port, for ground truth from a server you run.
+    pub monitor: Option<String>,
     pub realtime: bool,
     pub repeat: Option<u32>,
     pub duration: Option<f64>,
@@ -59,12 +65,6 @@ fn ready(source: &Source, prep: Option<&Source>, args: &Args) -> Result<Ready, i
     };
     let robot = &source.robot;
     // Usage errors first, before the file's diagnostics and before any server starts.
-    if args.server.is_none() && robot.server.protocol != Protocol::Rcssmj {
-        return Err(usage(format!(
-            "robot `{}` on SimSpark needs a server you run, which mdlc does not start itself: start rcssserver3d and give --server 127.0.0.1:3100 (see docs/servers.md), or leave --protocol simspark out to run it on the rcssservermj mdlc starts",
-            robot.name
-        )));
-    }
     args.options.check(robot).map_err(|e| usage(e.to_string()))?;
     let chosen = super::joint_ids(robot, &args.joints).map_err(usage)?;
     if args.plot.is_none() && chosen.is_some() {
@@ -95,7 +95,7 @@ fn run_or_exit(source: &Source, prep: Option<&Source>, args: &Args) -> Result<i3
     let robot = &source.robot;
 
     // The managed server lives until the end of this function (its Drop stops it by pid).
-    let (mut managed, addr) = server_for(args)?;
+    let (mut managed, addr) = server_for(args, server::Kind::of(robot.server.protocol))?;
     let mut scratch = None;
     let on_server = super::on_server(robot, managed.as_ref(), &mut scratch).map_err(|e| {
         report(&e);
@@ -113,7 +113,27 @@ fn run_or_exit(source: &Source, prep: Option<&Source>, args: &Args) -> Result<i3
     // and the server's.
     let agent_cpu_start = self_cpu();
     let server_cpu_start = managed.as_ref().and_then(|s| process_cpu(s.pid()));
-    let result = agent::run(stream, robot, &mut engine, &options, &server::interrupted, &mut |c| watch.cycle(c));
+    let mut truth = match Ground::connect(robot, managed.as_ref(), args) {
+        Ok(g) => g,
+        Err(e) => {
+            report(&e);
+            return Err(exit::SERVER);
+        }
+    };
+    let result = agent::Session::connect(stream, robot, &options).and_then(|mut session| {
+        let mut summary = session.episode(&mut engine, options.duration, &server::interrupted, &mut |c| {
+            watch.cycle(c);
+            if let Some(g) = truth.as_mut() {
+                g.cycle(c);
+            }
+        })?;
+        if let Some(g) = truth.as_mut() {
+            if let Err(e) = g.finish(&mut session, robot, &mut summary) {
+                report(&format!("no ground truth from the monitor port: {e}"));
+            }
+        }
+        Ok(summary)
+    });
     let cpu = Cpu {
         agent_ms: agent_cpu_start.zip(self_cpu()).map(|(a, b)| (b - a) * 1e3),
         server_ms: server_cpu_start.zip(managed.as_ref().and_then(|s| process_cpu(s.pid()))).map(|(a, b)| (b - a) * 1e3),
@@ -204,28 +224,136 @@ impl Watch {
     }
 }
 
-/// The server to run on: the one `--server` names, or a managed local rcssservermj, started
-/// here (and stopped by its Drop, by pid).
-fn server_for(args: &Args) -> Result<(Option<ManagedServer>, SocketAddr), i32> {
+/// The server to run on: the one `--server` names, or a managed local server of `kind`,
+/// started here (and stopped by its Drop, by pid).
+fn server_for(args: &Args, kind: server::Kind) -> Result<(Option<ManagedServer>, SocketAddr), i32> {
     if let Some(spec) = &args.server {
         return resolve(spec).map(|a| (None, a)).map_err(|e| {
             report(&e);
             exit::USAGE
         });
     }
-    let pacing = if args.realtime { Pacing::RealTime } else { Pacing::Fast };
-    if let Err(e @ server::ServerError::NotInstalled { .. }) = server::locate_executable() {
-        if !set_up_python(&e) {
-            return Err(exit::SERVER);
-        }
-    }
-    let s = ManagedServer::start(&ServerOptions { pacing, ..ServerOptions::default() }).map_err(|e| {
-        report(&e.to_string());
-        exit::SERVER
-    })?;
-    say(&format!("started rcssservermj (pid {}, {}) on {}", s.pid(), if args.realtime { "real time" } else { "sync, as fast as it goes" }, s.agent_addr()));
+    let s = start_managed(kind, args.realtime)?;
+    say(&format!("started {} (pid {}, {}) on {}", kind.name(), s.pid(), if args.realtime { "real time" } else { "sync, as fast as it goes" }, s.agent_addr()));
     let addr = s.agent_addr();
     Ok((Some(s), addr))
+}
+
+/// Whether a managed server of `kind` can start: rcssservermj is installed (the first time, by
+/// scripts/setup-python, run here), SimSpark is built (by scripts/setup-simspark, which takes
+/// minutes and Debian packages, so it is only named). False after reporting why not.
+pub(super) fn installed(kind: server::Kind) -> bool {
+    match server::locate(kind) {
+        Ok(_) => true,
+        Err(e @ server::ServerError::NotInstalled { kind: server::Kind::Rcssservermj, .. }) => set_up_python(&e),
+        Err(e) => {
+            report(&e.to_string());
+            false
+        }
+    }
+}
+
+/// Starts a managed server of `kind`, installing rcssservermj first if it must.
+pub(super) fn start_managed(kind: server::Kind, realtime: bool) -> Result<ManagedServer, i32> {
+    if !installed(kind) {
+        return Err(exit::SERVER);
+    }
+    let pacing = if realtime { Pacing::RealTime } else { Pacing::Fast };
+    ManagedServer::start(&ServerOptions { kind, pacing, ..ServerOptions::default() }).map_err(|e| {
+        report(&e.to_string());
+        exit::SERVER
+    })
+}
+
+/// SimSpark's ground truth for `mdlc run`, from its monitor port (the managed server's, or
+/// `--monitor`): the torso's path, height and falls in place of what the agent can only
+/// estimate (SimSpark's agent perceives no pose, and the accelerometer misses falls, e.g. a NAO
+/// that went down on its side). On the managed server the play mode is set to PlayOn once the
+/// agent's beam has shown (before kick-off the referee moves a player that crosses into the
+/// other half, and the game clock, which times the monitor's frames, stands still).
+struct Ground {
+    monitor: MonitorClient,
+    play_on: bool,
+    /// The robot, once its perceptions said which it is.
+    me: Option<RobotId>,
+    /// Run time minus game time, once the game clock runs; the game time it ran from.
+    offset: Option<(f64, f64)>,
+    last_game_time: Option<f64>,
+}
+
+/// When the managed SimSpark is set to PlayOn: after the beam (sent with the first action) has
+/// shown, s.
+const PLAY_ON_AT: f64 = 0.1;
+
+impl Ground {
+    fn connect(robot: &Robot, managed: Option<&ManagedServer>, args: &Args) -> Result<Option<Ground>, String> {
+        if robot.server.protocol != Protocol::Simspark {
+            return Ok(None);
+        }
+        let addr = match (managed, &args.monitor) {
+            (Some(s), _) => s.monitor_addr(),
+            (None, Some(m)) => resolve(m)?,
+            (None, None) => return Ok(None),
+        };
+        let seconds = args.options.duration.unwrap_or(GAIT_DEFAULT_DURATION) + 20.0;
+        let opts = MonitorOptions { history: (seconds / (2.0 * mdlc::vm::CYCLE)) as usize, ..MonitorOptions::default() };
+        let monitor = MonitorClient::connect(addr, Protocol::Simspark, &opts).map_err(|e| format!("cannot use the monitor port at {addr}: {e}"))?;
+        Ok(Some(Ground { monitor, play_on: managed.is_some(), me: None, offset: None, last_game_time: None }))
+    }
+
+    fn cycle(&mut self, c: &Cycle) {
+        let p = c.perception;
+        if self.me.is_none() {
+            self.me = p.side.zip(p.unum).map(|(side, unum)| RobotId { side, unum });
+        }
+        if let (Some(g), Some(last)) = (p.game_time, self.last_game_time) {
+            if self.offset.is_none() && g > last {
+                self.offset = Some((c.time - g, last));
+            }
+        }
+        self.last_game_time = p.game_time.or(self.last_game_time);
+        if self.play_on && c.time >= PLAY_ON_AT {
+            self.play_on = false;
+            // A failure shows when the truth is read.
+            let _ = self.monitor.play_on();
+        }
+    }
+
+    /// Holds the robot until the monitor's frames up to the run's end have come, then puts
+    /// their measures into `summary`.
+    fn finish(&self, session: &mut agent::Session, robot: &Robot, summary: &mut Summary) -> Result<(), String> {
+        let (Some(me), Some((offset, from))) = (self.me, self.offset) else {
+            return Err("the game clock did not run (give the server play mode PlayOn)".into());
+        };
+        let end = summary.time - offset;
+        let failed = |e| format!("the monitor port failed: {e}");
+        for _ in 0..150 {
+            if self.monitor.with_scene(|s| s.play_time.is_some_and(|t| t >= end - 1e-6)).map_err(failed)? {
+                break;
+            }
+            session.hold(1, 0, &mut |_| {}).map_err(|e| e.to_string())?;
+        }
+        let history = self.monitor.history().map_err(failed)?;
+        let truth = eval::Truth::of(&history, me, robot.torso_forward, from + 1e-6, end - from);
+        let mut velocity = AverageVelocity::default();
+        let mut falls = robot.torso_height.map_or_else(|| FallDetector::new(robot.torso_forward), |h| FallDetector::with_standing(robot.torso_forward, h));
+        let mut height: Option<(f64, f64)> = None;
+        for f in &truth.frames {
+            let Some(p) = f.torso else { continue };
+            let t = f.t + from + offset;
+            velocity.add(p.pos, metrics::heading(p.quat, robot.torso_forward), t);
+            falls.add_pose(p.pos[2], p.quat, t);
+            height = Some(height.map_or((p.pos[2], p.pos[2]), |(lo, hi)| (lo.min(p.pos[2]), hi.max(p.pos[2]))));
+        }
+        if height.is_none() {
+            return Err(format!("no frame showed the robot ({:?} {})", me.side, me.unum));
+        }
+        summary.velocity = velocity.value();
+        summary.height = height;
+        summary.fell = falls.fell();
+        summary.fall_estimated = false;
+        Ok(())
+    }
 }
 
 /// The progress line on a terminal's standard error: simulated time, cycles, whether the robot

@@ -97,12 +97,16 @@ fn frame_error(e: FrameError) -> MonitorError {
     }
 }
 
-/// One robot's torso position at a sample.
+/// One robot's torso at a sample: position and the world directions of its forward, left and
+/// up axes (as [`super::scene::RobotPose`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TorsoSample {
     pub side: Option<Side>,
     pub unum: u32,
     pub pos: [f64; 3],
+    pub forward: [f64; 3],
+    pub left: [f64; 3],
+    pub up: [f64; 3],
 }
 
 /// The ground truth of one frame.
@@ -113,6 +117,9 @@ pub struct Sample {
     /// rcssservermj's simulation time (SimSpark's monitor stream has none: frames come every
     /// 0.04 s of simulation, so time them by `frame`).
     pub sim_time: Option<f64>,
+    /// The game clock and the play mode's name, as of this frame.
+    pub play_time: Option<f64>,
+    pub play_mode: Option<String>,
     /// When the reader thread had the frame.
     pub received: Instant,
     pub ball: Option<[f64; 3]>,
@@ -284,6 +291,18 @@ impl MonitorClient {
         self.shared.send(Trainer::request_full_state)
     }
 
+    /// SimSpark only: play mode PlayOn.
+    pub fn play_on(&self) -> Result<(), MonitorError> {
+        self.alive()?;
+        self.shared.send(Trainer::play_on)
+    }
+
+    /// SimSpark only: sets the game clock.
+    pub fn set_game_time(&self, secs: f64) -> Result<(), MonitorError> {
+        self.alive()?;
+        self.shared.send(|t| t.game_time(secs))
+    }
+
     /// Kick-off for a side (ends BeforeKickOff).
     pub fn kick_off(&self, side: Side) -> Result<(), MonitorError> {
         self.alive()?;
@@ -380,15 +399,19 @@ fn record(st: &mut State, frame: u64, received: Instant, cap: usize) {
         return;
     }
     let mut sample = if st.history.len() >= cap {
-        st.history.pop_front().unwrap_or_else(|| Sample { frame, sim_time: None, received, ball: None, torsos: Vec::new() })
+        st.history.pop_front().unwrap_or_else(|| Sample { frame, sim_time: None, play_time: None, play_mode: None, received, ball: None, torsos: Vec::new() })
     } else {
-        Sample { frame, sim_time: None, received, ball: None, torsos: Vec::new() }
+        Sample { frame, sim_time: None, play_time: None, play_mode: None, received, ball: None, torsos: Vec::new() }
     };
     sample.frame = frame;
     sample.sim_time = st.scene.sim_time;
+    sample.play_time = st.scene.play_time;
+    if sample.play_mode.as_deref() != st.scene.play_mode_name() {
+        sample.play_mode = st.scene.play_mode_name().map(str::to_string);
+    }
     sample.received = received;
     sample.ball = st.scene.ball;
     sample.torsos.clear();
-    sample.torsos.extend(st.scene.robots.iter().map(|r| TorsoSample { side: r.side, unum: r.unum, pos: r.pos }));
+    sample.torsos.extend(st.scene.robots.iter().map(|r| TorsoSample { side: r.side, unum: r.unum, pos: r.pos, forward: r.forward, left: r.left, up: r.up }));
     st.history.push_back(sample);
 }

@@ -10,6 +10,8 @@
 //! | [`Trainer::ball`] | `(ball (pos x y z) (vel vx vy vz))` (not in BeforeKickOff) | same, any play mode |
 //! | [`Trainer::request_full_state`] | `(reqfullstate)` | refused (the server sends a full scene every 250 frames and after every join or leave) |
 //! | [`Trainer::kick_off`] | `(kickOff Left)` | same |
+//! | [`Trainer::play_on`] | `(playMode PlayOn)` | refused (kick-off ends BeforeKickOff for good) |
+//! | [`Trainer::game_time`] | `(time t)`, t ≥ 0: the game clock | refused |
 //!
 //! Every argument is checked before a byte is written: numbers finite and within
 //! [`MAX_POSITION`] / [`MAX_SPEED`], a quaternion with a usable norm, a uniform number the server
@@ -181,6 +183,34 @@ impl Trainer {
         Ok(&self.buf)
     }
 
+    /// SimSpark only: play mode PlayOn, in which the referee moves no player that keeps the
+    /// rules and the ball can be placed (simspark.md §8.3).
+    pub fn play_on(&mut self) -> Result<&[u8], TrainerError> {
+        if self.server != Protocol::Simspark {
+            return Err(TrainerError::Unsupported { command: "playMode", server: self.server });
+        }
+        self.buf.clear();
+        self.buf.extend_from_slice(b"(playMode PlayOn)");
+        Ok(&self.buf)
+    }
+
+    /// SimSpark only: sets the game clock to `secs` (≥ 0), e.g. back to 0 before the half's
+    /// end (300 s) would change the play mode.
+    pub fn game_time(&mut self, secs: f64) -> Result<&[u8], TrainerError> {
+        if self.server != Protocol::Simspark {
+            return Err(TrainerError::Unsupported { command: "time", server: self.server });
+        }
+        let t = check(secs, "game time", 1e6)?;
+        if t < 0.0 {
+            return Err(TrainerError::OutOfRange { what: "game time", value: t, max: 1e6 });
+        }
+        self.buf.clear();
+        self.buf.extend_from_slice(b"(time");
+        numbers(&mut self.buf, &[t]);
+        self.buf.push(b')');
+        Ok(&self.buf)
+    }
+
     fn check_robot(&self, robot: RobotId) -> Result<(), TrainerError> {
         let max = match self.server {
             Protocol::Simspark => 11,
@@ -284,6 +314,18 @@ mod tests {
         );
         assert_eq!(text(mj.ball([1.0, 2.0, 0.11], Some([5.0, 0.0, -0.0]))), "(ball (pos 1.0 2.0 0.11) (vel 5.0 0.0 0.0))");
         assert_eq!(text(mj.kick_off(Side::Left)), "(kickOff Left)");
+    }
+
+    #[test]
+    fn play_on_and_the_game_clock_are_simsparks_alone() {
+        let mut t = Trainer::new(Protocol::Simspark);
+        assert_eq!(text(t.play_on()), "(playMode PlayOn)");
+        assert_eq!(text(t.game_time(0.0)), "(time 0.0)");
+        assert!(matches!(t.game_time(-1.0), Err(TrainerError::OutOfRange { .. })));
+        assert!(matches!(t.game_time(f64::NAN), Err(TrainerError::NotFinite { .. })));
+        let mut m = Trainer::new(Protocol::Rcssmj);
+        assert!(matches!(m.play_on(), Err(TrainerError::Unsupported { command: "playMode", .. })));
+        assert!(matches!(m.game_time(0.0), Err(TrainerError::Unsupported { command: "time", .. })));
     }
 
     #[test]

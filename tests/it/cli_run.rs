@@ -28,8 +28,8 @@ fn a_file_with_errors_prints_them_and_exits_1_before_any_server_starts() {
 
 #[test]
 fn a_fatal_usage_error_comes_first_before_the_files_warnings() {
-    // mdlc starts no SimSpark: said at once, exit 2, nothing about the file.
-    insta::assert_snapshot!(shown(&["run", "-", "--robot", "nao", "--protocol", "simspark"], Some(NAO_WITH_A_WARNING)));
+    // A managed SimSpark speaks its own protocol: said at once, exit 2, nothing about the file.
+    insta::assert_snapshot!(shown(&["run", "-", "--robot", "nao", "--server", "simspark", "--protocol", "rcssmj"], Some(NAO_WITH_A_WARNING)));
 }
 
 #[test]

@@ -27,4 +27,5 @@ mod properties;
 mod run;
 mod schema;
 mod server;
+mod simspark;
 mod support;

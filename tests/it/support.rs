@@ -175,6 +175,25 @@ pub fn server_executable() -> PathBuf {
     mdlc::server::locate_executable().unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// SimSpark, built from third_party/simspark by scripts/setup-simspark once per machine (as
+/// `.ci/run` does first; it does nothing when the build is there), so that `cargo test` works on
+/// a fresh machine. Fails, never skips, when that is impossible. The real-SimSpark tests run one
+/// server at a time, as the rcssservermj ones do ([`one_server_at_a_time`]).
+pub fn simspark() -> mdlc::server::simspark::Install {
+    static SETUP: std::sync::Once = std::sync::Once::new();
+    SETUP.call_once(|| {
+        let out = std::process::Command::new("bash").arg(root().join("scripts/setup-simspark")).output().expect("bash runs scripts/setup-simspark");
+        assert!(
+            out.status.success(),
+            "scripts/setup-simspark failed ({}): {}{}",
+            out.status,
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    });
+    mdlc::server::simspark::locate().unwrap_or_else(|looked| panic!("scripts/setup-simspark ran, but no SimSpark at {looked:?}"))
+}
+
 /// Every example and every corpus file.
 pub fn behavior_files() -> Vec<PathBuf> {
     let mut paths = files(&root().join("examples"), &["xml", "step"]);

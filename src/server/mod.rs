@@ -1,12 +1,14 @@
-//! A managed local rcssservermj (the MuJoCo soccer server, PyPI package `rcsssmj` 0.2.1) for
-//! `mdlc run`: start it on free loopback ports in a scratch directory, wait until it can take an
-//! agent, stop it by its pid. Protocol and operational facts: docs/protocols/rcssservermj.md
-//! (§1 install and readiness, §6 modes, §7 what crashes it); what this module's tests measured:
-//! docs/servers.md, "rcssservermj, as measured".
+//! A managed local server for `mdlc run`, `eval` and `optimize`: rcssservermj (the MuJoCo soccer
+//! server, PyPI package `rcsssmj` 0.2.1) or SimSpark (rcssserver3d 0.7.3, built from
+//! third_party/simspark/ by `scripts/setup-simspark`; [`simspark`]). Start it on free loopback
+//! ports in a scratch directory, wait until it can take an agent, stop it by its pid. Protocol
+//! and operational facts: docs/protocols/rcssservermj.md (§1 install and readiness, §6 modes, §7
+//! what crashes it), docs/protocols/simspark.md; what this module's tests measured:
+//! docs/servers.md, "rcssservermj, as measured" and "The managed SimSpark".
 //!
 //! # Finding the server
 //!
-//! [`locate_executable`] looks, in this order, at:
+//! SimSpark: [`simspark::locate`]. rcssservermj: [`locate_executable`] looks, in this order, at:
 //! 1. the environment variable `MDLC_RCSSSERVERMJ` (a path to the `rcssservermj` executable;
 //!    when it is set, nothing else is tried);
 //! 2. `.venv/bin/rcssservermj` in the current directory and each of its ancestors (the project's
@@ -15,15 +17,22 @@
 //!
 //! # Lifecycle
 //!
-//! [`ManagedServer::start`] picks two free loopback ports (agent `--aport`, monitor `--mport`),
-//! creates a private scratch directory (the server writes `console.log` and `MUJOCO_LOG.TXT` into
-//! its working directory), spawns `rcssservermj --no-render --host 127.0.0.1 --aport A --mport M`
-//! plus the [`Pacing`] flags with stdout and stderr captured to `stdout.log` and `stderr.log`
-//! there, and returns once stderr shows the readiness line `Running a parallel simulation update
-//! loop.` and a further settle delay (0.3 s by default) has passed: an agent that becomes ready
-//! before the first simulation step crashes the server (rcssservermj.md §7). If the server exits
-//! first, or is not ready within the timeout, the error carries the tail of its logs. A port
-//! taken between choosing it and the server binding it is retried with new ports.
+//! [`ManagedServer::start`] picks two free loopback ports (agent, monitor), creates a private
+//! scratch directory, spawns the server there with stdout and stderr captured to `stdout.log`
+//! and `stderr.log`, and returns once it is ready:
+//! - rcssservermj: `rcssservermj --no-render --host 127.0.0.1 --aport A --mport M` plus the
+//!   [`Pacing`] flags (it writes `console.log` and `MUJOCO_LOG.TXT` there); ready when stderr
+//!   shows `Running a parallel simulation update loop.` and a further settle delay (0.3 s by
+//!   default) has passed: an agent that becomes ready before the first simulation step crashes
+//!   the server (rcssservermj.md §7).
+//! - SimSpark: `rcssserver3d --agent-port A --server-port M` and the edited scripts of
+//!   [`simspark::configure`], with the scratch directory as HOME; ready when its log says both
+//!   ports listen ([`SIMSPARK_READY`]). It binds every interface (it has no option to bind
+//!   loopback only); mdlc connects to it on 127.0.0.1.
+//!
+//! If the server exits first, or is not ready within the timeout, the error carries the tail of
+//! its logs. A port taken between choosing it and the server binding it is retried with new
+//! ports.
 //!
 //! [`ManagedServer::stop`] (and `Drop`) sends SIGINT to the server's pid, which shuts it down
 //! cleanly, waits a bounded time, then SIGKILLs it, and removes the scratch directory. Only the
@@ -47,6 +56,57 @@ use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::thread;
 use std::time::{Duration, Instant};
 
+pub mod simspark;
+
+/// Which server a [`ManagedServer`] runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Kind {
+    /// rcssservermj, the MuJoCo server (every built-in robot; the default).
+    #[default]
+    Rcssservermj,
+    /// SimSpark's rcssserver3d, the NAO's server.
+    Simspark,
+}
+
+impl Kind {
+    /// The name `--server` takes and messages use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Rcssservermj => "rcssservermj",
+            Kind::Simspark => "simspark",
+        }
+    }
+
+    /// The server `--server` names (`rcssservermj`, `simspark`), if any.
+    pub fn from_name(name: &str) -> Option<Kind> {
+        [Kind::Rcssservermj, Kind::Simspark].into_iter().find(|k| k.name() == name)
+    }
+
+    /// The protocol its agent and monitor ports speak.
+    pub fn protocol(self) -> crate::robot::Protocol {
+        match self {
+            Kind::Rcssservermj => crate::robot::Protocol::Rcssmj,
+            Kind::Simspark => crate::robot::Protocol::Simspark,
+        }
+    }
+
+    /// The server of a protocol.
+    pub fn of(protocol: crate::robot::Protocol) -> Kind {
+        match protocol {
+            crate::robot::Protocol::Rcssmj => Kind::Rcssservermj,
+            crate::robot::Protocol::Simspark => Kind::Simspark,
+        }
+    }
+
+    /// The executable's name, for messages.
+    fn program(self) -> &'static str {
+        match self {
+            Kind::Rcssservermj => "rcssservermj",
+            Kind::Simspark => "rcssserver3d",
+        }
+    }
+}
+
 /// The environment variable that overrides where the `rcssservermj` executable is.
 pub const EXECUTABLE_ENV: &str = "MDLC_RCSSSERVERMJ";
 
@@ -57,13 +117,18 @@ pub const VENV_EXECUTABLE: &str = ".venv/bin/rcssservermj";
 /// `sequential` instead of `parallel`; both end so).
 pub const READY_LINE: &str = "simulation update loop.";
 
-/// How the server paces its cycles (rcssservermj.md §6).
+/// SimSpark's log line when a port cannot be bound: the server runs on without that port.
+pub const SIMSPARK_BIND_FAILED: &str = "failed to bind socket";
+
+/// How the server paces its cycles (rcssservermj.md §6; SimSpark: spark.rb's `$agentSyncMode`,
+/// rcssserver3d.rb's `$enableRealTimeMode`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Pacing {
-    /// `--no-realtime --sync`: as fast as possible, each 20 ms cycle waits for one message from
-    /// every agent (5 s timeout, then the agent is dropped).
+    /// As fast as possible, each 20 ms cycle waiting for every agent: rcssservermj
+    /// `--no-realtime --sync` (5 s timeout, then the agent is dropped); SimSpark sync mode
+    /// without real-time pacing (each cycle waits for every agent's `(syn)`).
     Fast,
-    /// `--realtime`: cycles paced to 20 ms of wall time, asynchronous (never waits for agents).
+    /// Cycles paced to 20 ms of wall time, asynchronous (never waits for agents).
     RealTime,
 }
 
@@ -79,13 +144,15 @@ impl Pacing {
 /// How to start a [`ManagedServer`].
 #[derive(Clone, Debug)]
 pub struct ServerOptions {
-    /// The `rcssservermj` executable; `None` uses [`locate_executable`].
+    pub kind: Kind,
+    /// rcssservermj: the executable; SimSpark: the install prefix. `None` uses
+    /// [`locate_executable`] or [`simspark::locate`].
     pub executable: Option<PathBuf>,
     pub pacing: Pacing,
     /// The longest wait for the readiness line after the spawn.
     pub ready_timeout: Duration,
     /// The wait after the readiness line before an agent may connect (rcssservermj.md §1: about
-    /// 0.3 s).
+    /// 0.3 s; SimSpark needs none, but waiting does no harm).
     pub settle: Duration,
     /// How long [`ManagedServer::stop`] waits after SIGINT before it sends SIGKILL.
     pub stop_timeout: Duration,
@@ -96,6 +163,7 @@ pub struct ServerOptions {
 impl Default for ServerOptions {
     fn default() -> ServerOptions {
         ServerOptions {
+            kind: Kind::Rcssservermj,
             executable: None,
             pacing: Pacing::Fast,
             ready_timeout: Duration::from_secs(30),
@@ -110,19 +178,21 @@ impl Default for ServerOptions {
 #[derive(Debug)]
 pub enum ServerError {
     /// No executable was found; `looked` lists the paths tried.
-    NotInstalled { looked: Vec<PathBuf> },
+    NotInstalled { kind: Kind, looked: Vec<PathBuf> },
     /// An operating-system call failed.
     Io { what: String, source: io::Error },
+    /// The installed server is not as expected (SimSpark's scripts, [`simspark::configure`]).
+    Config(String),
     /// The server process ended: before it was ready (`while_starting`) or later.
-    Exited { status: ExitStatus, while_starting: bool, log_tail: String },
+    Exited { kind: Kind, status: ExitStatus, while_starting: bool, log_tail: String },
     /// The readiness line did not appear within the timeout (the server was then stopped).
-    NotReady { waited: Duration, log_tail: String },
+    NotReady { kind: Kind, waited: Duration, log_tail: String },
 }
 
 impl fmt::Display for ServerError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            ServerError::NotInstalled { looked } => {
+            ServerError::NotInstalled { kind: Kind::Rcssservermj, looked } => {
                 write!(
                     f,
                     "rcssservermj is not installed: run `scripts/setup-python` in the repository root, or set {EXECUTABLE_ENV} to the executable (looked at"
@@ -132,14 +202,26 @@ impl fmt::Display for ServerError {
                 }
                 write!(f, ")")
             }
+            ServerError::NotInstalled { kind: Kind::Simspark, looked } => {
+                write!(f, "SimSpark is not built: run `scripts/setup-simspark` in the repository root (once per machine, about 5 minutes), or set {} to its install prefix", simspark::PREFIX_ENV)?;
+                match looked.first() {
+                    Some(p) => write!(f, " (looked at `{}`)", p.display()),
+                    None => write!(f, " (neither HOME nor XDG_CACHE_HOME is set)"),
+                }
+            }
             ServerError::Io { what, source } => write!(f, "{what}: {source}"),
-            ServerError::Exited { status, while_starting, log_tail } => {
+            ServerError::Config(what) => write!(f, "{what}"),
+            ServerError::Exited { kind, status, while_starting, log_tail } => {
                 let when = if *while_starting { " before it was ready" } else { "" };
-                write!(f, "rcssservermj exited{when} ({status})")?;
+                write!(f, "{} exited{when} ({status})", kind.program())?;
                 write_tail(f, log_tail)
             }
-            ServerError::NotReady { waited, log_tail } => {
-                write!(f, "rcssservermj was not ready after {:.1} s (no `{READY_LINE}` line); stopped it", waited.as_secs_f64())?;
+            ServerError::NotReady { kind, waited, log_tail } => {
+                let wanted = match kind {
+                    Kind::Rcssservermj => format!("no `{READY_LINE}` line"),
+                    Kind::Simspark => "its agent and monitor ports did not listen".to_string(),
+                };
+                write!(f, "{} was not ready after {:.1} s ({wanted}); stopped it", kind.program(), waited.as_secs_f64())?;
                 write_tail(f, log_tail)
             }
         }
@@ -172,7 +254,7 @@ fn io_err(what: impl Into<String>) -> impl FnOnce(io::Error) -> ServerError {
 pub fn locate_executable() -> Result<PathBuf, ServerError> {
     if let Some(path) = std::env::var_os(EXECUTABLE_ENV) {
         let path = PathBuf::from(path);
-        return if is_executable(&path) { Ok(path) } else { Err(ServerError::NotInstalled { looked: vec![path] }) };
+        return if is_executable(&path) { Ok(path) } else { Err(ServerError::NotInstalled { kind: Kind::Rcssservermj, looked: vec![path] }) };
     }
     let mut looked = Vec::new();
     if let Ok(cwd) = std::env::current_dir() {
@@ -184,7 +266,16 @@ pub fn locate_executable() -> Result<PathBuf, ServerError> {
     looked.dedup();
     match looked.iter().find(|p| is_executable(p)) {
         Some(found) => Ok(found.clone()),
-        None => Err(ServerError::NotInstalled { looked }),
+        None => Err(ServerError::NotInstalled { kind: Kind::Rcssservermj, looked }),
+    }
+}
+
+/// Finds a server: rcssservermj's executable ([`locate_executable`]) or SimSpark's install
+/// prefix ([`simspark::locate`]).
+pub fn locate(kind: Kind) -> Result<PathBuf, ServerError> {
+    match kind {
+        Kind::Rcssservermj => locate_executable(),
+        Kind::Simspark => simspark::locate().map(|i| i.prefix).map_err(|looked| ServerError::NotInstalled { kind, looked: looked.into_iter().collect() }),
     }
 }
 
@@ -193,9 +284,10 @@ fn is_executable(path: &Path) -> bool {
     fs::metadata(path).is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
 }
 
-/// A running rcssservermj that this process started; stopped when dropped.
+/// A running server that this process started; stopped when dropped.
 #[derive(Debug)]
 pub struct ManagedServer {
+    kind: Kind,
     child: Child,
     /// Set once the child has been reaped: its pid must not be signalled after that.
     status: Option<ExitStatus>,
@@ -213,14 +305,14 @@ const PORT_ATTEMPTS: usize = 3;
 impl ManagedServer {
     /// Starts a server and waits until an agent may connect (module docs).
     pub fn start(opts: &ServerOptions) -> Result<ManagedServer, ServerError> {
-        let exe = match &opts.executable {
+        let found = match &opts.executable {
             Some(p) => p.clone(),
-            None => locate_executable()?,
+            None => locate(opts.kind)?,
         };
         let mut attempt = 1;
         loop {
-            match ManagedServer::start_once(&exe, opts) {
-                Err(ServerError::Exited { log_tail, .. }) if attempt < PORT_ATTEMPTS && log_tail.contains("Address already in use") => {
+            match ManagedServer::start_once(&found, opts) {
+                Err(ServerError::Exited { log_tail, .. }) if attempt < PORT_ATTEMPTS && port_taken(&log_tail) => {
                     attempt += 1;
                 }
                 other => return other,
@@ -228,10 +320,25 @@ impl ManagedServer {
         }
     }
 
-    fn start_once(exe: &Path, opts: &ServerOptions) -> Result<ManagedServer, ServerError> {
+    fn start_once(found: &Path, opts: &ServerOptions) -> Result<ManagedServer, ServerError> {
         let (aport, mport) = free_port_pair()?;
         let workdir = make_workdir()?;
-        let spawned = spawn(exe, opts.pacing, aport, mport, &workdir);
+        let spawned = match opts.kind {
+            Kind::Rcssservermj => {
+                let args = ["--no-render"].into_iter().chain(opts.pacing.flags().iter().copied()).map(String::from);
+                let ports = ["--host".to_string(), "127.0.0.1".into(), "--aport".into(), aport.to_string(), "--mport".into(), mport.to_string()];
+                spawn(found, args.chain(ports).collect(), &[], &workdir)
+            }
+            Kind::Simspark => {
+                let install = simspark::Install { prefix: found.to_path_buf() };
+                simspark::configure(&install, opts.pacing, &workdir).map_err(ServerError::Config).and_then(|rest| {
+                    let mut args = vec!["--agent-port".to_string(), aport.to_string(), "--server-port".into(), mport.to_string()];
+                    args.extend(rest);
+                    let home = workdir.to_string_lossy().into_owned();
+                    spawn(&install.executable(), args, &[("LD_LIBRARY_PATH", install.library_path()), ("HOME", home)], &workdir)
+                })
+            }
+        };
         let child = match spawned {
             Ok(child) => child,
             Err(e) => {
@@ -241,6 +348,7 @@ impl ManagedServer {
         };
         let loopback = |port| SocketAddr::V4(SocketAddrV4::new(Ipv4Addr::LOCALHOST, port));
         let mut server = ManagedServer {
+            kind: opts.kind,
             child,
             status: None,
             agent: loopback(aport),
@@ -258,29 +366,41 @@ impl ManagedServer {
     }
 
     fn wait_ready(&mut self, timeout: Duration) -> Result<(), ServerError> {
-        let stderr_path = self.workdir.join("stderr.log");
-        let mut seen = Vec::new();
-        let mut offset = 0u64;
+        let mut logs = [Tail::new(self.workdir.join("stderr.log")), Tail::new(self.workdir.join("stdout.log"))];
         loop {
-            // Read what was appended since the last look.
-            if let Ok(mut f) = File::open(&stderr_path) {
-                if f.seek(SeekFrom::Start(offset)).is_ok() {
-                    let n = f.read_to_end(&mut seen).unwrap_or(0);
-                    offset += n as u64;
-                }
+            for log in &mut logs {
+                log.read();
             }
-            if String::from_utf8_lossy(&seen).lines().any(|l| l.trim_end().ends_with(READY_LINE)) {
+            let lines = || logs.iter().flat_map(|l| l.text.lines());
+            let ready = match self.kind {
+                Kind::Rcssservermj => lines().any(|l| l.trim_end().ends_with(READY_LINE)),
+                Kind::Simspark => {
+                    if lines().any(|l| l.contains(SIMSPARK_BIND_FAILED)) {
+                        // It would run on without the port: stop it, and start again elsewhere.
+                        let status = self.stop_process()?;
+                        return Err(ServerError::Exited { kind: self.kind, status, while_starting: true, log_tail: self.log_tail(20) });
+                    }
+                    // Its log says nothing at the default level when the ports listen.
+                    listening(self.child.id(), &[self.agent.port(), self.monitor.port()])
+                }
+            };
+            if ready {
                 return Ok(());
             }
             if let Some(status) = self.try_reap()? {
-                return Err(ServerError::Exited { status, while_starting: true, log_tail: self.log_tail(20) });
+                return Err(ServerError::Exited { kind: self.kind, status, while_starting: true, log_tail: self.log_tail(20) });
             }
             if self.started.elapsed() >= timeout {
                 let log_tail = self.log_tail(20);
-                return Err(ServerError::NotReady { waited: self.started.elapsed(), log_tail });
+                return Err(ServerError::NotReady { kind: self.kind, waited: self.started.elapsed(), log_tail });
             }
             thread::sleep(Duration::from_millis(20));
         }
+    }
+
+    /// Which server this is.
+    pub fn kind(&self) -> Kind {
+        self.kind
     }
 
     /// Where agents connect (TCP, 127.0.0.1).
@@ -326,13 +446,13 @@ impl ManagedServer {
     pub fn check_running(&mut self) -> Result<(), ServerError> {
         match self.try_reap()? {
             None => Ok(()),
-            Some(status) => Err(ServerError::Exited { status, while_starting: false, log_tail: self.log_tail(20) }),
+            Some(status) => Err(ServerError::Exited { kind: self.kind, status, while_starting: false, log_tail: self.log_tail(20) }),
         }
     }
 
     fn try_reap(&mut self) -> Result<Option<ExitStatus>, ServerError> {
         if self.status.is_none() {
-            self.status = self.child.try_wait().map_err(io_err("cannot wait for rcssservermj"))?;
+            self.status = self.child.try_wait().map_err(io_err(format!("cannot wait for {}", self.kind.program())))?;
         }
         Ok(self.status)
     }
@@ -353,8 +473,10 @@ impl ManagedServer {
             return Ok(status);
         }
         // Not reaped, so the pid is still our child's.
-        let pid = libc::pid_t::try_from(self.child.id())
-            .map_err(|_| ServerError::Io { what: "rcssservermj's pid is out of range".into(), source: io::Error::from(io::ErrorKind::InvalidData) })?;
+        let pid = libc::pid_t::try_from(self.child.id()).map_err(|_| ServerError::Io {
+            what: format!("{}'s pid is out of range", self.kind.program()),
+            source: io::Error::from(io::ErrorKind::InvalidData),
+        })?;
         // SAFETY: kill(2) with a valid signal number has no memory-safety preconditions.
         unsafe { libc::kill(pid, libc::SIGINT) };
         let deadline = Instant::now() + self.stop_timeout;
@@ -364,8 +486,8 @@ impl ManagedServer {
             }
             thread::sleep(Duration::from_millis(20));
         }
-        self.child.kill().map_err(io_err("cannot kill rcssservermj"))?;
-        let status = self.child.wait().map_err(io_err("cannot wait for rcssservermj"))?;
+        self.child.kill().map_err(io_err(format!("cannot kill {}", self.kind.program())))?;
+        let status = self.child.wait().map_err(io_err(format!("cannot wait for {}", self.kind.program())))?;
         self.status = Some(status);
         Ok(status)
     }
@@ -374,6 +496,53 @@ impl ManagedServer {
 impl Drop for ManagedServer {
     fn drop(&mut self) {
         let _ = self.stop();
+    }
+}
+
+/// Whether a server's log says a port was taken (rcssservermj exits; SimSpark is stopped).
+fn port_taken(log: &str) -> bool {
+    log.contains("Address already in use") || log.contains(SIMSPARK_BIND_FAILED)
+}
+
+/// Whether process `pid` holds a listening TCP socket on each of `ports` (Linux: the LISTEN
+/// entries of `/proc/net/tcp` whose inodes are among the process's open files).
+fn listening(pid: u32, ports: &[u16]) -> bool {
+    let Ok(table) = fs::read_to_string("/proc/net/tcp") else { return false };
+    let mut inodes = Vec::new();
+    for line in table.lines().skip(1) {
+        let f: Vec<&str> = line.split_whitespace().collect();
+        let (Some(local), Some(&"0A"), Some(inode)) = (f.get(1), f.get(3), f.get(9)) else { continue };
+        let port = local.rsplit(':').next().and_then(|p| u16::from_str_radix(p, 16).ok());
+        if port.is_some_and(|p| ports.contains(&p)) {
+            inodes.push((port, format!("socket:[{inode}]")));
+        }
+    }
+    let Ok(fds) = fs::read_dir(format!("/proc/{pid}/fd")) else { return false };
+    let open: Vec<String> = fds.filter_map(|e| fs::read_link(e.ok()?.path()).ok()).map(|l| l.to_string_lossy().into_owned()).collect();
+    ports.iter().all(|&p| inodes.iter().any(|(port, inode)| *port == Some(p) && open.contains(inode)))
+}
+
+/// A log file read as it grows.
+struct Tail {
+    path: PathBuf,
+    offset: u64,
+    text: String,
+}
+
+impl Tail {
+    fn new(path: PathBuf) -> Tail {
+        Tail { path, offset: 0, text: String::new() }
+    }
+
+    /// Appends what was written since the last look (whole lines only).
+    fn read(&mut self) {
+        let Ok(mut f) = File::open(&self.path) else { return };
+        let mut buf = Vec::new();
+        if f.seek(SeekFrom::Start(self.offset)).is_ok() && f.read_to_end(&mut buf).is_ok() {
+            let whole = buf.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+            self.offset += whole as u64;
+            self.text.push_str(&String::from_utf8_lossy(&buf[..whole]));
+        }
     }
 }
 
@@ -414,7 +583,7 @@ fn make_workdir() -> Result<PathBuf, ServerError> {
     loop {
         let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.subsec_nanos());
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let dir = base.join(format!("mdlc-rcssservermj-{}-{n}-{nanos:08x}", std::process::id()));
+        let dir = base.join(format!("mdlc-server-{}-{n}-{nanos:08x}", std::process::id()));
         match fs::create_dir(&dir) {
             Ok(()) => return Ok(dir),
             Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
@@ -423,12 +592,11 @@ fn make_workdir() -> Result<PathBuf, ServerError> {
     }
 }
 
-fn spawn(exe: &Path, pacing: Pacing, aport: u16, mport: u16, dir: &Path) -> Result<Child, ServerError> {
+fn spawn(exe: &Path, args: Vec<String>, env: &[(&str, String)], dir: &Path) -> Result<Child, ServerError> {
     let log = |name: &str| File::create(dir.join(name)).map_err(io_err(format!("cannot create `{}`", dir.join(name).display())));
     let mut cmd = Command::new(exe);
-    cmd.arg("--no-render")
-        .args(pacing.flags())
-        .args(["--host", "127.0.0.1", "--aport", &aport.to_string(), "--mport", &mport.to_string()])
+    cmd.args(args)
+        .envs(env.iter().map(|(k, v)| (k, v)))
         .current_dir(dir)
         .stdin(Stdio::null())
         .stdout(log("stdout.log")?)
@@ -528,7 +696,7 @@ mod tests {
         let text = err.to_string();
         assert!(matches!(err, ServerError::NotReady { .. }), "{text}");
         assert!(text.contains("args: --no-render --no-realtime --sync --host 127.0.0.1 --aport "), "{text}");
-        assert!(text.contains("mdlc-rcssservermj-"), "runs in its scratch directory: {text}");
+        assert!(text.contains("mdlc-server-"), "runs in its scratch directory: {text}");
         fs::remove_dir_all(dir).unwrap();
     }
 
@@ -572,7 +740,7 @@ mod tests {
 
     #[test]
     fn a_missing_executable_says_how_to_install_it() {
-        let err = ServerError::NotInstalled { looked: vec![PathBuf::from(VENV_EXECUTABLE)] };
+        let err = ServerError::NotInstalled { kind: Kind::Rcssservermj, looked: vec![PathBuf::from(VENV_EXECUTABLE)] };
         let text = err.to_string();
         assert!(text.contains("scripts/setup-python") && text.contains(EXECUTABLE_ENV), "{text}");
     }

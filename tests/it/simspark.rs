@@ -1,0 +1,155 @@
+//! The real SimSpark (rcssserver3d 0.7.3, built from third_party/simspark by
+//! scripts/setup-simspark): the managed server's lifecycle, a run's handshake and sync, and
+//! `mdlc eval`'s known outcomes on it (a standing NAO walks 0 m/s, an untouched ball travels
+//! 0 m, a NAO laid down has fallen at once, the thesis's walk at kp 3), and a run the referee
+//! disturbs, refused.
+
+use crate::support::{mdlc, one_server_at_a_time, read_frame, send_frame, simspark};
+use mdlc::net::monitor::{MonitorClient, MonitorOptions};
+use mdlc::net::perception::Side;
+use mdlc::robot::Protocol;
+use mdlc::server::{Kind, ManagedServer, ServerOptions};
+use serde_json::Value;
+use std::net::TcpStream;
+use std::path::Path;
+use std::time::Duration;
+
+const STAND: &str = "examples/nao/stand.xml";
+const WALK: &str = "examples/nao/pfs_forward_walk.xml";
+
+fn start() -> ManagedServer {
+    simspark();
+    ManagedServer::start(&ServerOptions { kind: Kind::Simspark, ..ServerOptions::default() }).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// `mdlc ARGS --format json`: its one JSON object (exit 0 asserted).
+fn json(args: &[&str]) -> Value {
+    let o = mdlc(&[args, &["--format", "json"]].concat(), None);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "mdlc {args:?}: {stderr}");
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("not one JSON object ({e}): {}", String::from_utf8_lossy(&o.stdout)))
+}
+
+/// `mdlc eval ARGS` on one managed SimSpark.
+fn eval(args: &[&str]) -> Value {
+    simspark();
+    let _one = one_server_at_a_time();
+    json(&[&["eval"][..], args, &["--server", "simspark", "--jobs", "1"]].concat())
+}
+
+fn values(v: &Value) -> Vec<f64> {
+    v["values"].as_array().expect("values").iter().map(|x| x.as_f64().expect("a number")).collect()
+}
+
+fn file(dir: &Path, name: &str) -> String {
+    std::fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+#[test]
+fn the_managed_simspark_runs_in_sync_from_its_scratch_home_and_stops_by_its_pid() {
+    let _one = one_server_at_a_time();
+    let mut server = start();
+    let dir = server.workdir().to_path_buf();
+    // Its own copies of the scripts, edited; the installed ones are untouched.
+    let spark = file(&dir, "init/spark.rb");
+    assert!(spark.contains("\n$agentSyncMode = true\n") && spark.contains("\n$threadedAgentControl = false\n"), "{spark}");
+    assert!(spark.contains("\n$serverMultiThreadedMode = false\n"), "{spark}");
+    assert!(file(&dir, "rcssserver3d.rb").contains("\n$enableRealTimeMode = false\n"));
+    assert!(file(&dir, "naosoccersim.rb").contains("addSoccerVar('BeamNoiseXY',0.0)"));
+    let installed = std::fs::read_to_string(simspark().prefix.join("share/simspark/spark.rb")).unwrap();
+    assert!(installed.contains("\n$agentSyncMode = false\n"), "the installed spark.rb is not edited");
+    // HOME is the scratch directory: the server copied its init script into ~/.simspark.
+    assert!(dir.join(".simspark/spark.rb").is_file());
+    assert!(server.agent_addr().ip().is_loopback() && server.monitor_addr().ip().is_loopback());
+    // The monitor port speaks: its first frame is the game state and a full scene graph.
+    let mut monitor = TcpStream::connect(server.monitor_addr()).unwrap();
+    monitor.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+    let first = String::from_utf8(read_frame(&mut monitor).expect("a first frame")).unwrap();
+    assert!(first.contains("(play_modes BeforeKickOff") && first.contains("(RSG"), "{}", &first[..first.len().min(300)]);
+    let pid = server.pid();
+    assert!(Path::new(&format!("/proc/{pid}")).exists());
+    let status = server.stop().unwrap();
+    assert!(status.code().is_some(), "ended by SIGINT, not killed: {status}");
+    assert!(!Path::new(&format!("/proc/{pid}")).exists(), "the server's process is gone");
+    assert!(!dir.exists(), "the scratch directory is removed");
+}
+
+#[test]
+fn a_run_does_the_handshake_keeps_the_sync_and_measures_the_walk_from_the_monitor() {
+    simspark();
+    let _one = one_server_at_a_time();
+    // As the thesis's walk was measured on SimSpark: beamed to (−10, 0), 12 s, kp 3 (the
+    // thesis: 0.5055 m/s).
+    let v = json(&["run", WALK, "--server", "simspark", "--param", "kp=3", "--duration", "12", "--beam", "-10", "0", "0"]);
+    assert_eq!((v["cycles"].as_u64(), v["missed"].as_u64(), v["malformed"].as_u64()), (Some(601), Some(0), Some(0)), "{v}");
+    assert_eq!(v["fell"], Value::Null, "{v}");
+    let forward = v["velocity_m_s"]["forward"].as_f64().expect("a velocity from the monitor's ground truth");
+    assert!((0.42..0.56).contains(&forward), "{v}");
+    let h = &v["torso_height_m"];
+    assert!(h["min"].as_f64().unwrap() > 0.3 && h["max"].as_f64().unwrap() < 0.42, "{v}");
+}
+
+#[test]
+fn a_standing_nao_walks_zero_and_leaves_an_untouched_ball_where_it_lies() {
+    let v = eval(&[STAND, "--metric", "walk", "--runs", "2", "--duration", "4"]);
+    assert_eq!((v["protocol"].as_str(), v["falls"].as_u64(), v["refused"].as_u64()), (Some("simspark"), Some(0), Some(0)), "{v}");
+    let got = values(&v);
+    assert!(got.len() == 2 && got.iter().all(|x| x.abs() < 0.01), "{v}");
+    let v = eval(&[STAND, "--metric", "kick", "--runs", "1", "--duration", "2", "--ball", "1", "0"]);
+    let got = values(&v);
+    assert!(got.len() == 1 && got[0] < 0.01, "{v}");
+}
+
+#[test]
+fn a_nao_laid_down_has_fallen_at_once_and_standing_still_does_not_get_it_up() {
+    for (start, how) in [("face-down", "face"), ("face-up", "back")] {
+        let v = eval(&[STAND, "--metric", "catch", "--start", start, "--runs", "1", "--duration", "1"]);
+        let got = values(&v);
+        assert!(got.len() == 1 && got[0] <= 0.1, "{start}: {v}");
+        assert_eq!(v["details"][0]["fell"]["how"].as_str(), Some(how), "{v}");
+    }
+    let v = eval(&[STAND, "--metric", "getup", "--start", "face-up", "--runs", "1", "--duration", "2"]);
+    assert_eq!(values(&v), Vec::<f64>::new(), "{v}");
+    assert_eq!(v["details"][0]["note"].as_str(), Some("the robot did not stand up"), "{v}");
+}
+
+#[test]
+fn the_thesis_walk_at_kp_3_is_measured_by_eval_as_by_a_run() {
+    // docs/eval.md: from eval's placement most runs of this walk go straight at 0.44–0.50 m/s;
+    // about one in five curves to the right (0.3–0.4 m/s) or falls. The best of five is a
+    // straight one, and none is faster than the walk goes.
+    let v = eval(&[WALK, "--metric", "walk", "--runs", "5", "--param", "kp=3"]);
+    assert_eq!(v["refused"].as_u64(), Some(0), "{v}");
+    let got = values(&v);
+    let best = got.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert!(got.len() == 5 && (0.42..0.56).contains(&best), "{v}");
+}
+
+#[test]
+fn a_run_in_which_the_referee_moves_the_robot_is_refused() {
+    simspark();
+    let _one = one_server_at_a_time();
+    let server = start();
+    let (agent, monitor) = (server.agent_addr().to_string(), server.monitor_addr().to_string());
+    // Walking along +x from half a metre before the centre line: the test's own monitor
+    // connection sets the play mode back to BeforeKickOff while the robot crosses it, so the
+    // referee moves it back into its own half, then sets PlayOn again.
+    let args = ["eval", WALK, "--metric", "walk", "--protocol", "simspark", "--server", &agent, "--monitor", &monitor, "--runs", "1", "--duration", "6"];
+    let args: Vec<String> = [&args[..], &["--param", "kp=3", "--at", "-0.5", "0", "0", "--format", "json"]].concat().iter().map(|a| a.to_string()).collect();
+    let running = std::thread::spawn(move || mdlc(&args.iter().map(String::as_str).collect::<Vec<_>>(), None));
+    let watch = MonitorClient::connect(server.monitor_addr(), Protocol::Simspark, &MonitorOptions::default()).unwrap();
+    let crossed = watch.wait_for(Duration::from_secs(60), |s| s.play_time.is_some_and(|t| t > 1.0) && s.robot(Side::Left, 1).is_some_and(|r| r.pos[0] > 0.05));
+    let mut trainer = TcpStream::connect(server.monitor_addr()).unwrap();
+    assert!(crossed.is_ok(), "the robot did not cross the centre line: {crossed:?}");
+    send_frame(&mut trainer, b"(playMode BeforeKickOff)").unwrap();
+    let moved = watch.wait_for(Duration::from_secs(10), |s| s.robot(Side::Left, 1).is_some_and(|r| r.pos[0] < -0.5));
+    send_frame(&mut trainer, b"(playMode PlayOn)").unwrap();
+    assert!(moved.is_ok(), "the referee did not move the robot: {moved:?}");
+    let o = running.join().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((v["refused"].as_u64(), v["mean"].as_f64()), (Some(1), None), "{v}");
+    let why = v["details"][0]["refused"].as_str().unwrap_or_default();
+    assert!(why.contains("the server moved the robot"), "{v}");
+    drop(server);
+}
