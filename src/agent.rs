@@ -552,7 +552,8 @@ impl Session {
     /// Drives every joint towards `angles` (degrees, by joint id; within each joint's range)
     /// for up to `cycles` perceptions, by a P law with the robot's default Kp (the PID of eq.
     /// 5.8 without I and D, within each joint's speed), calling `each` after every answered
-    /// one. Returns early, true, once every joint is within `within` degrees of its angle.
+    /// one. Returns early, true, once every joint is nearer than `within` degrees to its angle
+    /// (never with `within` 0: the pose is held `cycles` cycles).
     /// SimSpark's `move` keeps the joints' angles (simspark.md §8.3): eval brings them to the
     /// zero pose with this before it places the robot standing.
     pub fn pose(&mut self, angles: &[f64], cycles: u64, within: f64, each: &mut dyn FnMut(&Perception)) -> Result<bool, RunError> {
@@ -566,7 +567,7 @@ impl Session {
                 let joint = &self.robot.joints[j];
                 let target = angles.get(j).copied().unwrap_or(0.0).clamp(joint.min, joint.max);
                 let error = target - self.sensors.joints[j];
-                reached &= error.abs() <= within;
+                reached &= error.abs() < within;
                 *c = JointCommand { active: true, target, velocity: 0.0, command: (kp * error).clamp(-joint.max_speed, joint.max_speed) };
             }
             // Every perception is answered (a sync server waits for it), the last one too.

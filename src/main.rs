@@ -338,6 +338,28 @@ enum Command {
     ///   mdlc optimize walk.xml --metric walk --algorithm ga --cluster ray://127.0.0.1:10001 --jobs 8
     #[command(verbatim_doc_comment)]
     Optimize(cli::optimize::Args),
+    /// Start a server as `run` and `eval` start theirs, for your own agents and monitors, until
+    /// Ctrl-C (or until it exits).
+    ///
+    /// It prints one line on standard output: the server, its pid, and where agents and
+    /// monitors connect (free loopback ports, sync mode, as fast as it goes unless
+    /// --realtime). Give those to `mdlc run` and `mdlc eval` as --server HOST:PORT --monitor
+    /// HOST:PORT (with --protocol simspark for SimSpark), or to any other client.
+    ///
+    /// Exit status: 0 stopped by Ctrl-C, 3 the server could not be started or exited.
+    ///
+    /// Examples:
+    ///   mdlc server simspark
+    ///   mdlc server rcssservermj --realtime
+    #[command(verbatim_doc_comment)]
+    Server {
+        /// Which server.
+        #[arg(value_enum)]
+        kind: cli::optimize::ServerArg,
+        /// Pace it in real time (20 ms per cycle, not waiting for agents).
+        #[arg(long)]
+        realtime: bool,
+    },
     /// Show a robot model: joint ids, names, ranges, speeds and the sensors expressions may read.
     ///
     /// Examples:
@@ -765,6 +787,7 @@ fn main() {
             eval_command(input, &on, prep, ball, args)
         }
         Command::Optimize(args) => cli::optimize::run(args),
+        Command::Server { kind, realtime } => cli::run::serve(kind.kind(), realtime),
         Command::Mirror { file, reading, output } => match (Input { file, reading }).source() {
             Ok(source) => cli::mirror::run(&source, output.as_deref()),
             Err(code) => code,

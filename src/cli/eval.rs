@@ -12,7 +12,7 @@ use mdlc::agent::{self, RunError, Session, Summary};
 use mdlc::bc::Verified;
 use mdlc::eval::{self, Episode, Metric, Outcome, Pose, Sample};
 use mdlc::net::monitor::{MonitorClient, MonitorOptions};
-use mdlc::net::perception::Side;
+use mdlc::net::perception::{PlayMode, Side};
 use mdlc::net::scene::Scene;
 use mdlc::net::trainer::RobotId;
 use mdlc::robot::{Protocol, Robot};
@@ -137,6 +137,9 @@ struct RunResult {
     episode: Episode,
     summary: Summary,
     outcome: Outcome,
+    /// SimSpark: the game clock at the run's first perception (s), by which its monitor frames
+    /// are timed; with it, any other monitor client's record of the run can be cut the same way.
+    clock_start: Option<f64>,
 }
 
 /// What every worker shares.
@@ -364,6 +367,18 @@ fn runs(
         // into its own, and keeps the ball at the centre (simspark.md §8.3); in PlayOn it moves
         // nobody who keeps the rules, and the ball can be placed.
         monitor.play_on().map_err(|e| format!("cannot set the play mode: {e}"))?;
+        let mut on = false;
+        for _ in 0..CATCH_UP {
+            session.hold(1, 0, &mut |p| on = p.play_mode == Some(PlayMode::PlayOn)).map_err(gone)?;
+            if on {
+                break;
+            }
+        }
+        if !on {
+            return Err(format!("the server did not take play mode PlayOn within {CATCH_UP} cycles"));
+        }
+        // Let the clock run a little, so that setting it back to 0 shows (`reset_clock`).
+        session.hold(STILL, 0, &mut |_| {}).map_err(gone)?;
     }
     // The MJCF model is read once for all of this worker's runs.
     let mut body = eval::Body::of(robot);
@@ -443,7 +458,7 @@ fn place_on_simspark(plan: &Plan, session: &mut Session, monitor: &MonitorClient
     let [x, y] = [args.at[0], args.at[1]];
     let placing = |e| format!("cannot place the robot: {e}");
     for _ in 0..PLACEMENT_ATTEMPTS {
-        monitor.set_game_time(0.0).map_err(placing)?;
+        reset_clock(session, monitor)?;
         let mut error = None;
         let posed = session
             .pose(&zero, POSE_WAIT, POSED_DEG, &mut |_| {
@@ -539,6 +554,29 @@ fn lay_down(plan: &Plan, session: &mut Session, monitor: &MonitorClient, me: Rob
     monitor.place_robot_pos(me, [args.at[0], args.at[1], at[2] + 0.02]).map_err(|e| format!("cannot place the robot: {e}"))?;
     session.pose(&rest, STILL + SETTLE, 0.0, &mut |_| {}).map_err(gone)?;
     Ok(when_seen(session, monitor, &rest, lying)?.is_some_and(|pos| near(pos, args.at)))
+}
+
+/// SimSpark: sets the game clock back to 0 and waits until the agent's perceptions show it:
+/// SimSpark applies a trainer command some cycles after it came (measured: up to 1.4 s of
+/// simulation when it runs as fast as it goes), and a clock set back during a run would cut it
+/// in two.
+fn reset_clock(session: &mut Session, monitor: &MonitorClient) -> Result<(), String> {
+    monitor.set_game_time(0.0).map_err(|e| format!("cannot set the game clock: {e}"))?;
+    // The clock runs (PlayOn), so the reset shows as the first reading below the one before.
+    let mut last: Option<f64> = None;
+    for _ in 0..CATCH_UP {
+        let mut shown = false;
+        session
+            .hold(1, 0, &mut |p| {
+                shown = p.game_time.zip(last).is_some_and(|(t, before)| t < before - 1e-9);
+                last = p.game_time.or(last);
+            })
+            .map_err(gone)?;
+        if shown {
+            return Ok(());
+        }
+    }
+    Err(format!("the server did not set its game clock back within {CATCH_UP} cycles"))
 }
 
 /// SimSpark: `f` of the monitor's scene once its frames have caught up with the agent's game
@@ -648,7 +686,7 @@ fn one_run(
     if let (None, Some(why)) = (&outcome.refused, refused) {
         outcome = Outcome { refused: Some(why), ..Outcome::default() };
     }
-    Ok(RunResult { index, jitter, start, episode, summary, outcome })
+    Ok(RunResult { index, jitter, start, episode, summary, outcome, clock_start })
 }
 
 /// Collects [`eval::Truth`] for the episode that began at game time `clock.0` and lasted `clock.1`
@@ -839,6 +877,7 @@ fn json(name: &str, plan: &Plan, results: &[RunResult]) -> serde_json::Value {
                 "fell": o.fell.map(|(t, how)| serde_json::json!({ "time_s": t, "how": how.short() })),
                 "torso_height_m": r.summary.height.map(|(lo, hi)| serde_json::json!({ "min": lo, "max": hi })),
                 "main_start_s": r.episode.main_start,
+                "game_time_s": r.clock_start,
                 "cycles": r.summary.cycles,
                 "missed": r.summary.missed,
             })

@@ -114,7 +114,7 @@ pub enum ServerArg {
 }
 
 impl ServerArg {
-    fn kind(self) -> server::Kind {
+    pub fn kind(self) -> server::Kind {
         match self {
             ServerArg::Rcssservermj => server::Kind::Rcssservermj,
             ServerArg::Simspark => server::Kind::Simspark,
@@ -897,7 +897,14 @@ fn provenance(spec: &JobSpec, metric: Metric, c: &Config, best: &Record, evaluat
             c.objective.fall_penalty
         ),
         format!("Algorithm: {} ({}{}), seed {}, budget {budget}, {evaluations} evaluations made.", c.algorithm.what(), c.algorithm.name(), settings(c), c.seed),
-        format!("Measured: score {} at evaluation {} (run seed {}): {}.", best.score, best.index + 1, best.seed, shown(metric, &c.objective, best)),
+        format!(
+            "Measured on {}: score {} at evaluation {} (run seed {}): {}.",
+            spec.server.as_deref().unwrap_or("the robot's own server"),
+            best.score,
+            best.index + 1,
+            best.seed,
+            shown(metric, &c.objective, best)
+        ),
         format!("Searched: {}.", c.space.dims.iter().map(|d| format!("{} in [{}, {}]", d.name, d.lo, d.hi)).collect::<Vec<_>>().join(", ")),
     ]
 }

@@ -239,6 +239,36 @@ fn server_for(args: &Args, kind: server::Kind) -> Result<(Option<ManagedServer>,
     Ok((Some(s), addr))
 }
 
+/// `mdlc server KIND`: a managed server until Ctrl-C or its exit; one line on standard output
+/// says where it listens.
+pub fn serve(kind: server::Kind, realtime: bool) -> i32 {
+    if let Err(e) = server::install_interrupt_handler() {
+        report(&e.to_string());
+        return exit::USAGE;
+    }
+    let mut s = match start_managed(kind, realtime) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    let pacing = if realtime { "real time" } else { "sync, as fast as it goes" };
+    println!("{} (pid {}, {pacing}): agents {}, monitors {}", kind.name(), s.pid(), s.agent_addr(), s.monitor_addr());
+    let _ = std::io::stdout().flush();
+    while !server::interrupted() {
+        if let Err(e) = s.check_running() {
+            report(&e.to_string());
+            return exit::SERVER;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    match s.stop() {
+        Ok(_) => exit::OK,
+        Err(e) => {
+            report(&format!("stopping the server: {e}"));
+            exit::SERVER
+        }
+    }
+}
+
 /// Whether a managed server of `kind` can start: rcssservermj is installed (the first time, by
 /// scripts/setup-python, run here), SimSpark is built (by scripts/setup-simspark, which takes
 /// minutes and Debian packages, so it is only named). False after reporting why not.

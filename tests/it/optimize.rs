@@ -151,6 +151,33 @@ fn a_small_search_on_the_real_server_records_resumes_and_writes_back() {
     let _ = fs::remove_file(&out);
 }
 
+#[test]
+fn on_simspark_k_servers_search_resume_and_write_back_alike() {
+    crate::support::simspark();
+    let _one = one_server_at_a_time();
+    let cut = scratch("simspark");
+    let out = cut.with_extension("xml");
+    let mut first = small(&cut, "2");
+    first.extend(["--server".to_string(), "simspark".into()]);
+    let said = run_ok(&first);
+    assert_eq!(rows(&cut).len(), 2, "{said}");
+    let settings = fs::read_to_string(cut.join("settings.json")).unwrap();
+    assert!(settings.contains("\"server\": \"simspark\""), "{settings}");
+    // Resumed, the search goes on on SimSpark (its settings say so), two servers at once.
+    let resume = ["optimize", "--resume", &cut.to_string_lossy(), "--budget", "4", "--jobs", "2", "--out", &out.to_string_lossy()].map(String::from);
+    let resumed = run_ok(&resume);
+    assert!(resumed.contains("4 evaluations, 0 generations complete"), "{resumed}");
+    let all = rows(&cut);
+    assert_eq!(all.iter().map(|r| r[0].as_str()).collect::<Vec<_>>(), ["0", "1", "2", "3"]);
+    // A side walk on SimSpark moves (the left walk at its file's gains: 0.152 m/s, docs/eval.md).
+    assert!(all.iter().any(|r| r[5].parse::<f64>().unwrap() > 0.05), "{all:?}");
+    let text = fs::read_to_string(&out).unwrap();
+    assert!(text.contains("Measured on simspark: score"), "{text}");
+    assert_eq!(mdlc(&["check", &out.to_string_lossy()], None).status.code(), Some(0));
+    let _ = fs::remove_dir_all(&cut);
+    let _ = fs::remove_file(&out);
+}
+
 /// A free loopback port.
 fn free_port() -> u16 {
     std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()

@@ -115,9 +115,9 @@ fn a_nao_laid_down_has_fallen_at_once_and_standing_still_does_not_get_it_up() {
 
 #[test]
 fn the_thesis_walk_at_kp_3_is_measured_by_eval_as_by_a_run() {
-    // docs/eval.md: from eval's placement most runs of this walk go straight at 0.44–0.50 m/s;
-    // about one in five curves to the right (0.3–0.4 m/s) or falls. The best of five is a
-    // straight one, and none is faster than the walk goes.
+    // docs/eval.md: 0.466 ± 0.034 m/s over 10 runs from eval's placement; the walk is chaotic
+    // (runs curve by up to 6°/s either way, and in earlier measurements about one in five
+    // curved more, at 0.3–0.4 m/s, or fell), so the best of five is checked.
     let v = eval(&[WALK, "--metric", "walk", "--runs", "5", "--param", "kp=3"]);
     assert_eq!(v["refused"].as_u64(), Some(0), "{v}");
     let got = values(&v);
@@ -152,4 +152,27 @@ fn a_run_in_which_the_referee_moves_the_robot_is_refused() {
     let why = v["details"][0]["refused"].as_str().unwrap_or_default();
     assert!(why.contains("the server moved the robot"), "{v}");
     drop(server);
+}
+
+#[test]
+fn eval_agrees_with_a_ground_truth_computed_without_mdlc() {
+    simspark();
+    let _one = one_server_at_a_time();
+    // scripts/simspark-eval-truth: eval on one SimSpark while scripts/simspark-truth (Python,
+    // no code of mdlc's) records the same runs through a second monitor connection.
+    for (args, within) in
+        [(&["examples/nao/kick.xml", "--metric", "kick", "--runs", "2"][..], 0.1), (&[WALK, "--metric", "walk", "--runs", "2", "--param", "kp=3"][..], 0.02)]
+    {
+        let o = std::process::Command::new("bash")
+            .arg(crate::support::root().join("scripts/simspark-eval-truth"))
+            .args(args)
+            .env("MDLC", env!("CARGO_BIN_EXE_mdlc"))
+            .output()
+            .unwrap();
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{args:?}: {out}{}", String::from_utf8_lossy(&o.stderr));
+        let last = out.lines().find(|l| l.starts_with("mean")).unwrap_or_else(|| panic!("no summary line: {out}"));
+        let largest: f64 = last.split("largest difference ").nth(1).and_then(|r| r.split_whitespace().next()).and_then(|v| v.parse().ok()).unwrap();
+        assert!(last.ends_with("over 2 runs") && largest <= within, "{args:?}: {out}");
+    }
 }
