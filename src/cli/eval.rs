@@ -513,8 +513,8 @@ const LYING_TILT_DEG: f64 = 60.0;
 const LYING_FORWARD_Z: f64 = 0.5;
 
 /// SimSpark: from standing at the start, lays the robot down as the plan starts, by a fall
-/// (no trainer command turns it over: `move` sets it upright, `pos` keeps its orientation), with
-/// its joints at 0 afterwards, and puts it back at the start, lying. True when the monitor's
+/// (no trainer command turns it over: `move` sets it upright, `pos` keeps its orientation), in
+/// the lying posture afterwards, and puts it back at the start, lying. True when the monitor's
 /// ground truth shows it lying there as asked.
 fn lay_down(plan: &Plan, session: &mut Session, monitor: &MonitorClient, me: RobotId) -> Result<bool, String> {
     let face_down = plan.start == Start::FaceDown;
@@ -557,9 +557,9 @@ fn lay_down(plan: &Plan, session: &mut Session, monitor: &MonitorClient, me: Rob
 }
 
 /// SimSpark: sets the game clock back to 0 and waits until the agent's perceptions show it:
-/// SimSpark applies a trainer command some cycles after it came (measured: up to 1.4 s of
-/// simulation when it runs as fast as it goes), and a clock set back during a run would cut it
-/// in two.
+/// SimSpark applies a trainer command a cycle or two after it came (measured: the second
+/// perception after the command showed the clock set back), and a clock set back during a run
+/// would cut it in two.
 fn reset_clock(session: &mut Session, monitor: &MonitorClient) -> Result<(), String> {
     monitor.set_game_time(0.0).map_err(|e| format!("cannot set the game clock: {e}"))?;
     // The clock runs (PlayOn), so the reset shows as the first reading below the one before.

@@ -176,3 +176,21 @@ fn eval_agrees_with_a_ground_truth_computed_without_mdlc() {
         assert!(last.ends_with("over 2 runs") && largest <= within, "{args:?}: {out}");
     }
 }
+
+#[test]
+fn a_simspark_that_is_not_built_gets_one_line_saying_how_to_build_it() {
+    let missing = std::env::temp_dir().join(format!("mdlc-it-no-simspark-{}", std::process::id()));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_mdlc"))
+        .args(["run", STAND, "--server", "simspark"])
+        .current_dir(crate::support::root())
+        .env("MDLC_SIMSPARK", &missing)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(3));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let expected = format!(
+        "error: SimSpark is not built: run `scripts/setup-simspark` in the repository root (once per machine, about 5 minutes), or set MDLC_SIMSPARK to its install prefix (looked at `{}`)\n",
+        missing.display()
+    );
+    assert_eq!(stderr, expected);
+}
