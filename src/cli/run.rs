@@ -65,6 +65,9 @@ fn ready(source: &Source, prep: Option<&Source>, args: &Args) -> Result<Ready, i
     };
     let robot = &source.robot;
     // Usage errors first, before the file's diagnostics and before any server starts.
+    if args.monitor.is_some() && robot.server.protocol != Protocol::Simspark {
+        return Err(usage("--monitor gives the ground truth of a SimSpark you run; rcssservermj's agent perceives its own pose".into()));
+    }
     args.options.check(robot).map_err(|e| usage(e.to_string()))?;
     let chosen = super::joint_ids(robot, &args.joints).map_err(usage)?;
     if args.plot.is_none() && chosen.is_some() {

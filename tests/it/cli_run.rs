@@ -40,6 +40,11 @@ fn a_robot_without_pd_gains_is_refused_before_any_server_starts() {
 }
 
 #[test]
+fn a_monitor_port_is_for_simspark_alone() {
+    insta::assert_snapshot!("run_monitor_on_rcssservermj", shown(&["run", "examples/t1/squat.xml", "--monitor", "127.0.0.1:1"], None));
+}
+
+#[test]
 fn joints_must_name_joints_of_the_robot_and_run_takes_them_only_with_plot() {
     insta::assert_snapshot!("trace_unknown_joint", shown(&["trace", "examples/t1/squat.xml", "--robot", "t1", "--joints", "LKnee,Knee"], None));
     insta::assert_snapshot!("run_joints_without_plot", shown(&["run", "examples/t1/squat.xml", "--joints", "LKnee"], None));
