@@ -194,3 +194,12 @@ fn a_simspark_that_is_not_built_gets_one_line_saying_how_to_build_it() {
     );
     assert_eq!(stderr, expected);
 }
+
+#[test]
+fn the_kick_tuned_on_simspark_beats_table_7_19_there() {
+    // docs/behaviors.md: 4.020 ± 0.000 m, 0 falls in 10 runs; the thesis's kick went 2.92 m.
+    let v = eval(&["examples/nao/kick_simspark.xml", "--metric", "kick", "--runs", "1"]);
+    let got = values(&v);
+    assert!(got.len() == 1 && got[0] >= 2.92, "{v}");
+    assert_eq!(v["falls"].as_u64(), Some(0), "{v}");
+}
