@@ -187,6 +187,10 @@ enum Command {
         /// A behavior to run first (e.g. a stand that brings the robot to the walk's first pose).
         #[arg(long, value_name = "FILE")]
         prep: Option<String>,
+        /// A behavior that takes over when this one ends by itself, from where it left the
+        /// robot, as a team's agent goes on to its next behavior (e.g. a stand after a get-up).
+        #[arg(long, value_name = "FILE")]
+        then: Option<String>,
         /// SimSpark: the monitor port of the server at --server, for ground truth (the torso's
         /// path, height and falls) in the summary; the managed SimSpark's is used without it.
         #[arg(long, value_name = "HOST:PORT")]
@@ -194,7 +198,8 @@ enum Command {
         /// How many times to run the behavior, at least 1 (a gait: how many cycles).
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
         repeat: Option<u32>,
-        /// Seconds of behavior time to run; after the behavior ends the robot holds its pose.
+        /// Seconds of behavior time to run, from the main behavior's start; after it ends the
+        /// robot holds its pose (or --then runs).
         #[arg(long, value_name = "S", value_parser = parse_seconds)]
         duration: Option<f64>,
         /// Place the robot before kick-off: x, y in metres, θ in degrees.
@@ -268,8 +273,13 @@ enum Command {
         /// walk's first pose, or a fall before a get-up).
         #[arg(long, value_name = "FILE")]
         prep: Option<String>,
+        /// A behavior that takes over when this one ends by itself, from where it left the
+        /// robot (e.g. a stand after a get-up, which must then keep the robot up).
+        #[arg(long, value_name = "FILE")]
+        then: Option<String>,
         /// Seconds of behavior time per run (default: walk, side, turn 12; kick 8; catch 5;
-        /// getup 15). After the behavior ends the robot holds its pose.
+        /// getup 15), from the main behavior's start. After it ends the robot holds its pose
+        /// (or --then runs).
         #[arg(long, value_name = "S", value_parser = parse_seconds)]
         duration: Option<f64>,
         /// Gaits are measured from this many seconds into the behavior (default 2).
@@ -533,12 +543,13 @@ impl On {
         }
     }
 
-    /// The behavior and its `--prep`, for the file's robot on the server asked for.
-    fn sources(&self, input: &Input, prep: Option<String>) -> Result<(cli::Source, Option<cli::Source>), i32> {
-        let mut source = input.source()?;
-        self.robot_for(&mut source)?;
-        let prep = prep.map(|f| input.source_for(&f, source.robot.clone())).transpose()?;
-        Ok((source, prep))
+    /// The behavior, its `--prep` and its `--then`, for the file's robot on the server asked for.
+    fn behaviors(&self, input: &Input, prep: Option<String>, then: Option<String>) -> Result<cli::Behaviors, i32> {
+        let mut main = input.source()?;
+        self.robot_for(&mut main)?;
+        let other = |f: Option<String>| f.map(|f| input.source_for(&f, main.robot.clone())).transpose();
+        let (prep, then) = (other(prep)?, other(then)?);
+        Ok(cli::Behaviors { main, prep, then })
     }
 
     /// A server mdlc starts, named by --server.
@@ -630,6 +641,7 @@ fn run_command(
     on: On,
     beam: Option<Vec<f64>>,
     prep: Option<String>,
+    then: Option<String>,
     monitor: Option<String>,
     repeat: Option<u32>,
     duration: Option<f64>,
@@ -638,25 +650,25 @@ fn run_command(
     joints: Vec<String>,
     format: cli::run::Format,
 ) -> i32 {
-    let (source, prep) = match on.sources(&input, prep) {
-        Ok(s) => s,
+    let behaviors = match on.behaviors(&input, prep, then) {
+        Ok(b) => b,
         Err(code) => return code,
     };
     let mut options = on.options();
     options.beam = beam.map(|b| mdlc::net::Beam { x: b[0], y: b[1], theta: b[2] });
     options.duration = duration;
     let args = cli::run::Args { server: on.address(), monitor, realtime: on.realtime, repeat, duration, options, record, plot, format, joints };
-    cli::run::run(&source, prep.as_ref(), args)
+    cli::run::run(&behaviors, args)
 }
 
-fn eval_command(input: Input, on: &On, prep: Option<String>, ball: Option<Vec<f64>>, mut args: cli::eval::Args) -> i32 {
-    let (source, prep) = match on.sources(&input, prep) {
-        Ok(s) => s,
+fn eval_command(input: Input, on: &On, [prep, then]: [Option<String>; 2], ball: Option<Vec<f64>>, mut args: cli::eval::Args) -> i32 {
+    let behaviors = match on.behaviors(&input, prep, then) {
+        Ok(b) => b,
         Err(code) => return code,
     };
     // Before the NAO's right foot; the balls differ (rcssservermj.md §6: 0.11 m radius; SimSpark
     // 0.042 m).
-    let simspark = source.robot.server.protocol == mdlc::robot::Protocol::Simspark;
+    let simspark = behaviors.main.robot.server.protocol == mdlc::robot::Protocol::Simspark;
     let default = if args.metric == mdlc::eval::Metric::Fitness {
         [mdlc::eval::FITNESS_BALL, 0.0]
     } else if simspark {
@@ -665,7 +677,7 @@ fn eval_command(input: Input, on: &On, prep: Option<String>, ball: Option<Vec<f6
         [0.24, -0.055]
     };
     args.ball = ball.map_or(default, |b| [b[0], b[1]]);
-    cli::eval::run(&source, prep.as_ref(), args)
+    cli::eval::run(&behaviors, args)
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -754,10 +766,10 @@ fn main() {
             Ok((robot, options)) => cli::check::run(cli::check::Args { files, robot, options, format, color: reading.color }),
             Err(code) => code,
         },
-        Command::Run { input, on, prep, monitor, repeat, duration, beam, record, plot, joints, format } => {
-            run_command(input, on, beam, prep, monitor, repeat, duration, record, plot, joints, format)
+        Command::Run { input, on, prep, then, monitor, repeat, duration, beam, record, plot, joints, format } => {
+            run_command(input, on, beam, prep, then, monitor, repeat, duration, record, plot, joints, format)
         }
-        Command::Eval { mut input, metric, runs, jobs, on, monitor, prep, duration, from, start, at, ball, seed, params_json, format, plot } => {
+        Command::Eval { mut input, metric, runs, jobs, on, monitor, prep, then, duration, from, start, at, ball, seed, params_json, format, plot } => {
             if let Some(json) = params_json {
                 match cli::eval::params_json(&json, &input.reading.params) {
                     Ok(given) => input.reading.params.extend(given),
@@ -784,7 +796,7 @@ fn main() {
                 format,
                 plot,
             };
-            eval_command(input, &on, prep, ball, args)
+            eval_command(input, &on, [prep, then], ball, args)
         }
         Command::Optimize(args) => cli::optimize::run(args),
         Command::Server { kind, realtime } => cli::run::serve(kind.kind(), realtime),

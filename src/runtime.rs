@@ -53,8 +53,9 @@ pub struct Commands {
 /// reports, since the behavior then goes on with joints short of their targets.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Timeout {
-    /// It is the preparation behavior's (`mdlc run --prep`), not the main one's.
-    pub prep: bool,
+    /// Whose sequence it is: the preparation's (`--prep`), the main behavior's or the one that
+    /// follows it (`--then`).
+    pub role: Role,
     /// Its phase, an index into the program's phases: in a step script, the sequence on the
     /// `phase + 1`-th sequence line (waits count).
     pub phase: usize,
@@ -65,6 +66,18 @@ pub struct Timeout {
     pub worst: Option<(u16, f64)>,
     /// How many times the sequence timed out (it runs once per repetition).
     pub times: u32,
+}
+
+/// The behaviors of a run, in the order they run (docs/semantics.md, "Life cycle").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// Runs first, once (`--prep`: e.g. a stand that brings the robot to a walk's first pose).
+    Prep,
+    /// The behavior run, measured and repeated (`--repeat`).
+    Main,
+    /// Takes over when the main behavior ends by itself, from where it left the robot, as the
+    /// next behavior of a team's agent does (`--then`: e.g. a stand after a get-up).
+    Then,
 }
 
 /// How a behavior is run.

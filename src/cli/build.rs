@@ -8,7 +8,7 @@ pub fn run(source: &Source, output: Option<&str>, strip: bool) -> i32 {
         report(&format!("`{}` is already bytecode; `mdlc disasm` shows it", source.name));
         return exit::USAGE;
     }
-    let verified = match super::check_params(&[source]).and_then(|()| source.verified()) {
+    let verified = match super::check_params(source, &[]).and_then(|()| source.verified()) {
         Ok(v) => v,
         Err(code) => return code,
     };

@@ -4,7 +4,7 @@ use super::{exit, Source};
 use std::io::Write;
 
 pub fn run(source: &Source) -> i32 {
-    let verified = match super::check_params(&[source]).and_then(|()| source.verified()) {
+    let verified = match super::check_params(source, &[]).and_then(|()| source.verified()) {
         Ok(v) => v,
         Err(code) => return code,
     };

@@ -7,9 +7,8 @@
 //! the zero pose for a moment, the behavior runs as an episode, and the measures are taken from
 //! what was recorded (on SimSpark, afterwards from the monitor's history: `simspark_truth`).
 
-use super::{exit, report, say, Source};
+use super::{exit, report, say, Behaviors, Programs};
 use mdlc::agent::{self, RunError, Session, Summary};
-use mdlc::bc::Verified;
 use mdlc::eval::{self, Episode, Metric, Outcome, Pose, Sample};
 use mdlc::net::monitor::{MonitorClient, MonitorOptions};
 use mdlc::net::perception::{PlayMode, Side};
@@ -17,7 +16,7 @@ use mdlc::net::scene::Scene;
 use mdlc::net::trainer::RobotId;
 use mdlc::robot::{Protocol, Robot};
 use mdlc::server::{self, ManagedServer, Pacing, ServerOptions};
-use mdlc::vm::{Config, Engine, CYCLE};
+use mdlc::vm::{Config, CYCLE};
 use std::io::Write;
 use std::net::{SocketAddr, TcpStream};
 use std::sync::atomic::{AtomicU32, Ordering};
@@ -145,8 +144,7 @@ struct RunResult {
 /// What every worker shares.
 struct Plan<'a> {
     robot: &'a Robot,
-    main: &'a Verified,
-    prep: Option<&'a Verified>,
+    programs: &'a Programs,
     args: &'a Args,
     start: Start,
     duration: f64,
@@ -154,8 +152,8 @@ struct Plan<'a> {
     standing: f64,
 }
 
-pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
-    let robot = &source.robot;
+pub fn run(behaviors: &Behaviors, args: Args) -> i32 {
+    let robot = &behaviors.main.robot;
     let protocol = robot.server.protocol;
     let start = args.start.unwrap_or(if args.metric == Metric::Getup { Start::FaceDown } else { Start::Stand });
     // Usage errors first, before any server starts.
@@ -182,18 +180,21 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
     if let Err(e) = agent::fit_for_control(robot, args.options.control(robot)) {
         return usage(e.to_string());
     }
-    let sources: Vec<&Source> = std::iter::once(source).chain(prep).collect();
-    if let Err(code) = super::check_params(&sources) {
+    if let Err(code) = behaviors.check_params() {
         return code;
     }
     let plot = match args.plot.as_deref().map(super::run::create_plot).transpose() {
         Ok(p) => p,
         Err(e) => return usage(e),
     };
-    let (main, prep) = match super::verified(source, prep) {
+    let programs = match behaviors.verified() {
         Ok(v) => v,
         Err(code) => return code,
     };
+    let probe = programs.clone().engine(Config { repeat: None, ..Config::default() });
+    if let Err(e) = behaviors.check_then(&probe, Some(args.duration.unwrap_or(args.metric.default_duration())), false) {
+        return usage(e);
+    }
     if let Err(e) = server::install_interrupt_handler() {
         return usage(e.to_string());
     }
@@ -205,8 +206,7 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
     let jobs = if args.server.is_some() { 1 } else { args.jobs.unwrap_or(cores).clamp(1, args.runs as usize) };
     let plan = Plan {
         robot,
-        main: &main,
-        prep: prep.as_ref(),
+        programs: &programs,
         args: &args,
         start,
         duration: args.duration.unwrap_or(args.metric.default_duration()),
@@ -216,7 +216,7 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
     say(&format!(
         "eval: {} runs of {}, {} s each, on {} {}",
         args.runs,
-        source.name,
+        behaviors.main.name,
         plan.duration,
         if args.server.is_some() { "the server at".to_string() } else { format!("{jobs} {} server{}", kind.name(), if jobs == 1 { "" } else { "s" }) },
         args.server.as_deref().unwrap_or("that mdlc starts")
@@ -263,13 +263,13 @@ pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
     }
     results.sort_by_key(|r| r.index);
     let text = match args.format {
-        Format::Human => human(&source.name, &plan, &results),
-        Format::Json => format!("{}\n", json(&source.name, &plan, &results)),
+        Format::Human => human(&behaviors.main.name, &plan, &results),
+        Format::Json => format!("{}\n", json(&behaviors.main.name, &plan, &results)),
     };
     let _ = std::io::stdout().write_all(text.as_bytes());
     if let Some((path, mut file)) = plot {
         let episodes: Vec<(&Episode, &Outcome)> = results.iter().map(|r| (&r.episode, &r.outcome)).collect();
-        let title = format!("{}: {} ({}), {} runs", source.name, args.metric.what(), args.metric.name(), results.len());
+        let title = format!("{}: {} ({}), {} runs", behaviors.main.name, args.metric.what(), args.metric.name(), results.len());
         let written = mdlc::plot::eval_svg(args.metric, &episodes, &title)
             .map_err(|e| format!("cannot draw `{path}`: {e}"))
             .and_then(|svg| file.write_all(svg.as_bytes()).map_err(|e| format!("cannot write `{path}`: {e}")));
@@ -632,7 +632,7 @@ fn one_run(
     }
 
     let config = Config { duration: Some(plan.duration), start: agent::start_for(protocol), ..Config::default() };
-    let mut engine = Engine::new(plan.main.clone(), plan.prep.cloned(), config);
+    let mut engine = plan.programs.clone().engine(config);
     let mut samples: Vec<Sample> = Vec::with_capacity((plan.duration / CYCLE) as usize + 2);
     let mut monitor_error = None;
     // SimSpark: the joint angles of every cycle, for the centre of mass at the monitor's frames;

@@ -77,9 +77,57 @@ pub fn on_server(robot: &Robot, managed: Option<&mdlc::server::ManagedServer>, s
     Ok(out)
 }
 
-/// A behavior and its preparation, compiled (or loaded) and verified for the engine.
-pub fn verified(main: &Source, prep: Option<&Source>) -> Result<(mdlc::bc::Verified, Option<mdlc::bc::Verified>), i32> {
-    Ok((main.verified()?, prep.map(Source::verified).transpose()?))
+/// The behaviors of a run: the main one, the one run before it (`--prep`) and the one that takes
+/// over when it ends (`--then`).
+pub struct Behaviors {
+    pub main: Source,
+    pub prep: Option<Source>,
+    pub then: Option<Source>,
+}
+
+/// [`Behaviors`] verified.
+#[derive(Clone)]
+pub struct Programs {
+    pub prep: Option<mdlc::bc::Verified>,
+    pub main: mdlc::bc::Verified,
+    pub then: Option<mdlc::bc::Verified>,
+}
+
+impl Programs {
+    /// An engine that runs them in turn.
+    pub fn engine(self, config: mdlc::vm::Config) -> mdlc::vm::Engine {
+        mdlc::vm::Engine::sequence(self.prep, self.main, self.then, config)
+    }
+}
+
+impl Behaviors {
+    /// Each compiled (or loaded) and verified for the engine.
+    pub fn verified(&self) -> Result<Programs, i32> {
+        let verified = |s: &Option<Source>| s.as_ref().map(Source::verified).transpose();
+        Ok(Programs { prep: verified(&self.prep)?, main: self.main.verified()?, then: verified(&self.then)? })
+    }
+
+    /// [`check_params`] for all of them.
+    pub fn check_params(&self) -> Result<(), i32> {
+        let others: Vec<(&str, &Source)> =
+            [("--prep", &self.prep), ("--then", &self.then)].into_iter().filter_map(|(f, s)| s.as_ref().map(|s| (f, s))).collect();
+        check_params(&self.main, &others)
+    }
+
+    /// `--then` after a main behavior that never ends by itself is refused: it would never run
+    /// (`repeat`: the command has `--repeat`, which would end it).
+    pub fn check_then(&self, engine: &mdlc::vm::Engine, duration: Option<f64>, repeat: bool) -> Result<(), String> {
+        match &self.then {
+            Some(t) if engine.then_never_starts() => Err(format!(
+                "`{}` runs until stopped, so its --then `{}` would never start{}",
+                self.main.name,
+                t.name,
+                if repeat { ": give --repeat N (a gait: N cycles)" } else { "" }
+            )),
+            Some(_) if duration.is_none() && engine.runs_until_stopped() => Err("the --then behavior runs until stopped: give --duration".to_string()),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// A behavior named on the command line: its bytes, the robot it is for, and how to read it.
@@ -200,19 +248,21 @@ impl Source {
     }
 }
 
-/// A `--param` that names no parameter of `sources` (the behavior and its preparation) is a
-/// typo that would run the defaults, and one outside its declared range breaks what the file's
-/// checks assumed: an error with the exit status, before any analysis runs with it.
-pub fn check_params(sources: &[&Source]) -> Result<(), i32> {
-    let Some(first) = sources.first() else { return Ok(()) };
-    if sources.iter().any(|s| s.is_bytecode()) {
+/// A `--param` that names no parameter of `main` or of the behaviors run with it (`others`, each
+/// with its flag) is a typo that would run the defaults, and one outside its declared range
+/// breaks what the file's checks assumed: an error with the exit status, before any analysis
+/// runs with it.
+pub fn check_params(main: &Source, others: &[(&str, &Source)]) -> Result<(), i32> {
+    let all = || std::iter::once(main).chain(others.iter().map(|(_, s)| *s));
+    if all().any(|s| s.is_bytecode()) {
         // A compiled file refuses `--param` itself when it is loaded.
         return Ok(());
     }
-    let Some(e) = misfit_param(&first.options.params, sources.iter().map(|s| s.params.clone())) else { return Ok(()) };
-    let whose = match sources {
-        [one] => format!("`{}`", one.name),
-        _ => format!("`{}` and its --prep `{}`", first.name, sources[1].name),
+    let Some(e) = misfit_param(&main.options.params, all().map(|s| s.params.clone())) else { return Ok(()) };
+    let named: Vec<String> = std::iter::once(format!("`{}`", main.name)).chain(others.iter().map(|(flag, s)| format!("its {flag} `{}`", s.name))).collect();
+    let whose = match named.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+        _ => named.join(""),
     };
     report(&format!("{e} ({whose})"));
     Err(exit::USAGE)

@@ -92,6 +92,9 @@ pub struct Args {
     /// A behavior to run first in every run (as `mdlc eval --prep`).
     #[arg(long, value_name = "FILE", conflicts_with = "resume")]
     pub prep: Option<String>,
+    /// A behavior that takes over when the searched one ends (as `mdlc eval --then`).
+    #[arg(long, value_name = "FILE", conflicts_with = "resume")]
+    pub then: Option<String>,
     /// The robot (as `mdlc check --robot`).
     #[arg(long, value_name = "ROBOT", conflicts_with = "resume")]
     pub robot: Option<String>,
@@ -199,6 +202,8 @@ struct JobSpec {
     /// The copy in the search directory that the jobs run.
     behavior: String,
     prep: Option<String>,
+    #[serde(default)]
+    then: Option<String>,
     metric: String,
     duration: Option<f64>,
     from: Option<f64>,
@@ -409,7 +414,7 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
         settings.sigma = s;
     }
     settings.check(algorithm).map_err(|e| usage(e.to_string()))?;
-    if let Some(p) = &args.prep {
+    for p in args.prep.iter().chain(&args.then) {
         Source::read(p, Some(source.robot.clone()), mdlc::driver::Options::default(), args.color)?.compile()?;
     }
     let stem = Path::new(file).file_stem().map_or("behavior".into(), |s| s.to_string_lossy().into_owned());
@@ -419,7 +424,8 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
     let spec = JobSpec {
         file: file.clone(),
         behavior: behavior.clone(),
-        prep: args.prep.as_ref().map(|p| format!("prep.{}", Path::new(p).extension().map_or("xml".into(), |s| s.to_string_lossy().into_owned()))),
+        prep: args.prep.as_ref().map(|p| copy_name("prep", p)),
+        then: args.then.as_ref().map(|p| copy_name("then", p)),
         metric: metric.name().to_string(),
         duration: args.duration,
         from: args.from,
@@ -443,8 +449,10 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
     let copy =
         |from: &str, to: &str| std::fs::copy(from, dir.join(to)).map(|_| ()).map_err(|e| usage(format!("cannot copy `{from}` into `{}`: {e}", dir.display())));
     copy(file, &behavior)?;
-    if let (Some(p), Some(to)) = (&args.prep, &spec.prep) {
-        copy(p, to)?;
+    for (from, to) in [(&args.prep, &spec.prep), (&args.then, &spec.then)] {
+        if let (Some(p), Some(to)) = (from, to) {
+            copy(p, to)?;
+        }
     }
     Ok(opt)
 }
@@ -498,10 +506,22 @@ fn render_space_error(name: &str, src: &str, e: &SpaceError, color: super::check
 fn eval_args(spec: &JobSpec, dir: &Path, runs: u32) -> Vec<String> {
     let mut a = vec![dir.join(&spec.behavior).to_string_lossy().into_owned()];
     a.extend(shared_args(spec, runs));
-    if let Some(p) = &spec.prep {
-        a.extend(["--prep".to_string(), dir.join(p).to_string_lossy().into_owned()]);
+    for (flag, p) in spec.others() {
+        a.extend([flag.to_string(), dir.join(p).to_string_lossy().into_owned()]);
     }
     a
+}
+
+/// The name of `file`'s copy in the search directory: `stem` and its extension.
+fn copy_name(stem: &str, file: &str) -> String {
+    format!("{stem}.{}", Path::new(file).extension().map_or("xml".into(), |s| s.to_string_lossy().into_owned()))
+}
+
+impl JobSpec {
+    /// The behaviors run with the searched one, each with its `mdlc eval` flag.
+    fn others(&self) -> impl Iterator<Item = (&'static str, &String)> {
+        [("--prep", &self.prep), ("--then", &self.then)].into_iter().filter_map(|(f, p)| p.as_ref().map(|p| (f, p)))
+    }
 }
 
 fn shared_args(spec: &JobSpec, runs: u32) -> Vec<String> {
@@ -667,9 +687,9 @@ impl Ray {
         files.insert(spec.behavior.clone(), read(&spec.behavior)?.into());
         let mut args = vec![spec.behavior.clone()];
         args.extend(shared_args(spec, runs));
-        if let Some(p) = &spec.prep {
+        for (flag, p) in spec.others() {
             files.insert(p.clone(), read(p)?.into());
-            args.extend(["--prep".to_string(), p.clone()]);
+            args.extend([flag.to_string(), p.clone()]);
         }
         let mut cmd = Command::new(python());
         cmd.arg(executor_script())

@@ -1,6 +1,6 @@
 //! `mdlc run`: a behavior against a simulation server, on a managed local rcssservermj by default.
 
-use super::{exit, report, say, Source};
+use super::{exit, report, say, Behaviors};
 use mdlc::agent::{self, Cycle, RunError, Summary};
 use mdlc::eval;
 use mdlc::metrics::{self, AverageVelocity, FallDetector};
@@ -42,8 +42,8 @@ pub enum Format {
 /// Without `--duration`, a gait (which never ends by itself) runs this long.
 const GAIT_DEFAULT_DURATION: f64 = 10.0;
 
-pub fn run(source: &Source, prep: Option<&Source>, args: Args) -> i32 {
-    run_or_exit(source, prep, &args).unwrap_or_else(|code| code)
+pub fn run(behaviors: &Behaviors, args: Args) -> i32 {
+    run_or_exit(behaviors, &args).unwrap_or_else(|code| code)
 }
 
 /// A run checked and ready: everything a bad command line or file can refuse is refused before
@@ -58,12 +58,12 @@ struct Ready {
 }
 
 /// `Err(code)`: refused with that exit status, the reason reported.
-fn ready(source: &Source, prep: Option<&Source>, args: &Args) -> Result<Ready, i32> {
+fn ready(behaviors: &Behaviors, args: &Args) -> Result<Ready, i32> {
     let usage = |e: String| {
         report(&e);
         exit::USAGE
     };
-    let robot = &source.robot;
+    let robot = &behaviors.main.robot;
     // Usage errors first, before the file's diagnostics and before any server starts.
     if args.monitor.is_some() && robot.server.protocol != Protocol::Simspark {
         return Err(usage("--monitor gives the ground truth of a SimSpark you run; rcssservermj's agent perceives its own pose".into()));
@@ -73,15 +73,15 @@ fn ready(source: &Source, prep: Option<&Source>, args: &Args) -> Result<Ready, i
     if args.plot.is_none() && chosen.is_some() {
         return Err(usage("--joints chooses the panels of --plot: give --plot FILE.svg too".into()));
     }
-    let sources: Vec<&Source> = std::iter::once(source).chain(prep).collect();
-    super::check_params(&sources)?;
-    let (main, prep) = super::verified(source, prep)?;
+    behaviors.check_params()?;
+    let programs = behaviors.verified()?;
     // Output files are made before the run, so that a path that cannot be written costs no run.
     let recorder = args.record.as_deref().map(|p| Recorder::create(p, robot)).transpose().map_err(usage)?;
     let plot = args.plot.as_deref().map(create_plot).transpose().map_err(usage)?;
     let start = agent::start_for(robot.server.protocol);
     let config = Config { repeat: args.repeat, duration: args.duration, start, ..Config::default() };
-    let engine = Engine::new(main, prep, config);
+    let engine = programs.engine(config);
+    behaviors.check_then(&engine, args.duration, true).map_err(usage)?;
     let mut options = args.options.clone();
     options.duration = args.duration;
     if options.duration.is_none() && engine.runs_until_stopped() {
@@ -93,9 +93,9 @@ fn ready(source: &Source, prep: Option<&Source>, args: &Args) -> Result<Ready, i
 }
 
 /// `Err(code)`: stopped early with that exit status, the reason reported.
-fn run_or_exit(source: &Source, prep: Option<&Source>, args: &Args) -> Result<i32, i32> {
-    let Ready { mut engine, options, recorder, plot, chosen } = ready(source, prep, args)?;
-    let robot = &source.robot;
+fn run_or_exit(behaviors: &Behaviors, args: &Args) -> Result<i32, i32> {
+    let Ready { mut engine, options, recorder, plot, chosen } = ready(behaviors, args)?;
+    let robot = &behaviors.main.robot;
 
     // The managed server lives until the end of this function (its Drop stops it by pid).
     let (mut managed, addr) = server_for(args, server::Kind::of(robot.server.protocol))?;
@@ -164,14 +164,14 @@ fn run_or_exit(source: &Source, prep: Option<&Source>, args: &Args) -> Result<i3
         }
     })?;
     let text = match args.format {
-        Format::Human => human_summary(&source.name, robot, &summary, &cpu, &names),
-        Format::Json => format!("{}\n", json_summary(&source.name, robot, &summary, &cpu, &names)),
+        Format::Human => human_summary(&behaviors.main.name, robot, &summary, &cpu, &names),
+        Format::Json => format!("{}\n", json_summary(&behaviors.main.name, robot, &summary, &cpu, &names)),
     };
     let _ = std::io::stdout().write_all(text.as_bytes());
     super::timeouts::print(&engine, &names);
     if let (Some((path, mut file)), Some(trace)) = (plot, trace) {
         let panels = mdlc::plot::Panels::choose(&trace, chosen.as_deref());
-        let written = mdlc::plot::svg(&trace, &names, &source.name, &panels, "measured")
+        let written = mdlc::plot::svg(&trace, &names, &behaviors.main.name, &panels, "measured")
             .map_err(|e| format!("cannot draw `{path}`: {e}"))
             .and_then(|svg| file.write_all(svg.as_bytes()).map_err(|e| format!("cannot write `{path}`: {e}")));
         if let Err(e) = written {

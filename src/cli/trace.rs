@@ -24,7 +24,7 @@ pub fn run(source: &Source, args: &Args) -> i32 {
             return exit::USAGE;
         }
     };
-    let verified = match super::check_params(&[source]).and_then(|()| source.verified()) {
+    let verified = match super::check_params(source, &[]).and_then(|()| source.verified()) {
         Ok(v) => v,
         Err(code) => return code,
     };

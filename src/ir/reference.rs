@@ -13,10 +13,12 @@ use super::{Control, Expr, Gains, Interp, Motion, Periodic, Phase, Repeat, Slot,
 use crate::robot::Robot;
 use crate::runtime::{Commands, Config, JointCommand, Sensors, CYCLE, TIME_EPS};
 
-/// The reference engine for one motion (after an optional preparation motion).
+/// The reference engine for one motion (after an optional preparation motion, and before an
+/// optional one that follows it).
 pub struct Reference {
     prep: Option<Behavior>,
     main: Behavior,
+    then: Option<Behavior>,
     config: Config,
     limits: Vec<Limits>,
     /// The robot's default gains (kp, ki, kd).
@@ -24,7 +26,7 @@ pub struct Reference {
     stage: Stage,
     /// The phase to run next (or running) in the current stage's behavior.
     phase: usize,
-    /// How many times the main behavior has started.
+    /// How many times the running behavior (the main one, or the one after it) has started.
     repetition: u32,
     running: Option<Running>,
     /// The engine's clock (s): the server's time, or its own when the server's is unusable.
@@ -60,6 +62,7 @@ struct Behavior {
 enum Stage {
     Prep,
     Main,
+    Then,
     Done,
 }
 
@@ -131,6 +134,7 @@ impl Reference {
         Reference {
             prep: prep.map(Behavior::new),
             main: Behavior::new(motion),
+            then: None,
             config,
             limits: robot.joints.iter().map(|j| Limits { min: j.min, max: j.max, max_speed: j.max_speed }).collect(),
             defaults: [g.kp, g.ki, g.kd],
@@ -147,6 +151,12 @@ impl Reference {
         }
     }
 
+    /// The same, with `next` taking over when the main motion ends by itself ("Life cycle").
+    pub fn then(mut self, next: &Motion) -> Reference {
+        self.then = Some(Behavior::new(next));
+        self
+    }
+
     /// One cycle: reads the sensors, advances the behavior, returns the commands.
     pub fn tick(&mut self, sensors: &Sensors) -> Commands {
         let now = self.advance_clock(sensors.time);
@@ -157,7 +167,7 @@ impl Reference {
 
         let (drives, ended, past, timed_out) = match self.stage {
             Stage::Done => (self.holds(), false, 0.0, false),
-            Stage::Prep | Stage::Main => self.run_phase(now, sensors, &measured),
+            Stage::Prep | Stage::Main | Stage::Then => self.run_phase(now, sensors, &measured),
         };
         let linear = self.stage != Stage::Done && matches!(self.behavior().motion.phases.get(self.phase), Some(Phase::Slot(s)) if s.interp == Interp::Linear);
         let control = self.behavior().motion.control;
@@ -193,12 +203,14 @@ impl Reference {
         if ended {
             self.end_phase();
         }
-        if let (Some(limit), Some(start), Stage::Main) = (self.config.duration, self.main_start, self.stage) {
+        // The limit counts from the main motion's start and stops the one after it too.
+        if let (Some(limit), Some(start), Stage::Main | Stage::Then) = (self.config.duration, self.main_start, self.stage) {
             if reached((now - start) + CYCLE, limit) {
                 self.stage = Stage::Done;
             }
         }
-        out.finished = self.stage == Stage::Done || self.cycled;
+        // The main motion is finished once it has ended, whatever follows it.
+        out.finished = matches!(self.stage, Stage::Then | Stage::Done) || self.cycled;
         out.held = self.joints.iter().map(|s| s.held).collect();
         out
     }
@@ -241,10 +253,12 @@ impl Reference {
         self.joints.iter().map(|s| if s.commanded { Drive::Hold } else { Drive::Inactive }).collect()
     }
 
+    /// The running behavior; after the end, the one that ran last.
     fn behavior(&self) -> &Behavior {
         match self.stage {
             Stage::Prep => self.prep.as_ref().unwrap_or(&self.main),
-            _ => &self.main,
+            Stage::Main => &self.main,
+            Stage::Then | Stage::Done => self.then.as_ref().unwrap_or(&self.main),
         }
     }
 
@@ -356,12 +370,9 @@ impl Reference {
                     }
                     set(&mut drives, osc.joint as usize, Drive::Move { pos, vel, gains: self.gains(&osc.gains, &env) });
                 }
-                let repeat = match self.stage {
-                    Stage::Prep => Some(1),
-                    _ => match self.main_repeat() {
-                        Some(Repeat::Times(n)) => Some(n),
-                        _ => None,
-                    },
+                let repeat = match self.repeat() {
+                    Some(Repeat::Times(n)) => Some(n),
+                    _ => None,
                 };
                 // The main behavior is finished once it has completed its first gait cycle.
                 if self.stage == Stage::Main && reached(s, *cycle) {
@@ -395,6 +406,10 @@ impl Reference {
                 }
                 let repeat = match self.stage {
                     Stage::Prep => Some(1),
+                    Stage::Then => match b.motion.repeat {
+                        Some(Repeat::Times(n)) => Some(n.max(1)),
+                        _ => None,
+                    },
                     _ => self.config.repeat.map(|n| n.max(1)),
                 };
                 if self.stage == Stage::Main && reached(s, *cycle) {
@@ -440,9 +455,14 @@ impl Reference {
         [pick(&g.kp, self.defaults[0]), pick(&g.ki, self.defaults[1]), pick(&g.kd, self.defaults[2])]
     }
 
-    /// How many times the main behavior runs: the run's count, else the behavior's own.
-    fn main_repeat(&self) -> Option<Repeat> {
-        self.config.repeat.map(|n| Repeat::Times(n.max(1))).or(self.main.motion.repeat)
+    /// How many times the running behavior runs: a preparation once; the main one by the run's
+    /// count, else its own; the one after it by its own.
+    fn repeat(&self) -> Option<Repeat> {
+        match self.stage {
+            Stage::Prep => Some(Repeat::Times(1)),
+            Stage::Main => self.config.repeat.map(|n| Repeat::Times(n.max(1))).or(self.main.motion.repeat),
+            Stage::Then | Stage::Done => self.behavior().motion.repeat,
+        }
     }
 
     /// The phase ended at this tick: the next one starts at the next tick.
@@ -455,15 +475,18 @@ impl Reference {
         self.phase = 0;
         match self.stage {
             Stage::Prep => self.stage = Stage::Main,
-            Stage::Main => {
+            Stage::Main | Stage::Then => {
                 // A periodic behavior repeats inside its phase (continuous time).
-                let repeats = match (self.main.periodic, self.main_repeat()) {
+                let repeats = match (self.behavior().periodic, self.repeat()) {
                     (true, _) | (false, None) => Some(1),
                     (false, Some(Repeat::Times(n))) => Some(n),
                     (false, Some(Repeat::Forever)) => None,
                 };
                 if repeats.is_none_or(|n| self.repetition < n) {
                     self.repetition += 1;
+                } else if self.stage == Stage::Main && self.then.is_some() {
+                    self.stage = Stage::Then;
+                    self.repetition = 1;
                 } else {
                     self.stage = Stage::Done;
                 }

@@ -20,7 +20,7 @@
 
 use super::fuse::{fuse, Inst};
 use super::pid::{fcp, Pid};
-use super::{Commands, Config, JointCommand, Sensors, Start, Timeout, CYCLE, TIME_EPS};
+use super::{Commands, Config, JointCommand, Role, Sensors, Start, Timeout, CYCLE, TIME_EPS};
 use crate::bc::op::Op;
 use crate::bc::program::{Control, Input, JointInfo, PhaseKind, Program, Repeat, Verified};
 use crate::ir::odw::{self, Controls, Geometry, Side};
@@ -34,7 +34,8 @@ fn reached(s: f64, limit: f64) -> bool {
 }
 
 pub struct Engine {
-    /// The preparation behavior (if any), then the main one; `stage` indexes it.
+    /// The preparation behavior (if any), the main one, and the one that follows it (if any);
+    /// `stage` indexes it.
     progs: Vec<Loaded>,
     stage: usize,
     config: Config,
@@ -74,7 +75,7 @@ struct Loaded {
     repeat: Option<u32>,
     /// How many cycles a periodic phase runs (infinite: until stopped).
     cycles: f64,
-    is_main: bool,
+    role: Role,
     /// Per phase: its timeouts so far (made with the program, so a timeout allocates nothing).
     timeouts: Vec<Option<Timeout>>,
 }
@@ -126,18 +127,25 @@ impl Engine {
     /// An engine running `main`, after `prep` if given. Both must be for the same robot (the
     /// joint table is the main program's, completed by the preparation's).
     pub fn new(main: Verified, prep: Option<Verified>, config: Config) -> Engine {
-        let mut progs = Vec::with_capacity(2);
-        if let Some(p) = prep {
-            progs.push(Loaded::new(p.into_program(), false, None));
-        }
-        progs.push(Loaded::new(main.into_program(), true, config.repeat));
-        let main = &progs[progs.len() - 1].program;
+        Engine::sequence(prep, main, None, config)
+    }
+
+    /// An engine running `prep` (if given), then `main`, then `then` (if given) when the main
+    /// behavior ends by itself. All must be for the same robot (the joint table is the main
+    /// program's, completed by the others').
+    pub fn sequence(prep: Option<Verified>, main: Verified, then: Option<Verified>, config: Config) -> Engine {
+        let repeat = config.repeat;
+        let progs: Vec<Loaded> = [(prep, Role::Prep), (Some(main), Role::Main), (then, Role::Then)]
+            .into_iter()
+            .filter_map(|(v, role)| v.map(|v| Loaded::new(v.into_program(), role, if role == Role::Main { repeat } else { None })))
+            .collect();
+        let main = &progs.iter().find(|p| p.role == Role::Main).expect("a main program").program;
         let n = progs.iter().map(|p| p.program.joints.len()).max().unwrap_or(0);
         let gains = main.default_gains.map(|g| if g.is_finite() { g } else { 0.0 });
         let control = main.control;
         let joints = (0..n)
             .map(|j| {
-                let info = progs.iter().rev().find_map(|p| p.program.joints.get(j));
+                let info = main.joints.get(j).or_else(|| progs.iter().find_map(|p| p.program.joints.get(j)));
                 Joint::new(info, gains)
             })
             .collect();
@@ -170,10 +178,17 @@ impl Engine {
         self.started && self.stage >= self.progs.len()
     }
 
-    /// Whether the main behavior runs until stopped: a gait (periodic phase) without a count,
-    /// or a behavior that repeats forever (`mdlc: repeat(forever)`).
+    /// Whether the run goes on until stopped: its main behavior, or the one that follows it, is
+    /// a gait (periodic phase) without a count or a behavior that repeats forever (`mdlc:
+    /// repeat(forever)`).
     pub fn runs_until_stopped(&self) -> bool {
-        self.progs.last().is_some_and(|p| p.repeat.is_none() || p.cycles.is_infinite())
+        self.progs.iter().any(|p| p.role != Role::Prep && p.until_stopped())
+    }
+
+    /// Whether a behavior follows the main one that never starts, as the main behavior runs
+    /// until stopped.
+    pub fn then_never_starts(&self) -> bool {
+        self.progs.iter().any(|p| p.role == Role::Then) && self.progs.iter().any(|p| p.role == Role::Main && p.until_stopped())
     }
 
     /// The control law of the program that ran at the last tick (the main program's before the
@@ -266,7 +281,7 @@ impl Engine {
     fn run(&mut self, sensors: &Sensors) -> Activity {
         let prog = &mut self.progs[self.stage];
         self.control = prog.program.control;
-        self.main_begun |= prog.is_main;
+        self.main_begun |= prog.role == Role::Main;
         let Some(phase) = prog.program.phases.get(self.phase).cloned() else {
             // A program without phases ends at its first tick.
             self.end_program();
@@ -274,7 +289,7 @@ impl Engine {
         };
         if self.starting {
             self.starting = false;
-            if prog.is_main && self.phase == 0 && self.rep == 0 {
+            if prog.role == Role::Main && self.phase == 0 && self.rep == 0 {
                 self.main_start = self.clock;
             }
             self.phase_start = self.clock;
@@ -323,7 +338,7 @@ impl Engine {
                     let record = &mut prog.timeouts[self.phase];
                     match record {
                         Some(t) => t.times = t.times.saturating_add(1),
-                        None => *record = Some(Timeout { prep: !prog.is_main, phase: self.phase, after: s, worst, times: 1 }),
+                        None => *record = Some(Timeout { role: prog.role, phase: self.phase, after: s, worst, times: 1 }),
                     }
                 }
                 converged || timed_out
@@ -333,7 +348,7 @@ impl Engine {
                 self.duration.is_nan() || self.count >= self.duration
             }
             PhaseKind::Periodic => {
-                if prog.is_main && reached(s, self.duration) {
+                if prog.role == Role::Main && reached(s, self.duration) {
                     self.commands.finished = true;
                 }
                 prog.cycles.is_finite() && reached(s, prog.cycles * self.duration)
@@ -341,7 +356,6 @@ impl Engine {
         };
         let linear = kind == (PhaseKind::Slot { hold: false });
         let activity = if linear { Activity::Moved } else { Activity::Commanded };
-        let is_main = prog.is_main;
         if ended && linear {
             // FCP's ramp runs on past θf on a last tick that passes δ; the next FCP slot starts
             // each joint this one moved from its target as written (docs/semantics.md).
@@ -360,8 +374,9 @@ impl Engine {
                 self.end_program();
             }
         }
+        // The limit counts from the main behavior's start and stops the one after it too.
         if let Some(limit) = self.config.duration {
-            if is_main && self.stage < self.progs.len() && reached(self.clock - self.main_start + CYCLE, limit) {
+            if self.main_begun && self.stage < self.progs.len() && reached(self.clock - self.main_start + CYCLE, limit) {
                 self.finish();
             }
         }
@@ -374,6 +389,8 @@ impl Engine {
         self.starting = true;
         self.rep += 1;
         if self.progs[self.stage].repeat.is_some_and(|n| self.rep >= n) {
+            // The main behavior is finished when it ends, whatever follows it.
+            self.commands.finished |= self.progs[self.stage].role == Role::Main;
             self.rep = 0;
             self.stage += 1;
             if self.stage == self.progs.len() {
@@ -389,24 +406,29 @@ impl Engine {
 }
 
 impl Loaded {
-    fn new(program: Program, is_main: bool, repeat: Option<u32>) -> Loaded {
+    /// `repeat`: the run's count (the main behavior's), which comes before the program's own.
+    fn new(program: Program, role: Role, repeat: Option<u32>) -> Loaded {
         let mut regs = vec![0.0; program.registers as usize];
         let first = program.const_reg(0) as usize;
         regs[first..first + program.consts.len()].copy_from_slice(&program.consts);
         let periodic = program.phases.iter().any(|p| p.kind == PhaseKind::Periodic);
         // The run's count first, else the program's own (its `repeat` directive).
         let asked = repeat.map(|n| Repeat::Times(n.max(1))).or(program.repeat);
-        let (repeat, cycles) = match (is_main, periodic, asked) {
-            (false, _, _) => (Some(1), 1.0),
-            (true, false, None) => (Some(1), 1.0),
-            (true, false, Some(Repeat::Times(n))) => (Some(n.max(1)), 1.0),
-            (true, false, Some(Repeat::Forever)) => (None, 1.0),
-            (true, true, Some(Repeat::Times(n))) => (Some(1), f64::from(n.max(1))),
-            (true, true, _) => (Some(1), f64::INFINITY),
+        let (repeat, cycles) = match (role == Role::Prep, periodic, asked) {
+            (true, _, _) => (Some(1), 1.0),
+            (false, false, None) => (Some(1), 1.0),
+            (false, false, Some(Repeat::Times(n))) => (Some(n.max(1)), 1.0),
+            (false, false, Some(Repeat::Forever)) => (None, 1.0),
+            (false, true, Some(Repeat::Times(n))) => (Some(1), f64::from(n.max(1))),
+            (false, true, _) => (Some(1), f64::INFINITY),
         };
         let (code, blocks) = translate(&program);
         let timeouts = vec![None; program.phases.len()];
-        Loaded { program, code, blocks, regs, repeat, cycles, is_main, timeouts }
+        Loaded { program, code, blocks, regs, repeat, cycles, role, timeouts }
+    }
+
+    fn until_stopped(&self) -> bool {
+        self.repeat.is_none() || self.cycles.is_infinite()
     }
 
     fn fill_inputs(&mut self, sensors: &Sensors, start_angles: &[f64], r0: f64) {

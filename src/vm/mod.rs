@@ -9,6 +9,6 @@ pub mod expr;
 mod fuse;
 pub mod pid;
 
-pub use crate::runtime::{Commands, Config, JointCommand, Sensors, Start, Timeout, CYCLE, TIME_EPS};
+pub use crate::runtime::{Commands, Config, JointCommand, Role, Sensors, Start, Timeout, CYCLE, TIME_EPS};
 pub use engine::Engine;
 pub use expr::Expression;

@@ -57,3 +57,27 @@ fn trace_prints_a_table_per_commanded_joint() {
     insta::assert_snapshot!("trace_table_k1_arms", shown(&["trace", "tests/fixtures/fourier/pass/k1.xml", "--robot", "k1", "--duration", "2"], None));
     insta::assert_snapshot!("trace_table_chosen_joints", shown(&["trace", "examples/t1/squat.xml", "--robot", "t1", "--joints", "RKnee,q_llj4"], None));
 }
+
+#[test]
+fn a_behavior_to_follow_a_gait_that_never_ends_is_refused_before_any_server_starts() {
+    // The gait runs until stopped, so the stand would never start: said, exit 2.
+    insta::assert_snapshot!("then_after_a_gait", shown(&["run", "examples/nao/odw_forward.xml", "--then", "examples/nao/stand.xml"], None));
+    insta::assert_snapshot!(
+        "eval_then_after_a_gait",
+        shown(
+            &[
+                "eval",
+                "examples/nao/odw_forward.xml",
+                "--metric",
+                "walk",
+                "--then",
+                "examples/nao/stand.xml",
+                "--server",
+                "127.0.0.1:1",
+                "--monitor",
+                "127.0.0.1:2"
+            ],
+            None
+        )
+    );
+}

@@ -61,7 +61,16 @@ fn disagreement(robot: &Robot, want: &Commands, got: &Commands) -> Option<String
 
 /// Runs `main` (after `prep`) in both for `seconds` of ticks; the first disagreement, if any.
 fn compare(name: &str, robot: &Robot, main: &Motion, prep: Option<&Motion>, config: Config, noise: Noise, seconds: f64) -> Option<String> {
+    compare_sequence(name, robot, [prep, Some(main), None], config, noise, seconds)
+}
+
+/// The same for a preparation, a main motion and one that follows it (`--then`).
+fn compare_sequence(name: &str, robot: &Robot, [prep, main, then]: [Option<&Motion>; 3], config: Config, noise: Noise, seconds: f64) -> Option<String> {
+    let main = main.expect("a main motion");
     let mut reference = Reference::new(main, robot, prep, config.clone());
+    if let Some(t) = then {
+        reference = reference.then(t);
+    }
     let program = verified(main, robot, name);
     // The engine reads sensors in `Program::sensors` order, the reference in the robot's.
     let order: Vec<usize> = program
@@ -70,7 +79,7 @@ fn compare(name: &str, robot: &Robot, main: &Motion, prep: Option<&Motion>, conf
         .iter()
         .map(|s| robot.sensors.iter().position(|d| d.name == *s).unwrap_or_else(|| panic!("{name}: unknown sensor {s}")))
         .collect();
-    let mut engine = Engine::new(program, prep.map(|p| verified(p, robot, name)), config);
+    let mut engine = Engine::sequence(prep.map(|p| verified(p, robot, name)), program, then.map(|t| verified(t, robot, name)), config);
 
     let seed = name.bytes().fold(0x9e37_79b9_7f4a_7c15u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3));
     let mut rng = Rng(seed | 1);
@@ -199,6 +208,39 @@ fn the_engine_agrees_with_the_reference_after_a_preparation_behavior() {
         for (noise, start) in [(Noise::Clean, Start::Measured), (Noise::Hostile, Start::Measured), (Noise::Hostile, Start::Target)] {
             let config = Config { repeat: Some(2), start, ..Config::default() };
             failures.extend(compare(&name, &m.robot, &m.motion, Some(&p.motion), config, noise, 8.0));
+        }
+    }
+    assert_none(failures);
+}
+
+/// A behavior that follows the main one (`--then`): a stand after FCP's get-ups (a change of
+/// control law at the hand-over), a gait after a kick (it runs until the duration ends it), a
+/// step script between a preparation and a slot behavior, under repeat and duration limits.
+#[test]
+fn the_engine_agrees_with_the_reference_when_a_behavior_follows_the_main_one() {
+    let all = behaviors();
+    let sequences = [
+        (None, "r0/Get_Up_Back.xml", "examples/nao/stand.xml"),
+        (None, "r0/Get_Up_Front.xml", "r0/Kick_Motion.xml"),
+        (None, "examples/nao/kick.xml", "examples/nao/pfs_forward_walk.xml"),
+        (Some("examples/nao/example1.xml"), "examples/nao/bend_stretch.step", "examples/nao/kick.xml"),
+        (None, "examples/nao/example2.xml", "examples/nao/odw_forward.xml"),
+    ];
+    let configs = [
+        Config::default(),
+        Config { repeat: Some(2), ..Config::default() },
+        Config { duration: Some(1.5), ..Config::default() },
+        Config { repeat: Some(2), start: Start::Target, ..Config::default() },
+    ];
+    let mut failures = Vec::new();
+    for (prep, main, then) in sequences {
+        let (p, m, t) = (prep.map(|p| find(&all, p)), find(&all, main), find(&all, then));
+        let name = format!("{} then {}", m.name, t.name);
+        for (i, config) in configs.iter().enumerate() {
+            for noise in [Noise::Clean, Noise::Hostile] {
+                let name = format!("{name} [config {i}]");
+                failures.extend(compare_sequence(&name, &m.robot, [p.map(|p| &p.motion), Some(&m.motion), Some(&t.motion)], config.clone(), noise, 10.0));
+            }
         }
     }
     assert_none(failures);

@@ -203,3 +203,22 @@ fn the_kick_tuned_on_simspark_beats_table_7_19_there() {
     assert!(got.len() == 1 && got[0] >= 2.92, "{v}");
     assert_eq!(v["falls"].as_u64(), Some(0), "{v}");
 }
+
+#[test]
+fn fcps_get_ups_stand_as_on_fcps_runtime_from_the_zero_pose_and_with_a_behavior_after_them() {
+    // docs/behaviors.md: as FCP's Get_Up runs them, from its pose Zero; the back get-up with
+    // Zero_Bent_Knees at once after it (FCP's agent goes on to its walk) stands in 10 of 10 at
+    // 0.94 s and stays up; without a behavior after it, the robot tips over backwards (0 of 10).
+    let back = "tests/data/fcpcodebase/r0/Get_Up_Back.xml";
+    let common = ["--metric", "getup", "--runs", "2", "--prep", "examples/nao/fcp/zero.xml"];
+    let v = eval(&[&[back, "--start", "face-up", "--then", "examples/nao/fcp/zero_bent_knees.xml"][..], &common].concat());
+    let got = values(&v);
+    assert!(got.len() == 2 && got.iter().all(|t| *t <= 3.2), "{v}");
+    assert_eq!(v["falls"].as_u64(), Some(0), "{v}");
+    let v = eval(&[&[back, "--start", "face-up"][..], &common].concat());
+    assert_eq!(values(&v), Vec::<f64>::new(), "{v}");
+    let v = eval(&[&["tests/data/fcpcodebase/r0/Get_Up_Front.xml", "--start", "face-down"][..], &common].concat());
+    let got = values(&v);
+    assert!(got.len() == 2 && got.iter().all(|t| *t <= 3.2), "{v}");
+    assert_eq!(v["falls"].as_u64(), Some(0), "{v}");
+}

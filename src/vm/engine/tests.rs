@@ -346,7 +346,7 @@ fn the_programs_step_timeout_ends_a_sequence_and_each_timeout_is_recorded_once()
     let records: Vec<Timeout> = e.timeouts().copied().collect();
     assert_eq!(records.len(), 2);
     let [first, second] = [records[0], records[1]];
-    assert_eq!((first.prep, first.phase, first.worst, first.times), (false, 0, Some((0, 40.0)), 2));
+    assert_eq!((first.role, first.phase, first.worst, first.times), (Role::Main, 0, Some((0, 40.0)), 2));
     assert_eq!((second.phase, second.worst, second.times), (2, Some((1, 20.0)), 2));
     assert!((first.after - 0.5).abs() < 1e-9 && (second.after - 0.5).abs() < 1e-9, "{records:?}");
 }
@@ -447,6 +447,70 @@ fn a_preparation_runs_first_and_the_main_behavior_starts_at_the_next_tick() {
     assert_eq!(out[3].0.joints[1].target, 10.0);
     assert_eq!((out[3].0.joints[0].target, out[3].0.joints[0].velocity), (20.0, 0.0));
     assert!(out[3].0.joints[0].active);
+}
+
+#[test]
+fn a_behavior_that_follows_takes_over_at_the_next_tick_from_where_the_main_one_left_the_robot() {
+    let mut main = B::new();
+    main.slot(true, 0.04, &[(0, 20.0)]);
+    let mut then = B::new();
+    then.slot(true, 0.06, &[(1, 10.0)]);
+    let mut e = Engine::sequence(None, main.build(), Some(then.build()), Config::default());
+    assert!(!e.runs_until_stopped() && !e.then_never_starts());
+    let out = run_plant(&mut e, 8);
+    // The main behavior is finished when it ends (tick 1), though the one after it runs on.
+    assert_eq!(out.iter().map(|(c, _)| c.finished).collect::<Vec<_>>(), [false, true, true, true, true, true, true, true]);
+    assert_eq!(out[1].0.joints[0].target, 20.0);
+    assert!(!out[1].0.joints[1].active);
+    // Ticks 2–4: the slot that follows, from the angle measured at its first tick, holding joint 0.
+    let theta_i = out[2].1[1];
+    let a = (10.0 - theta_i) / 2.0;
+    let x = PI / 0.06 * CYCLE - PI / 2.0;
+    assert!((out[2].0.joints[1].target - (a * x.sin() + theta_i + a)).abs() < 1e-9);
+    assert_eq!((out[2].0.joints[0].target, out[2].0.joints[0].velocity, out[2].0.joints[0].active), (20.0, 0.0, true));
+    assert_eq!(out[4].0.joints[1].target, 10.0);
+    assert!(e.ended());
+}
+
+#[test]
+fn the_duration_limit_counts_from_the_main_behaviors_start_and_stops_the_one_after_it() {
+    let mut main = B::new();
+    main.slot(true, 0.04, &[(0, 20.0)]);
+    let mut then = B::new();
+    then.periodic(1.0, &[(1, &[(10.0, 1.0, 0.0, 0.0)])]);
+    // A gait after it runs until stopped.
+    let e = Engine::sequence(None, main.build(), Some(then.build()), Config::default());
+    assert!(e.runs_until_stopped() && !e.then_never_starts());
+    let mut main = B::new();
+    main.slot(true, 0.04, &[(0, 20.0)]);
+    let mut then = B::new();
+    then.periodic(1.0, &[(1, &[(10.0, 1.0, 0.0, 0.0)])]);
+    let mut e = Engine::sequence(None, main.build(), Some(then.build()), Config { duration: Some(0.2), ..Config::default() });
+    let out = run_plant(&mut e, 12);
+    // Ticks 2–9 run the gait; at tick 9, 0.2 s after the main behavior started, everything stops.
+    assert!(out[2].0.joints[1].active && out[2].0.joints[1].velocity != 0.0);
+    assert!(out[10].0.joints[1].velocity == 0.0 && out[10].0.joints[1].target == out[9].0.joints[1].target);
+    assert!(e.ended());
+}
+
+#[test]
+fn a_behavior_after_a_gait_that_runs_until_stopped_never_starts() {
+    let mut main = B::new();
+    main.periodic(1.0, &[(1, &[(10.0, 1.0, 0.0, 0.0)])]);
+    let mut then = B::new();
+    then.slot(true, 0.04, &[(0, 20.0)]);
+    let e = Engine::sequence(None, main.build(), Some(then.build()), Config::default());
+    assert!(e.then_never_starts());
+    let mut main = B::new();
+    main.periodic(1.0, &[(1, &[(10.0, 1.0, 0.0, 0.0)])]);
+    let mut then = B::new();
+    then.slot(true, 0.04, &[(0, 20.0)]);
+    // With a count of cycles the gait ends, and the slot runs after it.
+    let mut e = Engine::sequence(None, main.build(), Some(then.build()), Config { repeat: Some(1), ..Config::default() });
+    assert!(!e.then_never_starts() && !e.runs_until_stopped());
+    let out = run_plant(&mut e, 55);
+    assert!(!out[49].0.joints[0].active && out[51].0.joints[0].active);
+    assert_eq!(out[51].0.joints[0].target, 20.0);
 }
 
 #[test]
