@@ -99,9 +99,11 @@ pub struct Args {
     #[arg(long, value_name = "ROBOT", conflicts_with = "resume")]
     pub robot: Option<String>,
     /// The server each evaluation starts: rcssservermj, or simspark (the NAO's; built by
-    /// scripts/setup-simspark). Default: the robot's own (every built-in robot: rcssservermj).
-    #[arg(long, value_enum, conflicts_with = "resume")]
-    pub server: Option<ServerArg>,
+    /// scripts/setup-simspark), or both (`rcssservermj,simspark`): each candidate is then run on
+    /// each and scored over the runs of both (with the default `--aggregate worst`, its worst).
+    /// Default: the robot's own (every built-in robot: rcssservermj).
+    #[arg(long, value_enum, value_delimiter = ',', value_name = "SERVER[,SERVER]", conflicts_with = "resume")]
+    pub server: Vec<ServerArg>,
     /// Run the evaluations on a Ray cluster (ray://HOST:PORT) through scripts/ray_executor.py.
     #[arg(long, value_name = "ray://HOST:PORT")]
     pub cluster: Option<String>,
@@ -209,8 +211,12 @@ struct JobSpec {
     from: Option<f64>,
     robot: Option<String>,
     /// The managed server each job starts (`rcssservermj`, `simspark`); none: the robot's own.
-    #[serde(default)]
+    /// (Searches made before `servers` existed; new ones leave it out.)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     server: Option<String>,
+    /// The managed servers each job runs on, one after the other; none: the robot's own.
+    #[serde(default)]
+    servers: Vec<String>,
 }
 
 fn metric_by_name(name: &str) -> Option<Metric> {
@@ -225,7 +231,14 @@ fn default_goal(m: Metric) -> Goal {
     }
 }
 
+/// Why a search on two servers cannot run on a cluster.
+const ONE_SERVER_ON_A_CLUSTER: &str = "--cluster runs each evaluation on the cluster's server: score on two servers locally, without --cluster";
+
 pub fn run(args: Args) -> i32 {
+    if args.server.len() > 1 && args.cluster.is_some() {
+        report(ONE_SERVER_ON_A_CLUSTER);
+        return exit::USAGE;
+    }
     let resumed = args.resume.is_some();
     let mut opt = match &args.resume {
         Some(dir) => match resume(dir, &args) {
@@ -281,13 +294,18 @@ pub fn run(args: Args) -> i32 {
             return exit::USAGE;
         }
     };
+    let servers = spec.servers();
+    if servers.len() > 1 && args.cluster.is_some() {
+        report(ONE_SERVER_ON_A_CLUSTER);
+        return exit::USAGE;
+    }
     // The evaluations start their own servers: SimSpark must be built, rcssservermj installed.
-    let simspark = spec.server.as_deref() == Some(server::Kind::Simspark.name());
-    if simspark && args.cluster.is_none() && !super::run::installed(server::Kind::Simspark) {
+    let on = |kind: server::Kind| servers.iter().any(|s| s.as_deref() == Some(kind.name()));
+    if on(server::Kind::Simspark) && args.cluster.is_none() && !super::run::installed(server::Kind::Simspark) {
         return exit::SERVER;
     }
     let server_exe = match server::locate_executable() {
-        _ if simspark => None,
+        _ if !servers.iter().any(|s| s.as_deref() != Some(server::Kind::Simspark.name())) => None,
         Ok(p) => Some(p),
         Err(e @ server::ServerError::NotInstalled { .. }) if args.cluster.is_none() => {
             if !super::run::set_up_python(&e) {
@@ -301,9 +319,11 @@ pub fn run(args: Args) -> i32 {
     let jobs = args.jobs.unwrap_or(cores).max(1);
     let unit = metric.unit();
     opt.figure = (format!("{}: {} by {}, seed {}", spec.file, metric.name(), opt.config.algorithm.what(), opt.config.seed), unit.to_string());
-    let base = eval_args(&spec, &dir, opt.config.runs);
+    // A candidate's runs are those on each server in turn (docs/optimize.md).
+    let per_server = (opt.config.runs / servers.len() as u32).max(1);
+    let base = eval_args(&spec, &dir, per_server);
     let mut evaluator: Box<dyn Evaluator> = match &args.cluster {
-        None => Box::new(Local { exe, base, jobs, server_exe }),
+        None => Box::new(Local { exe, base, servers, jobs, server_exe }),
         Some(address) => match Ray::start(address, &exe, server_exe.as_deref(), &spec, &dir, opt.config.runs, jobs) {
             Ok(r) => Box::new(r),
             Err(e) => {
@@ -430,7 +450,13 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
         duration: args.duration,
         from: args.from,
         robot: args.robot.clone(),
-        server: args.server.map(|s| s.kind().name().to_string()),
+        server: None,
+        servers: args.server.iter().map(|s| s.kind().name().to_string()).fold(Vec::new(), |mut all, s| {
+            if !all.contains(&s) {
+                all.push(s);
+            }
+            all
+        }),
     };
     let goal = args.goal.map_or(default_goal(metric), GoalArg::goal);
     let fall_penalty = args.fall_penalty.unwrap_or(if metric == Metric::Catch { 0.0 } else { 1.0 });
@@ -439,7 +465,7 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
         algorithm,
         settings,
         seed: args.seed,
-        runs: args.runs,
+        runs: args.runs * spec.servers().len() as u32,
         objective: Objective { goal, aggregate: args.aggregate.aggregate(), fall_penalty, missing: MISSING },
         space,
         budget: args.budget,
@@ -536,10 +562,27 @@ fn shared_args(spec: &JobSpec, runs: u32) -> Vec<String> {
     if let Some(r) = &spec.robot {
         a.extend(["--robot".to_string(), r.clone()]);
     }
-    if let Some(s) = &spec.server {
-        a.extend(["--server".to_string(), s.clone()]);
-    }
     a
+}
+
+impl JobSpec {
+    /// The servers each job runs on in turn (`None`: the robot's own).
+    fn servers(&self) -> Vec<Option<String>> {
+        match (&self.servers[..], &self.server) {
+            ([], s) => vec![s.clone()],
+            (all, _) => all.iter().cloned().map(Some).collect(),
+        }
+    }
+
+    /// Where the jobs run, for a reader.
+    fn servers_named(&self) -> String {
+        let named: Vec<String> = self.servers().into_iter().flatten().collect();
+        match &named[..] {
+            [] => "the robot's own server".to_string(),
+            [one] => one.clone(),
+            all => format!("{} (the runs of both)", all.join(" and ")),
+        }
+    }
 }
 
 fn job_args(job: &Job) -> Vec<String> {
@@ -583,21 +626,34 @@ fn runs_of(stdout: &str) -> Option<Vec<RunValue>> {
 struct Local {
     exe: PathBuf,
     base: Vec<String>,
+    /// Each job runs on each of these in turn, its runs those of all (`None`: the robot's own).
+    servers: Vec<Option<String>>,
     jobs: usize,
     server_exe: Option<PathBuf>,
 }
 
 impl Local {
     fn one(&self, job: &Job) -> JobEnd {
-        let mut cmd = Command::new(&self.exe);
-        cmd.arg("eval").args(&self.base).args(job_args(job)).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
-        if let Some(s) = &self.server_exe {
-            cmd.env(server::EXECUTABLE_ENV, s);
+        let mut runs = Vec::new();
+        for on in &self.servers {
+            let mut cmd = Command::new(&self.exe);
+            cmd.arg("eval").args(&self.base).args(job_args(job)).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
+            if let Some(s) = on {
+                cmd.args(["--server", s]);
+            }
+            if let Some(s) = &self.server_exe {
+                cmd.env(server::EXECUTABLE_ENV, s);
+            }
+            let end = match cmd.output() {
+                Ok(out) => judge(out.status.code(), &String::from_utf8_lossy(&out.stdout), &String::from_utf8_lossy(&out.stderr)),
+                Err(e) => JobEnd::Failed(format!("cannot run `{}`: {e}", self.exe.display())),
+            };
+            match end {
+                JobEnd::Done(r) => runs.extend(r),
+                other => return other,
+            }
         }
-        match cmd.output() {
-            Ok(out) => judge(out.status.code(), &String::from_utf8_lossy(&out.stdout), &String::from_utf8_lossy(&out.stderr)),
-            Err(e) => JobEnd::Failed(format!("cannot run `{}`: {e}", self.exe.display())),
-        }
+        JobEnd::Done(runs)
     }
 }
 
@@ -687,6 +743,9 @@ impl Ray {
         files.insert(spec.behavior.clone(), read(&spec.behavior)?.into());
         let mut args = vec![spec.behavior.clone()];
         args.extend(shared_args(spec, runs));
+        if let Some(Some(s)) = spec.servers().first() {
+            args.extend(["--server".to_string(), s.clone()]);
+        }
         for (flag, p) in spec.others() {
             files.insert(p.clone(), read(p)?.into());
             args.extend([flag.to_string(), p.clone()]);
@@ -919,7 +978,7 @@ fn provenance(spec: &JobSpec, metric: Metric, c: &Config, best: &Record, evaluat
         format!("Algorithm: {} ({}{}), seed {}, budget {budget}, {evaluations} evaluations made.", c.algorithm.what(), c.algorithm.name(), settings(c), c.seed),
         format!(
             "Measured on {}: score {} at evaluation {} (run seed {}): {}.",
-            spec.server.as_deref().unwrap_or("the robot's own server"),
+            spec.servers_named(),
             best.score,
             best.index + 1,
             best.seed,

@@ -60,6 +60,7 @@ fn usage_errors_are_reported_before_any_server_starts() {
     insta::assert_snapshot!("optimize_ga_population", shown(&["optimize", SIDE, "--metric", "side", "--algorithm", "ga", "--population", "1"], None));
     insta::assert_snapshot!("optimize_fall_penalty", side(&["--fall-penalty", "-1"]));
     insta::assert_snapshot!("optimize_sigma_zero", side(&["--sigma", "0"]));
+    insta::assert_snapshot!("optimize_two_servers_on_a_cluster", side(&["--server", "rcssservermj,simspark", "--cluster", "ray://127.0.0.1:1"]));
     insta::assert_snapshot!("optimize_nothing_to_search", shown(&["optimize", "examples/nao/example1.xml", "--metric", "kick", "--algorithm", "cmaes"], None));
     insta::assert_snapshot!("optimize_no_metric", shown(&["optimize", SIDE, "--algorithm", "hc"], None));
     insta::assert_snapshot!("optimize_resume_not_a_search", shown(&["optimize", "--resume", "tests/optimize"], None));
@@ -162,7 +163,7 @@ fn on_simspark_k_servers_search_resume_and_write_back_alike() {
     let said = run_ok(&first);
     assert_eq!(rows(&cut).len(), 2, "{said}");
     let settings = fs::read_to_string(cut.join("settings.json")).unwrap();
-    assert!(settings.contains("\"server\": \"simspark\""), "{settings}");
+    assert!(settings.contains("\"servers\": [\n      \"simspark\"\n    ]"), "{settings}");
     // Resumed, the search goes on on SimSpark (its settings say so), two servers at once.
     let resume = ["optimize", "--resume", &cut.to_string_lossy(), "--budget", "4", "--jobs", "2", "--out", &out.to_string_lossy()].map(String::from);
     let resumed = run_ok(&resume);
@@ -174,6 +175,34 @@ fn on_simspark_k_servers_search_resume_and_write_back_alike() {
     let text = fs::read_to_string(&out).unwrap();
     assert!(text.contains("Measured on simspark: score"), "{text}");
     assert_eq!(mdlc(&["check", &out.to_string_lossy()], None).status.code(), Some(0));
+    let _ = fs::remove_dir_all(&cut);
+    let _ = fs::remove_file(&out);
+}
+
+#[test]
+fn a_candidate_scored_on_both_servers_counts_the_runs_of_both_at_its_worst() {
+    crate::support::simspark();
+    server_executable();
+    let _one = one_server_at_a_time();
+    let cut = scratch("both");
+    let out = cut.with_extension("xml");
+    let mut args = small(&cut, "2");
+    args.extend(["--server", "rcssservermj,simspark", "--out", &out.to_string_lossy()].map(String::from));
+    let said = run_ok(&args);
+    let text = fs::read_to_string(cut.join("evals.csv")).expect("evals.csv");
+    let mut lines = text.lines();
+    // One run on each server: run1 on rcssservermj, run2 on SimSpark.
+    assert_eq!(lines.next(), Some("eval,generation,seed,kp,kd,run1,run2,falls,score"), "{said}");
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|c| c.parse().expect("a number")).collect()).collect();
+    assert_eq!(rows.len(), 2, "{text}");
+    for r in &rows {
+        let (on_model, on_simspark, falls, score) = (r[5], r[6], r[7], r[8]);
+        // The two servers' side walks differ (0.167 and 0.152 m/s at the file's gains over 12 s).
+        assert!(on_model > 0.05 && on_simspark > 0.05 && on_model != on_simspark, "{text}");
+        assert_eq!((falls, score), (0.0, -on_model.min(on_simspark)), "{text}");
+    }
+    let written = fs::read_to_string(&out).unwrap();
+    assert!(written.contains("Measured on rcssservermj and simspark (the runs of both): score"), "{written}");
     let _ = fs::remove_dir_all(&cut);
     let _ = fs::remove_file(&out);
 }
