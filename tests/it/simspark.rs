@@ -222,3 +222,15 @@ fn fcps_get_ups_stand_as_on_fcps_runtime_from_the_zero_pose_and_with_a_behavior_
     assert!(got.len() == 2 && got.iter().all(|t| *t <= 3.2), "{v}");
     assert_eq!(v["falls"].as_u64(), Some(0), "{v}");
 }
+
+#[test]
+fn the_walk_searched_on_simspark_beats_table_7_19_there_in_a_straight_line() {
+    // docs/behaviors.md: 0.691 ± 0.059 m/s, 0 falls in 10 runs (at least 0.58 in each), lateral
+    // 0.095 m/s on average; the thesis's walk went 0.5055 m/s.
+    let v = eval(&["examples/nao/pfs_forward_walk_simspark.xml", "--metric", "walk", "--runs", "2"]);
+    let got = values(&v);
+    assert!(got.len() == 2 && got.iter().all(|s| *s >= 0.5055), "{v}");
+    assert_eq!(v["falls"].as_u64(), Some(0), "{v}");
+    let lateral: f64 = v["details"].as_array().expect("details").iter().map(|d| d["lateral_m_s"].as_f64().expect("a lateral velocity")).sum::<f64>() / 2.0;
+    assert!(lateral.abs() < got.iter().sum::<f64>() / 2.0 / 3.0, "{v}");
+}
