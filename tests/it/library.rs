@@ -8,13 +8,14 @@ use mdlc::driver::{self, Options};
 use mdlc::lower::Given;
 
 /// Each right-hand behavior, the left-hand one it mirrors, and what `mdlc eval` measured for it
-/// (10 runs, the left one's command with the right file).
+/// (the left one's command with the right file).
 const MIRRORS: &[(&str, &str, &str)] = &[
-    ("side_walk_right.xml", "side_walk_left.xml", "metric side: -0.167 ± 0.002 m/s (to the right), 0 falls"),
-    ("turn_right.xml", "turn_left.xml", "metric turn: -57.2 ± 0.2 deg/s (clockwise), 0 falls"),
-    ("catch_right.xml", "catch_left.xml", "metric catch: 0.39 ± 0.02 s to fall on its side, 10 of 10"),
-    ("odw_side_right.xml", "odw_side_left.xml", "metric side: -0.035 ± 0.003 m/s (to the right), 0 falls"),
-    ("odw_turn_right.xml", "odw_turn_left.xml", "metric turn: -17.4 ± 0.0 deg/s (clockwise), 0 falls"),
+    ("side_walk_right.xml", "side_walk_left.xml", "on rcssservermj, 10 runs, metric side: -0.167 ± 0.002 m/s (to the right), 0 falls"),
+    ("turn_right.xml", "turn_left.xml", "on rcssservermj, 10 runs, metric turn: -57.2 ± 0.2 deg/s (clockwise), 0 falls"),
+    ("catch_right.xml", "catch_left.xml", "on rcssservermj, 10 runs, metric catch: 0.39 ± 0.02 s to fall on its side, 10 of 10"),
+    ("odw_side_right.xml", "odw_side_left.xml", "on rcssservermj, 10 runs, metric side: -0.035 ± 0.003 m/s (to the right), 0 falls"),
+    ("odw_turn_right.xml", "odw_turn_left.xml", "on rcssservermj, 10 runs, metric turn: -17.4 ± 0.0 deg/s (clockwise), 0 falls"),
+    ("catch_right_simspark.xml", "catch_left_simspark.xml", "on SimSpark, 10 runs, metric catch: 0.548 ± 0.025 s to fall on its side, 10 of 10"),
 ];
 
 /// Each behavior that is another's parameter set, and that other.
@@ -22,6 +23,9 @@ const PARAMETER_SETS: &[(&str, &str)] = &[
     ("four_phase_walk_hc.xml", "four_phase_walk.xml"),
     ("four_phase_walk_ga.xml", "four_phase_walk.xml"),
     ("pfs_forward_walk_optimized.xml", "pfs_forward_walk.xml"),
+    ("pfs_forward_walk_simspark.xml", "pfs_forward_walk.xml"),
+    ("kick_simspark.xml", "kick.xml"),
+    ("catch_left_simspark.xml", "catch_left.xml"),
 ];
 
 fn library(name: &str) -> std::path::PathBuf {
@@ -44,7 +48,7 @@ fn mirrored(left: &str, measured: &str) -> String {
          NAO's mirror table. Do not edit: edit {left}, then run tests/it/library.rs with\n  \
          MDLC_BLESS_LIBRARY=1, which writes this file. The comments below are {left}'s, about the\n  \
          side it moves.\n  \
-         Measured with `mdlc eval` on the NAO on rcssservermj, 10 runs, {measured}.\n-->\n{text}"
+         Measured with `mdlc eval` on the NAO {measured}.\n-->\n{text}"
     )
 }
 

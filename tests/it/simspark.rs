@@ -234,3 +234,12 @@ fn the_walk_searched_on_simspark_beats_table_7_19_there_in_a_straight_line() {
     let lateral: f64 = v["details"].as_array().expect("details").iter().map(|d| d["lateral_m_s"].as_f64().expect("a lateral velocity")).sum::<f64>() / 2.0;
     assert!(lateral.abs() < got.iter().sum::<f64>() / 2.0 / 3.0, "{v}");
 }
+
+#[test]
+fn the_catch_tuned_on_simspark_falls_on_its_side_in_table_7_19s_time_there() {
+    // docs/behaviors.md: 0.564 ± 0.031 s, 10 of 10 on the side (the thesis: 0.6 s).
+    let v = eval(&["examples/nao/catch_left_simspark.xml", "--metric", "catch", "--runs", "1"]);
+    let got = values(&v);
+    assert!(got.len() == 1 && got[0] <= 0.62, "{v}");
+    assert_eq!(v["details"][0]["fell"]["how"].as_str(), Some("side"), "{v}");
+}
