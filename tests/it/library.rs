@@ -26,6 +26,7 @@ const PARAMETER_SETS: &[(&str, &str)] = &[
     ("pfs_forward_walk_simspark.xml", "pfs_forward_walk.xml"),
     ("kick_simspark.xml", "kick.xml"),
     ("catch_left_simspark.xml", "catch_left.xml"),
+    ("get_up_front_simspark.xml", "get_up_front.xml"),
 ];
 
 fn library(name: &str) -> std::path::PathBuf {

@@ -243,3 +243,13 @@ fn the_catch_tuned_on_simspark_falls_on_its_side_in_table_7_19s_time_there() {
     assert!(got.len() == 1 && got[0] <= 0.62, "{v}");
     assert_eq!(v["details"][0]["fell"]["how"].as_str(), Some("side"), "{v}");
 }
+
+#[test]
+fn the_front_get_up_for_simspark_stands_there() {
+    // docs/behaviors.md: 0.97 ± 0.01 s, stands in 10 of 10, none falls; at the model's kp 15 it
+    // never stands on SimSpark.
+    let v = eval(&["examples/nao/get_up_front_simspark.xml", "--metric", "getup", "--runs", "1"]);
+    let got = values(&v);
+    assert!(got.len() == 1 && got[0] <= 3.2, "{v}");
+    assert_eq!(v["falls"].as_u64(), Some(0), "{v}");
+}
