@@ -472,20 +472,23 @@ fn a_behavior_that_follows_takes_over_at_the_next_tick_from_where_the_main_one_l
     assert!(e.ended());
 }
 
+/// A program of one slot (`slot`: it moves joint 0) or one gait of a 1 s cycle (joint 1).
+fn one(slot: bool) -> Verified {
+    let mut b = B::new();
+    if slot {
+        b.slot(true, 0.04, &[(0, 20.0)]);
+    } else {
+        b.periodic(1.0, &[(1, &[(10.0, 1.0, 0.0, 0.0)])]);
+    }
+    b.build()
+}
+
 #[test]
 fn the_duration_limit_counts_from_the_main_behaviors_start_and_stops_the_one_after_it() {
-    let mut main = B::new();
-    main.slot(true, 0.04, &[(0, 20.0)]);
-    let mut then = B::new();
-    then.periodic(1.0, &[(1, &[(10.0, 1.0, 0.0, 0.0)])]);
     // A gait after it runs until stopped.
-    let e = Engine::sequence(None, main.build(), Some(then.build()), Config::default());
+    let e = Engine::sequence(None, one(true), Some(one(false)), Config::default());
     assert!(e.runs_until_stopped() && !e.then_never_starts());
-    let mut main = B::new();
-    main.slot(true, 0.04, &[(0, 20.0)]);
-    let mut then = B::new();
-    then.periodic(1.0, &[(1, &[(10.0, 1.0, 0.0, 0.0)])]);
-    let mut e = Engine::sequence(None, main.build(), Some(then.build()), Config { duration: Some(0.2), ..Config::default() });
+    let mut e = Engine::sequence(None, one(true), Some(one(false)), Config { duration: Some(0.2), ..Config::default() });
     let out = run_plant(&mut e, 12);
     // Ticks 2–9 run the gait; at tick 9, 0.2 s after the main behavior started, everything stops.
     assert!(out[2].0.joints[1].active && out[2].0.joints[1].velocity != 0.0);
@@ -495,18 +498,10 @@ fn the_duration_limit_counts_from_the_main_behaviors_start_and_stops_the_one_aft
 
 #[test]
 fn a_behavior_after_a_gait_that_runs_until_stopped_never_starts() {
-    let mut main = B::new();
-    main.periodic(1.0, &[(1, &[(10.0, 1.0, 0.0, 0.0)])]);
-    let mut then = B::new();
-    then.slot(true, 0.04, &[(0, 20.0)]);
-    let e = Engine::sequence(None, main.build(), Some(then.build()), Config::default());
+    let e = Engine::sequence(None, one(false), Some(one(true)), Config::default());
     assert!(e.then_never_starts());
-    let mut main = B::new();
-    main.periodic(1.0, &[(1, &[(10.0, 1.0, 0.0, 0.0)])]);
-    let mut then = B::new();
-    then.slot(true, 0.04, &[(0, 20.0)]);
     // With a count of cycles the gait ends, and the slot runs after it.
-    let mut e = Engine::sequence(None, main.build(), Some(then.build()), Config { repeat: Some(1), ..Config::default() });
+    let mut e = Engine::sequence(None, one(false), Some(one(true)), Config { repeat: Some(1), ..Config::default() });
     assert!(!e.then_never_starts() && !e.runs_until_stopped());
     let out = run_plant(&mut e, 55);
     assert!(!out[49].0.joints[0].active && out[51].0.joints[0].active);
