@@ -157,6 +157,78 @@ impl fmt::Display for RunError {
 
 impl std::error::Error for RunError {}
 
+/// What an episode runs each cycle: a behavior's engine, or the commands of an earlier episode
+/// sent again ([`Replay`]).
+pub trait Drive {
+    /// One cycle: reads the sensors, gives the commands.
+    fn tick(&mut self, sensors: &Sensors) -> &Commands;
+    /// The commands of the last tick.
+    fn commands(&self) -> &Commands;
+    /// The control law the last commands were made by.
+    fn control(&self) -> crate::bc::Control;
+    /// Whether the main behavior has begun (a preparation, if any, is over).
+    fn main_begun(&self) -> bool;
+    /// Whether there is nothing more to run.
+    fn ended(&self) -> bool;
+}
+
+impl Drive for Engine {
+    fn tick(&mut self, sensors: &Sensors) -> &Commands {
+        Engine::tick(self, sensors)
+    }
+    fn commands(&self) -> &Commands {
+        Engine::commands(self)
+    }
+    fn control(&self) -> crate::bc::Control {
+        Engine::control(self)
+    }
+    fn main_begun(&self) -> bool {
+        Engine::main_begun(self)
+    }
+    fn ended(&self) -> bool {
+        Engine::ended(self)
+    }
+}
+
+/// An episode's commands, cycle by cycle, sent again as they were, whatever the robot does: the
+/// same inputs to another server (`mdlc compare`). After the last cycle every joint is inactive.
+pub struct Replay {
+    cycles: Vec<(Commands, crate::bc::Control)>,
+    /// The cycle at which the main behavior began.
+    main_from: usize,
+    next: usize,
+    idle: Commands,
+}
+
+impl Replay {
+    /// `cycles`: each cycle's commands and the law that made them; the main behavior began at
+    /// cycle `main_from`.
+    pub fn new(cycles: Vec<(Commands, crate::bc::Control)>, main_from: usize) -> Replay {
+        let n = cycles.first().map_or(0, |(c, _)| c.joints.len());
+        let idle = Commands { joints: vec![JointCommand::default(); n], held: vec![0; n], finished: true, ..Commands::default() };
+        Replay { cycles, main_from, next: 0, idle }
+    }
+}
+
+impl Drive for Replay {
+    fn tick(&mut self, _: &Sensors) -> &Commands {
+        self.next += 1;
+        self.commands()
+    }
+    fn commands(&self) -> &Commands {
+        self.next.checked_sub(1).and_then(|k| self.cycles.get(k)).map_or(&self.idle, |(c, _)| c)
+    }
+    fn control(&self) -> crate::bc::Control {
+        self.cycles.get(self.next.saturating_sub(1)).map_or(crate::bc::Control::Pid, |&(_, law)| law)
+    }
+    fn main_begun(&self) -> bool {
+        self.next > self.main_from
+    }
+    fn ended(&self) -> bool {
+        self.next >= self.cycles.len()
+    }
+}
+
 /// One cycle as the observer sees it.
 pub struct Cycle<'a> {
     /// Behavior time, s.
@@ -164,6 +236,8 @@ pub struct Cycle<'a> {
     pub perception: &'a Perception,
     pub sensors: &'a Sensors,
     pub commands: &'a Commands,
+    /// The control law `commands` were made by.
+    pub control: crate::bc::Control,
     /// When and how the robot fell, once it has.
     pub fell: Option<(f64, Fall)>,
 }
@@ -585,7 +659,7 @@ impl Session {
     /// `observe` after every tick. Times count from this episode's first perception.
     pub fn episode(
         &mut self,
-        engine: &mut Engine,
+        engine: &mut dyn Drive,
         duration: Option<f64>,
         stop: &dyn Fn() -> bool,
         observe: &mut dyn FnMut(&Cycle),
@@ -622,7 +696,8 @@ impl Session {
             engine.tick(&self.sensors);
             // FCP's step rule is a velocity law: its commands go to the velocity servo, whatever
             // --control says for PID behaviors (docs/servers.md).
-            let control = match engine.control() {
+            let law = engine.control();
+            let control = match law {
                 crate::bc::Control::FcpStep => Control::Velocity,
                 crate::bc::Control::Pid => self.control,
             };
@@ -639,7 +714,7 @@ impl Session {
                 summary.main_start = Some(time);
             }
             summary.held = commands.held.iter().map(|&h| u64::from(h)).sum();
-            observe(&Cycle { time, perception, sensors: &self.sensors, commands, fell: measures.falls.fell() });
+            observe(&Cycle { time, perception, sensors: &self.sensors, commands, control: law, fell: measures.falls.fell() });
             if time + CYCLE > limit + 1e-9 {
                 break;
             }
@@ -828,7 +903,24 @@ fn check_joints(robot: &Robot, p: &Perception) -> Result<(), RunError> {
 
 #[cfg(test)]
 mod tests {
-    use super::StampClock;
+    use super::{Drive, Replay, StampClock};
+    use crate::bc::Control;
+    use crate::vm::{Commands, JointCommand, Sensors};
+
+    #[test]
+    fn a_replay_gives_the_recorded_commands_in_turn_and_then_leaves_every_joint_inactive() {
+        let one =
+            |w: f64| Commands { joints: vec![JointCommand { active: true, target: 1.0, velocity: 0.0, command: w }], held: vec![0], ..Commands::default() };
+        let mut r = Replay::new(vec![(one(5.0), Control::FcpStep), (one(-3.0), Control::Pid)], 1);
+        let s = Sensors::default();
+        assert!(!r.main_begun() && !r.ended());
+        assert_eq!((r.tick(&s).joints[0].command, r.control()), (5.0, Control::FcpStep));
+        assert!(!r.main_begun());
+        assert_eq!((r.tick(&s).joints[0].command, r.control()), (-3.0, Control::Pid));
+        assert!(r.main_begun() && r.ended());
+        let after = r.tick(&s);
+        assert!(!after.joints[0].active && after.finished);
+    }
 
     /// Which perceptions the clock finds missed cycles before, for stamps in 0.01 s units.
     fn misses(stamps: &[i64]) -> Vec<u64> {

@@ -7,6 +7,7 @@
 
 pub mod agent;
 pub mod bc;
+pub mod compare;
 pub mod diag;
 pub mod driver;
 pub mod eval;

@@ -370,6 +370,55 @@ enum Command {
         #[arg(long)]
         realtime: bool,
     },
+    /// Compare the model with SimSpark on the same commands, window by window.
+    ///
+    /// Runs a behavior once on one server (from eval's start: placed, settled, its seed), then
+    /// sends its commands again, cycle by cycle and whatever the robot does, on the other from
+    /// the same start, and prints how far apart the two robots' joints (RMS over the commanded
+    /// joints, the worst joint) and torsos (height, tilt from upright, distance moved) are.
+    ///
+    /// Both servers are managed (SimSpark built by scripts/setup-simspark); the NAO is driven
+    /// by velocities on both (rcssservermj's velocity servo). docs/robots.md gives what was
+    /// measured.
+    ///
+    /// Exit status: 0 compared, 1 the behavior has errors, 2 bad usage, 3 a server could not be
+    /// started or died; 130 stopped by Ctrl-C.
+    ///
+    /// Examples:
+    ///   mdlc compare examples/nao/pfs_forward_walk_simspark.xml --duration 6
+    ///   mdlc compare examples/nao/kick.xml --from rcssservermj --window 0.2 --format json
+    #[command(verbatim_doc_comment)]
+    Compare {
+        #[command(flatten)]
+        input: Input,
+        /// The server whose run's commands are sent again on the other.
+        #[arg(long, value_enum, default_value_t = cli::optimize::ServerArg::Simspark)]
+        from: cli::optimize::ServerArg,
+        /// A behavior to run first (as `mdlc eval --prep`).
+        #[arg(long, value_name = "FILE")]
+        prep: Option<String>,
+        /// A behavior that takes over when this one ends (as `mdlc eval --then`).
+        #[arg(long, value_name = "FILE")]
+        then: Option<String>,
+        /// Seconds of behavior time.
+        #[arg(long, value_name = "S", default_value = "6", value_parser = parse_seconds)]
+        duration: f64,
+        /// How the run starts.
+        #[arg(long, value_enum, default_value_t = cli::eval::Start::Stand)]
+        start: cli::eval::Start,
+        /// Where the robot starts: x, y in metres (world) and its heading in degrees.
+        #[arg(long, num_args = 3, value_names = ["X", "Y", "YAW"], allow_negative_numbers = true, default_values_t = [-2.0, 0.0, 0.0])]
+        at: Vec<f64>,
+        /// The run's seed (its start's yaw and standing time, as eval's).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The length of each window of the comparison, s.
+        #[arg(long, value_name = "S", default_value = "0.5", value_parser = parse_seconds)]
+        window: f64,
+        /// How to print the result: a table, or one JSON object.
+        #[arg(long, value_enum, default_value_t = cli::eval::Format::Human)]
+        format: cli::eval::Format,
+    },
     /// Show a robot model: joint ids, names, ranges, speeds and the sensors expressions may read.
     ///
     /// Examples:
@@ -661,6 +710,24 @@ fn run_command(
     cli::run::run(&behaviors, args)
 }
 
+/// `mdlc compare`: the behaviors for the robot on the server the commands come from; both runs
+/// drive the NAO by velocities.
+fn compare_command(input: Input, from: cli::optimize::ServerArg, [prep, then]: [Option<String>; 2], duration: f64, settings: cli::compare::Settings) -> i32 {
+    let on = On {
+        server: Some(from.kind().name().to_string()),
+        protocol: None,
+        realtime: false,
+        team: "mdlc".to_string(),
+        unum: 1,
+        control: Some(ControlArg::Velocity),
+        timeout: 10.0,
+    };
+    match on.behaviors(&input, prep, then) {
+        Ok(behaviors) => cli::compare::run(&behaviors, from.kind(), on.options(), duration, settings),
+        Err(code) => code,
+    }
+}
+
 fn eval_command(input: Input, on: &On, [prep, then]: [Option<String>; 2], ball: Option<Vec<f64>>, mut args: cli::eval::Args) -> i32 {
     let behaviors = match on.behaviors(&input, prep, then) {
         Ok(b) => b,
@@ -800,6 +867,9 @@ fn main() {
         }
         Command::Optimize(args) => cli::optimize::run(args),
         Command::Server { kind, realtime } => cli::run::serve(kind.kind(), realtime),
+        Command::Compare { input, from, prep, then, duration, start, at, seed, window, format } => {
+            compare_command(input, from, [prep, then], duration, cli::compare::Settings { start, at: [at[0], at[1], at[2]], seed, window, format })
+        }
         Command::Mirror { file, reading, output } => match (Input { file, reading }).source() {
             Ok(source) => cli::mirror::run(&source, output.as_deref()),
             Err(code) => code,

@@ -8,7 +8,9 @@
 //! what was recorded (on SimSpark, afterwards from the monitor's history: `simspark_truth`).
 
 use super::{exit, report, say, Behaviors, Programs};
-use mdlc::agent::{self, RunError, Session, Summary};
+use mdlc::agent::{self, Drive, Replay, RunError, Session, Summary};
+use mdlc::bc::Control;
+use mdlc::compare::Track;
 use mdlc::eval::{self, Episode, Metric, Outcome, Pose, Sample};
 use mdlc::net::monitor::{MonitorClient, MonitorOptions};
 use mdlc::net::perception::{PlayMode, Side};
@@ -16,7 +18,7 @@ use mdlc::net::scene::Scene;
 use mdlc::net::trainer::RobotId;
 use mdlc::robot::{Protocol, Robot};
 use mdlc::server::{self, ManagedServer, Pacing, ServerOptions};
-use mdlc::vm::{Config, CYCLE};
+use mdlc::vm::{Commands, Config, CYCLE};
 use std::io::Write;
 use std::net::{SocketAddr, TcpStream};
 use std::sync::atomic::{AtomicU32, Ordering};
@@ -129,7 +131,7 @@ fn jitter(seed: u64) -> Jitter {
 }
 
 /// One run's record and what it measured.
-struct RunResult {
+pub(super) struct RunResult {
     index: u32,
     jitter: Jitter,
     start: [f64; 3],
@@ -139,6 +141,30 @@ struct RunResult {
     /// SimSpark: the game clock at the run's first perception (s), by which its monitor frames
     /// are timed; with it, any other monitor client's record of the run can be cut the same way.
     clock_start: Option<f64>,
+    /// Every cycle's joint angles and commands, and the torso's ground truth (`mdlc compare`).
+    pub(super) track: Track,
+    /// Every cycle's commands and the law that made them, to send again (`agent::Replay`).
+    pub(super) commands: Vec<(Commands, Control)>,
+}
+
+impl RunResult {
+    /// When the main behavior started, s since the run's start.
+    pub(super) fn summary_main_start(&self) -> f64 {
+        self.summary.main_start.unwrap_or(0.0)
+    }
+
+    /// Whether, when and how the robot fell, in words.
+    pub(super) fn fell_line(&self) -> String {
+        match self.outcome.fell {
+            Some((t, how)) => format!("fell {} at {t:.2} s", how.name()),
+            None => "did not fall".to_string(),
+        }
+    }
+
+    /// The same as JSON: `{"how", "time_s"}` or null.
+    pub(super) fn fell_json(&self) -> serde_json::Value {
+        self.outcome.fell.map_or(serde_json::Value::Null, |(t, how)| serde_json::json!({ "time_s": t, "how": how.short() }))
+    }
 }
 
 /// What every worker shares.
@@ -150,12 +176,51 @@ struct Plan<'a> {
     duration: f64,
     from: f64,
     standing: f64,
+    /// Each run sends these commands again instead of running the behavior (`mdlc compare`),
+    /// the main behavior beginning at the given cycle.
+    replay: Option<(&'a [(Commands, Control)], usize)>,
+}
+
+/// How a run starts: as `--start` says, else lying face down for a get-up, standing for the rest.
+fn start_of(args: &Args) -> Start {
+    args.start.unwrap_or(if args.metric == Metric::Getup { Start::FaceDown } else { Start::Stand })
+}
+
+/// The standing torso height eval places `robot` at, or why it has none.
+fn standing_height(robot: &Robot) -> Result<f64, String> {
+    robot.torso_height.ok_or_else(|| {
+        format!("robot `{}` has no `torso_height`: eval places the robot standing at that height and judges falls by it; give it in the robot file", robot.name)
+    })
+}
+
+/// One run of `behaviors` (on the server `args` names, or a managed one of the robot's), from
+/// eval's start for `args.seed`; or, with `replay`, the commands of an earlier run sent again
+/// from the same start (`mdlc compare`, which has checked the command line).
+pub(super) fn once(behaviors: &Behaviors, args: &Args, replay: Option<(&[(Commands, Control)], usize)>) -> Result<RunResult, String> {
+    let robot = &behaviors.main.robot;
+    let standing = standing_height(robot)?;
+    let programs = behaviors.verified().map_err(|_| format!("`{}` does not compile", behaviors.main.name))?;
+    let plan = Plan {
+        robot,
+        programs: &programs,
+        args,
+        start: start_of(args),
+        duration: args.duration.unwrap_or(args.metric.default_duration()),
+        from: args.from.unwrap_or(args.metric.default_stable_from()),
+        standing,
+        replay,
+    };
+    let next = AtomicU32::new(0);
+    let (tx, rx) = mpsc::channel::<Result<RunResult, String>>();
+    worker(&plan, &next, &tx)?;
+    drop(tx);
+    rx.into_iter().next().unwrap_or_else(|| Err("the run was interrupted".to_string()))
 }
 
 pub fn run(behaviors: &Behaviors, args: Args) -> i32 {
     let robot = &behaviors.main.robot;
     let protocol = robot.server.protocol;
-    let start = args.start.unwrap_or(if args.metric == Metric::Getup { Start::FaceDown } else { Start::Stand });
+    let start = start_of(&args);
     // Usage errors first, before any server starts.
     let usage = |m: String| {
         report(&m);
@@ -168,11 +233,9 @@ pub fn run(behaviors: &Behaviors, args: Args) -> i32 {
         let port = if protocol == Protocol::Simspark { "3200" } else { "PORT" };
         return usage(format!("with --server, give the server's monitor port with --monitor HOST:{port}: it places the robot between runs, and its ground truth measures them (docs/eval.md)"));
     }
-    let Some(standing) = robot.torso_height else {
-        return usage(format!(
-            "robot `{}` has no `torso_height`: eval places the robot standing at that height and judges falls by it; give it in the robot file",
-            robot.name
-        ));
+    let standing = match standing_height(robot) {
+        Ok(h) => h,
+        Err(e) => return usage(e),
     };
     if let Err(e) = args.options.check(robot) {
         return usage(e.to_string());
@@ -212,6 +275,7 @@ pub fn run(behaviors: &Behaviors, args: Args) -> i32 {
         duration: args.duration.unwrap_or(args.metric.default_duration()),
         from: args.from.unwrap_or(args.metric.default_stable_from()),
         standing,
+        replay: None,
     };
     say(&format!(
         "eval: {} runs of {}, {} s each, on {} {}",
@@ -632,7 +696,12 @@ fn one_run(
     }
 
     let config = Config { duration: Some(plan.duration), start: agent::start_for(protocol), ..Config::default() };
-    let mut engine = plan.programs.clone().engine(config);
+    let mut driver: Box<dyn Drive> = match plan.replay {
+        Some((commands, main_from)) => Box::new(Replay::new(commands.to_vec(), main_from)),
+        None => Box::new(plan.programs.clone().engine(config)),
+    };
+    let mut track = Track::default();
+    let mut commands = Vec::new();
     let mut samples: Vec<Sample> = Vec::with_capacity((plan.duration / CYCLE) as usize + 2);
     let mut monitor_error = None;
     // SimSpark: the joint angles of every cycle, for the centre of mass at the monitor's frames;
@@ -641,7 +710,10 @@ fn one_run(
     let mut clock_start = None;
     let frames_before = monitor.frames().map_err(|e| format!("the monitor port failed: {e}"))?;
     let summary = session
-        .episode(&mut engine, Some(plan.duration), &server::interrupted, &mut |c| {
+        .episode(driver.as_mut(), Some(plan.duration), &server::interrupted, &mut |c| {
+            track.angles.push(c.sensors.joints.clone());
+            track.active.push(c.commands.joints.iter().map(|j| j.active).collect());
+            commands.push((c.commands.clone(), c.control));
             if protocol == Protocol::Simspark {
                 // The ground truth comes afterwards, frame by frame (`simspark_truth`).
                 clock_start = clock_start.or(c.perception.game_time);
@@ -681,12 +753,13 @@ fn one_run(
             .left_play_on
             .map(|(t, mode)| format!("the server changed the play mode to {mode} at {t:.2} s, in which its referee moves players and the ball"));
     }
+    track.torsos = samples.iter().filter_map(|s| s.torso.map(|p| (s.pose_time(), p))).collect();
     let episode = Episode { samples, main_start: summary.main_start.unwrap_or(0.0), forward: robot.torso_forward, standing_height: plan.standing };
     let mut outcome = eval::measure(args.metric, &episode, plan.from);
     if let (None, Some(why)) = (&outcome.refused, refused) {
         outcome = Outcome { refused: Some(why), ..Outcome::default() };
     }
-    Ok(RunResult { index, jitter, start, episode, summary, outcome, clock_start })
+    Ok(RunResult { index, jitter, start, episode, summary, outcome, clock_start, track, commands })
 }
 
 /// Collects [`eval::Truth`] for the episode that began at game time `clock.0` and lasted `clock.1`

@@ -2,6 +2,7 @@
 
 pub mod build;
 pub mod check;
+pub mod compare;
 pub mod disasm;
 pub mod eval;
 pub mod explain;
@@ -131,6 +132,7 @@ impl Behaviors {
 }
 
 /// A behavior named on the command line: its bytes, the robot it is for, and how to read it.
+#[derive(Clone)]
 pub struct Source {
     pub name: String,
     pub bytes: Vec<u8>,

@@ -81,3 +81,8 @@ fn a_behavior_to_follow_a_gait_that_never_ends_is_refused_before_any_server_star
         )
     );
 }
+
+#[test]
+fn compare_needs_a_robot_that_runs_on_both_servers() {
+    insta::assert_snapshot!("compare_t1", shown(&["compare", "examples/t1/stand.xml", "--from", "rcssservermj"], None));
+}

@@ -253,3 +253,21 @@ fn the_front_get_up_for_simspark_stands_there() {
     assert!(got.len() == 1 && got[0] <= 3.2, "{v}");
     assert_eq!(v["falls"].as_u64(), Some(0), "{v}");
 }
+
+#[test]
+fn compare_sends_one_servers_commands_again_on_the_other_and_says_how_far_apart_the_robots_are() {
+    // docs/robots.md: standing, SimSpark's commands hold the NAO still there, and on the model
+    // the same commands let its ankles drift (a velocity servo does not hold a joint at zero
+    // velocity as SimSpark's motors do): apart by about 1.4° in the first 0.5 s, 2.8° by 1 s.
+    simspark();
+    crate::support::server_executable();
+    let _one = one_server_at_a_time();
+    let v = json(&["compare", STAND, "--duration", "1"]);
+    assert_eq!((v["from"].as_str(), v["to"].as_str()), (Some("simspark"), Some("rcssservermj")), "{v}");
+    assert!(v["runs"].as_array().expect("runs").iter().all(|r| r["fell"].is_null()), "{v}");
+    let windows = v["windows"].as_array().expect("windows");
+    assert_eq!(windows.iter().map(|w| w["from_s"].as_f64().unwrap()).collect::<Vec<_>>(), [0.0, 0.5, 1.0], "{v}");
+    let rms: Vec<f64> = windows[..2].iter().map(|w| w["joints_rms_deg"].as_f64().expect("an RMS")).collect();
+    assert!(rms[0] > 0.0 && rms[0] < 3.0 && rms[1] > rms[0], "{v}");
+    assert!(windows[0]["height_m"].as_f64().is_some_and(|h| h.abs() < 0.02), "{v}");
+}

@@ -1,0 +1,170 @@
+//! `mdlc compare`: one run of a behavior on one server, its commands sent again, cycle by cycle,
+//! on the other from the same start, and the two robots' joints and torsos compared over time
+//! (`mdlc::compare`). Both runs are eval's (`cli::eval::once`): its placement, its seed.
+
+use super::eval::{self as evalcli, RunResult};
+use super::{exit, report, say, Behaviors};
+use mdlc::compare::{compare, Window};
+use mdlc::robot::Protocol;
+use mdlc::server::{self, Kind};
+use mdlc::vm::CYCLE;
+use std::io::Write;
+
+/// How the runs start and how they are compared.
+pub struct Settings {
+    pub start: evalcli::Start,
+    /// Where the robot starts: x, y (m, world) and yaw (deg).
+    pub at: [f64; 3],
+    /// Eval's seed of the start (its yaw and standing time).
+    pub seed: u64,
+    /// The windows' length, s.
+    pub window: f64,
+    pub format: evalcli::Format,
+}
+
+/// The other of the two servers.
+fn other(kind: Kind) -> Kind {
+    match kind {
+        Kind::Rcssservermj => Kind::Simspark,
+        Kind::Simspark => Kind::Rcssservermj,
+    }
+}
+
+/// `behaviors` for the robot on `protocol`'s server.
+fn on(behaviors: &Behaviors, protocol: Protocol) -> Result<Behaviors, String> {
+    let move_to = |s: &super::Source| -> Result<super::Source, String> {
+        let mut s = s.clone();
+        s.robot = s.robot.on(protocol).map_err(|e| format!("{e}: `mdlc compare` runs the robot on both servers"))?;
+        Ok(s)
+    };
+    Ok(Behaviors {
+        main: move_to(&behaviors.main)?,
+        prep: behaviors.prep.as_ref().map(move_to).transpose()?,
+        then: behaviors.then.as_ref().map(move_to).transpose()?,
+    })
+}
+
+/// Runs `behaviors` on `from` for `duration` s and its commands again on the other server.
+pub fn run(behaviors: &Behaviors, from: Kind, options: mdlc::agent::Options, duration: f64, settings: Settings) -> i32 {
+    let usage = |m: String| {
+        report(&m);
+        exit::USAGE
+    };
+    let args = evalcli::Args {
+        // The metric counts falls from the start; nothing else of it is used.
+        metric: mdlc::eval::Metric::Walk,
+        runs: 1,
+        jobs: Some(1),
+        server: None,
+        monitor: None,
+        realtime: false,
+        options,
+        duration: Some(duration),
+        from: None,
+        start: Some(settings.start),
+        at: settings.at,
+        ball: [0.0; 2],
+        seed: settings.seed,
+        format: settings.format,
+        plot: None,
+    };
+    let to = other(from);
+    let (a, b) = match (on(behaviors, from.protocol()), on(behaviors, to.protocol())) {
+        (Ok(a), Ok(b)) => (a, b),
+        (Err(e), _) | (_, Err(e)) => return usage(e),
+    };
+    for s in [&a, &b] {
+        if let Err(e) = args.options.check(&s.main.robot) {
+            return usage(e.to_string());
+        }
+    }
+    if let Err(code) = a.check_params() {
+        return code;
+    }
+    if let Err(code) = a.verified() {
+        return code;
+    }
+    if let Err(e) = server::install_interrupt_handler() {
+        return usage(e.to_string());
+    }
+    if [from, to].into_iter().any(|k| !super::run::installed(k)) {
+        return exit::SERVER;
+    }
+    say(&format!("compare: {} on {}, then its commands sent again on {}", behaviors.main.name, from.name(), to.name()));
+    let first = match evalcli::once(&a, &args, None) {
+        Ok(r) => r,
+        Err(e) => return failed(&e),
+    };
+    let main_from = (first.summary_main_start() / CYCLE).round() as usize;
+    let second = match evalcli::once(&b, &args, Some((&first.commands, main_from))) {
+        Ok(r) => r,
+        Err(e) => return failed(&e),
+    };
+    let windows = compare(&first.track, &second.track, settings.window);
+    let joints: Vec<String> = behaviors.main.robot.joints.iter().map(|j| j.name.clone()).collect();
+    let text = match settings.format {
+        evalcli::Format::Human => human(&behaviors.main.name, [from, to], [&first, &second], &windows, &joints),
+        evalcli::Format::Json => format!("{}\n", json(&behaviors.main.name, [from, to], [&first, &second], &windows, &joints)),
+    };
+    let _ = std::io::stdout().write_all(text.as_bytes());
+    exit::OK
+}
+
+fn failed(e: &str) -> i32 {
+    if server::interrupted() {
+        report("interrupted");
+        return 130;
+    }
+    report(e);
+    exit::SERVER
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("-".to_string(), |v| format!("{v:.digits$}"))
+}
+
+fn human(name: &str, kinds: [Kind; 2], runs: [&RunResult; 2], windows: &[Window], joints: &[String]) -> String {
+    let mut out = format!(
+        "compare {name}: its commands on {} sent again on {}, cycle by cycle (differences: {} − {})\n",
+        kinds[0].name(),
+        kinds[1].name(),
+        kinds[1].name(),
+        kinds[0].name()
+    );
+    for (kind, r) in kinds.iter().zip(runs) {
+        out += &format!("  on {:<12} {}\n", kind.name(), r.fell_line());
+    }
+    out += " window s      joints RMS°  worst joint (RMS°)     Δ height m  Δ tilt°  apart m\n";
+    for w in windows {
+        let worst = w.worst_joint.map_or("-".to_string(), |(j, d)| format!("{} ({d:.1})", joints.get(j).map_or("?", String::as_str)));
+        out += &format!(
+            " {:>5.2}–{:<5.2}  {:>11}  {:<21}  {:>10}  {:>7}  {:>7}\n",
+            w.from_s,
+            w.to_s,
+            opt(w.joints_rms_deg, 2),
+            worst,
+            opt(w.height_m, 3),
+            opt(w.tilt_deg, 1),
+            opt(w.distance_m, 3)
+        );
+    }
+    out
+}
+
+fn json(name: &str, kinds: [Kind; 2], runs: [&RunResult; 2], windows: &[Window], joints: &[String]) -> serde_json::Value {
+    let windows: Vec<serde_json::Value> = windows
+        .iter()
+        .map(|w| {
+            let mut v = serde_json::to_value(w).unwrap_or_default();
+            v["worst_joint"] = w.worst_joint.map_or(serde_json::Value::Null, |(j, d)| serde_json::json!({ "joint": joints.get(j), "rms_deg": d }));
+            v
+        })
+        .collect();
+    serde_json::json!({
+        "file": name,
+        "from": kinds[0].name(),
+        "to": kinds[1].name(),
+        "runs": kinds.iter().zip(runs).map(|(k, r)| serde_json::json!({ "server": k.name(), "fell": r.fell_json() })).collect::<Vec<_>>(),
+        "windows": windows,
+    })
+}
