@@ -255,7 +255,7 @@ pub fn run(behaviors: &Behaviors, args: Args) -> i32 {
         Err(code) => return code,
     };
     let probe = programs.clone().engine(Config { repeat: None, ..Config::default() });
-    if let Err(e) = behaviors.check_then(&probe, Some(args.duration.unwrap_or(args.metric.default_duration())), false) {
+    if let Err(e) = behaviors.check_then(&probe, false) {
         return usage(e);
     }
     if let Err(e) = server::install_interrupt_handler() {
@@ -704,9 +704,8 @@ fn one_run(
     let mut commands = Vec::new();
     let mut samples: Vec<Sample> = Vec::with_capacity((plan.duration / CYCLE) as usize + 2);
     let mut monitor_error = None;
-    // SimSpark: the joint angles of every cycle, for the centre of mass at the monitor's frames;
-    // the game clock at the episode's first perception, and the frames read by then.
-    let mut joints: Vec<Vec<f64>> = Vec::new();
+    // SimSpark: the game clock at the episode's first perception, and the frames read by then
+    // (the centre of mass at the monitor's frames comes from the track's joint angles).
     let mut clock_start = None;
     let frames_before = monitor.frames().map_err(|e| format!("the monitor port failed: {e}"))?;
     let summary = session
@@ -717,7 +716,6 @@ fn one_run(
             if protocol == Protocol::Simspark {
                 // The ground truth comes afterwards, frame by frame (`simspark_truth`).
                 clock_start = clock_start.or(c.perception.game_time);
-                joints.push(c.sensors.joints.clone());
                 samples.push(Sample { t: c.time, gyro: c.perception.gyro, ..Sample::default() });
                 return;
             }
@@ -744,8 +742,8 @@ fn one_run(
         let end = samples.last().map_or(0.0, |s| s.t);
         let truth = simspark_truth(session, monitor, robot, me, frames_before, (clock_start, end))?;
         for f in &truth.frames {
-            let cycle = ((f.t / CYCLE).round() as usize).min(joints.len().saturating_sub(1));
-            let com = body.as_mut().zip(f.torso).zip(joints.get(cycle)).and_then(|((b, p), q)| b.com(q, &p));
+            let cycle = ((f.t / CYCLE).round() as usize).min(track.angles.len().saturating_sub(1));
+            let com = body.as_mut().zip(f.torso).zip(track.angles.get(cycle)).and_then(|((b, p), q)| b.com(q, &p));
             samples.push(Sample { com, ..*f });
         }
         samples.sort_by(|a, b| a.t.total_cmp(&b.t));

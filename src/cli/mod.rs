@@ -117,7 +117,7 @@ impl Behaviors {
 
     /// `--then` after a main behavior that never ends by itself is refused: it would never run
     /// (`repeat`: the command has `--repeat`, which would end it).
-    pub fn check_then(&self, engine: &mdlc::vm::Engine, duration: Option<f64>, repeat: bool) -> Result<(), String> {
+    pub fn check_then(&self, engine: &mdlc::vm::Engine, repeat: bool) -> Result<(), String> {
         match &self.then {
             Some(t) if engine.then_never_starts() => Err(format!(
                 "`{}` runs until stopped, so its --then `{}` would never start{}",
@@ -125,7 +125,6 @@ impl Behaviors {
                 t.name,
                 if repeat { ": give --repeat N (a gait: N cycles)" } else { "" }
             )),
-            Some(_) if duration.is_none() && engine.runs_until_stopped() => Err("the --then behavior runs until stopped: give --duration".to_string()),
             _ => Ok(()),
         }
     }

@@ -81,7 +81,7 @@ fn ready(behaviors: &Behaviors, args: &Args) -> Result<Ready, i32> {
     let start = agent::start_for(robot.server.protocol);
     let config = Config { repeat: args.repeat, duration: args.duration, start, ..Config::default() };
     let engine = programs.engine(config);
-    behaviors.check_then(&engine, args.duration, true).map_err(usage)?;
+    behaviors.check_then(&engine, true).map_err(usage)?;
     let mut options = args.options.clone();
     options.duration = args.duration;
     if options.duration.is_none() && engine.runs_until_stopped() {
