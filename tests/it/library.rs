@@ -27,6 +27,7 @@ const PARAMETER_SETS: &[(&str, &str)] = &[
     ("kick_simspark.xml", "kick.xml"),
     ("catch_left_simspark.xml", "catch_left.xml"),
     ("get_up_front_simspark.xml", "get_up_front.xml"),
+    ("super_kick_simspark.xml", "super_kick.xml"),
 ];
 
 fn library(name: &str) -> std::path::PathBuf {

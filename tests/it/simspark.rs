@@ -1,8 +1,9 @@
 //! The real SimSpark (rcssserver3d 0.7.3, built from third_party/simspark by
 //! scripts/setup-simspark): the managed server's lifecycle, a run's handshake and sync, and
 //! `mdlc eval`'s known outcomes on it (a standing NAO walks 0 m/s, an untouched ball travels
-//! 0 m, a NAO laid down has fallen at once, the thesis's walk at kp 3), and a run the referee
-//! disturbs, refused.
+//! 0 m, a NAO laid down has fallen at once, the thesis's walk at kp 3), a run the referee
+//! disturbs, refused; the library's behaviors tuned for SimSpark and FCP's get-ups (run as FCP's
+//! runtime runs them) against Table 7.19 there; `mdlc compare` between SimSpark and the model.
 
 use crate::support::{mdlc, one_server_at_a_time, read_frame, send_frame, simspark};
 use mdlc::net::monitor::{MonitorClient, MonitorOptions};
@@ -270,4 +271,13 @@ fn compare_sends_one_servers_commands_again_on_the_other_and_says_how_far_apart_
     let rms: Vec<f64> = windows[..2].iter().map(|w| w["joints_rms_deg"].as_f64().expect("an RMS")).collect();
     assert!(rms[0] > 0.0 && rms[0] < 3.0 && rms[1] > rms[0], "{v}");
     assert!(windows[0]["height_m"].as_f64().is_some_and(|h| h.abs() < 0.02), "{v}");
+}
+
+#[test]
+fn the_super_kick_tuned_on_simspark_beats_table_7_19_there() {
+    // docs/behaviors.md: 6.073 ± 0.033 m in 10 runs (the robot falls, as the thesis's does); the
+    // thesis's super kick went 5.47 m.
+    let v = eval(&["examples/nao/super_kick_simspark.xml", "--metric", "kick", "--runs", "1"]);
+    let got = values(&v);
+    assert!(got.len() == 1 && got[0] >= 5.47, "{v}");
 }
