@@ -135,11 +135,12 @@ impl Engine {
     /// program's, completed by the others').
     pub fn sequence(prep: Option<Verified>, main: Verified, then: Option<Verified>, config: Config) -> Engine {
         let repeat = config.repeat;
+        let main_at = usize::from(prep.is_some());
         let progs: Vec<Loaded> = [(prep, Role::Prep), (Some(main), Role::Main), (then, Role::Then)]
             .into_iter()
             .filter_map(|(v, role)| v.map(|v| Loaded::new(v.into_program(), role, if role == Role::Main { repeat } else { None })))
             .collect();
-        let main = &progs.iter().find(|p| p.role == Role::Main).expect("a main program").program;
+        let main = &progs[main_at].program;
         let n = progs.iter().map(|p| p.program.joints.len()).max().unwrap_or(0);
         let gains = main.default_gains.map(|g| if g.is_finite() { g } else { 0.0 });
         let control = main.control;
