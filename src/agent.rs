@@ -208,6 +208,11 @@ impl Replay {
         let idle = Commands { joints: vec![JointCommand::default(); n], held: vec![0; n], finished: true, ..Commands::default() };
         Replay { cycles, main_from, next: 0, idle }
     }
+
+    /// The cycle the last tick gave, if it was one of the record's.
+    fn last(&self) -> Option<&(Commands, crate::bc::Control)> {
+        self.next.checked_sub(1).and_then(|k| self.cycles.get(k))
+    }
 }
 
 impl Drive for Replay {
@@ -216,10 +221,10 @@ impl Drive for Replay {
         self.commands()
     }
     fn commands(&self) -> &Commands {
-        self.next.checked_sub(1).and_then(|k| self.cycles.get(k)).map_or(&self.idle, |(c, _)| c)
+        self.last().map_or(&self.idle, |(c, _)| c)
     }
     fn control(&self) -> crate::bc::Control {
-        self.cycles.get(self.next.saturating_sub(1)).map_or(crate::bc::Control::Pid, |&(_, law)| law)
+        self.last().map_or(crate::bc::Control::Pid, |&(_, law)| law)
     }
     fn main_begun(&self) -> bool {
         self.next > self.main_from

@@ -5,7 +5,6 @@
 use super::eval::{self as evalcli, RunResult};
 use super::{exit, report, say, Behaviors};
 use mdlc::compare::{compare, Window};
-use mdlc::robot::Protocol;
 use mdlc::server::{self, Kind};
 use mdlc::vm::CYCLE;
 use std::io::Write;
@@ -28,20 +27,6 @@ fn other(kind: Kind) -> Kind {
         Kind::Rcssservermj => Kind::Simspark,
         Kind::Simspark => Kind::Rcssservermj,
     }
-}
-
-/// `behaviors` for the robot on `protocol`'s server.
-fn on(behaviors: &Behaviors, protocol: Protocol) -> Result<Behaviors, String> {
-    let move_to = |s: &super::Source| -> Result<super::Source, String> {
-        let mut s = s.clone();
-        s.robot = s.robot.on(protocol).map_err(|e| format!("{e}: `mdlc compare` runs the robot on both servers"))?;
-        Ok(s)
-    };
-    Ok(Behaviors {
-        main: move_to(&behaviors.main)?,
-        prep: behaviors.prep.as_ref().map(move_to).transpose()?,
-        then: behaviors.then.as_ref().map(move_to).transpose()?,
-    })
 }
 
 /// Runs `behaviors` on `from` for `duration` s and its commands again on the other server.
@@ -69,21 +54,27 @@ pub fn run(behaviors: &Behaviors, from: Kind, options: mdlc::agent::Options, dur
         plot: None,
     };
     let to = other(from);
-    let (a, b) = match (on(behaviors, from.protocol()), on(behaviors, to.protocol())) {
-        (Ok(a), Ok(b)) => (a, b),
-        (Err(e), _) | (_, Err(e)) => return usage(e),
-    };
-    for s in [&a, &b] {
-        if let Err(e) = args.options.check(&s.main.robot) {
+    // `behaviors` are for the robot on `from`; the same robot on the other server.
+    let robots = [
+        behaviors.main.robot.clone(),
+        match behaviors.main.robot.on(to.protocol()) {
+            Ok(r) => r,
+            Err(e) => return usage(format!("{e}: `mdlc compare` runs the robot on both servers")),
+        },
+    ];
+    for robot in &robots {
+        if let Err(e) = args.options.check(robot) {
             return usage(e.to_string());
         }
     }
-    if let Err(code) = a.check_params() {
+    if let Err(code) = behaviors.check_params() {
         return code;
     }
-    if let Err(code) = a.verified() {
-        return code;
-    }
+    // The same programs on both: only the robot's server differs.
+    let programs = match behaviors.verified() {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
     if let Err(e) = server::install_interrupt_handler() {
         return usage(e.to_string());
     }
@@ -91,12 +82,12 @@ pub fn run(behaviors: &Behaviors, from: Kind, options: mdlc::agent::Options, dur
         return exit::SERVER;
     }
     say(&format!("compare: {} on {}, then its commands sent again on {}", behaviors.main.name, from.name(), to.name()));
-    let first = match evalcli::once(&a, &args, None) {
+    let first = match evalcli::once(&robots[0], &programs, &args, None) {
         Ok(r) => r,
         Err(e) => return failed(&e),
     };
     let main_from = (first.summary_main_start() / CYCLE).round() as usize;
-    let second = match evalcli::once(&b, &args, Some((&first.commands, main_from))) {
+    let second = match evalcli::once(&robots[1], &programs, &args, Some((&first.commands, main_from))) {
         Ok(r) => r,
         Err(e) => return failed(&e),
     };

@@ -141,9 +141,11 @@ pub(super) struct RunResult {
     /// SimSpark: the game clock at the run's first perception (s), by which its monitor frames
     /// are timed; with it, any other monitor client's record of the run can be cut the same way.
     clock_start: Option<f64>,
-    /// Every cycle's joint angles and commands, and the torso's ground truth (`mdlc compare`).
+    /// Every cycle's joint angles and commands, and the torso's ground truth (`mdlc compare`;
+    /// only the angles without [`Plan::record`], and only on SimSpark, for the centre of mass).
     pub(super) track: Track,
-    /// Every cycle's commands and the law that made them, to send again (`agent::Replay`).
+    /// With [`Plan::record`]: every cycle's commands and the law that made them, to send again
+    /// (`agent::Replay`).
     pub(super) commands: Vec<(Commands, Control)>,
 }
 
@@ -179,6 +181,9 @@ struct Plan<'a> {
     /// Each run sends these commands again instead of running the behavior (`mdlc compare`),
     /// the main behavior beginning at the given cycle.
     replay: Option<(&'a [(Commands, Control)], usize)>,
+    /// Keep each run's whole track and commands (`mdlc compare`); eval's own runs keep only what
+    /// they measure by.
+    record: bool,
 }
 
 /// How a run starts: as `--start` says, else lying face down for a get-up, standing for the rest.
@@ -193,22 +198,22 @@ fn standing_height(robot: &Robot) -> Result<f64, String> {
     })
 }
 
-/// One run of `behaviors` (on the server `args` names, or a managed one of the robot's), from
-/// eval's start for `args.seed`; or, with `replay`, the commands of an earlier run sent again
-/// from the same start (`mdlc compare`, which has checked the command line).
-pub(super) fn once(behaviors: &Behaviors, args: &Args, replay: Option<(&[(Commands, Control)], usize)>) -> Result<RunResult, String> {
-    let robot = &behaviors.main.robot;
+/// One run of `programs` on `robot` (on the server `args` names, or a managed one of the
+/// robot's), from eval's start for `args.seed`, its whole track and commands kept; or, with
+/// `replay`, the commands of an earlier run sent again from the same start (`mdlc compare`, which
+/// has checked the command line).
+pub(super) fn once(robot: &Robot, programs: &Programs, args: &Args, replay: Option<(&[(Commands, Control)], usize)>) -> Result<RunResult, String> {
     let standing = standing_height(robot)?;
-    let programs = behaviors.verified().map_err(|_| format!("`{}` does not compile", behaviors.main.name))?;
     let plan = Plan {
         robot,
-        programs: &programs,
+        programs,
         args,
         start: start_of(args),
         duration: args.duration.unwrap_or(args.metric.default_duration()),
         from: args.from.unwrap_or(args.metric.default_stable_from()),
         standing,
         replay,
+        record: true,
     };
     let next = AtomicU32::new(0);
     let (tx, rx) = mpsc::channel::<Result<RunResult, String>>();
@@ -276,6 +281,7 @@ pub fn run(behaviors: &Behaviors, args: Args) -> i32 {
         from: args.from.unwrap_or(args.metric.default_stable_from()),
         standing,
         replay: None,
+        record: false,
     };
     say(&format!(
         "eval: {} runs of {}, {} s each, on {} {}",
@@ -700,9 +706,11 @@ fn one_run(
         Some((commands, main_from)) => Box::new(Replay::new(commands.to_vec(), main_from)),
         None => Box::new(plan.programs.clone().engine(config)),
     };
-    let mut track = Track::default();
-    let mut commands = Vec::new();
-    let mut samples: Vec<Sample> = Vec::with_capacity((plan.duration / CYCLE) as usize + 2);
+    let cycles = (plan.duration / CYCLE) as usize + 2;
+    let keep_angles = plan.record || protocol == Protocol::Simspark;
+    let mut track = Track { angles: Vec::with_capacity(if keep_angles { cycles } else { 0 }), ..Track::default() };
+    let mut commands = Vec::with_capacity(if plan.record { cycles } else { 0 });
+    let mut samples: Vec<Sample> = Vec::with_capacity(cycles);
     let mut monitor_error = None;
     // SimSpark: the game clock at the episode's first perception, and the frames read by then
     // (the centre of mass at the monitor's frames comes from the track's joint angles).
@@ -710,9 +718,13 @@ fn one_run(
     let frames_before = monitor.frames().map_err(|e| format!("the monitor port failed: {e}"))?;
     let summary = session
         .episode(driver.as_mut(), Some(plan.duration), &server::interrupted, &mut |c| {
-            track.angles.push(c.sensors.joints.clone());
-            track.active.push(c.commands.joints.iter().map(|j| j.active).collect());
-            commands.push((c.commands.clone(), c.control));
+            if keep_angles {
+                track.angles.push(c.sensors.joints.clone());
+            }
+            if plan.record {
+                track.active.push(c.commands.joints.iter().map(|j| j.active).collect());
+                commands.push((c.commands.clone(), c.control));
+            }
             if protocol == Protocol::Simspark {
                 // The ground truth comes afterwards, frame by frame (`simspark_truth`).
                 clock_start = clock_start.or(c.perception.game_time);
@@ -751,7 +763,9 @@ fn one_run(
             .left_play_on
             .map(|(t, mode)| format!("the server changed the play mode to {mode} at {t:.2} s, in which its referee moves players and the ball"));
     }
-    track.torsos = samples.iter().filter_map(|s| s.torso.map(|p| (s.pose_time(), p))).collect();
+    if plan.record {
+        track.torsos = samples.iter().filter_map(|s| s.torso.map(|p| (s.pose_time(), p))).collect();
+    }
     let episode = Episode { samples, main_start: summary.main_start.unwrap_or(0.0), forward: robot.torso_forward, standing_height: plan.standing };
     let mut outcome = eval::measure(args.metric, &episode, plan.from);
     if let (None, Some(why)) = (&outcome.refused, refused) {
@@ -775,20 +789,26 @@ fn simspark_truth(
     clock: (f64, f64),
 ) -> Result<eval::Truth, String> {
     let (start, duration) = clock;
+    if !frames_reach(session, monitor, start + duration)? {
+        return Err(format!("the monitor's frames did not reach the episode's end within {CATCH_UP} cycles after it"));
+    }
+    let history = monitor.history().map_err(|e| format!("the monitor port failed: {e}"))?;
+    let after = history.iter().position(|f| f.frame >= frames_before).unwrap_or(history.len());
+    Ok(eval::Truth::of(&history[after..], me, robot.torso_forward, start, duration))
+}
+
+/// SimSpark: holds the robot still until the monitor's frames (which come in bursts) have
+/// reached game time `until`, for at most [`CATCH_UP`] cycles; whether they did.
+pub(super) fn frames_reach(session: &mut Session, monitor: &MonitorClient, until: f64) -> Result<bool, String> {
     let failed = |e| format!("the monitor port failed: {e}");
-    let caught_up = || monitor.with_scene(|s| s.play_time.is_some_and(|t| t >= start + duration - 1e-6));
+    let reached = || monitor.with_scene(|s| s.play_time.is_some_and(|t| t >= until - 1e-6)).map_err(failed);
     for _ in 0..CATCH_UP {
-        if caught_up().map_err(failed)? {
-            break;
+        if reached()? {
+            return Ok(true);
         }
         session.hold(1, 0, &mut |_| {}).map_err(gone)?;
     }
-    if !caught_up().map_err(failed)? {
-        return Err(format!("the monitor's frames did not reach the episode's end within {CATCH_UP} cycles after it"));
-    }
-    let history = monitor.history().map_err(failed)?;
-    let after = history.iter().position(|f| f.frame >= frames_before).unwrap_or(history.len());
-    Ok(eval::Truth::of(&history[after..], me, robot.torso_forward, start, duration))
+    reached()
 }
 
 /// Whether a torso at `pos` stands where `at` (x, y, yaw) places it: within 5 cm.

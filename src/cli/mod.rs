@@ -131,7 +131,6 @@ impl Behaviors {
 }
 
 /// A behavior named on the command line: its bytes, the robot it is for, and how to read it.
-#[derive(Clone)]
 pub struct Source {
     pub name: String,
     pub bytes: Vec<u8>,

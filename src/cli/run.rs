@@ -359,14 +359,9 @@ impl Ground {
             return Err("the game clock did not run (give the server play mode PlayOn)".into());
         };
         let end = summary.time - offset;
-        let failed = |e| format!("the monitor port failed: {e}");
-        for _ in 0..150 {
-            if self.monitor.with_scene(|s| s.play_time.is_some_and(|t| t >= end - 1e-6)).map_err(failed)? {
-                break;
-            }
-            session.hold(1, 0, &mut |_| {}).map_err(|e| e.to_string())?;
-        }
-        let history = self.monitor.history().map_err(failed)?;
+        // Frames that have not come by then are left out of the measures.
+        super::eval::frames_reach(session, &self.monitor, end)?;
+        let history = self.monitor.history().map_err(|e| format!("the monitor port failed: {e}"))?;
         let truth = eval::Truth::of(&history, me, robot.torso_forward, from + 1e-6, end - from);
         let mut velocity = AverageVelocity::default();
         let mut falls = robot.torso_height.map_or_else(|| FallDetector::new(robot.torso_forward), |h| FallDetector::with_standing(robot.torso_forward, h));

@@ -398,11 +398,9 @@ fn record(st: &mut State, frame: u64, received: Instant, cap: usize) {
     if cap == 0 {
         return;
     }
-    let mut sample = if st.history.len() >= cap {
-        st.history.pop_front().unwrap_or_else(|| Sample { frame, sim_time: None, play_time: None, play_mode: None, received, ball: None, torsos: Vec::new() })
-    } else {
-        Sample { frame, sim_time: None, play_time: None, play_mode: None, received, ball: None, torsos: Vec::new() }
-    };
+    // The oldest sample's buffers are reused once the history is full; every field is set below.
+    let reused = if st.history.len() >= cap { st.history.pop_front() } else { None };
+    let mut sample = reused.unwrap_or_else(|| Sample { frame, sim_time: None, play_time: None, play_mode: None, received, ball: None, torsos: Vec::new() });
     sample.frame = frame;
     sample.sim_time = st.scene.sim_time;
     sample.play_time = st.scene.play_time;

@@ -117,12 +117,19 @@ impl Trainer {
         Ok(&self.buf)
     }
 
+    /// A command that only `server` takes is refused on the other.
+    fn only_on(&self, server: Protocol, command: &'static str) -> Result<(), TrainerError> {
+        if self.server == server {
+            Ok(())
+        } else {
+            Err(TrainerError::Unsupported { command, server: self.server })
+        }
+    }
+
     /// rcssservermj only: moves a robot's torso to `pos` with the orientation `quat` = (w, x, y,
     /// z) of the torso body in the world (normalised here), e.g. lying face up for a get-up test.
     pub fn robot_move3d(&mut self, robot: RobotId, pos: [f64; 3], quat: [f64; 4]) -> Result<&[u8], TrainerError> {
-        if self.server != Protocol::Rcssmj {
-            return Err(TrainerError::Unsupported { command: "move3d", server: self.server });
-        }
+        self.only_on(Protocol::Rcssmj, "move3d")?;
         self.check_robot(robot)?;
         check_position(pos)?;
         for q in quat {
@@ -165,9 +172,7 @@ impl Trainer {
 
     /// SimSpark only: asks for a full scene in one of the next frames.
     pub fn request_full_state(&mut self) -> Result<&[u8], TrainerError> {
-        if self.server != Protocol::Simspark {
-            return Err(TrainerError::Unsupported { command: "reqfullstate", server: self.server });
-        }
+        self.only_on(Protocol::Simspark, "reqfullstate")?;
         self.buf.clear();
         self.buf.extend_from_slice(b"(reqfullstate)");
         Ok(&self.buf)
@@ -186,9 +191,7 @@ impl Trainer {
     /// SimSpark only: play mode PlayOn, in which the referee moves no player that keeps the
     /// rules and the ball can be placed (simspark.md §8.3).
     pub fn play_on(&mut self) -> Result<&[u8], TrainerError> {
-        if self.server != Protocol::Simspark {
-            return Err(TrainerError::Unsupported { command: "playMode", server: self.server });
-        }
+        self.only_on(Protocol::Simspark, "playMode")?;
         self.buf.clear();
         self.buf.extend_from_slice(b"(playMode PlayOn)");
         Ok(&self.buf)
@@ -197,9 +200,7 @@ impl Trainer {
     /// SimSpark only: sets the game clock to `secs` (≥ 0), e.g. back to 0 before the half's
     /// end (300 s) would change the play mode.
     pub fn game_time(&mut self, secs: f64) -> Result<&[u8], TrainerError> {
-        if self.server != Protocol::Simspark {
-            return Err(TrainerError::Unsupported { command: "time", server: self.server });
-        }
+        self.only_on(Protocol::Simspark, "time")?;
         let t = check(secs, "game time", 1e6)?;
         if t < 0.0 {
             return Err(TrainerError::OutOfRange { what: "game time", value: t, max: 1e6 });

@@ -513,13 +513,13 @@ fn listening(pid: u32, ports: &[u16]) -> bool {
         let f: Vec<&str> = line.split_whitespace().collect();
         let (Some(local), Some(&"0A"), Some(inode)) = (f.get(1), f.get(3), f.get(9)) else { continue };
         let port = local.rsplit(':').next().and_then(|p| u16::from_str_radix(p, 16).ok());
-        if port.is_some_and(|p| ports.contains(&p)) {
-            inodes.push((port, format!("socket:[{inode}]")));
+        if let Some(p) = port.filter(|p| ports.contains(p)) {
+            inodes.push((p, format!("socket:[{inode}]")));
         }
     }
     let Ok(fds) = fs::read_dir(format!("/proc/{pid}/fd")) else { return false };
     let open: Vec<String> = fds.filter_map(|e| fs::read_link(e.ok()?.path()).ok()).map(|l| l.to_string_lossy().into_owned()).collect();
-    ports.iter().all(|&p| inodes.iter().any(|(port, inode)| *port == Some(p) && open.contains(inode)))
+    ports.iter().all(|&p| inodes.iter().any(|(port, inode)| *port == p && open.contains(inode)))
 }
 
 /// A log file read as it grows.
