@@ -2,17 +2,7 @@
 //! torso of one server's robot are from the other's, window by window. The model (rcssservermj)
 //! is a development aid for SimSpark; this says where it predicts SimSpark and where not.
 
-use crate::eval::{tilt, Pose};
-
-/// What a comparison reads of one run: every cycle's measured joint angles and which joints were
-/// commanded (by joint id, degrees), and the torso's ground-truth poses (s since the run's
-/// start, pose).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Track {
-    pub angles: Vec<Vec<f64>>,
-    pub active: Vec<Vec<bool>>,
-    pub torsos: Vec<(f64, Pose)>,
-}
+use crate::eval::{tilt, Pose, Track};
 
 /// The two runs' differences over one window of time (`b` − `a`).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]

@@ -106,6 +106,32 @@ pub fn check_for<'r>(bytes: &[u8], given: Option<&'r Robot>, opts: &Options) -> 
     (Checked { src, motion, directives, diags }, robot)
 }
 
+/// Why [`build`] made no program.
+#[derive(Debug, thiserror::Error)]
+pub enum BuildError {
+    /// The file has errors: every diagnostic, warnings too (the first error says what).
+    #[error("{}", .0.iter().find(|d| d.is_error()).map_or("the file has errors", |d| d.message.as_str()))]
+    Diagnostics(Vec<Diag>),
+    /// The compiler refused the checked motion.
+    #[error("cannot compile it: {0}")]
+    Compile(#[from] crate::bc::compile::CompileError),
+    /// The compiled program did not verify: a bug in the compiler.
+    #[error("the compiled program does not verify: {0} (this is a bug in mdlc; please report it)")]
+    Verify(String),
+}
+
+/// Checks `bytes` for `robot` with `opts` (its parameters given) and compiles and verifies the
+/// program the engine runs: what an in-process evaluation runs for each candidate.
+pub fn build(bytes: &[u8], robot: &Robot, opts: &Options) -> Result<crate::bc::Verified, BuildError> {
+    let (checked, _) = check_for(bytes, Some(robot), opts);
+    let motion = match checked.motion {
+        Some(m) if !checked.diags.iter().any(Diag::is_error) => m,
+        _ => return Err(BuildError::Diagnostics(checked.diags)),
+    };
+    let program = crate::bc::compile::compile(&motion, robot)?;
+    crate::bc::load::verify(program).map_err(|e| BuildError::Verify(e.to_string()))
+}
+
 /// What a file says before any analysis: the robot it is for and its parameters.
 pub struct Preview<'r> {
     /// `given`, else the robot the file names, else the default (as [`check_for`] chooses).

@@ -20,6 +20,7 @@ pub mod net;
 pub mod offline;
 pub mod optimize;
 pub mod plot;
+pub mod rng;
 pub mod robot;
 pub mod runtime;
 pub mod server;

@@ -5,9 +5,8 @@
 mod cli;
 
 use clap::{Parser, Subcommand};
+use cli::args::{parse_nonnegative_seconds, parse_seconds, At, Figure, Input, On, Placement, Reading, Runs, Sequence};
 use cli::exit;
-use mdlc::lower::Given;
-use mdlc::syntax::{ast::Dialect, Lang};
 
 /// mdlc: check and compile robot motion description languages (step scripts, slot XML,
 /// Fourier XML and the FCPCodebase slot dialect).
@@ -50,9 +49,10 @@ enum Command {
         files: Vec<String>,
         #[command(flatten)]
         reading: Reading,
-        /// Output format.
-        #[arg(long, value_enum, default_value_t = cli::check::Format::Human)]
-        format: cli::check::Format,
+        /// Output format: rustc-like text with source snippets, or one JSON object per
+        /// diagnostic per line (schema: docs/diagnostics.md).
+        #[arg(long, value_enum, default_value_t = cli::Format::Human)]
+        format: cli::Format,
     },
     /// Check a behavior and compile it to a bytecode file (`.mdlb`, docs/bytecode.md) for its
     /// robot.
@@ -124,13 +124,13 @@ enum Command {
     /// Each joint turns at the engine's velocity command within its range and maximum speed,
     /// starting from the zero pose; sensors read zero. Without --duration the run stops when the
     /// behavior finishes (at most 10 s). No server is needed. A `.mdlb` runs for the robot it
-    /// was built for. Without --csv and --svg it prints a table on standard output: per
+    /// was built for. Without --record and --plot it prints a table on standard output: per
     /// commanded joint the range of its target, its fastest change and its last value.
     ///
     /// Examples:
     ///   mdlc trace kick.xml
-    ///   mdlc trace kick.xml --svg kick.svg --joints RKnee,RAnkle1
-    ///   mdlc trace walk.xml --duration 3 --csv walk.csv --svg walk.svg
+    ///   mdlc trace kick.xml --plot kick.svg --joints RKnee,RAnkle1
+    ///   mdlc trace walk.xml --duration 3 --record walk.csv --plot walk.svg
     #[command(verbatim_doc_comment)]
     Trace {
         #[command(flatten)]
@@ -142,14 +142,10 @@ enum Command {
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
         repeat: Option<u32>,
         /// Write every tick as CSV (time, and per active joint target, actual angle, command).
-        #[arg(long, value_name = "FILE")]
-        csv: Option<String>,
-        /// Draw target and actual angle per joint as an SVG figure (every joint that moves).
-        #[arg(long, value_name = "FILE")]
-        svg: Option<String>,
-        /// Only these joints in the figure and the table (names or aliases, comma-separated).
-        #[arg(long, value_name = "NAME,NAME", value_delimiter = ',')]
-        joints: Vec<String>,
+        #[arg(long, alias = "csv", value_name = "FILE.csv")]
+        record: Option<String>,
+        #[command(flatten)]
+        figure: Figure,
     },
     /// Run a behavior on a robot in a physics simulation server and summarise what the robot did.
     ///
@@ -176,7 +172,7 @@ enum Command {
     ///   mdlc run examples/t1/wave.xml --control velocity --record wave.csv --plot wave.svg
     ///   mdlc run examples/k1/stand.xml --robot k1 --format json
     ///   mdlc run examples/nao/pfs_forward_walk.xml --duration 12
-    ///   mdlc run examples/nao/pfs_forward_walk.xml --server simspark --beam -10 0 0
+    ///   mdlc run examples/nao/pfs_forward_walk.xml --server simspark --at -10 0 0
     ///   mdlc run walk.xml --robot nao --server 127.0.0.1:3100 --protocol simspark --monitor 127.0.0.1:3200
     #[command(verbatim_doc_comment)]
     Run {
@@ -184,17 +180,8 @@ enum Command {
         input: Input,
         #[command(flatten)]
         on: On,
-        /// A behavior to run first (e.g. a stand that brings the robot to the walk's first pose).
-        #[arg(long, value_name = "FILE")]
-        prep: Option<String>,
-        /// A behavior that takes over when this one ends by itself, from where it left the
-        /// robot, as a team's agent goes on to its next behavior (e.g. a stand after a get-up).
-        #[arg(long, value_name = "FILE")]
-        then: Option<String>,
-        /// SimSpark: the monitor port of the server at --server, for ground truth (the torso's
-        /// path, height and falls) in the summary; the managed SimSpark's is used without it.
-        #[arg(long, value_name = "HOST:PORT")]
-        monitor: Option<String>,
+        #[command(flatten)]
+        sequence: Sequence,
         /// How many times to run the behavior, at least 1 (a gait: how many cycles).
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
         repeat: Option<u32>,
@@ -202,22 +189,17 @@ enum Command {
         /// robot holds its pose (or --then runs).
         #[arg(long, value_name = "S", value_parser = parse_seconds)]
         duration: Option<f64>,
-        /// Place the robot before kick-off: x, y in metres, θ in degrees.
-        #[arg(long, num_args = 3, value_names = ["X", "Y", "THETA"], allow_negative_numbers = true)]
-        beam: Option<Vec<f64>>,
+        #[command(flatten)]
+        at: At,
         /// Write every cycle: time, per joint target, angle and command, gyro, acc, torso pose,
         /// foot forces (`.csv` or `.jsonl`).
         #[arg(long, value_name = "FILE")]
         record: Option<String>,
-        /// Draw target and measured angle per joint as an SVG figure (every joint that moves).
-        #[arg(long, value_name = "FILE.svg")]
-        plot: Option<String>,
-        /// Only these joints in the --plot figure (names or aliases, comma-separated).
-        #[arg(long, value_name = "NAME,NAME", value_delimiter = ',')]
-        joints: Vec<String>,
+        #[command(flatten)]
+        figure: Figure,
         /// How to print the summary on standard output: lines, or one JSON object.
-        #[arg(long, value_enum, default_value_t = cli::run::Format::Human)]
-        format: cli::run::Format,
+        #[arg(long, value_enum, default_value_t = cli::Format::Human)]
+        format: cli::Format,
     },
     /// Measure what a behavior achieves: run it N times from a defined start and report the
     /// thesis's measures (§7.9) as mean ± sd, with every run's value.
@@ -257,26 +239,13 @@ enum Command {
         input: Input,
         /// What to measure.
         #[arg(long, value_enum)]
-        metric: MetricArg,
-        /// How many runs.
-        #[arg(long, value_name = "N", default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=10000))]
-        runs: u32,
-        /// How many servers run at once (default: the number of cores); 1 with --server.
-        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=64))]
-        jobs: Option<u64>,
+        metric: mdlc::eval::Metric,
+        #[command(flatten)]
+        runs: Runs,
         #[command(flatten)]
         on: On,
-        /// The server's monitor (trainer) port: needed with --server.
-        #[arg(long, value_name = "HOST:PORT")]
-        monitor: Option<String>,
-        /// A behavior to run first in every run (e.g. a stand that brings the robot to the
-        /// walk's first pose, or a fall before a get-up).
-        #[arg(long, value_name = "FILE")]
-        prep: Option<String>,
-        /// A behavior that takes over when this one ends by itself, from where it left the
-        /// robot (e.g. a stand after a get-up, which must then keep the robot up).
-        #[arg(long, value_name = "FILE")]
-        then: Option<String>,
+        #[command(flatten)]
+        sequence: Sequence,
         /// Seconds of behavior time per run (default: walk, side, turn 12; kick 8; catch 5;
         /// getup 15), from the main behavior's start. After it ends the robot holds its pose
         /// (or --then runs).
@@ -285,27 +254,20 @@ enum Command {
         /// Gaits are measured from this many seconds into the behavior (default 2).
         #[arg(long, value_name = "S", value_parser = parse_nonnegative_seconds, allow_negative_numbers = true)]
         from: Option<f64>,
-        /// How each run starts (default: stand; getup: face-down).
-        #[arg(long, value_enum)]
-        start: Option<cli::eval::Start>,
-        /// Where the robot starts: x, y in metres (world) and its heading in degrees.
-        #[arg(long, num_args = 3, value_names = ["X", "Y", "YAW"], allow_negative_numbers = true, default_values_t = [-2.0, 0.0, 0.0])]
-        at: Vec<f64>,
+        #[command(flatten)]
+        placement: Placement,
         /// Where the ball starts for a kick, in the robot's frame at its start: metres forward
         /// and to the left of the torso centre (default: before the NAO's right foot, 0.24 -0.055
         /// on rcssservermj, whose ball has a 0.11 m radius; 0.17 -0.055 on SimSpark).
         #[arg(long, num_args = 2, value_names = ["FORWARD", "LEFT"], allow_negative_numbers = true)]
         ball: Option<Vec<f64>>,
-        /// The first run's seed; run k has seed + k - 1.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
         /// Parameter values as one JSON object, `{"kp": 4.5, "kd": 0.2}` (as --param gives
-        /// them one by one; what `mdlc optimize` sends each evaluation).
+        /// them one by one; what a cluster's evaluation of `mdlc optimize` is given).
         #[arg(long = "params", value_name = "JSON")]
         params_json: Option<String>,
         /// How to print the result: a table, or one JSON object (fields in docs/eval.md).
-        #[arg(long, value_enum, default_value_t = cli::eval::Format::Human)]
-        format: cli::eval::Format,
+        #[arg(long, value_enum, default_value_t = cli::Format::Human)]
+        format: cli::Format,
         /// Draw every run: the path in the ground plane and the measure over time (SVG).
         #[arg(long, value_name = "FILE.svg")]
         plot: Option<String>,
@@ -365,7 +327,7 @@ enum Command {
     Server {
         /// Which server.
         #[arg(value_enum)]
-        kind: cli::optimize::ServerArg,
+        kind: mdlc::server::Kind,
         /// Pace it in real time (20 ms per cycle, not waiting for agents).
         #[arg(long)]
         realtime: bool,
@@ -392,32 +354,21 @@ enum Command {
         #[command(flatten)]
         input: Input,
         /// The server whose run's commands are sent again on the other.
-        #[arg(long, value_enum, default_value_t = cli::optimize::ServerArg::Simspark)]
-        from: cli::optimize::ServerArg,
-        /// A behavior to run first (as `mdlc eval --prep`).
-        #[arg(long, value_name = "FILE")]
-        prep: Option<String>,
-        /// A behavior that takes over when this one ends (as `mdlc eval --then`).
-        #[arg(long, value_name = "FILE")]
-        then: Option<String>,
+        #[arg(long, value_enum, default_value_t = mdlc::server::Kind::Simspark)]
+        from: mdlc::server::Kind,
+        #[command(flatten)]
+        sequence: Sequence,
         /// Seconds of behavior time.
         #[arg(long, value_name = "S", default_value = "6", value_parser = parse_seconds)]
         duration: f64,
-        /// How the run starts.
-        #[arg(long, value_enum, default_value_t = cli::eval::Start::Stand)]
-        start: cli::eval::Start,
-        /// Where the robot starts: x, y in metres (world) and its heading in degrees.
-        #[arg(long, num_args = 3, value_names = ["X", "Y", "YAW"], allow_negative_numbers = true, default_values_t = [-2.0, 0.0, 0.0])]
-        at: Vec<f64>,
-        /// The run's seed (its start's yaw and standing time, as eval's).
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
+        #[command(flatten)]
+        placement: Placement,
         /// The length of each window of the comparison, s.
         #[arg(long, value_name = "S", default_value = "0.5", value_parser = parse_seconds)]
         window: f64,
         /// How to print the result: a table, or one JSON object.
-        #[arg(long, value_enum, default_value_t = cli::eval::Format::Human)]
-        format: cli::eval::Format,
+        #[arg(long, value_enum, default_value_t = cli::Format::Human)]
+        format: cli::Format,
     },
     /// Show a robot model: joint ids, names, ranges, speeds and the sensors expressions may read.
     ///
@@ -430,8 +381,8 @@ enum Command {
         #[arg(default_value = mdlc::target::DEFAULT)]
         robot: String,
         /// Output format: a table, or one JSON object.
-        #[arg(long, value_enum, default_value_t = cli::robot::Format::Human)]
-        format: cli::robot::Format,
+        #[arg(long, value_enum, default_value_t = cli::Format::Human)]
+        format: cli::Format,
     },
     /// Explain a diagnostic code: what it means, an example and how to fix it (from
     /// docs/diagnostics.md).
@@ -449,376 +400,15 @@ enum Command {
     },
 }
 
-/// How to read behavior files (shared by every subcommand that reads them).
-#[derive(clap::Args)]
-struct Reading {
-    /// Robot model: a built-in name (nao, nao0..nao4, t1, k1), a robot TOML file, or a custom
-    /// rcssservermj model directory (robot.xml and robot.toml). Overrides the robot the file
-    /// names (robot="t1" on the XML root, `# mdlc: robot(t1)` in a comment) [default: the
-    /// file's robot, else nao].
-    #[arg(long, value_name = "ROBOT")]
-    robot: Option<String>,
-    /// When to color diagnostics (auto: when standard error is a terminal and NO_COLOR is unset).
-    #[arg(long, value_enum, default_value_t = cli::check::Color::Auto)]
-    color: cli::check::Color,
-    /// Force the language instead of detecting it (a `*.xml` file, or one starting with `<`, is
-    /// XML, its root `type` says which; anything else is a step script).
-    #[arg(long, value_enum)]
-    lang: Option<LangArg>,
-    /// Force the slot dialect instead of detecting it from the root element.
-    #[arg(long, value_enum)]
-    dialect: Option<DialectArg>,
-    /// Give a parameter a value: `NAME=VALUE` for `$NAME`, `3=VALUE` or `p3=VALUE` for `p3`. A
-    /// name the behavior does not have, or a value outside its declared range, is an error.
-    #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_param)]
-    params: Vec<Given>,
-    /// Hide the warnings with this code (in full, `mdl::check::speed_limit`, or its last part,
-    /// `speed_limit`), or all of them (`warnings`). A file's `mdlc: warn(...)` or `deny(...)`
-    /// overrides it. Errors cannot be allowed.
-    #[arg(long, value_name = "CODE")]
-    allow: Vec<String>,
-    /// Show the warnings with this code (every instance of one that is summarised by default).
-    #[arg(long, value_name = "CODE")]
-    warn: Vec<String>,
-    /// Make the warnings with this code errors, or all of them (`--deny warnings`). A file's
-    /// `mdlc: allow(...)` or `warn(...)` overrides it.
-    #[arg(long, value_name = "CODE")]
-    deny: Vec<String>,
-    /// The old spelling of `--deny warnings`.
-    #[arg(long, hide = true)]
-    deny_warnings: bool,
-    /// Show every instance of a warning that is summarised once per file (clamped targets).
-    #[arg(long)]
-    verbose: bool,
-}
-
-impl Reading {
-    /// The robot `--robot` names, if given.
-    fn robot(&self) -> Result<Option<mdlc::robot::Robot>, i32> {
-        self.robot.as_deref().map(cli::load_robot).transpose().map_err(|e| {
-            report(&e);
-            exit::USAGE
-        })
-    }
-
-    fn options(&self) -> Result<mdlc::driver::Options, i32> {
-        let mut deny = self.deny.clone();
-        if self.deny_warnings {
-            deny.push(mdlc::lint::WARNINGS.to_string());
-        }
-        let levels = mdlc::lint::Levels::from_args(&self.allow, &self.warn, &deny).map_err(|e| {
-            report(&e.to_string());
-            exit::USAGE
-        })?;
-        Ok(mdlc::driver::Options {
-            lang: self.lang.map(LangArg::lang),
-            dialect: self.dialect.map(DialectArg::dialect),
-            params: self.params.clone(),
-            levels,
-            verbose: self.verbose,
-            file_name: None,
-        })
-    }
-}
-
-/// A behavior file and how to read it (shared by build, disasm, trace and run).
-#[derive(clap::Args)]
-struct Input {
-    /// A behavior (`.xml`, `.step`, or a compiled `.mdlb`); `-` reads standard input.
-    #[arg(value_name = "FILE")]
-    file: String,
-    #[command(flatten)]
-    reading: Reading,
-}
-
-impl Input {
-    fn source(&self) -> Result<cli::Source, i32> {
-        let robot = self.reading.robot()?;
-        cli::Source::read(&self.file, robot, self.reading.options()?, self.reading.color)
-    }
-
-    /// Another file read the same way, for the same robot.
-    fn source_for(&self, file: &str, robot: mdlc::robot::Robot) -> Result<cli::Source, i32> {
-        cli::Source::read(file, Some(robot), self.reading.options()?, self.reading.color)
-    }
-}
-
-/// Which server, and how the agent takes part in it: the options `run` and `eval` share.
-#[derive(clap::Args)]
-struct On {
-    /// The server: rcssservermj or simspark, which mdlc starts itself (SimSpark once
-    /// scripts/setup-simspark has built it), or HOST:PORT, a server you run (its protocol is
-    /// --protocol's). Default: the robot's own server (every built-in robot: rcssservermj).
-    #[arg(long, value_name = "rcssservermj|simspark|HOST:PORT")]
-    server: Option<String>,
-    /// The protocol of the server at --server HOST:PORT: rcssmj (rcssservermj; every built-in
-    /// robot) or simspark (SimSpark rcssserver3d; the NAOs). Without --server: the server mdlc
-    /// starts (as --server rcssservermj or simspark).
-    #[arg(long, value_enum)]
-    protocol: Option<ProtocolArg>,
-    /// Run the managed server in real time (20 ms per cycle) instead of as fast as it goes.
-    #[arg(long)]
-    realtime: bool,
-    /// Team name to join with (one token: no spaces or parentheses). The first team to join
-    /// plays on the left; a server takes at most two.
-    #[arg(long, default_value = "mdlc")]
-    team: String,
-    /// Uniform number (rcssservermj 1..99, SimSpark 0..11, 0 lets SimSpark choose).
-    #[arg(long, default_value_t = 1)]
-    unum: u32,
-    /// position: the server's PD tracks the target and its velocity; velocity: the agent's PID
-    /// (eq. 5.8) output ω as the target velocity (kp = 0). Default: as the robot file says
-    /// (the T1 and K1: position; the NAO: velocity, as SimSpark drives it). SimSpark takes
-    /// velocities only.
-    #[arg(long, value_enum)]
-    control: Option<ControlArg>,
-    /// No perception for this many seconds means the server is gone.
-    #[arg(long, value_name = "S", default_value = "10", value_parser = parse_seconds)]
-    timeout: f64,
-}
-
-impl On {
-    fn options(&self) -> mdlc::agent::Options {
-        mdlc::agent::Options {
-            team: self.team.clone(),
-            unum: self.unum,
-            beam: None,
-            control: self.control.map(|c| match c {
-                ControlArg::Position => mdlc::agent::Control::Position,
-                ControlArg::Velocity => mdlc::agent::Control::Velocity,
-            }),
-            duration: None,
-            timeout: std::time::Duration::from_secs_f64(self.timeout),
-        }
-    }
-
-    /// The behavior, its `--prep` and its `--then`, for the file's robot on the server asked for.
-    fn behaviors(&self, input: &Input, prep: Option<String>, then: Option<String>) -> Result<cli::Behaviors, i32> {
-        let mut main = input.source()?;
-        self.robot_for(&mut main)?;
-        let other = |f: Option<String>| f.map(|f| input.source_for(&f, main.robot.clone())).transpose();
-        let (prep, then) = (other(prep)?, other(then)?);
-        Ok(cli::Behaviors { main, prep, then })
-    }
-
-    /// A server mdlc starts, named by --server.
-    fn managed(&self) -> Option<mdlc::server::Kind> {
-        self.server.as_deref().and_then(mdlc::server::Kind::from_name)
-    }
-
-    /// --server HOST:PORT: a server you run.
-    fn address(&self) -> Option<String> {
-        self.server.clone().filter(|_| self.managed().is_none())
-    }
-
-    /// The file's robot on the server asked for (the robot's default server without
-    /// --protocol or a --server that names one).
-    fn robot_for(&self, source: &mut cli::Source) -> Result<(), i32> {
-        let given = self.protocol.map(|p| match p {
-            ProtocolArg::Rcssmj => mdlc::robot::Protocol::Rcssmj,
-            ProtocolArg::Simspark => mdlc::robot::Protocol::Simspark,
-        });
-        let named = self.managed().map(mdlc::server::Kind::protocol);
-        if let (Some(g), Some(n)) = (given, named) {
-            if g != n {
-                cli::report(&format!(
-                    "--server {} speaks the {} protocol, not --protocol {}: leave --protocol out",
-                    self.server.as_deref().unwrap_or(""),
-                    n.name(),
-                    g.name()
-                ));
-                return Err(cli::exit::USAGE);
-            }
-        }
-        let Some(wanted) = named.or(given) else { return Ok(()) };
-        match source.robot.on(wanted) {
-            Ok(r) => {
-                source.robot = r;
-                Ok(())
-            }
-            Err(e) => {
-                cli::report(&format!("{e}: name another robot in the file or with --robot, or leave --protocol out"));
-                Err(cli::exit::USAGE)
-            }
-        }
-    }
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-pub(crate) enum MetricArg {
-    Walk,
-    Side,
-    Turn,
-    Kick,
-    Catch,
-    Getup,
-    Fitness,
-}
-
-impl MetricArg {
-    pub(crate) fn metric(self) -> mdlc::eval::Metric {
-        use mdlc::eval::Metric;
-        match self {
-            MetricArg::Walk => Metric::Walk,
-            MetricArg::Side => Metric::Side,
-            MetricArg::Turn => Metric::Turn,
-            MetricArg::Kick => Metric::Kick,
-            MetricArg::Catch => Metric::Catch,
-            MetricArg::Getup => Metric::Getup,
-            MetricArg::Fitness => Metric::Fitness,
-        }
-    }
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum ProtocolArg {
-    /// rcssservermj (MuJoCo): every built-in robot
-    Rcssmj,
-    /// SimSpark rcssserver3d: the NAOs
-    Simspark,
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum ControlArg {
-    Position,
-    Velocity,
-}
-
-#[allow(clippy::too_many_arguments)]
-fn run_command(
-    input: Input,
-    on: On,
-    beam: Option<Vec<f64>>,
-    prep: Option<String>,
-    then: Option<String>,
-    monitor: Option<String>,
-    repeat: Option<u32>,
-    duration: Option<f64>,
-    record: Option<String>,
-    plot: Option<String>,
-    joints: Vec<String>,
-    format: cli::run::Format,
-) -> i32 {
-    let behaviors = match on.behaviors(&input, prep, then) {
-        Ok(b) => b,
-        Err(code) => return code,
-    };
-    let mut options = on.options();
-    options.beam = beam.map(|b| mdlc::net::Beam { x: b[0], y: b[1], theta: b[2] });
-    options.duration = duration;
-    let args = cli::run::Args { server: on.address(), monitor, realtime: on.realtime, repeat, duration, options, record, plot, format, joints };
-    cli::run::run(&behaviors, args)
-}
-
 /// `mdlc compare`: the behaviors for the robot on the server the commands come from; both runs
 /// drive the NAO by velocities.
-fn compare_command(input: Input, from: cli::optimize::ServerArg, [prep, then]: [Option<String>; 2], duration: f64, settings: cli::compare::Settings) -> i32 {
-    let on = On {
-        server: Some(from.kind().name().to_string()),
-        protocol: None,
-        realtime: false,
-        team: "mdlc".to_string(),
-        unum: 1,
-        control: Some(ControlArg::Velocity),
-        timeout: 10.0,
-    };
-    match on.behaviors(&input, prep, then) {
-        Ok(behaviors) => cli::compare::run(&behaviors, from.kind(), on.options(), duration, settings),
-        Err(code) => code,
-    }
-}
-
-fn eval_command(input: Input, on: &On, [prep, then]: [Option<String>; 2], ball: Option<Vec<f64>>, mut args: cli::eval::Args) -> i32 {
-    let behaviors = match on.behaviors(&input, prep, then) {
-        Ok(b) => b,
-        Err(code) => return code,
-    };
-    // Before the NAO's right foot; the balls differ (rcssservermj.md §6: 0.11 m radius; SimSpark
-    // 0.042 m).
-    let simspark = behaviors.main.robot.server.protocol == mdlc::robot::Protocol::Simspark;
-    let default = if args.metric == mdlc::eval::Metric::Fitness {
-        [mdlc::eval::FITNESS_BALL, 0.0]
-    } else if simspark {
-        [0.17, -0.055]
-    } else {
-        [0.24, -0.055]
-    };
-    args.ball = ball.map_or(default, |b| [b[0], b[1]]);
-    cli::eval::run(&behaviors, args)
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum LangArg {
-    /// step script (seed Appendix C.1)
-    Step,
-    /// slot XML with sine interpolation (seed C.2) or the FCP dialect
-    Slot,
-    /// Fourier XML (seed C.3)
-    Fourier,
-    /// omnidirectional walk XML (the CPG of thesis §6.4)
-    Odw,
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum DialectArg {
-    /// the thesis's slot XML: delta in ms, sine interpolation
-    Seed,
-    /// FCPCodebase: delta in s, FCP joint ids, linear interpolation
-    Fcp,
-}
-
-impl LangArg {
-    fn lang(self) -> Lang {
-        match self {
-            LangArg::Step => Lang::Step,
-            LangArg::Slot => Lang::Slot,
-            LangArg::Fourier => Lang::Fourier,
-            LangArg::Odw => Lang::Odw,
-        }
-    }
-}
-
-impl DialectArg {
-    fn dialect(self) -> Dialect {
-        match self {
-            DialectArg::Seed => Dialect::Seed,
-            DialectArg::Fcp => Dialect::Fcp,
-        }
-    }
-}
-
-pub(crate) fn parse_nonnegative_seconds(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && (0.0..=24.0 * 3600.0).contains(&v) => Ok(v),
-        _ => Err(format!("`{s}` is not a time in seconds (a number ≥ 0, at most a day)")),
-    }
-}
-
-pub(crate) fn parse_seconds(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 && v <= 24.0 * 3600.0 => Ok(v),
-        _ => Err(format!("`{s}` is not a duration in seconds (a positive number, at most a day)")),
-    }
-}
-
-pub(crate) fn parse_share(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if v > 0.0 && v <= 1.0 => Ok(v),
-        _ => Err(format!("`{s}` is not a share of a range (a number in (0, 1])")),
-    }
-}
-
-fn parse_param(s: &str) -> Result<Given, String> {
-    let (name, value) = s.split_once('=').ok_or_else(|| format!("`{s}` is not NAME=VALUE"))?;
-    let value: f64 = value.trim().parse().map_err(|_| format!("`{value}` is not a number"))?;
-    if !value.is_finite() {
-        return Err(format!("`{value}` is not a finite number"));
-    }
-    let name = name.trim();
-    if name.is_empty() {
-        return Err("the parameter name is empty".into());
-    }
-    Ok(Given { name: name.to_string(), value })
+fn compare_command(input: &Input, from: mdlc::server::Kind, sequence: &Sequence) -> Result<cli::Behaviors, i32> {
+    let mut main = input.source()?;
+    main.robot = main.robot.on(from.protocol()).map_err(|e| {
+        report(&format!("{e}: `mdlc compare` runs the robot on both servers"));
+        exit::USAGE
+    })?;
+    sequence.with(input, main)
 }
 
 fn report(e: &str) {
@@ -833,10 +423,29 @@ fn main() {
             Ok((robot, options)) => cli::check::run(cli::check::Args { files, robot, options, format, color: reading.color }),
             Err(code) => code,
         },
-        Command::Run { input, on, prep, then, monitor, repeat, duration, beam, record, plot, joints, format } => {
-            run_command(input, on, beam, prep, then, monitor, repeat, duration, record, plot, joints, format)
-        }
-        Command::Eval { mut input, metric, runs, jobs, on, monitor, prep, then, duration, from, start, at, ball, seed, params_json, format, plot } => {
+        Command::Run { input, on, sequence, repeat, duration, at, record, figure, format } => match on.behaviors(&input, &sequence) {
+            Ok(behaviors) => {
+                let mut options = on.options();
+                options.beam = at.get().map(|[x, y, theta]| mdlc::net::Beam { x, y, theta });
+                options.duration = duration;
+                let (plot, joints) = (figure.plot, figure.joints);
+                let args = cli::run::Args {
+                    server: on.address(),
+                    monitor: on.monitor,
+                    realtime: on.realtime,
+                    repeat,
+                    duration,
+                    options,
+                    record,
+                    plot,
+                    format,
+                    joints,
+                };
+                cli::run::run(&behaviors, args)
+            }
+            Err(code) => code,
+        },
+        Command::Eval { mut input, metric, runs, on, sequence, duration, from, placement, ball, params_json, format, plot } => {
             if let Some(json) = params_json {
                 match cli::eval::params_json(&json, &input.reading.params) {
                     Ok(given) => input.reading.params.extend(given),
@@ -846,30 +455,46 @@ fn main() {
                     }
                 }
             }
-            let args = cli::eval::Args {
-                metric: metric.metric(),
-                runs,
-                jobs: jobs.map(|j| j as usize),
-                server: on.address(),
-                monitor,
-                realtime: on.realtime,
-                options: on.options(),
-                duration,
-                from,
-                start,
-                at: [at[0], at[1], at[2]],
-                ball: [0.0; 2],
-                seed,
-                format,
-                plot,
-            };
-            eval_command(input, &on, [prep, then], ball, args)
+            match on.behaviors(&input, &sequence) {
+                Ok(behaviors) => {
+                    let args = cli::eval::Args {
+                        metric,
+                        runs: runs.runs.unwrap_or(mdlc::eval::plan::RUNS),
+                        jobs: runs.jobs,
+                        server: on.address(),
+                        monitor: on.monitor.clone(),
+                        realtime: on.realtime,
+                        options: on.options(),
+                        duration,
+                        from,
+                        start: placement.start,
+                        at: placement.at.get().unwrap_or(mdlc::eval::plan::AT),
+                        ball: ball.map(|b| [b[0], b[1]]),
+                        seed: placement.seed,
+                        format,
+                        plot,
+                    };
+                    cli::eval::run(&behaviors, args)
+                }
+                Err(code) => code,
+            }
         }
         Command::Optimize(args) => cli::optimize::run(args),
-        Command::Server { kind, realtime } => cli::run::serve(kind.kind(), realtime),
-        Command::Compare { input, from, prep, then, duration, start, at, seed, window, format } => {
-            compare_command(input, from, [prep, then], duration, cli::compare::Settings { start, at: [at[0], at[1], at[2]], seed, window, format })
-        }
+        Command::Server { kind, realtime } => cli::run::serve(kind, realtime),
+        Command::Compare { input, from, sequence, duration, placement, window, format } => match compare_command(&input, from, &sequence) {
+            Ok(behaviors) => {
+                let settings = cli::compare::Settings {
+                    start: placement.start.unwrap_or(mdlc::eval::Start::Stand),
+                    at: placement.at.get().unwrap_or(mdlc::eval::plan::AT),
+                    seed: placement.seed,
+                    window,
+                    format,
+                };
+                let options = mdlc::agent::Options { control: Some(mdlc::agent::Control::Velocity), ..mdlc::agent::Options::default() };
+                cli::compare::run(&behaviors, from, options, duration, settings)
+            }
+            Err(code) => code,
+        },
         Command::Mirror { file, reading, output } => match (Input { file, reading }).source() {
             Ok(source) => cli::mirror::run(&source, output.as_deref()),
             Err(code) => code,
@@ -882,8 +507,8 @@ fn main() {
             Ok(source) => cli::disasm::run(&source),
             Err(code) => code,
         },
-        Command::Trace { input, duration, repeat, csv, svg, joints } => match input.source() {
-            Ok(source) => cli::trace::run(&source, &cli::trace::Args { duration, repeat, csv, svg, joints }),
+        Command::Trace { input, duration, repeat, record, figure } => match input.source() {
+            Ok(source) => cli::trace::run(&source, &cli::trace::Args { duration, repeat, csv: record, svg: figure.plot, joints: figure.joints }),
             Err(code) => code,
         },
         Command::Explain { code } => cli::explain::run(&code),

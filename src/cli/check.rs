@@ -1,18 +1,11 @@
 //! `mdlc check FILE...`: parse, resolve and check behavior files, print diagnostics.
 
 use super::exit;
+use super::Format;
 use mdlc::diag::{self, RenderOptions, Severity};
 use mdlc::driver::{self, Options};
 use mdlc::robot::Robot;
 use std::io::{IsTerminal, Read, Write};
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Format {
-    /// rustc-like text with source snippets
-    Human,
-    /// one JSON object per diagnostic per line (schema: docs/diagnostics.md)
-    Json,
-}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Color {

@@ -1,24 +1,24 @@
 //! `mdlc compare`: one run of a behavior on one server, its commands sent again, cycle by cycle,
 //! on the other from the same start, and the two robots' joints and torsos compared over time
-//! (`mdlc::compare`). Both runs are eval's (`cli::eval::once`): its placement, its seed.
+//! (`mdlc::compare`). Both runs are `mdlc::eval`'s: its placement, its seed.
 
-use super::eval::{self as evalcli, RunResult};
-use super::{exit, report, say, Behaviors};
+use super::{exit, report, say, Behaviors, Format};
 use mdlc::compare::{compare, Window};
-use mdlc::server::{self, Kind};
+use mdlc::eval::{self, Metric, Plan, Replayed, Run, Servers, Start};
+use mdlc::server::{self, Kind, Pacing};
 use mdlc::vm::CYCLE;
 use std::io::Write;
 
 /// How the runs start and how they are compared.
 pub struct Settings {
-    pub start: evalcli::Start,
+    pub start: Start,
     /// Where the robot starts: x, y (m, world) and yaw (deg).
     pub at: [f64; 3],
     /// Eval's seed of the start (its yaw and standing time).
     pub seed: u64,
     /// The windows' length, s.
     pub window: f64,
-    pub format: evalcli::Format,
+    pub format: Format,
 }
 
 /// The other of the two servers.
@@ -35,38 +35,12 @@ pub fn run(behaviors: &Behaviors, from: Kind, options: mdlc::agent::Options, dur
         report(&m);
         exit::USAGE
     };
-    let args = evalcli::Args {
-        // The metric counts falls from the start; nothing else of it is used.
-        metric: mdlc::eval::Metric::Walk,
-        runs: 1,
-        jobs: Some(1),
-        server: None,
-        monitor: None,
-        realtime: false,
-        options,
-        duration: Some(duration),
-        from: None,
-        start: Some(settings.start),
-        at: settings.at,
-        ball: [0.0; 2],
-        seed: settings.seed,
-        format: settings.format,
-        plot: None,
-    };
     let to = other(from);
     // `behaviors` are for the robot on `from`; the same robot on the other server.
-    let robots = [
-        behaviors.main.robot.clone(),
-        match behaviors.main.robot.on(to.protocol()) {
-            Ok(r) => r,
-            Err(e) => return usage(format!("{e}: `mdlc compare` runs the robot on both servers")),
-        },
-    ];
-    for robot in &robots {
-        if let Err(e) = args.options.check(robot) {
-            return usage(e.to_string());
-        }
-    }
+    let second_robot = match behaviors.main.robot.on(to.protocol()) {
+        Ok(r) => r,
+        Err(e) => return usage(format!("{e}: `mdlc compare` runs the robot on both servers")),
+    };
     if let Err(code) = behaviors.check_params() {
         return code;
     }
@@ -75,6 +49,22 @@ pub fn run(behaviors: &Behaviors, from: Kind, options: mdlc::agent::Options, dur
         Ok(p) => p,
         Err(code) => return code,
     };
+    // The metric counts falls from the start; nothing else of it is used.
+    let mut plan = Plan::new(behaviors.main.name.clone(), behaviors.main.robot.clone(), programs, Metric::Walk);
+    plan.runs = 1;
+    plan.seed = settings.seed;
+    plan.start = settings.start;
+    plan.at = settings.at;
+    plan.duration = duration;
+    plan.options = options;
+    plan.servers = Servers::Managed { jobs: 1, pacing: Pacing::Fast };
+    plan.record = true;
+    let mut second = Plan { robot: second_robot, ..plan.clone() };
+    for p in [&plan, &second] {
+        if let Err(e) = p.check() {
+            return usage(e.to_string());
+        }
+    }
     if let Err(e) = server::install_interrupt_handler() {
         return usage(e.to_string());
     }
@@ -82,39 +72,49 @@ pub fn run(behaviors: &Behaviors, from: Kind, options: mdlc::agent::Options, dur
         return exit::SERVER;
     }
     say(&format!("compare: {} on {}, then its commands sent again on {}", behaviors.main.name, from.name(), to.name()));
-    let first = match evalcli::once(&robots[0], &programs, &args, None) {
+    let first = match once(&plan) {
         Ok(r) => r,
-        Err(e) => return failed(&e),
+        Err(code) => return code,
     };
-    let main_from = (first.summary_main_start() / CYCLE).round() as usize;
-    let second = match evalcli::once(&robots[1], &programs, &args, Some((&first.commands, main_from))) {
+    let main_from = (first.summary.main_start.unwrap_or(0.0) / CYCLE).round() as usize;
+    second.replay = Some(Replayed { commands: first.commands.clone(), main_from });
+    let second = match once(&second) {
         Ok(r) => r,
-        Err(e) => return failed(&e),
+        Err(code) => return code,
     };
     let windows = compare(&first.track, &second.track, settings.window);
     let joints: Vec<String> = behaviors.main.robot.joints.iter().map(|j| j.name.clone()).collect();
     let text = match settings.format {
-        evalcli::Format::Human => human(&behaviors.main.name, [from, to], [&first, &second], &windows, &joints),
-        evalcli::Format::Json => format!("{}\n", json(&behaviors.main.name, [from, to], [&first, &second], &windows, &joints)),
+        Format::Human => human(&behaviors.main.name, [from, to], [&first, &second], &windows, &joints),
+        Format::Json => format!("{}\n", json(&behaviors.main.name, [from, to], [&first, &second], &windows, &joints)),
     };
     let _ = std::io::stdout().write_all(text.as_bytes());
     exit::OK
 }
 
-fn failed(e: &str) -> i32 {
-    if server::interrupted() {
-        report("interrupted");
-        return 130;
+/// The plan's one run, or the exit status after saying why there is none.
+fn once(plan: &Plan) -> Result<Run, i32> {
+    let mut evaluation = eval::run(plan, &server::interrupted, &mut |_| {});
+    match (evaluation.runs.pop(), &evaluation.failure) {
+        (Some(r), _) => Ok(r),
+        (None, Some(e)) => Err(super::eval::ended(e, 0)),
+        (None, None) => Err(super::eval::ended(&eval::Error::Interrupted, 0)),
     }
-    report(e);
-    exit::SERVER
+}
+
+/// Whether, when and how the robot fell, in words.
+fn fell_line(r: &Run) -> String {
+    match r.outcome.fell {
+        Some((t, how)) => format!("fell {} at {t:.2} s", how.name()),
+        None => "did not fall".to_string(),
+    }
 }
 
 fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or("-".to_string(), |v| format!("{v:.digits$}"))
 }
 
-fn human(name: &str, kinds: [Kind; 2], runs: [&RunResult; 2], windows: &[Window], joints: &[String]) -> String {
+fn human(name: &str, kinds: [Kind; 2], runs: [&Run; 2], windows: &[Window], joints: &[String]) -> String {
     let mut out = format!(
         "compare {name}: its commands on {} sent again on {}, cycle by cycle (differences: {} − {})\n",
         kinds[0].name(),
@@ -123,7 +123,7 @@ fn human(name: &str, kinds: [Kind; 2], runs: [&RunResult; 2], windows: &[Window]
         kinds[0].name()
     );
     for (kind, r) in kinds.iter().zip(runs) {
-        out += &format!("  on {:<12} {}\n", kind.name(), r.fell_line());
+        out += &format!("  on {:<12} {}\n", kind.name(), fell_line(r));
     }
     out += " window s      joints RMS°  worst joint (RMS°)     Δ height m  Δ tilt°  apart m\n";
     for w in windows {
@@ -142,7 +142,7 @@ fn human(name: &str, kinds: [Kind; 2], runs: [&RunResult; 2], windows: &[Window]
     out
 }
 
-fn json(name: &str, kinds: [Kind; 2], runs: [&RunResult; 2], windows: &[Window], joints: &[String]) -> serde_json::Value {
+fn json(name: &str, kinds: [Kind; 2], runs: [&Run; 2], windows: &[Window], joints: &[String]) -> serde_json::Value {
     let windows: Vec<serde_json::Value> = windows
         .iter()
         .map(|w| {
@@ -155,7 +155,7 @@ fn json(name: &str, kinds: [Kind; 2], runs: [&RunResult; 2], windows: &[Window],
         "file": name,
         "from": kinds[0].name(),
         "to": kinds[1].name(),
-        "runs": kinds.iter().zip(runs).map(|(k, r)| serde_json::json!({ "server": k.name(), "fell": r.fell_json() })).collect::<Vec<_>>(),
+        "runs": kinds.iter().zip(runs).map(|(k, r)| serde_json::json!({ "server": k.name(), "fell": r.outcome.fell.map(|(t, how)| serde_json::json!({ "time_s": t, "how": how.short() })) })).collect::<Vec<_>>(),
         "windows": windows,
     })
 }

@@ -1,5 +1,6 @@
 //! The subcommands of `mdlc`, one file each. `main.rs` only parses arguments.
 
+pub mod args;
 pub mod build;
 pub mod check;
 pub mod compare;
@@ -8,6 +9,7 @@ pub mod eval;
 pub mod explain;
 pub mod mirror;
 pub mod optimize;
+pub mod progress;
 pub mod robot;
 pub mod run;
 pub mod timeouts;
@@ -27,6 +29,8 @@ pub mod exit {
     pub const USAGE: i32 = 2;
     /// `mdlc run`: the server could not be started or reached, died, or stopped answering.
     pub const SERVER: i32 = 3;
+    /// Stopped by Ctrl-C (128 + SIGINT, as shells report it).
+    pub const INTERRUPTED: i32 = 130;
 }
 
 /// The robot file inside a custom rcssservermj model directory (beside its `robot.xml`).
@@ -63,21 +67,6 @@ pub fn load_robot(spec: &str) -> Result<Robot, String> {
     ))
 }
 
-/// `robot` as the server at hand must be told about it: a built-in MJCF model is written where
-/// the server can read it (the managed server's scratch directory, or `scratch`, made here, for a
-/// server mdlc did not start) and named by that path.
-pub fn on_server(robot: &Robot, managed: Option<&mdlc::server::ManagedServer>, scratch: &mut Option<mdlc::server::Scratch>) -> Result<Robot, String> {
-    let mut out = robot.clone();
-    if robot.server.mjcf.is_some() {
-        let dir = match managed {
-            Some(s) => s.workdir().to_path_buf(),
-            None => scratch.insert(mdlc::server::Scratch::new().map_err(|e| e.to_string())?).path().to_path_buf(),
-        };
-        out.server.model = robot.server.init_model(&dir).map_err(|e| e.to_string())?;
-    }
-    Ok(out)
-}
-
 /// The behaviors of a run: the main one, the one run before it (`--prep`) and the one that takes
 /// over when it ends (`--then`).
 pub struct Behaviors {
@@ -86,26 +75,11 @@ pub struct Behaviors {
     pub then: Option<Source>,
 }
 
-/// [`Behaviors`] verified.
-#[derive(Clone)]
-pub struct Programs {
-    pub prep: Option<mdlc::bc::Verified>,
-    pub main: mdlc::bc::Verified,
-    pub then: Option<mdlc::bc::Verified>,
-}
-
-impl Programs {
-    /// An engine that runs them in turn.
-    pub fn engine(self, config: mdlc::vm::Config) -> mdlc::vm::Engine {
-        mdlc::vm::Engine::sequence(self.prep, self.main, self.then, config)
-    }
-}
-
 impl Behaviors {
     /// Each compiled (or loaded) and verified for the engine.
-    pub fn verified(&self) -> Result<Programs, i32> {
+    pub fn verified(&self) -> Result<mdlc::vm::Programs, i32> {
         let verified = |s: &Option<Source>| s.as_ref().map(Source::verified).transpose();
-        Ok(Programs { prep: verified(&self.prep)?, main: self.main.verified()?, then: verified(&self.then)? })
+        Ok(mdlc::vm::Programs { prep: verified(&self.prep)?, main: self.main.verified()?, then: verified(&self.then)? })
     }
 
     /// [`check_params`] for all of them.
@@ -299,6 +273,15 @@ pub fn joint_ids(robot: &Robot, names: &[String]) -> Result<Option<Vec<usize>>, 
         })
         .collect::<Result<Vec<_>, _>>()
         .map(Some)
+}
+
+/// How a result is printed on standard output.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// for a reader
+    Human,
+    /// for a program (the fields are in the command's docs)
+    Json,
 }
 
 /// An error line on standard error (a closed stream is not worth a panic).

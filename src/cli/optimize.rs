@@ -1,25 +1,24 @@
 //! `mdlc optimize`: a search over a behavior's parameters (`mdlc::optimize`), each candidate
-//! measured by `mdlc eval` as a pure job (behavior + parameters + seed → measured values): K
-//! local `mdlc eval` processes, each on its own managed server, or tasks on a Ray cluster through
-//! `scripts/ray_executor.py` (docs/optimize.md).
+//! measured by `mdlc::eval`: in this process, K candidates at once, each on managed servers of
+//! its own (`optimize::local`), or as `mdlc eval` jobs on a Ray cluster through
+//! `scripts/ray_executor.py`, whose JSON `Report` is read back (docs/optimize.md).
 
 use super::{exit, report, say, Source};
-use mdlc::eval::Metric;
+use mdlc::eval::{Metric, Plan, Report, Servers};
 use mdlc::optimize::algo::{Init, Kind, Settings};
+use mdlc::optimize::local::{self, Local, Sources};
 use mdlc::optimize::objective::{Aggregate, Goal, Objective, RunValue};
 use mdlc::optimize::run::{self, Config, Ended, Evaluator, Job, Optimizer, Progress, Record, Stop};
 use mdlc::optimize::space::{self, Place, SpaceError};
-use mdlc::server;
+use mdlc::server::{self, Pacing};
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Mutex};
 use std::time::Duration;
 
 /// A run that measured nothing scores this (before a fall's penalty).
 const MISSING: f64 = 100.0;
-/// How many times a job whose server died is run again before the search stops.
+/// How many times a cluster's job whose server died is run again before the search stops.
 const RETRIES: u32 = 2;
 
 /// `mdlc optimize`'s command line.
@@ -30,22 +29,18 @@ pub struct Args {
     pub file: Option<String>,
     /// What to optimize: a measure of `mdlc eval`, or the thesis's fitness (eq. 7.1).
     #[arg(long, value_enum, required_unless_present = "resume", conflicts_with = "resume")]
-    pub metric: Option<crate::MetricArg>,
+    pub metric: Option<Metric>,
     /// The search algorithm.
     #[arg(long, value_enum, required_unless_present = "resume", conflicts_with = "resume")]
-    pub algorithm: Option<AlgorithmArg>,
+    pub algorithm: Option<Kind>,
     /// Evaluations in all (with --resume: a new total for the same search).
     #[arg(long, value_name = "EVALS", value_parser = parse_budget)]
     pub budget: Option<u64>,
     /// Stop after this much wall time (seconds, or 90s, 30m, 2h); what is under way finishes.
     #[arg(long, value_name = "DURATION", value_parser = parse_duration)]
     pub time: Option<std::time::Duration>,
-    /// Runs per candidate.
-    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000), conflicts_with = "resume")]
-    pub runs: u32,
-    /// Evaluations at once (default: the number of cores).
-    #[arg(long, value_name = "K", value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=256))]
-    pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub runs: super::args::Runs,
     /// The search's seed: the same seed, the same search.
     #[arg(long, default_value_t = 1, conflicts_with = "resume")]
     pub seed: u64,
@@ -64,11 +59,11 @@ pub struct Args {
     #[arg(long, value_name = "FILE.toml", conflicts_with = "resume")]
     pub space: Option<String>,
     /// How a candidate's runs make its score.
-    #[arg(long, value_enum, default_value_t = AggregateArg::Worst, conflicts_with = "resume")]
-    pub aggregate: AggregateArg,
+    #[arg(long, value_enum, default_value_t = Aggregate::Worst, conflicts_with = "resume")]
+    pub aggregate: Aggregate,
     /// Whether the measure is better high or low (default: low for getup and fitness).
     #[arg(long, value_enum, conflicts_with = "resume")]
-    pub goal: Option<GoalArg>,
+    pub goal: Option<Goal>,
     /// Added to a run's score when the robot fell (default 1; catch 0).
     #[arg(long, value_name = "X", allow_negative_numbers = true, conflicts_with = "resume")]
     pub fall_penalty: Option<f64>,
@@ -78,23 +73,19 @@ pub struct Args {
     /// Where the GA's first population is drawn: uniformly in the ranges (Table 7.5), or
     /// the file's values and neighbours of them (each parameter within ±10 % of its range).
     #[arg(long, value_enum, conflicts_with = "resume")]
-    pub init: Option<InitArg>,
+    pub init: Option<Init>,
     /// CMA-ES's initial step size, as a share of every range (default 0.3; 0.05–0.1 for a
     /// behavior that works and lives in a narrow basin, such as a walk).
-    #[arg(long, value_name = "S", value_parser = crate::parse_share, conflicts_with = "resume")]
+    #[arg(long, value_name = "S", value_parser = super::args::parse_share, conflicts_with = "resume")]
     pub sigma: Option<f64>,
     /// Seconds of behavior time per run (as `mdlc eval --duration`).
-    #[arg(long, value_name = "S", value_parser = crate::parse_seconds, conflicts_with = "resume")]
+    #[arg(long, value_name = "S", value_parser = super::args::parse_seconds, conflicts_with = "resume")]
     pub duration: Option<f64>,
     /// Gaits are measured from this many seconds into the behavior (as `mdlc eval --from`).
-    #[arg(long, value_name = "S", value_parser = crate::parse_nonnegative_seconds, conflicts_with = "resume")]
+    #[arg(long, value_name = "S", value_parser = super::args::parse_nonnegative_seconds, conflicts_with = "resume")]
     pub from: Option<f64>,
-    /// A behavior to run first in every run (as `mdlc eval --prep`).
-    #[arg(long, value_name = "FILE", conflicts_with = "resume")]
-    pub prep: Option<String>,
-    /// A behavior that takes over when the searched one ends (as `mdlc eval --then`).
-    #[arg(long, value_name = "FILE", conflicts_with = "resume")]
-    pub then: Option<String>,
+    #[command(flatten)]
+    pub sequence: super::args::Sequence,
     /// The robot (as `mdlc check --robot`).
     #[arg(long, value_name = "ROBOT", conflicts_with = "resume")]
     pub robot: Option<String>,
@@ -103,97 +94,13 @@ pub struct Args {
     /// each and scored over the runs of both (with the default `--aggregate worst`, its worst).
     /// Default: the robot's own (every built-in robot: rcssservermj).
     #[arg(long, value_enum, value_delimiter = ',', value_name = "SERVER[,SERVER]", conflicts_with = "resume")]
-    pub server: Vec<ServerArg>,
+    pub server: Vec<server::Kind>,
     /// Run the evaluations on a Ray cluster (ray://HOST:PORT) through scripts/ray_executor.py.
     #[arg(long, value_name = "ray://HOST:PORT")]
     pub cluster: Option<String>,
-    /// Colour the diagnostics: auto, always, never.
+    /// When to color diagnostics (auto: when standard error is a terminal and NO_COLOR is unset).
     #[arg(long, value_enum, default_value_t = super::check::Color::Auto)]
     pub color: super::check::Color,
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-pub enum ServerArg {
-    Rcssservermj,
-    Simspark,
-}
-
-impl ServerArg {
-    pub fn kind(self) -> server::Kind {
-        match self {
-            ServerArg::Rcssservermj => server::Kind::Rcssservermj,
-            ServerArg::Simspark => server::Kind::Simspark,
-        }
-    }
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-pub enum AlgorithmArg {
-    /// hill climbing (Table 7.3)
-    Hc,
-    /// genetic algorithm (Tables 7.5, 7.10)
-    Ga,
-    /// CMA-ES
-    Cmaes,
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-pub enum InitArg {
-    /// uniformly in the ranges (Table 7.5)
-    Random,
-    /// the file's values and neighbours of them
-    Start,
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-pub enum AggregateArg {
-    /// the worst run's score (the thesis's choice)
-    Worst,
-    /// the mean of the runs' scores
-    Mean,
-}
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-pub enum GoalArg {
-    Max,
-    Min,
-}
-
-impl AlgorithmArg {
-    fn kind(self) -> Kind {
-        match self {
-            AlgorithmArg::Hc => Kind::Hc,
-            AlgorithmArg::Ga => Kind::Ga,
-            AlgorithmArg::Cmaes => Kind::Cmaes,
-        }
-    }
-}
-
-impl AggregateArg {
-    fn aggregate(self) -> Aggregate {
-        match self {
-            AggregateArg::Worst => Aggregate::Worst,
-            AggregateArg::Mean => Aggregate::Mean,
-        }
-    }
-}
-
-impl GoalArg {
-    fn goal(self) -> Goal {
-        match self {
-            GoalArg::Max => Goal::Max,
-            GoalArg::Min => Goal::Min,
-        }
-    }
-}
-
-impl InitArg {
-    fn init(self) -> Init {
-        match self {
-            InitArg::Random => Init::Random,
-            InitArg::Start => Init::Start,
-        }
-    }
 }
 
 /// What a job needs beside its parameters and seed (kept in settings.json as `job`).
@@ -219,15 +126,12 @@ struct JobSpec {
     servers: Vec<String>,
 }
 
-fn metric_by_name(name: &str) -> Option<Metric> {
-    [Metric::Walk, Metric::Side, Metric::Turn, Metric::Kick, Metric::Catch, Metric::Getup, Metric::Fitness].into_iter().find(|m| m.name() == name)
-}
-
 /// Whether more of the metric is better.
 fn default_goal(m: Metric) -> Goal {
-    match m {
-        Metric::Getup | Metric::Fitness => Goal::Min,
-        _ => Goal::Max,
+    if m.higher_is_better() {
+        Goal::Max
+    } else {
+        Goal::Min
     }
 }
 
@@ -240,6 +144,10 @@ pub fn run(args: Args) -> i32 {
         return exit::USAGE;
     }
     let resumed = args.resume.is_some();
+    if resumed && (args.runs.runs.is_some() || args.sequence.prep.is_some() || args.sequence.then.is_some()) {
+        report("--runs, --prep and --then are the search's own: a resumed search keeps them (leave them out with --resume)");
+        return exit::USAGE;
+    }
     let mut opt = match &args.resume {
         Some(dir) => match resume(dir, &args) {
             Ok(o) => o,
@@ -263,7 +171,7 @@ pub fn run(args: Args) -> i32 {
             return exit::USAGE;
         }
     }
-    let Some(metric) = metric_by_name(&spec.metric) else {
+    let Some(metric) = Metric::from_name(&spec.metric) else {
         report(&format!("`{}`: unknown metric `{}`", opt.dir().display(), spec.metric));
         return exit::USAGE;
     };
@@ -316,14 +224,19 @@ pub fn run(args: Args) -> i32 {
         Err(_) => None,
     };
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let jobs = args.jobs.unwrap_or(cores).max(1);
+    let jobs = args.runs.jobs.unwrap_or(cores).max(1);
     let unit = metric.unit();
     opt.figure = (format!("{}: {} by {}, seed {}", spec.file, metric.name(), opt.config.algorithm.what(), opt.config.seed), unit.to_string());
     // A candidate's runs are those on each server in turn (docs/optimize.md).
     let per_server = (opt.config.runs / servers.len() as u32).max(1);
-    let base = eval_args(&spec, &dir, per_server);
     let mut evaluator: Box<dyn Evaluator> = match &args.cluster {
-        None => Box::new(Local { exe, base, servers, jobs, server_exe }),
+        None => match local_evaluator(&spec, &dir, metric, per_server, jobs) {
+            Ok(l) => Box::new(l),
+            Err(e) => {
+                report(&e);
+                return exit::USAGE;
+            }
+        },
         Some(address) => match Ray::start(address, &exe, server_exe.as_deref(), &spec, &dir, opt.config.runs, jobs) {
             Ok(r) => Box::new(r),
             Err(e) => {
@@ -390,10 +303,10 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
         exit::USAGE
     };
     let Some(file) = &args.file else { return Err(usage("give the behavior to optimize (FILE), or a search to continue with --resume DIR".into())) };
-    let Some(metric) = args.metric.map(crate::MetricArg::metric) else {
+    let Some(metric) = args.metric else {
         return Err(usage("give the measure to optimize with --metric walk|side|turn|kick|catch|getup|fitness".into()));
     };
-    let Some(algorithm) = args.algorithm.map(AlgorithmArg::kind) else { return Err(usage("give the algorithm with --algorithm hc|ga|cmaes".into())) };
+    let Some(algorithm) = args.algorithm else { return Err(usage("give the algorithm with --algorithm hc|ga|cmaes".into())) };
     if args.fall_penalty.is_some_and(|p| !p.is_finite() || p < 0.0) {
         return Err(usage("--fall-penalty is a finite number ≥ 0".into()));
     }
@@ -428,13 +341,13 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
         settings.elite = settings.elite.min(p.saturating_sub(1));
     }
     if let Some(i) = args.init {
-        settings.init = i.init();
+        settings.init = i;
     }
     if let Some(s) = args.sigma {
         settings.sigma = s;
     }
     settings.check(algorithm).map_err(|e| usage(e.to_string()))?;
-    for p in args.prep.iter().chain(&args.then) {
+    for p in args.sequence.prep.iter().chain(&args.sequence.then) {
         Source::read(p, Some(source.robot.clone()), mdlc::driver::Options::default(), args.color)?.compile()?;
     }
     let stem = Path::new(file).file_stem().map_or("behavior".into(), |s| s.to_string_lossy().into_owned());
@@ -444,29 +357,29 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
     let spec = JobSpec {
         file: file.clone(),
         behavior: behavior.clone(),
-        prep: args.prep.as_ref().map(|p| copy_name("prep", p)),
-        then: args.then.as_ref().map(|p| copy_name("then", p)),
+        prep: args.sequence.prep.as_ref().map(|p| copy_name("prep", p)),
+        then: args.sequence.then.as_ref().map(|p| copy_name("then", p)),
         metric: metric.name().to_string(),
         duration: args.duration,
         from: args.from,
         robot: args.robot.clone(),
         server: None,
-        servers: args.server.iter().map(|s| s.kind().name().to_string()).fold(Vec::new(), |mut all, s| {
+        servers: args.server.iter().map(|s| s.name().to_string()).fold(Vec::new(), |mut all, s| {
             if !all.contains(&s) {
                 all.push(s);
             }
             all
         }),
     };
-    let goal = args.goal.map_or(default_goal(metric), GoalArg::goal);
+    let goal = args.goal.unwrap_or(default_goal(metric));
     let fall_penalty = args.fall_penalty.unwrap_or(if metric == Metric::Catch { 0.0 } else { 1.0 });
     let config = Config {
         format: run::FORMAT,
         algorithm,
         settings,
         seed: args.seed,
-        runs: args.runs * spec.servers().len() as u32,
-        objective: Objective { goal, aggregate: args.aggregate.aggregate(), fall_penalty, missing: MISSING },
+        runs: args.runs.runs.unwrap_or(1) * spec.servers().len() as u32,
+        objective: Objective { goal, aggregate: args.aggregate, fall_penalty, missing: MISSING },
         space,
         budget: args.budget,
         job: serde_json::to_value(&spec).unwrap_or_default(),
@@ -475,7 +388,7 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
     let copy =
         |from: &str, to: &str| std::fs::copy(from, dir.join(to)).map(|_| ()).map_err(|e| usage(format!("cannot copy `{from}` into `{}`: {e}", dir.display())));
     copy(file, &behavior)?;
-    for (from, to) in [(&args.prep, &spec.prep), (&args.then, &spec.then)] {
+    for (from, to) in [(&args.sequence.prep, &spec.prep), (&args.sequence.then, &spec.then)] {
         if let (Some(p), Some(to)) = (from, to) {
             copy(p, to)?;
         }
@@ -528,14 +441,36 @@ fn render_space_error(name: &str, src: &str, e: &SpaceError, color: super::check
     let _ = std::io::stderr().write_all(out.as_bytes());
 }
 
-/// The arguments of `mdlc eval` every job shares, after the file.
-fn eval_args(spec: &JobSpec, dir: &Path, runs: u32) -> Vec<String> {
-    let mut a = vec![dir.join(&spec.behavior).to_string_lossy().into_owned()];
-    a.extend(shared_args(spec, runs));
-    for (flag, p) in spec.others() {
-        a.extend([flag.to_string(), dir.join(p).to_string_lossy().into_owned()]);
+/// The in-process evaluator of a search: its behaviors read from the search directory, a plan
+/// per server each candidate is scored on (with `per_server` runs), `jobs` candidates at once.
+fn local_evaluator(spec: &JobSpec, dir: &Path, metric: Metric, per_server: u32, jobs: usize) -> Result<Local, String> {
+    let read = |name: &str| std::fs::read(dir.join(name)).map_err(|e| format!("cannot read `{}`: {e}", dir.join(name).display()));
+    let options = mdlc::driver::Options::default().for_file(&spec.behavior);
+    let sources = Sources {
+        main: read(&spec.behavior)?,
+        prep: spec.prep.as_deref().map(read).transpose()?,
+        then: spec.then.as_deref().map(read).transpose()?,
+        options: options.clone(),
+    };
+    let given = spec.robot.as_deref().map(super::load_robot).transpose()?;
+    let robot = mdlc::driver::preview(&sources.main, given.as_ref(), &options).robot.into_owned();
+    let mut plans = Vec::new();
+    for on in spec.servers() {
+        let robot = match on.as_deref().and_then(server::Kind::from_name) {
+            Some(kind) => robot.on(kind.protocol()).map_err(|e| e.to_string())?,
+            None => robot.clone(),
+        };
+        // The file's own values: the plan's programs are each candidate's.
+        let programs = sources.build(&robot, &[]).map_err(|e| format!("`{}`: {e}", spec.file))?;
+        let mut plan = Plan::new(spec.file.clone(), robot, programs, metric);
+        plan.runs = per_server;
+        plan.duration = spec.duration.unwrap_or(plan.duration);
+        plan.from = spec.from.unwrap_or(plan.from);
+        plan.servers = Servers::Managed { jobs: 1, pacing: Pacing::Fast };
+        plan.check().map_err(|e| e.to_string())?;
+        plans.push(plan);
     }
-    a
+    Ok(Local { sources, plans, jobs, interrupted: server::interrupted })
 }
 
 /// The name of `file`'s copy in the search directory: `stem` and its extension.
@@ -590,7 +525,7 @@ fn job_args(job: &Job) -> Vec<String> {
     vec!["--seed".into(), job.seed.to_string(), "--params".into(), serde_json::Value::Object(params).to_string()]
 }
 
-/// How one `mdlc eval` job ended.
+/// How one cluster job (`mdlc eval` there) ended.
 enum JobEnd {
     Done(Vec<RunValue>),
     /// The server could not be started or died: run it again.
@@ -599,112 +534,21 @@ enum JobEnd {
     Failed(String),
 }
 
-/// What `mdlc eval` said, from its exit status, standard output and standard error.
+/// What the cluster's `mdlc eval` said, from its exit status, standard output (its `Report`)
+/// and standard error.
 fn judge(code: Option<i32>, stdout: &str, stderr: &str) -> JobEnd {
     let why = || {
         let lines: Vec<&str> = stderr.lines().filter(|l| !l.starts_with("started rcssservermj") && !l.starts_with("eval:")).collect();
         lines.join("\n")
     };
     match code {
-        Some(0) => match runs_of(stdout) {
-            Some(r) => JobEnd::Done(r),
-            None => JobEnd::Failed(format!("mdlc eval printed no result it could read: {}", stdout.lines().next().unwrap_or(""))),
+        Some(exit::OK) => match serde_json::from_str::<Report>(stdout.trim()) {
+            Ok(r) => JobEnd::Done(local::run_values(&r)),
+            Err(e) => JobEnd::Failed(format!("mdlc eval printed no report it could read ({e}): {}", stdout.lines().next().unwrap_or(""))),
         },
-        Some(3) => JobEnd::Server(why()),
-        Some(130) | None => JobEnd::Interrupted,
+        Some(exit::SERVER) => JobEnd::Server(why()),
+        Some(exit::INTERRUPTED) | None => JobEnd::Interrupted,
         Some(c) => JobEnd::Failed(format!("mdlc eval failed (exit {c}): {}", why())),
-    }
-}
-
-/// The runs of `mdlc eval --format json`'s output.
-fn runs_of(stdout: &str) -> Option<Vec<RunValue>> {
-    let v: serde_json::Value = serde_json::from_str(stdout.trim()).ok()?;
-    v.get("details")?.as_array()?.iter().map(|d| Some(RunValue { value: d.get("value")?.as_f64(), fell: !d.get("fell")?.is_null() })).collect()
-}
-
-/// K `mdlc eval` processes at once, each with its own managed server.
-struct Local {
-    exe: PathBuf,
-    base: Vec<String>,
-    /// Each job runs on each of these in turn, its runs those of all (`None`: the robot's own).
-    servers: Vec<Option<String>>,
-    jobs: usize,
-    server_exe: Option<PathBuf>,
-}
-
-impl Local {
-    fn one(&self, job: &Job) -> JobEnd {
-        let mut runs = Vec::new();
-        for on in &self.servers {
-            let mut cmd = Command::new(&self.exe);
-            cmd.arg("eval").args(&self.base).args(job_args(job)).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
-            if let Some(s) = on {
-                cmd.args(["--server", s]);
-            }
-            if let Some(s) = &self.server_exe {
-                cmd.env(server::EXECUTABLE_ENV, s);
-            }
-            let end = match cmd.output() {
-                Ok(out) => judge(out.status.code(), &String::from_utf8_lossy(&out.stdout), &String::from_utf8_lossy(&out.stderr)),
-                Err(e) => JobEnd::Failed(format!("cannot run `{}`: {e}", self.exe.display())),
-            };
-            match end {
-                JobEnd::Done(r) => runs.extend(r),
-                other => return other,
-            }
-        }
-        JobEnd::Done(runs)
-    }
-}
-
-impl Evaluator for Local {
-    fn evaluate(&mut self, jobs: Vec<Job>, stop: &run::StopWhen, done: &mut run::Done) -> Result<(), Stop> {
-        let queue = Mutex::new(std::collections::VecDeque::from(jobs));
-        let abort = AtomicBool::new(false);
-        let (tx, rx) = mpsc::channel::<(Job, JobEnd)>();
-        let mut result = Ok(());
-        std::thread::scope(|scope| {
-            for _ in 0..self.jobs {
-                let tx = tx.clone();
-                let (queue, abort, this) = (&queue, &abort, &*self);
-                scope.spawn(move || loop {
-                    if stop() || abort.load(Ordering::SeqCst) {
-                        return;
-                    }
-                    let Some(job) = queue.lock().ok().and_then(|mut q| q.pop_front()) else { return };
-                    let mut end = this.one(&job);
-                    let mut tries = 0;
-                    // A server that died: started anew by the next `mdlc eval`, the job run again.
-                    while let JobEnd::Server(_) = end {
-                        if tries == RETRIES || server::interrupted() {
-                            break;
-                        }
-                        tries += 1;
-                        end = this.one(&job);
-                    }
-                    if tx.send((job, end)).is_err() {
-                        return;
-                    }
-                });
-            }
-            drop(tx);
-            for (job, end) in rx {
-                if result.is_err() {
-                    continue;
-                }
-                let r = match end {
-                    JobEnd::Done(runs) => done(&job, runs).map_err(Stop::Failed),
-                    JobEnd::Interrupted => Err(Stop::Interrupted),
-                    JobEnd::Server(why) => Err(Stop::Failed(format!("evaluation {}: the server failed {} times: {why}", job.index, RETRIES + 1))),
-                    JobEnd::Failed(why) => Err(Stop::Failed(format!("evaluation {}: {why}", job.index))),
-                };
-                if let Err(e) = r {
-                    abort.store(true, Ordering::SeqCst);
-                    result = Err(e);
-                }
-            }
-        });
-        result
     }
 }
 
@@ -1054,12 +898,24 @@ mod tests {
 
     #[test]
     fn a_jobs_end_is_read_from_its_exit_status_and_output() {
-        let out = r#"{"details": [{"value": 0.25, "fell": null}, {"value": null, "fell": {"time_s": 3.0, "how": "face"}}]}"#;
-        match judge(Some(0), out, "") {
+        // A cluster's `mdlc eval --format json`: its report, read whole.
+        let run = |value: &str, fell: &str| {
+            format!(
+                r#"{{"run": 1, "seed": 5, "start": {{"x": -2.0, "y": 0.0, "yaw_deg": 0.5, "pose": "stand", "settle_s": 0.6}}, "value": {value}, "note": null, "refused": null, "window_s": [2.0, 12.0], "forward_m_s": null, "lateral_m_s": null, "drift_deg_s": null, "oscillation_deg_s": null, "fell": {fell}, "torso_height_m": null, "main_start_s": 0.0, "game_time_s": null, "cycles": 600, "missed": 0}}"#
+            )
+        };
+        let out = format!(
+            r#"{{"file": "w.xml", "robot": "nao", "protocol": "rcssmj", "metric": "walk", "unit": "m/s", "runs": 2, "asked": 2, "duration_s": 12.0, "from_s": 2.0, "mean": 0.25, "sd": 0.0, "falls": 1, "refused": 0, "values": [0.25], "details": [{}, {}]}}"#,
+            run("0.25", "null"),
+            run("null", r#"{"time_s": 3.0, "how": "face"}"#)
+        );
+        match judge(Some(0), &out, "") {
             JobEnd::Done(runs) => assert_eq!(runs, vec![RunValue { value: Some(0.25), fell: false }, RunValue { value: None, fell: true }]),
             _ => panic!("not done"),
         }
         assert!(matches!(judge(Some(0), "not json", ""), JobEnd::Failed(_)));
+        // Something else's JSON is not a report.
+        assert!(matches!(judge(Some(0), r#"{"details": [{"value": 0.25, "fell": null}]}"#, ""), JobEnd::Failed(_)));
         // A server that could not start or died: run again.
         assert!(matches!(judge(Some(3), "", "started rcssservermj (pid 1)\nerror: the server died"), JobEnd::Server(w) if w == "error: the server died"));
         assert!(matches!(judge(Some(130), "", ""), JobEnd::Interrupted));

@@ -1,19 +1,12 @@
 //! `mdlc robot [NAME]`: what a robot model declares (joints, limits, sensors), for authors.
 
 use super::exit;
+use super::Format;
 use mdlc::ir::check::num;
 use mdlc::lower::JOINT_PREFIX;
 use mdlc::robot::{Protocol, Robot, Server};
 use std::fmt::Write as _;
 use std::io::Write as _;
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Format {
-    /// a table of joints and a list of sensors
-    Human,
-    /// one JSON object: name, protocol, joints, sensors
-    Json,
-}
 
 pub fn run(robot: &Robot, format: Format) -> i32 {
     let mut out = match format {

@@ -1,5 +1,6 @@
 //! `mdlc run`: a behavior against a simulation server, on a managed local rcssservermj by default.
 
+use super::Format;
 use super::{exit, report, say, Behaviors};
 use mdlc::agent::{self, Cycle, RunError, Summary};
 use mdlc::eval;
@@ -28,15 +29,6 @@ pub struct Args {
     pub format: Format,
     /// `--joints`: the plot's panels (default: every joint that moves).
     pub joints: Vec<String>,
-}
-
-/// How the summary is printed on standard output.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Format {
-    /// Lines for a reader.
-    Human,
-    /// One JSON object (field names in docs/servers.md).
-    Json,
 }
 
 /// Without `--duration`, a gait (which never ends by itself) runs this long.
@@ -100,8 +92,8 @@ fn run_or_exit(behaviors: &Behaviors, args: &Args) -> Result<i32, i32> {
     // The managed server lives until the end of this function (its Drop stops it by pid).
     let (mut managed, addr) = server_for(args, server::Kind::of(robot.server.protocol))?;
     let mut scratch = None;
-    let on_server = super::on_server(robot, managed.as_ref(), &mut scratch).map_err(|e| {
-        report(&e);
+    let on_server = server::robot_for(robot, managed.as_ref(), &mut scratch).map_err(|e| {
+        report(&e.to_string());
         exit::SERVER
     })?;
     let robot = &on_server;
@@ -360,7 +352,7 @@ impl Ground {
         };
         let end = summary.time - offset;
         // Frames that have not come by then are left out of the measures.
-        super::eval::frames_reach(session, &self.monitor, end)?;
+        eval::frames_reach(session, &self.monitor, end).map_err(|e| e.to_string())?;
         let history = self.monitor.history().map_err(|e| format!("the monitor port failed: {e}"))?;
         let truth = eval::Truth::of(&history, me, robot.torso_forward, from + 1e-6, end - from);
         let mut velocity = AverageVelocity::default();
@@ -384,43 +376,32 @@ impl Ground {
     }
 }
 
-/// The progress line on a terminal's standard error: simulated time, cycles, whether the robot
-/// fell. Nothing at all when standard error is not a terminal.
+/// The progress line: simulated time, cycles, whether the robot fell.
 struct Progress {
-    on: bool,
+    line: super::progress::Progress,
     cycles: u64,
-    last: Option<std::time::Instant>,
-    shown: bool,
 }
 
 impl Progress {
     fn new() -> Progress {
-        use std::io::IsTerminal;
-        Progress { on: std::io::stderr().is_terminal(), cycles: 0, last: None, shown: false }
+        Progress { line: super::progress::Progress::new(), cycles: 0 }
     }
 
     fn cycle(&mut self, c: &Cycle) {
         self.cycles += 1;
-        if !self.on || self.last.is_some_and(|t| t.elapsed() < Duration::from_millis(100)) {
+        if !self.line.drawn() {
             return;
         }
-        self.last = Some(std::time::Instant::now());
         let fell = match c.fell {
             Some((t, how)) => format!("fell {} at {t:.2} s", how.name()),
             None => "no fall".to_string(),
         };
-        let _ = write!(std::io::stderr(), "\r\x1b[Krunning: {:.2} s simulated, cycle {}, {fell}", c.time, self.cycles);
-        let _ = std::io::stderr().flush();
-        self.shown = true;
+        self.line.show(format!("running: {:.2} s simulated, cycle {}, {fell}", c.time, self.cycles));
     }
 
     /// Removes the line before anything else is printed.
     fn clear(&mut self) {
-        if self.shown {
-            let _ = write!(std::io::stderr(), "\r\x1b[K");
-            let _ = std::io::stderr().flush();
-            self.shown = false;
-        }
+        self.line.clear();
     }
 }
 

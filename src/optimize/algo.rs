@@ -5,15 +5,18 @@
 //! (`optimize::run` replays the recorded scores). docs/optimize.md states every setting and the
 //! choices made where the thesis (Tables 7.3, 7.5, 7.10) is not explicit.
 
-use super::rng::Rng;
+use crate::rng::SplitMix64 as Rng;
 use nalgebra::{DMatrix, DVector};
 
 /// Which algorithm.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Kind {
+    /// hill climbing (Table 7.3)
     Hc,
+    /// genetic algorithm (Tables 7.5, 7.10)
     Ga,
+    /// CMA-ES
     Cmaes,
 }
 
@@ -45,14 +48,16 @@ impl Kind {
 }
 
 /// Where the GA's first population is drawn.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Init {
     /// Uniformly in the ranges (Table 7.5).
     #[default]
+    #[value(help = "uniformly in the ranges (Table 7.5)")]
     Random,
     /// The file's values and neighbours of them (each parameter moved by up to ± `step` of its
     /// range, as hill climbing's neighbours): a search from a behavior that already works.
+    #[value(help = "the file's values and neighbours of them")]
     Start,
 }
 

@@ -9,12 +9,14 @@
 //! - `writeback`: the best values written into the behavior's text;
 //! - `figure`: best and mean score per generation as SVG.
 //!
-//! How candidates are evaluated (servers, a cluster) is the caller's `run::Evaluator`.
+//! - `local`: candidates evaluated in this process, on managed servers (`mdlc::eval`).
+//!
+//! How candidates are evaluated is a `run::Evaluator`: `local`, or the caller's (a cluster).
 
 pub mod algo;
 pub mod figure;
+pub mod local;
 pub mod objective;
-pub mod rng;
 pub mod run;
 pub mod space;
 pub mod writeback;

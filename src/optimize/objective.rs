@@ -4,17 +4,22 @@
 //! worst score obtained") or their mean.
 
 /// Whether the measure is better high or low.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Goal {
+    /// more is better
     Max,
+    /// less is better
     Min,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+/// How a candidate's runs make its score.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Aggregate {
+    /// the worst run's score (the thesis's choice)
     Worst,
+    /// the mean of the runs' scores
     Mean,
 }
 

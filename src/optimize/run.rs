@@ -13,8 +13,8 @@
 
 use super::algo::{self, Kind, Search, Settings};
 use super::objective::{Objective, RunValue};
-use super::rng;
 use super::space::Space;
+use crate::rng;
 use std::collections::BTreeMap;
 use std::fs;
 use std::io::Write;

@@ -218,16 +218,18 @@ impl Server {
 }
 
 /// How joint commands reach rcssservermj (SimSpark takes velocities only).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Control {
     /// The target angle and its analytic velocity, tracked by the server's PD loop at 200 Hz
     /// with the robot file's per-joint gains.
     #[default]
+    #[value(help = "the server's PD tracks the target and its velocity")]
     Position,
     /// The thesis's PID output ω (eq. 5.8) as the target velocity with `kp = 0`, into a velocity
     /// servo: the server's `velocity_gain`, or else the joint's `pd.kp` over the agent's default
     /// Kp, so that the loop is as stiff as position control.
+    #[value(help = "the agent's PID (eq. 5.8) output as the target velocity")]
     Velocity,
 }
 
@@ -240,13 +242,15 @@ impl Control {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Protocol {
     /// SimSpark rcssserver3d: hinge velocities in rad/s (docs/protocols/simspark.md).
+    #[value(help = "SimSpark rcssserver3d: the NAOs")]
     Simspark,
     /// rcssservermj: `(eff q dq kp kd tau)` with the PD inside MuJoCo
     /// (docs/protocols/rcssservermj.md).
+    #[value(help = "rcssservermj (MuJoCo): every built-in robot")]
     Rcssmj,
 }
 

@@ -59,12 +59,14 @@ use std::time::{Duration, Instant};
 pub mod simspark;
 
 /// Which server a [`ManagedServer`] runs.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum Kind {
     /// rcssservermj, the MuJoCo server (every built-in robot; the default).
     #[default]
+    #[value(help = "rcssservermj (MuJoCo): every built-in robot")]
     Rcssservermj,
     /// SimSpark's rcssserver3d, the NAO's server.
+    #[value(help = "SimSpark rcssserver3d: the NAOs (built by scripts/setup-simspark)")]
     Simspark,
 }
 
@@ -172,6 +174,21 @@ impl Default for ServerOptions {
             keep_workdir: false,
         }
     }
+}
+
+/// `robot` as the server at hand must be told about it: a built-in MJCF model is written where
+/// the server can read it (the managed server's scratch directory, or `scratch`, made here, for a
+/// server mdlc did not start) and named by that path.
+pub fn robot_for(robot: &crate::robot::Robot, managed: Option<&ManagedServer>, scratch: &mut Option<Scratch>) -> Result<crate::robot::Robot, ServerError> {
+    let mut out = robot.clone();
+    if robot.server.mjcf.is_some() {
+        let dir = match managed {
+            Some(s) => s.workdir().to_path_buf(),
+            None => scratch.insert(Scratch::new()?).path().to_path_buf(),
+        };
+        out.server.model = robot.server.init_model(&dir).map_err(|e| ServerError::Config(e.to_string()))?;
+    }
+    Ok(out)
 }
 
 /// Why the server could not be started, or what happened to it.

@@ -79,11 +79,13 @@ pub struct StepMove {
 // XML languages (seed C.2, C.3, and the FCP dialect)
 
 /// Which slot language a `<behavior>` of slots is written in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum Dialect {
-    /// The seed's slot XML: `delta` in ms, seed joint ids, raw server sign convention.
+    /// the thesis's slot XML: delta in ms, sine interpolation (seed joint ids, the raw server
+    /// sign convention)
     Seed,
-    /// FCPCodebase: `delta` in s, FCP joint ids 0..23, FCP sign convention, linear interpolation.
+    /// FCPCodebase: delta in s, FCP joint ids, linear interpolation (ids 0..23, FCP's sign
+    /// convention)
     Fcp,
 }
 

@@ -16,11 +16,15 @@ use crate::diag::Diag;
 use ast::{Dialect, File};
 
 /// The surface language of a file.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum Lang {
+    /// step script (seed Appendix C.1)
     Step,
+    /// slot XML with sine interpolation (seed C.2) or the FCP dialect
     Slot,
+    /// Fourier XML (seed C.3)
     Fourier,
+    /// omnidirectional walk XML (the CPG of thesis §6.4)
     Odw,
 }
 

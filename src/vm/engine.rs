@@ -123,6 +123,22 @@ pub(super) struct Cx<'a> {
     pub(super) worst: Option<(u16, f64)>,
 }
 
+/// The behaviors of one run, verified: the main one, the one run before it (`--prep`) and the
+/// one that takes over when it ends by itself (`--then`).
+#[derive(Clone, Debug)]
+pub struct Programs {
+    pub prep: Option<Verified>,
+    pub main: Verified,
+    pub then: Option<Verified>,
+}
+
+impl Programs {
+    /// An engine that runs them in turn ([`Engine::sequence`]).
+    pub fn engine(self, config: Config) -> Engine {
+        Engine::sequence(self.prep, self.main, self.then, config)
+    }
+}
+
 impl Engine {
     /// An engine running `main`, after `prep` if given. Both must be for the same robot (the
     /// joint table is the main program's, completed by the preparation's).

@@ -10,5 +10,5 @@ mod fuse;
 pub mod pid;
 
 pub use crate::runtime::{Commands, Config, JointCommand, Role, Sensors, Start, Timeout, CYCLE, TIME_EPS};
-pub use engine::Engine;
+pub use engine::{Engine, Programs};
 pub use expr::Expression;

@@ -254,40 +254,264 @@ fn nothing_in_the_project_reads_or_points_outside_it() {
     assert!(found.is_empty(), "{} line(s) point outside the project:\n{}", found.len(), found.join("\n"));
 }
 
-/// The library's modules and the modules each uses (`crate::x` outside test code and comments).
-fn module_uses() -> std::collections::BTreeMap<String, BTreeSet<String>> {
-    let src = root().join("src");
-    let mut uses: std::collections::BTreeMap<String, BTreeSet<String>> = Default::default();
-    for f in files(&src, &["rs"]) {
-        let rel = f.strip_prefix(&src).unwrap().to_string_lossy().replace('\\', "/");
-        if rel == "main.rs" || rel == "lib.rs" || rel.starts_with("cli/") || rel.ends_with("/tests.rs") {
+// ---- docs/ARCHITECTURE.md's layer table: what each module, and the binary, may use
+
+use std::collections::BTreeMap;
+
+/// Each module of the layer table and the modules it may use.
+type Table = BTreeMap<String, BTreeSet<String>>;
+
+/// A source file: its path (`src/vm/mod.rs`) and its code (see `code_only`).
+type Source = (String, String);
+
+fn is_ident(c: u8) -> bool {
+    c.is_ascii_alphanumeric() || c == b'_'
+}
+
+/// `text` with its comments and its string and character literals blanked (every byte but a
+/// line break turned to a space), so that a path in a doc comment or in a message is not read
+/// as a use and every path keeps its line.
+fn code_only(text: &str) -> String {
+    let b = text.as_bytes();
+    let mut out = b.to_vec();
+    let mut i = 0;
+    while i < b.len() {
+        let rest = &b[i..];
+        // Where the comment or literal at `i` ends (`None`: `i` is code).
+        let end = if rest.starts_with(b"//") {
+            Some(i + rest.iter().position(|&c| c == b'\n').unwrap_or(rest.len()))
+        } else if rest.starts_with(b"/*") {
+            // Block comments nest.
+            let (mut depth, mut j) = (0, i);
+            while j < b.len() {
+                if b[j..].starts_with(b"/*") {
+                    (depth, j) = (depth + 1, j + 2);
+                } else if b[j..].starts_with(b"*/") {
+                    (depth, j) = (depth - 1, j + 2);
+                    if depth == 0 {
+                        break;
+                    }
+                } else {
+                    j += 1;
+                }
+            }
+            Some(j.min(b.len()))
+        } else if b[i] == b'r' && (i == 0 || !is_ident(b[i - 1]) || (matches!(b[i - 1], b'b' | b'c') && (i < 2 || !is_ident(b[i - 2])))) {
+            // A raw string (`r"…"`, `r#"…"#`, `br"…"`) has no escapes and ends at a quote
+            // followed by as many `#` as it opened with; `r#name` is a raw identifier.
+            let hashes = rest[1..].iter().take_while(|&&c| c == b'#').count();
+            (rest.get(1 + hashes) == Some(&b'"')).then(|| {
+                let close = format!("\"{}", "#".repeat(hashes));
+                let body = 2 + hashes;
+                i + body + rest[body..].windows(close.len()).position(|w| w == close.as_bytes()).map_or(rest.len() - body, |n| n + close.len())
+            })
+        } else if b[i] == b'"' {
+            let mut j = i + 1;
+            while j < b.len() && b[j] != b'"' {
+                j += if b[j] == b'\\' { 2 } else { 1 };
+            }
+            Some((j + 1).min(b.len()))
+        } else if b[i] == b'\'' {
+            // A character literal (`'x'`, `'\n'`, `'\''`), not a lifetime (`'a`).
+            if rest.get(1) == Some(&b'\\') {
+                Some(rest.iter().skip(3).position(|&c| c == b'\'').map_or(b.len(), |n| i + 3 + n + 1))
+            } else {
+                let len = text[i + 1..].chars().next().map_or(0, char::len_utf8);
+                (len > 0 && rest.get(1 + len) == Some(&b'\'')).then_some(i + 2 + len)
+            }
+        } else {
+            None
+        };
+        match end {
+            Some(end) => {
+                for c in &mut out[i..end] {
+                    if *c != b'\n' {
+                        *c = b' ';
+                    }
+                }
+                i = end;
+            }
+            None => i += 1,
+        }
+    }
+    String::from_utf8(out).expect("only whole characters are blanked")
+}
+
+/// Every path of `code` (see `code_only`) that starts at `root::`, spelt out once per leaf of
+/// its `{…}` groups (`crate::{a::x, b::{c, d}}` gives `crate::a::x`, `crate::b::c` and
+/// `crate::b::d`), each with the line of its first segment after the root.
+fn paths_from(code: &str, root: &str) -> Vec<(usize, String)> {
+    let mut out = Vec::new();
+    for (i, _) in code.match_indices(&format!("{root}::")) {
+        // `mycrate::` is another root; `$crate::` (in a macro) is this one.
+        if i > 0 && is_ident(code.as_bytes()[i - 1]) {
             continue;
         }
-        let module = rel.split('/').next().unwrap().trim_end_matches(".rs").to_string();
-        let text = std::fs::read_to_string(&f).unwrap();
-        let code = text.find("#[cfg(test)]\nmod ").map_or(&text[..], |i| &text[..i]);
-        let used = uses.entry(module.clone()).or_default();
-        for line in code.lines() {
-            let line = line.split("//").next().unwrap();
-            let mut rest = line;
-            while let Some(i) = rest.find("crate::") {
-                let tail = &rest[i + "crate::".len()..];
-                let name: String = tail.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
-                if !name.is_empty() && name != module {
-                    used.insert(name);
+        use_tree(code, &mut (i + root.len() + 2), root, None, &mut out);
+    }
+    out.into_iter().map(|(at, path)| (code[..at].matches('\n').count() + 1, path)).collect()
+}
+
+/// Reads the tree of a path after `prefix::` from `*i` into `out` (the offset of the path's
+/// first segment, the path): a segment (then `::` and the rest of the tree), `*`, or a `{…}`
+/// group of trees, over as many lines as it takes. `first` is the offset of the first segment
+/// after the root, once read.
+fn use_tree(code: &str, i: &mut usize, prefix: &str, first: Option<usize>, out: &mut Vec<(usize, String)>) {
+    let b = code.as_bytes();
+    let skip_space = |i: &mut usize| {
+        while b.get(*i).is_some_and(u8::is_ascii_whitespace) {
+            *i += 1;
+        }
+    };
+    skip_space(i);
+    if b.get(*i) == Some(&b'{') {
+        *i += 1;
+        loop {
+            skip_space(i);
+            match b.get(*i) {
+                None => return,
+                Some(b'}') => {
+                    *i += 1;
+                    return;
                 }
-                rest = tail;
+                Some(b',') => *i += 1,
+                Some(_) => {
+                    let before = *i;
+                    use_tree(code, i, prefix, first, out);
+                    // Step over what is no path, so that the group's end is still found.
+                    if *i == before {
+                        *i += 1;
+                    }
+                }
             }
         }
+    }
+    let at = *i;
+    let len = if b.get(at) == Some(&b'*') { 1 } else { b[at..].iter().take_while(|&&c| is_ident(c)).count() };
+    if len == 0 {
+        // `crate::a::f::<T>`: the path ends at the last segment read.
+        if let Some(first) = first {
+            out.push((first, prefix.to_string()));
+        }
+        return;
+    }
+    *i += len;
+    let first = first.unwrap_or(at);
+    // `crate::a::{self, x}`: `self` is `crate::a` itself.
+    let path = if &code[at..*i] == "self" && first != at { prefix.to_string() } else { format!("{prefix}::{}", &code[at..*i]) };
+    if code[*i..].starts_with("::") {
+        *i += 2;
+        use_tree(code, i, &path, Some(first), out);
+    } else {
+        out.push((first, path));
+        // `a as b`: the new name is no path.
+        let mut j = *i;
+        skip_space(&mut j);
+        if code[j..].starts_with("as") && b.get(j + 2).is_some_and(u8::is_ascii_whitespace) {
+            j += 2;
+            skip_space(&mut j);
+            *i = j + b[j..].iter().take_while(|&&c| is_ident(c)).count();
+        }
+    }
+}
+
+/// The module a path names (`crate::vm::Engine` names `vm`).
+fn first_segment(path: &str) -> &str {
+    path.split("::").nth(1).unwrap_or_default()
+}
+
+/// The library module a source file belongs to: `src/vm.rs`, `src/vm/mod.rs` and every file
+/// under `src/vm/` belong to `vm`.
+fn module_of(file: &str) -> &str {
+    let rel = file.strip_prefix("src/").unwrap_or(file);
+    rel.split('/').next().unwrap_or_default().trim_end_matches(".rs")
+}
+
+/// The sources of the library and of the binary (`src/main.rs`, `src/cli/`): each file's path
+/// and its code outside test code (the first `#[cfg(test)]` module on, and `tests.rs` files),
+/// comments and literals blanked. `src/lib.rs` only declares the modules.
+fn sources() -> (Vec<Source>, Vec<Source>) {
+    let (mut library, mut binary) = (Vec::new(), Vec::new());
+    for f in files(&root().join("src"), &["rs"]) {
+        let file = rel(&f);
+        if file == "src/lib.rs" || file.ends_with("/tests.rs") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&f).unwrap();
+        let code = code_only(text.find("#[cfg(test)]\nmod ").map_or(&text[..], |i| &text[..i]));
+        if file == "src/main.rs" || file == "src/cli.rs" || file.starts_with("src/cli/") {
+            binary.push((file, code));
+        } else {
+            library.push((file, code));
+        }
+    }
+    library.sort();
+    binary.sort();
+    (library, binary)
+}
+
+/// The library's modules and the modules each uses (its `crate::` paths to other modules).
+fn module_uses(library: &[Source]) -> Table {
+    let mut uses = Table::new();
+    for (file, code) in library {
+        let module = module_of(file);
+        let used = uses.entry(module.to_string()).or_default();
+        used.extend(paths_from(code, "crate").iter().map(|(_, path)| first_segment(path)).filter(|&u| u != module).map(String::from));
     }
     uses
 }
 
+/// Where the library's `files` (path, code) break the layer `table`: a module without a row,
+/// and each `crate::` path to a module its row does not allow (file, line and path).
+fn library_breaches(files: &[Source], table: &Table) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut unlisted = BTreeSet::new();
+    for (file, code) in files {
+        let module = module_of(file);
+        let Some(allowed) = table.get(module) else {
+            if unlisted.insert(module) {
+                out.push(format!("{file}: the module `{module}` has no row in docs/ARCHITECTURE.md's layer table"));
+            }
+            continue;
+        };
+        for (line, path) in paths_from(code, "crate") {
+            let used = first_segment(&path);
+            if used != module && !allowed.contains(used) {
+                out.push(format!("{file}:{line}: `{path}`: the row of `{module}` does not allow `{used}`"));
+            }
+        }
+    }
+    out
+}
+
+/// Where the binary's `files` break the layer `table`. The binary may use every module, but
+/// each `mdlc::` path must name a module with a row, and a `crate::` path must not reach one
+/// of the `library` modules through the binary's own root (`crate::` there is `cli` and the
+/// items of src/main.rs), where the first check would not see it.
+fn binary_breaches(files: &[Source], library: &BTreeSet<String>, table: &Table) -> Vec<String> {
+    let mut out = Vec::new();
+    for (file, code) in files {
+        for (line, path) in paths_from(code, "mdlc") {
+            let used = first_segment(&path);
+            if !table.contains_key(used) {
+                out.push(format!("{file}:{line}: `{path}`: `{used}` has no row in docs/ARCHITECTURE.md's layer table"));
+            }
+        }
+        for (line, path) in paths_from(code, "crate") {
+            let used = first_segment(&path);
+            if library.contains(used) {
+                out.push(format!("{file}:{line}: `{path}`: the binary reaches the library's `{used}` through its own root, not as `mdlc::{used}`"));
+            }
+        }
+    }
+    out
+}
+
 /// docs/ARCHITECTURE.md's layer table: each module and the modules it may use.
-fn layer_table() -> std::collections::BTreeMap<String, BTreeSet<String>> {
+fn layer_table() -> Table {
     let doc = std::fs::read_to_string(root().join("docs/ARCHITECTURE.md")).unwrap();
     let section = doc.split("\n## Layers\n").nth(1).expect("a Layers section").split("\n## ").next().unwrap();
-    let mut table = std::collections::BTreeMap::new();
+    let mut table = Table::new();
     for row in section.lines().filter(|l| l.starts_with("| `")) {
         let cells: Vec<&str> = row.split('|').map(str::trim).collect();
         let names = |cell: &str| -> BTreeSet<String> { cell.split('`').skip(1).step_by(2).map(String::from).collect() };
@@ -297,14 +521,63 @@ fn layer_table() -> std::collections::BTreeMap<String, BTreeSet<String>> {
     table
 }
 
+fn names<const N: usize>(names: [&str; N]) -> BTreeSet<String> {
+    names.into_iter().map(String::from).collect()
+}
+
+/// The reader of paths finds each leaf of a group, over lines, and nothing in comments or
+/// literals or under another root.
+#[test]
+fn the_path_reader_reads_every_path_of_a_group_and_no_comment_or_literal() {
+    let firsts = |src: &str| -> BTreeSet<String> { paths_from(&code_only(src), "crate").iter().map(|(_, p)| first_segment(p).to_string()).collect() };
+    assert_eq!(firsts("use crate::{a, b::c};"), names(["a", "b"]));
+    assert_eq!(firsts("use crate::a;\nfn f() { crate::b::g(); }"), names(["a", "b"]));
+    let src = "use crate::{\n    a::x, // crate::comment\n    b::{self, c, d as e}, f,\n};\n\
+               fn g<'t>(s: &'t str) { mycrate::h(); crate::i::j::<u8>(\"crate::text\", '\"', r#\"crate::raw\"#, 'k'); }\n\
+               /* crate::block /* nested */ crate::still_comment */ use crate::l::*;\n";
+    let expected = [(2, "crate::a::x"), (3, "crate::b"), (3, "crate::b::c"), (3, "crate::b::d"), (3, "crate::f"), (5, "crate::i::j"), (6, "crate::l::*")];
+    assert_eq!(paths_from(&code_only(src), "crate"), expected.map(|(l, p)| (l, p.to_string())));
+    assert_eq!(
+        paths_from(&code_only("use mdlc::{vm::Engine, robot};"), "mdlc"),
+        [(1, "mdlc::vm::Engine"), (1, "mdlc::robot")].map(|(l, p)| (l, p.to_string()))
+    );
+}
+
+/// Each check of the layer table fails, with the file, the line and the path, on what it
+/// forbids, and a module that is a directory is one module.
+#[test]
+fn the_layer_checks_fail_on_what_the_table_does_not_allow() {
+    let table: Table = [("a", names([])), ("b", names(["a"]))].map(|(m, may)| (m.to_string(), may)).into_iter().collect();
+    let file = |name: &str, src: &str| (name.to_string(), code_only(src));
+    let library = [
+        file("src/a.rs", "// crate::b is in a comment\nuse crate::{\n    a::x,\n    b::y,\n};"),
+        file("src/b/mod.rs", "use crate::{a, b::z};"),
+        file("src/b/z.rs", "use crate::b::y;"),
+        file("src/c.rs", "use crate::a;"),
+    ];
+    let expected =
+        ["src/a.rs:4: `crate::b::y`: the row of `a` does not allow `b`", "src/c.rs: the module `c` has no row in docs/ARCHITECTURE.md's layer table"];
+    assert_eq!(library_breaches(&library, &table), expected);
+    assert_eq!(module_uses(&library), [("a", names(["b"])), ("b", names(["a"])), ("c", names(["a"]))].map(|(m, u)| (m.to_string(), u)).into_iter().collect());
+    let binary = [
+        file("src/main.rs", "mod cli;\nuse mdlc::{a, c::X};\nfn main() { crate::cli::run(crate::Args::parse()) }"),
+        file("src/cli/run.rs", "pub fn run() { crate::b::y(); mdlc::b::z() }"),
+    ];
+    let expected = [
+        "src/main.rs:2: `mdlc::c::X`: `c` has no row in docs/ARCHITECTURE.md's layer table",
+        "src/cli/run.rs:1: `crate::b::y`: the binary reaches the library's `b` through its own root, not as `mdlc::b`",
+    ];
+    assert_eq!(binary_breaches(&binary, &names(["a", "b", "c"]), &table), expected);
+}
+
 #[test]
 fn every_module_uses_only_what_the_layer_table_allows_and_the_table_has_no_cycle() {
-    let (uses, table) = (module_uses(), layer_table());
-    for (module, used) in &uses {
-        let allowed = table.get(module).unwrap_or_else(|| panic!("docs/ARCHITECTURE.md's layer table has no row for `{module}`"));
-        let extra: Vec<&String> = used.difference(allowed).collect();
-        assert!(extra.is_empty(), "`{module}` uses {extra:?}, which its row in docs/ARCHITECTURE.md's layer table does not allow");
-    }
+    let ((library, _), table) = (sources(), layer_table());
+    let uses = module_uses(&library);
+    let arrows: usize = uses.values().map(BTreeSet::len).sum();
+    assert!(library.len() > 50 && arrows > 30, "read only {} files of the library, with {arrows} uses of one module by another", library.len());
+    let breaches = library_breaches(&library, &table);
+    assert!(breaches.is_empty(), "{} breach(es) of docs/ARCHITECTURE.md's layer table:\n{}", breaches.len(), breaches.join("\n"));
     for module in table.keys() {
         assert!(uses.contains_key(module), "the layer table names `{module}`, which is not a module of src/");
     }
@@ -321,6 +594,17 @@ fn every_module_uses_only_what_the_layer_table_allows_and_the_table_has_no_cycle
             assert!(!uses[module].contains(f), "`{module}` uses `{f}`");
         }
     }
+}
+
+/// The binary may use every module, through `mdlc::` paths to modules of the layer table.
+#[test]
+fn the_binary_uses_the_library_as_mdlc_and_only_modules_of_the_layer_table() {
+    let ((library, binary), table) = (sources(), layer_table());
+    let modules: BTreeSet<String> = library.iter().map(|(file, _)| module_of(file).to_string()).chain(table.keys().cloned()).collect();
+    let used = binary.iter().map(|(_, code)| paths_from(code, "mdlc").len()).sum::<usize>();
+    assert!(binary.len() > 5 && used > 50, "read only {} files of the binary, with {used} `mdlc::` paths", binary.len());
+    let breaches = binary_breaches(&binary, &modules, &table);
+    assert!(breaches.is_empty(), "{} breach(es) of docs/ARCHITECTURE.md's layer table by the binary:\n{}", breaches.len(), breaches.join("\n"));
 }
 
 /// The code follows rustfmt.toml.

@@ -3,8 +3,12 @@
 //! fallen at once and does not stand up by standing still), and the usage errors. The real
 //! SimSpark's are in simspark.rs.
 
-use crate::support::{mdlc, one_server_at_a_time, server_executable, shown};
+use crate::support::{mdlc, one_server_at_a_time, root, server_executable, shown};
 use serde_json::Value;
+use std::io::{BufRead, BufReader, Read};
+use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
 
 /// `mdlc eval ARGS --format json` on the managed server: its result object.
 fn eval_json(args: &[&str]) -> Value {
@@ -38,12 +42,114 @@ fn a_standing_robot_walks_sidesteps_and_turns_at_zero() {
 }
 
 #[test]
-fn a_placed_ball_that_is_not_touched_travels_zero() {
+fn a_placed_ball_that_is_not_touched_travels_zero_and_a_kicked_one_metres() {
     let v = eval_json(&[STAND, "--metric", "kick", "--runs", "1", "--duration", "2", "--ball", "1", "0"]);
     assert_eq!(v["unit"].as_str(), Some("m"));
     let got = values(&v);
     assert_eq!(got.len(), 1, "{v}");
     assert!(got[0] < 0.01, "{v}");
+    // The same measure of a real kick from the ball's default place (docs/behaviors.md: 4.35 m),
+    // so that a measure that is always 0 fails.
+    let v = eval_json(&["examples/nao/kick.xml", "--metric", "kick", "--runs", "1"]);
+    let got = values(&v);
+    assert!(got.len() == 1 && got[0] > 2.0, "{v}");
+}
+
+/// `mdlc eval ARGS --format json` started, its standard error read line by line into `lines`.
+fn eval_child(args: &[&str]) -> (Child, Arc<Mutex<Vec<String>>>) {
+    server_executable();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mdlc"))
+        .args([&["eval"][..], args, &["--format", "json"]].concat())
+        .current_dir(root())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("mdlc starts");
+    let lines = Arc::new(Mutex::new(Vec::new()));
+    let (err, seen) = (child.stderr.take().unwrap(), lines.clone());
+    std::thread::spawn(move || {
+        for line in BufReader::new(err).lines().map_while(Result::ok) {
+            seen.lock().unwrap().push(line);
+        }
+    });
+    (child, lines)
+}
+
+/// Waits at most `limit` for `child`; its exit code and standard output (read after it ended).
+fn finish(child: &mut Child, limit: Duration) -> (Option<i32>, String) {
+    let began = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if began.elapsed() > limit {
+            let _ = child.kill();
+            panic!("mdlc eval did not end within {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let mut out = String::new();
+    child.stdout.take().unwrap().read_to_string(&mut out).unwrap();
+    (status.code(), out)
+}
+
+/// The pids of the servers mdlc said it started (`started rcssservermj (pid N, …`).
+fn server_pids(lines: &Mutex<Vec<String>>) -> Vec<i32> {
+    let lines = lines.lock().unwrap();
+    lines.iter().filter_map(|l| l.strip_prefix("started rcssservermj (pid ")?.split(',').next()?.parse().ok()).collect()
+}
+
+#[test]
+fn a_server_killed_during_an_eval_is_started_again_and_no_run_is_lost() {
+    let _one = one_server_at_a_time();
+    let (mut child, lines) = eval_child(&["examples/nao/side_walk_left.xml", "--metric", "side", "--runs", "8", "--jobs", "2"]);
+    let began = Instant::now();
+    while server_pids(&lines).len() < 2 {
+        assert!(began.elapsed() < Duration::from_secs(60) && child.try_wait().unwrap().is_none(), "two servers: {:?}", lines.lock().unwrap());
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    // Six seconds in, runs are under way on both.
+    std::thread::sleep(Duration::from_secs(6));
+    let pid = server_pids(&lines)[0];
+    // SAFETY: kill(2) on a server the mdlc this test started started, and has not reaped.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGKILL) }, 0);
+    let (code, out) = finish(&mut child, Duration::from_secs(300));
+    let err = lines.lock().unwrap().join("\n");
+    assert_eq!(code, Some(0), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}"));
+    assert_eq!((v["runs"].as_u64(), v["asked"].as_u64(), v["stopped"].as_str()), (Some(8), Some(8), None), "{v}");
+    assert_eq!(v["restarts"].as_array().map(Vec::len), Some(1), "{v}");
+    // Every run is measured once, seeds 1 to 8 in order.
+    let seeds: Vec<u64> = v["details"].as_array().unwrap().iter().map(|d| d["seed"].as_u64().unwrap()).collect();
+    assert_eq!(seeds, (1..=8).collect::<Vec<_>>(), "{v}");
+    assert_eq!(values(&v).len(), 8, "{v}");
+    assert!(err.contains("a server failed and was started again"), "{err}");
+    assert_eq!(server_pids(&lines).len(), 3, "a third server: {err}");
+}
+
+#[test]
+fn ctrl_c_during_an_eval_prints_the_runs_that_were_measured() {
+    let _one = one_server_at_a_time();
+    let (mut child, lines) = eval_child(&[STAND, "--metric", "walk", "--runs", "50", "--jobs", "1", "--duration", "2", "--from", "0"]);
+    let began = Instant::now();
+    while server_pids(&lines).is_empty() {
+        assert!(began.elapsed() < Duration::from_secs(60) && child.try_wait().unwrap().is_none(), "a server: {:?}", lines.lock().unwrap());
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    // A 2 s run takes well under a second of wall time here; after 10 s some have finished.
+    std::thread::sleep(Duration::from_secs(10));
+    let pid = i32::try_from(child.id()).unwrap();
+    // SAFETY: kill(2) on the mdlc this test started, which has not been reaped.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGINT) }, 0);
+    let (code, out) = finish(&mut child, Duration::from_secs(60));
+    let err = lines.lock().unwrap().join("\n");
+    assert_eq!(code, Some(130), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}"));
+    let runs = v["runs"].as_u64().unwrap();
+    assert!((1..50).contains(&runs), "{v}");
+    assert_eq!((v["stopped"].as_str(), values(&v).len() as u64), (Some("interrupted"), runs), "{v}");
+    assert!(err.contains("error: interrupted"), "{err}");
 }
 
 #[test]

@@ -554,12 +554,14 @@ fn on_a_terminal_mdlc_run_shows_a_progress_line_and_erases_it() {
     eprintln!("terminal: {err:?}");
     assert_eq!(status.code(), Some(0), "{err}");
     assert!(out.starts_with("ran ") && out.contains("151 cycles"), "the summary on stdout: {out}");
-    let updates: Vec<&str> = err.split("\r\x1b[K").filter(|p| p.starts_with("running: ")).collect();
+    // Each redraw goes back to the line's start and erases it (indicatif pads the line to the
+    // terminal's width).
+    let updates: Vec<&str> = err.split("\r\x1b[2K").map(|p| p.trim_end_matches([' ', '\r'])).filter(|p| p.starts_with("running: ")).collect();
     assert!(!updates.is_empty(), "no progress line: {err:?}");
     for u in &updates {
         assert!(u.contains(" s simulated, cycle ") && u.ends_with("no fall"), "{u:?}");
     }
-    assert!(err.trim_end_matches(['\r', '\n']).ends_with("\r\x1b[K"), "the line is erased at the end: {err:?}");
+    assert!(err.trim_end_matches(['\r', '\n']).ends_with("\r\x1b[2K"), "the line is erased at the end: {err:?}");
 }
 
 /// A server killed in the middle of a run: mdlc exits with 3 at once and says why.

@@ -1,12 +1,14 @@
-//! The optimizer's random numbers: SplitMix64, whose whole state is one `u64`, so that a search
-//! is a pure function of its seed and the scores it is told (what resume relies on).
+//! The random numbers of the optimizer and of eval's run starts: SplitMix64, whose whole state
+//! is one `u64`, so that a search is a pure function of its seed and the scores it is told
+//! (what resume relies on) and a run's start a pure function of its seed. Their streams are
+//! what recorded searches were made with: they must not change.
 
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Rng(u64);
+pub struct SplitMix64(u64);
 
-impl Rng {
-    pub fn new(seed: u64) -> Rng {
-        Rng(seed)
+impl SplitMix64 {
+    pub fn new(seed: u64) -> SplitMix64 {
+        SplitMix64(seed)
     }
 
     pub fn next_u64(&mut self) -> u64 {

@@ -10,24 +10,32 @@ use crate::robot::mjcf::Model;
 use crate::robot::{Axis, Robot};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
-/// What is measured.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// What is measured (named on the command line and in reports by [`Metric::name`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Metric {
     /// Average forward velocity (eq. B.1) once the gait is stable, m/s.
+    #[value(help = "forward velocity (eq. B.1), m/s")]
     Walk,
     /// Average lateral velocity (eq. B.1), m/s, positive to the robot's left.
+    #[value(help = "lateral velocity (eq. B.1), m/s, positive to the robot's left")]
     Side,
     /// Average angular velocity about the vertical, deg/s, positive counter-clockwise (left).
+    #[value(help = "angular velocity, deg/s, positive counter-clockwise")]
     Turn,
     /// Distance the ball travelled from where it was placed to where it stopped, m.
+    #[value(help = "distance the ball travels from the foot to where it stops, m")]
     Kick,
     /// Time from the start of the behavior to the fall (eq. 7.37), s.
+    #[value(help = "time to fall (eq. 7.37), s")]
     Catch,
     /// Time from the start of the behavior, lying, to standing, s.
+    #[value(help = "time from lying to standing, s")]
     Getup,
     /// The thesis's walking fitness (eq. 7.1, minimised): the distance to a ball placed ahead
     /// (m) plus the torso average oscillation (eq. B.2) in rad/s, both until the robot is
     /// within [`FITNESS_HALT`] of the ball (then the distance is that).
+    #[value(help = "the thesis's eq. 7.1, lower is better: distance to a ball ahead plus the torso oscillation")]
     Fitness,
 }
 
@@ -57,6 +65,29 @@ impl Metric {
             Metric::Kick | Metric::Fitness => "m",
             Metric::Catch | Metric::Getup => "s",
         }
+    }
+
+    /// The digits a value is printed with (mm/s, 0.1 deg/s, cm, cs).
+    pub fn digits(self) -> usize {
+        match self {
+            Metric::Walk | Metric::Side | Metric::Fitness => 3,
+            Metric::Turn => 1,
+            Metric::Kick | Metric::Catch | Metric::Getup => 2,
+        }
+    }
+
+    /// Whether more of it is better: a velocity, a distance, a time to fall; a time to stand and
+    /// the thesis's fitness are better low.
+    pub fn higher_is_better(self) -> bool {
+        !matches!(self, Metric::Getup | Metric::Fitness)
+    }
+
+    /// Every metric, in the order of the docs.
+    pub const ALL: [Metric; 7] = [Metric::Walk, Metric::Side, Metric::Turn, Metric::Kick, Metric::Catch, Metric::Getup, Metric::Fitness];
+
+    /// The metric named `name` ([`Metric::name`]).
+    pub fn from_name(name: &str) -> Option<Metric> {
+        Metric::ALL.into_iter().find(|m| m.name() == name)
     }
 
     /// What the value is, for a reader.
