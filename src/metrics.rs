@@ -73,8 +73,9 @@ impl Oscillation {
     }
 }
 
-/// Which way a fallen robot lies (eq. 7.37).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Which way a fallen robot lies (eq. 7.37); in JSON by its [`Fall::short`] name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Fall {
     Face,
     Back,

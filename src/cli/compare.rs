@@ -110,10 +110,6 @@ fn fell_line(r: &Run) -> String {
     }
 }
 
-fn opt(v: Option<f64>, digits: usize) -> String {
-    v.map_or("-".to_string(), |v| format!("{v:.digits$}"))
-}
-
 fn human(name: &str, kinds: [Kind; 2], runs: [&Run; 2], windows: &[Window], joints: &[String]) -> String {
     let mut out = format!(
         "compare {name}: its commands on {} sent again on {}, cycle by cycle (differences: {} − {})\n",
@@ -132,11 +128,11 @@ fn human(name: &str, kinds: [Kind; 2], runs: [&Run; 2], windows: &[Window], join
             " {:>5.2}–{:<5.2}  {:>11}  {:<21}  {:>10}  {:>7}  {:>7}\n",
             w.from_s,
             w.to_s,
-            opt(w.joints_rms_deg, 2),
+            super::eval::fmt_opt(w.joints_rms_deg, 2),
             worst,
-            opt(w.height_m, 3),
-            opt(w.tilt_deg, 1),
-            opt(w.distance_m, 3)
+            super::eval::fmt_opt(w.height_m, 3),
+            super::eval::fmt_opt(w.tilt_deg, 1),
+            super::eval::fmt_opt(w.distance_m, 3)
         );
     }
     out
@@ -155,7 +151,7 @@ fn json(name: &str, kinds: [Kind; 2], runs: [&Run; 2], windows: &[Window], joint
         "file": name,
         "from": kinds[0].name(),
         "to": kinds[1].name(),
-        "runs": kinds.iter().zip(runs).map(|(k, r)| serde_json::json!({ "server": k.name(), "fell": r.outcome.fell.map(|(t, how)| serde_json::json!({ "time_s": t, "how": how.short() })) })).collect::<Vec<_>>(),
+        "runs": kinds.iter().zip(runs).map(|(k, r)| serde_json::json!({ "server": k.name(), "fell": r.outcome.fell.map(|(time_s, how)| eval::report::FellReport { time_s, how }) })).collect::<Vec<_>>(),
         "windows": windows,
     })
 }

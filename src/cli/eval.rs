@@ -41,17 +41,14 @@ pub(super) fn plan(behaviors: &Behaviors, programs: mdlc::vm::Programs, args: &A
     plan.duration = args.duration.unwrap_or(plan.duration);
     plan.from = args.from.unwrap_or(plan.from);
     plan.ball = args.ball.unwrap_or(plan.ball);
-    let pacing = if args.realtime { Pacing::RealTime } else { Pacing::Fast };
-    plan.servers = match (&args.server, &args.monitor) {
-        (Some(agent), Some(monitor)) => Servers::Given { agent: super::run::resolve(agent)?, monitor: super::run::resolve(monitor)? },
-        _ => Servers::Managed {
-            jobs: args.jobs.unwrap_or(match plan.servers {
-                Servers::Managed { jobs, .. } => jobs,
-                Servers::Given { .. } => 1,
-            }),
-            pacing,
-        },
-    };
+    match (&args.server, &args.monitor, &mut plan.servers) {
+        (Some(agent), Some(monitor), _) => plan.servers = Servers::Given { agent: super::run::resolve(agent)?, monitor: super::run::resolve(monitor)? },
+        (_, _, Servers::Managed { jobs, pacing }) => {
+            *jobs = args.jobs.unwrap_or(*jobs);
+            *pacing = if args.realtime { Pacing::RealTime } else { Pacing::Fast };
+        }
+        (_, _, Servers::Given { .. }) => {}
+    }
     Ok(plan)
 }
 
@@ -158,16 +155,15 @@ pub(super) fn ended(e: &Error, measured: usize) -> i32 {
 }
 
 /// `v` with `digits` decimals (a negative zero shown as 0), or `-`.
-fn fmt_opt(v: Option<f64>, digits: usize) -> String {
+pub(super) fn fmt_opt(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "-".to_string(), |v| format!("{:.*}", digits, if v.abs() < 0.5 * 10f64.powi(-(digits as i32)) { 0.0 } else { v }))
 }
 
 fn human(r: &Report) -> String {
     let metric = r.metric;
     let d = metric.digits();
-    let start = r.details.first().map_or("stand", |x| x.start.pose.name());
     let mut out = format!(
-        "eval {} on `{}` ({}): {} ({}, {}), {} runs of {} s from `{start}`",
+        "eval {} on `{}` ({}): {} ({}, {}), {} runs of {} s from `{}`",
         r.file,
         r.robot,
         r.protocol,
@@ -175,7 +171,8 @@ fn human(r: &Report) -> String {
         metric.what(),
         metric.unit(),
         r.runs,
-        r.duration_s
+        r.duration_s,
+        r.start.name()
     );
     if matches!(metric, Metric::Walk | Metric::Side | Metric::Turn) {
         out.push_str(&format!(", measured from {} s into the behavior", r.from_s));
@@ -183,7 +180,7 @@ fn human(r: &Report) -> String {
     out.push('\n');
     out.push_str(" run        seed     x      y    yaw°    value  forward  lateral  drift°/s  osc°/s  fell\n");
     for x in &r.details {
-        let fell = x.fell.as_ref().map_or_else(|| "-".to_string(), |f| format!("{} at {:.2} s", fall_name(&f.how), f.time_s));
+        let fell = x.fell.as_ref().map_or_else(|| "-".to_string(), |f| format!("{} at {:.2} s", f.how.name(), f.time_s));
         out.push_str(&format!(
             "{:>4} {:>11} {:>5.2} {:>6.2} {:>7.2} {:>8} {:>8} {:>8} {:>9} {:>7}  {fell}\n",
             x.run,
@@ -238,11 +235,6 @@ fn human(r: &Report) -> String {
         out.push_str(&format!("stopped after {} of {} runs: {why}\n", r.runs, r.asked));
     }
     out
-}
-
-/// A fall's name for a reader, from its short name in the report.
-fn fall_name(short: &str) -> &'static str {
-    [mdlc::metrics::Fall::Face, mdlc::metrics::Fall::Back, mdlc::metrics::Fall::Side].into_iter().find(|f| f.short() == short).map_or("fell", |f| f.name())
 }
 
 /// The parameters of `--params JSON`: an object of names and finite numbers, none of them also

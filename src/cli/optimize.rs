@@ -6,7 +6,7 @@
 use super::{exit, report, say, Source};
 use mdlc::eval::{Metric, Plan, Report, Servers};
 use mdlc::optimize::algo::{Init, Kind, Settings};
-use mdlc::optimize::local::{self, Local, Sources};
+use mdlc::optimize::local::{self, Local, Sources, Text};
 use mdlc::optimize::objective::{Aggregate, Goal, Objective, RunValue};
 use mdlc::optimize::run::{self, Config, Ended, Evaluator, Job, Optimizer, Progress, Record, Stop};
 use mdlc::optimize::space::{self, Place, SpaceError};
@@ -274,7 +274,7 @@ pub fn run(args: Args) -> i32 {
         }
     };
     let mut text = summary(&spec, metric, &opt, &outcome, &dir);
-    let mut code = if outcome.ended == Ended::Interrupted { 130 } else { exit::OK };
+    let mut code = if outcome.ended == Ended::Interrupted { exit::INTERRUPTED } else { exit::OK };
     if let (Some(out), Some(best)) = (&args.out, &outcome.best) {
         let values = opt.config.space.assignment(&best.values);
         let lines = provenance(&spec, metric, &opt.config, best, outcome.evaluations);
@@ -444,16 +444,14 @@ fn render_space_error(name: &str, src: &str, e: &SpaceError, color: super::check
 /// The in-process evaluator of a search: its behaviors read from the search directory, a plan
 /// per server each candidate is scored on (with `per_server` runs), `jobs` candidates at once.
 fn local_evaluator(spec: &JobSpec, dir: &Path, metric: Metric, per_server: u32, jobs: usize) -> Result<Local, String> {
-    let read = |name: &str| std::fs::read(dir.join(name)).map_err(|e| format!("cannot read `{}`: {e}", dir.join(name).display()));
-    let options = mdlc::driver::Options::default().for_file(&spec.behavior);
-    let sources = Sources {
-        main: read(&spec.behavior)?,
-        prep: spec.prep.as_deref().map(read).transpose()?,
-        then: spec.then.as_deref().map(read).transpose()?,
-        options: options.clone(),
+    let read = |name: &str| {
+        let path = dir.join(name);
+        let bytes = std::fs::read(&path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+        Ok::<_, String>(Text { bytes, options: mdlc::driver::Options::default().for_file(name) })
     };
+    let sources = Sources { main: read(&spec.behavior)?, prep: spec.prep.as_deref().map(read).transpose()?, then: spec.then.as_deref().map(read).transpose()? };
     let given = spec.robot.as_deref().map(super::load_robot).transpose()?;
-    let robot = mdlc::driver::preview(&sources.main, given.as_ref(), &options).robot.into_owned();
+    let robot = mdlc::driver::preview(&sources.main.bytes, given.as_ref(), &sources.main.options).robot.into_owned();
     let mut plans = Vec::new();
     for on in spec.servers() {
         let robot = match on.as_deref().and_then(server::Kind::from_name) {
@@ -689,7 +687,7 @@ impl Drop for Ray {
 
 /// The progress line: on a terminal, one line redrawn; otherwise a line per generation.
 struct ProgressLine {
-    on: bool,
+    line: super::progress::Progress,
     metric: Metric,
     objective: Objective,
     generation: Option<u64>,
@@ -697,8 +695,7 @@ struct ProgressLine {
 
 impl ProgressLine {
     fn new(metric: Metric, objective: Objective) -> ProgressLine {
-        use std::io::IsTerminal;
-        ProgressLine { on: std::io::stderr().is_terminal(), metric, objective, generation: None }
+        ProgressLine { line: super::progress::Progress::new(), metric, objective, generation: None }
     }
 
     fn show(&mut self, p: &Progress) {
@@ -708,18 +705,16 @@ impl ProgressLine {
         let total = p.limit.map_or(String::new(), |l| format!("/{l}"));
         let text =
             format!("optimize: generation {}, {}{total} evaluations, best {best}, {}, {rate:.1} evaluations/min", p.generation + 1, p.evaluations, clock(secs));
-        if self.on {
-            let _ = write!(std::io::stderr(), "\r\x1b[K{text}");
+        if self.line.drawn() {
+            self.line.show(text);
         } else if self.generation.is_some_and(|g| g != p.generation) {
-            let _ = writeln!(std::io::stderr(), "{text}");
+            say(&text);
         }
         self.generation = Some(p.generation);
     }
 
     fn clear(&self) {
-        if self.on {
-            let _ = write!(std::io::stderr(), "\r\x1b[K");
-        }
+        self.line.clear();
     }
 }
 
@@ -905,7 +900,7 @@ mod tests {
             )
         };
         let out = format!(
-            r#"{{"file": "w.xml", "robot": "nao", "protocol": "rcssmj", "metric": "walk", "unit": "m/s", "runs": 2, "asked": 2, "duration_s": 12.0, "from_s": 2.0, "mean": 0.25, "sd": 0.0, "falls": 1, "refused": 0, "values": [0.25], "details": [{}, {}]}}"#,
+            r#"{{"file": "w.xml", "robot": "nao", "protocol": "rcssmj", "metric": "walk", "unit": "m/s", "start": "stand", "runs": 2, "asked": 2, "duration_s": 12.0, "from_s": 2.0, "mean": 0.25, "sd": 0.0, "falls": 1, "refused": 0, "values": [0.25], "details": [{}, {}]}}"#,
             run("0.25", "null"),
             run("null", r#"{"time_s": 3.0, "how": "face"}"#)
         );

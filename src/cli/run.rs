@@ -172,7 +172,7 @@ fn run_or_exit(behaviors: &Behaviors, args: &Args) -> Result<i32, i32> {
         }
     }
     Ok(if summary.interrupted {
-        130
+        exit::INTERRUPTED
     } else if output_failed {
         exit::USAGE
     } else {
@@ -376,22 +376,25 @@ impl Ground {
     }
 }
 
-/// The progress line: simulated time, cycles, whether the robot fell.
+/// The progress line: simulated time, cycles, whether the robot fell. Its text is made at most
+/// every 100 ms of wall time, not every cycle.
 struct Progress {
     line: super::progress::Progress,
     cycles: u64,
+    last: Option<std::time::Instant>,
 }
 
 impl Progress {
     fn new() -> Progress {
-        Progress { line: super::progress::Progress::new(), cycles: 0 }
+        Progress { line: super::progress::Progress::new(), cycles: 0, last: None }
     }
 
     fn cycle(&mut self, c: &Cycle) {
         self.cycles += 1;
-        if !self.line.drawn() {
+        if !self.line.drawn() || self.last.is_some_and(|t| t.elapsed() < Duration::from_millis(100)) {
             return;
         }
+        self.last = Some(std::time::Instant::now());
         let fell = match c.fell {
             Some((t, how)) => format!("fell {} at {t:.2} s", how.name()),
             None => "no fall".to_string(),

@@ -5,6 +5,7 @@
 use super::measure::{mean_sd, Metric};
 use super::plan::{Plan, Start};
 use super::runner::{Evaluation, Run};
+use crate::metrics::Fall;
 use crate::vm::CYCLE;
 use serde::{Deserialize, Serialize};
 
@@ -17,6 +18,8 @@ pub struct Report {
     pub protocol: String,
     pub metric: Metric,
     pub unit: String,
+    /// How every run started.
+    pub start: Start,
     /// Runs done (fewer than asked when the evaluation stopped early: `stopped`).
     pub runs: usize,
     /// Runs asked for.
@@ -84,8 +87,7 @@ pub struct StartReport {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FellReport {
     pub time_s: f64,
-    /// `face`, `back`, `side` (`metrics::Fall::short`).
-    pub how: String,
+    pub how: Fall,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -109,7 +111,7 @@ impl RunReport {
             lateral_m_s: o.lateral,
             drift_deg_s: o.drift,
             oscillation_deg_s: o.oscillation,
-            fell: o.fell.map(|(t, how)| FellReport { time_s: t, how: how.short().to_string() }),
+            fell: o.fell.map(|(time_s, how)| FellReport { time_s, how }),
             torso_height_m: r.summary.height.map(|(min, max)| Range { min, max }),
             main_start_s: r.episode.main_start,
             game_time_s: r.clock_start,
@@ -131,6 +133,7 @@ impl Report {
             protocol: plan.robot.server.protocol.name().to_string(),
             metric: plan.metric,
             unit: plan.metric.unit().to_string(),
+            start: plan.start,
             runs: details.len(),
             asked: plan.runs,
             duration_s: plan.duration,
@@ -165,7 +168,7 @@ mod tests {
             lateral_m_s: Some(-0.01),
             drift_deg_s: Some(0.3),
             oscillation_deg_s: Some(40.0),
-            fell: Some(FellReport { time_s: 3.5, how: "face".into() }),
+            fell: Some(FellReport { time_s: 3.5, how: Fall::Face }),
             torso_height_m: Some(Range { min: 0.3, max: 0.4 }),
             main_start_s: 0.0,
             game_time_s: None,
@@ -178,6 +181,7 @@ mod tests {
             protocol: "simspark".into(),
             metric: Metric::Getup,
             unit: "s".into(),
+            start: Start::FaceDown,
             runs: 1,
             asked: 2,
             duration_s: 12.0,

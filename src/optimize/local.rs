@@ -13,23 +13,29 @@ use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Mutex};
 
-/// The behaviors a candidate runs, as text: the searched one and those run with it. Each is
-/// built again with the candidate's parameters.
+/// A behavior's text and the options it is read with (its file name among them: a `.xml`
+/// name is read as XML).
+#[derive(Clone, Debug)]
+pub struct Text {
+    pub bytes: Vec<u8>,
+    pub options: Options,
+}
+
+/// The behaviors a candidate runs: the searched one and those run with it. Each is built again
+/// with the candidate's parameters.
 #[derive(Clone, Debug)]
 pub struct Sources {
-    pub main: Vec<u8>,
-    pub prep: Option<Vec<u8>>,
-    pub then: Option<Vec<u8>>,
-    /// How they are read (the language, the lint levels); the parameters are the candidate's.
-    pub options: Options,
+    pub main: Text,
+    pub prep: Option<Text>,
+    pub then: Option<Text>,
 }
 
 impl Sources {
     /// The three built for `robot` with `params`.
     pub fn build(&self, robot: &Robot, params: &[(String, f64)]) -> Result<Programs, driver::BuildError> {
-        let options = Options { params: params.iter().map(|(name, value)| Given { name: name.clone(), value: *value }).collect(), ..self.options.clone() };
-        let one = |bytes: &[u8]| driver::build(bytes, robot, &options);
-        Ok(Programs { prep: self.prep.as_deref().map(one).transpose()?, main: one(&self.main)?, then: self.then.as_deref().map(one).transpose()? })
+        let params: Vec<Given> = params.iter().map(|(name, value)| Given { name: name.clone(), value: *value }).collect();
+        let one = |t: &Text| driver::build(&t.bytes, robot, &Options { params: params.clone(), ..t.options.clone() });
+        Ok(Programs { prep: self.prep.as_ref().map(one).transpose()?, main: one(&self.main)?, then: self.then.as_ref().map(one).transpose()? })
     }
 }
 
@@ -54,8 +60,7 @@ impl Local {
         for template in &self.plans {
             let programs = self.sources.build(&template.robot, &job.assignment).map_err(|e| Stop::Failed(format!("evaluation {}: {e}", job.index + 1)))?;
             let plan = Plan { programs, seed: job.seed, ..template.clone() };
-            let stop = self.interrupted;
-            let evaluation = eval::run(&plan, &move || stop(), &mut |_| {});
+            let evaluation = eval::run(&plan, &self.interrupted, &mut |_| {});
             match &evaluation.failure {
                 None => {}
                 Some(eval::Error::Interrupted) => return Err(Stop::Interrupted),
@@ -100,5 +105,27 @@ impl Evaluator for Local {
             }
         });
         result
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_behavior_is_read_by_its_own_name_and_built_with_the_candidates_values() {
+        let read = |name: &str| {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
+            Text { bytes: std::fs::read(&path).unwrap(), options: Options::default().for_file(name) }
+        };
+        // A step script run before an XML behavior: read as a step script, not as XML by the
+        // main file's name.
+        let sources = Sources { main: read("examples/nao/side_walk_left.xml"), prep: Some(read("examples/nao/bend_stretch.step")), then: None };
+        let robot = Robot::builtin("nao").unwrap();
+        let defaults = sources.build(&robot, &[]).unwrap_or_else(|e| panic!("{e}"));
+        assert!(defaults.prep.is_some() && defaults.then.is_none());
+        // The candidate's values reach the program: another value, another program.
+        let other = sources.build(&robot, &[("kp".to_string(), 4.0)]).unwrap_or_else(|e| panic!("{e}"));
+        assert_ne!(other.main, defaults.main);
     }
 }
