@@ -474,6 +474,17 @@ impl<F: FnMut(&Job) -> Result<Vec<RunValue>, Stop>> Evaluator for Function<F> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_searchs_settings_read_back_to_the_bit() {
+        // A start value that serde_json's fast float parser read one ulp off (resume then found
+        // evaluation 0 "not the one this search asks for"): settings.json must give back every
+        // number exactly.
+        for x in [-1.8850602308800535_f64, 0.1 + 0.2, std::f64::consts::PI, 5e-324, 1.7976931348623157e308] {
+            let back: f64 = serde_json::from_str(&serde_json::to_string(&x).unwrap()).unwrap();
+            assert_eq!(back.to_bits(), x.to_bits(), "{x:e}");
+        }
+    }
     use crate::optimize::objective::{Aggregate, Goal};
     use crate::optimize::space::Dim;
 
