@@ -176,19 +176,20 @@ fn every_part_of_the_body_is_documented_in_order() {
     let rows = numbered_rows(part(&doc, "### The body"));
     let documented: Vec<String> = rows.iter().map(|r| r[1].trim_matches('`').to_string()).collect();
     assert_eq!(documented[0], "settings", "docs/bytecode.md, The body starts with the settings");
-    let src = std::fs::read_to_string(root().join("src/bc/load.rs")).unwrap();
+    // The loader's files: the reader, the verifier, the errors.
+    let src: String = ["mod.rs", "verify.rs", "error.rs"].iter().map(|f| std::fs::read_to_string(root().join("src/bc/load").join(f)).unwrap()).collect();
     let named: BTreeSet<String> = ["part = \"", "part: \""]
         .iter()
         .flat_map(|p| src.match_indices(p).map(|(i, m)| src[i + m.len()..].split('"').next().unwrap().to_string()).collect::<Vec<_>>())
         .collect();
     let documented: BTreeSet<String> = documented.into_iter().chain(["header".to_string()]).collect();
-    assert_eq!(documented, named, "docs/bytecode.md, The body (and the header) against the parts src/bc/load.rs names");
+    assert_eq!(documented, named, "docs/bytecode.md, The body (and the header) against the parts src/bc/load/ names");
 }
 
-/// The variants of `LoadError`, read from its definition in src/bc/load.rs.
+/// The variants of `LoadError`, read from its definition in src/bc/load/error.rs.
 fn load_error_variants() -> BTreeSet<String> {
-    let src = std::fs::read_to_string(root().join("src/bc/load.rs")).unwrap();
-    let start = src.find("pub enum LoadError {").expect("LoadError is defined in src/bc/load.rs");
+    let src = std::fs::read_to_string(root().join("src/bc/load/error.rs")).unwrap();
+    let start = src.find("pub enum LoadError {").expect("LoadError is defined in src/bc/load/error.rs");
     let body = &src[start..];
     let body = &body[body.find('{').unwrap() + 1..body.find("\n}").unwrap()];
     // A variant starts a line at the enum's indentation (its fields may take lines of their own).

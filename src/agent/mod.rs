@@ -18,123 +18,26 @@
 //! truncates, SimSpark rounds): [`StampClock`] tells a missed cycle from a stamp that crossed a
 //! 0.01 s step.
 
-use crate::metrics::{AverageVelocity, Fall, FallDetector, Oscillation, TrackingError};
-use crate::net::{ActionEncoder, ActionError, Beam, Feet, FrameError, FrameReader, FrameWriter, PdTarget, Perception, PerceptionParser};
+mod clock;
+mod drive;
+mod measures;
+mod options;
+mod sensors;
+
+pub use drive::{Drive, Replay};
+pub use options::{fit_for_control, start_for, Control, Options, SetupError};
+
+use clock::StampClock;
+use measures::Measures;
+use sensors::{read_sensors, sources, Source};
+
+use crate::metrics::Fall;
+use crate::net::{ActionEncoder, Beam, FrameError, FrameReader, FrameWriter, PdTarget, Perception, PerceptionParser};
 use crate::robot::{Protocol, Robot};
 use crate::vm::{Commands, Engine, JointCommand, Sensors, CYCLE};
 use std::fmt;
 use std::net::TcpStream;
-use std::time::{Duration, Instant};
-
-/// Where phases start joints from on a server (`vm::Start`). On rcssservermj, whose stiff
-/// position loop (or the velocity loop made as stiff) lags its targets under load, from the last
-/// target: starting from the lagging angle makes each phase's target jump back, and a T1 squat
-/// then falls (measured). On SimSpark, as in the thesis, from the measured angle.
-pub fn start_for(protocol: Protocol) -> crate::vm::Start {
-    match protocol {
-        Protocol::Rcssmj => crate::vm::Start::Target,
-        Protocol::Simspark => crate::vm::Start::Measured,
-    }
-}
-
-pub use crate::robot::Control;
-
-#[derive(Clone, Debug)]
-pub struct Options {
-    pub team: String,
-    pub unum: u32,
-    /// Sent with the first action (the servers take it only before kick-off).
-    pub beam: Option<Beam>,
-    /// `None`: the robot's server says (`control` in the robot file).
-    pub control: Option<Control>,
-    /// Stop after this much behavior time (s), holding the final pose after the behavior
-    /// ended; `None`: stop when the behavior ends.
-    pub duration: Option<f64>,
-    /// No perception for this long means the server is gone.
-    pub timeout: Duration,
-}
-
-impl Options {
-    /// How joints are driven on `robot`'s server: as asked, or as its robot file says.
-    pub fn control(&self, robot: &Robot) -> Control {
-        self.control.unwrap_or(robot.server.control)
-    }
-
-    /// What [`run`] would refuse to send, found without a server: a team name, uniform number or
-    /// beam that `robot`'s server cannot take.
-    pub fn check(&self, robot: &Robot) -> Result<(), SetupError> {
-        fit_for_control(robot, self.control(robot))?;
-        let mut encoder = ActionEncoder::new(robot).map_err(|error| SetupError::Robot { robot: robot.name.clone(), error })?;
-        encoder.init(&self.team, self.unum).map_err(SetupError::Init)?;
-        if let Some(beam) = self.beam {
-            let n = robot.joints.len();
-            match robot.server.protocol {
-                Protocol::Rcssmj => encoder.rcssmj(&vec![PdTarget::default(); n], Some(beam)).map(drop),
-                Protocol::Simspark => encoder.simspark(&vec![0.0; n], Some(beam)).map(drop),
-            }
-            .map_err(SetupError::Beam)?;
-        }
-        Ok(())
-    }
-}
-
-/// Whether `robot` has what `control` needs on its server: on rcssservermj every joint's `pd`
-/// gains (position control sends kp and kd, velocity control kd = kp over the agent's `[gains]`
-/// kp). SimSpark takes velocities from the agent's PID only, whose `[gains]` every robot has.
-pub fn fit_for_control(robot: &Robot, control: Control) -> Result<(), SetupError> {
-    if robot.server.protocol != Protocol::Rcssmj || (control == Control::Velocity && robot.server.velocity_gain.is_some()) {
-        return Ok(());
-    }
-    let Some(j) = robot.joints.iter().find(|j| j.pd.is_none()) else { return Ok(()) };
-    let others = robot.joints.iter().filter(|j| j.pd.is_none()).count() - 1;
-    Err(SetupError::NoPdGains { joint: j.name.clone(), robot: robot.name.clone(), others, control })
-}
-
-/// What [`Options::check`] and [`fit_for_control`] refuse before a run starts.
-#[derive(Clone, Debug, PartialEq)]
-pub enum SetupError {
-    /// A joint (and `others` more) without the `pd` gains that `control` needs on rcssservermj.
-    NoPdGains { joint: String, robot: String, others: usize, control: Control },
-    /// The robot's effector names cannot be sent.
-    Robot { robot: String, error: ActionError },
-    /// The team name or uniform number cannot be sent.
-    Init(ActionError),
-    /// The `--beam` cannot be sent.
-    Beam(ActionError),
-}
-
-impl fmt::Display for SetupError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            SetupError::NoPdGains { joint, robot, others, control } => {
-                let (name, uses) = match control {
-                    Control::Position => ("position", "its kp and kd (sent every cycle)"),
-                    Control::Velocity => ("velocity", "its kp (the velocity gain sent every cycle is pd.kp / [gains] kp)"),
-                };
-                let more = match others {
-                    0 => String::new(),
-                    1 => " (and 1 more joint)".to_string(),
-                    n => format!(" (and {n} more joints)"),
-                };
-                write!(
-                    f,
-                    "joint `{joint}` of robot `{robot}` has no `pd` gains{more}: --control {name} on rcssservermj needs {uses}; give the joint `pd = {{ kp = …, kd = … }}` in the robot file (robots/t1.toml and robots/k1.toml hold measured ones)"
-                )
-            }
-            SetupError::Robot { robot, error } => write!(f, "robot `{robot}`: {error}"),
-            SetupError::Init(error) => write!(f, "{error}"),
-            SetupError::Beam(error) => write!(f, "--beam: {error}"),
-        }
-    }
-}
-
-impl std::error::Error for SetupError {}
-
-impl Default for Options {
-    fn default() -> Options {
-        Options { team: "mdlc".into(), unum: 1, beam: None, control: None, duration: None, timeout: Duration::from_secs(10) }
-    }
-}
+use std::time::Instant;
 
 /// What went wrong, by what the user can do about it.
 #[derive(Debug)]
@@ -156,83 +59,6 @@ impl fmt::Display for RunError {
 }
 
 impl std::error::Error for RunError {}
-
-/// What an episode runs each cycle: a behavior's engine, or the commands of an earlier episode
-/// sent again ([`Replay`]).
-pub trait Drive {
-    /// One cycle: reads the sensors, gives the commands.
-    fn tick(&mut self, sensors: &Sensors) -> &Commands;
-    /// The commands of the last tick.
-    fn commands(&self) -> &Commands;
-    /// The control law the last commands were made by.
-    fn control(&self) -> crate::bc::Control;
-    /// Whether the main behavior has begun (a preparation, if any, is over).
-    fn main_begun(&self) -> bool;
-    /// Whether there is nothing more to run.
-    fn ended(&self) -> bool;
-}
-
-impl Drive for Engine {
-    fn tick(&mut self, sensors: &Sensors) -> &Commands {
-        Engine::tick(self, sensors)
-    }
-    fn commands(&self) -> &Commands {
-        Engine::commands(self)
-    }
-    fn control(&self) -> crate::bc::Control {
-        Engine::control(self)
-    }
-    fn main_begun(&self) -> bool {
-        Engine::main_begun(self)
-    }
-    fn ended(&self) -> bool {
-        Engine::ended(self)
-    }
-}
-
-/// An episode's commands, cycle by cycle, sent again as they were, whatever the robot does: the
-/// same inputs to another server (`mdlc compare`). After the last cycle every joint is inactive.
-pub struct Replay {
-    cycles: Vec<(Commands, crate::bc::Control)>,
-    /// The cycle at which the main behavior began.
-    main_from: usize,
-    next: usize,
-    idle: Commands,
-}
-
-impl Replay {
-    /// `cycles`: each cycle's commands and the law that made them; the main behavior began at
-    /// cycle `main_from`.
-    pub fn new(cycles: Vec<(Commands, crate::bc::Control)>, main_from: usize) -> Replay {
-        let n = cycles.first().map_or(0, |(c, _)| c.joints.len());
-        let idle = Commands { joints: vec![JointCommand::default(); n], held: vec![0; n], finished: true, ..Commands::default() };
-        Replay { cycles, main_from, next: 0, idle }
-    }
-
-    /// The cycle the last tick gave, if it was one of the record's.
-    fn last(&self) -> Option<&(Commands, crate::bc::Control)> {
-        self.next.checked_sub(1).and_then(|k| self.cycles.get(k))
-    }
-}
-
-impl Drive for Replay {
-    fn tick(&mut self, _: &Sensors) -> &Commands {
-        self.next += 1;
-        self.commands()
-    }
-    fn commands(&self) -> &Commands {
-        self.last().map_or(&self.idle, |(c, _)| c)
-    }
-    fn control(&self) -> crate::bc::Control {
-        self.last().map_or(crate::bc::Control::Pid, |&(_, law)| law)
-    }
-    fn main_begun(&self) -> bool {
-        self.next > self.main_from
-    }
-    fn ended(&self) -> bool {
-        self.next >= self.cycles.len()
-    }
-}
 
 /// One cycle as the observer sees it.
 pub struct Cycle<'a> {
@@ -287,84 +113,6 @@ pub struct Summary {
     pub tracking_rms: Option<f64>,
     /// Time from a perception's arrival to its action's departure: mean and max, µs.
     pub cycle_cost_us: (f64, f64),
-}
-
-/// Where each of the robot's sensors comes from in a perception.
-#[derive(Clone, Copy, Debug)]
-enum Source {
-    Gyro(usize),
-    Acc(usize),
-    Pos(usize),
-    /// Foot force (z) on SimSpark, touch on rcssservermj; 0 without contact.
-    Foot(FootName),
-}
-
-#[derive(Clone, Copy, Debug)]
-enum FootName {
-    Left,
-    Right,
-    LeftToe,
-    RightToe,
-}
-
-fn sources(robot: &Robot) -> Result<Vec<Source>, RunError> {
-    let axis = |c: &str| match c {
-        "x" => Some(0),
-        "y" => Some(1),
-        "z" => Some(2),
-        _ => None,
-    };
-    robot
-        .sensors
-        .iter()
-        .map(|s| {
-            let (group, part) = s.name.split_once('.').unwrap_or((&s.name, ""));
-            let source = match group {
-                "gyro" => axis(part).map(Source::Gyro),
-                "acc" => axis(part).map(Source::Acc),
-                "pos" => axis(part).map(Source::Pos),
-                "frp" | "touch" => match part {
-                    "lf" => Some(Source::Foot(FootName::Left)),
-                    "rf" => Some(Source::Foot(FootName::Right)),
-                    "lf1" => Some(Source::Foot(FootName::LeftToe)),
-                    "rf1" => Some(Source::Foot(FootName::RightToe)),
-                    _ => None,
-                },
-                _ => None,
-            };
-            source.ok_or_else(|| {
-                RunError::Setup(format!(
-                    "robot `{}` declares sensor `{}`, which no server perception supplies (known: gyro.x|y|z, acc.x|y|z, pos.x|y|z, frp.lf|rf|lf1|rf1, touch.lf|rf)",
-                    robot.name, s.name
-                ))
-            })
-        })
-        .collect()
-}
-
-/// Updates the sensor values present in `p`; absent ones keep their last value (0 at first).
-fn read_sensors(p: &Perception, sources: &[Source], out: &mut [f64]) {
-    for (v, s) in out.iter_mut().zip(sources) {
-        let value = match *s {
-            Source::Gyro(k) => p.gyro.map(|g| g[k]),
-            Source::Acc(k) => p.acc.map(|a| a[k]),
-            Source::Pos(k) => p.pos.map(|a| a[k]),
-            // SimSpark sends FRP only while in contact: absent is 0 N.
-            Source::Foot(f) => Some(foot(&p.touch, f).unwrap_or_else(|| foot(&p.frp, f).map_or(0.0, |r| r.f[2]))),
-        };
-        if let Some(x) = value.filter(|x| x.is_finite()) {
-            *v = x;
-        }
-    }
-}
-
-fn foot<T: Copy>(feet: &Feet<T>, f: FootName) -> T {
-    match f {
-        FootName::Left => feet.left,
-        FootName::Right => feet.right,
-        FootName::LeftToe => feet.left_toe,
-        FootName::RightToe => feet.right_toe,
-    }
 }
 
 fn gone(e: FrameError) -> RunError {
@@ -730,158 +478,6 @@ impl Session {
         }
         measures.finish(&mut summary);
         Ok(summary)
-    }
-}
-
-/// What an episode measures as it goes (`crate::metrics`), written into its [`Summary`] at the
-/// end.
-struct Measures {
-    velocity: AverageVelocity,
-    oscillation: Oscillation,
-    falls: FallDetector,
-    tracking: TrackingError,
-    /// The torso's forward axis in its own frame (`Robot::torso_forward`), for the heading.
-    forward: crate::robot::Axis,
-    /// The agent's own cost per cycle, summed (s).
-    cost_sum: f64,
-}
-
-impl Measures {
-    fn new(torso_forward: crate::robot::Axis) -> Measures {
-        Measures {
-            velocity: AverageVelocity::default(),
-            oscillation: Oscillation::default(),
-            falls: FallDetector::new(torso_forward),
-            tracking: TrackingError::default(),
-            forward: torso_forward,
-            cost_sum: 0.0,
-        }
-    }
-
-    /// One cycle's cost: from the perception's arrival to the action sent (s).
-    fn cost(&mut self, summary: &mut Summary, cost: f64) {
-        self.cost_sum += cost;
-        summary.cycle_cost_us.1 = summary.cycle_cost_us.1.max(cost * 1e6);
-        if cost > CYCLE / 2.0 {
-            summary.late += 1;
-        }
-    }
-
-    /// One cycle's perception and commands; `settled`: the pose is this episode's (a beam has
-    /// shown).
-    fn add(&mut self, perception: &Perception, sensors: &Sensors, commands: &Commands, time: f64, settled: bool, summary: &mut Summary) {
-        if settled {
-            if let (Some(p), Some(q)) = (perception.pos, perception.quat) {
-                self.velocity.add(p, crate::metrics::heading(q, self.forward), time);
-                self.falls.add_pose(p[2], q, time);
-                let (lo, hi) = summary.height.unwrap_or((p[2], p[2]));
-                summary.height = Some((lo.min(p[2]), hi.max(p[2])));
-            } else if let Some(a) = perception.acc {
-                self.falls.add_acc(a, time);
-            }
-        }
-        if let Some(g) = perception.gyro {
-            self.oscillation.add(g);
-        }
-        for (j, c) in commands.joints.iter().enumerate() {
-            if c.active {
-                self.tracking.add(j, c.target, sensors.joints[j], time);
-            }
-        }
-    }
-
-    fn finish(self, summary: &mut Summary) {
-        summary.velocity = self.velocity.value();
-        summary.oscillation = self.oscillation.value();
-        summary.fell = self.falls.fell();
-        summary.fall_estimated = self.falls.estimated();
-        summary.tracking = self.tracking.worst();
-        summary.tracking_rms = self.tracking.rms();
-        if summary.cycles > 0 {
-            summary.cycle_cost_us.0 = self.cost_sum / summary.cycles as f64 * 1e6;
-        }
-    }
-}
-
-/// Tells cycles the server stepped without us from the quantisation and drift of its time
-/// stamps.
-///
-/// Stamps have 0.01 s steps, a cycle is 2 of them. The residual r = stamp − first stamp −
-/// 2 · cycles counted (in 0.01 s) of an on-time perception stays within two neighbouring values
-/// {lo, lo + 1}: rcssservermj truncates, so where the true time's fraction of 0.01 s is near 0
-/// its stamps alternate between the two. And the window moves: SimSpark's clock gains 0.01 s
-/// about every 512 cycles (measured), so r steps up by 1 for good. n missed cycles add 2n.
-///
-/// So r two or more above the window is a miss, and one above it moves the window up (a drift,
-/// never a miss). One case is ambiguous at first: from the window's lower value, a miss lands
-/// one above the window too. It shows later, when r climbs one more soon after (within
-/// [`StampClock::DRIFT_CYCLES`]): no clock drifts that fast, so the first step was a miss, which
-/// is counted then.
-#[derive(Clone, Copy, Debug, Default)]
-struct StampClock {
-    /// The first stamp (0.01 s units) and the window of on-time residuals.
-    first: Option<i64>,
-    lo: i64,
-    hi: i64,
-    /// When the window last moved up (cycles counted then), and where it was before.
-    moved: Option<(u64, i64)>,
-}
-
-impl StampClock {
-    /// Fewer cycles than this between two upward steps of the residual cannot both be drift.
-    const DRIFT_CYCLES: u64 = 128;
-
-    fn started(&self) -> bool {
-        self.first.is_some()
-    }
-
-    /// How many cycles were missed before the perception stamped `now` (s), given the cycles
-    /// counted before it (ticks, missed and malformed ones).
-    fn behind(&mut self, now: f64, counted: u64) -> u64 {
-        if !now.is_finite() || now.abs() > 1e12 {
-            return 0;
-        }
-        let c = (now * 100.0).round() as i64;
-        let Some(first) = self.first else {
-            self.first = Some(c);
-            return 0;
-        };
-        let r = c - first - 2 * counted as i64;
-        let ahead = r - self.hi;
-        if ahead >= 2 {
-            // Whole cycles missed; an odd remainder is one step up, handled as below.
-            let missed = ahead / 2;
-            self.step(r - 2 * missed, counted);
-            return missed as u64;
-        }
-        if ahead == 1 {
-            if let Some((_, lo)) = self.moved.filter(|&(at, _)| counted - at < Self::DRIFT_CYCLES) {
-                // The window moved up a moment ago and would move again: that first step was a
-                // cycle missed from the window's lower value, counted now.
-                self.moved = None;
-                self.lo = lo;
-                self.hi = lo + 1;
-                return 1;
-            }
-        }
-        self.step(r, counted);
-        0
-    }
-
-    /// Takes an on-time residual `r` into the window, widening it to two values or moving it.
-    fn step(&mut self, r: i64, counted: u64) {
-        if r > self.hi {
-            if self.hi > self.lo {
-                self.moved = Some((counted, self.lo));
-                self.lo = self.hi;
-            }
-            self.hi = r;
-        } else if r < self.lo {
-            if self.hi > self.lo {
-                self.hi = self.lo;
-            }
-            self.lo = r;
-        }
     }
 }
 
