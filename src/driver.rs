@@ -10,7 +10,6 @@ use crate::span::Span;
 use crate::syntax::{self, ast::Dialect, directive::Directive, Lang};
 use crate::target;
 use std::borrow::Cow;
-use std::fmt;
 
 /// What the user chose on the command line.
 #[derive(Clone, Debug, Default)]
@@ -185,27 +184,18 @@ fn refuse_unreadable(src: &str, opts: &Options) -> Option<Diag> {
 }
 
 /// Why a text is not an expression the engine can run on its own.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ExpressionError {
     /// It does not parse or lower (the first error's message).
+    #[error("`{text}` is not an expression mdlc can compile: {why}")]
     NotAnExpression { text: String, why: String },
     /// The compiler refused it (too many registers or constants).
+    #[error(transparent)]
     Compile(crate::bc::compile::CompileError),
     /// The compiled program did not verify: a bug in the compiler.
+    #[error("the compiled expression does not verify: {0}")]
     Verify(String),
 }
-
-impl fmt::Display for ExpressionError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            ExpressionError::NotAnExpression { text, why } => write!(f, "`{text}` is not an expression mdlc can compile: {why}"),
-            ExpressionError::Compile(why) => write!(f, "{why}"),
-            ExpressionError::Verify(why) => write!(f, "the compiled expression does not verify: {why}"),
-        }
-    }
-}
-
-impl std::error::Error for ExpressionError {}
 
 /// Parses, lowers, compiles and verifies `text` against `robot`'s sensors, for the engine's
 /// interpreter to evaluate on its own (`vm::Expression`). Positional and named parameters are

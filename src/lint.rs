@@ -109,24 +109,15 @@ impl NameError {
 }
 
 /// Why the command line's `--allow`, `--warn` and `--deny` were refused ([`Levels::from_args`]).
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum ArgError {
     /// `name`, given with `level`, is not a lint that level can be set on.
+    #[error("--{} {name}: {}; {}", .level.name(), .error.message(.name, *.level), .error.help())]
     BadName { name: String, level: Level, error: NameError },
     /// `name` is given at two levels.
+    #[error("`{name}` is given both --{} and --{}: choose one", .first.name(), .second.name())]
     TwoLevels { name: String, first: Level, second: Level },
 }
-
-impl std::fmt::Display for ArgError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ArgError::BadName { name, level, error } => write!(f, "--{} {name}: {}; {}", level.name(), error.message(name, *level), error.help()),
-            ArgError::TwoLevels { name, first, second } => write!(f, "`{name}` is given both --{} and --{}: choose one", first.name(), second.name()),
-        }
-    }
-}
-
-impl std::error::Error for ArgError {}
 
 /// Looks a name up: `warnings`, a full code, or a tail of one after a `::` that names one code.
 pub fn lookup(name: &str, level: Level) -> Result<Target, NameError> {

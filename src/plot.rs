@@ -41,7 +41,8 @@ impl Panels {
 }
 
 /// Why a figure could not be drawn: the drawing library's message.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
 pub struct PlotError(pub String);
 
 impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for PlotError {
@@ -49,14 +50,6 @@ impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for PlotE
         PlotError(e.to_string())
     }
 }
-
-impl std::fmt::Display for PlotError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for PlotError {}
 
 /// Whether joint `j`'s target changes over the cycles it is active.
 pub fn moves(trace: &Trace, j: usize) -> bool {

@@ -35,30 +35,22 @@ use crate::metrics::Fall;
 use crate::net::{ActionEncoder, Beam, FrameError, FrameReader, FrameWriter, PdTarget, Perception, PerceptionParser};
 use crate::robot::{Protocol, Robot};
 use crate::vm::{Commands, Engine, JointCommand, Sensors, CYCLE};
-use std::fmt;
 use std::net::TcpStream;
 use std::time::Instant;
 
 /// What went wrong, by what the user can do about it.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum RunError {
     /// The connection failed or closed, or the server stopped sending (`mdlc run` exits 3).
+    #[error("{0}")]
     ServerGone(String),
     /// The server's robot is not the robot file's: found before the first command.
+    #[error("{0}")]
     RobotMismatch(String),
     /// The robot file cannot be driven as asked (names, gains), or the stream is unusable.
+    #[error("{0}")]
     Setup(String),
 }
-
-impl fmt::Display for RunError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            RunError::ServerGone(m) | RunError::RobotMismatch(m) | RunError::Setup(m) => f.write_str(m),
-        }
-    }
-}
-
-impl std::error::Error for RunError {}
 
 /// One cycle as the observer sees it.
 pub struct Cycle<'a> {

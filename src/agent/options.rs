@@ -3,7 +3,6 @@
 
 use crate::net::{ActionEncoder, ActionError, Beam, PdTarget};
 use crate::robot::{Protocol, Robot};
-use std::fmt;
 use std::time::Duration;
 
 /// Where phases start joints from on a server (`vm::Start`). On rcssservermj, whose stiff
@@ -71,44 +70,44 @@ pub fn fit_for_control(robot: &Robot, control: Control) -> Result<(), SetupError
 }
 
 /// What [`Options::check`] and [`fit_for_control`] refuse before a run starts.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SetupError {
     /// A joint (and `others` more) without the `pd` gains that `control` needs on rcssservermj.
+    #[error(
+        "joint `{joint}` of robot `{robot}` has no `pd` gains{}: --control {} on rcssservermj needs {}; give the joint `pd = {{ kp = …, kd = … }}` in the robot file (robots/t1.toml and robots/k1.toml hold measured ones)",
+        more_joints(*.others), .control.name(), gains_used(*.control)
+    )]
     NoPdGains { joint: String, robot: String, others: usize, control: Control },
     /// The robot's effector names cannot be sent.
-    Robot { robot: String, error: ActionError },
+    #[error("robot `{robot}`: {error}")]
+    Robot {
+        robot: String,
+        error: ActionError,
+    },
     /// The team name or uniform number cannot be sent.
+    #[error(transparent)]
     Init(ActionError),
     /// The `--beam` cannot be sent.
+    #[error("--beam: {0}")]
     Beam(ActionError),
 }
 
-impl fmt::Display for SetupError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            SetupError::NoPdGains { joint, robot, others, control } => {
-                let (name, uses) = match control {
-                    Control::Position => ("position", "its kp and kd (sent every cycle)"),
-                    Control::Velocity => ("velocity", "its kp (the velocity gain sent every cycle is pd.kp / [gains] kp)"),
-                };
-                let more = match others {
-                    0 => String::new(),
-                    1 => " (and 1 more joint)".to_string(),
-                    n => format!(" (and {n} more joints)"),
-                };
-                write!(
-                    f,
-                    "joint `{joint}` of robot `{robot}` has no `pd` gains{more}: --control {name} on rcssservermj needs {uses}; give the joint `pd = {{ kp = …, kd = … }}` in the robot file (robots/t1.toml and robots/k1.toml hold measured ones)"
-                )
-            }
-            SetupError::Robot { robot, error } => write!(f, "robot `{robot}`: {error}"),
-            SetupError::Init(error) => write!(f, "{error}"),
-            SetupError::Beam(error) => write!(f, "--beam: {error}"),
-        }
+/// How [`SetupError::NoPdGains`] counts the other joints without gains.
+fn more_joints(others: usize) -> String {
+    match others {
+        0 => String::new(),
+        1 => " (and 1 more joint)".to_string(),
+        n => format!(" (and {n} more joints)"),
     }
 }
 
-impl std::error::Error for SetupError {}
+/// What of a joint's `pd` gains `control` sends on rcssservermj.
+fn gains_used(control: Control) -> &'static str {
+    match control {
+        Control::Position => "its kp and kd (sent every cycle)",
+        Control::Velocity => "its kp (the velocity gain sent every cycle is pd.kp / [gains] kp)",
+    }
+}
 
 impl Default for Options {
     fn default() -> Options {

@@ -45,31 +45,48 @@ use crate::robot::Robot;
 use crate::span::Span;
 use std::collections::HashMap;
 use std::f64::consts::TAU;
-use std::fmt;
 
 /// Why a motion did not compile. The first six are motions the checker would have refused (a
 /// bug in the caller: the motion was not checked, or not against this robot); the last two are
 /// the bytecode's limits, which a checked motion can reach by its size alone.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CompileError {
     /// The motion was resolved against another robot.
+    #[error("the motion was resolved against robot `{motion}`, not `{robot}`")]
     WrongRobot { motion: String, robot: String },
     /// A sensor index that is not one of the robot's sensors.
+    #[error("sensor index {index} is not a sensor of `{robot}`")]
     UnknownSensor { index: u32, robot: String },
     /// A joint id that is not one of the robot's joints.
+    #[error("joint id {id} is not a joint of `{robot}`")]
     UnknownJoint { id: u32, robot: String },
     /// A parameter index that is not one of the motion's parameters.
+    #[error("parameter index {index} is not a parameter of the motion")]
     UnknownParam { index: u32 },
     /// A parameter read with no value (its name as the IR printer writes it).
+    #[error("parameter `{name}` has no value")]
     ParamWithoutValue { name: String },
     /// A function called with another number of arguments than it takes.
+    #[error("`{func}` takes {arity} arguments, given {given}")]
     Arity { func: &'static str, arity: usize, given: usize },
     /// A function the bytecode has no instruction for (`args`: the operand count looked for).
+    #[error("{}", no_instruction(.func, *.args))]
     NoInstruction { func: &'static str, args: Option<usize> },
     /// An index (`what`: register, constant, input, …) beyond the bytecode's 16 bits.
+    #[error("{what} index {index} does not fit the bytecode's 16-bit registers and indices")]
     TooManyIndices { what: &'static str, index: u64 },
     /// More instructions than a 32-bit pc addresses.
+    #[error("the program has more than {} instructions", u32::MAX)]
     TooManyInstructions,
+}
+
+/// [`CompileError::NoInstruction`]'s message: what kind of instruction is missing, or for what.
+fn no_instruction(func: &str, args: Option<usize>) -> String {
+    match args {
+        Some(1) => "no one-argument instruction".to_string(),
+        Some(2) => "no two-argument instruction".to_string(),
+        _ => format!("`{func}` has no instruction"),
+    }
 }
 
 impl CompileError {
@@ -78,26 +95,6 @@ impl CompileError {
         matches!(self, CompileError::TooManyIndices { .. } | CompileError::TooManyInstructions)
     }
 }
-
-impl fmt::Display for CompileError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            CompileError::WrongRobot { motion, robot } => write!(f, "the motion was resolved against robot `{motion}`, not `{robot}`"),
-            CompileError::UnknownSensor { index, robot } => write!(f, "sensor index {index} is not a sensor of `{robot}`"),
-            CompileError::UnknownJoint { id, robot } => write!(f, "joint id {id} is not a joint of `{robot}`"),
-            CompileError::UnknownParam { index } => write!(f, "parameter index {index} is not a parameter of the motion"),
-            CompileError::ParamWithoutValue { name } => write!(f, "parameter `{name}` has no value"),
-            CompileError::Arity { func, arity, given } => write!(f, "`{func}` takes {arity} arguments, given {given}"),
-            CompileError::NoInstruction { args: Some(1), .. } => f.write_str("no one-argument instruction"),
-            CompileError::NoInstruction { args: Some(2), .. } => f.write_str("no two-argument instruction"),
-            CompileError::NoInstruction { func, .. } => write!(f, "`{func}` has no instruction"),
-            CompileError::TooManyIndices { what, index } => write!(f, "{what} index {index} does not fit the bytecode's 16-bit registers and indices"),
-            CompileError::TooManyInstructions => write!(f, "the program has more than {} instructions", u32::MAX),
-        }
-    }
-}
-
-impl std::error::Error for CompileError {}
 
 /// Compiles a motion that checked without errors against `robot`. An `Err` means the motion is
 /// not one the checker passes (a wrong robot, an unresolved index, a parameter with no value) or

@@ -19,7 +19,6 @@ use crate::robot::kinematics::KinematicsError;
 use crate::robot::mjcf::Model;
 use nalgebra::{Rotation3, Vector3};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
-use std::fmt;
 
 /// η_min (§6.4.1, "Output of the walking engine"): the relative leg length at γ = −1.
 pub const ETA_MIN: f64 = 0.775;
@@ -224,44 +223,38 @@ pub struct Geometry {
 }
 
 /// Why a robot has no legs the walk can drive ([`legs`], [`Geometry::of`]).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum LegError {
     /// The robot has no built-in MJCF model.
+    #[error("robot `{robot}` has no MJCF model, from which the walk takes its leg dimensions")]
     NoModel { robot: String },
     /// Its MJCF model does not read (the reader's message).
+    #[error("robot `{robot}`'s MJCF model does not read: {message}")]
     ModelUnread { robot: String, message: String },
     /// The robot has no joint of a NAO leg's name.
+    #[error("robot `{robot}` has no joint `{joint}` (the {} leg of a NAO)", .side.name())]
     NoJoint { robot: String, joint: String, side: Side },
     /// The model has no hinge of a NAO leg's name.
+    #[error("the model has no hinge `{name}`")]
     NoHinge { name: String },
     /// Forward kinematics of the zero pose failed.
+    #[error(transparent)]
     Kinematics(KinematicsError),
     /// A joint turns about another axis (torso frame, zero pose) than a NAO leg's.
+    #[error("the {} leg's joint `{joint}` turns about {}, not {} as a NAO leg's", .side.name(), xyz(.axis), xyz(.want))]
     Axis { side: Side, joint: String, axis: [f64; 3], want: [f64; 3] },
     /// The three hip axes do not meet in one point.
+    #[error("the {} hip's axes do not meet in one point (`{joint}`)", .side.name())]
     HipAxesApart { side: Side, joint: String },
     /// The leg has a sideways offset below the hip, or a segment that does not point down.
+    #[error("the {} leg does not hang straight down in the zero pose", .side.name())]
     NotHanging { side: Side },
 }
 
-impl fmt::Display for LegError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            LegError::NoModel { robot } => write!(f, "robot `{robot}` has no MJCF model, from which the walk takes its leg dimensions"),
-            LegError::ModelUnread { robot, message } => write!(f, "robot `{robot}`'s MJCF model does not read: {message}"),
-            LegError::NoJoint { robot, joint, side } => write!(f, "robot `{robot}` has no joint `{joint}` (the {} leg of a NAO)", side.name()),
-            LegError::NoHinge { name } => write!(f, "the model has no hinge `{name}`"),
-            LegError::Kinematics(e) => write!(f, "{e}"),
-            LegError::Axis { side, joint, axis: [x, y, z], want: [wx, wy, wz] } => {
-                write!(f, "the {} leg's joint `{joint}` turns about ({x:.3}, {y:.3}, {z:.3}), not ({wx:.3}, {wy:.3}, {wz:.3}) as a NAO leg's", side.name())
-            }
-            LegError::HipAxesApart { side, joint } => write!(f, "the {} hip's axes do not meet in one point (`{joint}`)", side.name()),
-            LegError::NotHanging { side } => write!(f, "the {} leg does not hang straight down in the zero pose", side.name()),
-        }
-    }
+/// An axis as [`LegError::Axis`] writes it: `(x, y, z)`, to 3 decimals.
+fn xyz([x, y, z]: &[f64; 3]) -> String {
+    format!("({x:.3}, {y:.3}, {z:.3})")
 }
-
-impl std::error::Error for LegError {}
 
 /// The model joints of one leg, hip first, as [`Geometry::of`] found them.
 pub const LEG_JOINTS: usize = 6;

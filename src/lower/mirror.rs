@@ -14,35 +14,23 @@ use crate::robot::{Joint, Robot};
 use crate::syntax::ast::{self, Dialect, Expr, ExprKind, JointRef};
 
 use super::expr::JOINT_PREFIX;
-use std::fmt;
 
 /// Why a text cannot be mirrored.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MirrorError {
     /// The robot file gives no `mirror` and `mirror_sign`.
+    #[error("robot `{robot}` has no mirror table (`mirror` and `mirror_sign` in its robot file)")]
     NoMirrorTable { robot: String },
     /// The behavior says `mirror="true"`.
+    #[error("the behavior already runs mirrored (`mirror=\"true\"`): remove the attribute to run it as the other side")]
     AlreadyMirrored,
     /// A step script's joint id that is not the robot's.
+    #[error("robot `{robot}` has no joint {id}")]
     NoJointId { robot: String, id: u32 },
     /// A joint reference (name, alias, entity or id) that is not the robot's.
+    #[error("robot `{robot}` has no joint `{name}`")]
     NoJoint { robot: String, name: String },
 }
-
-impl fmt::Display for MirrorError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            MirrorError::NoMirrorTable { robot } => write!(f, "robot `{robot}` has no mirror table (`mirror` and `mirror_sign` in its robot file)"),
-            MirrorError::AlreadyMirrored => {
-                f.write_str("the behavior already runs mirrored (`mirror=\"true\"`): remove the attribute to run it as the other side")
-            }
-            MirrorError::NoJointId { robot, id } => write!(f, "robot `{robot}` has no joint {id}"),
-            MirrorError::NoJoint { robot, name } => write!(f, "robot `{robot}` has no joint `{name}`"),
-        }
-    }
-}
-
-impl std::error::Error for MirrorError {}
 
 /// One replacement of a stretch of the source.
 struct Edit {

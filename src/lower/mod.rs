@@ -328,29 +328,15 @@ pub fn check_given(given: &Given, params: &[ir::Param]) -> Result<(), GivenError
 }
 
 /// Why a `--param` does not fit the files it is given to ([`check_given`]).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GivenError {
     /// It names none of the files' parameters (`params`: theirs, as the files write them).
+    #[error("--param {given}: no such parameter (parameters: {})", if .params.is_empty() { "none".to_string() } else { .params.join(", ") })]
     NoSuchParam { given: String, params: Vec<String> },
     /// Its value lies outside the range the parameter `param` declares.
+    #[error("--param {given}={value}: outside the range {} to {} declared for `{param}`", .range.0, .range.1)]
     OutOfRange { given: String, value: f64, param: String, range: (f64, f64) },
 }
-
-impl std::fmt::Display for GivenError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            GivenError::NoSuchParam { given, params } => {
-                let names = if params.is_empty() { "none".to_string() } else { params.join(", ") };
-                write!(f, "--param {given}: no such parameter (parameters: {names})")
-            }
-            GivenError::OutOfRange { given, value, param, range: (lo, hi) } => {
-                write!(f, "--param {given}={value}: outside the range {lo} to {hi} declared for `{param}`")
-            }
-        }
-    }
-}
-
-impl std::error::Error for GivenError {}
 
 /// A parameter as a file writes it: `p3`, `$depth`.
 fn shown_param(name: &str) -> String {

@@ -21,7 +21,6 @@
 //!   spaces separate tokens), a team name or model that would split into more tokens.
 
 use crate::robot::{Protocol, Robot};
-use std::fmt;
 
 /// The largest magnitude [`write_number`] writes.
 pub const MAX_MAGNITUDE: f64 = 1e9;
@@ -67,42 +66,24 @@ pub enum NumberError {
 }
 
 /// Why a message was refused. Nothing is left in the encoder's buffer then.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ActionError {
     /// The message belongs to the other server's protocol.
+    #[error("`{message}` is not a message of the robot's protocol ({robot:?})")]
     WrongProtocol { message: &'static str, robot: Protocol },
     /// A cycle gave `got` joint values for a robot with `expected` joints.
+    #[error("a cycle needs a value for each of the robot's {expected} joints, got {got}")]
     WrongCount { expected: usize, got: usize },
     /// A value that is NaN, infinite, too large, or a negative gain. `joint` is the joint id.
+    #[error("{what}{} is {value}: {reason}", match .joint { Some(j) => format!(" of joint {j}"), None => String::new() })]
     BadValue { what: &'static str, joint: Option<usize>, value: f64, reason: &'static str },
     /// A team name, model or effector name that the server would not read as one token.
+    #[error("{what} `{name}` {reason}")]
     BadName { what: &'static str, name: String, reason: &'static str },
     /// A uniform number outside what the server accepts.
+    #[error("uniform number {unum} is outside {min}..={max}")]
     BadUnum { unum: u32, min: u32, max: u32 },
 }
-
-impl fmt::Display for ActionError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            ActionError::WrongProtocol { message, robot } => {
-                write!(f, "`{message}` is not a message of the robot's protocol ({robot:?})")
-            }
-            ActionError::WrongCount { expected, got } => {
-                write!(f, "a cycle needs a value for each of the robot's {expected} joints, got {got}")
-            }
-            ActionError::BadValue { what, joint: Some(j), value, reason } => {
-                write!(f, "{what} of joint {j} is {value}: {reason}")
-            }
-            ActionError::BadValue { what, joint: None, value, reason } => write!(f, "{what} is {value}: {reason}"),
-            ActionError::BadName { what, name, reason } => write!(f, "{what} `{name}` {reason}"),
-            ActionError::BadUnum { unum, min, max } => {
-                write!(f, "uniform number {unum} is outside {min}..={max}")
-            }
-        }
-    }
-}
-
-impl std::error::Error for ActionError {}
 
 /// Appends `v` in fixed point with `decimals` (at most 6) digits after the point, rounded half
 /// away from zero (up to the float error of scaling); with `trim`, trailing zeros (and a bare

@@ -10,7 +10,6 @@
 //! [`FrameWriter`] never sends a zero-length frame: rcssservermj reads one as "fill the whole
 //! receive buffer" and loses the stream (rcssservermj.md §7).
 
-use std::fmt;
 use std::io::{self, ErrorKind, Read, Write};
 
 /// A frame size limit that no perception of either server comes near (the largest seen in the
@@ -18,21 +17,26 @@ use std::io::{self, ErrorKind, Read, Write};
 pub const DEFAULT_MAX_FRAME: usize = 1 << 20;
 
 /// Why a frame could not be read or written.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum FrameError {
     /// The underlying reader or writer failed. After `WouldBlock` / `TimedOut` / `Interrupted` the
     /// reader can be called again and resumes the frame; other errors end the stream.
-    Io(io::Error),
+    #[error("socket error: {0}")]
+    Io(#[from] io::Error),
     /// The peer closed the connection between two frames.
+    #[error("the server closed the connection")]
     Closed,
     /// The peer closed the connection inside a frame: `got` of `expected` bytes of the length
     /// prefix (when `in_header`) or of the payload arrived.
+    #[error("the connection closed inside a frame{} ({got} of {expected} bytes)", if *.in_header { "'s length prefix" } else { "" })]
     Truncated { in_header: bool, got: usize, expected: usize },
     /// The length prefix announces more than the reader's limit. The stream cannot be resynced:
     /// the reader refuses every later call with the same error.
+    #[error("a frame announces {len} bytes, more than the limit of {max} bytes")]
     TooLarge { len: usize, max: usize },
     /// A frame with no payload: refused when read (the stream stays in sync, the next frame can
     /// be read) and never written.
+    #[error("a zero-length frame")]
     Empty,
 }
 
@@ -44,40 +48,6 @@ impl FrameError {
             FrameError::Empty => false,
             FrameError::Closed | FrameError::Truncated { .. } | FrameError::TooLarge { .. } => true,
         }
-    }
-}
-
-impl fmt::Display for FrameError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            FrameError::Io(e) => write!(f, "socket error: {e}"),
-            FrameError::Closed => write!(f, "the server closed the connection"),
-            FrameError::Truncated { in_header: true, got, expected } => {
-                write!(f, "the connection closed inside a frame's length prefix ({got} of {expected} bytes)")
-            }
-            FrameError::Truncated { in_header: false, got, expected } => {
-                write!(f, "the connection closed inside a frame ({got} of {expected} bytes)")
-            }
-            FrameError::TooLarge { len, max } => {
-                write!(f, "a frame announces {len} bytes, more than the limit of {max} bytes")
-            }
-            FrameError::Empty => write!(f, "a zero-length frame"),
-        }
-    }
-}
-
-impl std::error::Error for FrameError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            FrameError::Io(e) => Some(e),
-            _ => None,
-        }
-    }
-}
-
-impl From<io::Error> for FrameError {
-    fn from(e: io::Error) -> FrameError {
-        FrameError::Io(e)
     }
 }
 

@@ -25,7 +25,6 @@ use super::scene::{FrameKind, Scene, SceneError, SceneTracker};
 use super::trainer::{RobotId, Trainer, TrainerError};
 use crate::robot::Protocol;
 use std::collections::VecDeque;
-use std::fmt;
 use std::io;
 use std::net::{Shutdown, SocketAddr, TcpStream};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -54,39 +53,24 @@ impl Default for MonitorOptions {
 }
 
 /// What went wrong with the monitor connection or a command.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MonitorError {
     /// Connecting or another socket operation failed.
+    #[error("monitor socket: {0}")]
     Io(String),
     /// The server closed the connection.
+    #[error("the server closed the monitor connection")]
     Closed,
     /// The stream broke: an oversized or truncated frame, or too many malformed frames in a row
     /// (the last one's error is given).
+    #[error("the monitor stream is broken: {0}")]
     BadStream(String),
     /// A trainer command with invalid arguments (nothing was sent).
-    Trainer(TrainerError),
+    #[error("trainer command refused: {0}")]
+    Trainer(#[from] TrainerError),
     /// [`MonitorClient::wait_for`] timed out.
+    #[error("timed out waiting for the monitor stream")]
     Timeout,
-}
-
-impl fmt::Display for MonitorError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            MonitorError::Io(e) => write!(f, "monitor socket: {e}"),
-            MonitorError::Closed => write!(f, "the server closed the monitor connection"),
-            MonitorError::BadStream(e) => write!(f, "the monitor stream is broken: {e}"),
-            MonitorError::Trainer(e) => write!(f, "trainer command refused: {e}"),
-            MonitorError::Timeout => write!(f, "timed out waiting for the monitor stream"),
-        }
-    }
-}
-
-impl std::error::Error for MonitorError {}
-
-impl From<TrainerError> for MonitorError {
-    fn from(e: TrainerError) -> MonitorError {
-        MonitorError::Trainer(e)
-    }
 }
 
 fn frame_error(e: FrameError) -> MonitorError {

@@ -18,8 +18,6 @@
 //! of the message (a truncated frame; rcssservermj's parser tolerates that in what it reads, the
 //! agent does not), nesting deeper than [`MAX_DEPTH`], and control bytes (NUL, DEL, …).
 
-use std::fmt;
-
 /// The deepest nesting accepted. Perceptions nest at most 4 deep (`(See (P (head (pol …))))`).
 pub const MAX_DEPTH: usize = 32;
 
@@ -34,7 +32,8 @@ pub enum Token<'a> {
 }
 
 /// A malformed message: what and at which byte.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("byte {offset}: {}", .kind.message())]
 pub struct SexpError {
     /// Byte offset into the message.
     pub offset: usize,
@@ -53,19 +52,17 @@ pub enum SexpErrorKind {
     ControlByte(u8),
 }
 
-impl fmt::Display for SexpError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let at = self.offset;
-        match self.kind {
-            SexpErrorKind::UnexpectedClose => write!(f, "byte {at}: `)` closes no list"),
-            SexpErrorKind::Unclosed => write!(f, "byte {at}: this `(` is never closed (truncated message?)"),
-            SexpErrorKind::TooDeep => write!(f, "byte {at}: lists nest deeper than {MAX_DEPTH}"),
-            SexpErrorKind::ControlByte(b) => write!(f, "byte {at}: control byte 0x{b:02x}"),
+impl SexpErrorKind {
+    /// What is wrong, as the error's message says it after the byte.
+    pub(crate) fn message(self) -> String {
+        match self {
+            SexpErrorKind::UnexpectedClose => "`)` closes no list".to_string(),
+            SexpErrorKind::Unclosed => "this `(` is never closed (truncated message?)".to_string(),
+            SexpErrorKind::TooDeep => format!("lists nest deeper than {MAX_DEPTH}"),
+            SexpErrorKind::ControlByte(b) => format!("control byte 0x{b:02x}"),
         }
     }
 }
-
-impl std::error::Error for SexpError {}
 
 const WS: u8 = 1;
 const OPEN: u8 = 2;

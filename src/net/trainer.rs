@@ -23,7 +23,6 @@
 use super::action::write_number;
 use super::perception::Side;
 use crate::robot::Protocol;
-use std::fmt;
 
 /// The largest position coordinate accepted, metres (the fields are at most 105 × 68 m).
 pub const MAX_POSITION: f64 = 1000.0;
@@ -39,39 +38,32 @@ pub struct RobotId {
 }
 
 /// A command the trainer refused to write.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum TrainerError {
     /// A NaN or infinite argument.
+    #[error("the {what} is not a finite number")]
     NotFinite { what: &'static str },
     /// An argument outside its range.
+    #[error("the {what} {value} is outside ±{max}")]
     OutOfRange { what: &'static str, value: f64, max: f64 },
     /// A uniform number the server does not accept.
+    #[error("uniform number {unum} is outside {min}..={max}")]
     BadUnum { unum: u32, min: u32, max: u32 },
     /// A quaternion too close to zero to give an orientation.
+    #[error("the orientation quaternion has (nearly) zero length")]
     ZeroQuaternion,
     /// The server has no such command.
+    #[error("{} has no trainer command `{command}`", server_name(*.server))]
     Unsupported { command: &'static str, server: Protocol },
 }
 
-impl fmt::Display for TrainerError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            TrainerError::NotFinite { what } => write!(f, "the {what} is not a finite number"),
-            TrainerError::OutOfRange { what, value, max } => write!(f, "the {what} {value} is outside ±{max}"),
-            TrainerError::BadUnum { unum, min, max } => write!(f, "uniform number {unum} is outside {min}..={max}"),
-            TrainerError::ZeroQuaternion => write!(f, "the orientation quaternion has (nearly) zero length"),
-            TrainerError::Unsupported { command, server } => {
-                let name = match server {
-                    Protocol::Simspark => "SimSpark",
-                    Protocol::Rcssmj => "rcssservermj",
-                };
-                write!(f, "{name} has no trainer command `{command}`")
-            }
-        }
+/// The server of `protocol`, as [`TrainerError::Unsupported`] names it.
+fn server_name(protocol: Protocol) -> &'static str {
+    match protocol {
+        Protocol::Simspark => "SimSpark",
+        Protocol::Rcssmj => "rcssservermj",
     }
 }
-
-impl std::error::Error for TrainerError {}
 
 /// Writes trainer commands into one reused buffer.
 #[derive(Clone, Debug)]

@@ -93,32 +93,23 @@ impl Default for Settings {
 }
 
 /// Why an algorithm's settings cannot run.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SettingsError {
+    #[error("hill climbing needs at least 1 neighbour")]
     NoNeighbours,
+    #[error("the hill-climbing step must be in (0, 1]")]
     Step(f64),
+    #[error("the population must have at least 2 individuals")]
     Population(usize),
+    #[error("the elite ({elite}) must be smaller than the population ({population})")]
     Elite { elite: usize, population: usize },
+    #[error("the crossover fraction and the mutation rate are in [0, 1]")]
     Rates,
+    #[error("the CMA-ES step size must be in (0, 1]")]
     Sigma(f64),
+    #[error("CMA-ES needs at least 2 candidates per generation")]
     Lambda,
 }
-
-impl std::fmt::Display for SettingsError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            SettingsError::NoNeighbours => f.write_str("hill climbing needs at least 1 neighbour"),
-            SettingsError::Step(_) => f.write_str("the hill-climbing step must be in (0, 1]"),
-            SettingsError::Population(_) => f.write_str("the population must have at least 2 individuals"),
-            SettingsError::Elite { elite, population } => write!(f, "the elite ({elite}) must be smaller than the population ({population})"),
-            SettingsError::Rates => f.write_str("the crossover fraction and the mutation rate are in [0, 1]"),
-            SettingsError::Sigma(_) => f.write_str("the CMA-ES step size must be in (0, 1]"),
-            SettingsError::Lambda => f.write_str("CMA-ES needs at least 2 candidates per generation"),
-        }
-    }
-}
-
-impl std::error::Error for SettingsError {}
 
 impl Settings {
     /// Why these settings cannot run, if they cannot.

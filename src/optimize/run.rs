@@ -139,25 +139,17 @@ pub struct Outcome {
 }
 
 /// A search directory's error.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum RunError {
     /// The directory is not one this can start or resume.
+    #[error("{0}")]
     Dir(String),
+    #[error("cannot write `{0}`: {1}")]
     Io(PathBuf, std::io::Error),
     /// The evaluator failed.
+    #[error("{0}")]
     Eval(String),
 }
-
-impl std::fmt::Display for RunError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            RunError::Dir(m) | RunError::Eval(m) => f.write_str(m),
-            RunError::Io(p, e) => write!(f, "cannot write `{}`: {e}", p.display()),
-        }
-    }
-}
-
-impl std::error::Error for RunError {}
 
 /// A search directory, made or resumed.
 pub struct Optimizer {

@@ -52,7 +52,8 @@ pub enum Place {
 }
 
 /// Why the space cannot be built.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{message}")]
 pub struct SpaceError {
     pub message: String,
     pub place: Option<Place>,
@@ -63,12 +64,6 @@ pub struct SpaceError {
 impl SpaceError {
     fn new(message: impl Into<String>, place: Option<Place>, label: impl Into<String>, help: Option<String>) -> SpaceError {
         SpaceError { message: message.into(), place, label: label.into(), help }
-    }
-}
-
-impl std::fmt::Display for SpaceError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.message)
     }
 }
 

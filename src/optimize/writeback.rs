@@ -3,37 +3,27 @@
 //! that comments and layout stay; a header comment records how the values were found.
 
 use crate::syntax::{self, ast};
-use std::fmt;
 
 /// Why the values cannot be written back.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum WriteBackError {
     /// A step script: it declares no `<param>`.
+    #[error("a step script declares no `<param>` to write values into")]
     StepScript,
     /// The behavior does not parse.
+    #[error("the behavior does not parse")]
     Unparsed,
+    #[error("the behavior declares no parameter `{0}`")]
     NoSuchParam(String),
     /// The parameter is declared without a `value`.
+    #[error("parameter `{0}` has no `value` to replace")]
     NoValue(String),
     /// The value's span is not in the text (a value from an entity).
+    #[error("the value of `{0}` is not where the file has it")]
     Misplaced(String),
+    #[error("two parameters' values overlap in the text (an entity?)")]
     Overlap,
 }
-
-impl fmt::Display for WriteBackError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            WriteBackError::StepScript => f.write_str("a step script declares no `<param>` to write values into"),
-            WriteBackError::Unparsed => f.write_str("the behavior does not parse"),
-            WriteBackError::NoSuchParam(name) => write!(f, "the behavior declares no parameter `{name}`"),
-            WriteBackError::NoValue(name) => write!(f, "parameter `{name}` has no `value` to replace"),
-            WriteBackError::Misplaced(name) => write!(f, "the value of `{name}` is not where the file has it"),
-            WriteBackError::Overlap => f.write_str("two parameters' values overlap in the text (an entity?)"),
-        }
-    }
-}
-
-impl std::error::Error for WriteBackError {}
 
 /// `src` with each parameter of `values` given its value in its `<param value="...">`, and
 /// `provenance` (lines without `--`) as a comment before the behavior; or why not.

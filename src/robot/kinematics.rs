@@ -11,52 +11,42 @@
 use nalgebra::{Isometry3, Matrix6, Translation3, UnitQuaternion, Vector3, Vector6};
 
 use super::mjcf::Model;
-use std::fmt;
 
 /// Why a kinematics query has no answer: a name the model does not have, a chain that does not
 /// exist, or angles or a target that do not fit the model.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum KinematicsError {
     /// No hinge joint of this name.
+    #[error("the model has no joint `{name}`")]
     NoJoint { name: String },
     /// No body of this name.
+    #[error("the model has no body `{name}`")]
     NoBody { name: String },
     /// No body or site of this name (a chain's tip).
+    #[error("the model has no body or site `{name}`")]
     NoBodyOrSite { name: String },
     /// The tip is not a descendant of the base.
+    #[error("`{tip}` is not below `{base}`")]
     NotBelow { tip: String, base: String },
     /// The bodies from the base to the tip have no joints.
+    #[error("no joint moves `{tip}` relative to `{base}`")]
     NoJointBetween { tip: String, base: String },
     /// A foot body without a geom that gives a sole.
+    #[error("body `{body}` has no box, sphere, capsule, cylinder or ellipsoid geom")]
     NoSoleGeom { body: String },
     /// Another number of angles than the model has hinge joints.
+    #[error("{given} joint angles given, the model has {joints} hinge joints")]
     AngleCount { given: usize, joints: usize },
     /// Angle `joint` (named `name`) is NaN or infinite.
+    #[error("the angle of joint {joint} (`{name}`) is not finite")]
     AngleNotFinite { joint: usize, name: String },
     /// An output slice of another length than the angles.
+    #[error("the output has room for {room} angles, the model has {joints}")]
     OutputLength { room: usize, joints: usize },
     /// The IK target has a NaN or infinite coordinate.
+    #[error("the target is not finite")]
     TargetNotFinite,
 }
-
-impl fmt::Display for KinematicsError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            KinematicsError::NoJoint { name } => write!(f, "the model has no joint `{name}`"),
-            KinematicsError::NoBody { name } => write!(f, "the model has no body `{name}`"),
-            KinematicsError::NoBodyOrSite { name } => write!(f, "the model has no body or site `{name}`"),
-            KinematicsError::NotBelow { tip, base } => write!(f, "`{tip}` is not below `{base}`"),
-            KinematicsError::NoJointBetween { tip, base } => write!(f, "no joint moves `{tip}` relative to `{base}`"),
-            KinematicsError::NoSoleGeom { body } => write!(f, "body `{body}` has no box, sphere, capsule, cylinder or ellipsoid geom"),
-            KinematicsError::AngleCount { given, joints } => write!(f, "{given} joint angles given, the model has {joints} hinge joints"),
-            KinematicsError::AngleNotFinite { joint, name } => write!(f, "the angle of joint {joint} (`{name}`) is not finite"),
-            KinematicsError::OutputLength { room, joints } => write!(f, "the output has room for {room} angles, the model has {joints}"),
-            KinematicsError::TargetNotFinite => f.write_str("the target is not finite"),
-        }
-    }
-}
-
-impl std::error::Error for KinematicsError {}
 
 /// The pose of every body, indexed like [`Model::bodies`], in the root body's frame.
 #[derive(Clone, Debug, PartialEq)]

@@ -158,7 +158,8 @@ impl Geom {
 }
 
 /// What is wrong with an MJCF file, and where.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("line {line}: {message}{}", help_suffix(.help))]
 pub struct MjcfError {
     pub message: String,
     /// Bytes in the file.
@@ -169,41 +170,22 @@ pub struct MjcfError {
     pub help: Option<String>,
 }
 
-impl fmt::Display for MjcfError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "line {}: {}", self.line, self.message)?;
-        if let Some(help) = &self.help {
-            write!(f, " ({help})")?;
-        }
-        Ok(())
-    }
-}
-
-impl std::error::Error for MjcfError {}
-
 /// Why [`Model::load`] has no model: the file cannot be read, or what it says is not one.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum LoadError {
+    #[error("{path}: {reason}")]
     Read { path: PathBuf, reason: String },
-    Invalid { path: PathBuf, error: MjcfError },
+    #[error("{path}:{}:{}: {}{}", .error.line, .error.column, .error.message, help_suffix(&.error.help))]
+    Invalid {
+        path: PathBuf,
+        error: MjcfError,
+    },
 }
 
-impl fmt::Display for LoadError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            LoadError::Read { path, reason } => write!(f, "{}: {reason}", path.display()),
-            LoadError::Invalid { path, error } => {
-                write!(f, "{}:{}:{}: {}", path.display(), error.line, error.column, error.message)?;
-                if let Some(help) = &error.help {
-                    write!(f, " ({help})")?;
-                }
-                Ok(())
-            }
-        }
-    }
+/// An error's help, as its message ends with it: ` (help)`, or nothing.
+fn help_suffix(help: &Option<String>) -> String {
+    help.as_ref().map(|help| format!(" ({help})")).unwrap_or_default()
 }
-
-impl std::error::Error for LoadError {}
 
 impl miette::Diagnostic for MjcfError {
     fn help<'a>(&'a self) -> Option<Box<dyn fmt::Display + 'a>> {

@@ -68,7 +68,6 @@ pub mod kinematics;
 pub mod mjcf;
 
 use std::collections::{BTreeMap, HashMap};
-use std::fmt;
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
@@ -151,50 +150,49 @@ pub struct Server {
 }
 
 /// Why a robot could not be had: its file, or the server it should run on.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum RobotError {
     /// The robot file cannot be read.
+    #[error("cannot read `{path}`: {reason}")]
     Read { path: PathBuf, reason: String },
     /// The robot file is not valid TOML, or its tables, keys or types are not the schema's (the
     /// module docs): toml's message, and where (line, column; 1-based) if it says.
+    #[error("{}{message}", match .at { Some((line, column)) => format!("line {line}, column {column}: "), None => String::new() })]
     Toml { at: Option<(usize, usize)>, message: String },
     /// A value in the robot file breaks a rule of the schema (the module docs); the text says
     /// where and what.
+    #[error("{0}")]
     Invalid(String),
     /// `base` names no built-in robot.
+    #[error("unknown `base` robot `{base}`; built-in robots are {}", BUILTIN_NAMES.join(", "))]
     UnknownBase { base: String },
     /// `base` names a built-in robot that has a `base` itself.
+    #[error("`base` robot `{base}` has a `base` itself; name a robot without one")]
     BaseHasBase { base: String },
     /// An error in the built-in robot that `base` names (a build defect).
-    Base { base: String, error: Box<RobotError> },
+    #[error("base `{base}`: {error}")]
+    Base {
+        base: String,
+        error: Box<RobotError>,
+    },
     /// An error in the robot file at `path`.
-    InFile { path: PathBuf, error: Box<RobotError> },
+    #[error("`{path}`: {error}")]
+    InFile {
+        path: PathBuf,
+        error: Box<RobotError>,
+    },
     /// The robot does not run on the server of this protocol.
+    #[error("robot `{robot}` does not run on {} (its robot file names {})", .protocol.name(), protocol_names(.runs_on))]
     NoServer { robot: String, protocol: Protocol, runs_on: Vec<Protocol> },
     /// The robot's built-in model cannot be written where the server reads it.
+    #[error("{0}")]
     Model(String),
 }
 
-impl fmt::Display for RobotError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            RobotError::Read { path, reason } => write!(f, "cannot read `{}`: {reason}", path.display()),
-            RobotError::Invalid(what) | RobotError::Model(what) => f.write_str(what),
-            RobotError::Toml { at: Some((line, column)), message } => write!(f, "line {line}, column {column}: {message}"),
-            RobotError::Toml { at: None, message } => f.write_str(message),
-            RobotError::UnknownBase { base } => write!(f, "unknown `base` robot `{base}`; built-in robots are {}", BUILTIN_NAMES.join(", ")),
-            RobotError::BaseHasBase { base } => write!(f, "`base` robot `{base}` has a `base` itself; name a robot without one"),
-            RobotError::Base { base, error } => write!(f, "base `{base}`: {error}"),
-            RobotError::InFile { path, error } => write!(f, "`{}`: {error}", path.display()),
-            RobotError::NoServer { robot, protocol, runs_on } => {
-                let runs_on: Vec<&str> = runs_on.iter().map(|p| p.name()).collect();
-                write!(f, "robot `{robot}` does not run on {} (its robot file names {})", protocol.name(), runs_on.join(" and "))
-            }
-        }
-    }
+/// Protocols by name, as [`RobotError::NoServer`] lists them.
+fn protocol_names(protocols: &[Protocol]) -> String {
+    protocols.iter().map(|p| p.name()).collect::<Vec<_>>().join(" and ")
 }
-
-impl std::error::Error for RobotError {}
 
 impl Server {
     /// The model argument of rcssservermj's `(init …)`: the name or path as given, or for a

@@ -45,7 +45,6 @@
 //! mdlc leaves no server behind: start the server from the thread that outlives it (the main
 //! thread for `mdlc run`).
 
-use std::fmt;
 use std::fs::{self, File};
 use std::io::{self, Read, Seek, SeekFrom};
 use std::net::{Ipv4Addr, SocketAddr, SocketAddrV4, TcpListener};
@@ -192,73 +191,62 @@ pub fn robot_for(robot: &crate::robot::Robot, managed: Option<&ManagedServer>, s
 }
 
 /// Why the server could not be started, or what happened to it.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum ServerError {
     /// No executable was found; `looked` lists the paths tried.
+    #[error("{}", not_installed(*.kind, .looked))]
     NotInstalled { kind: Kind, looked: Vec<PathBuf> },
     /// An operating-system call failed.
+    #[error("{what}: {source}")]
     Io { what: String, source: io::Error },
     /// The installed server is not as expected (SimSpark's scripts, [`simspark::configure`]).
+    #[error("{0}")]
     Config(String),
     /// The server process ended: before it was ready (`while_starting`) or later.
+    #[error("{} exited{} ({status}){}", .kind.program(), if *.while_starting { " before it was ready" } else { "" }, log_end(.log_tail))]
     Exited { kind: Kind, status: ExitStatus, while_starting: bool, log_tail: String },
     /// The readiness line did not appear within the timeout (the server was then stopped).
+    #[error("{} was not ready after {:.1} s ({}); stopped it{}", .kind.program(), .waited.as_secs_f64(), not_ready(*.kind), log_end(.log_tail))]
     NotReady { kind: Kind, waited: Duration, log_tail: String },
 }
 
-impl fmt::Display for ServerError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            ServerError::NotInstalled { kind: Kind::Rcssservermj, looked } => {
-                write!(
-                    f,
-                    "rcssservermj is not installed: run `scripts/setup-python` in the repository root, or set {EXECUTABLE_ENV} to the executable (looked at"
-                )?;
-                for (i, p) in looked.iter().enumerate() {
-                    write!(f, "{} `{}`", if i == 0 { "" } else { "," }, p.display())?;
-                }
-                write!(f, ")")
-            }
-            ServerError::NotInstalled { kind: Kind::Simspark, looked } => {
-                write!(f, "SimSpark is not built: run `scripts/setup-simspark` in the repository root (once per machine, about 5 minutes), or set {} to its install prefix", simspark::PREFIX_ENV)?;
-                match looked.first() {
-                    Some(p) => write!(f, " (looked at `{}`)", p.display()),
-                    None => write!(f, " (neither HOME nor XDG_CACHE_HOME is set)"),
-                }
-            }
-            ServerError::Io { what, source } => write!(f, "{what}: {source}"),
-            ServerError::Config(what) => write!(f, "{what}"),
-            ServerError::Exited { kind, status, while_starting, log_tail } => {
-                let when = if *while_starting { " before it was ready" } else { "" };
-                write!(f, "{} exited{when} ({status})", kind.program())?;
-                write_tail(f, log_tail)
-            }
-            ServerError::NotReady { kind, waited, log_tail } => {
-                let wanted = match kind {
-                    Kind::Rcssservermj => format!("no `{READY_LINE}` line"),
-                    Kind::Simspark => "its agent and monitor ports did not listen".to_string(),
-                };
-                write!(f, "{} was not ready after {:.1} s ({wanted}); stopped it", kind.program(), waited.as_secs_f64())?;
-                write_tail(f, log_tail)
-            }
+/// [`ServerError::NotInstalled`]'s message: how to install `kind`, and where it was looked for.
+fn not_installed(kind: Kind, looked: &[PathBuf]) -> String {
+    match kind {
+        Kind::Rcssservermj => {
+            let looked: Vec<String> = looked.iter().map(|p| format!(" `{}`", p.display())).collect();
+            format!(
+                "rcssservermj is not installed: run `scripts/setup-python` in the repository root, or set {EXECUTABLE_ENV} to the executable (looked at{})",
+                looked.join(",")
+            )
+        }
+        Kind::Simspark => {
+            let looked = match looked.first() {
+                Some(p) => format!("looked at `{}`", p.display()),
+                None => "neither HOME nor XDG_CACHE_HOME is set".to_string(),
+            };
+            format!(
+                "SimSpark is not built: run `scripts/setup-simspark` in the repository root (once per machine, about 5 minutes), or set {} to its install prefix ({looked})",
+                simspark::PREFIX_ENV
+            )
         }
     }
 }
 
-fn write_tail(f: &mut fmt::Formatter<'_>, tail: &str) -> fmt::Result {
+/// What [`ServerError::NotReady`] waited for.
+fn not_ready(kind: Kind) -> String {
+    match kind {
+        Kind::Rcssservermj => format!("no `{READY_LINE}` line"),
+        Kind::Simspark => "its agent and monitor ports did not listen".to_string(),
+    }
+}
+
+/// The end of a server's log, as a message ends with it.
+fn log_end(tail: &str) -> String {
     if tail.trim().is_empty() {
-        write!(f, "; its log is empty")
+        "; its log is empty".to_string()
     } else {
-        write!(f, "; the end of its log:\n{}", tail.trim_end())
-    }
-}
-
-impl std::error::Error for ServerError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            ServerError::Io { source, .. } => Some(source),
-            _ => None,
-        }
+        format!("; the end of its log:\n{}", tail.trim_end())
     }
 }
 

@@ -1,7 +1,6 @@
 //! What a perception holds: the types [`PerceptionParser`](super::PerceptionParser) fills.
 
 use super::super::sexp::{SexpError, SexpErrorKind};
-use std::fmt;
 
 /// Which team the agent plays on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -214,7 +213,8 @@ impl Perception {
 }
 
 /// Why a message is not a perception. `offset` is a byte offset into the message.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("byte {offset}: {}", .kind.message())]
 pub struct PerceptionError {
     pub offset: usize,
     pub kind: PerceptionErrorKind,
@@ -234,20 +234,18 @@ pub enum PerceptionErrorKind {
     ServerError,
 }
 
-impl fmt::Display for PerceptionError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let at = self.offset;
-        match self.kind {
-            PerceptionErrorKind::Syntax(kind) => SexpError { offset: at, kind }.fmt(f),
-            PerceptionErrorKind::Expected(what) => write!(f, "byte {at}: expected {what}"),
-            PerceptionErrorKind::BadNumber(what) => write!(f, "byte {at}: {what} is not a finite number"),
-            PerceptionErrorKind::Duplicate(what) => write!(f, "byte {at}: {what} appears twice"),
-            PerceptionErrorKind::ServerError => write!(f, "byte {at}: the server sent `(error)` instead of a perception"),
+impl PerceptionErrorKind {
+    /// What is wrong, as the error's message says it after the byte.
+    fn message(self) -> String {
+        match self {
+            PerceptionErrorKind::Syntax(kind) => kind.message(),
+            PerceptionErrorKind::Expected(what) => format!("expected {what}"),
+            PerceptionErrorKind::BadNumber(what) => format!("{what} is not a finite number"),
+            PerceptionErrorKind::Duplicate(what) => format!("{what} appears twice"),
+            PerceptionErrorKind::ServerError => "the server sent `(error)` instead of a perception".to_string(),
         }
     }
 }
-
-impl std::error::Error for PerceptionError {}
 
 impl From<SexpError> for PerceptionError {
     fn from(e: SexpError) -> PerceptionError {

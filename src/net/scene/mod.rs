@@ -25,7 +25,6 @@
 use super::perception::{Side, PLAY_MODES};
 use super::sexp::{self, Scanner, SexpError, SexpErrorKind};
 use crate::robot::Protocol;
-use std::fmt;
 
 mod read;
 mod transform;
@@ -65,7 +64,8 @@ const fn numbering<const N: usize>(own: std::ops::Range<usize>) -> [&'static str
 }
 
 /// A frame the tracker refused: what and at which byte. The tracked state is unchanged.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("byte {offset}: {}", .kind.message())]
 pub struct SceneError {
     pub offset: usize,
     pub kind: SceneErrorKind,
@@ -98,24 +98,22 @@ impl SceneError {
     }
 }
 
-impl fmt::Display for SceneError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let at = self.offset;
-        match &self.kind {
-            SceneErrorKind::Sexp(k) => write!(f, "{}", SexpError { offset: at, kind: *k }),
-            SceneErrorKind::DiffBeforeFull => write!(f, "byte {at}: a scene diff before any full scene"),
-            SceneErrorKind::StructureMismatch { at: node, nodes } => {
-                write!(f, "byte {at}: the diff's node {node} does not match the structure of the last full scene ({nodes} nodes)")
+impl SceneErrorKind {
+    /// What is wrong, as the error's message says it after the byte.
+    fn message(&self) -> String {
+        match self {
+            SceneErrorKind::Sexp(k) => k.message(),
+            SceneErrorKind::DiffBeforeFull => "a scene diff before any full scene".to_string(),
+            SceneErrorKind::StructureMismatch { at, nodes } => {
+                format!("the diff's node {at} does not match the structure of the last full scene ({nodes} nodes)")
             }
-            SceneErrorKind::BadNumber => write!(f, "byte {at}: not a finite number within ±{MAX_COORD}"),
-            SceneErrorKind::BadTransform => write!(f, "byte {at}: a transform needs exactly 16 numbers"),
-            SceneErrorKind::TooManyNodes => write!(f, "byte {at}: more than {MAX_NODES} scene nodes"),
-            SceneErrorKind::Unexpected(what) => write!(f, "byte {at}: expected {what}"),
+            SceneErrorKind::BadNumber => format!("not a finite number within ±{MAX_COORD}"),
+            SceneErrorKind::BadTransform => "a transform needs exactly 16 numbers".to_string(),
+            SceneErrorKind::TooManyNodes => format!("more than {MAX_NODES} scene nodes"),
+            SceneErrorKind::Unexpected(what) => format!("expected {what}"),
         }
     }
 }
-
-impl std::error::Error for SceneError {}
 
 impl From<SexpError> for SceneError {
     fn from(e: SexpError) -> SceneError {
