@@ -6,7 +6,7 @@ mod cli;
 
 use clap::{Parser, Subcommand};
 use cli::args::{parse_nonnegative_seconds, parse_seconds, At, Figure, Input, On, Placement, Reading, Runs, Sequence};
-use cli::exit;
+use cli::report;
 
 /// mdlc: check and compile robot motion description languages (step scripts, slot XML,
 /// Fourier XML and the FCPCodebase slot dialect).
@@ -402,123 +402,85 @@ enum Command {
 
 /// `mdlc compare`: the behaviors for the robot on the server the commands come from; both runs
 /// drive the NAO by velocities.
-fn compare_command(input: &Input, from: mdlc::server::Kind, sequence: &Sequence) -> Result<cli::Behaviors, i32> {
+fn compare_command(input: &Input, from: mdlc::server::Kind, sequence: &Sequence) -> Result<cli::Behaviors, cli::Error> {
     let mut main = input.source()?;
-    main.robot = main.robot.on(from.protocol()).map_err(|e| {
-        report(&format!("{e}: `mdlc compare` runs the robot on both servers"));
-        exit::USAGE
-    })?;
+    main.robot = main.robot.on(from.protocol()).map_err(|e| cli::Error::Usage(format!("{e}: `mdlc compare` runs the robot on both servers")))?;
     sequence.with(input, main)
-}
-
-fn report(e: &str) {
-    use std::io::Write;
-    let _ = writeln!(std::io::stderr(), "error: {e}");
 }
 
 fn main() {
     let cli = Cli::parse();
-    let code = match cli.command {
-        Command::Check { files, reading, format } => match reading.robot().and_then(|r| Ok((r, reading.options()?))) {
-            Ok((robot, options)) => cli::check::run(cli::check::Args { files, robot, options, format, color: reading.color }),
-            Err(code) => code,
-        },
-        Command::Run { input, on, sequence, repeat, duration, at, record, figure, format } => match on.behaviors(&input, &sequence) {
-            Ok(behaviors) => {
-                let mut options = on.options();
-                options.beam = at.get().map(|[x, y, theta]| mdlc::net::Beam { x, y, theta });
-                options.duration = duration;
-                let (plot, joints) = (figure.plot, figure.joints);
-                let args = cli::run::Args {
-                    server: on.address(),
-                    monitor: on.monitor,
-                    realtime: on.realtime,
-                    repeat,
-                    duration,
-                    options,
-                    record,
-                    plot,
-                    format,
-                    joints,
-                };
-                cli::run::run(&behaviors, args)
-            }
-            Err(code) => code,
-        },
+    if let Err(e) = run(cli.command) {
+        // The one place an error is said, unless the command has said it already.
+        if !e.already_said() {
+            report(&e.to_string());
+        }
+        std::process::exit(e.code());
+    }
+}
+
+fn run(command: Command) -> Result<(), cli::Error> {
+    match command {
+        Command::Check { files, reading, format } => {
+            let (robot, options) = (reading.robot()?, reading.options()?);
+            cli::check::run(cli::check::Args { files, robot, options, format, color: reading.color })
+        }
+        Command::Run { input, on, sequence, repeat, duration, at, record, figure, format } => {
+            let behaviors = on.behaviors(&input, &sequence)?;
+            let mut options = on.options();
+            options.beam = at.get().map(|[x, y, theta]| mdlc::net::Beam { x, y, theta });
+            options.duration = duration;
+            let (plot, joints) = (figure.plot, figure.joints);
+            let args =
+                cli::run::Args { server: on.address(), monitor: on.monitor, realtime: on.realtime, repeat, duration, options, record, plot, format, joints };
+            cli::run::run(&behaviors, args)
+        }
         Command::Eval { mut input, metric, runs, on, sequence, duration, from, placement, ball, params_json, format, plot } => {
             if let Some(json) = params_json {
-                match cli::eval::params_json(&json, &input.reading.params) {
-                    Ok(given) => input.reading.params.extend(given),
-                    Err(e) => {
-                        report(&e);
-                        std::process::exit(exit::USAGE);
-                    }
-                }
+                let given = cli::eval::params_json(&json, &input.reading.params).map_err(cli::Error::Usage)?;
+                input.reading.params.extend(given);
             }
-            match on.behaviors(&input, &sequence) {
-                Ok(behaviors) => {
-                    let args = cli::eval::Args {
-                        metric,
-                        runs: runs.runs.unwrap_or(mdlc::eval::plan::RUNS),
-                        jobs: runs.jobs,
-                        server: on.address(),
-                        monitor: on.monitor.clone(),
-                        realtime: on.realtime,
-                        options: on.options(),
-                        duration,
-                        from,
-                        start: placement.start,
-                        at: placement.at.get().unwrap_or(mdlc::eval::plan::AT),
-                        ball: ball.map(|b| [b[0], b[1]]),
-                        seed: placement.seed,
-                        format,
-                        plot,
-                    };
-                    cli::eval::run(&behaviors, args)
-                }
-                Err(code) => code,
-            }
+            let behaviors = on.behaviors(&input, &sequence)?;
+            let args = cli::eval::Args {
+                metric,
+                runs: runs.runs.unwrap_or(mdlc::eval::plan::RUNS),
+                jobs: runs.jobs,
+                server: on.address(),
+                monitor: on.monitor.clone(),
+                realtime: on.realtime,
+                options: on.options(),
+                duration,
+                from,
+                start: placement.start,
+                at: placement.at.get().unwrap_or(mdlc::eval::plan::AT),
+                ball: ball.map(|b| [b[0], b[1]]),
+                seed: placement.seed,
+                format,
+                plot,
+            };
+            cli::eval::run(&behaviors, args)
         }
         Command::Optimize(args) => cli::optimize::run(args),
         Command::Server { kind, realtime } => cli::run::serve(kind, realtime),
-        Command::Compare { input, from, sequence, duration, placement, window, format } => match compare_command(&input, from, &sequence) {
-            Ok(behaviors) => {
-                let settings = cli::compare::Settings {
-                    start: placement.start.unwrap_or(mdlc::eval::Start::Stand),
-                    at: placement.at.get().unwrap_or(mdlc::eval::plan::AT),
-                    seed: placement.seed,
-                    window,
-                    format,
-                };
-                let options = mdlc::agent::Options { control: Some(mdlc::agent::Control::Velocity), ..mdlc::agent::Options::default() };
-                cli::compare::run(&behaviors, from, options, duration, settings)
-            }
-            Err(code) => code,
-        },
-        Command::Mirror { file, reading, output } => match (Input { file, reading }).source() {
-            Ok(source) => cli::mirror::run(&source, output.as_deref()),
-            Err(code) => code,
-        },
-        Command::Build { file, reading, output, strip } => match (Input { file, reading }).source() {
-            Ok(source) => cli::build::run(&source, output.as_deref(), strip),
-            Err(code) => code,
-        },
-        Command::Disasm { input } => match input.source() {
-            Ok(source) => cli::disasm::run(&source),
-            Err(code) => code,
-        },
-        Command::Trace { input, duration, repeat, record, figure } => match input.source() {
-            Ok(source) => cli::trace::run(&source, &cli::trace::Args { duration, repeat, csv: record, svg: figure.plot, joints: figure.joints }),
-            Err(code) => code,
-        },
+        Command::Compare { input, from, sequence, duration, placement, window, format } => {
+            let behaviors = compare_command(&input, from, &sequence)?;
+            let settings = cli::compare::Settings {
+                start: placement.start.unwrap_or(mdlc::eval::Start::Stand),
+                at: placement.at.get().unwrap_or(mdlc::eval::plan::AT),
+                seed: placement.seed,
+                window,
+                format,
+            };
+            let options = mdlc::agent::Options { control: Some(mdlc::agent::Control::Velocity), ..mdlc::agent::Options::default() };
+            cli::compare::run(&behaviors, from, options, duration, settings)
+        }
+        Command::Mirror { file, reading, output } => cli::mirror::run(&(Input { file, reading }).source()?, output.as_deref()),
+        Command::Build { file, reading, output, strip } => cli::build::run(&(Input { file, reading }).source()?, output.as_deref(), strip),
+        Command::Disasm { input } => cli::disasm::run(&input.source()?),
+        Command::Trace { input, duration, repeat, record, figure } => {
+            cli::trace::run(&input.source()?, &cli::trace::Args { duration, repeat, csv: record, svg: figure.plot, joints: figure.joints })
+        }
         Command::Explain { code } => cli::explain::run(&code),
-        Command::Robot { robot, format } => match cli::load_robot(&robot) {
-            Ok(r) => cli::robot::run(&r, format),
-            Err(e) => {
-                report(&e);
-                exit::USAGE
-            }
-        },
-    };
-    std::process::exit(code);
+        Command::Robot { robot, format } => cli::robot::run(&cli::load_robot(&robot)?, format),
+    }
 }

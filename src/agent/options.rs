@@ -80,10 +80,7 @@ pub enum SetupError {
     NoPdGains { joint: String, robot: String, others: usize, control: Control },
     /// The robot's effector names cannot be sent.
     #[error("robot `{robot}`: {error}")]
-    Robot {
-        robot: String,
-        error: ActionError,
-    },
+    Robot { robot: String, error: ActionError },
     /// The team name or uniform number cannot be sent.
     #[error(transparent)]
     Init(ActionError),

@@ -2,7 +2,7 @@
 //! here (how a behavior is read, the behaviors run with it, the server, where the robot starts,
 //! how many runs), flattened into each, so that it has the same name, range and help everywhere.
 
-use super::{exit, report, Behaviors, Source};
+use super::{Behaviors, Error, Source};
 use mdlc::lower::Given;
 use mdlc::syntax::{ast::Dialect, Lang};
 
@@ -51,22 +51,16 @@ pub struct Reading {
 
 impl Reading {
     /// The robot `--robot` names, if given.
-    pub fn robot(&self) -> Result<Option<mdlc::robot::Robot>, i32> {
-        self.robot.as_deref().map(super::load_robot).transpose().map_err(|e| {
-            report(&e);
-            exit::USAGE
-        })
+    pub fn robot(&self) -> Result<Option<mdlc::robot::Robot>, Error> {
+        self.robot.as_deref().map(super::load_robot).transpose()
     }
 
-    pub fn options(&self) -> Result<mdlc::driver::Options, i32> {
+    pub fn options(&self) -> Result<mdlc::driver::Options, Error> {
         let mut deny = self.deny.clone();
         if self.deny_warnings {
             deny.push(mdlc::lint::WARNINGS.to_string());
         }
-        let levels = mdlc::lint::Levels::from_args(&self.allow, &self.warn, &deny).map_err(|e| {
-            report(&e.to_string());
-            exit::USAGE
-        })?;
+        let levels = mdlc::lint::Levels::from_args(&self.allow, &self.warn, &deny).map_err(|e| Error::Usage(e.to_string()))?;
         Ok(mdlc::driver::Options { lang: self.lang, dialect: self.dialect, params: self.params.clone(), levels, verbose: self.verbose, file_name: None })
     }
 }
@@ -82,13 +76,13 @@ pub struct Input {
 }
 
 impl Input {
-    pub fn source(&self) -> Result<Source, i32> {
+    pub fn source(&self) -> Result<Source, Error> {
         let robot = self.reading.robot()?;
         Source::read(&self.file, robot, self.reading.options()?, self.reading.color)
     }
 
     /// Another file read the same way, for the same robot.
-    pub fn source_for(&self, file: &str, robot: mdlc::robot::Robot) -> Result<Source, i32> {
+    pub fn source_for(&self, file: &str, robot: mdlc::robot::Robot) -> Result<Source, Error> {
         Source::read(file, Some(robot), self.reading.options()?, self.reading.color)
     }
 }
@@ -145,7 +139,7 @@ impl On {
     }
 
     /// The behavior, its `--prep` and its `--then`, for the file's robot on the server asked for.
-    pub fn behaviors(&self, input: &Input, sequence: &Sequence) -> Result<Behaviors, i32> {
+    pub fn behaviors(&self, input: &Input, sequence: &Sequence) -> Result<Behaviors, Error> {
         let mut main = input.source()?;
         self.robot_for(&mut main)?;
         sequence.with(input, main)
@@ -163,31 +157,23 @@ impl On {
 
     /// The file's robot on the server asked for (the robot's default server without
     /// --protocol or a --server that names one).
-    pub fn robot_for(&self, source: &mut Source) -> Result<(), i32> {
+    pub fn robot_for(&self, source: &mut Source) -> Result<(), Error> {
         let given = self.protocol;
         let named = self.managed().map(mdlc::server::Kind::protocol);
         if let (Some(g), Some(n)) = (given, named) {
             if g != n {
-                report(&format!(
+                return Err(Error::Usage(format!(
                     "--server {} speaks the {} protocol, not --protocol {}: leave --protocol out",
                     self.server.as_deref().unwrap_or(""),
                     n.name(),
                     g.name()
-                ));
-                return Err(exit::USAGE);
+                )));
             }
         }
         let Some(wanted) = named.or(given) else { return Ok(()) };
-        match source.robot.on(wanted) {
-            Ok(r) => {
-                source.robot = r;
-                Ok(())
-            }
-            Err(e) => {
-                report(&format!("{e}: name another robot in the file or with --robot, or leave --protocol out"));
-                Err(exit::USAGE)
-            }
-        }
+        source.robot =
+            source.robot.on(wanted).map_err(|e| Error::Usage(format!("{e}: name another robot in the file or with --robot, or leave --protocol out")))?;
+        Ok(())
     }
 }
 
@@ -206,7 +192,7 @@ pub struct Sequence {
 
 impl Sequence {
     /// `main` with these, read as `input` is, for `main`'s robot.
-    pub fn with(&self, input: &Input, main: Source) -> Result<Behaviors, i32> {
+    pub fn with(&self, input: &Input, main: Source) -> Result<Behaviors, Error> {
         let other = |f: &Option<String>| f.as_ref().map(|f| input.source_for(f, main.robot.clone())).transpose();
         let (prep, then) = (other(&self.prep)?, other(&self.then)?);
         Ok(Behaviors { main, prep, then })

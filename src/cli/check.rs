@@ -1,7 +1,6 @@
 //! `mdlc check FILE...`: parse, resolve and check behavior files, print diagnostics.
 
-use super::exit;
-use super::Format;
+use super::{Error, Format};
 use mdlc::diag::{self, RenderOptions, Severity};
 use mdlc::driver::{self, Options};
 use mdlc::robot::Robot;
@@ -27,7 +26,7 @@ pub struct Args {
     pub color: Color,
 }
 
-pub fn run(args: Args) -> i32 {
+pub fn run(args: Args) -> Result<(), Error> {
     // Directories name the behavior files below them.
     let mut files = Vec::new();
     for name in &args.files {
@@ -43,9 +42,7 @@ pub fn run(args: Args) -> i32 {
     }
     // Every file is read first (standard input can be read only once), for `params_fit`.
     let inputs: Vec<(&String, std::io::Result<Vec<u8>>)> = files.iter().map(|name| (name, read(name))).collect();
-    if let Err(code) = params_fit(&args, &inputs) {
-        return code;
-    }
+    params_fit(&args, &inputs)?;
     let color = stderr_color(args.color);
     let render = RenderOptions { color, ..RenderOptions::default() };
     let (mut errors, mut warnings, mut unreadable) = (0usize, 0usize, 0usize);
@@ -61,7 +58,7 @@ pub fn run(args: Args) -> i32 {
                     Format::Json => writeln!(out, "{}", unreadable_json(name, &message)),
                 };
                 if written.is_err() {
-                    return exit::USAGE;
+                    return Err(Error::UsageSaid);
                 }
                 unreadable += 1;
                 continue;
@@ -76,18 +73,19 @@ pub fn run(args: Args) -> i32 {
             Format::Json => checked.diags.iter().try_for_each(|d| writeln!(out, "{}", diag::to_json(shown, &checked.src, d))),
         };
         if written.is_err() {
-            return exit::USAGE; // stdout closed
+            return Err(Error::UsageSaid); // stdout closed
         }
     }
     if args.format == Format::Human {
         let _ = writeln!(std::io::stderr(), "{}", summary(files.len() - unreadable, unreadable, errors, warnings));
     }
+    // Each file that could not be read was said, and each error shown.
     if unreadable > 0 {
-        exit::USAGE
+        Err(Error::UsageSaid)
     } else if errors > 0 {
-        exit::ERRORS
+        Err(Error::Errors)
     } else {
-        exit::OK
+        Ok(())
     }
 }
 
@@ -139,16 +137,13 @@ fn behavior_files(dir: &str) -> Vec<String> {
 /// before any file is analysed, so that no diagnostic is computed with a value that is refused.
 /// Files that cannot be read or do not parse are left out, and then nothing is refused (such a
 /// file may have the parameter; its own errors are reported when it is checked).
-fn params_fit(args: &Args, inputs: &[(&String, std::io::Result<Vec<u8>>)]) -> Result<(), i32> {
+fn params_fit(args: &Args, inputs: &[(&String, std::io::Result<Vec<u8>>)]) -> Result<(), Error> {
     let files = inputs.iter().map(|(name, bytes)| {
         let bytes = bytes.as_ref().ok()?;
         driver::preview(bytes, args.robot.as_ref(), &args.options.for_file(name)).params
     });
     match super::misfit_param(&args.options.params, files) {
-        Some(e) => {
-            let _ = writeln!(std::io::stderr(), "error: {e}");
-            Err(exit::USAGE)
-        }
+        Some(e) => Err(Error::Usage(e)),
         None => Ok(()),
     }
 }

@@ -2,7 +2,7 @@
 //! on the other from the same start, and the two robots' joints and torsos compared over time
 //! (`mdlc::compare`). Both runs are `mdlc::eval`'s: its placement, its seed.
 
-use super::{exit, report, say, Behaviors, Format};
+use super::{say, Behaviors, Error, Format};
 use mdlc::compare::{compare, Window};
 use mdlc::eval::{self, Metric, Plan, Replayed, Run, Servers, Start};
 use mdlc::server::{self, Kind, Pacing};
@@ -30,25 +30,13 @@ fn other(kind: Kind) -> Kind {
 }
 
 /// Runs `behaviors` on `from` for `duration` s and its commands again on the other server.
-pub fn run(behaviors: &Behaviors, from: Kind, options: mdlc::agent::Options, duration: f64, settings: Settings) -> i32 {
-    let usage = |m: String| {
-        report(&m);
-        exit::USAGE
-    };
+pub fn run(behaviors: &Behaviors, from: Kind, options: mdlc::agent::Options, duration: f64, settings: Settings) -> Result<(), Error> {
     let to = other(from);
     // `behaviors` are for the robot on `from`; the same robot on the other server.
-    let second_robot = match behaviors.main.robot.on(to.protocol()) {
-        Ok(r) => r,
-        Err(e) => return usage(format!("{e}: `mdlc compare` runs the robot on both servers")),
-    };
-    if let Err(code) = behaviors.check_params() {
-        return code;
-    }
+    let second_robot = behaviors.main.robot.on(to.protocol()).map_err(|e| Error::Usage(format!("{e}: `mdlc compare` runs the robot on both servers")))?;
+    behaviors.check_params()?;
     // The same programs on both: only the robot's server differs.
-    let programs = match behaviors.verified() {
-        Ok(p) => p,
-        Err(code) => return code,
-    };
+    let programs = behaviors.verified()?;
     // The metric counts falls from the start; nothing else of it is used.
     let mut plan = Plan::new(behaviors.main.name.clone(), behaviors.main.robot.clone(), programs, Metric::Walk);
     plan.runs = 1;
@@ -61,27 +49,17 @@ pub fn run(behaviors: &Behaviors, from: Kind, options: mdlc::agent::Options, dur
     plan.record = true;
     let mut second = Plan { robot: second_robot, ..plan.clone() };
     for p in [&plan, &second] {
-        if let Err(e) = p.check() {
-            return usage(e.to_string());
-        }
+        p.check().map_err(|e| Error::Usage(e.to_string()))?;
     }
-    if let Err(e) = server::install_interrupt_handler() {
-        return usage(e.to_string());
-    }
-    if [from, to].into_iter().any(|k| !super::run::installed(k)) {
-        return exit::SERVER;
+    server::install_interrupt_handler().map_err(|e| Error::Usage(e.to_string()))?;
+    for kind in [from, to] {
+        super::run::installed(kind)?;
     }
     say(&format!("compare: {} on {}, then its commands sent again on {}", behaviors.main.name, from.name(), to.name()));
-    let first = match once(&plan) {
-        Ok(r) => r,
-        Err(code) => return code,
-    };
+    let first = once(&plan)?;
     let main_from = (first.summary.main_start.unwrap_or(0.0) / CYCLE).round() as usize;
     second.replay = Some(Replayed { commands: first.commands.clone(), main_from });
-    let second = match once(&second) {
-        Ok(r) => r,
-        Err(code) => return code,
-    };
+    let second = once(&second)?;
     let windows = compare(&first.track, &second.track, settings.window);
     let joints: Vec<String> = behaviors.main.robot.joints.iter().map(|j| j.name.clone()).collect();
     let text = match settings.format {
@@ -89,16 +67,16 @@ pub fn run(behaviors: &Behaviors, from: Kind, options: mdlc::agent::Options, dur
         Format::Json => format!("{}\n", json(&behaviors.main.name, [from, to], [&first, &second], &windows, &joints)),
     };
     let _ = std::io::stdout().write_all(text.as_bytes());
-    exit::OK
+    Ok(())
 }
 
-/// The plan's one run, or the exit status after saying why there is none.
-fn once(plan: &Plan) -> Result<Run, i32> {
+/// The plan's one run, or why there is none.
+fn once(plan: &Plan) -> Result<Run, Error> {
     let mut evaluation = eval::run(plan, &server::interrupted, &mut |_| {});
-    match (evaluation.runs.pop(), &evaluation.failure) {
+    match (evaluation.runs.pop(), evaluation.failure) {
         (Some(r), _) => Ok(r),
-        (None, Some(e)) => Err(super::eval::ended(e, 0)),
-        (None, None) => Err(super::eval::ended(&eval::Error::Interrupted, 0)),
+        (None, Some(e)) => Err(e.into()),
+        (None, None) => Err(Error::Interrupted),
     }
 }
 

@@ -2,8 +2,8 @@
 //! measured from ground truth) and its printing: the table, the JSON report, the SVG.
 
 use super::progress::Progress;
-use super::{exit, report, say, Behaviors, Format};
-use mdlc::eval::{self, Error, Event, Metric, Plan, Report, Servers, Start};
+use super::{say, Behaviors, Error, Format};
+use mdlc::eval::{self, Event, Metric, Plan, Report, Servers, Start};
 use mdlc::robot::Protocol;
 use mdlc::server::{self, Pacing};
 use std::io::Write;
@@ -52,48 +52,29 @@ pub(super) fn plan(behaviors: &Behaviors, programs: mdlc::vm::Programs, args: &A
     Ok(plan)
 }
 
-pub fn run(behaviors: &Behaviors, args: Args) -> i32 {
+pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
     let protocol = behaviors.main.robot.server.protocol;
     // Usage errors first, before any server starts.
-    let usage = |m: String| {
-        report(&m);
-        exit::USAGE
-    };
     if args.server.is_some() && args.jobs.is_some_and(|j| j > 1) {
-        return usage("--jobs runs servers that mdlc starts: with --server there is one server, so one job".to_string());
+        return Err(Error::Usage("--jobs runs servers that mdlc starts: with --server there is one server, so one job".to_string()));
     }
     if args.server.is_some() && args.monitor.is_none() {
         let port = if protocol == Protocol::Simspark { "3200" } else { "PORT" };
-        return usage(format!("with --server, give the server's monitor port with --monitor HOST:{port}: it places the robot between runs, and its ground truth measures them (docs/eval.md)"));
+        return Err(Error::Usage(format!(
+            "with --server, give the server's monitor port with --monitor HOST:{port}: it places the robot between runs, and its ground truth measures them (docs/eval.md)"
+        )));
     }
-    if let Err(code) = behaviors.check_params() {
-        return code;
-    }
-    let plot = match args.plot.as_deref().map(super::run::create_plot).transpose() {
-        Ok(p) => p,
-        Err(e) => return usage(e),
-    };
-    let programs = match behaviors.verified() {
-        Ok(v) => v,
-        Err(code) => return code,
-    };
+    behaviors.check_params()?;
+    let plot = args.plot.as_deref().map(super::run::create_plot).transpose().map_err(Error::Usage)?;
+    let programs = behaviors.verified()?;
     let probe = programs.clone().engine(mdlc::vm::Config { repeat: None, ..mdlc::vm::Config::default() });
-    if let Err(e) = behaviors.check_then(&probe, false) {
-        return usage(e);
-    }
-    let plan = match plan(behaviors, programs, &args) {
-        Ok(p) => p,
-        Err(e) => return usage(e),
-    };
-    if let Err(e) = plan.check() {
-        return usage(e.to_string());
-    }
-    if let Err(e) = server::install_interrupt_handler() {
-        return usage(e.to_string());
-    }
+    behaviors.check_then(&probe, false)?;
+    let plan = plan(behaviors, programs, &args).map_err(Error::Usage)?;
+    plan.check().map_err(|e| Error::Usage(e.to_string()))?;
+    server::install_interrupt_handler().map_err(|e| Error::Usage(e.to_string()))?;
     let kind = server::Kind::of(protocol);
-    if args.server.is_none() && !super::run::installed(kind) {
-        return exit::SERVER;
+    if args.server.is_none() {
+        super::run::installed(kind)?;
     }
     let jobs = plan.jobs();
     say(&format!(
@@ -128,29 +109,23 @@ pub fn run(behaviors: &Behaviors, args: Args) -> i32 {
     if let Some((path, mut file)) = plot {
         let episodes: Vec<(&eval::Episode, &eval::Outcome)> = evaluation.runs.iter().map(|r| (&r.episode, &r.outcome)).collect();
         let title = format!("{}: {} ({}), {} runs", plan.name, plan.metric.what(), plan.metric.name(), evaluation.runs.len());
-        let written = mdlc::plot::eval_svg(plan.metric, &episodes, &title)
-            .map_err(|e| format!("cannot draw `{path}`: {e}"))
-            .and_then(|svg| file.write_all(svg.as_bytes()).map_err(|e| format!("cannot write `{path}`: {e}")));
-        if let Err(e) = written {
-            report(&e);
-            return exit::USAGE;
-        }
+        let svg = mdlc::plot::eval_svg(plan.metric, &episodes, &title).map_err(|e| Error::Usage(format!("cannot draw `{path}`: {e}")))?;
+        file.write_all(svg.as_bytes()).map_err(|e| Error::Usage(format!("cannot write `{path}`: {e}")))?;
     }
-    match &evaluation.failure {
-        None => exit::OK,
-        Some(e) => ended(e, evaluation.runs.len()),
+    match evaluation.failure {
+        None => Ok(()),
+        Some(e) => Err(ended(e, evaluation.runs.len())),
     }
 }
 
-/// The exit status of an evaluation that stopped early with `e`, said on standard error with
-/// how many runs were measured (they are printed).
-pub(super) fn ended(e: &Error, measured: usize) -> i32 {
-    let kept = if measured == 0 { String::new() } else { format!(" ({measured} run{} measured, above)", if measured == 1 { "" } else { "s" }) };
-    report(&format!("{e}{kept}"));
-    match e {
-        Error::Interrupted => exit::INTERRUPTED,
-        Error::Setup(_) => exit::USAGE,
-        Error::Server(_) | Error::Placement(_) => exit::SERVER,
+/// The error of an evaluation that stopped early with `e`, with how many runs were measured
+/// (they are printed above it).
+fn ended(e: eval::Error, measured: usize) -> Error {
+    let e = Error::from(e);
+    match measured {
+        0 => e,
+        1 => e.kept(" (1 run measured, above)".to_string()),
+        n => e.kept(format!(" ({n} runs measured, above)")),
     }
 }
 

@@ -1,7 +1,7 @@
 //! `mdlc explain CODE`: the entry of docs/diagnostics.md for a diagnostic code, as
 //! `rustc --explain` does.
 
-use super::{exit, report};
+use super::Error;
 use std::io::Write;
 
 /// The reference of every diagnostic, built into the binary so that it matches the version.
@@ -36,23 +36,19 @@ fn sections(doc: &str) -> Vec<(&str, &str)> {
     out
 }
 
-pub fn run(query: &str) -> i32 {
+pub fn run(query: &str) -> Result<(), Error> {
     let all = sections(DIAGNOSTICS_MD);
     let q = query.trim().trim_matches('`');
     // `mdl::` may be left out, like any leading part of a code (`mdlc::lint::code`).
     match mdlc::lint::code(q).map(|code| all.iter().find(|(c, _)| *c == code)) {
         Ok(Some((_, text))) => {
             let _ = writeln!(std::io::stdout(), "{text}");
-            exit::OK
+            Ok(())
         }
-        Ok(None) => {
-            report(&format!("`{q}` has no entry in docs/diagnostics.md (this is a bug in mdlc; please report it)"));
-            exit::USAGE
-        }
+        Ok(None) => Err(Error::Usage(format!("`{q}` has no entry in docs/diagnostics.md (this is a bug in mdlc; please report it)"))),
         Err(mdlc::lint::NameError::Ambiguous(many)) => {
             let names: Vec<String> = many.iter().map(|c| format!("`{c}`")).collect();
-            report(&format!("`{query}` is the end of several codes: {}; give one whole", names.join(", ")));
-            exit::USAGE
+            Err(Error::Usage(format!("`{query}` is the end of several codes: {}; give one whole", names.join(", "))))
         }
         Err(e) => {
             let mut message = format!("no diagnostic has the code `{query}`");
@@ -65,8 +61,7 @@ pub fn run(query: &str) -> i32 {
                 Some(s) => message.push_str(&format!("; did you mean `{s}`?")),
                 None => message.push_str("; docs/diagnostics.md lists them all"),
             }
-            report(&message);
-            exit::USAGE
+            Err(Error::Usage(message))
         }
     }
 }

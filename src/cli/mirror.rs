@@ -1,31 +1,19 @@
 //! `mdlc mirror`: a behavior's text, left for right (the robot's mirror table), in its own
 //! language with its comments, to standard output or a file.
 
-use super::{exit, report, say, Source};
+use super::{say, Error, Source};
 
-pub fn run(source: &Source, output: Option<&str>) -> i32 {
+pub fn run(source: &Source, output: Option<&str>) -> Result<(), Error> {
     if source.is_bytecode() {
-        report(&format!("`{}` is bytecode; `mdlc mirror` rewrites a behavior's source", source.name));
-        return exit::USAGE;
+        return Err(Error::Usage(format!("`{}` is bytecode; `mdlc mirror` rewrites a behavior's source", source.name)));
     }
     // The file must check first: its diagnostics, and no mirror of a broken file.
-    if let Err(code) = source.compile() {
-        return code;
-    }
+    source.compile()?;
     let text = source.text();
     let opts = &source.options;
     let (file, _) = mdlc::syntax::parse_file(&text, opts.lang, opts.dialect);
-    let Some(file) = file else {
-        report(&format!("cannot read `{}`", source.name));
-        return exit::ERRORS;
-    };
-    let mirrored = match mdlc::lower::mirror::mirror_text(&text, &file, &source.robot) {
-        Ok(t) => t,
-        Err(e) => {
-            report(&format!("cannot mirror `{}`: {e}", source.name));
-            return exit::USAGE;
-        }
-    };
+    let Some(file) = file else { return Err(Error::Invalid(format!("cannot read `{}`", source.name))) };
+    let mirrored = mdlc::lower::mirror::mirror_text(&text, &file, &source.robot).map_err(|e| Error::Usage(format!("cannot mirror `{}`: {e}", source.name)))?;
     match output {
         None | Some("-") => {
             use std::io::Write;
@@ -33,12 +21,9 @@ pub fn run(source: &Source, output: Option<&str>) -> i32 {
             let _ = std::io::stdout().write_all(mirrored.as_bytes());
         }
         Some(path) => {
-            if let Err(e) = std::fs::write(path, mirrored) {
-                report(&format!("cannot write `{path}`: {e}"));
-                return exit::USAGE;
-            }
+            std::fs::write(path, mirrored).map_err(|e| Error::Usage(format!("cannot write `{path}`: {e}")))?;
             say(&format!("wrote {path}: `{}` mirrored for robot `{}`", source.name, source.robot.name));
         }
     }
-    exit::OK
+    Ok(())
 }

@@ -33,25 +33,117 @@ pub mod exit {
     pub const INTERRUPTED: i32 = 130;
 }
 
+/// Why a subcommand failed. Each variant is one exit status of [`exit`], and `main` is the one
+/// place that prints it (`error: MESSAGE` on standard error) and exits with its code, so a
+/// subcommand returns its error where it finds it instead of printing it there.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// Bad command line, a file that cannot be read or written, an unknown robot (or one the
+    /// server does not run): [`exit::USAGE`].
+    #[error("{0}")]
+    Usage(String),
+    /// The behavior has errors: [`exit::ERRORS`]. Its diagnostics were shown, so nothing more
+    /// is said.
+    #[error("the behavior has errors (its diagnostics are above)")]
+    Errors,
+    /// The behavior cannot be used though no diagnostic says why (a damaged `.mdlb`, or a
+    /// program mdlc itself got wrong): [`exit::ERRORS`], with the reason.
+    #[error("{0}")]
+    Invalid(String),
+    /// A server could not be started or reached, died or stopped answering: [`exit::SERVER`].
+    #[error("{0}")]
+    Server(String),
+    /// Stopped by Ctrl-C: [`exit::INTERRUPTED`].
+    #[error("interrupted")]
+    Interrupted,
+    /// An error that stopped a command after it printed or kept part of its work: `error`'s exit
+    /// status, and its message followed by `kept`, which says what there is (` (3 runs measured,
+    /// above)`).
+    #[error("{error}{kept}")]
+    Kept { error: Box<Error>, kept: String },
+    /// Usage errors that did not stop the command, each said as it came (files that could not
+    /// be read or written, a search space shown as a diagnostic), or that cannot be said (a
+    /// closed standard output): [`exit::USAGE`], and nothing more is said.
+    #[error("usage errors (said above)")]
+    UsageSaid,
+    /// Stopped by Ctrl-C after the command printed what it did, which says so:
+    /// [`exit::INTERRUPTED`], and nothing more is said.
+    #[error("interrupted (said above)")]
+    InterruptedSaid,
+}
+
+impl Error {
+    /// The exit status.
+    pub fn code(&self) -> i32 {
+        match self {
+            Error::Usage(_) | Error::UsageSaid => exit::USAGE,
+            Error::Errors | Error::Invalid(_) => exit::ERRORS,
+            Error::Server(_) => exit::SERVER,
+            Error::Interrupted | Error::InterruptedSaid => exit::INTERRUPTED,
+            Error::Kept { error, .. } => error.code(),
+        }
+    }
+
+    /// Whether what it has to say was printed before it (diagnostics, messages as they came, the
+    /// command's result): then `main` prints nothing more.
+    pub fn already_said(&self) -> bool {
+        matches!(self, Error::Errors | Error::UsageSaid | Error::InterruptedSaid)
+    }
+
+    /// This error, said with what the command kept of its work.
+    pub fn kept(self, kept: String) -> Error {
+        Error::Kept { error: Box::new(self), kept }
+    }
+}
+
+/// An evaluation's error, by what stopped it: its set-up is the command line's fault.
+impl From<mdlc::eval::Error> for Error {
+    fn from(e: mdlc::eval::Error) -> Error {
+        match e {
+            mdlc::eval::Error::Setup(m) => Error::Usage(m),
+            mdlc::eval::Error::Server(m) | mdlc::eval::Error::Placement(m) => Error::Server(m),
+            mdlc::eval::Error::Interrupted => Error::Interrupted,
+        }
+    }
+}
+
+/// A run's error: a robot the server does not run, or one that cannot be driven as asked, is the
+/// command line's fault.
+impl From<mdlc::agent::RunError> for Error {
+    fn from(e: mdlc::agent::RunError) -> Error {
+        match e {
+            mdlc::agent::RunError::ServerGone(m) => Error::Server(m),
+            mdlc::agent::RunError::RobotMismatch(m) | mdlc::agent::RunError::Setup(m) => Error::Usage(m),
+        }
+    }
+}
+
+/// A managed server that cannot be found, started or stopped, or that died.
+impl From<mdlc::server::ServerError> for Error {
+    fn from(e: mdlc::server::ServerError) -> Error {
+        Error::Server(e.to_string())
+    }
+}
+
 /// The robot file inside a custom rcssservermj model directory (beside its `robot.xml`).
 pub const MODEL_DIR_ROBOT: &str = "robot.toml";
 
 /// `--robot nao|t1|k1|<file>|<dir>`: a built-in name, a robot TOML file, or a custom
 /// rcssservermj model directory (its `robot.xml` for the server, its `robot.toml` for mdlc; the
 /// server is told the directory's absolute path, rcssservermj.md §13).
-pub fn load_robot(spec: &str) -> Result<Robot, String> {
+pub fn load_robot(spec: &str) -> Result<Robot, Error> {
     if let Some(r) = Robot::builtin(spec) {
         return Ok(r);
     }
     let path = Path::new(spec);
     if path.is_dir() {
         let file = path.join(MODEL_DIR_ROBOT);
-        let mut robot = Robot::load(&file).map_err(|e| format!("cannot load robot `{}`: {e}", file.display()))?;
-        let dir = path.canonicalize().map_err(|e| format!("cannot resolve `{spec}`: {e}"))?;
+        let mut robot = Robot::load(&file).map_err(|e| Error::Usage(format!("cannot load robot `{}`: {e}", file.display())))?;
+        let dir = path.canonicalize().map_err(|e| Error::Usage(format!("cannot resolve `{spec}`: {e}")))?;
         // The directory is the rcssservermj model, whatever the robot file (or its base) says.
         let dir = dir.to_string_lossy().into_owned();
         let Some(server) = robot.servers.iter_mut().find(|s| s.protocol == Protocol::Rcssmj) else {
-            return Err(format!("robot `{}` of `{}` names no rcssmj server, which a model directory is for", robot.name, file.display()));
+            return Err(Error::Usage(format!("robot `{}` of `{}` names no rcssmj server, which a model directory is for", robot.name, file.display())));
         };
         server.model = dir;
         server.mjcf = None;
@@ -59,12 +151,12 @@ pub fn load_robot(spec: &str) -> Result<Robot, String> {
         return Ok(robot);
     }
     if path.exists() {
-        return Robot::load(path).map_err(|e| format!("cannot load robot `{spec}`: {e}"));
+        return Robot::load(path).map_err(|e| Error::Usage(format!("cannot load robot `{spec}`: {e}")));
     }
-    Err(format!(
+    Err(Error::Usage(format!(
         "unknown robot `{spec}`: the built-in robots are {}, or give the path of a robot TOML file or of a model directory holding robot.xml and {MODEL_DIR_ROBOT}",
         Robot::builtin_names().join(", ")
-    ))
+    )))
 }
 
 /// The behaviors of a run: the main one, the one run before it (`--prep`) and the one that takes
@@ -77,13 +169,13 @@ pub struct Behaviors {
 
 impl Behaviors {
     /// Each compiled (or loaded) and verified for the engine.
-    pub fn verified(&self) -> Result<mdlc::vm::Programs, i32> {
+    pub fn verified(&self) -> Result<mdlc::vm::Programs, Error> {
         let verified = |s: &Option<Source>| s.as_ref().map(Source::verified).transpose();
         Ok(mdlc::vm::Programs { prep: verified(&self.prep)?, main: self.main.verified()?, then: verified(&self.then)? })
     }
 
     /// [`check_params`] for all of them.
-    pub fn check_params(&self) -> Result<(), i32> {
+    pub fn check_params(&self) -> Result<(), Error> {
         let others: Vec<(&str, &Source)> =
             [("--prep", &self.prep), ("--then", &self.then)].into_iter().filter_map(|(f, s)| s.as_ref().map(|s| (f, s))).collect();
         check_params(&self.main, &others)
@@ -91,14 +183,14 @@ impl Behaviors {
 
     /// `--then` after a main behavior that never ends by itself is refused: it would never run
     /// (`repeat`: the command has `--repeat`, which would end it).
-    pub fn check_then(&self, engine: &mdlc::vm::Engine, repeat: bool) -> Result<(), String> {
+    pub fn check_then(&self, engine: &mdlc::vm::Engine, repeat: bool) -> Result<(), Error> {
         match &self.then {
-            Some(t) if engine.then_never_starts() => Err(format!(
+            Some(t) if engine.then_never_starts() => Err(Error::Usage(format!(
                 "`{}` runs until stopped, so its --then `{}` would never start{}",
                 self.main.name,
                 t.name,
                 if repeat { ": give --repeat N (a gait: N cycles)" } else { "" }
-            )),
+            ))),
             _ => Ok(()),
         }
     }
@@ -121,15 +213,9 @@ pub struct Source {
 }
 
 impl Source {
-    /// Reads `name` (`-`: standard input) and chooses its robot, or reports why not.
-    pub fn read(name: &str, given: Option<Robot>, options: mdlc::driver::Options, color: check::Color) -> Result<Source, i32> {
-        let bytes = match check::read(name) {
-            Ok(bytes) => bytes,
-            Err(e) => {
-                report(&format!("cannot read `{name}`: {e}"));
-                return Err(exit::USAGE);
-            }
-        };
+    /// Reads `name` (`-`: standard input) and chooses its robot, or says why not.
+    pub fn read(name: &str, given: Option<Robot>, options: mdlc::driver::Options, color: check::Color) -> Result<Source, Error> {
+        let bytes = check::read(name).map_err(|e| Error::Usage(format!("cannot read `{name}`: {e}")))?;
         let options = options.for_file(name);
         let mut source =
             Source { name: name.to_string(), bytes, robot: mdlc::target::default_robot(), options, color, params: None, robot_given: given.is_some() };
@@ -141,8 +227,7 @@ impl Source {
                 (None, Some(built_for)) => match Robot::builtin(&built_for) {
                     Some(robot) => robot,
                     None => {
-                        report(&format!("`{name}` was built for robot `{built_for}`, which is not built in: give its file with --robot"));
-                        return Err(exit::USAGE);
+                        return Err(Error::Usage(format!("`{name}` was built for robot `{built_for}`, which is not built in: give its file with --robot")));
                     }
                 },
                 (None, None) => source.robot,
@@ -166,12 +251,11 @@ impl Source {
         String::from_utf8_lossy(&self.bytes).into_owned()
     }
 
-    /// Checks and compiles the source; prints its diagnostics (warnings too). The error is the
-    /// exit status ([`exit::ERRORS`]: the source has errors).
-    pub fn compile(&self) -> Result<mdlc::bc::Program, i32> {
+    /// Checks and compiles the source; prints its diagnostics (warnings too), so that
+    /// [`Error::Errors`] says the source has errors.
+    pub fn compile(&self) -> Result<mdlc::bc::Program, Error> {
         if self.is_bytecode() {
-            report(&format!("`{}` is already bytecode", self.name));
-            return Err(exit::USAGE);
+            return Err(Error::Usage(format!("`{}` is already bytecode", self.name)));
         }
         let given = self.robot_given.then_some(&self.robot);
         let (checked, _) = mdlc::driver::check_for(&self.bytes, given, &self.options);
@@ -179,54 +263,41 @@ impl Source {
         let shown = if self.name == "-" { "<stdin>" } else { self.name.as_str() };
         let text = mdlc::diag::render_human(shown, &checked.src, &checked.diags, render);
         let _ = std::io::Write::write_all(&mut std::io::stderr(), text.as_bytes());
-        let motion = checked.motion.as_ref().filter(|_| !checked.diags.iter().any(|d| d.is_error())).ok_or(exit::ERRORS)?;
-        mdlc::bc::compile::compile(motion, &self.robot).map_err(|e| {
-            report(&format!("cannot compile `{shown}`: {e} (this is a bug in mdlc; please report it)"));
-            exit::ERRORS
-        })
+        let motion = checked.motion.as_ref().filter(|_| !checked.diags.iter().any(|d| d.is_error())).ok_or(Error::Errors)?;
+        mdlc::bc::compile::compile(motion, &self.robot)
+            .map_err(|e| Error::Invalid(format!("cannot compile `{shown}`: {e} (this is a bug in mdlc; please report it)")))
     }
 
-    /// Loads and verifies a `.mdlb` file. The error is the exit status.
-    pub fn load(&self) -> Result<mdlc::bc::Verified, i32> {
+    /// Loads and verifies a `.mdlb` file.
+    pub fn load(&self) -> Result<mdlc::bc::Verified, Error> {
         if let Some(given) = self.options.params.first() {
-            report(&format!("--param {}: `{}` is compiled, with its parameters fixed; give --param to `mdlc build`", given.name, self.name));
-            return Err(exit::USAGE);
+            return Err(Error::Usage(format!("--param {}: `{}` is compiled, with its parameters fixed; give --param to `mdlc build`", given.name, self.name)));
         }
-        let wrong_robot = |built_for: &str| {
-            report(&format!(
-                "`{}` was built for robot `{built_for}`, not `{}`: leave out --robot, or build it again for that robot",
-                self.name, self.robot.name
-            ));
-            exit::USAGE
-        };
         if let Ok(h) = mdlc::bc::load::header(&self.bytes) {
             if h.robot != self.robot.name {
-                return Err(wrong_robot(&h.robot));
+                return Err(Error::Usage(format!(
+                    "`{}` was built for robot `{}`, not `{}`: leave out --robot, or build it again for that robot",
+                    self.name, h.robot, self.robot.name
+                )));
             }
         }
-        mdlc::bc::load::load(&self.bytes, &self.robot).map_err(|e| {
-            report(&format!("`{}` is not a valid bytecode file: {e}", self.name));
-            exit::ERRORS
-        })
+        mdlc::bc::load::load(&self.bytes, &self.robot).map_err(|e| Error::Invalid(format!("`{}` is not a valid bytecode file: {e}", self.name)))
     }
 
-    /// A verified program from either kind of file. The error is the exit status.
-    pub fn verified(&self) -> Result<mdlc::bc::Verified, i32> {
+    /// A verified program from either kind of file.
+    pub fn verified(&self) -> Result<mdlc::bc::Verified, Error> {
         if self.is_bytecode() {
             return self.load();
         }
-        mdlc::bc::load::verify(self.compile()?).map_err(|e| {
-            report(&format!("the compiled program does not verify: {e} (this is a bug in mdlc; please report it)"));
-            exit::ERRORS
-        })
+        mdlc::bc::load::verify(self.compile()?)
+            .map_err(|e| Error::Invalid(format!("the compiled program does not verify: {e} (this is a bug in mdlc; please report it)")))
     }
 }
 
 /// A `--param` that names no parameter of `main` or of the behaviors run with it (`others`, each
 /// with its flag) is a typo that would run the defaults, and one outside its declared range
-/// breaks what the file's checks assumed: an error with the exit status, before any analysis
-/// runs with it.
-pub fn check_params(main: &Source, others: &[(&str, &Source)]) -> Result<(), i32> {
+/// breaks what the file's checks assumed: a usage error, before any analysis runs with it.
+pub fn check_params(main: &Source, others: &[(&str, &Source)]) -> Result<(), Error> {
     let all = || std::iter::once(main).chain(others.iter().map(|(_, s)| *s));
     if all().any(|s| s.is_bytecode()) {
         // A compiled file refuses `--param` itself when it is loaded.
@@ -238,8 +309,7 @@ pub fn check_params(main: &Source, others: &[(&str, &Source)]) -> Result<(), i32
         Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
         _ => named.join(""),
     };
-    report(&format!("{e} ({whose})"));
-    Err(exit::USAGE)
+    Err(Error::Usage(format!("{e} ({whose})")))
 }
 
 /// Why the first of `given` does not fit the parameters of `files` (each file's, or `None` for a
@@ -258,7 +328,7 @@ pub fn misfit_param(given: &[mdlc::lower::Given], files: impl IntoIterator<Item 
 
 /// `--joints NAME,NAME`: joint ids of `robot` by name or alias, or an error naming the unknown one.
 /// `None` when no names were given.
-pub fn joint_ids(robot: &Robot, names: &[String]) -> Result<Option<Vec<usize>>, String> {
+pub fn joint_ids(robot: &Robot, names: &[String]) -> Result<Option<Vec<usize>>, Error> {
     if names.is_empty() {
         return Ok(None);
     }
@@ -268,7 +338,7 @@ pub fn joint_ids(robot: &Robot, names: &[String]) -> Result<Option<Vec<usize>>, 
             let n = n.trim();
             robot.joint_by_name(n).map(|j| j.id as usize).ok_or_else(|| {
                 let all: Vec<&str> = robot.joints.iter().map(|j| j.name.as_str()).collect();
-                format!("--joints: robot `{}` has no joint `{n}`; its joints are {}", robot.name, all.join(", "))
+                Error::Usage(format!("--joints: robot `{}` has no joint `{n}`; its joints are {}", robot.name, all.join(", ")))
             })
         })
         .collect::<Result<Vec<_>, _>>()
@@ -284,7 +354,8 @@ pub enum Format {
     Json,
 }
 
-/// An error line on standard error (a closed stream is not worth a panic).
+/// An error line on standard error (a closed stream is not worth a panic): how `main` prints an
+/// [`Error`], and how a command says one that does not stop it.
 pub fn report(e: &str) {
     let _ = writeln!(std::io::stderr(), "error: {e}");
 }

@@ -3,7 +3,7 @@
 //! its own (`optimize::local`), or as `mdlc eval` jobs on a Ray cluster through
 //! `scripts/ray_executor.py`, whose JSON `Report` is read back (docs/optimize.md).
 
-use super::{exit, report, say, Source};
+use super::{exit, report, say, Error, Source};
 use mdlc::eval::{Metric, Plan, Report, Servers};
 use mdlc::optimize::algo::{Init, Kind, Settings};
 use mdlc::optimize::local::{self, Local, Sources, Text};
@@ -138,87 +138,53 @@ fn default_goal(m: Metric) -> Goal {
 /// Why a search on two servers cannot run on a cluster.
 const ONE_SERVER_ON_A_CLUSTER: &str = "--cluster runs each evaluation on the cluster's server: score on two servers locally, without --cluster";
 
-pub fn run(args: Args) -> i32 {
+pub fn run(args: Args) -> Result<(), Error> {
     if args.server.len() > 1 && args.cluster.is_some() {
-        report(ONE_SERVER_ON_A_CLUSTER);
-        return exit::USAGE;
+        return Err(Error::Usage(ONE_SERVER_ON_A_CLUSTER.to_string()));
     }
     let resumed = args.resume.is_some();
     if resumed && (args.runs.runs.is_some() || args.sequence.prep.is_some() || args.sequence.then.is_some()) {
-        report("--runs, --prep and --then are the search's own: a resumed search keeps them (leave them out with --resume)");
-        return exit::USAGE;
+        return Err(Error::Usage("--runs, --prep and --then are the search's own: a resumed search keeps them (leave them out with --resume)".to_string()));
     }
     let mut opt = match &args.resume {
-        Some(dir) => match resume(dir, &args) {
-            Ok(o) => o,
-            Err(code) => return code,
-        },
-        None => match create(&args) {
-            Ok(o) => o,
-            Err(code) => return code,
-        },
+        Some(dir) => resume(dir, &args)?,
+        None => create(&args)?,
     };
-    let spec: JobSpec = match serde_json::from_value(opt.config.job.clone()) {
-        Ok(s) => s,
-        Err(e) => {
-            report(&format!("`{}` is not a search directory of this mdlc: its job settings: {e}", opt.dir().display()));
-            return exit::USAGE;
-        }
-    };
+    let spec: JobSpec = serde_json::from_value(opt.config.job.clone())
+        .map_err(|e| Error::Usage(format!("`{}` is not a search directory of this mdlc: its job settings: {e}", opt.dir().display())))?;
     if let (true, Some(f)) = (resumed, &args.file) {
         if *f != spec.file {
-            report(&format!("`{}` is a search of `{}`, not `{f}`: leave FILE out with --resume", opt.dir().display(), spec.file));
-            return exit::USAGE;
+            return Err(Error::Usage(format!("`{}` is a search of `{}`, not `{f}`: leave FILE out with --resume", opt.dir().display(), spec.file)));
         }
     }
     let Some(metric) = Metric::from_name(&spec.metric) else {
-        report(&format!("`{}`: unknown metric `{}`", opt.dir().display(), spec.metric));
-        return exit::USAGE;
+        return Err(Error::Usage(format!("`{}`: unknown metric `{}`", opt.dir().display(), spec.metric)));
     };
     let dir = opt.dir().to_path_buf();
     // The write-back must work before the search starts, not after it.
-    let behavior_text = match std::fs::read_to_string(dir.join(&spec.behavior)) {
-        Ok(t) => t,
-        Err(e) => {
-            report(&format!("cannot read `{}`: {e}", dir.join(&spec.behavior).display()));
-            return exit::USAGE;
-        }
-    };
+    let behavior_text =
+        std::fs::read_to_string(dir.join(&spec.behavior)).map_err(|e| Error::Usage(format!("cannot read `{}`: {e}", dir.join(&spec.behavior).display())))?;
     if let Some(out) = &args.out {
         let start = opt.config.space.assignment(&opt.config.space.dims.iter().map(|d| d.start).collect::<Vec<_>>());
-        if let Err(e) = mdlc::optimize::writeback::write_back(&behavior_text, &start, &[]) {
-            report(&format!("--out {out}: cannot write the values back into `{}`: {e}", spec.file));
-            return exit::USAGE;
-        }
+        mdlc::optimize::writeback::write_back(&behavior_text, &start, &[])
+            .map_err(|e| Error::Usage(format!("--out {out}: cannot write the values back into `{}`: {e}", spec.file)))?;
     }
-    if let Err(e) = server::install_interrupt_handler() {
-        report(&e.to_string());
-        return exit::USAGE;
-    }
-    let exe = match std::env::current_exe() {
-        Ok(e) => e,
-        Err(e) => {
-            report(&format!("cannot find the mdlc executable to run the evaluations: {e}"));
-            return exit::USAGE;
-        }
-    };
+    server::install_interrupt_handler().map_err(|e| Error::Usage(e.to_string()))?;
+    let exe = std::env::current_exe().map_err(|e| Error::Usage(format!("cannot find the mdlc executable to run the evaluations: {e}")))?;
     let servers = spec.servers();
     if servers.len() > 1 && args.cluster.is_some() {
-        report(ONE_SERVER_ON_A_CLUSTER);
-        return exit::USAGE;
+        return Err(Error::Usage(ONE_SERVER_ON_A_CLUSTER.to_string()));
     }
     // The evaluations start their own servers: SimSpark must be built, rcssservermj installed.
     let on = |kind: server::Kind| servers.iter().any(|s| s.as_deref() == Some(kind.name()));
-    if on(server::Kind::Simspark) && args.cluster.is_none() && !super::run::installed(server::Kind::Simspark) {
-        return exit::SERVER;
+    if on(server::Kind::Simspark) && args.cluster.is_none() {
+        super::run::installed(server::Kind::Simspark)?;
     }
     let server_exe = match server::locate_executable() {
         _ if !servers.iter().any(|s| s.as_deref() != Some(server::Kind::Simspark.name())) => None,
         Ok(p) => Some(p),
         Err(e @ server::ServerError::NotInstalled { .. }) if args.cluster.is_none() => {
-            if !super::run::set_up_python(&e) {
-                return exit::SERVER;
-            }
+            super::run::set_up_python(&e)?;
             server::locate_executable().ok()
         }
         Err(_) => None,
@@ -230,20 +196,8 @@ pub fn run(args: Args) -> i32 {
     // A candidate's runs are those on each server in turn (docs/optimize.md).
     let per_server = (opt.config.runs / servers.len() as u32).max(1);
     let mut evaluator: Box<dyn Evaluator> = match &args.cluster {
-        None => match local_evaluator(&spec, &dir, metric, per_server, jobs) {
-            Ok(l) => Box::new(l),
-            Err(e) => {
-                report(&e);
-                return exit::USAGE;
-            }
-        },
-        Some(address) => match Ray::start(address, &exe, server_exe.as_deref(), &spec, &dir, opt.config.runs, jobs) {
-            Ok(r) => Box::new(r),
-            Err(e) => {
-                report(&e);
-                return exit::SERVER;
-            }
-        },
+        None => Box::new(local_evaluator(&spec, &dir, metric, per_server, jobs)?),
+        Some(address) => Box::new(Ray::start(address, &exe, server_exe.as_deref(), &spec, &dir, opt.config.runs, jobs).map_err(Error::Server)?),
     };
     say(&format!(
         "optimize: {} {} of `{}` by {} ({}), {} run{} per candidate ({}), {} at once{}{}",
@@ -263,18 +217,15 @@ pub fn run(args: Args) -> i32 {
     let outcome = opt.run(evaluator.as_mut(), args.time, &server::interrupted, &mut |p| line.show(p));
     line.clear();
     drop(evaluator);
-    let outcome = match outcome {
-        Ok(o) => o,
-        Err(e) => {
-            report(&format!("{e}\nthe search so far is in `{}`: continue it with --resume {}", dir.display(), dir.display()));
-            return match e {
-                run::RunError::Eval(_) => exit::SERVER,
-                _ => exit::USAGE,
-            };
+    let outcome = outcome.map_err(|e| {
+        let kept = format!("\nthe search so far is in `{}`: continue it with --resume {}", dir.display(), dir.display());
+        match e {
+            run::RunError::Eval(m) => Error::Server(m).kept(kept),
+            e => Error::Usage(e.to_string()).kept(kept),
         }
-    };
+    })?;
     let mut text = summary(&spec, metric, &opt, &outcome, &dir);
-    let mut code = if outcome.ended == Ended::Interrupted { exit::INTERRUPTED } else { exit::OK };
+    let mut unwritten = false;
     if let (Some(out), Some(best)) = (&args.out, &outcome.best) {
         let values = opt.config.space.assignment(&best.values);
         let lines = provenance(&spec, metric, &opt.config, best, outcome.evaluations);
@@ -285,38 +236,42 @@ pub fn run(args: Args) -> i32 {
             Ok(()) => text.push_str(&format!("wrote {out}: `{}` with the best values\n", spec.file)),
             Err(e) => {
                 report(&format!("cannot write `{out}`: {e}"));
-                code = exit::USAGE;
+                unwritten = true;
             }
         }
     }
     let _ = std::io::stdout().write_all(text.as_bytes());
-    if outcome.ended == Ended::Interrupted {
-        report(&format!("interrupted: continue the search with --resume {}", dir.display()));
+    let interrupted = (outcome.ended == Ended::Interrupted).then(|| Error::Interrupted.kept(format!(": continue the search with --resume {}", dir.display())));
+    match (interrupted, unwritten) {
+        (Some(e), false) => Err(e),
+        // Both: the way to resume is said too, and the exit status is that of the --out that
+        // could not be written (said above).
+        (Some(e), true) => {
+            report(&e.to_string());
+            Err(Error::UsageSaid)
+        }
+        (None, true) => Err(Error::UsageSaid),
+        (None, false) => Ok(()),
     }
-    code
 }
 
 /// A new search: the file, its space, the directory.
-fn create(args: &Args) -> Result<Optimizer, i32> {
-    let usage = |m: String| {
-        report(&m);
-        exit::USAGE
-    };
-    let Some(file) = &args.file else { return Err(usage("give the behavior to optimize (FILE), or a search to continue with --resume DIR".into())) };
+fn create(args: &Args) -> Result<Optimizer, Error> {
+    let Some(file) = &args.file else { return Err(Error::Usage("give the behavior to optimize (FILE), or a search to continue with --resume DIR".into())) };
     let Some(metric) = args.metric else {
-        return Err(usage("give the measure to optimize with --metric walk|side|turn|kick|catch|getup|fitness".into()));
+        return Err(Error::Usage("give the measure to optimize with --metric walk|side|turn|kick|catch|getup|fitness".into()));
     };
-    let Some(algorithm) = args.algorithm else { return Err(usage("give the algorithm with --algorithm hc|ga|cmaes".into())) };
+    let Some(algorithm) = args.algorithm else { return Err(Error::Usage("give the algorithm with --algorithm hc|ga|cmaes".into())) };
     if args.fall_penalty.is_some_and(|p| !p.is_finite() || p < 0.0) {
-        return Err(usage("--fall-penalty is a finite number ≥ 0".into()));
+        return Err(Error::Usage("--fall-penalty is a finite number ≥ 0".into()));
     }
     if file == "-" {
-        return Err(usage("a search reads its behavior again on resume: give a file, not standard input".into()));
+        return Err(Error::Usage("a search reads its behavior again on resume: give a file, not standard input".into()));
     }
-    let robot = args.robot.as_deref().map(super::load_robot).transpose().map_err(usage)?;
+    let robot = args.robot.as_deref().map(super::load_robot).transpose()?;
     let source = Source::read(file, robot.clone(), mdlc::driver::Options::default(), args.color)?;
     if source.is_bytecode() {
-        return Err(usage(format!("`{file}` is bytecode, with its parameters fixed: optimize its source")));
+        return Err(Error::Usage(format!("`{file}` is bytecode, with its parameters fixed: optimize its source")));
     }
     // The file must check clean (its diagnostics are shown) before anything is searched.
     source.compile()?;
@@ -324,7 +279,7 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
     let preview = mdlc::driver::preview(&source.bytes, robot.as_ref(), &source.options);
     let params = preview.params.unwrap_or_default();
     let space_text = match &args.space {
-        Some(p) => Some(std::fs::read_to_string(p).map_err(|e| usage(format!("cannot read `{p}`: {e}")))?),
+        Some(p) => Some(std::fs::read_to_string(p).map_err(|e| Error::Usage(format!("cannot read `{p}`: {e}")))?),
         None => None,
     };
     let space = space::build(&params, space_text.as_deref()).map_err(|e| {
@@ -332,8 +287,9 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
             Some(Place::SpaceFile(_)) => (args.space.clone().unwrap_or_default(), space_text.clone().unwrap_or_default()),
             _ => (file.clone(), text.clone()),
         };
+        // Shown as a diagnostic, with its place in the file.
         render_space_error(&name, &src, &e, args.color);
-        exit::USAGE
+        Error::UsageSaid
     })?;
     let mut settings = Settings::default();
     if let Some(p) = args.population {
@@ -346,7 +302,7 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
     if let Some(s) = args.sigma {
         settings.sigma = s;
     }
-    settings.check(algorithm).map_err(|e| usage(e.to_string()))?;
+    settings.check(algorithm).map_err(|e| Error::Usage(e.to_string()))?;
     for p in args.sequence.prep.iter().chain(&args.sequence.then) {
         Source::read(p, Some(source.robot.clone()), mdlc::driver::Options::default(), args.color)?.compile()?;
     }
@@ -384,9 +340,10 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
         budget: args.budget,
         job: serde_json::to_value(&spec).unwrap_or_default(),
     };
-    let opt = Optimizer::create(&dir, config).map_err(|e| usage(e.to_string()))?;
-    let copy =
-        |from: &str, to: &str| std::fs::copy(from, dir.join(to)).map(|_| ()).map_err(|e| usage(format!("cannot copy `{from}` into `{}`: {e}", dir.display())));
+    let opt = Optimizer::create(&dir, config).map_err(|e| Error::Usage(e.to_string()))?;
+    let copy = |from: &str, to: &str| {
+        std::fs::copy(from, dir.join(to)).map(|_| ()).map_err(|e| Error::Usage(format!("cannot copy `{from}` into `{}`: {e}", dir.display())))
+    };
     copy(file, &behavior)?;
     for (from, to) in [(&args.sequence.prep, &spec.prep), (&args.sequence.then, &spec.then)] {
         if let (Some(p), Some(to)) = (from, to) {
@@ -396,20 +353,14 @@ fn create(args: &Args) -> Result<Optimizer, i32> {
     Ok(opt)
 }
 
-fn resume(dir: &str, args: &Args) -> Result<Optimizer, i32> {
-    let mut opt = Optimizer::resume(Path::new(dir)).map_err(|e| {
-        report(&e.to_string());
-        exit::USAGE
-    })?;
+fn resume(dir: &str, args: &Args) -> Result<Optimizer, Error> {
+    let mut opt = Optimizer::resume(Path::new(dir)).map_err(|e| Error::Usage(e.to_string()))?;
     if let Some(b) = args.budget {
         // A new budget: the same search, stopped elsewhere.
         opt.config.budget = Some(b);
         let path = opt.dir().join(run::SETTINGS);
         let text = serde_json::to_string_pretty(&opt.config).unwrap_or_default();
-        run::write_atomic(&path, &format!("{text}\n")).map_err(|e| {
-            report(&e.to_string());
-            exit::USAGE
-        })?;
+        run::write_atomic(&path, &format!("{text}\n")).map_err(|e| Error::Usage(e.to_string()))?;
     }
     Ok(opt)
 }
@@ -443,11 +394,11 @@ fn render_space_error(name: &str, src: &str, e: &SpaceError, color: super::check
 
 /// The in-process evaluator of a search: its behaviors read from the search directory, a plan
 /// per server each candidate is scored on (with `per_server` runs), `jobs` candidates at once.
-fn local_evaluator(spec: &JobSpec, dir: &Path, metric: Metric, per_server: u32, jobs: usize) -> Result<Local, String> {
+fn local_evaluator(spec: &JobSpec, dir: &Path, metric: Metric, per_server: u32, jobs: usize) -> Result<Local, Error> {
     let read = |name: &str| {
         let path = dir.join(name);
-        let bytes = std::fs::read(&path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
-        Ok::<_, String>(Text { bytes, options: mdlc::driver::Options::default().for_file(name) })
+        let bytes = std::fs::read(&path).map_err(|e| Error::Usage(format!("cannot read `{}`: {e}", path.display())))?;
+        Ok::<_, Error>(Text { bytes, options: mdlc::driver::Options::default().for_file(name) })
     };
     let sources = Sources { main: read(&spec.behavior)?, prep: spec.prep.as_deref().map(read).transpose()?, then: spec.then.as_deref().map(read).transpose()? };
     let given = spec.robot.as_deref().map(super::load_robot).transpose()?;
@@ -455,17 +406,17 @@ fn local_evaluator(spec: &JobSpec, dir: &Path, metric: Metric, per_server: u32, 
     let mut plans = Vec::new();
     for on in spec.servers() {
         let robot = match on.as_deref().and_then(server::Kind::from_name) {
-            Some(kind) => robot.on(kind.protocol()).map_err(|e| e.to_string())?,
+            Some(kind) => robot.on(kind.protocol()).map_err(|e| Error::Usage(e.to_string()))?,
             None => robot.clone(),
         };
         // The file's own values: the plan's programs are each candidate's.
-        let programs = sources.build(&robot, &[]).map_err(|e| format!("`{}`: {e}", spec.file))?;
+        let programs = sources.build(&robot, &[]).map_err(|e| Error::Usage(format!("`{}`: {e}", spec.file)))?;
         let mut plan = Plan::new(spec.file.clone(), robot, programs, metric);
         plan.runs = per_server;
         plan.duration = spec.duration.unwrap_or(plan.duration);
         plan.from = spec.from.unwrap_or(plan.from);
         plan.servers = Servers::Managed { jobs: 1, pacing: Pacing::Fast };
-        plan.check().map_err(|e| e.to_string())?;
+        plan.check().map_err(|e| Error::Usage(e.to_string()))?;
         plans.push(plan);
     }
     Ok(Local { sources, plans, jobs, interrupted: server::interrupted })

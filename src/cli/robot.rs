@@ -1,14 +1,13 @@
 //! `mdlc robot [NAME]`: what a robot model declares (joints, limits, sensors), for authors.
 
-use super::exit;
-use super::Format;
+use super::{Error, Format};
 use mdlc::ir::check::num;
 use mdlc::lower::JOINT_PREFIX;
 use mdlc::robot::{Protocol, Robot, Server};
 use std::fmt::Write as _;
 use std::io::Write as _;
 
-pub fn run(robot: &Robot, format: Format) -> i32 {
+pub fn run(robot: &Robot, format: Format) -> Result<(), Error> {
     let mut out = match format {
         Format::Human => table(robot),
         Format::Json => json(robot).to_string(),
@@ -18,7 +17,7 @@ pub fn run(robot: &Robot, format: Format) -> i32 {
     }
     // A closed pipe (`mdlc robot | head`) is not an error worth reporting.
     let _ = std::io::stdout().write_all(out.as_bytes());
-    exit::OK
+    Ok(())
 }
 
 /// One server of the robot, for a reader: `rcssmj: model nao0 (built in), velocity control, …`.

@@ -1,8 +1,7 @@
 //! `mdlc run`: a behavior against a simulation server, on a managed local rcssservermj by default.
 
-use super::Format;
-use super::{exit, report, say, Behaviors};
-use mdlc::agent::{self, Cycle, RunError, Summary};
+use super::{report, say, Behaviors, Error, Format};
+use mdlc::agent::{self, Cycle, Summary};
 use mdlc::eval;
 use mdlc::metrics::{self, AverageVelocity, FallDetector};
 use mdlc::net::monitor::{MonitorClient, MonitorOptions};
@@ -34,10 +33,6 @@ pub struct Args {
 /// Without `--duration`, a gait (which never ends by itself) runs this long.
 const GAIT_DEFAULT_DURATION: f64 = 10.0;
 
-pub fn run(behaviors: &Behaviors, args: Args) -> i32 {
-    run_or_exit(behaviors, &args).unwrap_or_else(|code| code)
-}
-
 /// A run checked and ready: everything a bad command line or file can refuse is refused before
 /// a server starts.
 struct Ready {
@@ -49,58 +44,49 @@ struct Ready {
     chosen: Option<Vec<usize>>,
 }
 
-/// `Err(code)`: refused with that exit status, the reason reported.
-fn ready(behaviors: &Behaviors, args: &Args) -> Result<Ready, i32> {
-    let usage = |e: String| {
-        report(&e);
-        exit::USAGE
-    };
+/// Refused with the reason, or ready to run.
+fn ready(behaviors: &Behaviors, args: &Args) -> Result<Ready, Error> {
     let robot = &behaviors.main.robot;
     // Usage errors first, before the file's diagnostics and before any server starts.
     if args.monitor.is_some() && robot.server.protocol != Protocol::Simspark {
-        return Err(usage("--monitor gives the ground truth of a SimSpark you run; rcssservermj's agent perceives its own pose".into()));
+        return Err(Error::Usage("--monitor gives the ground truth of a SimSpark you run; rcssservermj's agent perceives its own pose".into()));
     }
-    args.options.check(robot).map_err(|e| usage(e.to_string()))?;
-    let chosen = super::joint_ids(robot, &args.joints).map_err(usage)?;
+    args.options.check(robot).map_err(|e| Error::Usage(e.to_string()))?;
+    let chosen = super::joint_ids(robot, &args.joints)?;
     if args.plot.is_none() && chosen.is_some() {
-        return Err(usage("--joints chooses the panels of --plot: give --plot FILE.svg too".into()));
+        return Err(Error::Usage("--joints chooses the panels of --plot: give --plot FILE.svg too".into()));
     }
     behaviors.check_params()?;
     let programs = behaviors.verified()?;
     // Output files are made before the run, so that a path that cannot be written costs no run.
-    let recorder = args.record.as_deref().map(|p| Recorder::create(p, robot)).transpose().map_err(usage)?;
-    let plot = args.plot.as_deref().map(create_plot).transpose().map_err(usage)?;
+    let recorder = args.record.as_deref().map(|p| Recorder::create(p, robot)).transpose().map_err(Error::Usage)?;
+    let plot = args.plot.as_deref().map(create_plot).transpose().map_err(Error::Usage)?;
     let start = agent::start_for(robot.server.protocol);
     let config = Config { repeat: args.repeat, duration: args.duration, start, ..Config::default() };
     let engine = programs.engine(config);
-    behaviors.check_then(&engine, true).map_err(usage)?;
+    behaviors.check_then(&engine, true)?;
     let mut options = args.options.clone();
     options.duration = args.duration;
     if options.duration.is_none() && engine.runs_until_stopped() {
         options.duration = Some(GAIT_DEFAULT_DURATION);
         say(&format!("a gait runs until stopped: running {GAIT_DEFAULT_DURATION} s (give --duration or --repeat)"));
     }
-    server::install_interrupt_handler().map_err(|e| usage(e.to_string()))?;
+    server::install_interrupt_handler().map_err(|e| Error::Usage(e.to_string()))?;
     Ok(Ready { engine, options, recorder, plot, chosen })
 }
 
-/// `Err(code)`: stopped early with that exit status, the reason reported.
-fn run_or_exit(behaviors: &Behaviors, args: &Args) -> Result<i32, i32> {
-    let Ready { mut engine, options, recorder, plot, chosen } = ready(behaviors, args)?;
+/// Runs `behaviors` once on the server and prints what the robot did.
+pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
+    let Ready { mut engine, options, recorder, plot, chosen } = ready(behaviors, &args)?;
     let robot = &behaviors.main.robot;
 
     // The managed server lives until the end of this function (its Drop stops it by pid).
-    let (mut managed, addr) = server_for(args, server::Kind::of(robot.server.protocol))?;
+    let (mut managed, addr) = server_for(&args, server::Kind::of(robot.server.protocol))?;
     let mut scratch = None;
-    let on_server = server::robot_for(robot, managed.as_ref(), &mut scratch).map_err(|e| {
-        report(&e.to_string());
-        exit::SERVER
-    })?;
+    let on_server = server::robot_for(robot, managed.as_ref(), &mut scratch)?;
     let robot = &on_server;
-    let stream = TcpStream::connect_timeout(&addr, Duration::from_secs(5)).map_err(|e| {
-        report(&format!("cannot connect to the server at {addr}: {e}"));
-        exit::SERVER
-    })?;
+    let stream =
+        TcpStream::connect_timeout(&addr, Duration::from_secs(5)).map_err(|e| Error::Server(format!("cannot connect to the server at {addr}: {e}")))?;
 
     let names: Vec<String> = robot.joints.iter().map(|j| j.name.clone()).collect();
     let mut watch = Watch { trace: args.plot.is_some().then(Trace::default), recorder, record_error: None, progress: Progress::new() };
@@ -108,13 +94,7 @@ fn run_or_exit(behaviors: &Behaviors, args: &Args) -> Result<i32, i32> {
     // and the server's.
     let agent_cpu_start = self_cpu();
     let server_cpu_start = managed.as_ref().and_then(|s| process_cpu(s.pid()));
-    let mut truth = match Ground::connect(robot, managed.as_ref(), args) {
-        Ok(g) => g,
-        Err(e) => {
-            report(&e);
-            return Err(exit::SERVER);
-        }
-    };
+    let mut truth = Ground::connect(robot, managed.as_ref(), &args).map_err(Error::Server)?;
     let result = agent::Session::connect(stream, robot, &options).and_then(|mut session| {
         let mut summary = session.episode(&mut engine, options.duration, &server::interrupted, &mut |c| {
             watch.cycle(c);
@@ -145,16 +125,19 @@ fn run_or_exit(behaviors: &Behaviors, args: &Args) -> Result<i32, i32> {
     if let Some(e) = record_error {
         report(&e);
     }
-    let summary = result.map_err(|e| {
-        report(&e.to_string());
-        if let Some(d) = server_died {
-            report(&d.to_string());
+    let summary = match (result, server_died) {
+        (Ok(summary), _) => summary,
+        (Err(e), None) => return Err(e.into()),
+        // The run's error as it came, then why: the server died (the exit status is the run's).
+        (Err(e), Some(died)) => {
+            let e = Error::from(e);
+            report(&e.to_string());
+            return Err(match e {
+                Error::Usage(_) => Error::Usage(died.to_string()),
+                _ => Error::Server(died.to_string()),
+            });
         }
-        match e {
-            RunError::ServerGone(_) => exit::SERVER,
-            RunError::RobotMismatch(_) | RunError::Setup(_) => exit::USAGE,
-        }
-    })?;
+    };
     let text = match args.format {
         Format::Human => human_summary(&behaviors.main.name, robot, &summary, &cpu, &names),
         Format::Json => format!("{}\n", json_summary(&behaviors.main.name, robot, &summary, &cpu, &names)),
@@ -171,13 +154,14 @@ fn run_or_exit(behaviors: &Behaviors, args: &Args) -> Result<i32, i32> {
             output_failed = true;
         }
     }
-    Ok(if summary.interrupted {
-        exit::INTERRUPTED
+    // The summary says the run was stopped, and each output that failed was said as it did.
+    if summary.interrupted {
+        Err(Error::InterruptedSaid)
     } else if output_failed {
-        exit::USAGE
+        Err(Error::UsageSaid)
     } else {
-        exit::OK
-    })
+        Ok(())
+    }
 }
 
 /// What `mdlc run` keeps of each cycle: the trace for `--plot`, the `--record` file, the
@@ -221,12 +205,9 @@ impl Watch {
 
 /// The server to run on: the one `--server` names, or a managed local server of `kind`,
 /// started here (and stopped by its Drop, by pid).
-fn server_for(args: &Args, kind: server::Kind) -> Result<(Option<ManagedServer>, SocketAddr), i32> {
+fn server_for(args: &Args, kind: server::Kind) -> Result<(Option<ManagedServer>, SocketAddr), Error> {
     if let Some(spec) = &args.server {
-        return resolve(spec).map(|a| (None, a)).map_err(|e| {
-            report(&e);
-            exit::USAGE
-        });
+        return resolve(spec).map(|a| (None, a)).map_err(Error::Usage);
     }
     let s = start_managed(kind, args.realtime)?;
     say(&format!("started {} (pid {}, {}) on {}", kind.name(), s.pid(), if args.realtime { "real time" } else { "sync, as fast as it goes" }, s.agent_addr()));
@@ -236,58 +217,36 @@ fn server_for(args: &Args, kind: server::Kind) -> Result<(Option<ManagedServer>,
 
 /// `mdlc server KIND`: a managed server until Ctrl-C or its exit; one line on standard output
 /// says where it listens.
-pub fn serve(kind: server::Kind, realtime: bool) -> i32 {
-    if let Err(e) = server::install_interrupt_handler() {
-        report(&e.to_string());
-        return exit::USAGE;
-    }
-    let mut s = match start_managed(kind, realtime) {
-        Ok(s) => s,
-        Err(code) => return code,
-    };
+pub fn serve(kind: server::Kind, realtime: bool) -> Result<(), Error> {
+    server::install_interrupt_handler().map_err(|e| Error::Usage(e.to_string()))?;
+    let mut s = start_managed(kind, realtime)?;
     let pacing = if realtime { "real time" } else { "sync, as fast as it goes" };
     println!("{} (pid {}, {pacing}): agents {}, monitors {}", kind.name(), s.pid(), s.agent_addr(), s.monitor_addr());
     let _ = std::io::stdout().flush();
     while !server::interrupted() {
-        if let Err(e) = s.check_running() {
-            report(&e.to_string());
-            return exit::SERVER;
-        }
+        s.check_running()?;
         std::thread::sleep(Duration::from_millis(100));
     }
-    match s.stop() {
-        Ok(_) => exit::OK,
-        Err(e) => {
-            report(&format!("stopping the server: {e}"));
-            exit::SERVER
-        }
-    }
+    s.stop().map_err(|e| Error::Server(format!("stopping the server: {e}")))?;
+    Ok(())
 }
 
 /// Whether a managed server of `kind` can start: rcssservermj is installed (the first time, by
 /// scripts/setup-python, run here), SimSpark is built (by scripts/setup-simspark, which takes
-/// minutes and Debian packages, so it is only named). False after reporting why not.
-pub(super) fn installed(kind: server::Kind) -> bool {
+/// minutes and Debian packages, so it is only named); the error says why not.
+pub(super) fn installed(kind: server::Kind) -> Result<(), Error> {
     match server::locate(kind) {
-        Ok(_) => true,
+        Ok(_) => Ok(()),
         Err(e @ server::ServerError::NotInstalled { kind: server::Kind::Rcssservermj, .. }) => set_up_python(&e),
-        Err(e) => {
-            report(&e.to_string());
-            false
-        }
+        Err(e) => Err(e.into()),
     }
 }
 
 /// Starts a managed server of `kind`, installing rcssservermj first if it must.
-pub(super) fn start_managed(kind: server::Kind, realtime: bool) -> Result<ManagedServer, i32> {
-    if !installed(kind) {
-        return Err(exit::SERVER);
-    }
+pub(super) fn start_managed(kind: server::Kind, realtime: bool) -> Result<ManagedServer, Error> {
+    installed(kind)?;
     let pacing = if realtime { Pacing::RealTime } else { Pacing::Fast };
-    ManagedServer::start(&ServerOptions { kind, pacing, ..ServerOptions::default() }).map_err(|e| {
-        report(&e.to_string());
-        exit::SERVER
-    })
+    Ok(ManagedServer::start(&ServerOptions { kind, pacing, ..ServerOptions::default() })?)
 }
 
 /// SimSpark's ground truth for `mdlc run`, from its monitor port (the managed server's, or
@@ -438,24 +397,17 @@ pub(super) fn create_plot(path: &str) -> Result<(String, File), String> {
 
 /// The first `mdlc run` on a machine: creates the project's Python environment with the pinned
 /// server (scripts/setup-python, from the source tree mdlc was built from), as the README's
-/// set-up promises. Says what it does; false (after reporting) if it cannot.
-pub(super) fn set_up_python(missing: &server::ServerError) -> bool {
+/// set-up promises. Says what it does; the error says why it cannot.
+pub(super) fn set_up_python(missing: &server::ServerError) -> Result<(), Error> {
     let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/setup-python");
     if !script.is_file() {
-        report(&missing.to_string());
-        return false;
+        return Err(Error::Server(missing.to_string()));
     }
     say("rcssservermj is not installed yet: creating the project's Python environment (.venv, rcsssmj 0.2.1; once, about 180 MB from PyPI)");
     match std::process::Command::new("bash").arg(&script).status() {
-        Ok(status) if status.success() => true,
-        Ok(status) => {
-            report(&format!("scripts/setup-python failed ({status}); run it yourself to see why"));
-            false
-        }
-        Err(e) => {
-            report(&format!("cannot run scripts/setup-python: {e}"));
-            false
-        }
+        Ok(status) if status.success() => Ok(()),
+        Ok(status) => Err(Error::Server(format!("scripts/setup-python failed ({status}); run it yourself to see why"))),
+        Err(e) => Err(Error::Server(format!("cannot run scripts/setup-python: {e}"))),
     }
 }
 

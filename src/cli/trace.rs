@@ -1,6 +1,6 @@
 //! `mdlc trace`: run a behavior offline on the ideal joint plant and write what it did.
 
-use super::{exit, report, say, Source};
+use super::{say, Error, Source};
 use mdlc::offline::{self, Plant};
 use mdlc::vm::{Config, Engine};
 
@@ -16,18 +16,10 @@ pub struct Args {
 /// How long a run without `--duration` may last before it is cut off.
 const UNTIL_FINISHED_LIMIT: f64 = 10.0;
 
-pub fn run(source: &Source, args: &Args) -> i32 {
-    let chosen = match super::joint_ids(&source.robot, &args.joints) {
-        Ok(c) => c,
-        Err(e) => {
-            report(&e);
-            return exit::USAGE;
-        }
-    };
-    let verified = match super::check_params(source, &[]).and_then(|()| source.verified()) {
-        Ok(v) => v,
-        Err(code) => return code,
-    };
+pub fn run(source: &Source, args: &Args) -> Result<(), Error> {
+    let chosen = super::joint_ids(&source.robot, &args.joints)?;
+    super::check_params(source, &[])?;
+    let verified = source.verified()?;
     let program = verified.program();
     let names: Vec<String> = program.joints.iter().map(|j| j.name.clone()).collect();
     let limits = program.joints.iter().map(|j| (j.min, j.max, j.max_speed)).collect();
@@ -55,33 +47,19 @@ pub fn run(source: &Source, args: &Args) -> i32 {
         let _ = std::io::Write::write_all(&mut std::io::stdout(), table(&trace, &names, chosen.as_deref()).as_bytes());
     }
     if let Some(path) = &args.csv {
-        if !write(path, trace.csv(&names).as_bytes()) {
-            return exit::USAGE;
-        }
+        write(path, trace.csv(&names).as_bytes())?;
     }
     if let Some(path) = &args.svg {
         let title = std::path::Path::new(&source.name).file_name().map_or(source.name.clone(), |n| n.to_string_lossy().into_owned());
         let panels = mdlc::plot::Panels::choose(&trace, chosen.as_deref());
-        match mdlc::plot::svg(&trace, &names, &title, &panels, "actual (ideal plant)") {
-            Ok(svg) if write(path, svg.as_bytes()) => {}
-            Ok(_) => return exit::USAGE,
-            Err(e) => {
-                report(&format!("cannot draw `{path}`: {e}"));
-                return exit::USAGE;
-            }
-        }
+        let svg = mdlc::plot::svg(&trace, &names, &title, &panels, "actual (ideal plant)").map_err(|e| Error::Usage(format!("cannot draw `{path}`: {e}")))?;
+        write(path, svg.as_bytes())?;
     }
-    exit::OK
+    Ok(())
 }
 
-fn write(path: &str, bytes: &[u8]) -> bool {
-    match std::fs::write(path, bytes) {
-        Ok(()) => true,
-        Err(e) => {
-            report(&format!("cannot write `{path}`: {e}"));
-            false
-        }
-    }
+fn write(path: &str, bytes: &[u8]) -> Result<(), Error> {
+    std::fs::write(path, bytes).map_err(|e| Error::Usage(format!("cannot write `{path}`: {e}")))
 }
 
 /// Per joint (those chosen, else every joint the behavior commands) its target over the run:

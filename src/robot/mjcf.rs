@@ -176,10 +176,7 @@ pub enum LoadError {
     #[error("{path}: {reason}")]
     Read { path: PathBuf, reason: String },
     #[error("{path}:{}:{}: {}{}", .error.line, .error.column, .error.message, help_suffix(&.error.help))]
-    Invalid {
-        path: PathBuf,
-        error: MjcfError,
-    },
+    Invalid { path: PathBuf, error: MjcfError },
 }
 
 /// An error's help, as its message ends with it: ` (help)`, or nothing.

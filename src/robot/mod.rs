@@ -171,16 +171,10 @@ pub enum RobotError {
     BaseHasBase { base: String },
     /// An error in the built-in robot that `base` names (a build defect).
     #[error("base `{base}`: {error}")]
-    Base {
-        base: String,
-        error: Box<RobotError>,
-    },
+    Base { base: String, error: Box<RobotError> },
     /// An error in the robot file at `path`.
     #[error("`{path}`: {error}")]
-    InFile {
-        path: PathBuf,
-        error: Box<RobotError>,
-    },
+    InFile { path: PathBuf, error: Box<RobotError> },
     /// The robot does not run on the server of this protocol.
     #[error("robot `{robot}` does not run on {} (its robot file names {})", .protocol.name(), protocol_names(.runs_on))]
     NoServer { robot: String, protocol: Protocol, runs_on: Vec<Protocol> },
