@@ -308,7 +308,10 @@ enum Command {
     ///   mdlc optimize walk.xml --metric walk --algorithm ga --init start --time 2h --runs 2
     ///   mdlc optimize --resume walk.optimize --out walk-best.xml
     ///   mdlc optimize walk.xml --metric walk --algorithm ga --cluster ray://127.0.0.1:10001 --jobs 8
-    #[command(verbatim_doc_comment)]
+    #[command(
+        verbatim_doc_comment,
+        override_usage = "mdlc optimize <FILE> --metric <METRIC> --algorithm <ALGORITHM> [OPTIONS]\n       mdlc optimize --resume <DIR> [OPTIONS]"
+    )]
     Optimize(cli::optimize::Args),
     /// Start a server as `run` and `eval` start theirs, for your own agents and monitors, until
     /// Ctrl-C (or until it exits).

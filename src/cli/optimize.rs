@@ -98,6 +98,14 @@ pub struct Args {
     /// Run the evaluations on a Ray cluster (ray://HOST:PORT) through scripts/ray_executor.py.
     #[arg(long, value_name = "ray://HOST:PORT")]
     pub cluster: Option<String>,
+    /// Hold a parameter at a value for the whole search (`NAME=VALUE`, as `mdlc eval --param`):
+    /// it is not searched, and it is written back with the best values.
+    #[arg(long = "param", value_name = "NAME=VALUE", value_parser = super::args::parse_param, conflicts_with = "resume")]
+    pub params: Vec<mdlc::lower::Given>,
+    /// How to print the result on standard output: lines, or one JSON object (its fields in
+    /// docs/optimize.md).
+    #[arg(long, value_enum, default_value_t = super::Format::Human)]
+    pub format: super::Format,
     /// When to color diagnostics (auto: when standard error is a terminal and NO_COLOR is unset).
     #[arg(long, value_enum, default_value_t = super::check::Color::Auto)]
     pub color: super::check::Color,
@@ -224,7 +232,10 @@ pub fn run(args: Args) -> Result<(), Error> {
             e => Error::Usage(e.to_string()).kept(kept),
         }
     })?;
-    let mut text = summary(&spec, metric, &opt, &outcome, &dir);
+    let mut text = match args.format {
+        super::Format::Human => summary(&spec, metric, &opt, &outcome, &dir),
+        super::Format::Json => String::new(),
+    };
     let mut unwritten = false;
     if let (Some(out), Some(best)) = (&args.out, &outcome.best) {
         let values = opt.config.space.assignment(&best.values);
@@ -233,12 +244,16 @@ pub fn run(args: Args) -> Result<(), Error> {
             .map_err(|e| e.to_string())
             .and_then(|t| std::fs::write(out, t).map_err(|e| e.to_string()));
         match written {
-            Ok(()) => text.push_str(&format!("wrote {out}: `{}` with the best values\n", spec.file)),
+            Ok(()) if args.format == super::Format::Human => text.push_str(&format!("wrote {out}: `{}` with the best values\n", spec.file)),
+            Ok(()) => {}
             Err(e) => {
                 report(&format!("cannot write `{out}`: {e}"));
                 unwritten = true;
             }
         }
+    }
+    if args.format == super::Format::Json {
+        text = format!("{}\n", summary_json(&spec, metric, &opt, &outcome, &dir, args.out.as_deref().filter(|_| !unwritten)));
     }
     let _ = std::io::stdout().write_all(text.as_bytes());
     let interrupted = (outcome.ended == Ended::Interrupted).then(|| Error::Interrupted.kept(format!(": continue the search with --resume {}", dir.display())));
@@ -282,7 +297,10 @@ fn create(args: &Args) -> Result<Optimizer, Error> {
         Some(p) => Some(std::fs::read_to_string(p).map_err(|e| Error::Usage(format!("cannot read `{p}`: {e}")))?),
         None => None,
     };
-    let space = space::build(&params, space_text.as_deref()).map_err(|e| {
+    if let Some(e) = super::misfit_param(&args.params, [Some(params.clone())]) {
+        return Err(Error::Usage(format!("{e} (`{file}`)")));
+    }
+    let mut space = space::build(&params, space_text.as_deref()).map_err(|e| {
         let (name, src) = match &e.place {
             Some(Place::SpaceFile(_)) => (args.space.clone().unwrap_or_default(), space_text.clone().unwrap_or_default()),
             _ => (file.clone(), text.clone()),
@@ -291,6 +309,15 @@ fn create(args: &Args) -> Result<Optimizer, Error> {
         render_space_error(&name, &src, &e, args.color);
         Error::UsageSaid
     })?;
+    // A `--param` holds its parameter: out of the searched ones, into the fixed ones.
+    for g in &args.params {
+        space.dims.retain(|d| d.name != g.name);
+        space.fixed.retain(|(n, _)| *n != g.name);
+        space.fixed.push((g.name.clone(), g.value));
+    }
+    if space.dims.is_empty() {
+        return Err(Error::Usage(format!("--param holds every parameter the search would vary: nothing of `{file}` is left to search")));
+    }
     let mut settings = Settings::default();
     if let Some(p) = args.population {
         settings.population = p;
@@ -744,6 +771,43 @@ fn summary(spec: &JobSpec, metric: Metric, opt: &Optimizer, o: &run::Outcome, di
     }
     out.push_str(&format!("the search is in {}: {}, {}, {}\n", dir.display(), run::EVALS, run::STATE, run::FIGURE));
     out
+}
+
+/// The result as one JSON object (docs/optimize.md, "Output").
+fn summary_json(spec: &JobSpec, metric: Metric, opt: &Optimizer, o: &run::Outcome, dir: &Path, written: Option<&str>) -> serde_json::Value {
+    let c = &opt.config;
+    let best = o.best.as_ref().map(|b| {
+        let values: serde_json::Map<String, serde_json::Value> = c.space.assignment(&b.values).into_iter().map(|(n, v)| (n, serde_json::json!(v))).collect();
+        serde_json::json!({
+            "evaluation": b.index + 1,
+            "generation": b.generation + 1,
+            "seed": b.seed,
+            "score": b.score,
+            "runs": b.runs.iter().map(|r| serde_json::json!({ "value": r.value, "fell": r.fell })).collect::<Vec<_>>(),
+            "values": values,
+        })
+    });
+    serde_json::json!({
+        "file": spec.file,
+        "metric": metric,
+        "unit": metric.unit(),
+        "goal": c.objective.goal,
+        "aggregate": c.objective.aggregate,
+        "fall_penalty": c.objective.fall_penalty,
+        "runs": c.runs,
+        "algorithm": c.algorithm,
+        "seed": c.seed,
+        "evaluations": o.evaluations,
+        "generations": o.generations,
+        "ended": match o.ended {
+            Ended::Budget => "budget",
+            Ended::Time => "time",
+            Ended::Interrupted => "interrupted",
+        },
+        "best": best,
+        "dir": dir.display().to_string(),
+        "out": written,
+    })
 }
 
 /// The header comment of a written-back behavior.

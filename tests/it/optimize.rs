@@ -310,3 +310,30 @@ fn on_a_ray_cluster_the_same_jobs_run_as_tasks() {
     assert!(stdout.contains("2 evaluations, 0 generations complete"), "{stdout}");
     let _ = fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_param_holds_its_value_through_the_search_and_the_json_result_says_what_was_found() {
+    server_executable();
+    let _one = one_server_at_a_time();
+    let dir = scratch("param");
+    let mut args = small(&dir, "3");
+    args.extend(["--param", "kd=0.2", "--format", "json"].map(String::from));
+    let v: serde_json::Value = serde_json::from_str(&run_ok(&args)).expect("one JSON object");
+    assert_eq!(
+        (v["metric"].as_str(), v["algorithm"].as_str(), v["evaluations"].as_u64(), v["ended"].as_str()),
+        (Some("side"), Some("hc"), Some(3), Some("budget")),
+        "{v}"
+    );
+    let best = &v["best"];
+    // kd is held, kp searched: every evaluation ran with kd 0.2, and the record searches kp alone.
+    assert_eq!(best["values"]["kd"].as_f64(), Some(0.2), "{v}");
+    assert!(best["values"]["kp"].as_f64().is_some_and(|kp| (0.0..=30.0).contains(&kp)), "{v}");
+    assert_eq!(best["runs"].as_array().map(Vec::len), Some(1), "{v}");
+    let header = fs::read_to_string(dir.join("evals.csv")).unwrap();
+    assert!(header.starts_with("eval,generation,seed,kp,run1,falls,score\n"), "{header}");
+    let _ = fs::remove_dir_all(&dir);
+    // A name the file does not have is refused before anything runs.
+    let o = mdlc(&["optimize", SIDE, "--metric", "side", "--algorithm", "hc", "--param", "kq=1"], None);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--param"), "{}", String::from_utf8_lossy(&o.stderr));
+}
