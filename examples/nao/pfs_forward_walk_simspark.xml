@@ -1,25 +1,27 @@
 <!--
   The PFS forward walk for SimSpark (rcssserver3d 0.7.3), the server it is for;
   pfs_forward_walk_optimized.xml is the model's (docs/behaviors.md says which file is for which
-  server). Parameters found by mdlc optimize for examples/nao/pfs_forward_walk.xml.
-  The command: mdlc optimize examples/nao/pfs_forward_walk.xml, metric walk, algorithm cmaes,
-  sigma 0.1, space examples/nao/pfs_forward_walk.space.toml (Table 7.9), server simspark, runs 2,
-  jobs 2, seed 1, time 25m, from the file's values, Table 7.11's walk (0.571 m/s on SimSpark,
-  curving right): 756 evaluations in 25 minutes on the 2-core machine; the best of the worse of
-  2 runs 0.454 m/s after 1 evaluation, 0.513 after 39, 0.721 after 49, 0.7215 after 260 (the
-  best; no better in the 496 after it).
-  Then mdlc eval of this file, metric walk, server simspark, 10 runs: 0.691 +- 0.059 m/s forward,
-  0 falls in 10, lateral 0.095 m/s on average (-0.06 to 0.43 by run), drift -2.4 to 3.5 deg/s
-  (Table 7.19: 0.5055 m/s). On the model (rcssservermj), 10 runs: 0.706 +- 0.026 m/s, 0 falls.
-  Its oscillators need up to 784 deg/s (the optimized walk's 1,140), still beyond the NAO's
-  351.77 deg/s motors: the twelve warnings below. The comments below are the base file's,
-  about Table 7.11's values.
-  Objective: walk (forward velocity, m/s), maximised, worst of 2 runs per candidate (fall penalty 1).
-  Algorithm: CMA-ES (cmaes: initial step 0.1 of every range), seed 1, budget none, 756 evaluations made.
-  Measured on simspark: score -0.7215314663659774 at evaluation 260 (run seed 381583361): walk 0.7215 m/s worst, 0 falls.
-  Searched: T in [0.2, 1], A1 in [45, 60], A2 in [0, 7], A3 in [40, 60], A4 in [30, 40], A5 in [45, 60], A6 in [0, 7], phi1 in [-3.141592653589793, 3.141592653589793], phi2 in [-3.141592653589793, 3.141592653589793], phi3 in [-3.141592653589793, 3.141592653589793], phi4 in [-3.141592653589793, 3.141592653589793], phi5 in [-3.141592653589793, 3.141592653589793], phi6 in [-3.141592653589793, 3.141592653589793], alpha1 in [-100, -80], alpha2 in [-7, 7], alpha3 in [20, 40], alpha4 in [-40, 30], alpha5 in [20, 40], alpha6 in [-7, 7].
+  server). Parameters found by mdlc optimize (metric walk, algorithm cmaes, sigma 0.1, server
+  simspark, runs 2, jobs 2), in two searches on SimSpark:
+  1. Of examples/nao/pfs_forward_walk.xml, from Table 7.11's walk (0.571 m/s on SimSpark), in
+     Table 7.9's space (space examples/nao/pfs_forward_walk.space.toml), seed 1, time 25m: the
+     worse of 2 runs 0.7215 m/s after 260 of 756 evaluations, two parameters on their bounds
+     (A1 59.1 of 60, A4 39.1 of 40).
+  2. Of this file with those values, in a wider space with the gain kp searched too (space
+     examples/nao/pfs_forward_walk_simspark.space.toml), seed 7, stopped and resumed (resume,
+     time 60m): 2,784 evaluations in 93 min of wall time on the 2-core machine; the best
+     worse-of-2 run 0.720 m/s after 1 evaluation, 0.776 after 287, 0.838 after 649, 0.897
+     after 957, 0.932 after 1,115, 0.942 after 1,262, 0.949 after 2,443 (the best; none better
+     in the 341 after it; its run seed 105261028; kp 7.58).
+  Then mdlc eval of this file, metric walk, server simspark, 10 runs: 0.900 +- 0.044 m/s forward
+  (0.819 to 0.950 by run), 0 falls in 10, lateral 0.163 m/s to the left on average (-0.007 to
+  0.405 by run), drift -0.2 to 4.5 deg/s (Table 7.19: 0.5055 m/s; the goal of 1.0 m/s is not
+  reached). On the model (rcssservermj), 10 runs: it falls on its face in all 10, at 1.7 s:
+  what the search found on SimSpark does not carry to the model (docs/robots.md).
+  Its oscillators need more than the NAO's 351.77 deg/s motors: the warnings below. The comments
+  below are the base file's, about Table 7.11's values.
 -->
-<!-- expect: warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit -->
+<!-- expect: warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit -->
 <!--
   Forward walk based on a partial Fourier series (thesis §7.3, eq. 7.2-7.13), with the parameters
   the genetic algorithm found (Table 7.11): twelve single-frequency oscillators sharing period T,
@@ -50,29 +52,29 @@
          over the first $ramp seconds, from $kp0: the walk's first targets are 78 degrees from the
          standing pose, and at kp 4 or 5 that first swing knocked the NAO on its back at 1-2 s on
          rcssservermj; ramped, it walks (docs/eval.md, measured). -->
-    <param name="kp" value="5" min="0" max="20" />
+    <param name="kp" value="7.579978108821861" min="0" max="20" />
     <param name="kp0" value="3" min="0" max="20" />
     <param name="ramp" value="2" min="0.02" max="10" />
     <param name="kd" value="0.1" min="0" max="2" />
-    <param name="T" value="0.47356549895124456" />
-    <param name="A1" value="59.12326850883361" />
-    <param name="A2" value="5.970508501673766" />
-    <param name="A3" value="56.46313603769335" />
-    <param name="A4" value="39.06062279237774" />
-    <param name="A5" value="47.076024351691785" />
-    <param name="A6" value="2.2752907395908553" />
-    <param name="phi1" value="2.4410669189031484" />
-    <param name="phi2" value="-2.9297426356933025" />
-    <param name="phi3" value="-0.8849424793244838" />
-    <param name="phi4" value="-2.5745590744854687" />
-    <param name="phi5" value="0.9189769066758222" />
-    <param name="phi6" value="-1.8850602308800535" />
-    <param name="alpha1" value="-85.0487869481971" />
-    <param name="alpha2" value="4.079150441114219" />
-    <param name="alpha3" value="34.71591331557683" />
-    <param name="alpha4" value="-31.323640880476795" />
-    <param name="alpha5" value="23.594570835662942" />
-    <param name="alpha6" value="-2.7753860528007213" />
+    <param name="T" value="0.4404595237035499" />
+    <param name="A1" value="68.48287503241984" />
+    <param name="A2" value="7.95745143449685" />
+    <param name="A3" value="61.690002737694094" />
+    <param name="A4" value="41.85386662790617" />
+    <param name="A5" value="44.65944591113413" />
+    <param name="A6" value="4.229677982756687" />
+    <param name="phi1" value="2.515579028753539" />
+    <param name="phi2" value="-2.3570840006516818" />
+    <param name="phi3" value="0.25700947723358736" />
+    <param name="phi4" value="-1.772658166043624" />
+    <param name="phi5" value="2.168887433805539" />
+    <param name="phi6" value="0.13043766280397717" />
+    <param name="alpha1" value="-93.36269202775193" />
+    <param name="alpha2" value="-1.2727497431179344" />
+    <param name="alpha3" value="39.1020123433085" />
+    <param name="alpha4" value="-33.75203966887142" />
+    <param name="alpha5" value="28.36576340715407" />
+    <param name="alpha6" value="0.9686502221385513" />
 
     <!-- eq. 7.2, 7.3: shoulder pitch -->
     <fourier joint="&LShoulder1;" kp="$kp0 + ($kp - $kp0) * min(t / $ramp, 1)" kd="$kd"><sine amplitude="$A1" period="$T" phase="$phi1" offset="$alpha1" /></fourier>

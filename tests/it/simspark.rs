@@ -226,8 +226,8 @@ fn fcps_get_ups_stand_as_on_fcps_runtime_from_the_zero_pose_and_with_a_behavior_
 
 #[test]
 fn the_walk_searched_on_simspark_beats_table_7_19_there_in_a_straight_line() {
-    // docs/behaviors.md: 0.691 ± 0.059 m/s, 0 falls in 10 runs (at least 0.58 in each), lateral
-    // 0.095 m/s on average; the thesis's walk went 0.5055 m/s.
+    // docs/behaviors.md: 0.900 ± 0.044 m/s, 0 falls in 10 runs (at least 0.81 in each), lateral
+    // 0.163 m/s on average; the thesis's walk went 0.5055 m/s.
     let v = eval(&["examples/nao/pfs_forward_walk_simspark.xml", "--metric", "walk", "--runs", "2"]);
     let got = values(&v);
     assert!(got.len() == 2 && got.iter().all(|s| *s >= 0.5055), "{v}");
