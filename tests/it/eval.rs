@@ -103,27 +103,28 @@ fn server_pids(lines: &Mutex<Vec<String>>) -> Vec<i32> {
 #[test]
 fn a_server_killed_during_an_eval_is_started_again_and_no_run_is_lost() {
     let _one = one_server_at_a_time();
-    let (mut child, lines) = eval_child(&["examples/nao/side_walk_left.xml", "--metric", "side", "--runs", "8", "--jobs", "2"]);
+    let (mut child, lines) = eval_child(&["examples/nao/side_walk_left.xml", "--metric", "side", "--runs", "16", "--jobs", "2"]);
     let began = Instant::now();
     while server_pids(&lines).len() < 2 {
         assert!(began.elapsed() < Duration::from_secs(60) && child.try_wait().unwrap().is_none(), "two servers: {:?}", lines.lock().unwrap());
         std::thread::sleep(Duration::from_millis(50));
     }
-    // Six seconds in, runs are under way on both.
-    std::thread::sleep(Duration::from_secs(6));
+    // Two seconds in, runs are under way on both: a run of 12 s takes about 1.5 s of wall time
+    // here, so the 8 runs each server has keep it busy well past the kill on a faster machine.
+    std::thread::sleep(Duration::from_secs(2));
     let pid = server_pids(&lines)[0];
     // SAFETY: kill(2) on a server the mdlc this test started started, and has not reaped.
-    assert_eq!(unsafe { libc::kill(pid, libc::SIGKILL) }, 0);
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGKILL) }, 0, "server {pid} still running: {:?}", lines.lock().unwrap());
     let (code, out) = finish(&mut child, Duration::from_secs(300));
     let err = lines.lock().unwrap().join("\n");
     assert_eq!(code, Some(0), "{err}");
     let v: Value = serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}"));
-    assert_eq!((v["runs"].as_u64(), v["asked"].as_u64(), v["stopped"].as_str()), (Some(8), Some(8), None), "{v}");
+    assert_eq!((v["runs"].as_u64(), v["asked"].as_u64(), v["stopped"].as_str()), (Some(16), Some(16), None), "{v}");
     assert_eq!(v["restarts"].as_array().map(Vec::len), Some(1), "{v}");
-    // Every run is measured once, seeds 1 to 8 in order.
+    // Every run is measured once, seeds 1 to 16 in order.
     let seeds: Vec<u64> = v["details"].as_array().unwrap().iter().map(|d| d["seed"].as_u64().unwrap()).collect();
-    assert_eq!(seeds, (1..=8).collect::<Vec<_>>(), "{v}");
-    assert_eq!(values(&v).len(), 8, "{v}");
+    assert_eq!(seeds, (1..=16).collect::<Vec<_>>(), "{v}");
+    assert_eq!(values(&v).len(), 16, "{v}");
     assert!(err.contains("a server failed and was started again"), "{err}");
     assert_eq!(server_pids(&lines).len(), 3, "a third server: {err}");
 }
