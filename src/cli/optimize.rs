@@ -9,7 +9,7 @@ use mdlc::optimize::algo::{Init, Kind, Settings};
 use mdlc::optimize::local::{self, Local, Sources, Text};
 use mdlc::optimize::objective::{Aggregate, Goal, Objective, RunValue};
 use mdlc::optimize::run::{self, Config, Ended, Evaluator, Job, Optimizer, Progress, Record, Stop};
-use mdlc::optimize::space::{self, Place, SpaceError};
+use mdlc::optimize::space;
 use mdlc::server::{self, Pacing};
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
@@ -36,7 +36,7 @@ pub struct Args {
     /// Evaluations in all (with --resume: a new total for the same search).
     #[arg(long, value_name = "EVALS", value_parser = parse_budget)]
     pub budget: Option<u64>,
-    /// Stop after this much wall time (seconds, or 90s, 30m, 2h); what is under way finishes.
+    /// Stop after this much wall time (seconds, or 90s, 30m, 2h, 1h30m); what is under way finishes.
     #[arg(long, value_name = "DURATION", value_parser = parse_duration)]
     pub time: Option<std::time::Duration>,
     #[command(flatten)]
@@ -301,12 +301,11 @@ fn create(args: &Args) -> Result<Optimizer, Error> {
         return Err(Error::Usage(format!("{e} (`{file}`)")));
     }
     let mut space = space::build(&params, space_text.as_deref()).map_err(|e| {
-        let (name, src) = match &e.place {
-            Some(Place::SpaceFile(_)) => (args.space.clone().unwrap_or_default(), space_text.clone().unwrap_or_default()),
-            _ => (file.clone(), text.clone()),
-        };
-        // Shown as a diagnostic, with its place in the file.
-        render_space_error(&name, &src, &e, args.color);
+        // Shown as diagnostics, each in its file: the behavior's, then the space file's.
+        let render = mdlc::diag::RenderOptions { color: super::check::stderr_color(args.color), ..Default::default() };
+        let mut out = mdlc::diag::render_human(file, &text, &e.behavior, render);
+        out += &mdlc::diag::render_human(args.space.as_deref().unwrap_or_default(), space_text.as_deref().unwrap_or_default(), &e.space_file, render);
+        let _ = std::io::stderr().write_all(out.as_bytes());
         Error::UsageSaid
     })?;
     // A `--param` holds its parameter: out of the searched ones, into the fixed ones.
@@ -390,33 +389,6 @@ fn resume(dir: &str, args: &Args) -> Result<Optimizer, Error> {
         run::write_atomic(&path, &format!("{text}\n")).map_err(|e| Error::Usage(e.to_string()))?;
     }
     Ok(opt)
-}
-
-fn render_space_error(name: &str, src: &str, e: &SpaceError, color: super::check::Color) {
-    use miette::{GraphicalReportHandler, GraphicalTheme, LabeledSpan, MietteDiagnostic, NamedSource};
-    let theme = if super::check::stderr_color(color) { GraphicalTheme::unicode() } else { GraphicalTheme::unicode_nocolor() };
-    let handler = GraphicalReportHandler::new_themed(theme).with_width(100).with_links(false);
-    let range = match &e.place {
-        Some(Place::Behavior(s)) => Some(s.start.min(src.len())..s.end.min(src.len())),
-        Some(Place::SpaceFile(r)) => Some(r.start.min(src.len())..r.end.min(src.len())),
-        None => None,
-    };
-    let mut md = MietteDiagnostic::new(e.message.clone());
-    if let Some(r) = range {
-        md = md.with_label(LabeledSpan::new_primary_with_span(Some(e.label.clone()), (r.start, r.end - r.start)));
-    }
-    if let Some(h) = &e.help {
-        md = md.with_help(h.clone());
-    }
-    let report = miette::Report::new(md).with_source_code(NamedSource::new(name, src.to_string()));
-    let mut out = String::new();
-    if handler.render_report(&mut out, report.as_ref()).is_err() {
-        out = format!("error: {}\n", e.message);
-    }
-    if !out.ends_with('\n') {
-        out.push('\n');
-    }
-    let _ = std::io::stderr().write_all(out.as_bytes());
 }
 
 /// The in-process evaluator of a search: its behaviors read from the search directory, a plan
@@ -871,35 +843,19 @@ pub fn parse_budget(s: &str) -> Result<u64, String> {
     }
 }
 
-/// Parses `--time`: seconds, or a number with s, m, h (`90s`, `30m`, `2h`, `1h30m`).
+/// Parses `--time`: seconds, or a duration humantime reads (`90s`, `30m`, `2h`, `1h30m`, `1h 30min`).
 pub fn parse_duration(s: &str) -> Result<Duration, String> {
     let bad = || format!("`{s}` is not a duration: give seconds, or e.g. 90s, 30m, 2h, 1h30m");
     let t = s.trim();
-    if let Ok(v) = t.parse::<f64>() {
-        return if v.is_finite() && v > 0.0 && v <= 1e7 { Ok(Duration::from_secs_f64(v)) } else { Err(bad()) };
-    }
-    let mut total = 0.0;
-    let mut number = String::new();
-    for c in t.chars() {
-        match c {
-            '0'..='9' | '.' => number.push(c),
-            's' | 'm' | 'h' | 'd' => {
-                let v: f64 = number.parse().map_err(|_| bad())?;
-                total += v * match c {
-                    's' => 1.0,
-                    'm' => 60.0,
-                    'h' => 3600.0,
-                    _ => 86400.0,
-                };
-                number.clear();
-            }
-            _ => return Err(bad()),
-        }
-    }
-    if !(number.is_empty() && total > 0.0 && total <= 1e7) {
+    let d = match t.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Duration::from_secs_f64(v.min(1e8)),
+        Ok(_) => return Err(bad()),
+        Err(_) => humantime::parse_duration(t).map_err(|_| bad())?,
+    };
+    if d.is_zero() || d.as_secs_f64() > 1e7 {
         return Err(bad());
     }
-    Ok(Duration::from_secs_f64(total))
+    Ok(d)
 }
 
 #[cfg(test)]
@@ -938,8 +894,10 @@ mod tests {
         assert_eq!(parse_duration("90").unwrap(), Duration::from_secs(90));
         assert_eq!(parse_duration("1h30m").unwrap(), Duration::from_secs(5400));
         assert_eq!(parse_duration("2h").unwrap(), Duration::from_secs(7200));
-        assert_eq!(parse_duration("0.5s").unwrap(), Duration::from_millis(500));
-        for bad in ["", "0", "-1", "soon", "5x", "1h30", "nan", "inf"] {
+        assert_eq!(parse_duration("1h 30min").unwrap(), Duration::from_secs(5400));
+        assert_eq!(parse_duration("0.5").unwrap(), Duration::from_millis(500));
+        assert_eq!(parse_duration("1500ms").unwrap(), Duration::from_millis(1500));
+        for bad in ["", "0", "0s", "-1", "soon", "5x", "1h30", "nan", "inf", "200d"] {
             assert!(parse_duration(bad).is_err(), "{bad}");
         }
         assert_eq!(parse_budget("42"), Ok(42));

@@ -55,7 +55,7 @@ fn every_code_has_a_fail_fixture_named_after_it() {
     let doc = std::fs::read_to_string(root().join("docs/diagnostics.md")).unwrap();
     let entry = doc.split("### `mdl::io::unreadable`").nth(1).expect("docs/diagnostics.md documents mdl::io::unreadable");
     assert!(entry.split("\n#").next().unwrap().contains("It has no fail\nfixture"), "the entry of mdl::io::unreadable says why it has no fixture");
-    let fixtures: BTreeSet<String> = files(&root().join("tests/fixtures"), &["xml", "step"])
+    let fixtures: BTreeSet<String> = files(&root().join("tests/fixtures"), &["xml", "step", "toml"])
         .iter()
         .filter(|p| rel(p).contains("/fail/"))
         .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())

@@ -1,9 +1,11 @@
 //! Fixtures: tests/fixtures/<lang>/{pass,fail}/<case>.*, found by walking the folder. Each states
 //! the diagnostics it must produce in its `expect:` header; every fail fixture also has an insta
-//! snapshot of its source and rendered diagnostics.
+//! snapshot of its source and rendered diagnostics. The space files of tests/fixtures/space/fail/
+//! (`mdlc optimize --space`) are read against tests/fixtures/space/pass/params.xml.
 
 use crate::support::*;
 use mdlc::driver::Options;
+use std::path::Path;
 
 const EXTS: &[&str] = &["xml", "step"];
 
@@ -38,9 +40,39 @@ fn every_fixture_produces_exactly_its_expected_diagnostics() {
     assert!(failures.is_empty(), "{} fixture(s) wrong:\n{}", failures.len(), failures.join("\n"));
 }
 
+/// A space file's diagnostics against tests/fixtures/space/pass/params.xml, and their
+/// rendering (the behavior's, then the space file's), as `mdlc optimize --space` shows them.
+fn space_file(path: &Path) -> (Vec<String>, String) {
+    let behavior = root().join("tests/fixtures/space/pass/params.xml");
+    let bytes = std::fs::read(&behavior).unwrap();
+    let params = mdlc::driver::preview(&bytes, Some(&nao()), &Options::default()).params.expect("params.xml declares parameters");
+    let text = std::fs::read_to_string(path).unwrap();
+    let e = mdlc::optimize::space::build(&params, Some(&text)).expect_err("a fail fixture's space cannot be built");
+    let all: Vec<_> = e.behavior.iter().chain(&e.space_file).cloned().collect();
+    let shown = render(&rel(&behavior), &String::from_utf8_lossy(&bytes), &e.behavior) + &render(&rel(path), &text, &e.space_file);
+    (codes(&all), shown)
+}
+
+#[test]
+fn every_space_fixture_produces_exactly_its_expected_diagnostics() {
+    let all = files(&root().join("tests/fixtures/space/fail"), &["toml"]);
+    assert!(all.len() >= 8, "expected a space fixture per mdl::space code, found {}", all.len());
+    for path in &all {
+        let src = std::fs::read_to_string(path).unwrap();
+        let expect = expectation(&src).unwrap_or_else(|| panic!("{}: no `expect:` header", rel(path)));
+        let (got, shown) = space_file(path);
+        assert_eq!(got, expect.codes, "{}:\n{shown}", rel(path));
+    }
+}
+
 #[test]
 fn fail_fixtures_render_as_snapshotted() {
     insta::glob!("../fixtures", "*/fail/*", |path| {
+        if path.extension().is_some_and(|e| e == "toml") {
+            let (_, shown) = space_file(path);
+            insta::assert_snapshot!(format!("----- SOURCE\n{}\n----- DIAGNOSTICS\n{shown}", std::fs::read_to_string(path).unwrap()));
+            return;
+        }
         let src = String::from_utf8_lossy(&std::fs::read(path).unwrap_or_default()).into_owned();
         let robot = expectation(&src).and_then(|e| e.robot).map_or_else(nao, |r| crate::support::named_robot(&r));
         let checked = check_file(path, &robot, &Options::default());

@@ -1,4 +1,4 @@
-//! Kinematics (src/robot/mjcf.rs, src/robot/kinematics.rs) on the models shipped with the server
+//! Kinematics (src/robot/mjcf/, src/robot/kinematics.rs) on the models shipped with the server
 //! (T1, K1, ant) and on a NAO-like leg built from docs/robots/nao.md §5.2: masses, the zero pose, forward
 //! kinematics and the centre of mass against MuJoCo itself (scripts/mujoco_fk.py with the
 //! project's Python environment), and inverse kinematics round trips.
