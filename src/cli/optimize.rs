@@ -1,25 +1,27 @@
 //! `mdlc optimize`: a search over a behavior's parameters (`mdlc::optimize`), each candidate
 //! measured by `mdlc::eval`: in this process, K candidates at once, each on managed servers of
 //! its own (`optimize::local`), or as `mdlc eval` jobs on a Ray cluster through
-//! `scripts/ray_executor.py`, whose JSON `Report` is read back (docs/optimize.md).
+//! `scripts/ray_executor.py`, whose JSON `Report` is read back (`optimize::cluster`;
+//! docs/optimize.md). The CLI finds what the cluster's executor is started with.
 
 use super::{exit, report, say, Error, Source};
-use mdlc::eval::{Metric, Plan, Report, Servers};
+use mdlc::eval::Metric;
 use mdlc::optimize::algo::{Init, Kind, Settings};
-use mdlc::optimize::local::{self, Local, Sources, Text};
-use mdlc::optimize::objective::{Aggregate, Goal, Objective, RunValue};
-use mdlc::optimize::run::{self, Config, Ended, Evaluator, Job, Optimizer, Progress, Record, Stop};
+use mdlc::optimize::cluster::{self, Launch, Ray};
+use mdlc::optimize::job::{copy_name, JobSpec};
+use mdlc::optimize::objective::{Aggregate, Goal, Objective};
+use mdlc::optimize::run::{self, Config, Ended, Evaluator, Optimizer, Progress, Record};
 use mdlc::optimize::space;
-use mdlc::server::{self, Pacing};
-use std::io::{BufRead, BufReader, Write};
+use mdlc::server;
+use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
 use std::time::Duration;
 
 /// A run that measured nothing scores this (before a fall's penalty).
 const MISSING: f64 = 100.0;
-/// How many times a cluster's job whose server died is run again before the search stops.
-const RETRIES: u32 = 2;
+
+// The cluster reads a job's end from the exit status of this mdlc's `eval`.
+const _: () = assert!(cluster::exit::OK == exit::OK && cluster::exit::SERVER == exit::SERVER && cluster::exit::INTERRUPTED == exit::INTERRUPTED);
 
 /// `mdlc optimize`'s command line.
 #[derive(clap::Args)]
@@ -111,29 +113,6 @@ pub struct Args {
     pub color: super::check::Color,
 }
 
-/// What a job needs beside its parameters and seed (kept in settings.json as `job`).
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-struct JobSpec {
-    /// The behavior as named on the command line (for reports).
-    file: String,
-    /// The copy in the search directory that the jobs run.
-    behavior: String,
-    prep: Option<String>,
-    #[serde(default)]
-    then: Option<String>,
-    metric: String,
-    duration: Option<f64>,
-    from: Option<f64>,
-    robot: Option<String>,
-    /// The managed server each job starts (`rcssservermj`, `simspark`); none: the robot's own.
-    /// (Searches made before `servers` existed; new ones leave it out.)
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    server: Option<String>,
-    /// The managed servers each job runs on, one after the other; none: the robot's own.
-    #[serde(default)]
-    servers: Vec<String>,
-}
-
 /// Whether more of the metric is better.
 fn default_goal(m: Metric) -> Goal {
     if m.higher_is_better() {
@@ -204,8 +183,20 @@ pub fn run(args: Args) -> Result<(), Error> {
     // A candidate's runs are those on each server in turn (docs/optimize.md).
     let per_server = (opt.config.runs / servers.len() as u32).max(1);
     let mut evaluator: Box<dyn Evaluator> = match &args.cluster {
-        None => Box::new(local_evaluator(&spec, &dir, metric, per_server, jobs)?),
-        Some(address) => Box::new(Ray::start(address, &exe, server_exe.as_deref(), &spec, &dir, opt.config.runs, jobs).map_err(Error::Server)?),
+        None => {
+            let given = spec.robot.as_deref().map(super::load_robot).transpose()?;
+            Box::new(spec.local(&dir, metric, per_server, jobs, given, server::interrupted).map_err(|e| Error::Usage(e.to_string()))?)
+        }
+        Some(address) => {
+            let launch = Launch {
+                python: python(),
+                script: executor_script(),
+                mdlc: std::env::var_os("MDLC_RAY_MDLC").unwrap_or_else(|| exe.as_os_str().to_owned()),
+                rcssservermj: std::env::var_os("MDLC_RAY_RCSSSERVERMJ").or_else(|| server_exe.as_ref().map(|s| s.as_os_str().to_owned())),
+                interrupted: server::interrupted,
+            };
+            Box::new(Ray::start(address, launch, &spec, &dir, opt.config.runs, jobs).map_err(|e| Error::Server(e.to_string()))?)
+        }
     };
     say(&format!(
         "optimize: {} {} of `{}` by {} ({}), {} run{} per candidate ({}), {} at once{}{}",
@@ -391,131 +382,12 @@ fn resume(dir: &str, args: &Args) -> Result<Optimizer, Error> {
     Ok(opt)
 }
 
-/// The in-process evaluator of a search: its behaviors read from the search directory, a plan
-/// per server each candidate is scored on (with `per_server` runs), `jobs` candidates at once.
-fn local_evaluator(spec: &JobSpec, dir: &Path, metric: Metric, per_server: u32, jobs: usize) -> Result<Local, Error> {
-    let read = |name: &str| {
-        let path = dir.join(name);
-        let bytes = std::fs::read(&path).map_err(|e| Error::Usage(format!("cannot read `{}`: {e}", path.display())))?;
-        Ok::<_, Error>(Text { bytes, options: mdlc::driver::Options::default().for_file(name) })
-    };
-    let sources = Sources { main: read(&spec.behavior)?, prep: spec.prep.as_deref().map(read).transpose()?, then: spec.then.as_deref().map(read).transpose()? };
-    let given = spec.robot.as_deref().map(super::load_robot).transpose()?;
-    let robot = mdlc::driver::preview(&sources.main.bytes, given.as_ref(), &sources.main.options).robot.into_owned();
-    let mut plans = Vec::new();
-    for on in spec.servers() {
-        let robot = match on.as_deref().and_then(server::Kind::from_name) {
-            Some(kind) => robot.on(kind.protocol()).map_err(|e| Error::Usage(e.to_string()))?,
-            None => robot.clone(),
-        };
-        // The file's own values: the plan's programs are each candidate's.
-        let programs = sources.build(&robot, &[]).map_err(|e| Error::Usage(format!("`{}`: {e}", spec.file)))?;
-        let mut plan = Plan::new(spec.file.clone(), robot, programs, metric);
-        plan.runs = per_server;
-        plan.duration = spec.duration.unwrap_or(plan.duration);
-        plan.from = spec.from.unwrap_or(plan.from);
-        plan.servers = Servers::Managed { jobs: 1, pacing: Pacing::Fast };
-        plan.check().map_err(|e| Error::Usage(e.to_string()))?;
-        plans.push(plan);
-    }
-    Ok(Local { sources, plans, jobs, interrupted: server::interrupted })
-}
-
-/// The name of `file`'s copy in the search directory: `stem` and its extension.
-fn copy_name(stem: &str, file: &str) -> String {
-    format!("{stem}.{}", Path::new(file).extension().map_or("xml".into(), |s| s.to_string_lossy().into_owned()))
-}
-
-impl JobSpec {
-    /// The behaviors run with the searched one, each with its `mdlc eval` flag.
-    fn others(&self) -> impl Iterator<Item = (&'static str, &String)> {
-        [("--prep", &self.prep), ("--then", &self.then)].into_iter().filter_map(|(f, p)| p.as_ref().map(|p| (f, p)))
-    }
-}
-
-fn shared_args(spec: &JobSpec, runs: u32) -> Vec<String> {
-    let mut a: Vec<String> =
-        ["--metric", &spec.metric, "--runs", &runs.to_string(), "--jobs", "1", "--format", "json", "--color", "never"].iter().map(|s| s.to_string()).collect();
-    if let Some(d) = spec.duration {
-        a.extend(["--duration".to_string(), d.to_string()]);
-    }
-    if let Some(f) = spec.from {
-        a.extend(["--from".to_string(), f.to_string()]);
-    }
-    if let Some(r) = &spec.robot {
-        a.extend(["--robot".to_string(), r.clone()]);
-    }
-    a
-}
-
-impl JobSpec {
-    /// The servers each job runs on in turn (`None`: the robot's own).
-    fn servers(&self) -> Vec<Option<String>> {
-        match (&self.servers[..], &self.server) {
-            ([], s) => vec![s.clone()],
-            (all, _) => all.iter().cloned().map(Some).collect(),
-        }
-    }
-
-    /// Where the jobs run, for a reader.
-    fn servers_named(&self) -> String {
-        let named: Vec<String> = self.servers().into_iter().flatten().collect();
-        match &named[..] {
-            [] => "the robot's own server".to_string(),
-            [one] => one.clone(),
-            all => format!("{} (the runs of both)", all.join(" and ")),
-        }
-    }
-}
-
-fn job_args(job: &Job) -> Vec<String> {
-    let params: serde_json::Map<String, serde_json::Value> = job.assignment.iter().map(|(n, v)| (n.clone(), serde_json::json!(v))).collect();
-    vec!["--seed".into(), job.seed.to_string(), "--params".into(), serde_json::Value::Object(params).to_string()]
-}
-
-/// How one cluster job (`mdlc eval` there) ended.
-enum JobEnd {
-    Done(Vec<RunValue>),
-    /// The server could not be started or died: run it again.
-    Server(String),
-    Interrupted,
-    Failed(String),
-}
-
-/// What the cluster's `mdlc eval` said, from its exit status, standard output (its `Report`)
-/// and standard error.
-fn judge(code: Option<i32>, stdout: &str, stderr: &str) -> JobEnd {
-    let why = || {
-        let lines: Vec<&str> = stderr.lines().filter(|l| !l.starts_with("started rcssservermj") && !l.starts_with("eval:")).collect();
-        lines.join("\n")
-    };
-    match code {
-        Some(exit::OK) => match serde_json::from_str::<Report>(stdout.trim()) {
-            Ok(r) => JobEnd::Done(local::run_values(&r)),
-            Err(e) => JobEnd::Failed(format!("mdlc eval printed no report it could read ({e}): {}", stdout.lines().next().unwrap_or(""))),
-        },
-        Some(exit::SERVER) => JobEnd::Server(why()),
-        Some(exit::INTERRUPTED) | None => JobEnd::Interrupted,
-        Some(c) => JobEnd::Failed(format!("mdlc eval failed (exit {c}): {}", why())),
-    }
-}
-
-/// Jobs on a Ray cluster, through `scripts/ray_executor.py` (JSON lines on its standard input
-/// and output; docs/optimize.md).
-struct Ray {
-    child: std::process::Child,
-    stdin: Option<std::process::ChildStdin>,
-    lines: std::io::Lines<BufReader<std::process::ChildStdout>>,
-    files: serde_json::Value,
-    args: Vec<String>,
-    jobs: usize,
-}
-
 /// The executor, beside this project's sources.
 fn executor_script() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/ray_executor.py")
 }
 
+/// The interpreter that runs the executor: MDLC_PYTHON, else the project's `.venv`, else `python3`.
 fn python() -> PathBuf {
     if let Some(p) = std::env::var_os("MDLC_PYTHON") {
         return PathBuf::from(p);
@@ -525,113 +397,6 @@ fn python() -> PathBuf {
         venv
     } else {
         PathBuf::from("python3")
-    }
-}
-
-impl Ray {
-    fn start(address: &str, exe: &Path, server_exe: Option<&Path>, spec: &JobSpec, dir: &Path, runs: u32, jobs: usize) -> Result<Ray, String> {
-        let read = |name: &str| std::fs::read_to_string(dir.join(name)).map_err(|e| format!("cannot read `{}`: {e}", dir.join(name).display()));
-        let mut files = serde_json::Map::new();
-        files.insert(spec.behavior.clone(), read(&spec.behavior)?.into());
-        let mut args = vec![spec.behavior.clone()];
-        args.extend(shared_args(spec, runs));
-        if let Some(Some(s)) = spec.servers().first() {
-            args.extend(["--server".to_string(), s.clone()]);
-        }
-        for (flag, p) in spec.others() {
-            files.insert(p.clone(), read(p)?.into());
-            args.extend([flag.to_string(), p.clone()]);
-        }
-        let mut cmd = Command::new(python());
-        cmd.arg(executor_script())
-            .arg("--address")
-            .arg(address)
-            .arg("--mdlc")
-            .arg(std::env::var_os("MDLC_RAY_MDLC").unwrap_or_else(|| exe.as_os_str().to_owned()));
-        if let Some(s) = std::env::var_os("MDLC_RAY_RCSSSERVERMJ").or_else(|| server_exe.map(|s| s.as_os_str().to_owned())) {
-            cmd.arg("--rcssservermj").arg(s);
-        }
-        let mut child = cmd
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .map_err(|e| format!("cannot start the Ray executor ({}): {e}", executor_script().display()))?;
-        let stdin = child.stdin.take().ok_or("the Ray executor has no standard input")?;
-        let stdout = child.stdout.take().ok_or("the Ray executor has no standard output")?;
-        let mut lines = BufReader::new(stdout).lines();
-        // Its first line says it is connected.
-        match lines.next() {
-            Some(Ok(l)) if serde_json::from_str::<serde_json::Value>(&l).ok().and_then(|v| v.get("ready").and_then(|r| r.as_bool())) == Some(true) => {}
-            other => {
-                let _ = child.kill();
-                let _ = child.wait();
-                return Err(format!(
-                    "the Ray executor could not connect to `{address}`{}",
-                    match other {
-                        Some(Ok(l)) => format!(": {l}"),
-                        _ => " (see its messages above)".to_string(),
-                    }
-                ));
-            }
-        }
-        Ok(Ray { child, stdin: Some(stdin), lines, files: serde_json::Value::Object(files), args, jobs })
-    }
-
-    fn submit(&mut self, job: &Job) -> Result<(), String> {
-        let mut args = self.args.clone();
-        args.extend(job_args(job));
-        let line = serde_json::json!({ "id": job.index, "args": args, "files": self.files });
-        let Some(stdin) = self.stdin.as_mut() else { return Err("the Ray executor is closed".into()) };
-        writeln!(stdin, "{line}").and_then(|_| stdin.flush()).map_err(|e| format!("the Ray executor stopped: {e}"))
-    }
-}
-
-impl Evaluator for Ray {
-    fn evaluate(&mut self, jobs: Vec<Job>, stop: &run::StopWhen, done: &mut run::Done) -> Result<(), Stop> {
-        let mut pending: std::collections::VecDeque<Job> = jobs.into();
-        let mut running: std::collections::HashMap<u64, (Job, u32)> = std::collections::HashMap::new();
-        loop {
-            while running.len() < self.jobs && !stop() {
-                let Some(job) = pending.pop_front() else { break };
-                self.submit(&job).map_err(Stop::Failed)?;
-                running.insert(job.index, (job, 0));
-            }
-            if running.is_empty() {
-                return Ok(());
-            }
-            let line = match self.lines.next() {
-                Some(Ok(l)) => l,
-                _ if server::interrupted() => return Err(Stop::Interrupted),
-                _ => return Err(Stop::Failed("the Ray executor stopped (see its messages above)".into())),
-            };
-            let v: serde_json::Value =
-                serde_json::from_str(&line).map_err(|e| Stop::Failed(format!("the Ray executor said something unreadable: {e}: {line}")))?;
-            let id = v.get("id").and_then(|i| i.as_u64());
-            let Some((job, tries)) = id.and_then(|id| running.remove(&id)) else {
-                return Err(Stop::Failed(format!("the Ray executor answered a job it was not given: {line}")));
-            };
-            let text = |k: &str| v.get(k).and_then(|s| s.as_str()).unwrap_or("").to_string();
-            let code = v.get("code").and_then(|c| c.as_i64()).map(|c| c as i32);
-            match judge(code, &text("stdout"), &text("stderr")) {
-                JobEnd::Done(runs) => done(&job, runs).map_err(Stop::Failed)?,
-                JobEnd::Server(_) if tries < RETRIES && !server::interrupted() => {
-                    self.submit(&job).map_err(Stop::Failed)?;
-                    running.insert(job.index, (job, tries + 1));
-                }
-                JobEnd::Server(why) => return Err(Stop::Failed(format!("evaluation {}: the server failed {} times: {why}", job.index, RETRIES + 1))),
-                JobEnd::Interrupted => return Err(Stop::Interrupted),
-                JobEnd::Failed(why) => return Err(Stop::Failed(format!("evaluation {}: {why}", job.index))),
-            }
-        }
-    }
-}
-
-impl Drop for Ray {
-    fn drop(&mut self) {
-        // End of input: the executor disconnects and exits.
-        drop(self.stdin.take());
-        let _ = self.child.wait();
     }
 }
 
@@ -861,33 +626,6 @@ pub fn parse_duration(s: &str) -> Result<Duration, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn a_jobs_end_is_read_from_its_exit_status_and_output() {
-        // A cluster's `mdlc eval --format json`: its report, read whole.
-        let run = |value: &str, fell: &str| {
-            format!(
-                r#"{{"run": 1, "seed": 5, "start": {{"x": -2.0, "y": 0.0, "yaw_deg": 0.5, "pose": "stand", "settle_s": 0.6}}, "value": {value}, "note": null, "refused": null, "window_s": [2.0, 12.0], "forward_m_s": null, "lateral_m_s": null, "drift_deg_s": null, "oscillation_deg_s": null, "fell": {fell}, "torso_height_m": null, "main_start_s": 0.0, "game_time_s": null, "cycles": 600, "missed": 0}}"#
-            )
-        };
-        let out = format!(
-            r#"{{"file": "w.xml", "robot": "nao", "protocol": "rcssmj", "metric": "walk", "unit": "m/s", "start": "stand", "runs": 2, "asked": 2, "duration_s": 12.0, "from_s": 2.0, "mean": 0.25, "sd": 0.0, "falls": 1, "refused": 0, "values": [0.25], "details": [{}, {}]}}"#,
-            run("0.25", "null"),
-            run("null", r#"{"time_s": 3.0, "how": "face"}"#)
-        );
-        match judge(Some(0), &out, "") {
-            JobEnd::Done(runs) => assert_eq!(runs, vec![RunValue { value: Some(0.25), fell: false }, RunValue { value: None, fell: true }]),
-            _ => panic!("not done"),
-        }
-        assert!(matches!(judge(Some(0), "not json", ""), JobEnd::Failed(_)));
-        // Something else's JSON is not a report.
-        assert!(matches!(judge(Some(0), r#"{"details": [{"value": 0.25, "fell": null}]}"#, ""), JobEnd::Failed(_)));
-        // A server that could not start or died: run again.
-        assert!(matches!(judge(Some(3), "", "started rcssservermj (pid 1)\nerror: the server died"), JobEnd::Server(w) if w == "error: the server died"));
-        assert!(matches!(judge(Some(130), "", ""), JobEnd::Interrupted));
-        assert!(matches!(judge(None, "", ""), JobEnd::Interrupted));
-        assert!(matches!(judge(Some(2), "", "error: bad"), JobEnd::Failed(w) if w.contains("exit 2") && w.contains("error: bad")));
-    }
 
     #[test]
     fn durations_and_budgets_parse_as_documented() {

@@ -9,12 +9,18 @@
 //! - `writeback`: the best values written into the behavior's text;
 //! - `figure`: best and mean score per generation as SVG.
 //!
-//! - `local`: candidates evaluated in this process, on managed servers (`mdlc::eval`).
+//! - `job`: what a search's job is beside its parameters and seed (`JobSpec`, kept in
+//!   settings.json), the arguments of its `mdlc eval`, and the in-process evaluator it makes;
+//! - `local`: candidates evaluated in this process, on managed servers (`mdlc::eval`);
+//! - `cluster`: candidates evaluated as `mdlc eval` jobs on a Ray cluster, through
+//!   `scripts/ray_executor.py` (what it is started with is the caller's).
 //!
-//! How candidates are evaluated is a `run::Evaluator`: `local`, or the caller's (a cluster).
+//! How candidates are evaluated is a `run::Evaluator`: `local`, `cluster`, or the caller's.
 
 pub mod algo;
+pub mod cluster;
 pub mod figure;
+pub mod job;
 pub mod local;
 pub mod objective;
 pub mod run;
