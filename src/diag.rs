@@ -211,39 +211,70 @@ fn clamp_span(src: &str, s: Span) -> Span {
     Span::new(start, end)
 }
 
-/// One diagnostic as a JSON object (schema in docs/diagnostics.md).
-pub fn to_json(file: &str, src: &str, d: &Diag) -> serde_json::Value {
-    let span = clamp_span(src, d.span());
-    let (line, column) = line_col(src, span.start);
-    let labels: Vec<_> = d
+/// One diagnostic with its places as lines and columns: what `--format json` prints (schema in
+/// docs/diagnostics.md) and what the embeddings (`crate::embed`) hand to their callers.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Record {
+    pub code: &'static str,
+    pub severity: Severity,
+    pub message: String,
+    pub file: String,
+    /// Byte offsets of the primary label, `end` exclusive.
+    pub start: usize,
+    pub end: usize,
+    /// 1-based; the column counts characters.
+    pub line: usize,
+    pub column: usize,
+    /// Every label, the primary one first.
+    pub labels: Vec<RecordLabel>,
+    pub help: Option<String>,
+}
+
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct RecordLabel {
+    pub message: String,
+    pub primary: bool,
+    pub start: usize,
+    pub end: usize,
+    pub line: usize,
+    pub column: usize,
+}
+
+/// `d` in `file` (whose text is `src`) as a [`Record`].
+pub fn record(file: &str, src: &str, d: &Diag) -> Record {
+    let place = |span: Span| {
+        let s = clamp_span(src, span);
+        let (line, column) = line_col(src, s.start);
+        (s, line, column)
+    };
+    let (span, line, column) = place(d.span());
+    let labels = d
         .labels
         .iter()
         .enumerate()
         .map(|(i, l)| {
-            let s = clamp_span(src, l.span);
-            let (line, column) = line_col(src, s.start);
-            serde_json::json!({
-                "message": l.message,
-                "primary": i == 0,
-                "start": s.start,
-                "end": s.end,
-                "line": line,
-                "column": column,
-            })
+            let (s, line, column) = place(l.span);
+            RecordLabel { message: l.message.clone(), primary: i == 0, start: s.start, end: s.end, line, column }
         })
         .collect();
-    serde_json::json!({
-        "code": d.code,
-        "severity": d.severity,
-        "message": d.message,
-        "file": file,
-        "start": span.start,
-        "end": span.end,
-        "line": line,
-        "column": column,
-        "labels": labels,
-        "help": d.help,
-    })
+    Record {
+        code: d.code,
+        severity: d.severity,
+        message: d.message.clone(),
+        file: file.to_string(),
+        start: span.start,
+        end: span.end,
+        line,
+        column,
+        labels,
+        help: d.help.clone(),
+    }
+}
+
+/// One diagnostic as a JSON object (schema in docs/diagnostics.md), its keys in alphabetical
+/// order.
+pub fn to_json(file: &str, src: &str, d: &Diag) -> serde_json::Value {
+    serde_json::to_value(record(file, src, d)).unwrap_or(serde_json::Value::Null)
 }
 
 #[cfg(test)]

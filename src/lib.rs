@@ -10,6 +10,7 @@ pub mod bc;
 pub mod compare;
 pub mod diag;
 pub mod driver;
+pub mod embed;
 pub mod eval;
 pub mod ir;
 pub mod lint;

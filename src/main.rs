@@ -131,6 +131,7 @@ enum Command {
     ///   mdlc trace kick.xml
     ///   mdlc trace kick.xml --plot kick.svg --joints RKnee,RAnkle1
     ///   mdlc trace walk.xml --duration 3 --record walk.csv --plot walk.svg
+    ///   mdlc trace kick.xml --format json > kick.json
     #[command(verbatim_doc_comment)]
     Trace {
         #[command(flatten)]
@@ -146,6 +147,10 @@ enum Command {
         record: Option<String>,
         #[command(flatten)]
         figure: Figure,
+        /// What standard output gets: the table, or every tick as one JSON object with the
+        /// exact values (`joints`, and `trace`: `time`, and per tick `active`, `target`, `actual`, `command`).
+        #[arg(long, value_enum, default_value_t = cli::Format::Human)]
+        format: cli::Format,
     },
     /// Run a behavior on a robot in a physics simulation server and summarise what the robot did.
     ///
@@ -325,8 +330,8 @@ enum Command {
     ///
     /// Examples:
     ///   mdlc server simspark
-    ///   mdlc server rcssservermj --realtime
-    #[command(verbatim_doc_comment)]
+    ///   mdlc serve rcssservermj --realtime
+    #[command(verbatim_doc_comment, visible_alias = "serve")]
     Server {
         /// Which server.
         #[arg(value_enum)]
@@ -480,8 +485,8 @@ fn run(command: Command) -> Result<(), cli::Error> {
         Command::Mirror { file, reading, output } => cli::mirror::run(&(Input { file, reading }).source()?, output.as_deref()),
         Command::Build { file, reading, output, strip } => cli::build::run(&(Input { file, reading }).source()?, output.as_deref(), strip),
         Command::Disasm { input } => cli::disasm::run(&input.source()?),
-        Command::Trace { input, duration, repeat, record, figure } => {
-            cli::trace::run(&input.source()?, &cli::trace::Args { duration, repeat, csv: record, svg: figure.plot, joints: figure.joints })
+        Command::Trace { input, duration, repeat, record, figure, format } => {
+            cli::trace::run(&input.source()?, &cli::trace::Args { duration, repeat, csv: record, svg: figure.plot, joints: figure.joints, format })
         }
         Command::Explain { code } => cli::explain::run(&code),
         Command::Robot { robot, format } => cli::robot::run(&cli::load_robot(&robot)?, format),

@@ -30,7 +30,7 @@ impl Plant {
 }
 
 /// Per tick of a run: time, and per joint (by id) whether it was active, its target and its angle.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Trace {
     pub time: Vec<f64>,
     pub active: Vec<Vec<bool>>,

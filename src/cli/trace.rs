@@ -11,6 +11,7 @@ pub struct Args {
     pub svg: Option<String>,
     /// `--joints`: the joints of the figure and the table (default: every joint that moves).
     pub joints: Vec<String>,
+    pub format: super::Format,
 }
 
 /// How long a run without `--duration` may last before it is cut off.
@@ -43,9 +44,12 @@ pub fn run(source: &Source, args: &Args) -> Result<(), Error> {
     }
     say(&summary);
     super::timeouts::print(&engine, &names);
-    if args.csv.is_none() && args.svg.is_none() {
-        let _ = std::io::Write::write_all(&mut std::io::stdout(), table(&trace, &names, chosen.as_deref()).as_bytes());
-    }
+    let out = match args.format {
+        super::Format::Json => format!("{}\n", serde_json::json!({ "file": source.name, "robot": source.robot.name, "joints": names, "trace": trace })),
+        super::Format::Human if args.csv.is_none() && args.svg.is_none() => table(&trace, &names, chosen.as_deref()),
+        super::Format::Human => String::new(),
+    };
+    let _ = std::io::Write::write_all(&mut std::io::stdout(), out.as_bytes());
     if let Some(path) = &args.csv {
         write(path, trace.csv(&names).as_bytes())?;
     }

@@ -10,6 +10,7 @@ mod compiled;
 mod corpus;
 mod differential;
 mod docs;
+mod embed;
 mod eval;
 mod examples;
 mod fcp;
