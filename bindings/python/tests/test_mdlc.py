@@ -21,6 +21,10 @@ BAD = '<behavior type="slot"><slot delta="400"><move id="8" angle="-400"/></slot
 KICK = ROOT / "examples/nao/kick.xml"
 
 
+def bits(values):
+    return np.asarray(values, dtype=np.float64).view(np.int64).tolist()
+
+
 def trace(path):
     out = subprocess.run([EXE, "trace", str(path), "--format", "json"], capture_output=True, text=True, check=True)
     return json.loads(out.stdout)
@@ -105,8 +109,9 @@ class Exact(unittest.TestCase):
                 for n, time in enumerate(t["time"]):
                     targets, commands = engine.tick(time, np.array(t["actual"][n]))
                     self.assertEqual(engine.active.tolist(), t["active"][n], f"tick {n}")
-                    self.assertEqual(targets.tolist(), t["target"][n], f"tick {n}")
-                    self.assertEqual(commands.tolist(), t["command"][n], f"tick {n}")
+                    # As bits: -0.0 and 0.0 differ, a NaN would not equal itself.
+                    self.assertEqual(bits(targets), bits(t["target"][n]), f"tick {n}: targets")
+                    self.assertEqual(bits(commands), bits(t["command"][n]), f"tick {n}: commands")
 
 
 if __name__ == "__main__":
