@@ -19,18 +19,15 @@ use mdlc::robot::{Protocol, Robot};
 use std::io::Write;
 use std::path::Path;
 
-/// Exit codes shared by every subcommand.
+/// Exit codes shared by every subcommand (0: every file clean, the runs made): 3 (the server
+/// could not be started or reached, died, or stopped answering) and 130 (Ctrl-C) are the
+/// library's, which reads them back from a cluster's `mdlc eval`.
 pub mod exit {
-    /// Every file is clean (warnings allowed unless `--deny warnings`).
-    pub const OK: i32 = 0;
+    pub use mdlc::optimize::cluster::exit::{INTERRUPTED, SERVER};
     /// A file has errors (or warnings made errors by `--deny`).
     pub const ERRORS: i32 = 1;
     /// Bad command line, unreadable file, unknown robot (or one the server does not run).
     pub const USAGE: i32 = 2;
-    /// `mdlc run`: the server could not be started or reached, died, or stopped answering.
-    pub const SERVER: i32 = 3;
-    /// Stopped by Ctrl-C (128 + SIGINT, as shells report it).
-    pub const INTERRUPTED: i32 = 130;
 }
 
 /// Why a subcommand failed. Each variant is one exit status of [`exit`], and `main` is the one

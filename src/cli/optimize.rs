@@ -4,10 +4,10 @@
 //! `scripts/ray_executor.py`, whose JSON `Report` is read back (`optimize::cluster`;
 //! docs/optimize.md). The CLI finds what the cluster's executor is started with.
 
-use super::{exit, report, say, Error, Source};
+use super::{report, say, Error, Source};
 use mdlc::eval::Metric;
 use mdlc::optimize::algo::{Init, Kind, Settings};
-use mdlc::optimize::cluster::{self, Launch, Ray};
+use mdlc::optimize::cluster::{Launch, Ray};
 use mdlc::optimize::job::{copy_name, JobSpec};
 use mdlc::optimize::objective::{Aggregate, Goal, Objective};
 use mdlc::optimize::run::{self, Config, Ended, Evaluator, Optimizer, Progress, Record};
@@ -21,8 +21,6 @@ use std::time::Duration;
 const MISSING: f64 = 100.0;
 
 // The cluster reads a job's end from the exit status of this mdlc's `eval`.
-const _: () = assert!(cluster::exit::OK == exit::OK && cluster::exit::SERVER == exit::SERVER && cluster::exit::INTERRUPTED == exit::INTERRUPTED);
-
 /// `mdlc optimize`'s command line.
 #[derive(clap::Args)]
 pub struct Args {

@@ -17,15 +17,15 @@ use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 /// How many times a job whose server died is run again before the search stops.
 pub const RETRIES: u32 = 2;
 
-/// The exit statuses of the cluster's `mdlc eval` that a job's end is read from (those of the
-/// CLI's `exit`); any other is a failure.
+/// The exit statuses of `mdlc` that a cluster job's end is read from (the CLI's `exit` uses
+/// these); any other is a failure.
 pub mod exit {
     /// The runs were made: the report is on standard output.
     pub const OK: i32 = 0;
     /// The server could not be started or reached, died, or stopped answering.
     pub const SERVER: i32 = 3;
-    /// Stopped by Ctrl-C (128 + SIGINT, as shells report it).
-    pub const INTERRUPTED: i32 = 130;
+    /// Stopped by Ctrl-C.
+    pub const INTERRUPTED: i32 = crate::server::EXIT_INTERRUPTED;
 }
 
 /// What the executor is started with: the caller's to find.
@@ -231,7 +231,7 @@ mod tests {
         assert!(matches!(judge(Some(0), r#"{"details": [{"value": 0.25, "fell": null}]}"#, ""), JobEnd::Failed(_)));
         // A server that could not start or died: run again.
         assert!(matches!(judge(Some(3), "", "started rcssservermj (pid 1)\nerror: the server died"), JobEnd::Server(w) if w == "error: the server died"));
-        assert!(matches!(judge(Some(130), "", ""), JobEnd::Interrupted));
+        assert!(matches!(judge(Some(exit::INTERRUPTED), "", ""), JobEnd::Interrupted));
         assert!(matches!(judge(None, "", ""), JobEnd::Interrupted));
         assert!(matches!(judge(Some(2), "", "error: bad"), JobEnd::Failed(w) if w.contains("exit 2") && w.contains("error: bad")));
     }

@@ -630,11 +630,14 @@ fn spawn(exe: &Path, args: Vec<String>, env: &[(&str, String)], dir: &Path) -> R
 
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
+/// The exit status of a process stopped by Ctrl-C (128 + SIGINT, as shells report it).
+pub const EXIT_INTERRUPTED: i32 = 130;
+
 extern "C" fn on_sigint(_: libc::c_int) {
     if INTERRUPTED.swap(true, Ordering::SeqCst) {
         // A second Ctrl-C: leave now. The server dies with us (parent-death signal).
         // SAFETY: _exit(2) is async-signal-safe.
-        unsafe { libc::_exit(130) };
+        unsafe { libc::_exit(EXIT_INTERRUPTED) };
     }
 }
 

@@ -9,7 +9,7 @@ in one run on one machine:
   anti-windup and speed clamp (what a team's Python runtime does each cycle, as FCPCodebase's
   slot engine does; no command string is written, by either).
 
-    python bindings/python/bench/bench_tick.py [--ticks N]
+    python bindings/python/bench/bench_tick.py [SLOT_BEHAVIOR] [--ticks N]
 
 Prints microseconds per tick (the best of 5 repeats) and the ratios. docs/performance.md keeps
 the figures; the goal is the Python call at most 5 µs per tick and at least 20 times faster than
@@ -43,7 +43,12 @@ class PlainSlots:
         text = pathlib.Path(path).read_text()
         ids = {name: str(i) for i, name in enumerate(joints)}
         text = re.sub(r"&(\w+);", lambda m: ids[m.group(1)], text)
-        value = lambda v, default=None: default if v is None else params[v[1:]] if v.startswith("$") else float(v)
+        def value(v, default=None):
+            if v is None:
+                return default
+            sign, name = (-1.0, v[1:]) if v.startswith("-$") else (1.0, v)
+            return sign * params[name[1:]] if name.startswith("$") else float(v)
+
         root = ET.fromstring(text)
         self.slots = []
         for slot in root.iter("slot"):
@@ -128,24 +133,29 @@ def best_of(repeats, ticks, run):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("behavior", nargs="?", default=str(WALK), help="a slot behavior (default: the four-phase walk)")
     ap.add_argument("--ticks", type=int, default=20000)
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
 
-    walk = mdlc.compile(WALK)
+    path = pathlib.Path(args.behavior)
+    walk = mdlc.compile(path)
     engine = mdlc.Engine(walk)
     angles = np.zeros(len(engine.joints))
     params = walk.params
 
     def python_call(n):
+        # From a restart whenever the behavior is over, as the native loop does.
         tick = engine.tick
         for k in range(n):
+            if engine.done:
+                engine.restart()
             tick(k * CYCLE, angles)
 
     def native(n):
         engine._native_ticks(n, angles)
 
-    plain = PlainSlots(WALK, walk.joints, walk.limits, params, gains=(8.0, 0.0, 0.0))
+    plain = PlainSlots(path, walk.joints, walk.limits, params, gains=(8.0, 0.0, 0.0))
     plain_angles = [0.0] * len(walk.joints)
 
     def plain_python(n):
@@ -156,7 +166,7 @@ def main():
     python_us = best_of(args.repeats, args.ticks, python_call)
     native_us = best_of(args.repeats, args.ticks, native)
     plain_us = best_of(args.repeats, max(args.ticks // 10, 1), plain_python)
-    print(f"one tick of {WALK.name} ({len(walk.joints)} joints), best of {args.repeats}:")
+    print(f"one tick of {path.name} ({len(walk.joints)} joints), best of {args.repeats}:")
     print(f"  mdlc.Engine.tick from Python: {python_us:8.3f} µs")
     print(f"  the same tick in Rust:        {native_us:8.3f} µs  (the call costs {python_us - native_us:.3f} µs)")
     print(f"  plain Python slots:           {plain_us:8.3f} µs  ({plain_us / python_us:.1f} times the Python call)")

@@ -303,9 +303,15 @@ impl Engine {
         })?;
         ticked?;
         let c = self.runner.commands();
-        let (mut t, mut v, mut w, mut a) =
-            (self.targets.bind(py).readwrite(), self.velocities.bind(py).readwrite(), self.commands.bind(py).readwrite(), self.active.bind(py).readwrite());
-        let (t, v, w, a) = (t.as_slice_mut()?, v.as_slice_mut()?, w.as_slice_mut()?, a.as_slice_mut()?);
+        let (t, v, w, a) = (self.targets.bind(py), self.velocities.bind(py), self.commands.bind(py), self.active.bind(py));
+        // SAFETY: the four arrays are the engine's own, made contiguous with one element per
+        // joint in `new`, and no Rust reference to their data lives past this loop; Python
+        // code that holds them cannot run while this call holds the GIL. (numpy's borrow
+        // tracking, `readwrite()`, would cost more than the tick itself.)
+        let (t, v, w, a) = unsafe { (t.as_slice_mut()?, v.as_slice_mut()?, w.as_slice_mut()?, a.as_slice_mut()?) };
+        if [t.len(), v.len(), w.len(), a.len()] != [c.joints.len(); 4] {
+            return Err(PyValueError::new_err("the engine's arrays were resized: do not resize them"));
+        }
         for (i, j) in c.joints.iter().enumerate() {
             t[i] = j.target;
             v[i] = j.velocity;
