@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   A squat for the Booster K1. Run it after the stand: mdlc run examples/k1/squat.xml with the
   option prep examples/k1/stand.xml (after two dashes, which an XML comment cannot hold). From

@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   Stand for the Booster K1 on rcssservermj. Run: mdlc run examples/k1/stand.xml (the file names
   its robot). From wherever the joints are (the spawn pose has them all at 0, arms stretched

@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   Catch the ball to the left for the NAO (thesis §7.7, Figures 7.63-7.66; Table 7.17: time to
   fall 0.6 s): the goalkeeper falls on purpose to its left side. Slot language, sine

@@ -15,7 +15,6 @@
   Measured on simspark: score 0.5400000000000001 at evaluation 168 (run seed 846648912): catch 0.5400 s worst, 2 falls.
   Searched: near_roll in [-25, 45], far_roll in [-45, 25], near_ankle in [-45, 25], far_ankle in [-25, 45], arms in [0, 120], delta in [20, 1000], kp in [0, 50].
 -->
-<!-- expect: nothing -->
 <!--
   Catch the ball to the left for the NAO (thesis §7.7, Figures 7.63-7.66; Table 7.17: time to
   fall 0.6 s): the goalkeeper falls on purpose to its left side. Slot language, sine

@@ -5,7 +5,6 @@
   side it moves.
   Measured with `mdlc eval` on the NAO on rcssservermj, 10 runs, metric catch: 0.39 ± 0.02 s to fall on its side, 10 of 10.
 -->
-<!-- expect: nothing -->
 <!--
   Catch the ball to the left for the NAO (thesis §7.7, Figures 7.63-7.66; Table 7.17: time to
   fall 0.6 s): the goalkeeper falls on purpose to its left side. Slot language, sine

@@ -1,4 +1,5 @@
-<!-- expect: warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit -->
+<!-- mdlc: allow(may_exceed_limit) -->
+<!-- Allowed: the thesis's example as printed: over the declared sensor ranges `30 + |gyro.x|` can ask the ankles for more than their 75 deg; the runtime clamps the target there (below). -->
 <!--
   Example1 of the thesis (Appendix C.2): bend the knees, then stretch them again, with sine
   interpolation over 200 ms per slot. The ankles add the absolute gyroscope rate to stabilise.

@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   Example2 of the thesis (Appendix C.3): partial Fourier series for the hip pitch and the knees,
   period 0.4 s.

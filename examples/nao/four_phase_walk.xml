@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!-- mdlc: repeat(forever) -->
 <!--
   Four-phase forward walk (thesis §7.1, Figures 7.2-7.4) in the slot language with sine

@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!-- mdlc: repeat(forever) -->
 <!--
   Four-phase forward walk (thesis §7.1) with the parameters the hill climbing found (Table 7.4;

@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   Get up after falling backwards, for the NAO (thesis §7.8, Figures 7.72-7.75; Table 7.18:
   7.4 s, 10 key poses; the issue's target 3.2 s; the best of 2008, SEU's, 2.0 s). Slot language

@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   Get up after falling forward, for the NAO (thesis §7.8, Figures 7.68-7.71; Table 7.18: 3.2 s,
   8 key poses; the best of 2008, SEU's, 2.0 s). Slot language with sine interpolation, one key

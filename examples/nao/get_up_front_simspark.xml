@@ -9,7 +9,6 @@
   3.2 s; SEU 2008: 2.0 s). On the model (rcssservermj) it never stands (0 of 10). The comments
   below are get_up_front.xml's, about kp 15.
 -->
-<!-- expect: nothing -->
 <!--
   Get up after falling forward, for the NAO (thesis §7.8, Figures 7.68-7.71; Table 7.18: 3.2 s,
   8 key poses; the best of 2008, SEU's, 2.0 s). Slot language with sine interpolation, one key

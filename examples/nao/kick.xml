@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   A forward kick with the right leg for the NAO, in the slot language with sine interpolation
   (thesis §7.6, Figure 7.55; Table 7.17: 2.92 m, the robot stays up): shift the weight onto the

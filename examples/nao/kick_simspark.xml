@@ -15,7 +15,6 @@
   Measured on simspark: score -4.020046672459911 at evaluation 946 (run seed 891445644): kick 4.0200 m worst, 0 falls.
   Searched: kick_kp in [0, 50], kick_hip in [-25, 100], kick_knee in [-130, 1], kick_ms in [20, 500], back_hip in [-25, 100], back_knee in [-130, 1], align_ms in [20, 500], align_hip in [-25, 100], align_knee in [-130, 1].
 -->
-<!-- expect: nothing -->
 <!--
   A forward kick with the right leg for the NAO, in the slot language with sine interpolation
   (thesis §7.6, Figure 7.55; Table 7.17: 2.92 m, the robot stays up): shift the weight onto the

@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   Forward walk with the Omnidirectional Walking CPG (thesis §6.4, eq. 6.8-6.33, after Behnke;
   §7.2.1): (a_p, Psi) = (0.25, 0.1) as §7.2.1 gives them, Table 7.8's stage values (the walk's

@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   Side walk to the robot's left with the Omnidirectional Walking CPG (thesis §6.4, eq.
   6.8-6.33; §7.2.2): (a_r, Psi) = (-0.07, 0.15) as §7.2.2 gives them for the left, Table 7.8's

@@ -5,7 +5,6 @@
   side it moves.
   Measured with `mdlc eval` on the NAO on rcssservermj, 10 runs, metric side: -0.035 ± 0.003 m/s (to the right), 0 falls.
 -->
-<!-- expect: nothing -->
 <!--
   Side walk to the robot's left with the Omnidirectional Walking CPG (thesis §6.4, eq.
   6.8-6.33; §7.2.2): (a_r, Psi) = (-0.07, 0.15) as §7.2.2 gives them for the left, Table 7.8's

@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   Turn on the spot counter-clockwise with the Omnidirectional Walking CPG (thesis §6.4, eq.
   6.8-6.33; §7.2.3): (a_y, Psi) = (+0.25, 0.15), the mirror of §7.2.3's right turn (-0.25,

@@ -5,7 +5,6 @@
   side it moves.
   Measured with `mdlc eval` on the NAO on rcssservermj, 10 runs, metric turn: -17.4 ± 0.0 deg/s (clockwise), 0 falls.
 -->
-<!-- expect: nothing -->
 <!--
   Turn on the spot counter-clockwise with the Omnidirectional Walking CPG (thesis §6.4, eq.
   6.8-6.33; §7.2.3): (a_y, Psi) = (+0.25, 0.15), the mirror of §7.2.3's right turn (-0.25,

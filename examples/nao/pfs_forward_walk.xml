@@ -1,4 +1,5 @@
-<!-- expect: warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit -->
+<!-- mdlc: allow(may_exceed_limit, speed_limit) -->
+<!-- Allowed: the walk's oscillators ask some joints for more than their range and speed (below, "Expected diagnostics"); the runtime clamps the targets and the joints lag, and the walk is measured as it runs. -->
 <!--
   Forward walk based on a partial Fourier series (thesis §7.3, eq. 7.2-7.13), with the parameters
   the genetic algorithm found (Table 7.11): twelve single-frequency oscillators sharing period T,

@@ -13,7 +13,8 @@
   Measured: score -1.1599864208555588 at evaluation 1138 (run seed 705851420): walk 1.1600 m/s worst, 0 falls.
   Searched: T in [0.2, 1], A1 in [45, 60], A2 in [0, 7], A3 in [40, 60], A4 in [30, 40], A5 in [45, 60], A6 in [0, 7], phi1 in [-3.141592653589793, 3.141592653589793], phi2 in [-3.141592653589793, 3.141592653589793], phi3 in [-3.141592653589793, 3.141592653589793], phi4 in [-3.141592653589793, 3.141592653589793], phi5 in [-3.141592653589793, 3.141592653589793], phi6 in [-3.141592653589793, 3.141592653589793], alpha1 in [-100, -80], alpha2 in [-7, 7], alpha3 in [20, 40], alpha4 in [-40, 30], alpha5 in [20, 40], alpha6 in [-7, 7].
 -->
-<!-- expect: warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit -->
+<!-- mdlc: allow(may_exceed_limit, speed_limit) -->
+<!-- Allowed: the walk's oscillators ask some joints for more than their range and speed; the runtime clamps the targets and the joints lag, and the walk is measured as it runs (below). -->
 <!--
   Forward walk based on a partial Fourier series (thesis §7.3, eq. 7.2-7.13), with the parameters
   the genetic algorithm found (Table 7.11): twelve single-frequency oscillators sharing period T,

@@ -21,7 +21,8 @@
   Its oscillators need more than the NAO's 351.77 deg/s motors: the warnings below. The comments
   below are the base file's, about Table 7.11's values.
 -->
-<!-- expect: warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::may_exceed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit, warning mdl::check::speed_limit -->
+<!-- mdlc: allow(may_exceed_limit, speed_limit) -->
+<!-- Allowed: the walk's oscillators ask some joints for more than their range and speed; the runtime clamps the targets and the joints lag, and the walk is measured as it runs (below). -->
 <!--
   Forward walk based on a partial Fourier series (thesis §7.3, eq. 7.2-7.13), with the parameters
   the genetic algorithm found (Table 7.11): twelve single-frequency oscillators sharing period T,

@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   Side walk to the left (thesis §7.4, eq. 7.15-7.24, parameters of Table 7.12) as a partial
   Fourier series. side_walk_right.xml is this file mirrored (`mdlc mirror`), not a copy.

@@ -5,7 +5,6 @@
   side it moves.
   Measured with `mdlc eval` on the NAO on rcssservermj, 10 runs, metric side: -0.167 ± 0.002 m/s (to the right), 0 falls.
 -->
-<!-- expect: nothing -->
 <!--
   Side walk to the left (thesis §7.4, eq. 7.15-7.24, parameters of Table 7.12) as a partial
   Fourier series. side_walk_right.xml is this file mirrored (`mdlc mirror`), not a copy.

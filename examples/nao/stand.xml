@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   Stand still in the zero pose: every joint of the NAO at 0 for two seconds (eval places the
   robot standing in that pose, so this holds it where it stands). A behavior whose measures are

@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   The super kick with the right leg for the NAO (thesis §7.6, Figures 7.61, 7.62; Table 7.17:
   5.47 m, the robot may fall): "balance the robot forward while pushing the leg back and

@@ -16,7 +16,6 @@
   Measured on simspark: score -6.021035403807555 at evaluation 876 (run seed 376091929): kick 6.0210 m worst, 2 falls.
   Searched: kick_kp in [0, 50], kick_hip in [-25, 100], kick_knee in [-130, 1], kick_ms in [20, 500], back_hip in [-25, 100], back_knee in [-130, 1], align_ms in [20, 500], align_hip in [-25, 100], align_knee in [-130, 1], fwd_hip in [-25, 100], fwd_ankle in [-45, 75], back_lean_hip in [-25, 100], back_ankle in [-45, 75], sup_knee in [-130, 1], lean_kp in [0, 50].
 -->
-<!-- expect: nothing -->
 <!--
   The super kick with the right leg for the NAO (thesis §7.6, Figures 7.61, 7.62; Table 7.17:
   5.47 m, the robot may fall): "balance the robot forward while pushing the leg back and

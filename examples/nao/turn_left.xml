@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   Turn around the spot to the left, counter-clockwise (thesis §7.5, eq. 7.25-7.36, parameters of
   Table 7.13) as a partial Fourier series: the side walk's oscillators with the roll amplitude

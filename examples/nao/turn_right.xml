@@ -5,7 +5,6 @@
   side it moves.
   Measured with `mdlc eval` on the NAO on rcssservermj, 10 runs, metric turn: -57.2 ± 0.2 deg/s (clockwise), 0 falls.
 -->
-<!-- expect: nothing -->
 <!--
   Turn around the spot to the left, counter-clockwise (thesis §7.5, eq. 7.25-7.36, parameters of
   Table 7.13) as a partial Fourier series: the side walk's oscillators with the roll amplitude

@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   A squat for the Booster T1: from the standing posture of stand.xml (docs/protocols/
   rcssservermj.md §10.1) the knees bend 30 deg more and the hip and ankle pitch 15 deg more each,

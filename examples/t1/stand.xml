@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   Stand for the Booster T1 on rcssservermj: from wherever the joints are (the spawn pose has them
   all at 0, arms stretched sideways) to the measured standing posture of

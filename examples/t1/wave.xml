@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   A wave for the Booster T1 as a partial Fourier series (eq. 6.7): the right upper arm points
   sideways, a little above the shoulder (shoulder roll -10 deg; +77 hangs it down, 0 is the

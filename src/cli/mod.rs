@@ -248,8 +248,9 @@ impl Source {
         String::from_utf8_lossy(&self.bytes).into_owned()
     }
 
-    /// Checks and compiles the source; prints its diagnostics (warnings too), so that
-    /// [`Error::Errors`] says the source has errors.
+    /// Checks and compiles the source. A source with errors has every diagnostic printed
+    /// (warnings too), and [`Error::Errors`] says so; a clean one's warnings are one line, which
+    /// says how to see them (`mdlc check` shows each; `--verbose` here too).
     pub fn compile(&self) -> Result<mdlc::bc::Program, Error> {
         if self.is_bytecode() {
             return Err(Error::Usage(format!("`{}` is already bytecode", self.name)));
@@ -258,7 +259,13 @@ impl Source {
         let (checked, _) = mdlc::driver::check_for(&self.bytes, given, &self.options);
         let render = mdlc::diag::RenderOptions { color: check::stderr_color(self.color), ..Default::default() };
         let shown = if self.name == "-" { "<stdin>" } else { self.name.as_str() };
-        let text = mdlc::diag::render_human(shown, &checked.src, &checked.diags, render);
+        let errors = checked.diags.iter().any(|d| d.is_error());
+        let text = match checked.diags.len() {
+            0 => String::new(),
+            _ if errors || self.options.verbose => mdlc::diag::render_human(shown, &checked.src, &checked.diags, render),
+            1 => format!("{shown}: 1 warning (`mdlc check {shown}` shows it)\n"),
+            n => format!("{shown}: {n} warnings (`mdlc check {shown}` shows them)\n"),
+        };
         let _ = std::io::Write::write_all(&mut std::io::stderr(), text.as_bytes());
         let motion = checked.motion.as_ref().filter(|_| !checked.diags.iter().any(|d| d.is_error())).ok_or(Error::Errors)?;
         mdlc::bc::compile::compile(motion, &self.robot)

@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   FCP's pose "Zero" (behaviors/Poses.py of FCPCodebase: every joint 0, the arms down by their
   sides) as a behavior of FCP's slot dialect, held for 1 s. FCP's Get_Up holds it until the

@@ -1,4 +1,3 @@
-<!-- expect: nothing -->
 <!--
   FCP's pose "Zero_Bent_Knees" (behaviors/Poses.py of FCPCodebase: hips 30°, knees −60°, ankles
   30°, the arms down) as a behavior of FCP's slot dialect, reached at once (one cycle, then FCP's
