@@ -60,6 +60,11 @@ pub fn check(bytes: &[u8], robot: &Robot, opts: &Options) -> Checked {
 /// Checks a file's bytes against `given`, else the robot the file names, else the default
 /// ([`target`]), and returns that robot too.
 pub fn check_for<'r>(bytes: &[u8], given: Option<&'r Robot>, opts: &Options) -> (Checked, Cow<'r, Robot>) {
+    if let Some(d) = refuse_binary(bytes) {
+        // Nothing of a binary file is shown: its bytes would fill the terminal.
+        let robot = given.map_or_else(|| Cow::Owned(target::default_robot()), Cow::Borrowed);
+        return (Checked { src: String::new(), motion: None, directives: Vec::new(), diags: vec![d] }, robot);
+    }
     let (src, mut diags) = match std::str::from_utf8(bytes) {
         Ok(s) => (s.to_string(), Vec::new()),
         Err(e) => {
@@ -158,6 +163,23 @@ pub fn preview<'r>(bytes: &[u8], given: Option<&'r Robot>, opts: &Options) -> Pr
 }
 
 pub const EMPTY_FILE: &str = "mdl::syntax::empty_file";
+pub const BINARY_FILE: &str = "mdl::syntax::binary_file";
+
+/// A compiled behavior (`.mdlb`, by its magic bytes) or another binary file (a NUL byte in its
+/// first 8 KiB, which no text has) is not read as a source.
+fn refuse_binary(bytes: &[u8]) -> Option<Diag> {
+    if bytes.starts_with(b"MDLB") {
+        return Some(
+            Diag::error(BINARY_FILE, "this is a compiled behavior (`.mdlb`), not a source", Span::point(0), "")
+                .with_help("`mdlc disasm FILE` shows its code; `mdlc run` and `mdlc trace` run it as it is"),
+        );
+    }
+    let head = &bytes[..bytes.len().min(8192)];
+    head.contains(&0).then(|| {
+        Diag::error(BINARY_FILE, "this is a binary file, not a behavior", Span::point(0), "")
+            .with_help("behavior files are text: a step script, or a slot, Fourier or ODW `<behavior>` in XML")
+    })
+}
 pub const NOT_XML: &str = "mdl::syntax::not_xml";
 
 /// A file with nothing to read, or a `.xml` file that is not XML (read as a step script, it would

@@ -112,25 +112,62 @@ fn unreadable_json(name: &str, message: &str) -> serde_json::Value {
 /// The behavior files (`.xml`, `.step`) below `dir`, at any depth, sorted by path.
 fn behavior_files(dir: &str) -> Vec<String> {
     let mut out = Vec::new();
-    let mut stack = vec![std::path::PathBuf::from(dir)];
-    while let Some(d) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&d) else {
-            // Unreadable: named as a file, so that it is reported as one.
-            out.push(d);
-            continue;
-        };
-        for e in entries.flatten() {
-            let p = e.path();
-            // Links to directories are not followed (a link to a parent would never end).
-            if e.file_type().is_ok_and(|t| t.is_dir()) {
-                stack.push(p);
-            } else if p.extension().is_some_and(|x| x == "xml" || x == "step") {
-                out.push(p);
+    // As ripgrep walks: hidden files and folders (`.venv/`, `.git/`) and what a `.gitignore`
+    // or `.ignore` ignores are skipped, in a git checkout or not; links are not followed.
+    let walk = ignore::WalkBuilder::new(dir).require_git(false).build();
+    for entry in walk {
+        match entry {
+            Ok(e) if e.file_type().is_some_and(|t| t.is_file()) && e.path().extension().is_some_and(|x| x == "step") => out.push(e.into_path()),
+            // An XML file of another kind (a MuJoCo model, an XSD) is not a behavior to check
+            // here; named on the command line, it is checked and says so.
+            Ok(e) if e.file_type().is_some_and(|t| t.is_file()) && e.path().extension().is_some_and(|x| x == "xml") && !other_xml(e.path()) => {
+                out.push(e.into_path());
             }
+            Ok(_) => {}
+            // Unreadable: named as a file, so that it is reported as one.
+            Err(e) => out.extend(unreadable_path(&e)),
         }
     }
     out.sort();
     out.into_iter().map(|p| p.to_string_lossy().into_owned()).collect()
+}
+
+/// Whether an XML file's root element is another format's: a name that is not `<behavior>` nor
+/// a likely typo of it (read from its first 64 KiB).
+fn other_xml(path: &std::path::Path) -> bool {
+    use std::io::Read;
+    let mut head = Vec::new();
+    let Ok(f) = std::fs::File::open(path) else { return false };
+    if f.take(64 * 1024).read_to_end(&mut head).is_err() {
+        return false;
+    }
+    let text = String::from_utf8_lossy(&head);
+    let mut rest = text.as_ref();
+    // Past the prolog, comments, processing instructions and a DOCTYPE: the first element.
+    while let Some(i) = rest.find('<') {
+        rest = &rest[i + 1..];
+        if let Some(after) = rest.strip_prefix("!--") {
+            let Some(end) = after.find("-->") else { return false };
+            rest = &after[end + 3..];
+        } else if rest.starts_with('?') || rest.starts_with('!') {
+            let Some(end) = rest.find('>') else { return false };
+            rest = &rest[end + 1..];
+        } else {
+            let name: String = rest.chars().take_while(|c| c.is_alphanumeric() || matches!(c, '_' | '-' | ':' | '.')).collect();
+            return !name.is_empty() && mdlc::diag::edit_distance(&name.to_ascii_lowercase(), "behavior") > 3;
+        }
+    }
+    false
+}
+
+/// The path an error of the walk is about, if it says.
+fn unreadable_path(e: &ignore::Error) -> Option<std::path::PathBuf> {
+    match e {
+        ignore::Error::WithPath { path, .. } => Some(path.clone()),
+        ignore::Error::WithDepth { err, .. } | ignore::Error::WithLineNumber { err, .. } => unreadable_path(err),
+        ignore::Error::Partial(errs) => errs.iter().find_map(unreadable_path),
+        _ => None,
+    }
 }
 
 /// A `--param` must name a parameter of some file checked, within its declared range: checked

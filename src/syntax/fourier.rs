@@ -81,6 +81,9 @@ fn read_joint(el: &Element, entities: &[String], deltas: &mut Vec<Expr>, diags: 
             _ => unknown_element(child, "fourier", &["sine", "delta"], diags),
         }
     }
+    if !el.children.iter().any(|c| c.name == "sine") {
+        diags.push(msg::fourier_without_terms(el));
+    }
     Some(j)
 }
 

@@ -175,3 +175,47 @@ fn a_param_that_names_no_parameter_or_leaves_its_range_is_refused_not_silently_r
     let o = mdlc(&["trace", "examples/t1/squat.xml", "--robot", "t1", "--param", "depth=5"], None);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
+
+#[test]
+fn a_folder_is_walked_as_ripgrep_walks_skipping_hidden_ignored_and_other_xml() {
+    let dir = std::env::temp_dir().join(format!("mdlc-it-walk-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let bad = r#"<behavior type="slot"><slot delta="400"><move id="8" angle="-400"/></slot></behavior>"#;
+    let good = r#"<behavior type="slot"><slot delta="400"><move id="8" angle="-40"/></slot></behavior>"#;
+    for (name, text) in [
+        ("good.xml", good),
+        // A typo of the root is a behavior with an error, and is checked.
+        ("typo.xml", "<behaviour type=\"slot\"></behaviour>"),
+        (".venv/lib/test.xml", bad),
+        ("build/out.xml", bad),
+        ("robot/robot.xml", "<mujoco model=\"x\"><worldbody/></mujoco>"),
+        (".gitignore", "build/\n"),
+    ] {
+        let path = dir.join(name);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, text).unwrap();
+    }
+    let o = mdlc(&["check", &dir.to_string_lossy()], None);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("typo.xml") && !err.contains("test.xml") && !err.contains("out.xml") && !err.contains("robot.xml"), "{err}");
+    assert!(err.ends_with("checked 2 files: 1 error, 0 warnings\n"), "{err}");
+    // Named on the command line, another format's file is checked and says what it is.
+    let o = mdlc(&["check", &dir.join("robot/robot.xml").to_string_lossy()], None);
+    assert!(o.status.code() == Some(1) && stderr(&o).contains("unexpected_root"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_compiled_behavior_given_to_check_is_named_as_one() {
+    let out = std::env::temp_dir().join(format!("mdlc-it-check-mdlb-{}.mdlb", std::process::id()));
+    let o = mdlc(&["build", "examples/nao/kick.xml", "-o", &out.to_string_lossy()], None);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = mdlc(&["check", &out.to_string_lossy()], None);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("mdl::syntax::binary_file") && err.contains("compiled behavior") && err.contains("mdlc disasm"), "{err}");
+    // Nothing of its bytes is echoed.
+    assert!(!err.contains("MDLB") && err.len() < 600, "{err}");
+    std::fs::remove_file(out).unwrap();
+}

@@ -391,6 +391,12 @@ pub fn joint_given_twice(first: Span, second: Span) -> Diag {
 }
 
 /// A `<fourier>` with neither `joint` nor `id`.
+pub fn fourier_without_terms(el: &Element) -> Diag {
+    Diag::error("mdl::syntax::no_terms", "`<fourier>` has no `<sine>` term", el.name_span, "a series of no terms").with_help(
+        "a Fourier joint is the sum of its terms: add `<sine amplitude=\"...\" period=\"...\" />` (the schema asks for at least one), or remove the joint",
+    )
+}
+
 pub fn fourier_without_joint(el: &Element) -> Diag {
     Diag::error(MISSING_ATTRIBUTE, "`<fourier>` has no `joint`", el.name_span, "needs `joint`")
         .with_help("add `joint=\"...\"` (or `id`): the joint this series drives")
