@@ -398,13 +398,17 @@ enum Command {
     /// The code may be given whole (`mdl::check::joint_limit`), without `mdl::`, or by its last
     /// part when only one code has it (`joint_limit`).
     ///
+    /// Without a code, every code with its severity and what it is about.
+    ///
     /// Examples:
     ///   mdlc explain mdl::check::joint_limit
     ///   mdlc explain unknown_joint
+    ///   mdlc explain
     #[command(verbatim_doc_comment)]
     Explain {
-        /// The diagnostic code, as printed in brackets or on the first line of a diagnostic.
-        code: String,
+        /// The diagnostic code, as printed in brackets or on the first line of a diagnostic
+        /// (none: list them all).
+        code: Option<String>,
     },
 }
 
@@ -488,7 +492,7 @@ fn run(command: Command) -> Result<(), cli::Error> {
         Command::Trace { input, duration, repeat, record, figure, format } => {
             cli::trace::run(&input.source()?, &cli::trace::Args { duration, repeat, csv: record, svg: figure.plot, joints: figure.joints, format })
         }
-        Command::Explain { code } => cli::explain::run(&code),
+        Command::Explain { code } => cli::explain::run(code.as_deref()),
         Command::Robot { robot, format } => cli::robot::run(&cli::load_robot(&robot)?, format),
     }
 }
