@@ -273,10 +273,15 @@ pub fn parse_share(s: &str) -> Result<f64, String> {
 }
 
 pub fn parse_param(s: &str) -> Result<Given, String> {
-    let (name, value) = s.split_once('=').ok_or_else(|| format!("`{s}` is not NAME=VALUE"))?;
-    let value: f64 = value.trim().parse().map_err(|_| format!("`{value}` is not a number"))?;
+    let (name, text) = s.split_once('=').ok_or_else(|| format!("`{s}` is not NAME=VALUE"))?;
+    let text = text.trim();
+    // A Unicode minus (−, pasted from a document) is read as the ASCII one it stands for.
+    let value: f64 = text.replace('\u{2212}', "-").parse().map_err(|_| format!("`{text}` is not a number"))?;
+    if value.is_infinite() && !text.to_ascii_lowercase().contains("inf") {
+        return Err(format!("`{text}` is too large: beyond ±1.8e308, the largest number there is"));
+    }
     if !value.is_finite() {
-        return Err(format!("`{value}` is not a finite number"));
+        return Err(format!("`{text}` is not a finite number"));
     }
     let name = name.trim();
     if name.is_empty() {

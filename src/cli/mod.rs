@@ -150,6 +150,10 @@ pub fn load_robot(spec: &str) -> Result<Robot, Error> {
     if path.exists() {
         return Robot::load(path).map_err(|e| Error::Usage(format!("cannot load robot `{spec}`: {e}")));
     }
+    // A path, not a name: say that the file is missing.
+    if spec.contains(std::path::MAIN_SEPARATOR) || spec.ends_with(".toml") {
+        return Err(Error::Usage(format!("cannot load robot `{spec}`: there is no such file or directory")));
+    }
     Err(Error::Usage(format!(
         "unknown robot `{spec}`: the built-in robots are {}, or give the path of a robot TOML file or of a model directory holding robot.xml and {MODEL_DIR_ROBOT}",
         Robot::builtin_names().join(", ")

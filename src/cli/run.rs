@@ -69,7 +69,7 @@ fn ready(behaviors: &Behaviors, args: &Args) -> Result<Ready, Error> {
     options.duration = args.duration;
     if options.duration.is_none() && engine.runs_until_stopped() {
         options.duration = Some(GAIT_DEFAULT_DURATION);
-        say(&format!("a gait runs until stopped: running {GAIT_DEFAULT_DURATION} s (give --duration or --repeat)"));
+        say(&format!("`{}` runs until stopped: running {GAIT_DEFAULT_DURATION} s of it (give --duration or --repeat)", behaviors.main.name));
     }
     server::install_interrupt_handler().map_err(|e| Error::Usage(e.to_string()))?;
     Ok(Ready { engine, options, recorder, plot, chosen })

@@ -35,7 +35,8 @@ pub fn run(source: &Source, args: &Args) -> Result<(), Error> {
     let trace = offline::run(&mut engine, &mut plant, sensors, duration, until_finished);
     let last = trace.time.last().copied().unwrap_or(0.0);
     let held: u32 = engine.commands().held.iter().sum();
-    let mut summary = format!("{}: {} ticks, {last:.2} s", source.name, trace.time.len());
+    let ticks = trace.time.len();
+    let mut summary = format!("{}: {ticks} tick{}, {last:.2} s", source.name, if ticks == 1 { "" } else { "s" });
     if until_finished && !engine.commands().finished {
         summary.push_str(&format!(" (not finished after {UNTIL_FINISHED_LIMIT} s; give --duration to run longer)"));
     }

@@ -352,6 +352,8 @@ fn unclosed(src: &str) -> Option<(Range<usize>, char)> {
     open.pop()
 }
 
+pub(crate) use msg::lookalike;
+
 mod msg {
     //! The wording of every diagnostic of the expression parser.
     use super::{Tok, MAX_DEPTH};
@@ -370,8 +372,25 @@ mod msg {
     }
 
     pub fn unknown_character(c: char, span: Span) -> Diag {
-        Diag::error(UNKNOWN_CHARACTER, format!("unknown character `{}` in expression", c.escape_debug()), span, "not part of any expression token")
-            .with_help("expressions use numbers, names, `pi`, `p<i>`, `$name`, `+ - * / ^`, `|x|`, parentheses and `name(args)`")
+        let d = Diag::error(UNKNOWN_CHARACTER, format!("unknown character `{}` in expression", c.escape_debug()), span, "not part of any expression token");
+        // Typographic look-alikes, as a word processor or a PDF gives them.
+        match lookalike(c) {
+            Some((ascii, name)) => d.with_help(format!("did you mean `{ascii}`? this is {name} (U+{:04X}), not the ASCII `{ascii}`", u32::from(c))),
+            None => d.with_help("expressions use numbers, names, `pi`, `p<i>`, `$name`, `+ - * / ^`, `|x|`, parentheses and `name(args)`"),
+        }
+    }
+
+    /// The ASCII character a typographic one stands for, and its name.
+    pub fn lookalike(c: char) -> Option<(char, &'static str)> {
+        Some(match c {
+            '\u{2212}' => ('-', "a minus sign"),
+            '\u{2013}' => ('-', "an en dash"),
+            '\u{2014}' => ('-', "an em dash"),
+            '\u{00D7}' | '\u{22C5}' => ('*', "a multiplication sign"),
+            '\u{00F7}' | '\u{2215}' => ('/', "a division sign"),
+            '\u{00A0}' => (' ', "a no-break space"),
+            _ => return None,
+        })
     }
 
     /// The literal `number` does not fit in an `f64`.

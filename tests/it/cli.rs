@@ -219,3 +219,16 @@ fn a_compiled_behavior_given_to_check_is_named_as_one() {
     assert!(!err.contains("MDLB") && err.len() < 600, "{err}");
     std::fs::remove_file(out).unwrap();
 }
+
+#[test]
+fn a_missing_robot_file_and_a_huge_parameter_are_named_for_what_they_are() {
+    let o = mdlc(&["trace", "examples/nao/kick.xml", "--robot", "./nope.toml"], None);
+    assert!(o.status.code() == Some(2) && stderr(&o).contains("`./nope.toml`: there is no such file"), "{}", stderr(&o));
+    let o = mdlc(&["trace", "examples/nao/kick.xml", "--param", "kick_kp=1e999"], None);
+    assert!(o.status.code() == Some(2) && stderr(&o).contains("`1e999` is too large"), "{}", stderr(&o));
+    // A Unicode minus on the command line is the minus it stands for.
+    let o = mdlc(&["trace", "examples/nao/kick.xml", "--param", "kick_hip=\u{2212}5"], None);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = mdlc(&["trace", "examples/t1/wave.xml", "--duration", "0.04"], None);
+    assert!(stderr(&o).contains(": 3 ticks, 0.04 s"), "{}", stderr(&o));
+}
