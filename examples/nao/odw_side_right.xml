@@ -22,7 +22,7 @@
     option after its two hyphens, which an XML comment cannot hold):
     lateral velocity 0.037 +- 0.001 m/s to the left (10 runs), falls 0 of 10; torso oscillation 27.2 +- 0.4 deg/s
 -->
-<behavior name="OdwSideLeft" type="odw" robot="nao">
+<behavior name="OdwSideRight" type="odw" robot="nao">
     <param name="kp" value="6" min="0" max="20" />
     <param name="kd" value="0.1" min="0" max="2" />
     <walk lead="right" psi="0.15" ar="0.07" kp="$kp" kd="$kd" />

@@ -24,7 +24,7 @@
     option after its two hyphens, which an XML comment cannot hold):
     angular velocity 17.4 +- 0.0 deg/s counter-clockwise (10 runs), falls 0 of 10; torso oscillation 24.1 +- 0.0 deg/s
 -->
-<behavior name="OdwTurnLeft" type="odw" robot="nao">
+<behavior name="OdwTurnRight" type="odw" robot="nao">
     <param name="kp" value="6" min="0" max="20" />
     <param name="kd" value="0.1" min="0" max="2" />
     <walk lead="right" psi="0.15" ay="-0.25" kp="$kp" kd="$kd" />

@@ -78,8 +78,8 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
     }
     let jobs = plan.jobs();
     say(&format!(
-        "eval: {} runs of {}, {} s each, on {} {}",
-        plan.runs,
+        "eval: {} of {}, {} s each, on {} {}",
+        runs(plan.runs as usize),
         plan.name,
         plan.duration,
         if args.server.is_some() { "the server at".to_string() } else { format!("{jobs} {} server{}", kind.name(), if jobs == 1 { "" } else { "s" }) },
@@ -134,18 +134,23 @@ pub(super) fn fmt_opt(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "-".to_string(), |v| format!("{:.*}", digits, if v.abs() < 0.5 * 10f64.powi(-(digits as i32)) { 0.0 } else { v }))
 }
 
+/// `1 run`, `2 runs`.
+fn runs(n: usize) -> String {
+    format!("{n} run{}", if n == 1 { "" } else { "s" })
+}
+
 fn human(r: &Report) -> String {
     let metric = r.metric;
     let d = metric.digits();
     let mut out = format!(
-        "eval {} on `{}` ({}): {} ({}, {}), {} runs of {} s from `{}`",
+        "eval {} on `{}` ({}): {} ({}, {}), {} of {} s from `{}`",
         r.file,
         r.robot,
         r.protocol,
         metric.name(),
         metric.what(),
         metric.unit(),
-        r.runs,
+        runs(r.runs as usize),
         r.duration_s,
         r.start.name()
     );
@@ -177,26 +182,33 @@ fn human(r: &Report) -> String {
         }
     }
     match (r.mean, r.sd) {
+        // One value has no spread to show.
+        (Some(m), _) if r.values.len() == 1 => {
+            out.push_str(&format!("{}: {} {} (1 run), falls {} of {}\n", metric.what(), fmt_opt(Some(m), d), metric.unit(), r.falls, r.runs));
+        }
         (Some(m), Some(sd)) => out.push_str(&format!(
-            "{}: {} ± {} {} (mean ± sd of {} run{}), falls {} of {}\n",
+            "{}: {} ± {} {} (mean ± sd of {}), falls {} of {}\n",
             metric.what(),
             fmt_opt(Some(m), d),
             fmt_opt(Some(sd), d),
             metric.unit(),
-            r.values.len(),
-            if r.values.len() == 1 { "" } else { "s" },
+            runs(r.values.len()),
             r.falls,
             r.runs
         )),
         _ => out.push_str(&format!("{}: no run gave a value, falls {} of {}\n", metric.what(), r.falls, r.runs)),
     }
-    if let Some((m, sd)) = eval::mean_sd(&r.details.iter().filter_map(|x| x.oscillation_deg_s).collect::<Vec<_>>()) {
-        out.push_str(&format!("torso average oscillation: {m:.1} ± {sd:.1} deg/s (eq. B.2)\n"));
+    let oscillations: Vec<f64> = r.details.iter().filter_map(|x| x.oscillation_deg_s).collect();
+    match (&oscillations[..], eval::mean_sd(&oscillations)) {
+        ([one], _) => out.push_str(&format!("torso average oscillation: {one:.1} deg/s (eq. B.2)\n")),
+        (_, Some((m, sd))) => out.push_str(&format!("torso average oscillation: {m:.1} ± {sd:.1} deg/s (eq. B.2)\n")),
+        _ => {}
     }
     if r.refused > 0 {
         out.push_str(&format!(
-            "refused: {} of {} runs, in which the server moved the robot or the ball by itself (not in the figures above)\n",
-            r.refused, r.runs
+            "refused: {} of {}, in which the server moved the robot or the ball by itself (not in the figures above)\n",
+            r.refused,
+            runs(r.runs as usize)
         ));
     }
     let missed: u64 = r.details.iter().map(|x| x.missed).sum();

@@ -39,6 +39,36 @@ struct Edit {
     text: String,
 }
 
+/// The `name` of the root element starting at `at`, its sides swapped (`Left` ↔ `Right`, in
+/// any case), when it names one.
+fn renamed(src: &str, at: usize) -> Option<Edit> {
+    let tag = &src[at..at + src[at..].find('>')?];
+    let start = at + tag.find(" name=\"").or_else(|| tag.find("\tname=\""))? + " name=\"".len();
+    let end = start + src[start..].find('"')?;
+    let name = &src[start..end];
+    let swapped: String = swap_sides(name);
+    (swapped != name).then(|| Edit { start, end, text: swapped })
+}
+
+/// `text` with each `left` and `right` (as `Left`, `left` or `LEFT`) made the other.
+fn swap_sides(text: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    'scan: while !rest.is_empty() {
+        for (from, to) in [("Left", "Right"), ("Right", "Left"), ("left", "right"), ("right", "left"), ("LEFT", "RIGHT"), ("RIGHT", "LEFT")] {
+            if let Some(after) = rest.strip_prefix(from) {
+                out.push_str(to);
+                rest = after;
+                continue 'scan;
+            }
+        }
+        let c = rest.chars().next().unwrap_or_default();
+        out.push(c);
+        rest = &rest[c.len_utf8()..];
+    }
+    out
+}
+
 /// The mirrored text of `src`, parsed as `file`, on `robot`; or why it cannot be mirrored.
 pub fn mirror_text(src: &str, file: &ast::File, robot: &Robot) -> Result<String, MirrorError> {
     if !robot.mirror_table {
@@ -133,6 +163,14 @@ pub fn mirror_text(src: &str, file: &ast::File, robot: &Robot) -> Result<String,
             }
         }
     }
+    // The behavior's own name says its side too: `KickRight` mirrored is `KickLeft`.
+    let root = match file {
+        ast::File::Slot(b) => Some(b.span.start),
+        ast::File::Fourier(b) => Some(b.span.start),
+        ast::File::Odw(b) => Some(b.span.start),
+        ast::File::Step(_) => None,
+    };
+    edits.extend(root.and_then(|at| renamed(src, at)));
     // Edits never overlap (each is one attribute value, one joint token, or one read outside
     // the values that are rewritten whole); apply them from the end.
     edits.sort_by_key(|e| std::cmp::Reverse(e.start));

@@ -203,3 +203,15 @@ fn usage_errors_come_before_any_server_starts() {
     insta::assert_snapshot!("no_metric", shown(&["eval", walk], None));
     insta::assert_snapshot!("bad_from", shown(&["eval", walk, "--metric", "walk", "--from", "-1"], None));
 }
+
+#[test]
+fn one_run_is_said_as_one_with_no_spread() {
+    let _one = one_server_at_a_time();
+    server_executable();
+    let o = mdlc(&["eval", STAND, "--metric", "walk", "--runs", "1", "--duration", "4"], None);
+    let (out, err) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("eval: 1 run of ") && out.contains(", 1 run of 4 s from"), "{err}{out}");
+    let summary = out.lines().find(|l| l.starts_with("forward velocity:")).unwrap_or_default();
+    assert!(summary.contains("m/s (1 run), falls 0 of 1") && !summary.contains('±'), "{out}");
+}
