@@ -614,3 +614,21 @@ fn the_code_is_formatted_as_rustfmt_toml_says() {
     let o = std::process::Command::new(env!("CARGO")).args(["fmt", "--check"]).current_dir(root()).output().expect("cargo fmt runs");
     assert!(o.status.success(), "the code is not formatted as rustfmt.toml says: run `cargo fmt`\n{}", String::from_utf8_lossy(&o.stdout));
 }
+
+/// Every file the README's commands name is in the project (or is one the commands make).
+#[test]
+fn the_readmes_commands_name_files_that_exist() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let made = ["kick_left.xml", "kick.mdlb", "side.xml", "kick.svg", "e2.svg", "k1.svg", "wave.svg"];
+    let mut missing = Vec::new();
+    for line in readme.lines().filter(|l| l.starts_with("mdlc ") || l.starts_with("    --")) {
+        for word in line.split_whitespace().take_while(|w| *w != "#") {
+            let path = word.trim_matches(|c| c == '`' || c == '\'' || c == '"');
+            let named = [".xml", ".step", ".toml", ".mdlb"].iter().any(|e| path.ends_with(e));
+            if named && !made.contains(&path) && !root().join(path).exists() {
+                missing.push(format!("{path} (in `{line}`)"));
+            }
+        }
+    }
+    assert!(missing.is_empty(), "README.md names files that do not exist: {missing:?}");
+}
