@@ -122,10 +122,13 @@ enum Command {
     /// Run a behavior offline on an ideal joint plant and write its target and actual angles.
     ///
     /// Each joint turns at the engine's velocity command within its range and maximum speed,
-    /// starting from the zero pose; sensors read zero. Without --duration the run stops when the
+    /// starting from the zero pose; sensors read zero. Each phase starts a joint from its
+    /// measured (here: the plant's) angle, as on SimSpark; `mdlc run` on rcssservermj starts it
+    /// from its last target (docs/semantics.md). Without --duration the run stops when the
     /// behavior finishes (at most 10 s). No server is needed. A `.mdlb` runs for the robot it
     /// was built for. Without --record and --plot it prints a table on standard output: per
-    /// commanded joint the range of its target, its fastest change and its last value.
+    /// commanded joint the range of its target, the fastest its target moves (which the joint,
+    /// limited to its maximum speed, may not follow) and its last value.
     ///
     /// Examples:
     ///   mdlc trace kick.xml

@@ -78,7 +78,7 @@ fn table(trace: &offline::Trace, names: &[String], chosen: Option<&[usize]>) -> 
         return "no joint is commanded\n".to_string();
     }
     let width = joints.iter().map(|&j| names[j].len()).max().unwrap_or(5).max(5);
-    let mut out = format!("{:<width$}  {:>9}  {:>9}  {:>15}  {:>9}\n", "joint", "min (°)", "max (°)", "max speed (°/s)", "final (°)");
+    let mut out = format!("{:<width$}  {:>9}  {:>9}  {:>15}  {:>9}\n", "joint", "min (°)", "max (°)", "target rate (°/s)", "final (°)");
     for &j in &joints {
         let mut active = trace.time.iter().zip(&trace.target).zip(&trace.active).filter(|(_, a)| a[j]).map(|((&t, v), _)| (t, v[j]));
         let Some(first) = active.next() else {

@@ -232,3 +232,16 @@ fn a_missing_robot_file_and_a_huge_parameter_are_named_for_what_they_are() {
     let o = mdlc(&["trace", "examples/t1/wave.xml", "--duration", "0.04"], None);
     assert!(stderr(&o).contains(": 3 ticks, 0.04 s"), "{}", stderr(&o));
 }
+
+#[test]
+fn the_step_script_of_the_language_reference_converges_in_trace() {
+    let o = mdlc(&["trace", "examples/nao/bend_stretch.step"], None);
+    let (out, err) = (String::from_utf8_lossy(&o.stdout), stderr(&o));
+    assert!(o.status.success() && !err.contains("timed out"), "{err}");
+    assert!(out.starts_with("joint") && out.lines().next().unwrap().contains("target rate (°/s)"), "{out}");
+    // The example in docs/language.md is the shipped file's sequence.
+    let doc = std::fs::read_to_string(crate::support::root().join("docs/language.md")).unwrap();
+    let file = std::fs::read_to_string(crate::support::root().join("examples/nao/bend_stretch.step")).unwrap();
+    let bend = file.lines().find(|l| l.starts_with("j6 30")).unwrap();
+    assert!(doc.contains(bend), "docs/language.md shows `{bend}`");
+}
