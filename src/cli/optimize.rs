@@ -175,7 +175,7 @@ pub fn run(args: Args) -> Result<(), Error> {
         Err(_) => None,
     };
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let jobs = args.runs.jobs.unwrap_or(cores).max(1);
+    let jobs = args.runs.jobs.or(spec.jobs).unwrap_or(cores).max(1);
     let unit = metric.unit();
     opt.figure = (format!("{}: {} by {}, seed {}", spec.file, metric.name(), opt.config.algorithm.what(), opt.config.seed), unit.to_string());
     // A candidate's runs are those on each server in turn (docs/optimize.md).
@@ -341,6 +341,7 @@ fn create(args: &Args) -> Result<Optimizer, Error> {
             }
             all
         }),
+        jobs: args.runs.jobs,
     };
     let goal = args.goal.unwrap_or(default_goal(metric));
     let fall_penalty = args.fall_penalty.unwrap_or(if metric == Metric::Catch { 0.0 } else { 1.0 });
@@ -417,10 +418,11 @@ impl ProgressLine {
         let best = p.best.as_ref().map_or("-".to_string(), |b| format!("{:.4} ({})", b.score, shown(self.metric, &self.objective, b)));
         let total = p.limit.map_or(String::new(), |l| format!("/{l}"));
         let text =
-            format!("optimize: generation {}, {}{total} evaluations, best {best}, {}, {rate:.1} evaluations/min", p.generation + 1, p.evaluations, clock(secs));
+            format!("optimize: generation {}, {}{total} evaluations, best {best}, {}, {rate:.1} evaluations/min", p.generation, p.evaluations, clock(secs));
         if self.line.drawn() {
             self.line.show(text);
-        } else if self.generation.is_some_and(|g| g != p.generation) {
+        } else if self.generation != Some(p.generation) {
+            // Off a terminal: a line when the first evaluation is in, then one per generation.
             say(&text);
         }
         self.generation = Some(p.generation);
@@ -489,9 +491,10 @@ fn summary(spec: &JobSpec, metric: Metric, opt: &Optimizer, o: &run::Outcome, di
     match &o.best {
         Some(b) => {
             out.push_str(&format!(
-                "best: evaluation {} (generation {}), score {}: {}\n",
-                b.index + 1,
-                b.generation + 1,
+                "best: evaluation {} (generation {}; numbered as in {}, from 0), score {}: {}\n",
+                b.index,
+                b.generation,
+                run::EVALS,
                 b.score,
                 shown(metric, &c.objective, b)
             ));
@@ -504,7 +507,9 @@ fn summary(spec: &JobSpec, metric: Metric, opt: &Optimizer, o: &run::Outcome, di
         }
         None => out.push_str("best: none yet\n"),
     }
-    out.push_str(&format!("the search is in {}: {}, {}, {}\n", dir.display(), run::EVALS, run::STATE, run::FIGURE));
+    // The figure is drawn once a generation is complete.
+    let figure = if dir.join(run::FIGURE).exists() { format!(", {}", run::FIGURE) } else { String::new() };
+    out.push_str(&format!("the search is in {}: {}, {}{figure}\n", dir.display(), run::EVALS, run::STATE));
     out
 }
 
@@ -566,10 +571,11 @@ fn provenance(spec: &JobSpec, metric: Metric, c: &Config, best: &Record, evaluat
         ),
         format!("Algorithm: {} ({}{}), seed {}, budget {budget}, {evaluations} evaluations made.", c.algorithm.what(), c.algorithm.name(), settings(c), c.seed),
         format!(
-            "Measured on {}: score {} at evaluation {} (run seed {}): {}.",
+            "Measured on {}: score {} at evaluation {} of {} (run seed {}): {}.",
             spec.servers_named(),
             best.score,
-            best.index + 1,
+            best.index,
+            run::EVALS,
             best.seed,
             shown(metric, &c.objective, best)
         ),

@@ -57,10 +57,11 @@ fn ready(behaviors: &Behaviors, args: &Args) -> Result<Ready, Error> {
         return Err(Error::Usage("--joints chooses the panels of --plot: give --plot FILE.svg too".into()));
     }
     behaviors.check_params()?;
-    let programs = behaviors.verified()?;
-    // Output files are made before the run, so that a path that cannot be written costs no run.
+    // Output files are made first, so that a path that cannot be written is said before the
+    // file's diagnostics and costs no run.
     let recorder = args.record.as_deref().map(|p| Recorder::create(p, robot)).transpose().map_err(Error::Usage)?;
     let plot = args.plot.as_deref().map(create_plot).transpose().map_err(Error::Usage)?;
+    let programs = behaviors.verified()?;
     let start = agent::start_for(robot.server.protocol);
     let config = Config { repeat: args.repeat, duration: args.duration, start, ..Config::default() };
     let engine = programs.engine(config);

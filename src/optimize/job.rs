@@ -33,6 +33,10 @@ pub struct JobSpec {
     /// The managed servers each job runs on, one after the other; none: the robot's own.
     #[serde(default)]
     pub servers: Vec<String>,
+    /// How many evaluations run at once, as `--jobs` said (none: one per core); a resumed
+    /// search keeps it unless told again.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub jobs: Option<usize>,
 }
 
 /// Why a search's in-process evaluator could not be made.

@@ -133,16 +133,24 @@ fn a_small_search_on_the_real_server_records_resumes_and_writes_back() {
     assert_eq!((written(&out, "kp"), written(&out, "kd")), (best[3].parse().unwrap(), best[4].parse().unwrap()));
     assert!(fs::read_to_string(&out).unwrap().contains("Algorithm: hill climbing (hc: 20 neighbours, step 0.1), seed 1, budget 4 evaluations"));
     assert!(fs::read_to_string(whole.join("fitness.svg")).is_err(), "no generation is complete: no figure yet");
-    assert!(stdout.contains(&format!("best: evaluation {} ", best[0].parse::<u64>().unwrap() + 1)), "{stdout}");
+    // Numbered as evals.csv numbers it; the figure not promised before it is drawn.
+    assert!(stdout.contains(&format!("best: evaluation {} (generation 0; numbered as in evals.csv, from 0)", best[0])), "{stdout}");
+    assert!(stdout.contains(": evals.csv, state.json\n"), "{stdout}");
 
     // Stopped after 2, resumed to 4: the same candidates with the same seeds, none twice. (The
     // values themselves repeat only up to the server's warm start, docs/eval.md.)
     let cut = scratch("cut");
     run_ok(&small(&cut, "2"));
     assert_eq!(rows(&cut).len(), 2);
-    let resumed =
-        run_ok(&["optimize".to_string(), "--resume".into(), cut.to_string_lossy().into_owned(), "--budget".into(), "4".into(), "--jobs".into(), "2".into()]);
-    assert!(resumed.contains("4 evaluations, 0 generations complete"), "{resumed}");
+    // The search's --jobs 2 is kept: not said again.
+    let settings: serde_json::Value = serde_json::from_str(&fs::read_to_string(cut.join("settings.json")).unwrap()).unwrap();
+    assert_eq!(settings["job"]["jobs"], 2, "{settings}");
+    let o = mdlc(&["optimize", "--resume", &cut.to_string_lossy(), "--budget", "4"], None);
+    let (resumed, err) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success() && resumed.contains("4 evaluations, 0 generations complete"), "{resumed}{err}");
+    assert!(err.contains("2 at once"), "{err}");
+    // Off a terminal, a line as soon as the first evaluation is in.
+    assert!(err.contains("optimize: generation 0, 3/4 evaluations"), "{err}");
     let again = rows(&cut);
     let key = |rows: &[Vec<String>]| rows.iter().map(|r| r[..5].to_vec()).collect::<Vec<_>>();
     assert_eq!(key(&again), key(&all));
