@@ -90,7 +90,7 @@ pub fn check_for<'r>(bytes: &[u8], given: Option<&'r Robot>, opts: &Options) -> 
         file_levels = Levels::from_directives(&directives, &mut diags);
         let (file, syntax_diags) = syntax::parse_file(&src, opts.lang, opts.dialect);
         diags.extend(syntax_diags);
-        let declared = target::declared(file.as_ref(), &directives, &mut diags);
+        let declared = target::declared(file.as_ref(), &directives, given, &mut diags);
         let chosen = target::choose(given, declared.as_ref(), &mut diags);
         if let Some(file) = file {
             let mut m = lower::lower(&file, &chosen, &opts.params, &mut diags);
@@ -156,7 +156,7 @@ pub fn preview<'r>(bytes: &[u8], given: Option<&'r Robot>, opts: &Options) -> Pr
     let mut ignored = Vec::new();
     let (directives, _) = syntax::directive::scan(src, syntax::is_xml(src, opts.lang));
     let (file, _) = syntax::parse_file(src, opts.lang, opts.dialect);
-    let declared = target::declared(file.as_ref(), &directives, &mut ignored);
+    let declared = target::declared(file.as_ref(), &directives, given, &mut ignored);
     let robot = target::choose(given, declared.as_ref(), &mut ignored);
     let params = file.map(|file| lower::lower(&file, &robot, &[], &mut ignored).params);
     Preview { robot, params }

@@ -37,7 +37,7 @@ pub struct Declared {
 
 /// The robot `file` and `directives` name, if any. Reports a malformed `robot(...)` directive,
 /// two places that name different robots, and a name that is no built-in robot.
-pub fn declared(file: Option<&File>, directives: &[Directive], diags: &mut Vec<Diag>) -> Option<Declared> {
+pub fn declared(file: Option<&File>, directives: &[Directive], given: Option<&Robot>, diags: &mut Vec<Diag>) -> Option<Declared> {
     let mut found: Vec<Declared> = Vec::new();
     if let Some(r) = file.and_then(File::robot) {
         found.push(Declared { name: r.name.clone(), span: r.span, how: How::Attribute });
@@ -58,7 +58,8 @@ pub fn declared(file: Option<&File>, directives: &[Directive], diags: &mut Vec<D
             );
         }
     }
-    if Robot::builtin(&first.name).is_none() {
+    // A robot of a robot file is known by the name it gives, when it is the one checked for.
+    if Robot::builtin(&first.name).is_none() && given.is_none_or(|g| g.name != first.name) {
         let names = Robot::builtin_names();
         let d = Diag::error(UNKNOWN_ROBOT, format!("unknown robot `{}`", first.name), first.span, "not a built-in robot");
         diags.push(match did_you_mean(&first.name, names.iter().copied()) {
@@ -91,7 +92,7 @@ pub fn choose<'r>(given: Option<&'r Robot>, declared: Option<&Declared>, diags: 
             Cow::Borrowed(robot)
         }
         (Some(robot), None) => Cow::Borrowed(robot),
-        (None, Some(d)) => Cow::Owned(Robot::builtin(&d.name).expect("declared() returns built-in names only")),
+        (None, Some(d)) => Cow::Owned(Robot::builtin(&d.name).expect("declared() returns built-in names only without a given robot")),
         (None, None) => Cow::Owned(default_robot()),
     }
 }

@@ -78,11 +78,11 @@ fn table(trace: &offline::Trace, names: &[String], chosen: Option<&[usize]>) -> 
         return "no joint is commanded\n".to_string();
     }
     let width = joints.iter().map(|&j| names[j].len()).max().unwrap_or(5).max(5);
-    let mut out = format!("{:<width$}  {:>9}  {:>9}  {:>15}  {:>9}\n", "joint", "min (°)", "max (°)", "target rate (°/s)", "final (°)");
+    let mut out = format!("{:<width$}  {:>9}  {:>9}  {:>17}  {:>9}\n", "joint", "min (°)", "max (°)", "target rate (°/s)", "final (°)");
     for &j in &joints {
         let mut active = trace.time.iter().zip(&trace.target).zip(&trace.active).filter(|(_, a)| a[j]).map(|((&t, v), _)| (t, v[j]));
         let Some(first) = active.next() else {
-            out.push_str(&format!("{:<width$}  {:>9}  {:>9}  {:>15}  {:>9}\n", names[j], "-", "-", "-", "-"));
+            out.push_str(&format!("{:<width$}  {:>9}  {:>9}  {:>17}  {:>9}\n", names[j], "-", "-", "-", "-"));
             continue;
         };
         let (mut lo, mut hi, mut speed, mut last) = (first.1, first.1, 0.0f64, first);
@@ -96,7 +96,7 @@ fn table(trace: &offline::Trace, names: &[String], chosen: Option<&[usize]>) -> 
         }
         // What rounds to zero is shown as 0.00, not -0.00.
         let z = |v: f64| if v.abs() < 5e-3 { 0.0 } else { v };
-        out.push_str(&format!("{:<width$}  {:>9.2}  {:>9.2}  {:>15.1}  {:>9.2}\n", names[j], z(lo), z(hi), z(speed), z(last.1)));
+        out.push_str(&format!("{:<width$}  {:>9.2}  {:>9.2}  {:>17.1}  {:>9.2}\n", names[j], z(lo), z(hi), z(speed), z(last.1)));
     }
     out
 }

@@ -6,63 +6,8 @@
 //!
 //! # The robot file (TOML)
 //!
-//! Unknown keys are errors everywhere. Numbers may be written as integers or floats; all must be
-//! finite.
-//!
-//! | key | type | meaning |
-//! |---|---|---|
-//! | `name` | string | short name (`nao`, `t1`); letters, digits, `_` |
-//! | `description` | string | one line for humans |
-//! | `base` | string, optional | a built-in robot to start from (see below) |
-//! | `server` | table, or array of tables (`[[server]]`) | the servers this robot runs on; the first is the default (below) |
-//! | `gains.kp`, `.ki`, `.kd` | numbers ≥ 0 | agent-side PID (thesis eq. 5.8: error in rad, output a joint velocity in rad/s), used where a behavior gives none |
-//! | `torso_height` | m > 0, optional | the torso centre's height above the ground standing in the zero pose: where `mdlc eval` places the robot, and what its falls and get-ups are judged against |
-//! | `torso_forward` | `"+x"`, `"-x"`, `"+y"` or `"-y"`, default `"+x"` | the torso's forward axis in the frame of its accelerometer, gyroscope and pose (which way a fallen robot lies) |
-//! | `joint` | array of tables | the joints; a joint's id is its position in this array |
-//! | `sensor` | array of tables | variables expressions may read besides time and parameters |
-//! | `override.<joint>` | table, only with `base` | changes `min`, `max` or `max_speed` of a base joint named by name or alias |
-//!
-//! A `joint` entry:
-//!
-//! | key | type | meaning |
-//! |---|---|---|
-//! | `name` | string | canonical name (the seed entity name for the NAO: `LKnee`) |
-//! | `aliases` | strings, default `[]` | other names that resolve to this joint |
-//! | `perceptor`, `effector` | strings | the server's names (`llj4`/`lle4`, `q_llj4`/`lle4`) |
-//! | `min`, `max` | degrees | range in the raw server sign convention, `min ≤ max` |
-//! | `max_speed` | deg/s, > 0 | the speed the runtime never exceeds |
-//! | `fcp_id` | integer, optional | id in the FCPCodebase dialect |
-//! | `fcp_sign` | `1` or `-1`, default `1`, only with `fcp_id` | FCP angle = `fcp_sign` × raw angle |
-//! | `mirror` | string, optional | the joint this one becomes in a mirrored behavior (left ↔ right through the sagittal plane), by name or alias; default itself |
-//! | `mirror_sign` | `1` or `-1`, default `1` | the sign its angle takes there: mirrored angle of `mirror` = `mirror_sign` × angle of this one |
-//! | `pd` | `{ kp, kd }`, optional | server-side PD gains for rcssservermj position mode, kp in N·m/rad, kd in N·m·s/rad |
-//!
-//! A `server` entry (one table, or several as `[[server]]`, at most one per protocol):
-//!
-//! | key | type | meaning |
-//! |---|---|---|
-//! | `protocol` | `"simspark"` or `"rcssmj"` | which server speaks to this robot |
-//! | `model` | string | SimSpark scene argument (`rsg/agent/nao/nao_hetero.rsg 2`); for rcssservermj the `init` model (`T1`, an absolute path), or `"robot.xml"`: the MJCF file beside the robot file (a built-in robot carries it embedded) |
-//! | `control` | `"position"` or `"velocity"`, rcssmj only, default `"position"` | how `mdlc run` drives the joints when `--control` is not given |
-//! | `velocity_gain` | N·m·s/rad > 0, rcssmj only, optional | the velocity servo's gain for velocity control, for every joint (without it: each joint's `pd.kp` over `gains.kp`) |
-//!
-//! A `sensor` entry: `name` as written in expressions (dotted identifiers: `gyro.x`), `unit`
-//! (`deg/s`), `min ≤ max` in that unit (the range interval analysis assumes), `doc` (one line),
-//! and `mirror`, `mirror_sign` as for joints (the left foot's force is the right one's; a roll
-//! rate changes sign).
-//!
-//! The robot has a **mirror table** when any joint gives `mirror` or `mirror_sign`: then every
-//! joint and sensor without them is its own mirror with sign `1`, each pair must name each other
-//! with the same sign, and a behavior may run mirrored (`mirror="true"`).
-//!
-//! Names: joint names, aliases, perceptors and effectors are identifiers (ASCII letters, digits,
-//! `_`, not starting with a digit). Joint names and aliases are unique across the robot ignoring
-//! ASCII case, as are sensor names; perceptors, effectors and FCP ids are unique.
-//!
-//! With `base = "nao"` the file starts from that built-in robot: `name` replaces the base's,
-//! `description`, `server` and `gains` replace it when given, `joint` and `sensor` entries are
-//! appended (new joint ids continue after the base's), and `override.<joint>` tables change base
-//! joints. The base must itself have no `base`. NAO types 1–4 are written this way.
+//! Its format, every key with its type and meaning, and a small custom robot are in
+//! docs/robots.md ("robot.toml"); the errors below name the rule a file breaks.
 
 mod file;
 pub mod kinematics;
@@ -162,7 +107,7 @@ pub enum RobotError {
     /// module docs): toml's message, and where (line, column; 1-based) if it says.
     #[error("{}{message}", match .at { Some((line, column)) => format!("line {line}, column {column}: "), None => String::new() })]
     Toml { at: Option<(usize, usize)>, message: String },
-    /// A value in the robot file breaks a rule of the schema (the module docs); the text says
+    /// A value in the robot file breaks a rule of the schema (docs/robots.md, "robot.toml"); the text says
     /// where and what.
     #[error("{0}")]
     Invalid(String),
@@ -327,7 +272,7 @@ impl Robot {
         BUILTIN_NAMES
     }
 
-    /// Parses and validates a robot TOML file (schema in the module docs).
+    /// Parses and validates a robot TOML file (schema in docs/robots.md, "robot.toml").
     pub fn from_toml(text: &str) -> Result<Robot, RobotError> {
         parse(text).and_then(|file| Robot::from_file(file, Origin::Text))
     }

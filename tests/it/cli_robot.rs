@@ -211,3 +211,20 @@ fn every_subcommand_has_its_own_help() {
     }
     insta::assert_snapshot!("help", String::from_utf8(mdlc(&["--help"], None).stdout).unwrap());
 }
+
+#[test]
+fn the_custom_robot_of_docs_robots_md_loads_and_checks_a_behavior_for_it() {
+    let doc = std::fs::read_to_string(root().join("docs/robots.md")).unwrap();
+    let file = std::fs::read_to_string(root().join("tests/fixtures/robots/arm.toml")).unwrap();
+    assert!(doc.contains(file.trim_end()), "docs/robots.md shows tests/fixtures/robots/arm.toml as it is");
+    let o = mdlc(&["robot", "tests/fixtures/robots/arm.toml"], None);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && out.contains("Shoulder") && out.contains("gyro.x"), "{out}{}", String::from_utf8_lossy(&o.stderr));
+    // A behavior names the file's robot by the name it gives.
+    let step = b"# mdlc: robot(arm)\nj0 45 2 j1 90 2 g4\n";
+    let o = mdlc(&["check", "--robot", "tests/fixtures/robots/arm.toml", "-"], Some(step));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Without --robot, `arm` is not a built-in robot.
+    let o = mdlc(&["check", "-"], Some(step));
+    assert!(o.status.code() == Some(1) && String::from_utf8_lossy(&o.stderr).contains("unknown_robot"));
+}

@@ -16,7 +16,7 @@ fn every_example_checks_clean_and_names_its_robot() {
         let bytes = std::fs::read(&path).unwrap();
         let (checked, robot) = mdlc::driver::check_for(&bytes, None, &Options::default());
         let (file, _) = mdlc::syntax::parse_file(&checked.src, None, None);
-        let declared = mdlc::target::declared(file.as_ref(), &checked.directives, &mut Vec::new());
+        let declared = mdlc::target::declared(file.as_ref(), &checked.directives, None, &mut Vec::new());
         assert_eq!(declared.map(|d| d.name), Some(robot.name.clone()), "{}: an example names its robot", rel(&path));
         assert!(checked.diags.is_empty(), "{}:\n{}", rel(&path), render(&rel(&path), &checked.src, &checked.diags));
         // What it allows, it says why on the next line.
