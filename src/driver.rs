@@ -90,6 +90,9 @@ pub fn check_for<'r>(bytes: &[u8], given: Option<&'r Robot>, opts: &Options) -> 
         file_levels = Levels::from_directives(&directives, &mut diags);
         let (file, syntax_diags) = syntax::parse_file(&src, opts.lang, opts.dialect);
         diags.extend(syntax_diags);
+        if let Some(syntax::ast::File::Step(script)) = &file {
+            diags.extend(not_a_step_script(&src, script));
+        }
         let declared = target::declared(file.as_ref(), &directives, given, &mut diags);
         let chosen = target::choose(given, declared.as_ref(), &mut diags);
         if let Some(file) = file {
@@ -164,6 +167,38 @@ pub fn preview<'r>(bytes: &[u8], given: Option<&'r Robot>, opts: &Options) -> Pr
 
 pub const EMPTY_FILE: &str = "mdl::syntax::empty_file";
 pub const BINARY_FILE: &str = "mdl::syntax::binary_file";
+pub const NOT_A_BEHAVIOR: &str = "mdl::syntax::not_a_behavior";
+
+/// A step script without a single sequence whose lines read as another format: XML (`--lang
+/// step` on a slot file), or TOML and INI (`[section]`, `key = value`: a space or robot file).
+/// Its lines would all be comments, and the file would pass as a behavior that does nothing.
+fn not_a_step_script(src: &str, script: &crate::syntax::ast::StepScript) -> Option<Diag> {
+    if !script.sequences.is_empty() {
+        return None;
+    }
+    let mut at = 0;
+    for line in src.split_inclusive('\n') {
+        let t = line.trim();
+        let lead = at + (line.len() - line.trim_start().len());
+        at += line.len();
+        if t.is_empty() || t.starts_with('#') {
+            continue;
+        }
+        let (kind, help) = if t.starts_with('<') {
+            ("XML", "read as a step script (`--lang step`) every line is a comment; leave out --lang to read it as XML")
+        } else if (t.starts_with('[') && t.ends_with(']')) || t.split_once('=').is_some_and(|(k, _)| !k.trim().is_empty() && !k.trim().contains(' ')) {
+            ("TOML", "a step script holds sequence lines like `j8 -60 2 g4`; a search space (`--space`) or a robot file (`--robot`) is given to the option that reads it")
+        } else {
+            continue;
+        };
+        let span = Span::new(lead, lead + t.len());
+        return Some(
+            Diag::error(NOT_A_BEHAVIOR, format!("this is {kind}, not a step script: it has no sequence"), span, format!("{kind}, not a sequence"))
+                .with_help(help),
+        );
+    }
+    None
+}
 
 /// A compiled behavior (`.mdlb`, by its magic bytes) or another binary file (a NUL byte in its
 /// first 8 KiB, which no text has) is not read as a source.

@@ -245,3 +245,15 @@ fn the_step_script_of_the_language_reference_converges_in_trace() {
     let bend = file.lines().find(|l| l.starts_with("j6 30")).unwrap();
     assert!(doc.contains(bend), "docs/language.md shows `{bend}`");
 }
+
+#[test]
+fn a_space_file_or_xml_read_as_a_step_script_is_not_a_behavior() {
+    for args in [&["check", "examples/nao/pfs_forward_walk.space.toml"][..], &["check", "--lang", "step", "examples/nao/kick.xml"][..]] {
+        let o = mdlc(args, None);
+        let err = stderr(&o);
+        assert!(o.status.code() == Some(1) && err.contains("mdl::syntax::not_a_behavior"), "{args:?}: {err}");
+    }
+    // A step script of comments only is still a behavior that moves nothing: a warning.
+    let o = mdlc(&["check", "-"], Some(b"# nothing yet\n"));
+    assert!(o.status.code() == Some(0) && stderr(&o).contains("empty_behavior"), "{}", stderr(&o));
+}
