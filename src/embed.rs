@@ -83,23 +83,23 @@ impl Behavior {
             return Behavior::load(bytes, input.robot);
         }
         let opts = input.options();
-        // A parameter the file does not declare or use is refused, as `mdlc run --param` does.
-        if let Some(params) = driver::preview(bytes, input.robot, &opts).params {
-            if let Some(e) = input.params.iter().find_map(|g| crate::lower::check_given(g, &params).err()) {
+        // The robot (given, else the file's) and the parameters, without analysing the file; a
+        // parameter the file does not declare or use is refused, as `mdlc run --param` does.
+        let preview = driver::preview(bytes, input.robot, &opts);
+        if let Some(params) = &preview.params {
+            if let Some(e) = input.params.iter().find_map(|g| crate::lower::check_given(g, params).err()) {
                 return Err(Error::Usage(e.to_string()));
             }
         }
-        let (checked, robot) = driver::check_for(bytes, input.robot, &opts);
-        let records = || checked.diags.iter().map(|d| diag::record(input.shown(), &checked.src, d)).collect();
-        let Some(motion) = checked.motion.as_ref().filter(|_| !checked.diags.iter().any(|d| d.is_error())) else {
-            return Err(Error::Diagnostics(records()));
-        };
-        let robot = robot.into_owned();
-        let program =
-            bc::compile::compile(motion, &robot).map_err(|e| Error::Usage(format!("cannot compile it: {e} (this is a bug in mdlc; please report it)")))?;
-        let verified = bc::load::verify(program)
-            .map_err(|e| Error::Usage(format!("the compiled program does not verify: {e} (this is a bug in mdlc; please report it)")))?;
-        Ok(Behavior { verified, robot })
+        let robot = preview.robot.into_owned();
+        match driver::build(bytes, &robot, &opts) {
+            Ok(verified) => Ok(Behavior { verified, robot }),
+            Err(driver::BuildError::Diagnostics(diags)) => {
+                let src = String::from_utf8_lossy(bytes);
+                Err(Error::Diagnostics(diags.iter().map(|d| diag::record(input.shown(), &src, d)).collect()))
+            }
+            Err(e) => Err(Error::Usage(e.to_string())),
+        }
     }
 
     /// Loads and verifies a `.mdlb` file, for `robot` or else the built-in robot it was built for.
@@ -169,7 +169,7 @@ impl Runner {
         let engine = programs.clone().engine(config.clone());
         let n = engine.commands().joints.len();
         let input = Sensors { time: 0.0, joints: vec![0.0; n], sensors: vec![0.0; main.sensors().len()] };
-        let joints = (0..n).map(|j| main.robot.joint(j as u32).map_or_else(|| format!("j{j}"), |r| r.name.clone())).collect();
+        let joints = main.joints().map(str::to_string).collect();
         Ok(Runner { programs, config, engine, input, joints })
     }
 

@@ -445,8 +445,13 @@ pub unsafe extern "C" fn mdlc_behavior_sensors(b: *const MdlcBehavior) -> usize 
     unsafe { b.as_ref() }.map_or(0, |b| b.sensors.len())
 }
 
-fn name_at(names: &[CString], i: usize) -> *const c_char {
-    names.get(i).map_or(ptr::null(), |n| n.as_ptr())
+/// Name `i` of the list `pick` chooses of behavior `b`, or null (past the last, or no `b`).
+///
+/// # Safety
+/// `b` is null or a behavior of this library.
+unsafe fn name_at(b: *const MdlcBehavior, i: usize, pick: fn(&MdlcBehavior) -> &[CString]) -> *const c_char {
+    // SAFETY: `b` is null or valid (the contract).
+    unsafe { b.as_ref() }.and_then(|b| pick(b).get(i)).map_or(ptr::null(), |n| n.as_ptr())
 }
 
 /// Joint `id`'s name (`LKnee`), or null past the last.
@@ -456,7 +461,7 @@ fn name_at(names: &[CString], i: usize) -> *const c_char {
 #[no_mangle]
 pub unsafe extern "C" fn mdlc_behavior_joint_name(b: *const MdlcBehavior, id: usize) -> *const c_char {
     // SAFETY: `b` is null or valid (the contract).
-    unsafe { b.as_ref() }.map_or(ptr::null(), |b| name_at(&b.joints, id))
+    unsafe { name_at(b, id, |b| &b.joints) }
 }
 
 /// Joint `id`'s perceptor on the servers (`hj1`), or null past the last.
@@ -466,7 +471,7 @@ pub unsafe extern "C" fn mdlc_behavior_joint_name(b: *const MdlcBehavior, id: us
 #[no_mangle]
 pub unsafe extern "C" fn mdlc_behavior_perceptor(b: *const MdlcBehavior, id: usize) -> *const c_char {
     // SAFETY: `b` is null or valid (the contract).
-    unsafe { b.as_ref() }.map_or(ptr::null(), |b| name_at(&b.perceptors, id))
+    unsafe { name_at(b, id, |b| &b.perceptors) }
 }
 
 /// Joint `id`'s effector on the servers (`he1`), or null past the last.
@@ -476,7 +481,7 @@ pub unsafe extern "C" fn mdlc_behavior_perceptor(b: *const MdlcBehavior, id: usi
 #[no_mangle]
 pub unsafe extern "C" fn mdlc_behavior_effector(b: *const MdlcBehavior, id: usize) -> *const c_char {
     // SAFETY: `b` is null or valid (the contract).
-    unsafe { b.as_ref() }.map_or(ptr::null(), |b| name_at(&b.effectors, id))
+    unsafe { name_at(b, id, |b| &b.effectors) }
 }
 
 /// Sensor `i`'s name (`gyro.x`), or null past the last.
@@ -486,7 +491,7 @@ pub unsafe extern "C" fn mdlc_behavior_effector(b: *const MdlcBehavior, id: usiz
 #[no_mangle]
 pub unsafe extern "C" fn mdlc_behavior_sensor_name(b: *const MdlcBehavior, i: usize) -> *const c_char {
     // SAFETY: `b` is null or valid (the contract).
-    unsafe { b.as_ref() }.map_or(ptr::null(), |b| name_at(&b.sensors, i))
+    unsafe { name_at(b, i, |b| &b.sensors) }
 }
 
 /// Frees a behavior (null is ignored). Engines made from it keep their own copy.

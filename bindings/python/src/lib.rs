@@ -65,18 +65,19 @@ impl From<&Record> for Diagnostic {
 }
 
 fn to_py(py: Python<'_>, e: embed::Error) -> PyErr {
+    let message = e.to_string();
     match e {
         embed::Error::Diagnostics(records) => {
-            let err = CompileError::new_err(embed::Error::Diagnostics(records.clone()).to_string());
+            let err = CompileError::new_err(message);
             let list: Vec<Diagnostic> = records.iter().map(Diagnostic::from).collect();
             if let Err(e) = list.into_pyobject(py).and_then(|l| err.value(py).setattr("diagnostics", l)) {
                 return e;
             }
             err
         }
-        embed::Error::Bytecode(m) => LoadError::new_err(m),
-        embed::Error::Robot(m) => RobotError::new_err(m),
-        embed::Error::Usage(m) => PyValueError::new_err(m),
+        embed::Error::Bytecode(_) => LoadError::new_err(message),
+        embed::Error::Robot(_) => RobotError::new_err(message),
+        embed::Error::Usage(_) => PyValueError::new_err(message),
     }
 }
 
