@@ -165,7 +165,8 @@ impl Runner {
                 return Err(Error::Usage(format!("the behaviors are for two robots, `{}` and `{}`", main.robot.name, other.robot.name)));
             }
         }
-        let programs = Programs { prep: prep.map(|b| b.verified.clone()), main: main.verified.clone(), then: then.map(|b| b.verified.clone()) };
+        let programs =
+            Programs { prep: prep.map(|b| b.verified.clone()), main: main.verified.clone(), then: then.into_iter().map(|b| b.verified.clone()).collect() };
         let engine = programs.clone().engine(config.clone());
         let n = engine.commands().joints.len();
         let input = Sensors { time: 0.0, joints: vec![0.0; n], sensors: vec![0.0; main.sensors().len()] };

@@ -181,11 +181,29 @@ enum Command {
     ///   mdlc run examples/k1/stand.xml --robot k1 --format json
     ///   mdlc run examples/nao/pfs_forward_walk.xml --duration 12
     ///   mdlc run examples/nao/pfs_forward_walk.xml --server simspark --at -10 0 0
+    ///   mdlc run examples/nao/kick.xml --ball --at 24 0 0
+    ///   mdlc run examples/nao/pfs_forward_walk.xml examples/nao/kick.xml --switch-after 3
     ///   mdlc run walk.xml --robot nao --server 127.0.0.1:3100 --protocol simspark --monitor 127.0.0.1:3200
     #[command(verbatim_doc_comment)]
     Run {
         #[command(flatten)]
         input: Input,
+        /// More behaviors, run in order after the first, from where the one before left the
+        /// robot: each starts when the one before it ends, or after --switch-after S (a walk,
+        /// which never ends by itself, then a kick). The summary says what each did.
+        #[arg(value_name = "FILE")]
+        next: Vec<String>,
+        /// Seconds each behavior that another follows runs before the next takes over, if it
+        /// has not ended by then.
+        #[arg(long, value_name = "S", value_parser = parse_seconds)]
+        switch_after: Option<f64>,
+        /// Place a ball, FORWARD LEFT metres in the robot's frame at its start (nothing given:
+        /// where a kick wants it, at the right foot), and say how far it went and whether it
+        /// went into a goal; after the behaviors end the run follows the ball until it stops.
+        /// The robot is placed standing at --at (default -2 0 0) through the monitor port, as
+        /// eval places it: anywhere on the field (a beam keeps to the own half).
+        #[arg(long, num_args = 0..=2, value_names = ["FORWARD", "LEFT"], allow_negative_numbers = true)]
+        ball: Option<Vec<f64>>,
         #[command(flatten)]
         on: On,
         #[command(flatten)]
@@ -440,14 +458,27 @@ fn run(command: Command) -> Result<(), cli::Error> {
             let (robot, options) = (reading.robot()?, reading.options()?);
             cli::check::run(cli::check::Args { files, robot, options, format, color: reading.color })
         }
-        Command::Run { input, on, sequence, repeat, duration, at, record, figure, format } => {
-            let behaviors = on.behaviors(&input, &sequence)?;
+        Command::Run { input, next, switch_after, ball, on, sequence, repeat, duration, at, record, figure, format } => {
+            let mut behaviors = on.behaviors(&input, &sequence)?;
+            behaviors.next = next.iter().map(|f| input.source_for(f, behaviors.main.robot.clone())).collect::<Result<_, _>>()?;
             let mut options = on.options();
             options.beam = at.get().map(|[x, y, theta]| mdlc::net::Beam { x, y, theta });
             options.duration = duration;
             let (plot, joints) = (figure.plot, figure.joints);
-            let args =
-                cli::run::Args { server: on.address(), monitor: on.monitor, realtime: on.realtime, repeat, duration, options, record, plot, format, joints };
+            let args = cli::run::Args {
+                server: on.address(),
+                monitor: on.monitor,
+                realtime: on.realtime,
+                repeat,
+                duration,
+                options,
+                record,
+                plot,
+                format,
+                joints,
+                switch_after,
+                ball,
+            };
             cli::run::run(&behaviors, args)
         }
         Command::Eval { mut input, metric, runs, on, sequence, duration, from, placement, ball, params_json, format, plot } => {

@@ -279,6 +279,71 @@ impl TrackingError {
     }
 }
 
+/// How closely the joints followed their targets, judged by the RMS tracking error (°): a word
+/// for the summary, and what to look at when it is not close.
+pub fn tracking_judgment(rms: f64) -> (&'static str, &'static str) {
+    if rms < TRACKING_CLOSE {
+        ("close", "")
+    } else if rms < TRACKING_LOOSE {
+        ("fair", "the joints follow with some lag")
+    } else {
+        ("loose", "the joints lag their targets: targets that move faster than a joint turns (mdlc check warns of them), or gains too low for the load")
+    }
+}
+
+/// RMS tracking errors (°) below which the joints follow closely, and from which loosely: a
+/// stand on either server tracks within 1°, the shipped walks within 2–4°, a kick's swing
+/// 8° (measured with `mdlc run`).
+pub const TRACKING_CLOSE: f64 = 2.0;
+pub const TRACKING_LOOSE: f64 = 6.0;
+
+/// What one behavior of a run did (`mdlc run A B`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Part {
+    /// Which behavior, in the order they run (`vm::Commands::stage`).
+    pub stage: usize,
+    /// When it ran, s.
+    pub from: f64,
+    pub to: f64,
+    /// How far the torso went over the ground, m: forward and to the left in the heading it had
+    /// when the behavior started.
+    pub moved: Option<[f64; 2]>,
+    /// How far the ball went, m (over the ground).
+    pub ball: Option<f64>,
+}
+
+/// A torso pose at a time: (s, position m, orientation w x y z).
+pub type TimedPose = (f64, [f64; 3], [f64; 4]);
+
+/// The parts of a run: `starts` gives each behavior's stage and first time, in order, and `end`
+/// the run's last; `poses` and `balls` (the ball's position, m) are samples in time order. A
+/// part ends where the next one starts; the last one at `end`, but the ball is followed to its
+/// last sample, as it rolls on after a kick.
+pub fn parts(starts: &[(usize, f64)], end: f64, poses: &[TimedPose], balls: &[(f64, [f64; 3])], forward: Axis) -> Vec<Part> {
+    let from = |t: f64| poses.iter().find(|p| p.0 >= t - 1e-9).or(poses.last());
+    let until = |t: f64| poses.iter().rev().find(|p| p.0 <= t + 1e-9).or(poses.first());
+    let ball = |t: f64| balls.iter().find(|b| b.0 >= t - 1e-9).or(balls.last()).map(|b| b.1);
+    starts
+        .iter()
+        .enumerate()
+        .map(|(k, &(stage, t0))| {
+            let next = starts.get(k + 1).map(|s| s.1);
+            let t1 = next.unwrap_or(end);
+            let moved = from(t0).zip(next.map_or_else(|| until(end), from)).map(|(a, b)| {
+                let (dx, dy) = (b.1[0] - a.1[0], b.1[1] - a.1[1]);
+                let (s, c) = heading(a.2, forward).sin_cos();
+                [c * dx + s * dy, -s * dx + c * dy]
+            });
+            let ball_end = match next {
+                Some(t) => ball(t),
+                None => balls.last().map(|b| b.1),
+            };
+            let ball = ball(t0).zip(ball_end).map(|(a, b)| (b[0] - a[0]).hypot(b[1] - a[1]));
+            Part { stage, from: t0, to: t1, moved, ball }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -407,5 +472,39 @@ mod tests {
         assert_eq!(e.worst(), Some((10.0, 4, 0.52)));
         // (9 + 100 + 0) / 3
         assert!((e.rms().unwrap() - (109f64 / 3.0).sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn each_part_of_a_run_says_how_far_the_torso_and_the_ball_went_in_its_own_start_heading() {
+        // Facing +y (yaw 90°): a walk of 1 m towards +y is 1 m forward; then, turned to face
+        // +x (yaw 0), a kick that moves the torso 0.1 m towards −y (to its right) and the ball
+        // 2 m, which rolls on after the run's last cycle.
+        let q = |yaw: f64| [(yaw / 2.0).cos(), 0.0, 0.0, (yaw / 2.0).sin()];
+        let fwd = Axis::PlusX;
+        let poses = [
+            (0.0, [0.0, 0.0, 0.3], q(std::f64::consts::FRAC_PI_2)),
+            (2.0, [0.0, 1.0, 0.3], q(0.0)),
+            (3.0, [0.0, 0.9, 0.3], q(0.0)),
+            (4.0, [5.0, 5.0, 0.3], q(0.0)),
+        ];
+        let balls = [(0.0, [0.2, 1.0, 0.04]), (2.5, [0.2, 1.0, 0.04]), (3.5, [2.2, 1.0, 0.04])];
+        let p = parts(&[(0, 0.0), (1, 2.0)], 3.0, &poses, &balls, fwd);
+        assert_eq!(p.len(), 2);
+        let [f, l] = p[0].moved.unwrap();
+        assert!((f - 1.0).abs() < 1e-12 && l.abs() < 1e-12, "{f} {l}");
+        assert_eq!((p[0].from, p[0].to, p[0].ball), (0.0, 2.0, Some(0.0)));
+        let [f, l] = p[1].moved.unwrap();
+        assert!(f.abs() < 1e-12 && (l + 0.1).abs() < 1e-12, "{f} {l}");
+        assert_eq!((p[1].to, p[1].ball), (3.0, Some(2.0)));
+        // Without samples there is nothing to say.
+        assert_eq!(parts(&[(0, 0.0)], 1.0, &[], &[], fwd)[0], Part { stage: 0, from: 0.0, to: 1.0, moved: None, ball: None });
+    }
+
+    #[test]
+    fn the_tracking_judgment_grows_with_the_error() {
+        assert_eq!(tracking_judgment(0.8).0, "close");
+        assert_eq!(tracking_judgment(3.0).0, "fair");
+        let (word, why) = tracking_judgment(8.17);
+        assert!(word == "loose" && why.contains("mdlc check"));
     }
 }

@@ -47,15 +47,20 @@ pub struct Commands {
     pub held: Vec<u32>,
     /// The step sequence run at this tick ended by its timeout, without converging.
     pub timed_out: bool,
+    /// Which behavior ran at this tick, in the order they run: the preparation (if any) first,
+    /// then the main one, then those that follow it; their count once all have ended.
+    pub stage: usize,
 }
 
 /// A step sequence that ended by its timeout (Table 6.1) instead of converging: what a runtime
 /// reports, since the behavior then goes on with joints short of their targets.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Timeout {
-    /// Whose sequence it is: the preparation's (`--prep`), the main behavior's or the one that
-    /// follows it (`--then`).
+    /// Whose sequence it is: the preparation's (`--prep`), the main behavior's or one that
+    /// follows it (`--then`, the files after the first of `mdlc run`).
     pub role: Role,
+    /// Which behavior it is in, in the order they run ([`Commands::stage`]).
+    pub stage: usize,
     /// Its phase, an index into the program's phases: in a step script, the sequence on the
     /// `phase + 1`-th sequence line (waits count).
     pub phase: usize,
@@ -75,8 +80,9 @@ pub enum Role {
     Prep,
     /// The behavior run, measured and repeated (`--repeat`).
     Main,
-    /// Takes over when the main behavior ends by itself, from where it left the robot, as the
-    /// next behavior of a team's agent does (`--then`: e.g. a stand after a get-up).
+    /// Takes over when the behavior before it ends (by itself, or after
+    /// [`Config::switch_after`]), from where it left the robot, as the next behavior of a
+    /// team's agent does (`--then`: e.g. a stand after a get-up; a kick after a walk).
     Then,
 }
 
@@ -93,6 +99,10 @@ pub struct Config {
     pub step_timeout: Option<f64>,
     /// Where a phase starts each joint from (θi).
     pub start: Start,
+    /// A behavior that another follows (the main one, and each but the last that follow it)
+    /// hands over after this many seconds of its own time, if it has not ended by then: how a
+    /// walk, which never ends by itself, goes on to a kick.
+    pub switch_after: Option<f64>,
 }
 
 /// θi, where a phase's interpolation starts a joint (docs/semantics.md, "Start angles").
@@ -110,6 +120,6 @@ pub enum Start {
 
 impl Default for Config {
     fn default() -> Config {
-        Config { repeat: None, duration: None, step_timeout: None, start: Start::Measured }
+        Config { repeat: None, duration: None, step_timeout: None, start: Start::Measured, switch_after: None }
     }
 }

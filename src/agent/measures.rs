@@ -46,8 +46,12 @@ impl Measures {
             if let (Some(p), Some(q)) = (perception.pos, perception.quat) {
                 self.velocity.add(p, crate::metrics::heading(q, self.forward), time);
                 self.falls.add_pose(p[2], q, time);
-                let (lo, hi) = summary.height.unwrap_or((p[2], p[2]));
-                summary.height = Some((lo.min(p[2]), hi.max(p[2])));
+                // From when the robot stands where the server put it (a spawn in the air
+                // drops it onto its feet first).
+                if time >= crate::metrics::TRACKING_SETTLE {
+                    let (lo, hi) = summary.height.unwrap_or((p[2], p[2]));
+                    summary.height = Some((lo.min(p[2]), hi.max(p[2])));
+                }
             } else if let Some(a) = perception.acc {
                 self.falls.add_acc(a, time);
             }

@@ -131,7 +131,7 @@ pub fn run(
 
 /// Perceptions after the one a beam answers before the beamed pose shows (two on rcssservermj,
 /// measured, docs/robots/nao.md §6), plus the one answered.
-const BEAM_SHOWS: u64 = 3;
+pub const BEAM_SHOWS: u64 = 3;
 
 /// One agent on a server, for as many episodes as the caller runs (`mdlc eval` runs several on
 /// one connection: every join or leave disturbs the server, rcssservermj.md §5.3). Between

@@ -195,7 +195,7 @@ impl Sequence {
     pub fn with(&self, input: &Input, main: Source) -> Result<Behaviors, Error> {
         let other = |f: &Option<String>| f.as_ref().map(|f| input.source_for(f, main.robot.clone())).transpose();
         let (prep, then) = (other(&self.prep)?, other(&self.then)?);
-        Ok(Behaviors { main, prep, then })
+        Ok(Behaviors { main, prep, next: Vec::new(), then })
     }
 }
 

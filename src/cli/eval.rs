@@ -68,7 +68,7 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
     let plot = args.plot.as_deref().map(super::run::create_plot).transpose().map_err(Error::Usage)?;
     let programs = behaviors.verified()?;
     let probe = programs.clone().engine(mdlc::vm::Config { repeat: None, ..mdlc::vm::Config::default() });
-    behaviors.check_then(&probe, false)?;
+    behaviors.check_then(&probe, false, false)?;
     let plan = plan(behaviors, programs, &args).map_err(Error::Usage)?;
     plan.check().map_err(|e| Error::Usage(e.to_string()))?;
     server::install_interrupt_handler().map_err(|e| Error::Usage(e.to_string()))?;
@@ -150,7 +150,7 @@ fn human(r: &Report) -> String {
         metric.name(),
         metric.what(),
         metric.unit(),
-        runs(r.runs as usize),
+        runs(r.runs),
         r.duration_s,
         r.start.name()
     );
@@ -208,7 +208,7 @@ fn human(r: &Report) -> String {
         out.push_str(&format!(
             "refused: {} of {}, in which the server moved the robot or the ball by itself (not in the figures above)\n",
             r.refused,
-            runs(r.runs as usize)
+            runs(r.runs)
         ));
     }
     let missed: u64 = r.details.iter().map(|x| x.missed).sum();

@@ -160,40 +160,56 @@ pub fn load_robot(spec: &str) -> Result<Robot, Error> {
     )))
 }
 
-/// The behaviors of a run: the main one, the one run before it (`--prep`) and the one that takes
-/// over when it ends (`--then`).
+/// The behaviors of a run: the main one, the one run before it (`--prep`), those after it
+/// (`mdlc run A B C`: B and C) and the one that takes over when they end (`--then`).
 pub struct Behaviors {
     pub main: Source,
     pub prep: Option<Source>,
+    pub next: Vec<Source>,
     pub then: Option<Source>,
 }
 
 impl Behaviors {
     /// Each compiled (or loaded) and verified for the engine.
     pub fn verified(&self) -> Result<mdlc::vm::Programs, Error> {
-        let verified = |s: &Option<Source>| s.as_ref().map(Source::verified).transpose();
-        Ok(mdlc::vm::Programs { prep: verified(&self.prep)?, main: self.main.verified()?, then: verified(&self.then)? })
+        let then = self.after().map(|(_, s)| s.verified()).collect::<Result<_, _>>()?;
+        Ok(mdlc::vm::Programs { prep: self.prep.as_ref().map(Source::verified).transpose()?, main: self.main.verified()?, then })
+    }
+
+    /// The behaviors after the main one, in order, each with the flag that named it (`""` for
+    /// a file named after the first).
+    fn after(&self) -> impl Iterator<Item = (&'static str, &Source)> {
+        self.next.iter().map(|s| ("", s)).chain(self.then.iter().map(|s| ("--then", s)))
+    }
+
+    /// Every behavior in the order they run ([`mdlc::vm::Commands::stage`]), with its flag.
+    pub fn in_order(&self) -> Vec<(&'static str, &Source)> {
+        self.prep.iter().map(|s| ("--prep", s)).chain(std::iter::once(("", &self.main))).chain(self.after()).collect()
     }
 
     /// [`check_params`] for all of them.
     pub fn check_params(&self) -> Result<(), Error> {
-        let others: Vec<(&str, &Source)> =
-            [("--prep", &self.prep), ("--then", &self.then)].into_iter().filter_map(|(f, s)| s.as_ref().map(|s| (f, s))).collect();
+        let others: Vec<(&str, &Source)> = self.prep.iter().map(|s| ("--prep", s)).chain(self.after()).collect();
         check_params(&self.main, &others)
     }
 
-    /// `--then` after a main behavior that never ends by itself is refused: it would never run
-    /// (`repeat`: the command has `--repeat`, which would end it).
-    pub fn check_then(&self, engine: &mdlc::vm::Engine, repeat: bool) -> Result<(), Error> {
-        match &self.then {
-            Some(t) if engine.then_never_starts() => Err(Error::Usage(format!(
-                "`{}` runs until stopped, so its --then `{}` would never start{}",
-                self.main.name,
-                t.name,
-                if repeat { ": give --repeat N (a gait: N cycles)" } else { "" }
-            ))),
-            _ => Ok(()),
+    /// A behavior after one that never ends by itself is refused: it would never run
+    /// (`repeat`: the command has `--repeat`, which would end a main behavior; `switch`: it has
+    /// `--switch-after`, which hands any over).
+    pub fn check_then(&self, engine: &mdlc::vm::Engine, repeat: bool, switch: bool) -> Result<(), Error> {
+        let Some(k) = engine.never_started() else { return Ok(()) };
+        let order = self.in_order();
+        let (Some((_, before)), Some((flag, after))) = (order.get(k - 1), order.get(k)) else { return Ok(()) };
+        let after = if flag.is_empty() { format!("`{}` after it", after.name) } else { format!("its {flag} `{}`", after.name) };
+        let mut how = Vec::new();
+        if switch {
+            how.push("give --switch-after S (seconds of it before the next)");
         }
+        if repeat && std::ptr::eq(*before, &self.main) {
+            how.push("--repeat N (a gait: N cycles)");
+        }
+        let how = if how.is_empty() { String::new() } else { format!(": {}", how.join(", or ")) };
+        Err(Error::Usage(format!("`{}` runs until stopped, so {after} would never start{how}", before.name)))
     }
 }
 
@@ -312,7 +328,9 @@ pub fn check_params(main: &Source, others: &[(&str, &Source)]) -> Result<(), Err
         return Ok(());
     }
     let Some(e) = misfit_param(&main.options.params, all().map(|s| s.params.clone())) else { return Ok(()) };
-    let named: Vec<String> = std::iter::once(format!("`{}`", main.name)).chain(others.iter().map(|(flag, s)| format!("its {flag} `{}`", s.name))).collect();
+    let named: Vec<String> = std::iter::once(format!("`{}`", main.name))
+        .chain(others.iter().map(|(flag, s)| if flag.is_empty() { format!("`{}`", s.name) } else { format!("its {flag} `{}`", s.name) }))
+        .collect();
     let whose = match named.split_last() {
         Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
         _ => named.join(""),

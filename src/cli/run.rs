@@ -28,6 +28,11 @@ pub struct Args {
     pub format: Format,
     /// `--joints`: the plot's panels (default: every joint that moves).
     pub joints: Vec<String>,
+    /// `--switch-after`: seconds each behavior runs before the next takes over.
+    pub switch_after: Option<f64>,
+    /// `--ball [FORWARD LEFT]`: a ball placed in the robot's frame at its start (none given:
+    /// where a kick wants it).
+    pub ball: Option<Vec<f64>>,
 }
 
 /// Without `--duration`, a gait (which never ends by itself) runs this long.
@@ -42,16 +47,59 @@ struct Ready {
     plot: Option<(String, File)>,
     /// `--joints`, the plot's panels.
     chosen: Option<Vec<usize>>,
+    /// With `--ball`, where the robot and the ball are placed.
+    kickoff: Option<Kickoff>,
+}
+
+/// `--ball`: the robot placed standing at `at` (x, y m, heading °) and the ball `ball` m
+/// (forward, left) in its frame there, through the monitor port, as eval starts a kick.
+#[derive(Clone, Copy)]
+struct Kickoff {
+    at: [f64; 3],
+    ball: [f64; 2],
+    standing: f64,
+}
+
+impl Kickoff {
+    /// Where the ball is placed, world, m.
+    fn ball_world(&self, protocol: Protocol) -> [f64; 3] {
+        eval::ball_at(self.at, self.ball, protocol)
+    }
 }
 
 /// Refused with the reason, or ready to run.
 fn ready(behaviors: &Behaviors, args: &Args) -> Result<Ready, Error> {
     let robot = &behaviors.main.robot;
+    let protocol = robot.server.protocol;
     // Usage errors first, before the file's diagnostics and before any server starts.
-    if args.monitor.is_some() && robot.server.protocol != Protocol::Simspark {
-        return Err(Error::Usage("--monitor gives the ground truth of a SimSpark you run; rcssservermj's agent perceives its own pose".into()));
+    let ball = match args.ball.as_deref() {
+        None => None,
+        Some([]) => Some(eval::plan::default_ball(eval::Metric::Kick, protocol)),
+        Some(&[f, l]) if f.is_finite() && l.is_finite() => Some([f, l]),
+        Some(_) => return Err(Error::Usage("--ball takes FORWARD LEFT (m, in the robot's frame at its start), or nothing for where a kick wants it".into())),
+    };
+    if args.monitor.is_some() && protocol != Protocol::Simspark && ball.is_none() {
+        return Err(Error::Usage(
+            "--monitor gives the ground truth of a SimSpark you run, or places the --ball; rcssservermj's agent perceives its own pose".into(),
+        ));
     }
-    args.options.check(robot).map_err(|e| Error::Usage(e.to_string()))?;
+    if ball.is_some() && args.server.is_some() && args.monitor.is_none() {
+        return Err(Error::Usage("--ball is placed through the server's monitor port: give --monitor HOST:PORT too".into()));
+    }
+    let mut options = args.options.clone();
+    // With a ball, the robot is placed through the monitor port (anywhere on the field, as eval
+    // places it; a beam keeps to the own half) at --at, else where eval starts it.
+    let kickoff = match ball {
+        None => None,
+        Some(ball) => {
+            let at = options.beam.take().map_or(eval::plan::AT, |b| [b.x, b.y, b.theta]);
+            let standing = robot
+                .torso_height
+                .ok_or_else(|| Error::Usage(format!("--ball places the robot standing at its torso_height, which robot `{}` does not give", robot.name)))?;
+            Some(Kickoff { at, ball, standing })
+        }
+    };
+    options.check(robot).map_err(|e| Error::Usage(e.to_string()))?;
     let chosen = super::joint_ids(robot, &args.joints)?;
     if args.plot.is_none() && chosen.is_some() {
         return Err(Error::Usage("--joints chooses the panels of --plot: give --plot FILE.svg too".into()));
@@ -63,22 +111,22 @@ fn ready(behaviors: &Behaviors, args: &Args) -> Result<Ready, Error> {
     let plot = args.plot.as_deref().map(create_plot).transpose().map_err(Error::Usage)?;
     let programs = behaviors.verified()?;
     let start = agent::start_for(robot.server.protocol);
-    let config = Config { repeat: args.repeat, duration: args.duration, start, ..Config::default() };
+    let config = Config { repeat: args.repeat, duration: args.duration, start, switch_after: args.switch_after, ..Config::default() };
     let engine = programs.engine(config);
-    behaviors.check_then(&engine, true)?;
-    let mut options = args.options.clone();
+    behaviors.check_then(&engine, true, true)?;
     options.duration = args.duration;
-    if options.duration.is_none() && engine.runs_until_stopped() {
+    if let (None, Some(k)) = (options.duration, engine.until_stopped()) {
         options.duration = Some(GAIT_DEFAULT_DURATION);
-        say(&format!("`{}` runs until stopped: running {GAIT_DEFAULT_DURATION} s of it (give --duration or --repeat)", behaviors.main.name));
+        let name = behaviors.in_order().get(k).map_or(&behaviors.main.name, |(_, s)| &s.name);
+        say(&format!("`{name}` runs until stopped: running {GAIT_DEFAULT_DURATION} s (give --duration or --repeat)"));
     }
     server::install_interrupt_handler().map_err(|e| Error::Usage(e.to_string()))?;
-    Ok(Ready { engine, options, recorder, plot, chosen })
+    Ok(Ready { engine, options, recorder, plot, chosen, kickoff })
 }
 
 /// Runs `behaviors` once on the server and prints what the robot did.
 pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
-    let Ready { mut engine, options, recorder, plot, chosen } = ready(behaviors, &args)?;
+    let Ready { mut engine, options, recorder, plot, chosen, kickoff } = ready(behaviors, &args)?;
     let robot = &behaviors.main.robot;
 
     // The managed server lives until the end of this function (its Drop stops it by pid).
@@ -90,13 +138,22 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
         TcpStream::connect_timeout(&addr, Duration::from_secs(5)).map_err(|e| Error::Server(format!("cannot connect to the server at {addr}: {e}")))?;
 
     let names: Vec<String> = robot.joints.iter().map(|j| j.name.clone()).collect();
-    let mut watch = Watch { trace: args.plot.is_some().then(Trace::default), recorder, record_error: None, progress: Progress::new() };
+    let mut watch = Watch {
+        trace: args.plot.is_some().then(Trace::default),
+        recorder,
+        record_error: None,
+        progress: Progress::new(),
+        parts: Parts { behaviors: behaviors.in_order().len(), settled_from: if options.beam.is_some() { agent::BEAM_SHOWS } else { 0 }, ..Parts::default() },
+    };
     // CPU from here to the end of the run: mdlc's own (not the Python set-up or any other child)
     // and the server's.
     let agent_cpu_start = self_cpu();
     let server_cpu_start = managed.as_ref().and_then(|s| process_cpu(s.pid()));
-    let mut truth = Ground::connect(robot, managed.as_ref(), &args).map_err(Error::Server)?;
-    let result = agent::Session::connect(stream, robot, &options).and_then(|mut session| {
+    let mut truth = Ground::connect(robot, managed.as_ref(), &args, kickoff).map_err(Error::Server)?;
+    let result = agent::Session::connect(stream, robot, &options).map_err(Error::from).and_then(|mut session| {
+        if let (Some(k), Some(g)) = (kickoff, truth.as_mut()) {
+            g.kick_off(&mut session, robot, k, options.unum)?;
+        }
         let mut summary = session.episode(&mut engine, options.duration, &server::interrupted, &mut |c| {
             watch.cycle(c);
             if let Some(g) = truth.as_mut() {
@@ -104,7 +161,10 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
             }
         })?;
         if let Some(g) = truth.as_mut() {
-            if let Err(e) = g.finish(&mut session, robot, &mut summary) {
+            // After the behaviors ended by themselves the ball rolls on: it is followed until it
+            // stops.
+            let rolled = if summary.ended { g.follow_ball(&mut session)? } else { 0.0 };
+            if let Err(e) = g.finish(&mut session, robot, &mut summary, rolled, &mut watch) {
                 report(&format!("no ground truth from the monitor port: {e}"));
             }
         }
@@ -114,7 +174,7 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
         agent_ms: agent_cpu_start.zip(self_cpu()).map(|(a, b)| (b - a) * 1e3),
         server_ms: server_cpu_start.zip(managed.as_ref().and_then(|s| process_cpu(s.pid()))).map(|(a, b)| (b - a) * 1e3),
     };
-    let (trace, record_error) = watch.finish();
+    let (trace, record_error, watch_parts) = watch.finish();
     let server_died = managed.as_mut().and_then(|s| {
         let died = s.check_running().err();
         if let Err(e) = s.stop() {
@@ -128,10 +188,9 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
     }
     let summary = match (result, server_died) {
         (Ok(summary), _) => summary,
-        (Err(e), None) => return Err(e.into()),
+        (Err(e), None) => return Err(e),
         // The run's error as it came, then why: the server died (the exit status is the run's).
         (Err(e), Some(died)) => {
-            let e = Error::from(e);
             report(&e.to_string());
             return Err(match e {
                 Error::Usage(_) => Error::Usage(died.to_string()),
@@ -139,12 +198,16 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
             });
         }
     };
+    let order: Vec<&str> = behaviors.in_order().iter().map(|(_, s)| s.name.as_str()).collect();
+    let parts = metrics::parts(&watch_parts.starts, watch_parts.ended_at.unwrap_or(summary.time), &watch_parts.poses, &watch_parts.balls, robot.torso_forward);
+    let ball = kickoff.zip(truth.as_ref()).map(|(k, g)| Ball { placed: k.ball_world(robot.server.protocol), followed: g.rolled, goal: g.goal.clone() });
+    let done = Done { names: &order, summary: &summary, cpu: &cpu, joints: &names, parts: &parts, ball: ball.as_ref() };
     let text = match args.format {
-        Format::Human => human_summary(&behaviors.main.name, robot, &summary, &cpu, &names),
-        Format::Json => format!("{}\n", json_summary(&behaviors.main.name, robot, &summary, &cpu, &names)),
+        Format::Human => human_summary(robot, &done),
+        Format::Json => format!("{}\n", json_summary(robot, &done)),
     };
     let _ = std::io::stdout().write_all(text.as_bytes());
-    super::timeouts::print(&engine, &names);
+    super::timeouts::print(&engine, &names, &order);
     if let (Some((path, mut file)), Some(trace)) = (plot, trace) {
         let panels = mdlc::plot::Panels::choose(&trace, chosen.as_deref());
         let written = mdlc::plot::svg(&trace, &names, &behaviors.main.name, &panels, "measured")
@@ -166,13 +229,45 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
 }
 
 /// What `mdlc run` keeps of each cycle: the trace for `--plot`, the `--record` file, the
-/// progress line.
+/// progress line, what each behavior did.
 struct Watch {
     trace: Option<Trace>,
     recorder: Option<Recorder>,
     /// The first error writing the record; the run goes on.
     record_error: Option<String>,
     progress: Progress,
+    parts: Parts,
+}
+
+/// When each behavior ran, and the torso's and the ball's path, for [`metrics::parts`].
+#[derive(Default)]
+struct Parts {
+    /// How many behaviors the run has.
+    behaviors: usize,
+    /// The cycles before a beam shows the robot where it was put (`agent::BEAM_SHOWS`).
+    settled_from: u64,
+    cycles: u64,
+    /// Each behavior's stage and first time, in order; when the last one ended.
+    starts: Vec<(usize, f64)>,
+    ended_at: Option<f64>,
+    poses: Vec<metrics::TimedPose>,
+    balls: Vec<(f64, [f64; 3])>,
+}
+
+impl Parts {
+    fn cycle(&mut self, c: &Cycle) {
+        let stage = c.commands.stage;
+        if stage >= self.behaviors {
+            self.ended_at.get_or_insert(c.time);
+        } else if self.starts.last().is_none_or(|&(s, _)| s != stage) {
+            self.starts.push((stage, c.time));
+        }
+        // rcssservermj's agent perceives its own pose (SimSpark's comes from the monitor).
+        if let (Some(p), Some(q), true) = (c.perception.pos, c.perception.quat, self.cycles >= self.settled_from) {
+            self.poses.push((c.time, p, q));
+        }
+        self.cycles += 1;
+    }
 }
 
 impl Watch {
@@ -189,18 +284,19 @@ impl Watch {
                 self.record_error.get_or_insert(e);
             }
         }
+        self.parts.cycle(c);
         self.progress.cycle(c);
     }
 
-    /// The trace, and the first error writing the record (which is closed here).
-    fn finish(mut self) -> (Option<Trace>, Option<String>) {
+    /// The trace, the first error writing the record (which is closed here), and the parts.
+    fn finish(mut self) -> (Option<Trace>, Option<String>, Parts) {
         self.progress.clear();
         if let Some(r) = self.recorder.as_mut() {
             if let Err(e) = r.finish() {
                 self.record_error.get_or_insert(e);
             }
         }
-        (self.trace, self.record_error)
+        (self.trace, self.record_error, self.parts)
     }
 }
 
@@ -250,15 +346,30 @@ pub(super) fn start_managed(kind: server::Kind, realtime: bool) -> Result<Manage
     Ok(ManagedServer::start(&ServerOptions { kind, pacing, ..ServerOptions::default() })?)
 }
 
-/// SimSpark's ground truth for `mdlc run`, from its monitor port (the managed server's, or
+/// The monitor port for `mdlc run`: SimSpark's ground truth (the managed server's, or
 /// `--monitor`): the torso's path, height and falls in place of what the agent can only
 /// estimate (SimSpark's agent perceives no pose, and the accelerometer misses falls, e.g. a NAO
-/// that went down on its side). On the managed server the play mode is set to PlayOn once the
-/// agent's beam has shown (before kick-off the referee moves a player that crosses into the
-/// other half, and the game clock, which times the monitor's frames, stands still).
+/// that went down on its side); and on either server the robot and the `--ball`, placed as eval
+/// places them, the ball followed, and a goal. On the managed SimSpark the play mode is set to
+/// PlayOn once the agent's beam has shown (before kick-off the referee moves a player that
+/// crosses into the other half and keeps the ball at the centre, and the game clock, which times
+/// the monitor's frames, stands still).
 struct Ground {
     monitor: MonitorClient,
+    simspark: bool,
     play_on: bool,
+    /// Where the ball was placed (world, m), once it was.
+    placed: Option<[f64; 3]>,
+    /// The monitor's frames read before the behavior started.
+    frames_before: u64,
+    /// Seconds the ball was followed after the behaviors ended ([`Ground::follow_ball`]).
+    rolled: f64,
+    /// The first goal the server's play mode showed after the start (`Goal_Left`, `Goal_Right`).
+    goal: Option<String>,
+    /// rcssservermj: the ball each cycle (SimSpark's comes with the truth, afterwards).
+    balls: Vec<(f64, [f64; 3])>,
+    /// The first failure of the monitor port during the run.
+    error: Option<String>,
     /// The robot, once its perceptions said which it is.
     me: Option<RobotId>,
     /// Run time minus game time, once the game clock runs; the game time it ran from.
@@ -269,10 +380,16 @@ struct Ground {
 /// When the managed SimSpark is set to PlayOn: after the beam (sent with the first action) has
 /// shown, s.
 const PLAY_ON_AT: f64 = 0.1;
+/// After the behaviors end, the ball is followed until it has moved less than `BALL_STILL` m
+/// over `BALL_STILL_FRAMES` monitor frames (0.48 s), for at most `BALL_WAIT` s.
+const BALL_STILL: f64 = 0.005;
+const BALL_STILL_FRAMES: usize = 12;
+const BALL_WAIT: f64 = 8.0;
 
 impl Ground {
-    fn connect(robot: &Robot, managed: Option<&ManagedServer>, args: &Args) -> Result<Option<Ground>, String> {
-        if robot.server.protocol != Protocol::Simspark {
+    fn connect(robot: &Robot, managed: Option<&ManagedServer>, args: &Args, kickoff: Option<Kickoff>) -> Result<Option<Ground>, String> {
+        let simspark = robot.server.protocol == Protocol::Simspark;
+        if !simspark && kickoff.is_none() {
             return Ok(None);
         }
         let addr = match (managed, &args.monitor) {
@@ -280,10 +397,24 @@ impl Ground {
             (None, Some(m)) => resolve(m)?,
             (None, None) => return Ok(None),
         };
-        let seconds = args.options.duration.unwrap_or(GAIT_DEFAULT_DURATION) + 20.0;
+        let seconds = args.options.duration.unwrap_or(GAIT_DEFAULT_DURATION) + 20.0 + BALL_WAIT;
         let opts = MonitorOptions { history: (seconds / (2.0 * mdlc::vm::CYCLE)) as usize, ..MonitorOptions::default() };
-        let monitor = MonitorClient::connect(addr, Protocol::Simspark, &opts).map_err(|e| format!("cannot use the monitor port at {addr}: {e}"))?;
-        Ok(Some(Ground { monitor, play_on: managed.is_some(), me: None, offset: None, last_game_time: None }))
+        let monitor = MonitorClient::connect(addr, robot.server.protocol, &opts).map_err(|e| format!("cannot use the monitor port at {addr}: {e}"))?;
+        Ok(Some(Ground {
+            monitor,
+            simspark,
+            // Placing the robot sets the play mode first.
+            play_on: simspark && managed.is_some() && kickoff.is_none(),
+            placed: None,
+            frames_before: 0,
+            rolled: 0.0,
+            goal: None,
+            balls: Vec::new(),
+            error: None,
+            me: None,
+            offset: None,
+            last_game_time: None,
+        }))
     }
 
     fn cycle(&mut self, c: &Cycle) {
@@ -299,18 +430,76 @@ impl Ground {
         self.last_game_time = p.game_time.or(self.last_game_time);
         if self.play_on && c.time >= PLAY_ON_AT {
             self.play_on = false;
-            // A failure shows when the truth is read.
-            let _ = self.monitor.play_on();
+            if let Err(e) = self.monitor.play_on() {
+                self.error.get_or_insert(format!("cannot set the play mode: {e}"));
+            }
+        }
+        if !self.simspark && self.placed.is_some() {
+            match self.monitor.with_scene(|s| s.ball) {
+                Ok(Some(b)) => self.balls.push((c.time, b)),
+                Ok(None) => {}
+                Err(e) => {
+                    self.error.get_or_insert(format!("the monitor port failed: {e}"));
+                }
+            }
         }
     }
 
-    /// Holds the robot until the monitor's frames up to the run's end have come, then puts
-    /// their measures into `summary`.
-    fn finish(&self, session: &mut agent::Session, robot: &Robot, summary: &mut Summary) -> Result<(), String> {
+    /// Joins, places the robot standing and the ball (as eval starts a kick: on SimSpark in
+    /// play mode PlayOn, posed in the air and put down), and has it stand [`eval::SETTLE`] cycles.
+    fn kick_off(&mut self, session: &mut agent::Session, robot: &Robot, k: Kickoff, unum: u32) -> Result<(), Error> {
+        let me = eval::join(session, &self.monitor, robot.server.protocol, unum)?;
+        // The perceptions that say which robot is ours came while joining.
+        self.me = Some(me);
+        let placer = eval::Placer { robot, at: k.at, start: eval::Start::Stand, ball: k.ball, standing: k.standing, me };
+        placer.place(session, &self.monitor, k.at[2], eval::SETTLE)?;
+        let placed = k.ball_world(robot.server.protocol);
+        self.placed = Some(placed);
+        self.balls.push((0.0, placed));
+        self.frames_before = self.monitor.frames().map_err(|e| Error::Server(format!("the monitor port failed: {e}")))?;
+        Ok(())
+    }
+
+    /// Holds the robot while the ball rolls on, until it stops (or [`BALL_WAIT`]); returns how
+    /// long that took, s.
+    fn follow_ball(&mut self, session: &mut agent::Session) -> Result<f64, agent::RunError> {
+        if self.placed.is_none() {
+            return Ok(0.0);
+        }
+        let step = 10;
+        while self.rolled < BALL_WAIT {
+            session.hold(step, 0, &mut |_| {})?;
+            self.rolled += step as f64 * mdlc::vm::CYCLE;
+            let Ok(history) = self.monitor.history() else { break };
+            let last: Vec<[f64; 3]> = history.iter().rev().take(BALL_STILL_FRAMES).filter_map(|f| f.ball).collect();
+            let still = last.len() == BALL_STILL_FRAMES && last.iter().all(|b| (b[0] - last[0][0]).hypot(b[1] - last[0][1]) < BALL_STILL);
+            if still {
+                break;
+            }
+        }
+        Ok(self.rolled)
+    }
+
+    /// SimSpark: holds the robot until the monitor's frames up to the run's end have come, then
+    /// puts their measures into `summary`, and the torso's and ball's path into `watch`. Either
+    /// server: the ball's last position, where it stopped.
+    fn finish(&mut self, session: &mut agent::Session, robot: &Robot, summary: &mut Summary, rolled: f64, watch: &mut Watch) -> Result<(), String> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        let parts = &mut watch.parts;
+        if !self.simspark {
+            if let Some(b) = self.monitor.with_scene(|s| s.ball).map_err(|e| format!("the monitor port failed: {e}"))? {
+                self.balls.push((summary.time + rolled, b));
+            }
+            parts.balls = std::mem::take(&mut self.balls);
+            self.goal = self.goal_scored()?;
+            return Ok(());
+        }
         let (Some(me), Some((offset, from))) = (self.me, self.offset) else {
             return Err("the game clock did not run (give the server play mode PlayOn)".into());
         };
-        let end = summary.time - offset;
+        let end = summary.time + rolled - offset;
         // Frames that have not come by then are left out of the measures.
         eval::frames_reach(session, &self.monitor, end).map_err(|e| e.to_string())?;
         let history = self.monitor.history().map_err(|e| format!("the monitor port failed: {e}"))?;
@@ -318,21 +507,38 @@ impl Ground {
         let mut velocity = AverageVelocity::default();
         let mut falls = robot.torso_height.map_or_else(|| FallDetector::new(robot.torso_forward), |h| FallDetector::with_standing(robot.torso_forward, h));
         let mut height: Option<(f64, f64)> = None;
+        parts.balls = std::mem::take(&mut self.balls);
         for f in &truth.frames {
-            let Some(p) = f.torso else { continue };
             let t = f.t + from + offset;
+            if let (Some(b), Some(_)) = (f.ball, self.placed) {
+                parts.balls.push((t, b));
+            }
+            // The torso's measures end with the run; the ball is followed on.
+            let Some(p) = f.torso.filter(|_| t <= summary.time + 1e-6) else { continue };
             velocity.add(p.pos, metrics::heading(p.quat, robot.torso_forward), t);
             falls.add_pose(p.pos[2], p.quat, t);
-            height = Some(height.map_or((p.pos[2], p.pos[2]), |(lo, hi)| (lo.min(p.pos[2]), hi.max(p.pos[2]))));
+            parts.poses.push((t, p.pos, p.quat));
+            if t >= metrics::TRACKING_SETTLE {
+                height = Some(height.map_or((p.pos[2], p.pos[2]), |(lo, hi)| (lo.min(p.pos[2]), hi.max(p.pos[2]))));
+            }
         }
-        if height.is_none() {
+        if parts.poses.is_empty() {
             return Err(format!("no frame showed the robot ({:?} {})", me.side, me.unum));
         }
         summary.velocity = velocity.value();
         summary.height = height;
         summary.fell = falls.fell();
         summary.fall_estimated = false;
+        if self.placed.is_some() {
+            self.goal = self.goal_scored()?;
+        }
         Ok(())
+    }
+
+    /// The first goal the server's play mode showed since the behavior started.
+    fn goal_scored(&self) -> Result<Option<String>, String> {
+        let history = self.monitor.history().map_err(|e| format!("the monitor port failed: {e}"))?;
+        Ok(history.iter().filter(|f| f.frame >= self.frames_before).find_map(|f| f.play_mode.clone().filter(|m| m.starts_with("Goal_"))))
     }
 }
 
@@ -436,8 +642,37 @@ fn shown(v: f64) -> f64 {
     }
 }
 
-fn human_summary(name: &str, robot: &Robot, s: &Summary, cpu: &Cpu, names: &[String]) -> String {
-    let mut out = format!("ran {name} on `{}`: {} cycles, {:.2} s of behavior time ({})\n", robot.name, s.cycles, s.time, how_it_ended(s));
+/// What a run did, for its summary.
+struct Done<'a> {
+    /// The behaviors, in the order they ran.
+    names: &'a [&'a str],
+    summary: &'a Summary,
+    cpu: &'a Cpu,
+    /// The robot's joints, by id.
+    joints: &'a [String],
+    parts: &'a [metrics::Part],
+    ball: Option<&'a Ball>,
+}
+
+/// What became of the `--ball`.
+struct Ball {
+    /// Where it was placed, world, m.
+    placed: [f64; 3],
+    /// How long it was followed after the behaviors ended, s.
+    followed: f64,
+    /// The goal the server's play mode showed, if the ball went into one.
+    goal: Option<String>,
+}
+
+impl Done<'_> {
+    fn name(&self, stage: usize) -> &str {
+        self.names.get(stage).copied().unwrap_or("?")
+    }
+}
+
+fn human_summary(robot: &Robot, d: &Done) -> String {
+    let s = d.summary;
+    let mut out = format!("ran {} on `{}`: {} cycles, {:.2} s of behavior time ({})\n", d.names.join(", then "), robot.name, s.cycles, s.time, how_it_ended(s));
     let mut line = |l: String| {
         out.push_str("  ");
         out.push_str(&l);
@@ -451,16 +686,21 @@ fn human_summary(name: &str, robot: &Robot, s: &Summary, cpu: &Cpu, names: &[Str
     }
     // Without ground truth the time is the accelerometer's estimate.
     let (about, how_known) = if s.fall_estimated { ("about ", "judged from the accelerometer, an estimate") } else { ("", "eq. 7.37") };
+    // With several behaviors, the one it fell in is named.
+    let during = |t: f64| match d.parts.iter().rev().find(|p| p.from <= t + 1e-9) {
+        Some(p) if d.names.len() > 1 => format!(", during {}", d.name(p.stage)),
+        _ => String::new(),
+    };
     line(match (s.fell, after_prep) {
         (Some((t, how)), Some(m)) if t >= m => {
-            format!("the robot fell {} at {about}{t:.2} s, {:.2} s into the main behavior ({how_known})", how.name(), t - m)
+            format!("the robot fell {} at {about}{t:.2} s, {:.2} s into the main behavior ({how_known}){}", how.name(), t - m, during(t))
         }
         (Some((t, how)), Some(_)) => format!("the robot fell {} at {about}{t:.2} s, during --prep ({how_known})", how.name()),
-        (Some((t, how)), None) => format!("the robot fell {} at {about}{t:.2} s ({how_known})", how.name()),
+        (Some((t, how)), None) => format!("the robot fell {} at {about}{t:.2} s ({how_known}){}", how.name(), during(t)),
         (None, _) => "the robot did not fall".to_string(),
     });
     if let Some((lo, hi)) = s.height {
-        line(format!("torso height {lo:.3}–{hi:.3} m"));
+        line(format!("torso height after {} s: {lo:.3}–{hi:.3} m", metrics::TRACKING_SETTLE));
     }
     if let Some((f, l)) = s.velocity {
         line(format!("average velocity {:.3} m/s forward, {:.3} m/s lateral (eq. B.1)", shown(f), shown(l)));
@@ -468,25 +708,51 @@ fn human_summary(name: &str, robot: &Robot, s: &Summary, cpu: &Cpu, names: &[Str
     if let Some(o) = s.oscillation {
         line(format!("torso average oscillation {o:.2} deg/s (eq. B.2)"));
     }
-    let settle = mdlc::metrics::TRACKING_SETTLE;
+    let settle = metrics::TRACKING_SETTLE;
     match (s.tracking_rms, s.tracking) {
         (Some(rms), Some((e, j, t))) => {
-            line(format!("tracking error after {settle} s: RMS {rms:.2}°, max {e:.2}° ({} at {t:.2} s)", names.get(j).map_or("?", String::as_str)))
+            let (word, why) = metrics::tracking_judgment(rms);
+            let why = if why.is_empty() { String::new() } else { format!(": {why}") };
+            line(format!(
+                "tracking error after {settle} s: RMS {rms:.2}°, max {e:.2}° ({} at {t:.2} s), {word}{why}",
+                d.joints.get(j).map_or("?", String::as_str)
+            ))
         }
         _ => line(format!("tracking error: no commanded joint after {settle} s")),
     }
+    // What each behavior did, when there are several; the ball's path with --ball.
+    if d.names.len() > 1 || d.ball.is_some() {
+        for p in d.parts {
+            let mut l = format!("{} {:.2}–{:.2} s", d.name(p.stage), p.from, p.to);
+            if let Some([f, left]) = p.moved {
+                l.push_str(&format!(": moved {:.3} m forward, {:.3} m left", shown(f), shown(left)));
+            }
+            if let (Some(b), Some(_)) = (p.ball, d.ball) {
+                l.push_str(&format!("{} the ball went {b:.3} m", if p.moved.is_some() { ";" } else { ":" }));
+            }
+            line(l);
+        }
+    }
+    if let Some(b) = d.ball {
+        let followed = if b.followed > 0.0 { format!("; followed {:.2} s after the behaviors ended, until it stopped", b.followed) } else { String::new() };
+        line(format!("ball placed at ({:.3}, {:.3}) m{followed}", b.placed[0], b.placed[1]));
+        if let Some(mode) = &b.goal {
+            line(format!("GOAL: the ball went into a goal (the server's play mode is {mode})"));
+        }
+    }
     line(format!("per cycle: mean {:.1} µs, max {:.1} µs from perception to action", s.cycle_cost_us.0, s.cycle_cost_us.1));
-    if let Some(ms) = cpu.agent_ms {
+    if let Some(ms) = d.cpu.agent_ms {
         line(format!("CPU agent (mdlc) {ms:.1} ms"));
     }
-    if let Some(ms) = cpu.server_ms {
+    if let Some(ms) = d.cpu.server_ms {
         line(format!("CPU server {ms:.0} ms"));
     }
     out
 }
 
 /// The summary as one JSON object; every field is described in docs/servers.md.
-fn json_summary(name: &str, robot: &Robot, s: &Summary, cpu: &Cpu, names: &[String]) -> serde_json::Value {
+fn json_summary(robot: &Robot, d: &Done) -> serde_json::Value {
+    let s = d.summary;
     let end = if s.interrupted {
         "interrupted"
     } else if s.ended {
@@ -495,7 +761,8 @@ fn json_summary(name: &str, robot: &Robot, s: &Summary, cpu: &Cpu, names: &[Stri
         "duration"
     };
     serde_json::json!({
-        "file": name,
+        "file": d.names.first(),
+        "files": d.names,
         "robot": robot.name,
         "cycles": s.cycles,
         "time_s": s.time,
@@ -514,17 +781,31 @@ fn json_summary(name: &str, robot: &Robot, s: &Summary, cpu: &Cpu, names: &[Stri
         "velocity_m_s": s.velocity.map(|(f, l)| serde_json::json!({ "forward": shown(f), "lateral": shown(l) })),
         "oscillation_deg_s": s.oscillation,
         "tracking": s.tracking.zip(s.tracking_rms).map(|((e, j, t), rms)| serde_json::json!({
-            "after_s": mdlc::metrics::TRACKING_SETTLE,
+            "after_s": metrics::TRACKING_SETTLE,
             "rms_deg": rms,
             "max_deg": e,
-            "joint": names.get(j),
+            "joint": d.joints.get(j),
             "at_s": t,
+            "judgment": metrics::tracking_judgment(rms).0,
+        })),
+        "parts": d.parts.iter().map(|p| serde_json::json!({
+            "file": d.name(p.stage),
+            "from_s": p.from,
+            "to_s": p.to,
+            "moved_m": p.moved.map(|[f, l]| serde_json::json!({ "forward": shown(f), "left": shown(l) })),
+            "ball_m": p.ball.filter(|_| d.ball.is_some()),
+        })).collect::<Vec<_>>(),
+        "ball": d.ball.map(|b| serde_json::json!({
+            "placed_m": b.placed,
+            "distance_m": d.parts.iter().filter_map(|p| p.ball).sum::<f64>(),
+            "followed_s": b.followed,
+            "goal": b.goal,
         })),
         "cycle_us": { "mean": s.cycle_cost_us.0, "max": s.cycle_cost_us.1 },
         // Whole microseconds: the server's figure comes in clock ticks (10 ms), and a float's
         // last digits would only be noise.
-        "cpu_agent_ms": cpu.agent_ms.map(|v| (v * 1e3).round() / 1e3),
-        "cpu_server_ms": cpu.server_ms.map(|v| (v * 1e3).round() / 1e3),
+        "cpu_agent_ms": d.cpu.agent_ms.map(|v| (v * 1e3).round() / 1e3),
+        "cpu_server_ms": d.cpu.server_ms.map(|v| (v * 1e3).round() / 1e3),
     })
 }
 

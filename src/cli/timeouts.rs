@@ -5,23 +5,23 @@ use super::say;
 use mdlc::vm::{Engine, Role, Timeout};
 
 /// One line per sequence that timed out, in the order they run (the preparation's first).
-/// `joints` names the joints by id.
-pub fn lines(engine: &Engine, joints: &[String]) -> Vec<String> {
-    engine.timeouts().map(|t| line(t, joints)).collect()
+/// `joints` names the joints by id, `behaviors` the behaviors in the order they run.
+pub fn lines(engine: &Engine, joints: &[String], behaviors: &[&str]) -> Vec<String> {
+    engine.timeouts().map(|t| line(t, joints, behaviors)).collect()
 }
 
 /// Prints [`lines`] on standard error.
-pub fn print(engine: &Engine, joints: &[String]) {
-    for l in lines(engine, joints) {
+pub fn print(engine: &Engine, joints: &[String], behaviors: &[&str]) {
+    for l in lines(engine, joints, behaviors) {
         say(&l);
     }
 }
 
-fn line(t: &Timeout, joints: &[String]) -> String {
+fn line(t: &Timeout, joints: &[String], behaviors: &[&str]) -> String {
     let whose = match t.role {
-        Role::Prep => "--prep sequence",
-        Role::Main => "sequence",
-        Role::Then => "--then sequence",
+        Role::Prep => "--prep sequence".to_string(),
+        Role::Main => "sequence".to_string(),
+        Role::Then => format!("`{}`'s sequence", behaviors.get(t.stage).copied().unwrap_or("--then")),
     };
     let mut s = format!("{whose} {} timed out after {:.2} s", t.phase + 1, t.after);
     match t.worst {
@@ -48,11 +48,14 @@ mod tests {
     #[test]
     fn a_line_names_the_sequence_the_joint_and_how_far() {
         let names = vec!["HeadYaw".to_string(), "LKnee".to_string()];
-        let t = Timeout { role: Role::Main, phase: 0, after: 2.0, worst: Some((1, 14.62)), times: 1 };
-        assert_eq!(line(&t, &names), "sequence 1 timed out after 2.00 s: LKnee is 14.6° from its target");
-        let t = Timeout { role: Role::Prep, phase: 2, after: 0.5, worst: None, times: 3 };
-        assert_eq!(line(&t, &names), "--prep sequence 3 timed out after 0.50 s, before its last sub-step (3 times)");
-        let t = Timeout { role: Role::Main, phase: 1, after: 0.5, worst: Some((7, f64::NAN)), times: 2 };
-        assert_eq!(line(&t, &names), "sequence 2 timed out after 0.50 s: joint 7 has no measured angle (2 times)");
+        let order = ["walk.xml", "kick.xml"];
+        let t = Timeout { role: Role::Main, stage: 0, phase: 0, after: 2.0, worst: Some((1, 14.62)), times: 1 };
+        assert_eq!(line(&t, &names, &order), "sequence 1 timed out after 2.00 s: LKnee is 14.6° from its target");
+        let t = Timeout { role: Role::Prep, stage: 0, phase: 2, after: 0.5, worst: None, times: 3 };
+        assert_eq!(line(&t, &names, &order), "--prep sequence 3 timed out after 0.50 s, before its last sub-step (3 times)");
+        let t = Timeout { role: Role::Main, stage: 0, phase: 1, after: 0.5, worst: Some((7, f64::NAN)), times: 2 };
+        assert_eq!(line(&t, &names, &order), "sequence 2 timed out after 0.50 s: joint 7 has no measured angle (2 times)");
+        let t = Timeout { role: Role::Then, stage: 1, phase: 0, after: 1.0, worst: None, times: 1 };
+        assert_eq!(line(&t, &names, &order), "`kick.xml`'s sequence 1 timed out after 1.00 s, before its last sub-step");
     }
 }

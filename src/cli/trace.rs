@@ -44,7 +44,7 @@ pub fn run(source: &Source, args: &Args) -> Result<(), Error> {
         summary.push_str(&format!(", {held} non-finite values held"));
     }
     say(&summary);
-    super::timeouts::print(&engine, &names);
+    super::timeouts::print(&engine, &names, &[source.name.as_str()]);
     let out = match args.format {
         super::Format::Json => format!("{}\n", serde_json::json!({ "file": source.name, "robot": source.robot.name, "joints": names, "trace": trace })),
         super::Format::Human if args.csv.is_none() && args.svg.is_none() => table(&trace, &names, chosen.as_deref()),

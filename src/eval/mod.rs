@@ -14,10 +14,10 @@ pub mod report;
 pub mod runner;
 
 pub use measure::*;
-pub use place::frames_reach;
+pub use place::{ball_at, frames_reach, Placer, SETTLE};
 pub use plan::{Plan, Replayed, Servers, Start};
 pub use report::{Report, RunReport};
-pub use runner::{run, Evaluation, Event, Run, Track};
+pub use runner::{join, run, Evaluation, Event, Run, Track};
 
 /// Why an evaluation (or a run of it) could not go on, by what can be done about it.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

@@ -9,7 +9,7 @@ use crate::agent::Session;
 use crate::net::monitor::MonitorClient;
 use crate::net::scene::Scene;
 use crate::net::trainer::RobotId;
-use crate::robot::Protocol;
+use crate::robot::{Protocol, Robot};
 use crate::vm::CYCLE;
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -18,7 +18,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 pub(super) const STILL: u64 = 5;
 /// Cycles the robot stands before the behavior starts: this, plus up to `SETTLE_JITTER` more
 /// (the run's seed's).
-pub(super) const SETTLE: u64 = 25;
+pub const SETTLE: u64 = 25;
 pub(super) const SETTLE_JITTER: u64 = 10;
 /// A placement shows when the torso is where it was placed and every joint within this of 0 (°).
 const PLACED_JOINT_DEG: f64 = 5.0;
@@ -57,9 +57,24 @@ const FALL_WAIT: u64 = 100;
 const LYING_TILT_DEG: f64 = 60.0;
 const LYING_FORWARD_Z: f64 = 0.5;
 
-/// What placing needs of a worker: its plan, the robot's standing height, and which robot is ours.
-pub(super) struct Placer<'a> {
-    pub plan: &'a Plan,
+/// Where the ball rests (world, m) when it is `ball` (m forward, left) in the frame of a robot
+/// at `at` (x, y m, heading °): on the ground, its centre at its radius (SimSpark's ball 0.042 m,
+/// rcssservermj's 0.11 m).
+pub fn ball_at(at: [f64; 3], ball: [f64; 2], protocol: Protocol) -> [f64; 3] {
+    let z = if protocol == Protocol::Simspark { 0.042 } else { 0.11 };
+    let (s, c) = at[2].to_radians().sin_cos();
+    let [f, l] = ball;
+    [at[0] + c * f - s * l, at[1] + s * f + c * l, z]
+}
+
+/// What placing needs: the robot, where it starts and how (`at`: x, y m and a heading °, which
+/// [`Placer::place`] is given), where the ball goes in its frame there (m forward, left), its
+/// standing height, and which robot is ours.
+pub struct Placer<'a> {
+    pub robot: &'a Robot,
+    pub at: [f64; 3],
+    pub start: Start,
+    pub ball: [f64; 2],
     pub standing: f64,
     pub me: RobotId,
 }
@@ -68,13 +83,21 @@ fn placing(e: impl std::fmt::Display) -> Error {
     Error::Placement(format!("cannot place the robot: {e}"))
 }
 
-impl Placer<'_> {
+impl<'a> Placer<'a> {
+    /// A worker's placer for `plan`'s runs: the ball at the foot for a kick (and the fitness's
+    /// ball ahead), otherwise out of the way (it starts at the centre, and a walk from the
+    /// default start would trip over it), 8 m to the left of the start.
+    pub(super) fn of(plan: &'a Plan, standing: f64, me: RobotId) -> Placer<'a> {
+        let ball = if matches!(plan.metric, Metric::Kick | Metric::Fitness) { plan.ball } else { [0.0, BALL_AWAY] };
+        Placer { robot: &plan.robot, at: plan.at, start: plan.start, ball, standing, me }
+    }
+
     /// Places the robot facing `yaw` (deg) and the ball, and has it stand `settle` cycles: on
     /// rcssservermj from when the placement shows in the agent's own pose (the monitor's command
     /// takes 1–4 cycles, with the load on the machine), so that a run's start is its seed's; on
     /// SimSpark, whose agent has no pose to see it by, from the command.
     pub fn place(&self, session: &mut Session, monitor: &MonitorClient, yaw: f64, settle: u64) -> Result<(), Error> {
-        if self.plan.robot.server.protocol == Protocol::Simspark {
+        if self.robot.server.protocol == Protocol::Simspark {
             return self.place_on_simspark(session, monitor, yaw, settle);
         }
         // A placement that does not show (the robot fell again before a perception showed it,
@@ -91,8 +114,8 @@ impl Placer<'_> {
 
     /// rcssservermj: places the robot (standing, or lying as the plan starts), and the ball.
     fn place_on_rcssservermj(&self, monitor: &MonitorClient, yaw: f64) -> Result<(), Error> {
-        let [x, y, _] = self.plan.at;
-        match self.plan.start {
+        let [x, y, _] = self.at;
+        match self.start {
             Start::Stand => monitor.place_robot(self.me, [x, y, self.standing + 0.002], yaw),
             lying => {
                 // Turned by the yaw, then pitched 90° about the torso's left axis: forward down
@@ -107,15 +130,9 @@ impl Placer<'_> {
         self.place_ball(monitor, yaw)
     }
 
-    /// Places the ball, resting on the ground (SimSpark's has a radius of 0.042 m, rcssservermj's
-    /// 0.11 m): at the foot for a kick, otherwise out of the way (it starts at the centre, and a
-    /// walk from the default start would trip over it), 8 m to the left of the start.
+    /// Places the ball, resting on the ground ([`ball_at`]).
     fn place_ball(&self, monitor: &MonitorClient, yaw: f64) -> Result<(), Error> {
-        let plan = self.plan;
-        let z = if plan.robot.server.protocol == Protocol::Simspark { 0.042 } else { 0.11 };
-        let (s, c) = yaw.to_radians().sin_cos();
-        let [f, l] = if matches!(plan.metric, Metric::Kick | Metric::Fitness) { plan.ball } else { [0.0, BALL_AWAY] };
-        let ball = [plan.at[0] + c * f - s * l, plan.at[1] + s * f + c * l, z];
+        let ball = ball_at([self.at[0], self.at[1], yaw], self.ball, self.robot.server.protocol);
         monitor.place_ball(ball, Some([0.0; 3])).map_err(|e| Error::Placement(format!("cannot place the ball: {e}")))
     }
 
@@ -123,7 +140,7 @@ impl Placer<'_> {
     /// rcssservermj resets every joint to 0 where it places the robot, and the perception that
     /// shows it has them within a degree or two (measured: up to 1.6°), sagging after.
     fn placement_shows(&self, session: &mut Session) -> Result<bool, Error> {
-        let at = self.plan.at;
+        let at = self.at;
         for _ in 0..PLACEMENT_WAIT {
             let mut shown = false;
             session.hold(1, 1, &mut |p| {
@@ -146,9 +163,8 @@ impl Placer<'_> {
     /// while the agent drives its joints to 0, then put down upright at its standing height. The
     /// game clock is set back to 0 on the way, so that the half never ends (300 s).
     fn place_on_simspark(&self, session: &mut Session, monitor: &MonitorClient, yaw: f64, settle: u64) -> Result<(), Error> {
-        let plan = self.plan;
-        let zero = vec![0.0; plan.robot.joints.len()];
-        let [x, y, _] = plan.at;
+        let zero = vec![0.0; self.robot.joints.len()];
+        let [x, y, _] = self.at;
         for _ in 0..PLACEMENT_ATTEMPTS {
             reset_clock(session, monitor)?;
             let mut error = None;
@@ -167,7 +183,7 @@ impl Placer<'_> {
             // curve (measured, docs/eval.md).
             monitor.place_robot(self.me, [x, y, self.standing], yaw).map_err(placing)?;
             self.place_ball(monitor, yaw)?;
-            if plan.start != Start::Stand {
+            if self.start != Start::Stand {
                 if self.lay_down(session, monitor)? {
                     return Ok(());
                 }
@@ -180,7 +196,7 @@ impl Placer<'_> {
             let me = self.me;
             let stands = when_seen(session, monitor, &zero, |s| {
                 s.robot(me.side, me.unum)
-                    .is_some_and(|r| near(r.pos, plan.at) && r.tilt_deg() <= PLACED_TILT_DEG && (r.pos[2] - self.standing).abs() <= PLACED_HEIGHT_M)
+                    .is_some_and(|r| near(r.pos, self.at) && r.tilt_deg() <= PLACED_TILT_DEG && (r.pos[2] - self.standing).abs() <= PLACED_HEIGHT_M)
             })?;
             if stands {
                 return Ok(());
@@ -194,9 +210,8 @@ impl Placer<'_> {
     /// the lying posture afterwards, and puts it back at the start, lying. True when the monitor's
     /// ground truth shows it lying there as asked.
     fn lay_down(&self, session: &mut Session, monitor: &MonitorClient) -> Result<bool, Error> {
-        let plan = self.plan;
-        let face_down = plan.start == Start::FaceDown;
-        let robot = &plan.robot;
+        let face_down = self.start == Start::FaceDown;
+        let robot = self.robot;
         let posture = |angles: &[(&str, f64)]| {
             let mut pose = vec![0.0; robot.joints.len()];
             for (name, angle) in angles {
@@ -229,9 +244,9 @@ impl Placer<'_> {
         }
         session.pose(&rest, POSE_WAIT, PLACED_JOINT_DEG / 2.0, &mut |_| {})?;
         let Some(at) = when_seen(session, monitor, &rest, lying)? else { return Ok(false) };
-        monitor.place_robot_pos(me, [plan.at[0], plan.at[1], at[2] + 0.02]).map_err(placing)?;
+        monitor.place_robot_pos(me, [self.at[0], self.at[1], at[2] + 0.02]).map_err(placing)?;
         session.pose(&rest, STILL + SETTLE, 0.0, &mut |_| {})?;
-        Ok(when_seen(session, monitor, &rest, lying)?.is_some_and(|pos| near(pos, plan.at)))
+        Ok(when_seen(session, monitor, &rest, lying)?.is_some_and(|pos| near(pos, self.at)))
     }
 }
 

@@ -271,14 +271,30 @@ fn runs(
     let history = ((plan.duration + 20.0) / MONITOR_FRAME) as usize;
     let monitor = MonitorClient::connect(monitor_addr, protocol, &MonitorOptions { history, ..MonitorOptions::default() })
         .map_err(|e| Error::Server(format!("cannot use the monitor port at {monitor_addr}: {e}")))?;
-    // Join, and learn which side the team plays on.
+    let me = join(&mut session, &monitor, protocol, plan.options.unum)?;
+    // The MJCF model is read once for all of this worker's runs.
+    let mut body = measure::Body::of(robot);
+    let placer = Placer::of(plan, shared.standing, me);
+    while let Some(index) = shared.take() {
+        *current = Some(index);
+        let r = one_run(shared, &placer, robot, &mut session, &monitor, &mut body, index)?;
+        *current = None;
+        if tx.send(Message::Finished(Box::new(r))).is_err() {
+            return Ok(());
+        }
+    }
+    Ok(())
+}
+
+/// Joins the game and learns which side the team plays on; on SimSpark sets the play mode to
+/// PlayOn: before kick-off its referee moves a player that enters the other half back into its
+/// own, and keeps the ball at the centre (simspark.md §8.3); in PlayOn it moves nobody who keeps
+/// the rules, and the ball can be placed. What the robot is, for the monitor.
+pub fn join(session: &mut Session, monitor: &MonitorClient, protocol: Protocol, unum: u32) -> Result<RobotId, Error> {
     let mut side = None;
     session.hold(JOIN, JOIN, &mut |p| side = side.or(p.side))?;
-    let me = RobotId { side: side.unwrap_or(Side::Left), unum: plan.options.unum };
+    let me = RobotId { side: side.unwrap_or(Side::Left), unum };
     if protocol == Protocol::Simspark {
-        // Before kick-off SimSpark's referee moves a player that enters the other half back
-        // into its own, and keeps the ball at the centre (simspark.md §8.3); in PlayOn it moves
-        // nobody who keeps the rules, and the ball can be placed.
         monitor.play_on().map_err(|e| Error::Server(format!("cannot set the play mode: {e}")))?;
         let mut on = false;
         for _ in 0..CATCH_UP {
@@ -293,18 +309,7 @@ fn runs(
         // Let the clock run a little, so that setting it back to 0 shows (`reset_clock`).
         session.hold(STILL, 0, &mut |_| {})?;
     }
-    // The MJCF model is read once for all of this worker's runs.
-    let mut body = measure::Body::of(robot);
-    let placer = Placer { plan, standing: shared.standing, me };
-    while let Some(index) = shared.take() {
-        *current = Some(index);
-        let r = one_run(shared, &placer, robot, &mut session, &monitor, &mut body, index)?;
-        *current = None;
-        if tx.send(Message::Finished(Box::new(r))).is_err() {
-            return Ok(());
-        }
-    }
-    Ok(())
+    Ok(me)
 }
 
 /// One run; `body` is the robot's kinematic model for the centre of mass, if it has one.

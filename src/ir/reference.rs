@@ -165,6 +165,14 @@ impl Reference {
             self.init_joints(&measured);
         }
 
+        // Which behavior runs at this tick, in run order (`Commands::stage`).
+        let before = usize::from(self.prep.is_some());
+        let stage = match self.stage {
+            Stage::Prep => 0,
+            Stage::Main => before,
+            Stage::Then => before + 1,
+            Stage::Done => before + 1 + usize::from(self.then.is_some()),
+        };
         let (drives, ended, past, timed_out) = match self.stage {
             Stage::Done => (self.holds(), false, 0.0, false),
             Stage::Prep | Stage::Main | Stage::Then => self.run_phase(now, sensors, &measured),
@@ -179,7 +187,7 @@ impl Reference {
             let state = &self.joints[j];
             (state.target - measured[j]).abs() < 0.012 && fcp_predicted(state.command).abs() < 0.012
         });
-        let mut out = Commands { joints: Vec::new(), phase: self.shown_phase, finished: false, held: Vec::new(), timed_out };
+        let mut out = Commands { joints: Vec::new(), phase: self.shown_phase, finished: false, held: Vec::new(), timed_out, stage };
         for (j, &(active, replaced)) in set.iter().enumerate() {
             let state = &self.joints[j];
             let (target, velocity) = (state.target, state.velocity);

@@ -47,7 +47,7 @@ fn renamed(src: &str, at: usize) -> Option<Edit> {
     let end = start + src[start..].find('"')?;
     let name = &src[start..end];
     let swapped: String = swap_sides(name);
-    (swapped != name).then(|| Edit { start, end, text: swapped })
+    (swapped != name).then_some(Edit { start, end, text: swapped })
 }
 
 /// `text` with each `left` and `right` (as `Left`, `left` or `LEFT`) made the other.

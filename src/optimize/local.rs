@@ -35,7 +35,7 @@ impl Sources {
     pub fn build(&self, robot: &Robot, params: &[(String, f64)]) -> Result<Programs, driver::BuildError> {
         let params: Vec<Given> = params.iter().map(|(name, value)| Given { name: name.clone(), value: *value }).collect();
         let one = |t: &Text| driver::build(&t.bytes, robot, &Options { params: params.clone(), ..t.options.clone() });
-        Ok(Programs { prep: self.prep.as_ref().map(one).transpose()?, main: one(&self.main)?, then: self.then.as_ref().map(one).transpose()? })
+        Ok(Programs { prep: self.prep.as_ref().map(one).transpose()?, main: one(&self.main)?, then: self.then.iter().map(one).collect::<Result<_, _>>()? })
     }
 }
 
@@ -123,7 +123,7 @@ mod tests {
         let sources = Sources { main: read("examples/nao/side_walk_left.xml"), prep: Some(read("examples/nao/bend_stretch.step")), then: None };
         let robot = Robot::builtin("nao").unwrap();
         let defaults = sources.build(&robot, &[]).unwrap_or_else(|e| panic!("{e}"));
-        assert!(defaults.prep.is_some() && defaults.then.is_none());
+        assert!(defaults.prep.is_some() && defaults.then.is_empty());
         // The candidate's values reach the program: another value, another program.
         let other = sources.build(&robot, &[("kp".to_string(), 4.0)]).unwrap_or_else(|e| panic!("{e}"));
         assert_ne!(other.main, defaults.main);

@@ -46,6 +46,8 @@ pub struct Engine {
     clock: f64,
     started: bool,
     main_start: f64,
+    /// When the running behavior started (for `Config::switch_after`).
+    stage_start: f64,
     /// The running phase: its index, whether it starts at the next tick, and what its init
     /// block gave.
     phase: usize,
@@ -123,13 +125,13 @@ pub(super) struct Cx<'a> {
     pub(super) worst: Option<(u16, f64)>,
 }
 
-/// The behaviors of one run, verified: the main one, the one run before it (`--prep`) and the
-/// one that takes over when it ends by itself (`--then`).
+/// The behaviors of one run, verified: the main one, the one run before it (`--prep`) and those
+/// that follow it, in order, each when the one before it ends (`--then`; `mdlc run A B`).
 #[derive(Clone, Debug)]
 pub struct Programs {
     pub prep: Option<Verified>,
     pub main: Verified,
-    pub then: Option<Verified>,
+    pub then: Vec<Verified>,
 }
 
 impl Programs {
@@ -143,17 +145,18 @@ impl Engine {
     /// An engine running `main`, after `prep` if given. Both must be for the same robot (the
     /// joint table is the main program's, completed by the preparation's).
     pub fn new(main: Verified, prep: Option<Verified>, config: Config) -> Engine {
-        Engine::sequence(prep, main, None, config)
+        Engine::sequence(prep, main, Vec::new(), config)
     }
 
-    /// An engine running `prep` (if given), then `main`, then `then` (if given) when the main
-    /// behavior ends by itself. All must be for the same robot (the joint table is the main
-    /// program's, completed by the others').
-    pub fn sequence(prep: Option<Verified>, main: Verified, then: Option<Verified>, config: Config) -> Engine {
+    /// An engine running `prep` (if given), then `main`, then each of `then` in turn, each when
+    /// the one before it ends by itself or after [`Config::switch_after`]. All must be for the
+    /// same robot (the joint table is the main program's, completed by the others').
+    pub fn sequence(prep: Option<Verified>, main: Verified, then: Vec<Verified>, config: Config) -> Engine {
         let repeat = config.repeat;
         let main_at = usize::from(prep.is_some());
-        let progs: Vec<Loaded> = [(prep, Role::Prep), (Some(main), Role::Main), (then, Role::Then)]
+        let progs: Vec<Loaded> = [(prep, Role::Prep), (Some(main), Role::Main)]
             .into_iter()
+            .chain(then.into_iter().map(|t| (Some(t), Role::Then)))
             .filter_map(|(v, role)| v.map(|v| Loaded::new(v.into_program(), role, if role == Role::Main { repeat } else { None })))
             .collect();
         let main = &progs[main_at].program;
@@ -172,10 +175,11 @@ impl Engine {
             config,
             joints,
             start_angles: vec![f64::NAN; n],
-            commands: Commands { joints: vec![JointCommand::default(); n], phase: 0, finished: false, held: vec![0; n], timed_out: false },
+            commands: Commands { joints: vec![JointCommand::default(); n], phase: 0, finished: false, held: vec![0; n], timed_out: false, stage: 0 },
             clock: 0.0,
             started: false,
             main_start: 0.0,
+            stage_start: 0.0,
             phase: 0,
             starting: true,
             phase_start: 0.0,
@@ -195,17 +199,33 @@ impl Engine {
         self.started && self.stage >= self.progs.len()
     }
 
-    /// Whether the run goes on until stopped: its main behavior, or the one that follows it, is
-    /// a gait (periodic phase) without a count or a behavior that repeats forever (`mdlc:
-    /// repeat(forever)`).
+    /// Whether the run goes on until stopped: a behavior after the preparation is a gait
+    /// (periodic phase) without a count or repeats forever (`mdlc: repeat(forever)`), and
+    /// [`Config::switch_after`] does not hand it over to another.
     pub fn runs_until_stopped(&self) -> bool {
-        self.progs.iter().any(|p| p.role != Role::Prep && p.until_stopped())
+        self.until_stopped().is_some()
     }
 
-    /// Whether a behavior follows the main one that never starts, as the main behavior runs
-    /// until stopped.
+    /// The behavior (in run order, [`Commands::stage`]) that keeps the run going until stopped,
+    /// if one does ([`Engine::runs_until_stopped`]).
+    pub fn until_stopped(&self) -> Option<usize> {
+        let last = self.progs.len() - 1;
+        self.progs.iter().enumerate().position(|(k, p)| p.role != Role::Prep && p.until_stopped() && (k == last || self.config.switch_after.is_none()))
+    }
+
+    /// Whether a behavior follows one that runs until stopped, so that it never starts.
     pub fn then_never_starts(&self) -> bool {
-        self.progs.iter().any(|p| p.role == Role::Then) && self.progs.iter().any(|p| p.role == Role::Main && p.until_stopped())
+        self.never_started().is_some()
+    }
+
+    /// The first behavior (in run order, [`Commands::stage`]) that never starts, as the one
+    /// before it runs until stopped.
+    pub fn never_started(&self) -> Option<usize> {
+        if self.config.switch_after.is_some() {
+            return None;
+        }
+        let first = self.progs.iter().position(|p| p.role != Role::Prep && p.until_stopped())?;
+        (first + 1 < self.progs.len()).then_some(first + 1)
     }
 
     /// The control law of the program that ran at the last tick (the main program's before the
@@ -248,7 +268,12 @@ impl Engine {
         }
         self.commands.timed_out = false;
         // After the end every commanded joint holds (docs/semantics.md, "Life cycle").
-        let activity = if self.stage < self.progs.len() { self.run(sensors) } else { Activity::Commanded };
+        let activity = if self.stage < self.progs.len() {
+            self.run(sensors)
+        } else {
+            self.commands.stage = self.progs.len();
+            Activity::Commanded
+        };
         let is_active = |joint: &Joint| match activity {
             Activity::Commanded => joint.commanded,
             Activity::Moved => joint.moved,
@@ -296,6 +321,7 @@ impl Engine {
 
     /// Steps 2–4 of the loop for the running program; says which joints are active.
     fn run(&mut self, sensors: &Sensors) -> Activity {
+        self.commands.stage = self.stage;
         let prog = &mut self.progs[self.stage];
         self.control = prog.program.control;
         self.main_begun |= prog.role == Role::Main;
@@ -306,8 +332,11 @@ impl Engine {
         };
         if self.starting {
             self.starting = false;
-            if prog.role == Role::Main && self.phase == 0 && self.rep == 0 {
-                self.main_start = self.clock;
+            if self.phase == 0 && self.rep == 0 {
+                self.stage_start = self.clock;
+                if prog.role == Role::Main {
+                    self.main_start = self.clock;
+                }
             }
             self.phase_start = self.clock;
             // θi: the measured angle, or the last target where that is not finite (or where the
@@ -355,7 +384,7 @@ impl Engine {
                     let record = &mut prog.timeouts[self.phase];
                     match record {
                         Some(t) => t.times = t.times.saturating_add(1),
-                        None => *record = Some(Timeout { role: prog.role, phase: self.phase, after: s, worst, times: 1 }),
+                        None => *record = Some(Timeout { role: prog.role, stage: self.stage, phase: self.phase, after: s, worst, times: 1 }),
                     }
                 }
                 converged || timed_out
@@ -391,6 +420,13 @@ impl Engine {
                 self.end_program();
             }
         }
+        // A behavior that another follows hands over at `switch_after` of its own time.
+        if let Some(after) = self.config.switch_after {
+            let role = self.progs.get(self.stage).map(|p| p.role);
+            if role.is_some_and(|r| r != Role::Prep) && self.stage + 1 < self.progs.len() && reached(self.clock - self.stage_start + CYCLE, after) {
+                self.next_program();
+            }
+        }
         // The limit counts from the main behavior's start and stops the one after it too.
         if let Some(limit) = self.config.duration {
             if self.main_begun && self.stage < self.progs.len() && reached(self.clock - self.main_start + CYCLE, limit) {
@@ -406,13 +442,20 @@ impl Engine {
         self.starting = true;
         self.rep += 1;
         if self.progs[self.stage].repeat.is_some_and(|n| self.rep >= n) {
-            // The main behavior is finished when it ends, whatever follows it.
-            self.commands.finished |= self.progs[self.stage].role == Role::Main;
-            self.rep = 0;
-            self.stage += 1;
-            if self.stage == self.progs.len() {
-                self.finish();
-            }
+            self.next_program();
+        }
+    }
+
+    /// The running program hands over to the next one (from its next tick), or the run ends.
+    fn next_program(&mut self) {
+        // The main behavior is finished when it ends, whatever follows it.
+        self.commands.finished |= self.progs[self.stage].role == Role::Main;
+        self.phase = 0;
+        self.starting = true;
+        self.rep = 0;
+        self.stage += 1;
+        if self.stage == self.progs.len() {
+            self.finish();
         }
     }
 

@@ -86,3 +86,16 @@ fn a_behavior_to_follow_a_gait_that_never_ends_is_refused_before_any_server_star
 fn compare_needs_a_robot_that_runs_on_both_servers() {
     insta::assert_snapshot!("compare_t1", shown(&["compare", "examples/t1/stand.xml", "--from", "rcssservermj"], None));
 }
+
+#[test]
+fn several_behaviors_in_a_row_are_refused_where_one_would_never_start_or_the_ball_cannot_be_placed() {
+    insta::assert_snapshot!("run_walk_then_kick_without_switch_after", shown(&["run", "examples/nao/pfs_forward_walk.xml", "examples/nao/kick.xml"], None));
+    // The second of three never starts: named.
+    insta::assert_snapshot!(
+        "run_kick_walk_kick",
+        shown(&["run", "examples/nao/kick.xml", "examples/nao/pfs_forward_walk.xml", "examples/nao/kick.xml", "--then", "examples/nao/stand.xml"], None)
+    );
+    insta::assert_snapshot!("run_ball_one_value", shown(&["run", "examples/nao/kick.xml", "--ball", "0.2"], None));
+    insta::assert_snapshot!("run_ball_without_monitor", shown(&["run", "examples/nao/kick.xml", "--ball", "--server", "127.0.0.1:1"], None));
+    insta::assert_snapshot!("run_switch_after_zero", shown(&["run", "examples/nao/kick.xml", "--switch-after", "0"], None));
+}

@@ -79,7 +79,7 @@ fn compare_sequence(name: &str, robot: &Robot, [prep, main, then]: [Option<&Moti
         .iter()
         .map(|s| robot.sensors.iter().position(|d| d.name == *s).unwrap_or_else(|| panic!("{name}: unknown sensor {s}")))
         .collect();
-    let mut engine = Engine::sequence(prep.map(|p| verified(p, robot, name)), program, then.map(|t| verified(t, robot, name)), config);
+    let mut engine = Engine::sequence(prep.map(|p| verified(p, robot, name)), program, then.map(|t| verified(t, robot, name)).into_iter().collect(), config);
 
     let seed = name.bytes().fold(0x9e37_79b9_7f4a_7c15u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3));
     let mut rng = Rng(seed | 1);

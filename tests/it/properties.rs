@@ -189,7 +189,7 @@ fn every_tick_is_finite_within_range_and_within_speed_under_any_configuration() 
         Config { repeat: Some(0), duration: Some(0.5), ..Config::default() },
         Config { duration: Some(f64::NAN), ..Config::default() },
         Config { duration: Some(f64::INFINITY), step_timeout: Some(f64::NAN), ..Config::default() },
-        Config { repeat: Some(u32::MAX), duration: Some(-1.0), step_timeout: Some(0.0), start: mdlc::vm::Start::Target },
+        Config { repeat: Some(u32::MAX), duration: Some(-1.0), step_timeout: Some(0.0), start: mdlc::vm::Start::Target, switch_after: Some(-1.0) },
     ];
     let mut failures = Vec::new();
     for (i, b) in all.iter().enumerate() {

@@ -166,8 +166,11 @@ fn the_t1_stands_for_ten_simulated_seconds_on_the_real_server() {
     let (lo, at) = tr.min_z(0.0, 10.0);
     eprintln!("stand: torso z {:.3} at 0 s, lowest {lo:.3} at {at:.2} s, {:.3} at 10 s; up_z at 10 s {:.4}", tr.z[0], tr.z[500], tr.up[500]);
     assert!(lo > 0.6, "the torso went down to {lo} m at {at} s");
+    // The summary's range is the observed one from 0.5 s on (the spawn's drop left out).
     let (slo, shi) = s.height.expect("rcssservermj gives the torso height");
-    assert!((slo - lo).abs() < 1e-12 && shi >= tr.z[0], "the summary's range {slo}..{shi} is the observed one");
+    let settled = tr.between(0.5, 10.0).map(|i| tr.z[i]);
+    let (olo, ohi) = settled.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), z| (a.min(z), b.max(z)));
+    assert!((slo - olo).abs() < 1e-12 && (shi - ohi).abs() < 1e-12, "the summary's range {slo}..{shi} is not the observed {olo}..{ohi}");
     // Still, upright, at the standing height of rcssservermj.md §10.1 for the last 5 s.
     let last: Vec<f64> = tr.between(5.0, 10.0).map(|i| tr.z[i]).collect();
     let spread = last.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - last.iter().cloned().fold(f64::INFINITY, f64::min);
@@ -379,7 +382,7 @@ fn mdlc_run_on_the_managed_server_prints_the_summary_and_writes_the_record_and_t
     let late = lines[1].strip_prefix("  cycles missed 0, late ").and_then(|r| r.strip_suffix(", malformed perceptions 0, non-finite values held 0"));
     assert!(late.is_some_and(|n| n.parse::<u64>().is_ok()), "{out}");
     assert_eq!(lines[2], "  the robot did not fall");
-    assert!(lines[3].starts_with("  torso height 0.6") && lines[3].ends_with(" m"), "{out}");
+    assert!(lines[3].starts_with("  torso height after 0.5 s: 0.6") && lines[3].ends_with(" m"), "{out}");
     assert!(lines[6].starts_with("  tracking error after 0.5 s: RMS ") && lines[6].contains("°, max "), "{out}");
     assert!(lines[7].starts_with("  per cycle: mean "), "{out}");
     let ms = |line: &str, prefix: &str| -> f64 {
@@ -455,6 +458,7 @@ fn mdlc_run_format_json_prints_one_object_and_the_k1_runs_from_the_command_line(
     let keys: Vec<&str> = v.as_object().expect("an object").keys().map(String::as_str).collect();
     let mut want = vec![
         "file",
+        "files",
         "robot",
         "cycles",
         "time_s",
@@ -469,6 +473,8 @@ fn mdlc_run_format_json_prints_one_object_and_the_k1_runs_from_the_command_line(
         "velocity_m_s",
         "oscillation_deg_s",
         "tracking",
+        "parts",
+        "ball",
         "cycle_us",
         "cpu_agent_ms",
         "cpu_server_ms",
@@ -479,16 +485,87 @@ fn mdlc_run_format_json_prints_one_object_and_the_k1_runs_from_the_command_line(
     assert_eq!((v["missed"].as_u64(), v["malformed"].as_u64()), (Some(0), Some(0)), "{v}");
     assert!(v["main_start_s"].is_number(), "no --prep: the main behavior starts with the run: {v}");
     assert!(v["fell"].is_null(), "the K1 fell: {v}");
-    // The spawn at 1.00 m, then standing at about 0.54 m.
+    // Standing at about 0.54 m: the spawn at 1.00 m, before the robot landed, is left out.
     let (lo, hi) = (v["torso_height_m"]["min"].as_f64().unwrap(), v["torso_height_m"]["max"].as_f64().unwrap());
-    assert!(lo > 0.52 && lo < 0.56 && hi > 0.9, "{v}");
+    assert!(lo > 0.52 && lo < 0.56 && hi < 0.58, "{v}");
+    // One behavior, one part; no ball.
+    assert_eq!(v["files"].as_array().map(Vec::len), Some(1), "{v}");
+    assert_eq!((v["parts"][0]["file"].as_str(), v["parts"][0]["from_s"].as_f64()), (v["file"].as_str(), Some(0.0)), "{v}");
+    assert!(v["ball"].is_null() && v["parts"][0]["ball_m"].is_null(), "{v}");
     let tr = &v["tracking"];
     assert_eq!(tr["after_s"].as_f64(), Some(0.5), "{v}");
     let (rms, max) = (tr["rms_deg"].as_f64().unwrap(), tr["max_deg"].as_f64().unwrap());
     assert!(rms > 0.0 && rms <= max && max < 15.0 && tr["at_s"].as_f64().unwrap() >= 0.5, "{v}");
     assert!(tr["joint"].is_string(), "{v}");
+    assert_eq!(
+        tr["judgment"].as_str(),
+        Some(if rms < 2.0 {
+            "close"
+        } else if rms < 6.0 {
+            "fair"
+        } else {
+            "loose"
+        }),
+        "{v}"
+    );
     let agent = v["cpu_agent_ms"].as_f64().unwrap();
     assert!(agent > 0.0 && agent < 1000.0 && v["cpu_server_ms"].as_f64().unwrap() > agent, "{v}");
+}
+
+/// `mdlc run walk.xml kick.xml --switch-after 3 --ball F L`: the walk hands over to the kick
+/// after 3 s, and the summary says what each did and where the ball went.
+#[test]
+fn mdlc_run_walks_then_kicks_and_says_what_each_did_and_how_far_the_ball_went() {
+    let _one = one_server_at_a_time();
+    let dir = Scratch::new("walk-kick");
+    let (walk, kick) = (root().join("examples/nao/pfs_forward_walk.xml"), root().join("examples/nao/kick.xml"));
+    let (walk, kick) = (walk.to_str().unwrap(), kick.to_str().unwrap());
+    let mut child = mdlc_run(&[walk, kick, "--switch-after", "3", "--ball", "4", "0", "--format", "json"], &dir.0);
+    let (status, _) = wait_bounded(&mut child, Duration::from_secs(120), "a walk then a kick");
+    let (out, err) = output(&mut child);
+    eprintln!("mdlc run walk kick:\n{out}{err}");
+    assert_eq!(status.code(), Some(0), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON object");
+    assert_eq!(v["files"], serde_json::json!([walk, kick]), "{v}");
+    assert_eq!(v["end"].as_str(), Some("ended"), "the kick ends by itself: {v}");
+    let parts = v["parts"].as_array().expect("parts");
+    assert_eq!(parts.len(), 2, "{v}");
+    let num = |p: &serde_json::Value, k: &str| p[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
+    // The walk from 0 to 3 s, the kick from then to the run's end, which lasts about 2.1 s.
+    assert_eq!((parts[0]["file"].as_str(), num(&parts[0], "from_s")), (Some(walk), 0.0), "{v}");
+    assert!((num(&parts[0], "to_s") - 3.0).abs() < 1e-6 && num(&parts[1], "from_s") == num(&parts[0], "to_s"), "{v}");
+    assert!((num(&parts[1], "to_s") - num(&parts[1], "from_s") - 2.1).abs() < 0.2, "{v}");
+    // The walk goes forward (about 1.9 m in 3 s), the kick stays near where it began.
+    assert!(num(&parts[0]["moved_m"], "forward") > 1.0, "{v}");
+    assert!(num(&parts[1]["moved_m"], "forward").abs() < num(&parts[0]["moved_m"], "forward"), "{v}");
+    // The ball, 4 m ahead, is placed there: 2 m from the start at x = -2, beside the y axis.
+    let placed: Vec<f64> = v["ball"]["placed_m"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!((placed[0] - 2.0).abs() < 1e-9 && placed[1].abs() < 1e-9 && (placed[2] - 0.11).abs() < 1e-9, "{v}");
+    // Each part says how far the ball went, and their sum is the ball's distance.
+    let sum: f64 = parts.iter().map(|p| num(p, "ball_m")).sum();
+    assert!((sum - num(&v["ball"], "distance_m")).abs() < 1e-9, "{v}");
+}
+
+/// `mdlc run kick.xml --ball`: the ball is placed at the kicking foot, followed until it stops,
+/// and goes as far as eval measures (docs/behaviors.md: 4.3 m on rcssservermj).
+#[test]
+fn mdlc_run_ball_places_the_ball_at_the_foot_and_follows_it_until_it_stops() {
+    let _one = one_server_at_a_time();
+    let dir = Scratch::new("kick-ball");
+    let kick = root().join("examples/nao/kick.xml");
+    let mut child = mdlc_run(&[kick.to_str().unwrap(), "--ball"], &dir.0);
+    let (status, _) = wait_bounded(&mut child, Duration::from_secs(120), "a kick with a ball");
+    let (out, err) = output(&mut child);
+    eprintln!("mdlc run kick --ball:\n{out}{err}");
+    assert_eq!(status.code(), Some(0), "{err}");
+    let line = |prefix: &str| out.lines().find(|l| l.starts_with(prefix)).unwrap_or_else(|| panic!("no `{prefix}`: {out}"));
+    let part = line(&format!("  {} 0.00–", kick.display()));
+    let went: f64 = part.rsplit_once("the ball went ").and_then(|(_, r)| r.strip_suffix(" m")).and_then(|d| d.parse().ok()).unwrap_or_else(|| panic!("{part}"));
+    assert!((3.8..5.0).contains(&went), "{out}");
+    let placed = line("  ball placed at (-1.760, -0.055) m; followed ");
+    assert!(placed.ends_with(" s after the behaviors ended, until it stopped"), "{out}");
+    // The judgment of the tracking error comes with it.
+    assert!(line("  tracking error after 0.5 s: RMS ").contains(", loose: the joints lag their targets"), "{out}");
 }
 
 #[test]

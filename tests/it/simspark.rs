@@ -91,6 +91,31 @@ fn a_run_does_the_handshake_keeps_the_sync_and_measures_the_walk_from_the_monito
 }
 
 #[test]
+fn a_run_with_a_ball_kicks_it_as_far_as_eval_measures_and_a_walk_hands_over_to_the_kick() {
+    simspark();
+    let _one = one_server_at_a_time();
+    // docs/behaviors.md: kick_simspark.xml's ball goes 4.020 ± 0.000 m under eval.
+    let v = json(&["run", "examples/nao/kick_simspark.xml", "--server", "simspark", "--ball"]);
+    let d = v["ball"]["distance_m"].as_f64().expect("the ball's distance");
+    assert!((3.8..4.3).contains(&d), "{v}");
+    // Placed at the right foot, 0.17 m ahead and 0.055 m right of the start at (-2, 0).
+    assert_eq!(v["ball"]["placed_m"], serde_json::json!([-1.83, -0.055, 0.042]), "{v}");
+    assert!(v["ball"]["followed_s"].as_f64().unwrap() > 0.0 && v["fell"].is_null(), "{v}");
+    assert!(v["ball"]["goal"].is_null(), "{v}");
+    // Placed 3 m before the opponents' goal line (x = 15), beyond the half a beam keeps to, it
+    // scores.
+    let v = json(&["run", "examples/nao/kick_simspark.xml", "--server", "simspark", "--ball", "--at", "12", "0", "0"]);
+    assert_eq!(v["ball"]["goal"].as_str(), Some("Goal_Left"), "{v}");
+    // A walk for 2 s, then the same kick: each part is measured from the monitor.
+    let v = json(&["run", WALK, "examples/nao/kick_simspark.xml", "--server", "simspark", "--param", "kp=3", "--switch-after", "2"]);
+    let parts = v["parts"].as_array().expect("parts");
+    assert_eq!(parts.len(), 2, "{v}");
+    let forward = |k: usize| parts[k]["moved_m"]["forward"].as_f64().unwrap_or_else(|| panic!("part {k}: {v}"));
+    assert!(forward(0) > 0.3 && forward(1).abs() < forward(0), "{v}");
+    assert_eq!((parts[1]["from_s"].as_f64(), parts[1]["file"].as_str()), (Some(2.0), Some("examples/nao/kick_simspark.xml")), "{v}");
+}
+
+#[test]
 fn a_standing_nao_walks_zero_and_leaves_an_untouched_ball_where_it_lies() {
     let v = eval(&[STAND, "--metric", "walk", "--runs", "2", "--duration", "4"]);
     assert_eq!((v["protocol"].as_str(), v["falls"].as_u64(), v["refused"].as_u64()), (Some("simspark"), Some(0), Some(0)), "{v}");

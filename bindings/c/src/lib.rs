@@ -534,6 +534,7 @@ pub unsafe extern "C" fn mdlc_engine_new(
                 duration: positive(c.duration),
                 step_timeout: positive(c.step_timeout),
                 start: if c.start_from_target != 0 { Start::Target } else { Start::Measured },
+                ..Config::default()
             },
         };
         let runner = embed::Runner::new(&main.inner, prep.map(|b| &b.inner), then.map(|b| &b.inner), config).map_err(|e| (status_of(&e), e.to_string()))?;

@@ -265,7 +265,7 @@ impl Engine {
         if duration.is_some_and(|d| !(d.is_finite() && d > 0.0)) || step_timeout.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
             return Err(PyValueError::new_err("duration and step_timeout are seconds, finite and above 0"));
         }
-        let config = Config { repeat, duration, step_timeout, start };
+        let config = Config { repeat, duration, step_timeout, start, ..Config::default() };
         let runner = embed::Runner::new(&main.inner, prep.as_deref().map(|b| &b.inner), then.as_deref().map(|b| &b.inner), config).map_err(|e| to_py(py, e))?;
         let n = runner.joints().len();
         Ok(Engine {

@@ -455,7 +455,7 @@ fn a_behavior_that_follows_takes_over_at_the_next_tick_from_where_the_main_one_l
     main.slot(true, 0.04, &[(0, 20.0)]);
     let mut then = B::new();
     then.slot(true, 0.06, &[(1, 10.0)]);
-    let mut e = Engine::sequence(None, main.build(), Some(then.build()), Config::default());
+    let mut e = Engine::sequence(None, main.build(), vec![then.build()], Config::default());
     assert!(!e.runs_until_stopped() && !e.then_never_starts());
     let out = run_plant(&mut e, 8);
     // The main behavior is finished when it ends (tick 1), though the one after it runs on.
@@ -486,9 +486,9 @@ fn one(slot: bool) -> Verified {
 #[test]
 fn the_duration_limit_counts_from_the_main_behaviors_start_and_stops_the_one_after_it() {
     // A gait after it runs until stopped.
-    let e = Engine::sequence(None, one(true), Some(one(false)), Config::default());
+    let e = Engine::sequence(None, one(true), vec![one(false)], Config::default());
     assert!(e.runs_until_stopped() && !e.then_never_starts());
-    let mut e = Engine::sequence(None, one(true), Some(one(false)), Config { duration: Some(0.2), ..Config::default() });
+    let mut e = Engine::sequence(None, one(true), vec![one(false)], Config { duration: Some(0.2), ..Config::default() });
     let out = run_plant(&mut e, 12);
     // Ticks 2–9 run the gait; at tick 9, 0.2 s after the main behavior started, everything stops.
     assert!(out[2].0.joints[1].active && out[2].0.joints[1].velocity != 0.0);
@@ -498,14 +498,41 @@ fn the_duration_limit_counts_from_the_main_behaviors_start_and_stops_the_one_aft
 
 #[test]
 fn a_behavior_after_a_gait_that_runs_until_stopped_never_starts() {
-    let e = Engine::sequence(None, one(false), Some(one(true)), Config::default());
+    let e = Engine::sequence(None, one(false), vec![one(true)], Config::default());
     assert!(e.then_never_starts());
     // With a count of cycles the gait ends, and the slot runs after it.
-    let mut e = Engine::sequence(None, one(false), Some(one(true)), Config { repeat: Some(1), ..Config::default() });
+    let mut e = Engine::sequence(None, one(false), vec![one(true)], Config { repeat: Some(1), ..Config::default() });
     assert!(!e.then_never_starts() && !e.runs_until_stopped());
     let out = run_plant(&mut e, 55);
     assert!(!out[49].0.joints[0].active && out[51].0.joints[0].active);
     assert_eq!(out[51].0.joints[0].target, 20.0);
+}
+
+#[test]
+fn switch_after_hands_a_gait_over_to_the_next_behavior_and_each_tick_says_which_ran() {
+    // A gait (1 s cycle), then a slot, then the gait again: after 0.1 s each hands over.
+    let config = Config { switch_after: Some(0.1), ..Config::default() };
+    let mut e = Engine::sequence(None, one(false), vec![one(true), one(false)], config);
+    assert!(!e.then_never_starts() && e.never_started().is_none());
+    // The last one is a gait, which nothing hands over: the run goes on until stopped.
+    assert!(e.runs_until_stopped());
+    let out = run_plant(&mut e, 14);
+    let stages: Vec<usize> = out.iter().map(|(c, _)| c.stage).collect();
+    // Ticks 0–4 the gait (5 ticks of 0.02 s), 5–6 the slot (0.04 s, it ends by itself before
+    // 0.1 s), then the gait again.
+    assert_eq!(stages, [0, 0, 0, 0, 0, 1, 1, 2, 2, 2, 2, 2, 2, 2]);
+    // The main behavior is finished at its last tick.
+    assert!(!out[3].0.finished && out[4].0.finished);
+    assert_eq!(out[6].0.joints[0].target, 20.0);
+    // The gait's joint holds while the slot runs, and moves again after it.
+    assert!(out[5].0.joints[1].active && out[5].0.joints[1].velocity == 0.0 && out[8].0.joints[1].velocity != 0.0);
+    // Without switch_after the slot never starts: the first behavior that does not is named.
+    let e = Engine::sequence(None, one(false), vec![one(true), one(false)], Config::default());
+    assert_eq!(e.never_started(), Some(1));
+    // With a preparation, it is stage 0 and the main one stage 1.
+    let mut e = Engine::sequence(Some(one(true)), one(true), vec![], Config::default());
+    let stages: Vec<usize> = run_plant(&mut e, 6).iter().map(|(c, _)| c.stage).collect();
+    assert_eq!(stages, [0, 0, 1, 1, 2, 2]);
 }
 
 #[test]
@@ -773,13 +800,15 @@ fn random_programs_and_sensors_never_emit_nan_out_of_range_or_over_speed() {
     for case in 0..400 {
         let prep = (r.below(3) == 0).then(|| random_program(&mut r));
         let main = random_program(&mut r);
+        let then = (0..r.below(3)).map(|_| random_program(&mut r)).collect();
         let config = Config {
             repeat: [None, Some(0), Some(2)][r.below(3)],
             duration: [None, Some(0.3), Some(f64::NAN)][r.below(3)],
             step_timeout: [None, Some(0.1), Some(f64::NAN)][r.below(3)],
             start: [Start::Measured, Start::Target][r.below(2)],
+            switch_after: [None, Some(0.1), Some(f64::NAN)][r.below(3)],
         };
-        let mut e = Engine::new(main, prep, config);
+        let mut e = Engine::sequence(prep, main, then, config);
         let mut time = 0.0;
         for tick in 0..150 {
             time = match r.below(8) {
