@@ -200,7 +200,8 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
     };
     let order: Vec<&str> = behaviors.in_order().iter().map(|(_, s)| s.name.as_str()).collect();
     let parts = metrics::parts(&watch_parts.starts, watch_parts.ended_at.unwrap_or(summary.time), &watch_parts.poses, &watch_parts.balls, robot.torso_forward);
-    let ball = kickoff.zip(truth.as_ref()).map(|(k, g)| Ball { placed: k.ball_world(robot.server.protocol), followed: g.rolled, goal: g.goal.clone() });
+    let ball =
+        kickoff.zip(truth.as_ref()).map(|(k, g)| Ball { placed: k.ball_world(robot.server.protocol), followed: g.rolled, referee: g.referee_mode.clone() });
     let done = Done { names: &order, summary: &summary, cpu: &cpu, joints: &names, parts: &parts, ball: ball.as_ref() };
     let text = match args.format {
         Format::Human => human_summary(robot, &done),
@@ -364,8 +365,8 @@ struct Ground {
     frames_before: u64,
     /// Seconds the ball was followed after the behaviors ended ([`Ground::follow_ball`]).
     rolled: f64,
-    /// The first goal the server's play mode showed after the start (`Goal_Left`, `Goal_Right`).
-    goal: Option<String>,
+    /// The play mode the server went to after the start, if it did (`Goal_Left`, `KickIn_Right`).
+    referee_mode: Option<String>,
     /// rcssservermj: the ball each cycle (SimSpark's comes with the truth, afterwards).
     balls: Vec<(f64, [f64; 3])>,
     /// The first failure of the monitor port during the run.
@@ -408,7 +409,7 @@ impl Ground {
             placed: None,
             frames_before: 0,
             rolled: 0.0,
-            goal: None,
+            referee_mode: None,
             balls: Vec::new(),
             error: None,
             me: None,
@@ -473,7 +474,8 @@ impl Ground {
             let Ok(history) = self.monitor.history() else { break };
             let last: Vec<[f64; 3]> = history.iter().rev().take(BALL_STILL_FRAMES).filter_map(|f| f.ball).collect();
             let still = last.len() == BALL_STILL_FRAMES && last.iter().all(|b| (b[0] - last[0][0]).hypot(b[1] - last[0][1]) < BALL_STILL);
-            if still {
+            // After a goal, or the ball out of the field, the referee puts the ball elsewhere.
+            if still || self.referee(&history).is_some() {
                 break;
             }
         }
@@ -488,12 +490,21 @@ impl Ground {
             return Err(e);
         }
         let parts = &mut watch.parts;
+        let history = self.monitor.history().map_err(|e| format!("the monitor port failed: {e}"))?;
+        let referee = self.referee(&history);
+        if let Some((_, _, mode)) = &referee {
+            self.referee_mode = Some(mode.clone());
+        }
         if !self.simspark {
-            if let Some(b) = self.monitor.with_scene(|s| s.ball).map_err(|e| format!("the monitor port failed: {e}"))? {
+            // Where the ball was when the referee took over, else where it stopped.
+            let last = match referee {
+                Some((_, ball, _)) => ball,
+                None => self.monitor.with_scene(|s| s.ball).map_err(|e| format!("the monitor port failed: {e}"))?,
+            };
+            if let Some(b) = last {
                 self.balls.push((summary.time + rolled, b));
             }
             parts.balls = std::mem::take(&mut self.balls);
-            self.goal = self.goal_scored()?;
             return Ok(());
         }
         let (Some(me), Some((offset, from))) = (self.me, self.offset) else {
@@ -508,9 +519,11 @@ impl Ground {
         let mut falls = robot.torso_height.map_or_else(|| FallDetector::new(robot.torso_forward), |h| FallDetector::with_standing(robot.torso_forward, h));
         let mut height: Option<(f64, f64)> = None;
         parts.balls = std::mem::take(&mut self.balls);
+        // The ball's path ends where the referee took over (a goal, the ball out).
+        let ball_until = truth.left_play_on.as_ref().map_or(f64::INFINITY, |(t, _)| t + from + offset);
         for f in &truth.frames {
             let t = f.t + from + offset;
-            if let (Some(b), Some(_)) = (f.ball, self.placed) {
+            if let (Some(b), Some(_), true) = (f.ball, self.placed, t < ball_until) {
                 parts.balls.push((t, b));
             }
             // The torso's measures end with the run; the ball is followed on.
@@ -529,16 +542,19 @@ impl Ground {
         summary.height = height;
         summary.fell = falls.fell();
         summary.fall_estimated = false;
-        if self.placed.is_some() {
-            self.goal = self.goal_scored()?;
-        }
         Ok(())
     }
 
-    /// The first goal the server's play mode showed since the behavior started.
-    fn goal_scored(&self) -> Result<Option<String>, String> {
-        let history = self.monitor.history().map_err(|e| format!("the monitor port failed: {e}"))?;
-        Ok(history.iter().filter(|f| f.frame >= self.frames_before).find_map(|f| f.play_mode.clone().filter(|m| m.starts_with("Goal_"))))
+    /// The first frame since the behavior started in which the server's play mode changed (a
+    /// goal, the ball out of the field: its referee then moves the ball), with the ball just
+    /// before, and the new mode; only with a placed ball.
+    fn referee(&self, history: &[mdlc::net::monitor::Sample]) -> Option<(u64, Option<[f64; 3]>, String)> {
+        self.placed?;
+        let frames: Vec<&mdlc::net::monitor::Sample> = history.iter().filter(|f| f.frame >= self.frames_before).collect();
+        let start = frames.first()?.play_mode.clone();
+        let k = frames.iter().position(|f| f.play_mode.is_some() && f.play_mode != start)?;
+        let before = frames[..k].iter().rev().find_map(|f| f.ball);
+        Some((frames[k].frame, before, frames[k].play_mode.clone().unwrap_or_default()))
     }
 }
 
@@ -660,8 +676,15 @@ struct Ball {
     placed: [f64; 3],
     /// How long it was followed after the behaviors ended, s.
     followed: f64,
-    /// The goal the server's play mode showed, if the ball went into one.
-    goal: Option<String>,
+    /// The play mode the server went to, if its referee took the ball (a goal, the ball out).
+    referee: Option<String>,
+}
+
+impl Ball {
+    /// The goal, if the ball went into one (`Goal_Left`, `Goal_Right`).
+    fn goal(&self) -> Option<&str> {
+        self.referee.as_deref().filter(|m| m.starts_with("Goal_"))
+    }
 }
 
 impl Done<'_> {
@@ -734,10 +757,17 @@ fn human_summary(robot: &Robot, d: &Done) -> String {
         }
     }
     if let Some(b) = d.ball {
-        let followed = if b.followed > 0.0 { format!("; followed {:.2} s after the behaviors ended, until it stopped", b.followed) } else { String::new() };
+        let until = match (b.goal(), &b.referee) {
+            (Some(_), _) => "it went into the goal",
+            (None, Some(_)) => "the referee took it",
+            (None, None) => "it stopped",
+        };
+        let followed = if b.followed > 0.0 { format!("; followed {:.2} s after the behaviors ended, until {until}", b.followed) } else { String::new() };
         line(format!("ball placed at ({:.3}, {:.3}) m{followed}", b.placed[0], b.placed[1]));
-        if let Some(mode) = &b.goal {
-            line(format!("GOAL: the ball went into a goal (the server's play mode is {mode})"));
+        match (b.goal(), &b.referee) {
+            (Some(mode), _) => line(format!("GOAL: the ball went into a goal (the server's play mode is {mode})")),
+            (None, Some(mode)) => line(format!("the server's referee took the ball (play mode {mode}): its path ends there")),
+            (None, None) => {}
         }
     }
     line(format!("per cycle: mean {:.1} µs, max {:.1} µs from perception to action", s.cycle_cost_us.0, s.cycle_cost_us.1));
@@ -799,7 +829,8 @@ fn json_summary(robot: &Robot, d: &Done) -> serde_json::Value {
             "placed_m": b.placed,
             "distance_m": d.parts.iter().filter_map(|p| p.ball).sum::<f64>(),
             "followed_s": b.followed,
-            "goal": b.goal,
+            "goal": b.goal(),
+            "play_mode": b.referee,
         })),
         "cycle_us": { "mean": s.cycle_cost_us.0, "max": s.cycle_cost_us.1 },
         // Whole microseconds: the server's figure comes in clock ticks (10 ms), and a float's

@@ -30,3 +30,4 @@ mod schema;
 mod server;
 mod simspark;
 mod support;
+mod tutorial;
