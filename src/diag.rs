@@ -37,6 +37,16 @@ pub struct Diag {
     /// The primary label first; never empty.
     pub labels: Vec<Label>,
     pub help: Option<String>,
+    /// A replacement that fixes it, where one is sure (the suggestion of a "did you mean"): what
+    /// an editor offers as a quick fix.
+    pub fix: Option<Box<Fix>>,
+}
+
+/// Text that replaces a span of the file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fix {
+    pub span: Span,
+    pub replacement: String,
 }
 
 impl Diag {
@@ -49,7 +59,7 @@ impl Diag {
     }
 
     fn new(severity: Severity, code: &'static str, message: impl Into<String>, span: Span, label: impl Into<String>) -> Diag {
-        Diag { code, severity, message: message.into(), labels: vec![Label { span, message: label.into() }], help: None }
+        Diag { code, severity, message: message.into(), labels: vec![Label { span, message: label.into() }], help: None, fix: None }
     }
 
     /// Adds a secondary label.
@@ -67,6 +77,18 @@ impl Diag {
     pub fn with_suggestion(self, suggestion: Option<&str>) -> Diag {
         match suggestion {
             Some(s) => self.with_help(format!("did you mean `{s}`?")),
+            None => self,
+        }
+    }
+
+    /// [`Diag::with_suggestion`], and the suggestion as a fix: `replacement(suggestion)` in
+    /// place of `span`.
+    pub fn with_suggested_fix(self, suggestion: Option<&str>, span: Span, replacement: impl FnOnce(&str) -> String) -> Diag {
+        match suggestion {
+            Some(s) => {
+                let fix = Box::new(Fix { span, replacement: replacement(s) });
+                Diag { fix: Some(fix), ..self.with_suggestion(Some(s)) }
+            }
             None => self,
         }
     }

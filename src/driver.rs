@@ -45,6 +45,9 @@ pub struct Checked {
     /// The text the diagnostics point into (invalid UTF-8 replaced, so it can be shown).
     pub src: String,
     pub motion: Option<Motion>,
+    /// The syntax tree the motion was lowered from (where the file parsed), with the spans an
+    /// editor needs (the language server's hover, completion and outline).
+    pub file: Option<syntax::ast::File>,
     /// The file's `mdlc:` comments (syntax::directive), well-formed ones only.
     pub directives: Vec<Directive>,
     /// In source order, errors before warnings at the same place.
@@ -63,7 +66,7 @@ pub fn check_for<'r>(bytes: &[u8], given: Option<&'r Robot>, opts: &Options) -> 
     if let Some(d) = refuse_binary(bytes) {
         // Nothing of a binary file is shown: its bytes would fill the terminal.
         let robot = given.map_or_else(|| Cow::Owned(target::default_robot()), Cow::Borrowed);
-        return (Checked { src: String::new(), motion: None, directives: Vec::new(), diags: vec![d] }, robot);
+        return (Checked { src: String::new(), motion: None, file: None, directives: Vec::new(), diags: vec![d] }, robot);
     }
     let (src, mut diags) = match std::str::from_utf8(bytes) {
         Ok(s) => (s.to_string(), Vec::new()),
@@ -76,6 +79,7 @@ pub fn check_for<'r>(bytes: &[u8], given: Option<&'r Robot>, opts: &Options) -> 
         }
     };
     let mut motion = None;
+    let mut parsed = None;
     let mut directives = Vec::new();
     let mut robot = None;
     let mut file_levels = Levels::default();
@@ -104,13 +108,14 @@ pub fn check_for<'r>(bytes: &[u8], given: Option<&'r Robot>, opts: &Options) -> 
             ir::check::check(&m, &chosen, &src, each_clamp, &mut diags);
             target::hint_other_robot(&file, &chosen, &opts.params, declared.as_ref(), xml, &mut diags);
             motion = Some(m);
+            parsed = Some(file);
         }
         robot = Some(chosen);
     }
     Resolved { command_line: &opts.levels, file: &file_levels }.apply(&mut diags);
     diags.sort_by_key(|d| (d.span().start, std::cmp::Reverse(d.severity)));
     let robot = robot.unwrap_or_else(|| given.map_or_else(|| Cow::Owned(target::default_robot()), Cow::Borrowed));
-    (Checked { src, motion, directives, diags }, robot)
+    (Checked { src, motion, file: parsed, directives, diags }, robot)
 }
 
 /// Why [`build`] made no program.

@@ -53,6 +53,8 @@ enum Command {
         /// diagnostic per line (schema: docs/diagnostics.md).
         #[arg(long, value_enum, default_value_t = cli::Format::Human)]
         format: cli::Format,
+        #[command(flatten)]
+        watch: cli::args::Watching,
     },
     /// Check a behavior and compile it to a bytecode file (`.mdlb`, docs/bytecode.md) for its
     /// robot.
@@ -154,6 +156,8 @@ enum Command {
         /// exact values (`joints`, and `trace`: `time`, and per tick `active`, `target`, `actual`, `command`).
         #[arg(long, value_enum, default_value_t = cli::Format::Human)]
         format: cli::Format,
+        #[command(flatten)]
+        watch: cli::args::Watching,
     },
     /// Run a behavior on a robot in a physics simulation server and summarise what the robot did.
     ///
@@ -226,6 +230,8 @@ enum Command {
         /// How to print the summary on standard output: lines, or one JSON object.
         #[arg(long, value_enum, default_value_t = cli::Format::Human)]
         format: cli::Format,
+        #[command(flatten)]
+        watch: cli::args::Watching,
     },
     /// Measure what a behavior achieves: run it N times from a defined start and report the
     /// thesis's measures (§7.9) as mean ± sd, with every run's value.
@@ -297,6 +303,8 @@ enum Command {
         /// Draw every run: the path in the ground plane and the measure over time (SVG).
         #[arg(long, value_name = "FILE.svg")]
         plot: Option<String>,
+        #[command(flatten)]
+        watch: cli::args::Watching,
     },
     /// Search the values of a behavior's parameters that do best by a measure of `mdlc eval`
     /// or the thesis's fitness (eq. 7.1), by hill climbing, a genetic algorithm or CMA-ES.
@@ -404,6 +412,7 @@ enum Command {
     /// Examples:
     ///   mdlc robot t1
     ///   mdlc robot nao4 --format json | jq '.joints[].names[0]'
+    ///   mdlc robot nao --entities > nao.ent
     #[command(verbatim_doc_comment)]
     Robot {
         /// A built-in name (nao, nao0..nao4, t1, k1) or a robot TOML file.
@@ -412,6 +421,10 @@ enum Command {
         /// Output format: a table, or one JSON object.
         #[arg(long, value_enum, default_value_t = cli::Format::Human)]
         format: cli::Format,
+        /// Print the joints as XML entities instead (a DTD that behavior files may name,
+        /// `<!DOCTYPE behavior SYSTEM "nao.ent">`, for XML tools without mdlc; docs/schema/nao.ent).
+        #[arg(long, conflicts_with = "format")]
+        entities: bool,
     },
     /// Explain a diagnostic code: what it means, an example and how to fix it (from
     /// docs/diagnostics.md).
@@ -430,6 +443,32 @@ enum Command {
         /// The diagnostic code, as printed in brackets or on the first line of a diagnostic
         /// (none: list them all).
         code: Option<String>,
+    },
+    /// Serve an editor: the language server of every language mdlc reads, over standard input
+    /// and output (the Language Server Protocol).
+    ///
+    /// Each open file is checked as `mdlc check` checks it, as you type: its diagnostics with
+    /// their codes, places and help; hover on a joint (its id, range, speed and mirror), a sensor,
+    /// a parameter, a function or a diagnostic code; completion of joint entities (`&LAnk`),
+    /// joint names, sensors, functions, parameters, elements and attributes; go to a
+    /// parameter's `<param>`; quick fixes from the diagnostics' suggestions; the outline (slots,
+    /// sequences, Fourier joints). An editor starts it itself: docs/editors.md sets up VS Code,
+    /// Neovim and Helix.
+    ///
+    /// The robot is each file's own (robot="t1", else the NAO); --robot, or the editor's
+    /// `initializationOptions` `{"robot": "t1"}`, checks every file against one.
+    ///
+    /// Exit status: 0 the editor shut it down, 2 bad usage, 3 the connection failed.
+    ///
+    /// Examples:
+    ///   mdlc lsp
+    ///   mdlc lsp --robot t1
+    #[command(verbatim_doc_comment)]
+    Lsp {
+        /// Check every file against this robot: a built-in name (nao, nao0..nao4, t1, k1), a
+        /// robot TOML file, or a model directory.
+        #[arg(long)]
+        robot: Option<String>,
     },
 }
 
@@ -454,57 +493,62 @@ fn main() {
 
 fn run(command: Command) -> Result<(), cli::Error> {
     match command {
-        Command::Check { files, reading, format } => {
+        Command::Check { files, reading, format, watch } => watch.run("checking", &files, &reading, || {
             let (robot, options) = (reading.robot()?, reading.options()?);
-            cli::check::run(cli::check::Args { files, robot, options, format, color: reading.color })
+            cli::check::run(cli::check::Args { files: files.clone(), robot, options, format, color: reading.color })
+        }),
+        Command::Run { input, next, switch_after, ball, on, sequence, repeat, duration, at, record, figure, format, watch } => {
+            let files = [&input.file].into_iter().chain(&next).chain(sequence.files());
+            watch.run("running", files, &input.reading, || {
+                let mut behaviors = on.behaviors(&input, &sequence)?;
+                behaviors.next = next.iter().map(|f| input.source_for(f, behaviors.main.robot.clone())).collect::<Result<_, _>>()?;
+                let mut options = on.options();
+                options.beam = at.get().map(|[x, y, theta]| mdlc::net::Beam { x, y, theta });
+                options.duration = duration;
+                let (plot, joints) = (figure.plot.clone(), figure.joints.clone());
+                let args = cli::run::Args {
+                    server: on.address(),
+                    monitor: on.monitor.clone(),
+                    realtime: on.realtime,
+                    repeat,
+                    duration,
+                    options,
+                    record: record.clone(),
+                    plot,
+                    format,
+                    joints,
+                    switch_after,
+                    ball: ball.clone(),
+                };
+                cli::run::run(&behaviors, args)
+            })
         }
-        Command::Run { input, next, switch_after, ball, on, sequence, repeat, duration, at, record, figure, format } => {
-            let mut behaviors = on.behaviors(&input, &sequence)?;
-            behaviors.next = next.iter().map(|f| input.source_for(f, behaviors.main.robot.clone())).collect::<Result<_, _>>()?;
-            let mut options = on.options();
-            options.beam = at.get().map(|[x, y, theta]| mdlc::net::Beam { x, y, theta });
-            options.duration = duration;
-            let (plot, joints) = (figure.plot, figure.joints);
-            let args = cli::run::Args {
-                server: on.address(),
-                monitor: on.monitor,
-                realtime: on.realtime,
-                repeat,
-                duration,
-                options,
-                record,
-                plot,
-                format,
-                joints,
-                switch_after,
-                ball,
-            };
-            cli::run::run(&behaviors, args)
-        }
-        Command::Eval { mut input, metric, runs, on, sequence, duration, from, placement, ball, params_json, format, plot } => {
+        Command::Eval { mut input, metric, runs, on, sequence, duration, from, placement, ball, params_json, format, plot, watch } => {
             if let Some(json) = params_json {
                 let given = cli::eval::params_json(&json, &input.reading.params).map_err(cli::Error::Usage)?;
                 input.reading.params.extend(given);
             }
-            let behaviors = on.behaviors(&input, &sequence)?;
-            let args = cli::eval::Args {
-                metric,
-                runs: runs.runs.unwrap_or(mdlc::eval::plan::RUNS),
-                jobs: runs.jobs,
-                server: on.address(),
-                monitor: on.monitor.clone(),
-                realtime: on.realtime,
-                options: on.options(),
-                duration,
-                from,
-                start: placement.start,
-                at: placement.at.get().unwrap_or(mdlc::eval::plan::AT),
-                ball: ball.map(|b| [b[0], b[1]]),
-                seed: placement.seed,
-                format,
-                plot,
-            };
-            cli::eval::run(&behaviors, args)
+            watch.run("evaluating", [&input.file].into_iter().chain(sequence.files()), &input.reading, || {
+                let behaviors = on.behaviors(&input, &sequence)?;
+                let args = cli::eval::Args {
+                    metric,
+                    runs: runs.runs.unwrap_or(mdlc::eval::plan::RUNS),
+                    jobs: runs.jobs,
+                    server: on.address(),
+                    monitor: on.monitor.clone(),
+                    realtime: on.realtime,
+                    options: on.options(),
+                    duration,
+                    from,
+                    start: placement.start,
+                    at: placement.at.get().unwrap_or(mdlc::eval::plan::AT),
+                    ball: ball.as_ref().map(|b| [b[0], b[1]]),
+                    seed: placement.seed,
+                    format,
+                    plot: plot.clone(),
+                };
+                cli::eval::run(&behaviors, args)
+            })
         }
         Command::Optimize(args) => cli::optimize::run(args),
         Command::Server { kind, realtime } => cli::run::serve(kind, realtime),
@@ -523,10 +567,12 @@ fn run(command: Command) -> Result<(), cli::Error> {
         Command::Mirror { file, reading, output } => cli::mirror::run(&(Input { file, reading }).source()?, output.as_deref()),
         Command::Build { file, reading, output, strip } => cli::build::run(&(Input { file, reading }).source()?, output.as_deref(), strip),
         Command::Disasm { input } => cli::disasm::run(&input.source()?),
-        Command::Trace { input, duration, repeat, record, figure, format } => {
-            cli::trace::run(&input.source()?, &cli::trace::Args { duration, repeat, csv: record, svg: figure.plot, joints: figure.joints, format })
+        Command::Trace { input, duration, repeat, record, figure, format, watch } => {
+            let args = cli::trace::Args { duration, repeat, csv: record, svg: figure.plot, joints: figure.joints, format };
+            watch.run("tracing", [&input.file], &input.reading, || cli::trace::run(&input.source()?, &args))
         }
         Command::Explain { code } => cli::explain::run(code.as_deref()),
-        Command::Robot { robot, format } => cli::robot::run(&cli::load_robot(&robot)?, format),
+        Command::Lsp { robot } => cli::lsp::run(robot.as_deref().map(cli::load_robot).transpose()?),
+        Command::Robot { robot, format, entities } => cli::robot::run(&cli::load_robot(&robot)?, format, entities),
     }
 }

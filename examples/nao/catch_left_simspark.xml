@@ -42,6 +42,7 @@
     to the left and 0.40 forward of the start heading). Its mirror falls to the right in
     0.39-0.40 +- 0.03 s (10 of 10, two measurements).
 -->
+<!DOCTYPE behavior SYSTEM "../../docs/schema/nao.ent">
 <behavior name="CatchLeft" type="slot" robot="nao">
     <param name="near_roll" value="-22.691983167467193" min="-25" max="45" />
     <param name="far_roll" value="6.140357153178414" min="-45" max="25" />

@@ -16,6 +16,7 @@
   NAO on rcssservermj): it stays up in 10 of 10 (torso oscillation 30.5 ± 0.1 deg/s) and creeps
   forward 0.037 m/s while the gyroscope-driven ankles settle.
 -->
+<!DOCTYPE behavior SYSTEM "../../docs/schema/nao.ent">
 <behavior name="Example1" type="slot" robot="nao">
 
     <slot name="bend" delta="200">

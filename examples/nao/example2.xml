@@ -15,6 +15,7 @@
   example of the language, not as a behavior: it bends the hips forward 30 deg and the knees
   50 deg but leaves the ankles at 0, so the body's weight ends behind the feet.
 -->
+<!DOCTYPE behavior SYSTEM "../../docs/schema/nao.ent">
 <behavior name="Example2" type="fourier" robot="nao">
 
     <fourier joint="&LThigh2;" kd="0.2">

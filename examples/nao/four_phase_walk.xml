@@ -25,6 +25,7 @@
   the PID cannot follow. With the GA set, kp 5 gave 0.095 and kp 7 or more did not walk (2 runs
   each). `mdlc optimize` (docs/optimize.md) is the thesis's own remedy, §7.1.3.
 -->
+<!DOCTYPE behavior SYSTEM "../../docs/schema/nao.ent">
 <behavior name="FourPhaseWalk" type="slot" robot="nao">
     <param name="kp" value="6" min="0" max="20" />
     <param name="kd" value="0.1" min="0" max="2" />

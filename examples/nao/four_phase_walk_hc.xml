@@ -8,6 +8,7 @@
   docs/eval.md), at the default kp 6: 0.033 ± 0.001 m/s forward, 0 falls in 10 (the thesis: 0.2281 m/s,
   Table 7.14).
 -->
+<!DOCTYPE behavior SYSTEM "../../docs/schema/nao.ent">
 <behavior name="FourPhaseWalkHc" type="slot" robot="nao">
     <param name="kp" value="6" min="0" max="20" />
     <param name="kd" value="0.1" min="0" max="2" />

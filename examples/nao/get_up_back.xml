@@ -43,6 +43,7 @@
     10 of 10; seeds 21-30: 3.56 +- 0.01 s, 9 of 10). The thesis's 7.4 s is beaten; the issue's
     3.2 s is not (the fastest versions measured, above, stood in 3.10 s in 26-27 of 30 runs).
 -->
+<!DOCTYPE behavior SYSTEM "../../docs/schema/nao.ent">
 <behavior name="GetUpBack" type="slot" robot="nao">
     <param name="kp" value="13.5" min="0" max="50" />
     <param name="tuck_ms" value="266.1" min="20" max="2000" />

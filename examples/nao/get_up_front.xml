@@ -27,6 +27,7 @@
     mdlc eval examples/nao/get_up_front.xml -metric getup -start face-down -runs 10 -jobs 1
     time to stand 0.95 +- 0.02 s, stands in 10 of 10, falls 0 of 10 (seeds 11-20: 0.93 +- 0.03
 -->
+<!DOCTYPE behavior SYSTEM "../../docs/schema/nao.ent">
 <behavior name="GetUpFront" type="slot" robot="nao">
     <param name="kp" value="15" min="0" max="50" />
     <param name="tuck_ms" value="250" min="20" max="2000" />

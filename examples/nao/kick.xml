@@ -23,6 +23,7 @@
     ball distance 4.35 +- 0.03 m, falls 0 of 10 (the robot stays up); torso average
     oscillation 17.9 deg/s.
 -->
+<!DOCTYPE behavior SYSTEM "../../docs/schema/nao.ent">
 <behavior name="KickRight" type="slot" robot="nao">
     <param name="kick_kp" value="33.5" min="0" max="50" />
     <param name="kick_hip" value="57" min="-25" max="100" />

@@ -24,6 +24,7 @@
   kp 5, -0.30 at kp 4, turning 5-8 deg/s clockwise), so that over the ground it makes 0.81 m/s
   at kp 5. A constant hip yaw-pitch trim (both hips +-4 deg, or opposite) did not change the drift.
 -->
+<!DOCTYPE behavior SYSTEM "../../docs/schema/nao.ent">
 <behavior name="PfsForwardWalk" type="fourier" robot="nao">
     <!-- The PID gains (eq. 5.8: rad/s per rad); the thesis gives none. kp is the measured best
          (above); the command line changes it (param kp=3). The stiffer kp is reached

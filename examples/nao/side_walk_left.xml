@@ -16,6 +16,7 @@
   (the thesis: 0.114, Table 7.15); 0.140 ± 0.002 at kp 10; at kp 15 it falls on its back in
   1.2 s, 10 of 10.
 -->
+<!DOCTYPE behavior SYSTEM "../../docs/schema/nao.ent">
 <behavior name="SideWalkLeft" type="fourier" robot="nao">
     <!-- The PID gains (eq. 5.8: rad/s per rad); the thesis gives none. kp is the measured best
          (above); the command line changes it (param kp=10). -->

@@ -4,6 +4,7 @@
   known: a walk of 0 m/s, a turn of 0 deg/s, a ball left where it lies, no fall, and no get-up
   from lying. The tests run it on both servers.
 -->
+<!DOCTYPE behavior SYSTEM "../../docs/schema/nao.ent">
 <behavior name="Stand" type="slot" robot="nao">
 
     <slot name="zero" delta="2000">

@@ -25,6 +25,7 @@
     ball distance 6.68 +- 0.19 m; the robot falls in 10 of 10 runs, on its side 1.30-1.32 s after
     the start (to its left; it comes to rest face down); torso average oscillation 85.8 deg/s.
 -->
+<!DOCTYPE behavior SYSTEM "../../docs/schema/nao.ent">
 <behavior name="SuperKickRight" type="slot" robot="nao">
     <param name="kick_kp" value="29.85" min="0" max="50" />
     <param name="kick_hip" value="90.25" min="-25" max="100" />

@@ -22,6 +22,7 @@
   rcssservermj, docs/eval.md): 57.2 ± 0.2 deg/s counter-clockwise, 0 falls in 10, at the default
   kp 16 (the thesis: 36.7, Table 7.16); 34.3 at kp 10; 71.3 ± 6.1 at kp 20, with 1 fall in 10.
 -->
+<!DOCTYPE behavior SYSTEM "../../docs/schema/nao.ent">
 <behavior name="TurnRight" type="fourier" robot="nao">
     <!-- The PID gains (eq. 5.8: rad/s per rad); the thesis gives none. kp is the measured best
          (above); the command line changes it (param kp=10). -->

@@ -191,11 +191,43 @@ pub struct Sequence {
 }
 
 impl Sequence {
+    /// The files of `--prep` and `--then`.
+    pub fn files(&self) -> impl Iterator<Item = &String> {
+        self.prep.iter().chain(&self.then)
+    }
+
     /// `main` with these, read as `input` is, for `main`'s robot.
     pub fn with(&self, input: &Input, main: Source) -> Result<Behaviors, Error> {
         let other = |f: &Option<String>| f.as_ref().map(|f| input.source_for(f, main.robot.clone())).transpose();
         let (prep, then) = (other(&self.prep)?, other(&self.then)?);
         Ok(Behaviors { main, prep, next: Vec::new(), then })
+    }
+}
+
+/// Running a command again when its files change (`check`, `trace`, `run`, `eval`).
+#[derive(clap::Args, Clone, Copy, Debug, Default)]
+pub struct Watching {
+    /// Re-run when FILE or a file it uses changes (--prep, --then, the files after FILE, a
+    /// --robot file; a directory: the behavior files below it), clearing the terminal first.
+    /// Errors in the files do not stop it; Ctrl-C stops.
+    #[arg(long)]
+    pub watch: bool,
+}
+
+impl Watching {
+    /// Runs `command`; with `--watch`, again after each change of `files` or of the `--robot`
+    /// file of `reading`, until Ctrl-C (`verb` says what it does again: `checking`).
+    pub fn run<'a>(
+        &self,
+        verb: &'static str,
+        files: impl IntoIterator<Item = &'a String>,
+        reading: &Reading,
+        mut command: impl FnMut() -> Result<(), Error>,
+    ) -> Result<(), Error> {
+        if !self.watch {
+            return command();
+        }
+        super::watch::run(&super::watch::Plan::new(verb, files, reading.robot.as_deref())?, command)
     }
 }
 

@@ -5,40 +5,8 @@
 use super::Error;
 use std::io::Write;
 
-/// The reference of every diagnostic, built into the binary so that it matches the version.
-const DIAGNOSTICS_MD: &str = include_str!("../../docs/diagnostics.md");
-
-/// Every `### \`CODE\`` section: the code and its text up to the next heading.
-fn sections(doc: &str) -> Vec<(&str, &str)> {
-    let mut out = Vec::new();
-    let starts = doc.match_indices("\n### `").map(|(i, _)| i + 1);
-    for start in starts {
-        let head = &doc[start + 5..];
-        let Some(close) = head.find('`') else { continue };
-        let code = &head[..close];
-        let rest = &doc[start..];
-        // The section ends at the next heading of any level outside a code block.
-        let mut end = rest.len();
-        let mut fenced = false;
-        let mut at = 0;
-        for line in rest.split_inclusive('\n') {
-            if at > 0 {
-                if line.starts_with("```") {
-                    fenced = !fenced;
-                } else if !fenced && line.starts_with('#') && line.trim_start_matches('#').starts_with(' ') {
-                    end = at;
-                    break;
-                }
-            }
-            at += line.len();
-        }
-        out.push((code, rest[..end].trim_end()));
-    }
-    out
-}
-
 pub fn run(query: Option<&str>) -> Result<(), Error> {
-    let all = sections(DIAGNOSTICS_MD);
+    let all = mdlc::explain::entries();
     let Some(query) = query else {
         let _ = std::io::stdout().write_all(list(&all).as_bytes());
         return Ok(());
@@ -243,7 +211,7 @@ mod tests {
 
     #[test]
     fn an_entry_is_shown_without_markdown_with_its_example_checked_now() {
-        let all = sections(DIAGNOSTICS_MD);
+        let all = mdlc::explain::entries();
         let (code, text) = all.iter().find(|(c, _)| *c == "mdl::check::joint_limit").unwrap();
         let shown = render(code, text);
         assert!(shown.starts_with("mdl::check::joint_limit\n\nerror. "), "{shown}");
@@ -255,27 +223,5 @@ mod tests {
         let listed = list(&all);
         assert_eq!(listed.lines().count(), all.len());
         assert!(listed.lines().any(|l| l.starts_with("mdl::check::joint_limit") && l.contains("error")), "{listed}");
-    }
-
-    #[test]
-    fn every_section_is_found_and_ends_before_the_next() {
-        let all = sections(DIAGNOSTICS_MD);
-        assert!(all.len() > 50, "{}", all.len());
-        for (code, text) in &all {
-            assert!(code.starts_with("mdl::"), "{code}");
-            assert!(text.starts_with(&format!("### `{code}`")), "{text}");
-            assert_eq!(text.matches("\n### ").count(), 0, "{code}");
-        }
-        // Every code the lint table knows has its entry.
-        for (code, _) in mdlc::lint::CODES {
-            assert!(all.iter().any(|(c, _)| c == code), "{code}");
-        }
-    }
-
-    #[test]
-    fn headings_in_code_blocks_do_not_end_a_section() {
-        let doc = "# D\n\n### `zz::a::x`\n\nA.\n\n```text\n# a comment line\n```\n\n### `zz::b::x`\n\nB.\n## Next\n";
-        let all = sections(doc);
-        assert_eq!(all, [("zz::a::x", "### `zz::a::x`\n\nA.\n\n```text\n# a comment line\n```"), ("zz::b::x", "### `zz::b::x`\n\nB.")]);
     }
 }

@@ -7,6 +7,7 @@ pub mod compare;
 pub mod disasm;
 pub mod eval;
 pub mod explain;
+pub mod lsp;
 pub mod mirror;
 pub mod optimize;
 pub mod progress;
@@ -14,6 +15,7 @@ pub mod robot;
 pub mod run;
 pub mod timeouts;
 pub mod trace;
+pub mod watch;
 
 use mdlc::robot::{Protocol, Robot};
 use std::io::Write;

@@ -7,8 +7,9 @@ use mdlc::robot::{Protocol, Robot, Server};
 use std::fmt::Write as _;
 use std::io::Write as _;
 
-pub fn run(robot: &Robot, format: Format) -> Result<(), Error> {
+pub fn run(robot: &Robot, format: Format, entities: bool) -> Result<(), Error> {
     let mut out = match format {
+        _ if entities => robot.entities(),
         Format::Human => table(robot),
         Format::Json => json(robot).to_string(),
     };

@@ -163,8 +163,10 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
         if let Some(g) = truth.as_mut() {
             // After the behaviors ended by themselves the ball rolls on: it is followed until it
             // stops.
-            let rolled = if summary.ended { g.follow_ball(&mut session)? } else { 0.0 };
-            if let Err(e) = g.finish(&mut session, robot, &mut summary, rolled, &mut watch) {
+            if summary.ended {
+                g.follow_ball(&mut session)?;
+            }
+            if let Err(e) = g.finish(&mut session, robot, &mut summary, &mut watch) {
                 report(&format!("no ground truth from the monitor port: {e}"));
             }
         }
@@ -461,11 +463,11 @@ impl Ground {
         Ok(())
     }
 
-    /// Holds the robot while the ball rolls on, until it stops (or [`BALL_WAIT`]); returns how
-    /// long that took, s.
-    fn follow_ball(&mut self, session: &mut agent::Session) -> Result<f64, agent::RunError> {
+    /// Holds the robot while the ball rolls on, until it stops, the referee takes it, or
+    /// [`BALL_WAIT`] has passed (`rolled`: how long that took).
+    fn follow_ball(&mut self, session: &mut agent::Session) -> Result<(), agent::RunError> {
         if self.placed.is_none() {
-            return Ok(0.0);
+            return Ok(());
         }
         let step = 10;
         while self.rolled < BALL_WAIT {
@@ -479,13 +481,14 @@ impl Ground {
                 break;
             }
         }
-        Ok(self.rolled)
+        Ok(())
     }
 
     /// SimSpark: holds the robot until the monitor's frames up to the run's end have come, then
     /// puts their measures into `summary`, and the torso's and ball's path into `watch`. Either
     /// server: the ball's last position, where it stopped.
-    fn finish(&mut self, session: &mut agent::Session, robot: &Robot, summary: &mut Summary, rolled: f64, watch: &mut Watch) -> Result<(), String> {
+    fn finish(&mut self, session: &mut agent::Session, robot: &Robot, summary: &mut Summary, watch: &mut Watch) -> Result<(), String> {
+        let rolled = self.rolled;
         if let Some(e) = self.error.take() {
             return Err(e);
         }

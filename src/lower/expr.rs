@@ -72,7 +72,7 @@ impl Lower<'_> {
         known.extend(self.robot.sensors.iter().map(|s| s.name.clone()));
         known.extend(self.robot.joints.iter().map(|j| format!("{JOINT_PREFIX}{}", j.name)));
         let suggestion = did_you_mean(name, known.iter().map(String::as_str)).map(str::to_string);
-        self.diags.push(msg::unknown_variable(name, span, &self.robot.name).with_suggestion(suggestion.as_deref()));
+        self.diags.push(msg::unknown_variable(name, span, &self.robot.name).with_suggested_fix(suggestion.as_deref(), span, str::to_string));
         None
     }
 }

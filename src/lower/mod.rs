@@ -405,8 +405,10 @@ mod msg {
 
     pub fn unknown_joint_name(robot: &Robot, r: &ast::JointRef) -> Diag {
         let what = if r.entity.is_some() { "entity" } else { "joint" };
+        // An entity's fix keeps it an entity (`&LAnkle1;`); the span is the whole reference.
+        let entity = r.entity.is_some();
         Diag::error("mdl::lower::unknown_joint", format!("`{}` has no joint named `{}`", robot.name, r.text), r.span, format!("unknown {what}"))
-            .with_suggestion(did_you_mean(&r.text, robot.names()))
+            .with_suggested_fix(did_you_mean(&r.text, robot.names()), r.span, |s| if entity { format!("&{s};") } else { s.to_string() })
     }
 
     pub fn not_universal(joint: &Joint, span: Span) -> Diag {
@@ -481,7 +483,7 @@ mod msg {
     pub fn unknown_function(name: &str, span: Span) -> Diag {
         let d = Diag::error("mdl::lower::unknown_function", format!("unknown function `{name}`"), span, "not a function");
         match did_you_mean(name, Func::ALL.iter().map(|f| f.name())) {
-            Some(s) => d.with_suggestion(Some(s)),
+            Some(s) => d.with_suggested_fix(Some(s), span, str::to_string),
             None => d.with_help(format!("the functions are {}", Func::ALL.iter().map(|f| format!("`{}`", f.name())).collect::<Vec<_>>().join(", "))),
         }
     }

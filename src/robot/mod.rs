@@ -317,6 +317,26 @@ impl Robot {
         self.joints.iter().flat_map(|j| std::iter::once(j.name.as_str()).chain(j.aliases.iter().map(String::as_str)))
     }
 
+    /// The robot's joints as XML general entities, one per name of a joint, each its id
+    /// (`<!ENTITY LKnee "9">`, the seed's entities): a DTD that behavior files may name in their DOCTYPE
+    /// (`<!DOCTYPE behavior SYSTEM "nao.ent">`) for XML editors and tools without mdlc, which knows
+    /// the joints itself and never reads it (docs/editors.md).
+    pub fn entities(&self) -> String {
+        let mut out = format!(
+            "<!-- The joints of robot `{}` as XML entities, each its joint id, for XML tools and editors\n     without mdlc: name this file in a behavior's DOCTYPE, <!DOCTYPE behavior SYSTEM \"{}.ent\">.\n     mdlc knows the joints itself and does not read it. Written by mdlc robot {} (entities). -->\n",
+            self.name, self.name, self.name
+        );
+        // Every name mdlc resolves (the canonical one, then the aliases), as XML names allow.
+        let xml_name =
+            |n: &str| n.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_') && n.chars().all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+        for j in &self.joints {
+            for name in std::iter::once(&j.name).chain(&j.aliases).filter(|n| xml_name(n)) {
+                out.push_str(&format!("<!ENTITY {name} \"{}\">\n", j.id));
+            }
+        }
+        out
+    }
+
     /// The declared sensor variable with this name (exact match).
     pub fn sensor(&self, name: &str) -> Option<&SensorDecl> {
         self.sensors.iter().find(|s| s.name == name)

@@ -375,7 +375,10 @@ mod msg {
         let d = Diag::error(UNKNOWN_CHARACTER, format!("unknown character `{}` in expression", c.escape_debug()), span, "not part of any expression token");
         // Typographic look-alikes, as a word processor or a PDF gives them.
         match lookalike(c) {
-            Some((ascii, name)) => d.with_help(format!("did you mean `{ascii}`? this is {name} (U+{:04X}), not the ASCII `{ascii}`", u32::from(c))),
+            Some((ascii, name)) => Diag {
+                fix: Some(Box::new(crate::diag::Fix { span, replacement: ascii.to_string() })),
+                ..d.with_help(format!("did you mean `{ascii}`? this is {name} (U+{:04X}), not the ASCII `{ascii}`", u32::from(c)))
+            },
             None => d.with_help("expressions use numbers, names, `pi`, `p<i>`, `$name`, `+ - * / ^`, `|x|`, parentheses and `name(args)`"),
         }
     }

@@ -152,3 +152,39 @@ fn the_nao_entities_are_declared_where_a_file_has_no_dtd_and_added_to_its_own() 
     let bare = with_nao_entities("<!DOCTYPE b><b/>");
     assert!(bare.starts_with("<!DOCTYPE b [<!ENTITY Head1") && bare.ends_with("\"21\">]><b/>"), "{bare}");
 }
+
+/// docs/schema/ROBOT.ent as `mdlc robot ROBOT --entities` writes it.
+#[test]
+fn the_shipped_entity_files_are_what_mdlc_writes() {
+    for name in ["nao", "t1", "k1"] {
+        let shipped = std::fs::read_to_string(schema(&format!("{name}.ent"))).expect("docs/schema/ROBOT.ent");
+        let robot = mdlc::robot::Robot::builtin(name).expect("built in");
+        assert_eq!(shipped, robot.entities(), "docs/schema/{name}.ent is stale: mdlc robot {name} --entities > docs/schema/{name}.ent");
+    }
+}
+
+/// `xmllint` (libxml2, what XML editors are built on; Debian's libxml2-utils, installed by
+/// scripts/setup-editors) validates every XML example against its schema, its joint entities read
+/// from the entity file its DOCTYPE names; without that DOCTYPE it cannot (an undefined entity).
+#[test]
+fn xmllint_validates_every_example_through_the_entity_file_its_doctype_names() {
+    crate::editor::editors();
+    let lint = |file: &std::path::Path, xsd: &std::path::Path| {
+        Command::new("xmllint").args(["--noout", "--loaddtd", "--noent", "--schema"]).arg(xsd).arg(file).output().expect("xmllint runs")
+    };
+    let examples = files(&root().join("examples"), &["xml"]);
+    assert!(examples.len() >= 30, "{}", examples.len());
+    for file in &examples {
+        let src = std::fs::read_to_string(file).expect("readable");
+        let out = lint(file, &schema_for(&src));
+        assert!(out.status.success(), "{}: {}", file.display(), String::from_utf8_lossy(&out.stderr));
+    }
+    // The kick without its DOCTYPE: xmllint knows no `&LThigh1;`.
+    let kick = std::fs::read_to_string(root().join("examples/nao/kick.xml")).unwrap();
+    assert!(kick.contains("<!DOCTYPE behavior SYSTEM \"../../docs/schema/nao.ent\">"));
+    let bare = std::env::temp_dir().join(format!("mdlc-schema-{}-kick.xml", std::process::id()));
+    std::fs::write(&bare, kick.replace("<!DOCTYPE behavior SYSTEM \"../../docs/schema/nao.ent\">\n", "")).unwrap();
+    let out = lint(&bare, &schema("slot.xsd"));
+    let _ = std::fs::remove_file(&bare);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("Entity 'LThigh1' not defined"), "{}", String::from_utf8_lossy(&out.stderr));
+}

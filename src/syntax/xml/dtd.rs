@@ -1,6 +1,7 @@
 //! The DOCTYPE: its internal subset read into the document's [`Entities`] (general entities;
 //! comments, PIs and other declarations skipped), external DTDs and entities and parameter
-//! entities refused.
+//! entities refused, but for a reference to a robot's entity file (`SYSTEM "nao.ent"`), which is
+//! accepted and not read.
 
 use super::entities::{is_name_char, pieces, Entities, Entity, Piece};
 use super::msg;
@@ -21,9 +22,16 @@ impl Entities {
         c.skip_ws();
         if c.starts_with("SYSTEM") || c.starts_with("PUBLIC") {
             let kw = c.span(c.pos..c.pos + 6);
-            diags.push(msg::external_dtd(kw));
+            let system = c.starts_with("SYSTEM");
             c.pos += 6;
-            while c.skip_ws() || c.quoted().is_some() {}
+            let mut literals = Vec::new();
+            while c.skip_ws() || c.quoted().map(|l| literals.push(l)).is_some() {}
+            // A robot's entity file (`mdlc robot nao --entities`, docs/schema/nao.ent) declares
+            // the joints mdlc builds in: named for XML tools, never read here.
+            let entity_file = system && literals.len() == 1 && literals[0].ends_with(".ent");
+            if !entity_file {
+                diags.push(msg::external_dtd(kw));
+            }
         }
         if c.eat("[") {
             if !self.internal_subset(&mut c, diags) {

@@ -184,7 +184,7 @@ pub fn undeclared_inside(inner: &str, name: &str, tag: Span) -> Diag {
 pub fn undeclared_in_value(name: &str, span: Span, entities: &[String]) -> Diag {
     let d = Diag::error(UNKNOWN_ENTITY, format!("entity `{name}` is not declared"), span, "unknown entity");
     match did_you_mean(name, entities.iter().map(String::as_str)) {
-        Some(s) => d.with_suggestion(Some(s)),
+        Some(s) => d.with_suggested_fix(Some(s), span, |s| format!("&{s};")),
         None => d.with_help(format!("declare it: `<!DOCTYPE behavior [ <!ENTITY {name} \"...\"> ]>`")),
     }
 }
@@ -229,7 +229,7 @@ pub fn doctype_without_name(here: Span) -> Diag {
 /// `SYSTEM` or `PUBLIC` at `keyword` in the DOCTYPE.
 pub fn external_dtd(keyword: Span) -> Diag {
     Diag::error(EXTERNAL, "external DTDs are not supported", keyword, "external DTD refused")
-        .with_help("mdlc never reads files or URLs named in a document; declare the entities inside `[ ... ]`")
+        .with_help("mdlc never reads files or URLs named in a document; declare the entities inside `[ ... ]`, or name a robot's entity file (`SYSTEM \"nao.ent\"`, from `mdlc robot nao --entities`), whose joints mdlc knows")
 }
 
 pub fn subset_not_closed(here: Span) -> Diag {
@@ -331,7 +331,7 @@ pub fn invalid_bit_flag(a: &Attr, other: &str) -> Diag {
 pub fn unknown_attribute(el: &Element, a: &Attr, allowed: &[&str]) -> Diag {
     let d = Diag::warning(UNKNOWN_ATTRIBUTE, format!("unknown attribute `{}` on `<{}>`", a.name, el.name), a.name_span, "ignored");
     match did_you_mean(&a.name, allowed.iter().copied()) {
-        Some(s) => d.with_suggestion(Some(s)),
+        Some(s) => d.with_suggested_fix(Some(s), a.name_span, str::to_string),
         None if allowed.is_empty() => d.with_help(format!("`<{}>` takes no attributes", el.name)),
         None => d.with_help(format!("`<{}>` takes {}", el.name, backticked(allowed))),
     }

@@ -282,6 +282,13 @@ fn external_dtds_and_entities_are_refused() {
     assert_eq!(v.undeclared.len(), 1);
     let d = only_error(r#"<!DOCTYPE b PUBLIC "-//x//y" "http://example.com/x.dtd"><b/>"#);
     assert_eq!(d.code, EXTERNAL);
+    // A robot's entity file is named, not read: no diagnostic, and its entities stay undeclared
+    // (the joints are resolved by name, later); any other name is refused.
+    let (root, diags) = parse(r#"<!DOCTYPE behavior SYSTEM "../../docs/schema/nao.ent"><behavior v="&LKnee;"/>"#);
+    assert!(diags.is_empty(), "{diags:?}");
+    assert_eq!(root.unwrap().attrs[0].undeclared.len(), 1);
+    assert_eq!(only_error(r#"<!DOCTYPE b SYSTEM "nao.dtd"><b/>"#).code, EXTERNAL);
+    assert_eq!(only_error(r#"<!DOCTYPE b PUBLIC "x" "nao.ent"><b/>"#).code, EXTERNAL);
 }
 
 #[test]

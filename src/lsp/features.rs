@@ -1,0 +1,371 @@
+//! What the language server answers about a document: diagnostics, hover, completion, go to
+//! definition, quick fixes and the outline. Each takes a [`Document`] and editor positions and
+//! gives `lsp_types` values; nothing here does I/O.
+
+use super::doc::Document;
+use super::find::{self, Item};
+use crate::diag::{Diag, Severity};
+use crate::ir::Func;
+use crate::robot::Joint;
+use crate::syntax::ast::{File, Sequence};
+use lsp_types as lsp;
+
+/// The document's diagnostics, as `mdlc check` gives them: code, message, primary span, help,
+/// and the other labels as related places.
+pub fn diagnostics(doc: &Document, uri: &lsp::Uri) -> Vec<lsp::Diagnostic> {
+    doc.checked.diags.iter().map(|d| diagnostic(doc, uri, d)).collect()
+}
+
+fn diagnostic(doc: &Document, uri: &lsp::Uri, d: &Diag) -> lsp::Diagnostic {
+    let mut message = d.message.clone();
+    let primary = &d.labels[0].message;
+    if !primary.is_empty() {
+        message.push_str(&format!(": {primary}"));
+    }
+    if let Some(help) = &d.help {
+        message.push_str(&format!("\nhelp: {help}"));
+    }
+    let related: Vec<lsp::DiagnosticRelatedInformation> = d.labels[1..]
+        .iter()
+        .map(|l| lsp::DiagnosticRelatedInformation { location: lsp::Location { uri: uri.clone(), range: doc.range(l.span) }, message: l.message.clone() })
+        .collect();
+    lsp::Diagnostic {
+        range: doc.range(d.span()),
+        severity: Some(match d.severity {
+            Severity::Error => lsp::DiagnosticSeverity::ERROR,
+            Severity::Warning => lsp::DiagnosticSeverity::WARNING,
+        }),
+        code: Some(lsp::NumberOrString::String(d.code.to_string())),
+        source: Some("mdlc".into()),
+        message,
+        related_information: (!related.is_empty()).then_some(related),
+        ..lsp::Diagnostic::default()
+    }
+}
+
+fn markdown(value: String) -> lsp::Hover {
+    lsp::Hover { contents: lsp::HoverContents::Markup(lsp::MarkupContent { kind: lsp::MarkupKind::Markdown, value }), range: None }
+}
+
+/// What the name under the cursor is: a joint's id, range, speed and mirror; a sensor's unit and
+/// range; a parameter's value and range; a function's arguments; a diagnostic code's entry.
+pub fn hover(doc: &Document, at: lsp::Position) -> Option<lsp::Hover> {
+    let offset = doc.offset(at);
+    let robot = &doc.robot;
+    if let Some((span, item)) = doc.checked.file.as_ref().and_then(|f| find::at(f, offset)) {
+        let text = match item {
+            Item::Joint { name, id, .. } => {
+                let joint = match (&name, id) {
+                    (Some(n), _) => robot.joint_by_name(n),
+                    (None, Some(id)) => robot.joints.get(id as usize),
+                    (None, None) => None,
+                }?;
+                joint_text(robot, joint)
+            }
+            Item::Var(name) => var_text(doc, &name)?,
+            Item::Param(name) => param_text(doc, &name)?,
+            Item::Function(name) => {
+                let f = Func::from_name(&name)?;
+                format!("**{}** — a function of {} argument{} (docs/language.md, ArithExpression)", f.name(), f.arity(), if f.arity() == 1 { "" } else { "s" })
+            }
+        };
+        return Some(lsp::Hover { range: Some(doc.range(span)), ..markdown(text) });
+    }
+    // A diagnostic code, as in `<!-- mdlc: allow(joint_limit) -->`.
+    let (start, end) = word_at(&doc.text, offset, |c| c.is_ascii_alphanumeric() || c == '_' || c == ':');
+    let word = &doc.text[start..end];
+    let code = crate::lint::code(word).ok()?;
+    let entry = crate::explain::entry(code)?;
+    Some(lsp::Hover { range: Some(doc.range(crate::span::Span::new(start, end))), ..markdown(entry.to_string()) })
+}
+
+fn joint_text(robot: &crate::robot::Robot, j: &Joint) -> String {
+    let mirror = robot.joints.get(j.mirror as usize).map_or_else(String::new, |m| {
+        if m.id == j.id {
+            "; its own mirror".to_string()
+        } else {
+            format!("; mirror `{}`{}", m.name, if j.mirror_sign < 0.0 { ", sign turned" } else { "" })
+        }
+    });
+    let fcp = j.fcp_id.map_or_else(String::new, |id| format!(", FCP id {id}"));
+    format!(
+        "**{}** — joint {} of `{}`\n\nrange {}° to {}°, at most {}°/s{mirror}\n\nperceptor `{}`, effector `{}`{fcp}",
+        j.name, j.id, robot.name, j.min, j.max, j.max_speed, j.perceptor, j.effector
+    )
+}
+
+fn var_text(doc: &Document, name: &str) -> Option<String> {
+    let robot = &doc.robot;
+    if name == crate::vocab::TIME {
+        return Some("**t** — the time since the phase started, s".into());
+    }
+    if let Some(j) = name.strip_prefix(crate::vocab::JOINT_PREFIX).and_then(|n| robot.joint_by_name(n)) {
+        return Some(format!("**{name}** — the measured angle of `{}`, °\n\n{}", j.name, joint_text(robot, j)));
+    }
+    let s = robot.sensors.iter().find(|s| s.name == name)?;
+    Some(format!("**{}** — a sensor of `{}`, {} (from {} to {})\n\n{}", s.name, robot.name, s.unit, s.min, s.max, s.doc))
+}
+
+fn param_text(doc: &Document, name: &str) -> Option<String> {
+    let p = doc.checked.motion.as_ref()?.params.iter().find(|p| p.name == name)?;
+    let value = p.value.map_or_else(|| "no value (give one with --param)".to_string(), |v| format!("= {v}"));
+    let range = p.range.map_or_else(String::new, |(lo, hi)| format!(", range {lo} to {hi}"));
+    Some(format!("**${name}** {value}{range}"))
+}
+
+/// The bytes around `offset` that `word` accepts.
+fn word_at(text: &str, offset: usize, word: impl Fn(char) -> bool) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let start = text[..offset].char_indices().rev().take_while(|&(_, c)| word(c)).last().map_or(offset, |(i, _)| i);
+    let end = text[offset..].char_indices().find(|&(_, c)| !word(c)).map_or(text.len(), |(i, _)| offset + i);
+    (start, end)
+}
+
+/// The elements of the XML languages and their attributes, as the readers take them.
+const ELEMENTS: &[(&str, &[&str])] = &[
+    ("behavior", &["name", "type", "robot", "mirror", "auto_head", "description"]),
+    ("param", &["name", "value", "min", "max"]),
+    ("slot", &["name", "delta"]),
+    ("move", &["id", "angle", "phasei", "phasef", "kp", "ki", "kd"]),
+    ("fourier", &["joint", "id", "kp", "ki", "kd"]),
+    ("sine", &["amplitude", "period", "phase", "offset"]),
+    ("delta", &[]),
+    ("walk", &["ar", "ap", "ay", "psi", "vshort", "oshort", "vload", "vswing", "oswing", "phase", "lead", "kp", "ki", "kd"]),
+];
+
+/// Attributes whose value names a joint.
+const JOINT_ATTRIBUTES: &[&str] = &["id", "joint"];
+
+/// Completion where the cursor is: joint entities after `&`, joint names in an `id` or `joint`
+/// value, element names after `<`, attribute names in a tag, and in an expression (an
+/// attribute's value, or a step script's line) the variables, functions and parameters.
+pub fn complete(doc: &Document, at: lsp::Position) -> Vec<lsp::CompletionItem> {
+    let offset = doc.offset(at);
+    let text = &doc.text[..offset];
+    let robot = &doc.robot;
+    let (start, _) = word_at(&doc.text, offset, |c| c.is_ascii_alphanumeric() || c == '_' || c == '.');
+    let typed = &doc.text[start..offset];
+    let edit = |label: String, insert: String, kind: lsp::CompletionItemKind, detail: String| lsp::CompletionItem {
+        label,
+        kind: Some(kind),
+        detail: Some(detail),
+        text_edit: Some(lsp::CompletionTextEdit::Edit(lsp::TextEdit { range: doc.range(crate::span::Span::new(start, offset)), new_text: insert })),
+        ..lsp::CompletionItem::default()
+    };
+    let joints = |entity: bool| -> Vec<lsp::CompletionItem> {
+        robot
+            .joints
+            .iter()
+            .filter(|j| j.name.starts_with(typed))
+            .map(|j| {
+                let insert = if entity && !doc.text[offset..].starts_with(';') { format!("{};", j.name) } else { j.name.clone() };
+                edit(j.name.clone(), insert, lsp::CompletionItemKind::FIELD, format!("joint {}: {}° to {}°", j.id, j.min, j.max))
+            })
+            .collect()
+    };
+    let before = &text[..start];
+    if before.ends_with('&') {
+        return joints(true);
+    }
+    if before.ends_with('$') {
+        let params = doc.checked.motion.as_ref().map(|m| m.params.clone()).unwrap_or_default();
+        return params
+            .into_iter()
+            .filter(|p| p.name.starts_with(typed))
+            .map(|p| edit(p.name.clone(), p.name.clone(), lsp::CompletionItemKind::VARIABLE, p.value.map_or_else(String::new, |v| format!("= {v}"))))
+            .collect();
+    }
+    let xml = doc.checked.file.as_ref().map_or_else(|| doc.text.trim_start().starts_with('<'), |f| !matches!(f, File::Step(_)));
+    if xml {
+        match xml_context(before) {
+            XmlContext::ElementName => {
+                return ELEMENTS
+                    .iter()
+                    .filter(|(e, _)| e.starts_with(typed))
+                    .map(|(e, _)| edit(e.to_string(), e.to_string(), lsp::CompletionItemKind::CLASS, "element".into()))
+                    .collect();
+            }
+            XmlContext::AttributeName(element) => {
+                let attributes = ELEMENTS.iter().find(|(e, _)| *e == element).map_or(&[][..], |(_, a)| *a);
+                return attributes
+                    .iter()
+                    .filter(|a| a.starts_with(typed))
+                    .map(|a| edit(a.to_string(), format!("{a}=\"\""), lsp::CompletionItemKind::PROPERTY, format!("attribute of <{element}>")))
+                    .collect();
+            }
+            XmlContext::Value(attribute) if JOINT_ATTRIBUTES.contains(&attribute.as_str()) => return joints(false),
+            XmlContext::Value(_) => {}
+            XmlContext::Other => return Vec::new(),
+        }
+    }
+    // An expression: variables, functions, `pi`.
+    let mut items = Vec::new();
+    let mut add = |name: String, kind: lsp::CompletionItemKind, detail: String| {
+        if name.starts_with(typed) {
+            items.push(edit(name.clone(), name, kind, detail));
+        }
+    };
+    add(crate::vocab::TIME.into(), lsp::CompletionItemKind::VARIABLE, "time since the phase started, s".into());
+    add("pi".into(), lsp::CompletionItemKind::CONSTANT, "π".into());
+    for s in &robot.sensors {
+        add(s.name.clone(), lsp::CompletionItemKind::VARIABLE, format!("sensor, {}", s.unit));
+    }
+    for j in &robot.joints {
+        add(format!("{}{}", crate::vocab::JOINT_PREFIX, j.name), lsp::CompletionItemKind::VARIABLE, format!("measured angle of {}, °", j.name));
+    }
+    for f in Func::ALL {
+        add(f.name().into(), lsp::CompletionItemKind::FUNCTION, format!("function of {} argument(s)", f.arity()));
+    }
+    items
+}
+
+enum XmlContext {
+    /// Just after `<`.
+    ElementName,
+    /// Inside the start tag of this element, between attributes.
+    AttributeName(String),
+    /// Inside the quoted value of this attribute.
+    Value(String),
+    /// Text, a comment, or a closing tag.
+    Other,
+}
+
+/// Where in the XML `before` (the text up to the cursor, without the word being typed) ends.
+fn xml_context(before: &str) -> XmlContext {
+    let Some(open) = before.rfind('<') else { return XmlContext::Other };
+    if before[open..].contains('>') || before[open..].starts_with("<!") || before[open..].starts_with("</") || before[open..].starts_with("<?") {
+        return XmlContext::Other;
+    }
+    let tag = &before[open + 1..];
+    if tag.is_empty() {
+        return XmlContext::ElementName;
+    }
+    let element: String = tag.chars().take_while(|c| !c.is_whitespace()).collect();
+    if element.len() == tag.len() {
+        // Still typing the element's name.
+        return XmlContext::ElementName;
+    }
+    // Inside a value when an odd number of quotes follow the name.
+    let rest = &tag[element.len()..];
+    let quotes = rest.matches('"').count();
+    if quotes % 2 == 1 {
+        let q = rest.rfind('"').unwrap_or(0);
+        let name = rest[..q].trim_end().trim_end_matches('=').trim_end();
+        let attribute: String = name.chars().rev().take_while(|c| !c.is_whitespace()).collect::<Vec<_>>().into_iter().rev().collect();
+        return XmlContext::Value(attribute);
+    }
+    XmlContext::AttributeName(element)
+}
+
+/// Go to definition: a parameter's use to its `<param>`; a joint entity to its `<!ENTITY>`, in
+/// the file's own DOCTYPE or in the robot's entity file the DOCTYPE names (`SYSTEM "nao.ent"`,
+/// resolved next to the document; `dir` is the document's directory).
+pub fn definition(doc: &Document, uri: &lsp::Uri, dir: Option<&std::path::Path>, at: lsp::Position) -> Option<lsp::Location> {
+    let file = doc.checked.file.as_ref()?;
+    let here = |span| Some(lsp::Location { uri: uri.clone(), range: doc.range(span) });
+    match find::at(file, doc.offset(at))? {
+        (_, Item::Param(name)) => find::param_decl(file, &name).and_then(here),
+        (_, Item::Joint { name: Some(name), entity: true, .. }) => {
+            let decl = format!("<!ENTITY {name} ");
+            if let Some(i) = doc.text.find(&decl) {
+                return here(crate::span::Span::new(i + 9, i + 9 + name.len()));
+            }
+            // `<!DOCTYPE behavior SYSTEM "PATH.ent">`: that file, next to the document.
+            let system = doc.text.find("SYSTEM")?;
+            let quoted = doc.text[system + 6..].trim_start();
+            let q = quoted.chars().next().filter(|&c| c == '"' || c == '\'')?;
+            let path = &quoted[1..quoted[1..].find(q)? + 1];
+            let path = dir?.join(path);
+            let text = std::fs::read_to_string(&path).ok()?;
+            let i = text.find(&decl)?;
+            let line = text[..i].matches('\n').count() as u32;
+            let character = (i - text[..i].rfind('\n').map_or(0, |n| n + 1) + 9) as u32;
+            let range = lsp::Range { start: lsp::Position { line, character }, end: lsp::Position { line, character: character + name.len() as u32 } };
+            let uri = format!("file://{}", path.canonicalize().ok()?.display()).parse().ok()?;
+            Some(lsp::Location { uri, range })
+        }
+        _ => None,
+    }
+}
+
+/// The quick fixes of the diagnostics that touch `range`: each a diagnostic's suggestion.
+pub fn code_actions(doc: &Document, uri: &lsp::Uri, range: lsp::Range) -> Vec<lsp::CodeAction> {
+    let want = doc.span(range);
+    doc.checked
+        .diags
+        .iter()
+        .filter_map(|d| d.fix.as_ref().map(|f| (d, f)))
+        .filter(|(d, _)| d.span().start <= want.end && want.start <= d.span().end)
+        .map(|(d, f)| {
+            let edit = lsp::TextEdit { range: doc.range(f.span), new_text: f.replacement.clone() };
+            lsp::CodeAction {
+                title: format!("replace with `{}`", f.replacement),
+                kind: Some(lsp::CodeActionKind::QUICKFIX),
+                diagnostics: Some(vec![diagnostic(doc, uri, d)]),
+                edit: Some(lsp::WorkspaceEdit { changes: Some([(uri.clone(), vec![edit])].into_iter().collect()), ..lsp::WorkspaceEdit::default() }),
+                is_preferred: Some(true),
+                ..lsp::CodeAction::default()
+            }
+        })
+        .collect()
+}
+
+/// The outline: parameters, slots and their moves, Fourier joints, walks, a step script's
+/// sequences.
+#[allow(deprecated)] // `DocumentSymbol::deprecated` must be written to build one.
+pub fn symbols(doc: &Document) -> Vec<lsp::DocumentSymbol> {
+    let Some(file) = doc.checked.file.as_ref() else { return Vec::new() };
+    let symbol =
+        |name: String, detail: Option<String>, kind: lsp::SymbolKind, span: crate::span::Span, children: Vec<lsp::DocumentSymbol>| lsp::DocumentSymbol {
+            name,
+            detail,
+            kind,
+            tags: None,
+            deprecated: None,
+            range: doc.range(span),
+            selection_range: doc.range(span),
+            children: (!children.is_empty()).then_some(children),
+        };
+    let params = |ps: &[crate::syntax::ast::ParamDecl]| -> Vec<lsp::DocumentSymbol> {
+        ps.iter().map(|p| symbol(format!("${}", p.name), None, lsp::SymbolKind::VARIABLE, p.span, Vec::new())).collect()
+    };
+    let joint = |j: &crate::syntax::ast::JointRef| j.entity.clone().unwrap_or_else(|| j.text.clone());
+    match file {
+        File::Step(s) => s
+            .sequences
+            .iter()
+            .enumerate()
+            .map(|(k, seq)| match seq {
+                Sequence::Wait { span, .. } => symbol(format!("sequence {}: wait", k + 1), None, lsp::SymbolKind::EVENT, *span, Vec::new()),
+                Sequence::Moves { moves, span, .. } => {
+                    let ids: Vec<String> = moves.iter().map(|m| format!("j{}", m.joint)).collect();
+                    symbol(format!("sequence {}", k + 1), Some(ids.join(" ")), lsp::SymbolKind::FUNCTION, *span, Vec::new())
+                }
+            })
+            .collect(),
+        File::Slot(b) => {
+            let mut out = params(&b.params);
+            for (k, slot) in b.slots.iter().enumerate() {
+                let moves = slot.moves.iter().map(|m| symbol(joint(&m.joint), None, lsp::SymbolKind::FIELD, m.span, Vec::new())).collect();
+                let name = slot.name.clone().unwrap_or_else(|| format!("slot {}", k + 1));
+                out.push(symbol(name, Some("slot".into()), lsp::SymbolKind::FUNCTION, slot.span, moves));
+            }
+            out
+        }
+        File::Fourier(b) => {
+            let mut out = params(&b.params);
+            for fj in &b.joints {
+                let detail = format!("{} term{}", fj.sines.len(), if fj.sines.len() == 1 { "" } else { "s" });
+                out.push(symbol(joint(&fj.joint), Some(detail), lsp::SymbolKind::FIELD, fj.span, Vec::new()));
+            }
+            out
+        }
+        File::Odw(b) => {
+            let mut out = params(&b.params);
+            for (k, w) in b.walks.iter().enumerate() {
+                out.push(symbol(format!("walk {}", k + 1), None, lsp::SymbolKind::FUNCTION, w.span, Vec::new()));
+            }
+            out
+        }
+    }
+}
