@@ -1,6 +1,8 @@
 //! `mdlc check` over the whole FCPCodebase corpus (19 files) and the examples, with a baseline in
 //! the same run: quick-xml reading the same bytes with no checking, so the figure reads as a ratio.
 
+mod common;
+
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use mdlc::driver::{self, Options};
 use mdlc::robot::Robot;
@@ -29,20 +31,6 @@ fn load(dir: &str) -> Vec<Vec<u8>> {
     files(&root).iter().map(|p| std::fs::read(p).expect("readable file")).collect()
 }
 
-fn xml_events_only(bytes: &[u8]) -> usize {
-    let mut reader = quick_xml::Reader::from_reader(bytes);
-    let mut buf = Vec::new();
-    let mut n = 0;
-    while let Ok(e) = reader.read_event_into(&mut buf) {
-        if matches!(e, quick_xml::events::Event::Eof) {
-            break;
-        }
-        n += 1;
-        buf.clear();
-    }
-    n
-}
-
 fn bench(c: &mut Criterion) {
     let nao = Robot::builtin("nao").expect("built in");
     let corpus = load("tests/data/fcpcodebase");
@@ -51,7 +39,7 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("corpus");
     g.throughput(Throughput::Bytes(bytes as u64));
     g.bench_function("mdlc_check", |b| b.iter(|| corpus.iter().map(|f| driver::check(black_box(f), &nao, &Options::default()).diags.len()).sum::<usize>()));
-    g.bench_function("baseline_quick_xml_events", |b| b.iter(|| corpus.iter().map(|f| xml_events_only(black_box(f))).sum::<usize>()));
+    g.bench_function("baseline_quick_xml_events", |b| b.iter(|| corpus.iter().map(|f| common::xml_events_only(black_box(f))).sum::<usize>()));
     g.finish();
 
     let examples = load("examples");

@@ -3,6 +3,8 @@
 //! baseline in the same run: quick-xml reading the same bytes with no checking. The target is
 //! 10 ms per re-check (docs/performance.md).
 
+mod common;
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use mdlc::lsp::{doc::Document, features};
 use std::hint::black_box;
@@ -26,20 +28,6 @@ pub fn behavior(lines: usize) -> String {
     s
 }
 
-fn xml_events_only(bytes: &[u8]) -> usize {
-    let mut reader = quick_xml::Reader::from_reader(bytes);
-    let mut buf = Vec::new();
-    let mut n = 0;
-    while let Ok(e) = reader.read_event_into(&mut buf) {
-        if matches!(e, quick_xml::events::Event::Eof) {
-            break;
-        }
-        n += 1;
-        buf.clear();
-    }
-    n
-}
-
 fn bench(c: &mut Criterion) {
     let text = behavior(500);
     assert!((495..=505).contains(&text.lines().count()), "{}", text.lines().count());
@@ -54,7 +42,7 @@ fn bench(c: &mut Criterion) {
             features::diagnostics(&doc, &uri).len()
         })
     });
-    g.bench_function("baseline_quick_xml_events", |b| b.iter(|| xml_events_only(black_box(text.as_bytes()))));
+    g.bench_function("baseline_quick_xml_events", |b| b.iter(|| common::xml_events_only(black_box(text.as_bytes()))));
     g.finish();
 }
 

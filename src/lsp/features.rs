@@ -133,8 +133,60 @@ const ELEMENTS: &[(&str, &[&str])] = &[
     ("walk", &["ar", "ap", "ay", "psi", "vshort", "oshort", "vload", "vswing", "oswing", "phase", "lead", "kp", "ki", "kd"]),
 ];
 
+/// The elements `parent` holds (`None`: the file, which holds the root), in a behavior of type
+/// `kind` (`slot`, `fourier`, `odw`; none: FCP's slot dialect), as the readers take them.
+fn children(parent: Option<&str>, kind: Option<&str>) -> &'static [&'static str] {
+    match (parent, kind) {
+        (None, _) => &["behavior"],
+        (Some("behavior"), Some("fourier")) => &["param", "delta", "fourier"],
+        (Some("behavior"), Some("odw")) => &["param", "walk"],
+        (Some("behavior"), _) => &["param", "slot"],
+        (Some("slot"), _) => &["move"],
+        (Some("fourier"), _) => &["sine", "delta"],
+        _ => &[],
+    }
+}
+
+/// The element open at the end of `before`, and the root's `type`: start and end tags counted,
+/// comments, declarations and empty elements skipped.
+fn open_element(before: &str) -> (Option<String>, Option<String>) {
+    let mut stack: Vec<String> = Vec::new();
+    let mut kind = None;
+    let mut rest = before;
+    while let Some(i) = rest.find('<') {
+        rest = &rest[i..];
+        if rest.starts_with("<!--") {
+            let Some(end) = rest.find("-->") else { break };
+            rest = &rest[end + 3..];
+            continue;
+        }
+        let Some(end) = rest.find('>') else { break };
+        let tag = &rest[1..end];
+        rest = &rest[end + 1..];
+        if tag.starts_with('!') || tag.starts_with('?') {
+            continue;
+        }
+        if let Some(name) = tag.strip_prefix('/') {
+            if stack.last().is_some_and(|open| open == name.trim()) {
+                stack.pop();
+            }
+            continue;
+        }
+        let name: String = tag.chars().take_while(|c| !c.is_whitespace() && *c != '/').collect();
+        if stack.is_empty() {
+            kind = tag.split_once("type=\"").and_then(|(_, r)| r.split_once('"')).map(|(t, _)| t.to_string());
+        }
+        if !tag.ends_with('/') {
+            stack.push(name);
+        }
+    }
+    (stack.pop(), kind)
+}
+
 /// Attributes whose value names a joint.
 const JOINT_ATTRIBUTES: &[&str] = &["id", "joint"];
+/// Attributes whose value is a word, not an expression (every other one is an ArithExpression).
+const WORD_ATTRIBUTES: &[&str] = &["name", "type", "robot", "mirror", "auto_head", "description", "lead"];
 
 /// Completion where the cursor is: joint entities after `&`, joint names in an `id` or `joint`
 /// value, element names after `<`, attribute names in a tag, and in an expression (an
@@ -168,21 +220,23 @@ pub fn complete(doc: &Document, at: lsp::Position) -> Vec<lsp::CompletionItem> {
         return joints(true);
     }
     if before.ends_with('$') {
-        let params = doc.checked.motion.as_ref().map(|m| m.params.clone()).unwrap_or_default();
-        return params
+        return declared_params(doc)
             .into_iter()
-            .filter(|p| p.name.starts_with(typed))
-            .map(|p| edit(p.name.clone(), p.name.clone(), lsp::CompletionItemKind::VARIABLE, p.value.map_or_else(String::new, |v| format!("= {v}"))))
+            .filter(|(name, _)| name.starts_with(typed))
+            .map(|(name, value)| edit(name.clone(), name, lsp::CompletionItemKind::VARIABLE, value.map_or_else(String::new, |v| format!("= {v}"))))
             .collect();
     }
     let xml = doc.checked.file.as_ref().map_or_else(|| doc.text.trim_start().starts_with('<'), |f| !matches!(f, File::Step(_)));
     if xml {
         match xml_context(before) {
             XmlContext::ElementName => {
-                return ELEMENTS
+                let (parent, kind) = open_element(&before[..before.rfind('<').unwrap_or(0)]);
+                return children(parent.as_deref(), kind.as_deref())
                     .iter()
-                    .filter(|(e, _)| e.starts_with(typed))
-                    .map(|(e, _)| edit(e.to_string(), e.to_string(), lsp::CompletionItemKind::CLASS, "element".into()))
+                    .filter(|e| e.starts_with(typed))
+                    .map(|e| {
+                        edit(e.to_string(), e.to_string(), lsp::CompletionItemKind::CLASS, format!("element of <{}>", parent.as_deref().unwrap_or("the file")))
+                    })
                     .collect();
             }
             XmlContext::AttributeName(element) => {
@@ -194,6 +248,7 @@ pub fn complete(doc: &Document, at: lsp::Position) -> Vec<lsp::CompletionItem> {
                     .collect();
             }
             XmlContext::Value(attribute) if JOINT_ATTRIBUTES.contains(&attribute.as_str()) => return joints(false),
+            XmlContext::Value(attribute) if WORD_ATTRIBUTES.contains(&attribute.as_str()) => return Vec::new(),
             XmlContext::Value(_) => {}
             XmlContext::Other => return Vec::new(),
         }
@@ -219,6 +274,24 @@ pub fn complete(doc: &Document, at: lsp::Position) -> Vec<lsp::CompletionItem> {
     items
 }
 
+/// The parameters and their values: the check's, else (a file being typed does not read) those
+/// a `<param name="...">` declares in the text.
+fn declared_params(doc: &Document) -> Vec<(String, Option<f64>)> {
+    if let Some(m) = &doc.checked.motion {
+        return m.params.iter().map(|p| (p.name.clone(), p.value)).collect();
+    }
+    let mut out = Vec::new();
+    for (i, _) in doc.text.match_indices("<param") {
+        let tag = &doc.text[i..doc.text[i..].find('>').map_or(doc.text.len(), |e| i + e)];
+        if let Some(rest) = tag.split_once("name=\"").map(|(_, r)| r) {
+            if let Some((name, _)) = rest.split_once('"') {
+                out.push((name.to_string(), None));
+            }
+        }
+    }
+    out
+}
+
 enum XmlContext {
     /// Just after `<`.
     ElementName,
@@ -232,6 +305,10 @@ enum XmlContext {
 
 /// Where in the XML `before` (the text up to the cursor, without the word being typed) ends.
 fn xml_context(before: &str) -> XmlContext {
+    // Inside a comment, nothing is markup.
+    if before.rfind("<!--").is_some_and(|c| before.rfind("-->").is_none_or(|e| e < c)) {
+        return XmlContext::Other;
+    }
     let Some(open) = before.rfind('<') else { return XmlContext::Other };
     if before[open..].contains('>') || before[open..].starts_with("<!") || before[open..].starts_with("</") || before[open..].starts_with("<?") {
         return XmlContext::Other;
@@ -366,6 +443,59 @@ pub fn symbols(doc: &Document) -> Vec<lsp::DocumentSymbol> {
                 out.push(symbol(format!("walk {}", k + 1), None, lsp::SymbolKind::FUNCTION, w.span, Vec::new()));
             }
             out
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn labels(text: &str) -> Vec<String> {
+        let doc = Document::new("a.xml", 0, text.to_string(), None);
+        complete(&doc, doc.position(text.len())).into_iter().map(|i| i.label).collect()
+    }
+
+    #[test]
+    fn completion_offers_what_fits_where_the_cursor_is() {
+        let head = "<behavior type=\"slot\"><param name=\"gain\" value=\"1\"/><slot delta=\"100\">";
+        assert_eq!(labels(&format!("{head}<move id=\"&RAnk")), ["RAnkle1", "RAnkle2"]);
+        assert_eq!(labels(&format!("{head}<move id=\"RAnk")), ["RAnkle1", "RAnkle2"]);
+        assert_eq!(labels(&format!("{head}<mo")), ["move"]);
+        // Where the schema allows them: a slot holds moves, a slot behavior's root slots and
+        // parameters, a Fourier joint its terms, the file its root.
+        assert_eq!(labels(&format!("{head}<move id=\"&LKnee;\" angle=\"0\"/></slot><")), ["param", "slot"]);
+        assert_eq!(labels("<behavior type=\"fourier\"><fourier joint=\"&LKnee;\"><"), ["sine", "delta"]);
+        assert_eq!(labels("<!-- a <kick> --><"), ["behavior"]);
+        assert_eq!(labels(&format!("{head}<move p")), ["phasei", "phasef"]);
+        assert_eq!(labels(&format!("{head}<move id=\"&LKnee;\" angle=\"$g")), ["gain"]);
+        assert_eq!(labels(&format!("{head}<move id=\"&LKnee;\" angle=\"gyro.")), ["gyro.x", "gyro.y", "gyro.z"]);
+        assert_eq!(labels(&format!("{head}<move id=\"&LKnee;\" angle=\"si")), ["sin"]);
+        assert!(labels("<behavior type=\"sl").is_empty(), "a word attribute has no expression names");
+        assert!(labels("<!-- a comment <mo").is_empty());
+    }
+
+    #[test]
+    fn every_element_and_attribute_offered_is_one_a_reader_takes() {
+        // Each element of the table with all its attributes, in a file of its language: no
+        // unknown element or attribute.
+        let files = [
+            r#"<behavior name="a" type="slot" robot="nao" mirror="false"><param name="p" value="1" min="0" max="2"/><slot name="s" delta="100"><move id="&LKnee;" angle="0" phasei="0" phasef="1" kp="1" ki="0" kd="0"/></slot></behavior>"#,
+            r#"<behavior name="a" type="fourier" robot="nao" mirror="false"><delta>1</delta><fourier joint="&LKnee;" kp="1" ki="0" kd="0"><sine amplitude="1" period="1" phase="0" offset="-10"/></fourier></behavior>"#,
+            r#"<behavior name="a" type="odw" robot="nao"><walk ar="0" ap="0" ay="0" psi="0" vshort="0" oshort="0" vload="0" vswing="0" oswing="0" phase="0" lead="left" kp="1" ki="0" kd="0"/></behavior>"#,
+            r#"<behavior description="a" auto_head="1"><slot delta="0.1"><move id="0" angle="0"/></slot></behavior>"#,
+        ];
+        for text in files {
+            let doc = Document::new("a.xml", 0, text.to_string(), None);
+            let unknown: Vec<&Diag> = doc.checked.diags.iter().filter(|d| d.code.contains("unknown_element") || d.code.contains("unknown_attribute")).collect();
+            assert!(unknown.is_empty(), "{text}: {unknown:?}");
+        }
+        let written: String = files.concat();
+        for (element, attributes) in ELEMENTS {
+            assert!(written.contains(&format!("<{element}")), "<{element}> is in no file above");
+            for a in *attributes {
+                assert!(written.contains(&format!(" {a}=\"")), "`{a}` of <{element}> is in no file above");
+            }
         }
     }
 }

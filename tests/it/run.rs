@@ -5,7 +5,7 @@
 //! tests/data/recordings and check every message the agent sends. The real-server tests need
 //! `scripts/setup-python` (they fail, never skip, when the server is missing).
 
-use super::support::{one_server_at_a_time, read_frame, recordings, root, send_frame};
+use super::support::{one_server_at_a_time, read_frame, recordings, root, send_frame, Scratch};
 use mdlc::agent::{self, Control, Cycle, Options, RunError, Summary};
 use mdlc::bc::Verified;
 use mdlc::robot::Robot;
@@ -13,7 +13,7 @@ use mdlc::server::{ManagedServer, ServerOptions};
 use mdlc::vm::{Config, Engine, CYCLE};
 use std::io::Read;
 use std::net::{SocketAddr, TcpListener, TcpStream};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::thread::{self, JoinHandle};
 use std::time::{Duration, Instant};
@@ -306,24 +306,6 @@ fn the_k1_squats_and_its_knee_follows_the_target_within_5_degrees() {
 
 // ---- the binary ----
 
-/// A scratch directory of this test process, removed when dropped.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(name: &str) -> Scratch {
-        let dir = std::env::temp_dir().join(format!("mdlc-run-test-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
-        Scratch(dir)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
 fn mdlc_run(args: &[&str], dir: &Path) -> Child {
     Command::new(env!("CARGO_BIN_EXE_mdlc"))
         .arg("run")
@@ -363,7 +345,7 @@ fn output(child: &mut Child) -> (String, String) {
 #[test]
 fn mdlc_run_on_the_managed_server_prints_the_summary_and_writes_the_record_and_the_plot() {
     let _one = one_server_at_a_time();
-    let dir = Scratch::new("cli");
+    let dir = Scratch::new("run-cli");
     let stand = root().join("examples/t1/stand.xml");
     let mut child = mdlc_run(&[stand.to_str().unwrap(), "--duration", "2", "--record", "out.csv", "--plot", "out.svg"], &dir.0);
     let (status, took) = wait_bounded(&mut child, Duration::from_secs(60), "a 2 s stand");
@@ -446,7 +428,7 @@ fn mdlc_run_on_the_managed_server_prints_the_summary_and_writes_the_record_and_t
 #[test]
 fn mdlc_run_format_json_prints_one_object_and_the_k1_runs_from_the_command_line() {
     let _one = one_server_at_a_time();
-    let dir = Scratch::new("json");
+    let dir = Scratch::new("run-json");
     let stand = root().join("examples/k1/stand.xml");
     let mut child = mdlc_run(&[stand.to_str().unwrap(), "--robot", "k1", "--duration", "3", "--format", "json"], &dir.0);
     let (status, _) = wait_bounded(&mut child, Duration::from_secs(60), "a 3 s K1 stand");
@@ -517,7 +499,7 @@ fn mdlc_run_format_json_prints_one_object_and_the_k1_runs_from_the_command_line(
 #[test]
 fn mdlc_run_walks_then_kicks_and_says_what_each_did_and_how_far_the_ball_went() {
     let _one = one_server_at_a_time();
-    let dir = Scratch::new("walk-kick");
+    let dir = Scratch::new("run-walk-kick");
     let (walk, kick) = (root().join("examples/nao/pfs_forward_walk.xml"), root().join("examples/nao/kick.xml"));
     let (walk, kick) = (walk.to_str().unwrap(), kick.to_str().unwrap());
     let mut child = mdlc_run(&[walk, kick, "--switch-after", "3", "--ball", "4", "0", "--format", "json"], &dir.0);
@@ -551,7 +533,7 @@ fn mdlc_run_walks_then_kicks_and_says_what_each_did_and_how_far_the_ball_went() 
 #[test]
 fn mdlc_run_ball_places_the_ball_at_the_foot_and_follows_it_until_it_stops() {
     let _one = one_server_at_a_time();
-    let dir = Scratch::new("kick-ball");
+    let dir = Scratch::new("run-kick-ball");
     let kick = root().join("examples/nao/kick.xml");
     let mut child = mdlc_run(&[kick.to_str().unwrap(), "--ball"], &dir.0);
     let (status, _) = wait_bounded(&mut child, Duration::from_secs(120), "a kick with a ball");
@@ -594,7 +576,7 @@ fn every_nao_type_runs_by_name_on_the_managed_server() {
 fn on_a_terminal_mdlc_run_shows_a_progress_line_and_erases_it() {
     use std::os::fd::{FromRawFd, OwnedFd};
     let _one = one_server_at_a_time();
-    let dir = Scratch::new("tty");
+    let dir = Scratch::new("run-tty");
     let (mut master, mut slave) = (0, 0);
     // SAFETY: openpty writes two new descriptors into the given ints; no name, no settings.
     let r = unsafe { libc::openpty(&mut master, &mut slave, std::ptr::null_mut(), std::ptr::null(), std::ptr::null()) };
@@ -645,7 +627,7 @@ fn on_a_terminal_mdlc_run_shows_a_progress_line_and_erases_it() {
 #[test]
 fn a_server_killed_mid_run_makes_mdlc_exit_3_promptly() {
     let _one = one_server_at_a_time();
-    let dir = Scratch::new("kill");
+    let dir = Scratch::new("run-kill");
     let mut server = start_server();
     let addr = server.agent_addr().to_string();
     let stand = root().join("examples/t1/stand.xml");

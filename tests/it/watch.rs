@@ -2,8 +2,9 @@
 //! (written in place, or written to a temporary file renamed over it), each save checked again
 //! within a second and once.
 
+use crate::support::Scratch;
 use std::io::{BufRead, BufReader};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::sync::mpsc::{self, Receiver};
 use std::time::{Duration, Instant};
@@ -14,24 +15,6 @@ const CLEAN: &str = "checked 1 file: 0 errors, 0 warnings";
 const ONE_ERROR: &str = "checked 1 file: 1 error, 0 warnings";
 /// The longest a re-check may take from a save to its result (the acceptance bound).
 const WITHIN: Duration = Duration::from_secs(1);
-
-/// A scratch directory of this test process, removed when dropped.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(name: &str) -> Scratch {
-        let dir = std::env::temp_dir().join(format!("mdlc-watch-it-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
-        Scratch(dir)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 /// A watching `mdlc`, killed (by its own handle) and reaped when dropped, whatever the test did;
 /// its standard error read line by line, each line with when it came.
@@ -118,7 +101,7 @@ impl Save {
 
 #[test]
 fn check_watch_checks_each_save_again_within_a_second_whether_written_in_place_or_renamed_over() {
-    let dir = Scratch::new("saves");
+    let dir = Scratch::new("watch-saves");
     let file = dir.0.join("bend.step");
     std::fs::write(&file, BROKEN).unwrap();
     let mut mdlc = Watching::start(&dir.0, &["check", "bend.step", "--watch", "--color", "never"]);
@@ -149,7 +132,7 @@ fn check_watch_checks_each_save_again_within_a_second_whether_written_in_place_o
 
 #[test]
 fn ctrl_c_ends_a_watch_with_status_130() {
-    let dir = Scratch::new("ctrl-c");
+    let dir = Scratch::new("watch-ctrl-c");
     std::fs::write(dir.0.join("bend.step"), FIXED).unwrap();
     let mut mdlc = Watching::start(&dir.0, &["check", "bend.step", "--watch"]);
     mdlc.until("[watch] waiting for bend.step to change (Ctrl-C stops)", Instant::now() + Duration::from_secs(30));
