@@ -498,4 +498,32 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn every_request_at_every_place_of_every_example_and_corpus_file_answers_without_panicking() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut stack = vec![root.join("examples"), root.join("tests/data/fcpcodebase"), root.join("tests/fixtures")];
+        let mut files = 0;
+        while let Some(dir) = stack.pop() {
+            for e in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+                let path = e.path();
+                if path.is_dir() {
+                    stack.push(path);
+                    continue;
+                }
+                let Some(name) = path.file_name().and_then(|n| n.to_str()).filter(|n| n.ends_with(".xml") || n.ends_with(".step")) else { continue };
+                let Ok(text) = std::fs::read_to_string(&path) else { continue };
+                files += 1;
+                let doc = Document::new(name, 0, text.clone(), None);
+                let uri: lsp::Uri = "file:///x".parse().expect("a URI");
+                let _ = (diagnostics(&doc, &uri), symbols(&doc));
+                for offset in (0..=text.len()).step_by(17).filter(|&o| text.is_char_boundary(o)) {
+                    let at = doc.position(offset);
+                    let _ = (hover(&doc, at), complete(&doc, at), definition(&doc, &uri, None, at));
+                    let _ = code_actions(&doc, &uri, lsp::Range { start: at, end: doc.position((offset + 40).min(text.len())) });
+                }
+            }
+        }
+        assert!(files > 100, "{files} files");
+    }
 }
