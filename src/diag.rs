@@ -81,14 +81,17 @@ impl Diag {
         }
     }
 
+    /// Adds the fix: `replacement` in place of `span`.
+    pub fn with_fix(mut self, span: Span, replacement: String) -> Diag {
+        self.fix = Some(Box::new(Fix { span, replacement }));
+        self
+    }
+
     /// [`Diag::with_suggestion`], and the suggestion as a fix: `replacement(suggestion)` in
     /// place of `span`.
     pub fn with_suggested_fix(self, suggestion: Option<&str>, span: Span, replacement: impl FnOnce(&str) -> String) -> Diag {
         match suggestion {
-            Some(s) => {
-                let fix = Box::new(Fix { span, replacement: replacement(s) });
-                Diag { fix: Some(fix), ..self.with_suggestion(Some(s)) }
-            }
+            Some(s) => self.with_suggestion(Some(s)).with_fix(span, replacement(s)),
             None => self,
         }
     }

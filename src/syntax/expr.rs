@@ -352,7 +352,7 @@ fn unclosed(src: &str) -> Option<(Range<usize>, char)> {
     open.pop()
 }
 
-pub(crate) use msg::lookalike;
+pub(crate) use msg::with_lookalike;
 
 mod msg {
     //! The wording of every diagnostic of the expression parser.
@@ -374,12 +374,17 @@ mod msg {
     pub fn unknown_character(c: char, span: Span) -> Diag {
         let d = Diag::error(UNKNOWN_CHARACTER, format!("unknown character `{}` in expression", c.escape_debug()), span, "not part of any expression token");
         // Typographic look-alikes, as a word processor or a PDF gives them.
+        with_lookalike(d, c, span, "expressions use numbers, names, `pi`, `p<i>`, `$name`, `+ - * / ^`, `|x|`, parentheses and `name(args)`")
+    }
+
+    /// `d` (an unknown character `c` at `span`) with help: the ASCII character a typographic
+    /// look-alike stands for, as help and as its fix, else `otherwise`.
+    pub fn with_lookalike(d: Diag, c: char, span: Span, otherwise: &str) -> Diag {
         match lookalike(c) {
-            Some((ascii, name)) => Diag {
-                fix: Some(Box::new(crate::diag::Fix { span, replacement: ascii.to_string() })),
-                ..d.with_help(format!("did you mean `{ascii}`? this is {name} (U+{:04X}), not the ASCII `{ascii}`", u32::from(c)))
-            },
-            None => d.with_help("expressions use numbers, names, `pi`, `p<i>`, `$name`, `+ - * / ^`, `|x|`, parentheses and `name(args)`"),
+            Some((ascii, name)) => d
+                .with_help(format!("did you mean `{ascii}`? this is {name} (U+{:04X}), not the ASCII `{ascii}`", u32::from(c)))
+                .with_fix(span, ascii.to_string()),
+            None => d.with_help(otherwise),
         }
     }
 

@@ -338,13 +338,12 @@ mod msg {
 
     pub fn unknown_character(c: char, span: Span) -> Diag {
         let d = Diag::error(UNKNOWN_CHARACTER, format!("unknown character `{}`", c.escape_debug()), span, "not part of a step script");
-        match crate::syntax::expr::lookalike(c) {
-            Some((ascii, name)) => Diag {
-                fix: Some(Box::new(crate::diag::Fix { span, replacement: ascii.to_string() })),
-                ..d.with_help(format!("did you mean `{ascii}`? this is {name} (U+{:04X}), not the ASCII `{ascii}`", u32::from(c)))
-            },
-            None => d.with_help("a sequence line is `j<id>` moves with numbers or `p<i>` parameters, then `g<gain>` and `N<steps>`; or `w<cycles>`"),
-        }
+        crate::syntax::expr::with_lookalike(
+            d,
+            c,
+            span,
+            "a sequence line is `j<id>` moves with numbers or `p<i>` parameters, then `g<gain>` and `N<steps>`; or `w<cycles>`",
+        )
     }
 
     pub fn missing_joint_id(span: Span) -> Diag {

@@ -3,7 +3,7 @@
 //! errors and writes what it received; the test checks it as the editor has it.
 
 use crate::lsp::TWO_ERRORS;
-use crate::support::root;
+use crate::support::{root, Scratch};
 use serde_json::Value;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -20,8 +20,8 @@ pub fn editors() {
 #[test]
 fn neovim_receives_both_diagnostics_applies_the_quick_fix_hovers_and_completes() {
     editors();
-    let dir = std::env::temp_dir().join(format!("mdlc-editor-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("a scratch directory");
+    let scratch = Scratch::new("editor");
+    let dir = &scratch.0;
     let (file, out) = (dir.join("kick.xml"), dir.join("received.json"));
     std::fs::write(&file, TWO_ERRORS).expect("write the behavior");
     let mut nvim = Command::new("nvim")
@@ -30,7 +30,7 @@ fn neovim_receives_both_diagnostics_applies_the_quick_fix_hovers_and_completes()
         .env("MDLC", env!("CARGO_BIN_EXE_mdlc"))
         .env("MDLC_FILE", &file)
         .env("MDLC_OUT", &out)
-        .current_dir(&dir)
+        .current_dir(dir)
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -49,7 +49,6 @@ fn neovim_receives_both_diagnostics_applies_the_quick_fix_hovers_and_completes()
         std::thread::sleep(Duration::from_millis(20));
     };
     let text = std::fs::read_to_string(&out).unwrap_or_default();
-    let _ = std::fs::remove_dir_all(&dir);
     eprintln!("nvim ({status}, {:.2} s) received: {text}", start.elapsed().as_secs_f64());
     let v: Value = serde_json::from_str(&text).unwrap_or_else(|e| panic!("nvim wrote no session ({e}): `{text}`"));
     assert!(v["error"].is_null(), "the session failed in nvim: {}", v["error"]);
@@ -98,18 +97,17 @@ fn copy_sources(from: &std::path::Path, to: &std::path::Path) {
 #[test]
 fn the_vscode_extension_is_packaged_by_vsce_with_its_client_and_grammar() {
     editors();
-    let dir = std::env::temp_dir().join(format!("mdlc-vscode-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    copy_sources(&root().join("editors/vscode"), &dir);
+    let scratch = Scratch::new("vscode");
+    let dir = &scratch.0;
+    copy_sources(&root().join("editors/vscode"), dir);
     let run = |program: &str, args: &[&str]| {
-        let out = Command::new(program).args(args).current_dir(&dir).output().unwrap_or_else(|e| panic!("{program}: {e}"));
+        let out = Command::new(program).args(args).current_dir(dir).output().unwrap_or_else(|e| panic!("{program}: {e}"));
         assert!(out.status.success(), "{program} {args:?}: {}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     };
     // The versions package-lock.json pins, from the npm registry.
     run("npm", &["ci", "--no-audit", "--no-fund"]);
     run("npx", &["--no-install", "vsce", "package", "--out", "mdlc.vsix"]);
     let vsix = std::fs::read(dir.join("mdlc.vsix")).expect("vsce wrote mdlc.vsix");
-    let _ = std::fs::remove_dir_all(&dir);
     // A zip: its entries' names are stored as they are.
     let has = |name: &str| vsix.windows(name.len()).any(|w| w == name.as_bytes());
     for entry in

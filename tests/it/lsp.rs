@@ -226,8 +226,8 @@ fn a_step_script_is_checked_against_the_robot_the_editor_names_and_closing_clear
 
 #[test]
 fn a_joint_entity_goes_to_its_declaration_in_the_file_or_in_the_entity_file_its_doctype_names() {
-    let dir = std::env::temp_dir().join(format!("mdlc-lsp-def-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = crate::support::Scratch::new("lsp-definition");
+    let dir = &scratch.0;
     let ent = mdlc::robot::Robot::builtin("nao").unwrap().entities();
     std::fs::write(dir.join("nao.ent"), &ent).unwrap();
     let mut c = Client::start(&[]);
@@ -255,5 +255,4 @@ fn a_joint_entity_goes_to_its_declaration_in_the_file_or_in_the_entity_file_its_
         serde_json::json!({ "textDocument": { "uri": uri2 }, "position": { "line": 1, "character": at - own.find('\n').unwrap() - 1 } }),
     );
     assert_eq!((def["uri"].as_str(), def["range"]["start"].clone()), (Some(uri2.as_str()), serde_json::json!({ "line": 0, "character": 29 })), "{def}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

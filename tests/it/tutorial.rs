@@ -7,7 +7,7 @@
 //!
 //! `MDLC_BLESS_TUTORIAL=1` writes the outputs of this run into the tutorial instead.
 
-use crate::support::{one_server_at_a_time, root, simspark};
+use crate::support::{one_server_at_a_time, root, simspark, Scratch};
 use std::path::Path;
 use std::process::Command;
 
@@ -132,9 +132,8 @@ fn every_command_of_the_tutorial_prints_what_the_tutorial_shows() {
         simspark();
     }
     let _one = one_server_at_a_time();
-    let dir = std::env::temp_dir().join(format!("mdlc-tutorial-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("a scratch directory");
+    let scratch = Scratch::new("tutorial");
+    let dir = &scratch.0;
     let bless = std::env::var_os("MDLC_BLESS_TUTORIAL").is_some();
     let mut blessed: Vec<String> = doc.lines().map(str::to_string).collect();
     let mut failures = Vec::new();
@@ -151,7 +150,7 @@ fn every_command_of_the_tutorial_prints_what_the_tutorial_shows() {
                 std::fs::write(dir.join(name), lines.concat()).expect("write the edit");
             }
             Step::Run { command, shown, at } => {
-                let (status, got) = run(command, &dir);
+                let (status, got) = run(command, dir);
                 eprintln!("$ {command}\n{}\n(exit {status})", got.join("\n"));
                 let want_failure = shown.iter().any(|l| l.contains('×'));
                 if (status != 0) != want_failure || status < 0 {
@@ -164,7 +163,7 @@ fn every_command_of_the_tutorial_prints_what_the_tutorial_shows() {
             }
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
+    drop(scratch);
     if bless {
         for (from, n, got) in outputs.into_iter().rev() {
             blessed.splice(from..from + n, got);
