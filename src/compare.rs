@@ -89,6 +89,7 @@ mod tests {
 
     fn track(angle: impl Fn(usize) -> f64, x: impl Fn(f64) -> f64, cycles: usize) -> Track {
         Track {
+            times: (0..cycles).map(|c| c as f64 * 0.02).collect(),
             angles: (0..cycles).map(|c| vec![angle(c), 7.0]).collect(),
             active: (0..cycles).map(|_| vec![true, false]).collect(),
             torsos: (0..cycles).step_by(2).map(|c| (c as f64 * 0.02, pose(x(c as f64 * 0.02), 0.35))).collect(),

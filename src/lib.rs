@@ -32,6 +32,7 @@ pub mod syntax;
 pub mod target;
 #[cfg(test)]
 mod test_rng;
+pub mod view;
 pub mod vm;
 pub mod vocab;
 pub mod watch;

@@ -147,9 +147,13 @@ enum Command {
         /// How many times to run the behavior, at least 1 (a periodic one repeats until --duration).
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
         repeat: Option<u32>,
-        /// Write every tick as CSV (time, and per active joint target, actual angle, command).
-        #[arg(long, alias = "csv", value_name = "FILE.csv")]
+        /// Write every tick as CSV (`.csv`: time, and per active joint target, actual angle,
+        /// command), or the record `mdlc view` shows (`.json`; the torso held upright at its
+        /// standing height, since the ideal plant has joints only).
+        #[arg(long, alias = "csv", value_name = "FILE")]
         record: Option<String>,
+        #[command(flatten)]
+        viewing: cli::args::Viewing,
         #[command(flatten)]
         figure: Figure,
         /// What standard output gets: the table, or every tick as one JSON object with the
@@ -222,9 +226,12 @@ enum Command {
         #[command(flatten)]
         at: At,
         /// Write every cycle: time, per joint target, angle and command, gyro, acc, torso pose,
-        /// foot forces (`.csv` or `.jsonl`).
+        /// foot forces (`.csv` or `.jsonl`); or the record `mdlc view` shows (`.json`: the
+        /// joints, the torso's and the ball's ground truth, falls and phases).
         #[arg(long, value_name = "FILE")]
         record: Option<String>,
+        #[command(flatten)]
+        viewing: cli::args::Viewing,
         #[command(flatten)]
         figure: Figure,
         /// How to print the summary on standard output: lines, or one JSON object.
@@ -303,6 +310,13 @@ enum Command {
         /// Draw every run: the path in the ground plane and the measure over time (SVG).
         #[arg(long, value_name = "FILE.svg")]
         plot: Option<String>,
+        /// Write each run's record, which `mdlc view` shows, into this directory (made if
+        /// missing): run-01.json, run-02.json, …; the summary names the worst run's.
+        #[arg(long, value_name = "DIR")]
+        record: Option<String>,
+        /// Write the page that replays the worst run (as `mdlc view` makes it).
+        #[arg(long, value_name = "FILE.html")]
+        view: Option<String>,
         #[command(flatten)]
         watch: cli::args::Watching,
     },
@@ -426,6 +440,32 @@ enum Command {
         #[arg(long, conflicts_with = "format")]
         entities: bool,
     },
+    /// Write the page that replays a recorded run: the robot in 3D, posed by forward kinematics
+    /// of its model from the recorded joint angles and torso pose, on the field with the ball
+    /// and its path; play, pause, speed, a scrubber, an orbiting or following camera; the
+    /// chosen joints' targets and angles beside it; markers at falls, behaviors and phases.
+    ///
+    /// The page is one HTML file that needs no network and no server: open it in a browser.
+    /// Records come from `mdlc run --record FILE.json`, `mdlc eval --record DIR` (one per run)
+    /// and `mdlc trace --record FILE.json` (the ideal plant); `--view FILE.html` on those
+    /// writes the page at once. docs/viewer.md describes both.
+    ///
+    /// Exit status: 0 written, 2 a file that is not a record or cannot be written.
+    ///
+    /// Examples:
+    ///   mdlc run examples/nao/kick.xml --ball 0.17 -0.055 --record kick.json
+    ///   mdlc view kick.json -o kick.html
+    ///   mdlc run examples/nao/kick.xml --ball --view kick.html
+    ///   mdlc eval examples/nao/pfs_forward_walk.xml --metric walk --runs 4 --record walk-runs
+    #[command(verbatim_doc_comment)]
+    View {
+        /// A record (`.json`) that run, eval or trace wrote.
+        #[arg(value_name = "RECORD")]
+        record: String,
+        /// Where to write the page [default: RECORD with .html in place of .json].
+        #[arg(short, long, value_name = "FILE.html")]
+        output: Option<String>,
+    },
     /// Explain a diagnostic code: what it means, an example and how to fix it (from
     /// docs/diagnostics.md).
     ///
@@ -497,7 +537,7 @@ fn run(command: Command) -> Result<(), cli::Error> {
             let (robot, options) = (reading.robot()?, reading.options()?);
             cli::check::run(cli::check::Args { files: files.clone(), robot, options, format, color: reading.color })
         }),
-        Command::Run { input, next, switch_after, ball, on, sequence, repeat, duration, at, record, figure, format, watch } => {
+        Command::Run { input, next, switch_after, ball, on, sequence, repeat, duration, at, record, viewing, figure, format, watch } => {
             let files = [&input.file].into_iter().chain(&next).chain(sequence.files());
             watch.run("running", files, &input.reading, || {
                 let mut behaviors = on.behaviors(&input, &sequence)?;
@@ -514,6 +554,7 @@ fn run(command: Command) -> Result<(), cli::Error> {
                     duration,
                     options,
                     record: record.clone(),
+                    view: viewing.view.clone(),
                     plot,
                     format,
                     joints,
@@ -523,7 +564,7 @@ fn run(command: Command) -> Result<(), cli::Error> {
                 cli::run::run(&behaviors, args)
             })
         }
-        Command::Eval { mut input, metric, runs, on, sequence, duration, from, placement, ball, params_json, format, plot, watch } => {
+        Command::Eval { mut input, metric, runs, on, sequence, duration, from, placement, ball, params_json, format, plot, record, view, watch } => {
             if let Some(json) = params_json {
                 let given = cli::eval::params_json(&json, &input.reading.params).map_err(cli::Error::Usage)?;
                 input.reading.params.extend(given);
@@ -546,6 +587,8 @@ fn run(command: Command) -> Result<(), cli::Error> {
                     seed: placement.seed,
                     format,
                     plot: plot.clone(),
+                    record: record.clone(),
+                    view: view.clone(),
                 };
                 cli::eval::run(&behaviors, args)
             })
@@ -567,10 +610,11 @@ fn run(command: Command) -> Result<(), cli::Error> {
         Command::Mirror { file, reading, output } => cli::mirror::run(&(Input { file, reading }).source()?, output.as_deref()),
         Command::Build { file, reading, output, strip } => cli::build::run(&(Input { file, reading }).source()?, output.as_deref(), strip),
         Command::Disasm { input } => cli::disasm::run(&input.source()?),
-        Command::Trace { input, duration, repeat, record, figure, format, watch } => {
-            let args = cli::trace::Args { duration, repeat, csv: record, svg: figure.plot, joints: figure.joints, format };
+        Command::Trace { input, duration, repeat, record, viewing, figure, format, watch } => {
+            let args = cli::trace::Args { duration, repeat, record, view: viewing.view, svg: figure.plot, joints: figure.joints, format };
             watch.run("tracing", [&input.file], &input.reading, || cli::trace::run(&input.source()?, &args))
         }
+        Command::View { record, output } => cli::view::run(&record, output.as_deref()),
         Command::Explain { code } => cli::explain::run(code.as_deref()),
         Command::Lsp { robot } => cli::lsp::run(robot.as_deref().map(cli::load_robot).transpose()?),
         Command::Robot { robot, format, entities } => cli::robot::run(&cli::load_robot(&robot)?, format, entities),

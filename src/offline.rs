@@ -1,7 +1,7 @@
 //! Running a behavior without a server: a simple joint plant (each joint turns at the commanded
 //! speed, within its range and maximum speed, from the zero pose), and the trace of a run.
 
-use crate::vm::{Commands, Engine, Sensors, CYCLE};
+use crate::vm::{Commands, Engine, JointCommand, Sensors, CYCLE};
 
 /// The joints of an ideal robot: each follows its velocity command exactly, within its limits.
 #[derive(Clone, Debug, PartialEq)]
@@ -37,6 +37,9 @@ pub struct Trace {
     pub target: Vec<Vec<f64>>,
     pub actual: Vec<Vec<f64>>,
     pub command: Vec<Vec<f64>>,
+    /// The phase run at each tick (`Commands::phase`).
+    #[serde(skip)]
+    pub phase: Vec<usize>,
 }
 
 /// Runs `engine` against `plant` for `duration` seconds (or until the behavior finishes, if
@@ -54,6 +57,7 @@ pub fn run(engine: &mut Engine, plant: &mut Plant, sensors: usize, duration: f64
         trace.target.push(commands.joints.iter().map(|c| c.target).collect());
         trace.command.push(commands.joints.iter().map(|c| c.command).collect());
         trace.actual.push(plant.angles.clone());
+        trace.phase.push(commands.phase);
         let finished = commands.finished;
         plant.step(commands);
         if until_finished && finished {
@@ -64,6 +68,14 @@ pub fn run(engine: &mut Engine, plant: &mut Plant, sensors: usize, duration: f64
 }
 
 impl Trace {
+    /// What the engine commanded at tick `k` (its joints and phase), as far as the trace keeps it.
+    pub fn commands(&self, k: usize) -> Commands {
+        let joints = (0..self.target[k].len())
+            .map(|j| JointCommand { active: self.active[k][j], target: self.target[k][j], velocity: 0.0, command: self.command[k][j] })
+            .collect();
+        Commands { joints, phase: self.phase.get(k).copied().unwrap_or(0), ..Commands::default() }
+    }
+
     /// Joint ids active at some tick.
     pub fn active_joints(&self) -> Vec<usize> {
         let n = self.active.first().map_or(0, Vec::len);

@@ -321,3 +321,13 @@ pub fn parse_param(s: &str) -> Result<Given, String> {
     }
     Ok(Given { name: name.to_string(), value })
 }
+
+/// The page that replays a run in 3D (`run`, `eval`, `trace`).
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct Viewing {
+    /// Write the page that replays the run: the robot in 3D, its joints' targets and angles,
+    /// falls and phases, one HTML file that opens in any browser without a network (`mdlc view`
+    /// makes it from a `--record FILE.json`; docs/viewer.md).
+    #[arg(long, value_name = "FILE.html")]
+    pub view: Option<String>,
+}

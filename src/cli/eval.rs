@@ -26,6 +26,10 @@ pub struct Args {
     pub seed: u64,
     pub format: Format,
     pub plot: Option<String>,
+    /// `--record DIR`: each run's record for `mdlc view`.
+    pub record: Option<String>,
+    /// `--view FILE.html`: the worst run's page.
+    pub view: Option<String>,
 }
 
 /// The plan of `args` for `behaviors` (verified as `programs`): docs/eval.md's defaults where
@@ -66,10 +70,17 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
     }
     behaviors.check_params()?;
     let plot = args.plot.as_deref().map(super::run::create_plot).transpose().map_err(Error::Usage)?;
+    if let Some(dir) = &args.record {
+        std::fs::create_dir_all(dir).map_err(|e| Error::Usage(format!("cannot make the directory `{dir}`: {e}")))?;
+    }
+    let page = super::view::Outputs::create(None, args.view.as_deref())?;
     let programs = behaviors.verified()?;
+    let labels = behaviors.labelled(&programs);
     let probe = programs.clone().engine(mdlc::vm::Config { repeat: None, ..mdlc::vm::Config::default() });
     behaviors.check_then(&probe, false, false)?;
-    let plan = plan(behaviors, programs, &args).map_err(Error::Usage)?;
+    let mut plan = plan(behaviors, programs, &args).map_err(Error::Usage)?;
+    // A record needs every cycle's angles and commands.
+    plan.record |= args.record.is_some() || page.wanted();
     plan.check().map_err(|e| Error::Usage(e.to_string()))?;
     server::install_interrupt_handler().map_err(|e| Error::Usage(e.to_string()))?;
     let kind = server::Kind::of(protocol);
@@ -112,9 +123,40 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
         let svg = mdlc::plot::eval_svg(plan.metric, &episodes, &title).map_err(|e| Error::Usage(format!("cannot draw `{path}`: {e}")))?;
         file.write_all(svg.as_bytes()).map_err(|e| Error::Usage(format!("cannot write `{path}`: {e}")))?;
     }
-    match evaluation.failure {
+    let recorded = write_records(&plan, &evaluation, labels, args.record.as_deref(), page);
+    match (evaluation.failure, recorded) {
+        (None, recorded) => recorded,
+        (Some(e), _) => Err(ended(e, evaluation.runs.len())),
+    }
+}
+
+/// `--record DIR` and `--view`: each run's record into `dir` as `run-NN.json`, and the worst
+/// run's page; says which run is the worst.
+fn write_records(
+    plan: &Plan,
+    evaluation: &eval::Evaluation,
+    labels: Vec<(String, Vec<String>)>,
+    dir: Option<&str>,
+    page: super::view::Outputs,
+) -> Result<(), Error> {
+    if dir.is_none() && !page.wanted() {
+        return Ok(());
+    }
+    let records: Vec<mdlc::view::Record> = evaluation.runs.iter().map(|r| mdlc::view::of_eval_run(plan, r, labels.clone())).collect();
+    let worst = eval::worst(plan.metric, evaluation.runs.iter().map(|r| &r.outcome));
+    let name = |k: usize| format!("run-{:02}.json", evaluation.runs[k].index + 1);
+    if let Some(dir) = dir {
+        for (k, record) in records.iter().enumerate() {
+            let path = std::path::Path::new(dir).join(name(k));
+            std::fs::write(&path, format!("{}\n", record.to_json())).map_err(|e| Error::Usage(format!("cannot write `{}`: {e}", path.display())))?;
+        }
+        let worst = worst.map_or(String::new(), |k| format!("; the worst run's: {}", name(k)));
+        say(&format!("wrote {} record{} into {dir}{worst} (`mdlc view` shows one)", records.len(), if records.len() == 1 { "" } else { "s" }));
+    }
+    match worst {
+        Some(k) => page.write(&records[k]).map_err(Error::Usage),
+        None if page.wanted() => Err(Error::Usage("no run was recorded: there is no page to write".to_string())),
         None => Ok(()),
-        Some(e) => Err(ended(e, evaluation.runs.len())),
     }
 }
 

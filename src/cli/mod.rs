@@ -15,6 +15,7 @@ pub mod robot;
 pub mod run;
 pub mod timeouts;
 pub mod trace;
+pub mod view;
 pub mod watch;
 
 use mdlc::robot::{Protocol, Robot};
@@ -187,6 +188,12 @@ impl Behaviors {
     /// Every behavior in the order they run ([`mdlc::vm::Commands::stage`]), with its flag.
     pub fn in_order(&self) -> Vec<(&'static str, &Source)> {
         self.prep.iter().map(|s| ("--prep", s)).chain(std::iter::once(("", &self.main))).chain(self.after()).collect()
+    }
+
+    /// Each behavior's name and its phases' labels, in the order they run, for a record
+    /// (`programs`: these, verified).
+    pub fn labelled(&self, programs: &mdlc::vm::Programs) -> Vec<(String, Vec<String>)> {
+        self.in_order().iter().zip(programs.in_order()).map(|((_, s), v)| (s.name.clone(), mdlc::view::phase_labels(v.program()))).collect()
     }
 
     /// [`check_params`] for all of them.

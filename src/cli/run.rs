@@ -9,6 +9,7 @@ use mdlc::net::trainer::RobotId;
 use mdlc::offline::Trace;
 use mdlc::robot::{Protocol, Robot};
 use mdlc::server::{self, ManagedServer, Pacing, ServerOptions};
+use mdlc::view;
 use mdlc::vm::{Config, Engine};
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -24,6 +25,8 @@ pub struct Args {
     pub duration: Option<f64>,
     pub options: agent::Options,
     pub record: Option<String>,
+    /// `--view FILE.html`.
+    pub view: Option<String>,
     pub plot: Option<String>,
     pub format: Format,
     /// `--joints`: the plot's panels (default: every joint that moves).
@@ -44,6 +47,9 @@ struct Ready {
     engine: Engine,
     options: agent::Options,
     recorder: Option<Recorder>,
+    /// The record `mdlc view` shows (`--record FILE.json`) and its page (`--view`).
+    outputs: super::view::Outputs,
+    replay: Option<view::Recorder>,
     plot: Option<(String, File)>,
     /// `--joints`, the plot's panels.
     chosen: Option<Vec<usize>>,
@@ -107,9 +113,15 @@ fn ready(behaviors: &Behaviors, args: &Args) -> Result<Ready, Error> {
     behaviors.check_params()?;
     // Output files are made first, so that a path that cannot be written is said before the
     // file's diagnostics and costs no run.
-    let recorder = args.record.as_deref().map(|p| Recorder::create(p, robot)).transpose().map_err(Error::Usage)?;
+    let replay_file = args.record.as_deref().filter(|p| p.ends_with(".json"));
+    let recorder = args.record.as_deref().filter(|_| replay_file.is_none()).map(|p| Recorder::create(p, robot)).transpose().map_err(Error::Usage)?;
+    let outputs = super::view::Outputs::create(replay_file, args.view.as_deref())?;
     let plot = args.plot.as_deref().map(create_plot).transpose().map_err(Error::Usage)?;
     let programs = behaviors.verified()?;
+    let replay = outputs.wanted().then(|| {
+        let server = server::Kind::of(protocol).name();
+        view::Recorder::new(view::Producer::Run, server, robot, view::model_for(robot).as_ref(), behaviors.labelled(&programs))
+    });
     let start = agent::start_for(robot.server.protocol);
     let config = Config { repeat: args.repeat, duration: args.duration, start, switch_after: args.switch_after, ..Config::default() };
     let engine = programs.engine(config);
@@ -121,12 +133,12 @@ fn ready(behaviors: &Behaviors, args: &Args) -> Result<Ready, Error> {
         say(&format!("`{name}` runs until stopped: running {GAIT_DEFAULT_DURATION} s (give --duration or --repeat)"));
     }
     server::install_interrupt_handler().map_err(|e| Error::Usage(e.to_string()))?;
-    Ok(Ready { engine, options, recorder, plot, chosen, kickoff })
+    Ok(Ready { engine, options, recorder, outputs, replay, plot, chosen, kickoff })
 }
 
 /// Runs `behaviors` once on the server and prints what the robot did.
 pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
-    let Ready { mut engine, options, recorder, plot, chosen, kickoff } = ready(behaviors, &args)?;
+    let Ready { mut engine, options, recorder, outputs, replay, plot, chosen, kickoff } = ready(behaviors, &args)?;
     let robot = &behaviors.main.robot;
 
     // The managed server lives until the end of this function (its Drop stops it by pid).
@@ -142,6 +154,7 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
         trace: args.plot.is_some().then(Trace::default),
         recorder,
         record_error: None,
+        replay,
         progress: Progress::new(),
         parts: Parts { behaviors: behaviors.in_order().len(), settled_from: if options.beam.is_some() { agent::BEAM_SHOWS } else { 0 }, ..Parts::default() },
     };
@@ -164,7 +177,7 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
             // After the behaviors ended by themselves the ball rolls on: it is followed until it
             // stops.
             if summary.ended {
-                g.follow_ball(&mut session)?;
+                g.follow_ball(&mut session, summary.time)?;
             }
             if let Err(e) = g.finish(&mut session, robot, &mut summary, &mut watch) {
                 report(&format!("no ground truth from the monitor port: {e}"));
@@ -176,7 +189,7 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
         agent_ms: agent_cpu_start.zip(self_cpu()).map(|(a, b)| (b - a) * 1e3),
         server_ms: server_cpu_start.zip(managed.as_ref().and_then(|s| process_cpu(s.pid()))).map(|(a, b)| (b - a) * 1e3),
     };
-    let (trace, record_error, watch_parts) = watch.finish();
+    let (trace, record_error, replay, watch_parts) = watch.finish();
     let server_died = managed.as_mut().and_then(|s| {
         let died = s.check_running().err();
         if let Err(e) = s.stop() {
@@ -204,6 +217,16 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
     let parts = metrics::parts(&watch_parts.starts, watch_parts.ended_at.unwrap_or(summary.time), &watch_parts.poses, &watch_parts.balls, robot.torso_forward);
     let ball =
         kickoff.zip(truth.as_ref()).map(|(k, g)| Ball { placed: k.ball_world(robot.server.protocol), followed: g.rolled, referee: g.referee_mode.clone() });
+    let replay = replay.map(|mut r| {
+        // While the ball was followed, the robot held its last pose.
+        r.hold_until(summary.time + ball.as_ref().map_or(0.0, |b| b.followed));
+        r.torso_path(&watch_parts.poses);
+        r.ball_path(&watch_parts.balls);
+        if let Some((t, how)) = summary.fell {
+            r.fall(t, how);
+        }
+        r.finish()
+    });
     let done = Done { names: &order, summary: &summary, cpu: &cpu, joints: &names, parts: &parts, ball: ball.as_ref() };
     let text = match args.format {
         Format::Human => human_summary(robot, &done),
@@ -220,6 +243,10 @@ pub fn run(behaviors: &Behaviors, args: Args) -> Result<(), Error> {
             report(&e);
             output_failed = true;
         }
+    }
+    if let Some(Err(e)) = replay.map(|r| outputs.write(&r)) {
+        report(&e);
+        output_failed = true;
     }
     // The summary says the run was stopped, and each output that failed was said as it did.
     if summary.interrupted {
@@ -238,6 +265,8 @@ struct Watch {
     recorder: Option<Recorder>,
     /// The first error writing the record; the run goes on.
     record_error: Option<String>,
+    /// What `mdlc view` shows, with `--record FILE.json` or `--view`.
+    replay: Option<view::Recorder>,
     progress: Progress,
     parts: Parts,
 }
@@ -287,19 +316,23 @@ impl Watch {
                 self.record_error.get_or_insert(e);
             }
         }
+        if let Some(r) = self.replay.as_mut() {
+            r.cycle(c.time, &c.sensors.joints, Some(c.commands));
+        }
         self.parts.cycle(c);
         self.progress.cycle(c);
     }
 
-    /// The trace, the first error writing the record (which is closed here), and the parts.
-    fn finish(mut self) -> (Option<Trace>, Option<String>, Parts) {
+    /// The trace, the first error writing the record (which is closed here), what `mdlc view`
+    /// shows, and the parts.
+    fn finish(mut self) -> (Option<Trace>, Option<String>, Option<view::Recorder>, Parts) {
         self.progress.clear();
         if let Some(r) = self.recorder.as_mut() {
             if let Err(e) = r.finish() {
                 self.record_error.get_or_insert(e);
             }
         }
-        (self.trace, self.record_error, self.parts)
+        (self.trace, self.record_error, self.replay, self.parts)
     }
 }
 
@@ -463,9 +496,9 @@ impl Ground {
         Ok(())
     }
 
-    /// Holds the robot while the ball rolls on, until it stops, the referee takes it, or
-    /// [`BALL_WAIT`] has passed (`rolled`: how long that took).
-    fn follow_ball(&mut self, session: &mut agent::Session) -> Result<(), agent::RunError> {
+    /// Holds the robot while the ball rolls on, from `start` (s), until it stops, the referee
+    /// takes it, or [`BALL_WAIT`] has passed (`rolled`: how long that took).
+    fn follow_ball(&mut self, session: &mut agent::Session, start: f64) -> Result<(), agent::RunError> {
         if self.placed.is_none() {
             return Ok(());
         }
@@ -473,6 +506,10 @@ impl Ground {
         while self.rolled < BALL_WAIT {
             session.hold(step, 0, &mut |_| {})?;
             self.rolled += step as f64 * mdlc::vm::CYCLE;
+            // rcssservermj's ball is read as it goes (SimSpark's comes with the truth).
+            if let (false, Ok(Some(b))) = (self.simspark, self.monitor.with_scene(|s| s.ball)) {
+                self.balls.push((start + self.rolled, b));
+            }
             let Ok(history) = self.monitor.history() else { break };
             let last: Vec<[f64; 3]> = history.iter().rev().take(BALL_STILL_FRAMES).filter_map(|f| f.ball).collect();
             let still = last.len() == BALL_STILL_FRAMES && last.iter().all(|b| (b[0] - last[0][0]).hypot(b[1] - last[0][1]) < BALL_STILL);
@@ -871,7 +908,7 @@ impl Recorder {
         } else if path.ends_with(".csv") {
             false
         } else {
-            return Err(format!("`--record {path}`: the file must end in .csv or .jsonl"));
+            return Err(format!("`--record {path}`: the file must end in .csv or .jsonl (every cycle's numbers), or .json (the record `mdlc view` shows)"));
         };
         let file = File::create(path).map_err(|e| format!("cannot create `{path}`: {e}"))?;
         let names: Vec<String> = robot.joints.iter().map(|j| j.name.clone()).collect();

@@ -7,7 +7,10 @@ use mdlc::vm::{Config, Engine};
 pub struct Args {
     pub duration: Option<f64>,
     pub repeat: Option<u32>,
-    pub csv: Option<String>,
+    /// `--record`: a `.csv` of every tick, or a `.json` record for `mdlc view`.
+    pub record: Option<String>,
+    /// `--view FILE.html`.
+    pub view: Option<String>,
     pub svg: Option<String>,
     /// `--joints`: the joints of the figure and the table (default: every joint that moves).
     pub joints: Vec<String>,
@@ -19,8 +22,15 @@ const UNTIL_FINISHED_LIMIT: f64 = 10.0;
 
 pub fn run(source: &Source, args: &Args) -> Result<(), Error> {
     let chosen = super::joint_ids(&source.robot, &args.joints)?;
+    let replay_file = args.record.as_deref().filter(|p| p.ends_with(".json"));
+    let csv = args.record.as_deref().filter(|_| replay_file.is_none());
+    if let Some(p) = csv.filter(|p| !p.ends_with(".csv")) {
+        return Err(Error::Usage(format!("`--record {p}`: the file must end in .csv (every tick's numbers) or .json (the record `mdlc view` shows)")));
+    }
+    let outputs = super::view::Outputs::create(replay_file, args.view.as_deref())?;
     super::check_params(source, &[])?;
     let verified = source.verified()?;
+    let labels = mdlc::view::phase_labels(verified.program());
     let program = verified.program();
     let names: Vec<String> = program.joints.iter().map(|j| j.name.clone()).collect();
     let limits = program.joints.iter().map(|j| (j.min, j.max, j.max_speed)).collect();
@@ -47,12 +57,15 @@ pub fn run(source: &Source, args: &Args) -> Result<(), Error> {
     super::timeouts::print(&engine, &names, &[source.name.as_str()]);
     let out = match args.format {
         super::Format::Json => format!("{}\n", serde_json::json!({ "file": source.name, "robot": source.robot.name, "joints": names, "trace": trace })),
-        super::Format::Human if args.csv.is_none() && args.svg.is_none() => table(&trace, &names, chosen.as_deref()),
+        super::Format::Human if args.record.is_none() && args.svg.is_none() && args.view.is_none() => table(&trace, &names, chosen.as_deref()),
         super::Format::Human => String::new(),
     };
     let _ = std::io::Write::write_all(&mut std::io::stdout(), out.as_bytes());
-    if let Some(path) = &args.csv {
+    if let Some(path) = csv {
         write(path, trace.csv(&names).as_bytes())?;
+    }
+    if outputs.wanted() {
+        outputs.write(&replay(source, labels, &trace)).map_err(Error::Usage)?;
     }
     if let Some(path) = &args.svg {
         let title = std::path::Path::new(&source.name).file_name().map_or(source.name.clone(), |n| n.to_string_lossy().into_owned());
@@ -61,6 +74,20 @@ pub fn run(source: &Source, args: &Args) -> Result<(), Error> {
         write(path, svg.as_bytes())?;
     }
     Ok(())
+}
+
+/// The record of an ideal-plant run: the torso held upright at the robot's standing height
+/// (the plant has joints only) at the field's centre, facing +x.
+fn replay(source: &Source, labels: Vec<String>, trace: &offline::Trace) -> mdlc::view::Record {
+    let robot = &source.robot;
+    let model = mdlc::view::model_for(robot);
+    let mut r = mdlc::view::Recorder::new(mdlc::view::Producer::Trace, "ideal plant", robot, model.as_ref(), vec![(source.name.clone(), labels)]);
+    for (k, &t) in trace.time.iter().enumerate() {
+        r.cycle(t, &trace.actual[k], Some(&trace.commands(k)));
+    }
+    let upright = robot.torso_forward.model_turn().inverse();
+    r.torso_fixed([0.0, 0.0, robot.torso_height.unwrap_or(0.5)], [upright.w, upright.i, upright.j, upright.k]);
+    r.finish()
 }
 
 fn write(path: &str, bytes: &[u8]) -> Result<(), Error> {

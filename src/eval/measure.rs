@@ -248,23 +248,9 @@ impl Body {
     /// The body of `robot`, if one of its servers carries an MJCF model mdlc can read: a
     /// built-in one, or a model directory's `robot.xml`.
     pub fn of(robot: &Robot) -> Option<Body> {
-        let model = robot.servers.iter().find_map(|s| match s.mjcf {
-            Some(text) => Model::parse(text).ok(),
-            // A model directory (its absolute path); not a name of the server's own models.
-            None => {
-                let dir = std::path::Path::new(&s.model);
-                dir.is_absolute().then(|| Model::load(&dir.join("robot.xml")).ok()).flatten()
-            }
-        })?;
-        let joints =
-            robot.joints.iter().map(|j| std::iter::once(&j.perceptor).chain(std::iter::once(&j.name)).chain(&j.aliases).find_map(|n| model.joint(n))).collect();
-        let angle = match robot.torso_forward {
-            Axis::PlusX => 0.0,
-            Axis::PlusY => 90.0,
-            Axis::MinusX => 180.0,
-            Axis::MinusY => -90.0,
-        };
-        let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), f64::to_radians(angle));
+        let model = robot.kinematic_model()?;
+        let joints = robot.joints.iter().map(|j| j.in_model(&model)).collect();
+        let turn = robot.torso_forward.model_turn();
         let (angles, poses) = (model.zero_angles(), model.forward(&model.zero_angles()).ok()?);
         Some(Body { model, joints, angles, poses, turn })
     }
@@ -283,6 +269,25 @@ impl Body {
         let c = Vector3::from(torso.pos) + q * local;
         c.iter().all(|v| v.is_finite()).then(|| [c.x, c.y, c.z])
     }
+}
+
+/// The worst of a plan's runs by their outcomes, in order: one that fell (but for a catch,
+/// which measures the fall), then one without a value, then the worst value; refused runs are
+/// not counted. `None` when every run was refused.
+pub fn worst<'a>(metric: Metric, outcomes: impl Iterator<Item = &'a Outcome>) -> Option<usize> {
+    let badness = |o: &Outcome| {
+        let fell = o.fell.is_some() && metric != Metric::Catch;
+        let value = o.value.map_or(f64::INFINITY, |v| if metric.higher_is_better() { -v } else { v });
+        (fell, o.value.is_none(), value)
+    };
+    outcomes
+        .enumerate()
+        .filter(|(_, o)| o.refused.is_none())
+        .max_by(|(_, a), (_, b)| {
+            let (a, b) = (badness(a), badness(b));
+            (a.0, a.1).cmp(&(b.0, b.1)).then(a.2.total_cmp(&b.2))
+        })
+        .map(|(k, _)| k)
 }
 
 /// The torso's tilt from upright, degrees.

@@ -48,11 +48,13 @@ impl Jitter {
     }
 }
 
-/// What a comparison reads of one run: every cycle's measured joint angles and which joints were
-/// commanded (by joint id, degrees), and the torso's ground-truth poses (s since the run's
-/// start, pose).
+/// What a comparison or a record reads of one run: every cycle's measured joint angles and
+/// which joints were commanded (by joint id, degrees), and the torso's ground-truth poses (s
+/// since the run's start, pose).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Track {
+    /// Each cycle's time (s since the run's start), with [`Plan::record`].
+    pub times: Vec<f64>,
     pub angles: Vec<Vec<f64>>,
     pub active: Vec<Vec<bool>>,
     pub torsos: Vec<(f64, Pose)>,
@@ -349,6 +351,7 @@ fn one_run(
             track.angles.push(c.sensors.joints.clone());
         }
         if plan.record {
+            track.times.push(c.time);
             track.active.push(c.commands.joints.iter().map(|j| j.active).collect());
             commands.push((c.commands.clone(), c.control));
         }

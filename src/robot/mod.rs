@@ -71,6 +71,18 @@ impl Axis {
         }
     }
 
+    /// An MJCF model's root frame (x forward) in the torso frame whose forward axis this is:
+    /// a turn about z.
+    pub fn model_turn(self) -> nalgebra::UnitQuaternion<f64> {
+        let angle: f64 = match self {
+            Axis::PlusX => 0.0,
+            Axis::PlusY => 90.0,
+            Axis::MinusX => 180.0,
+            Axis::MinusY => -90.0,
+        };
+        nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), angle.to_radians())
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Axis::PlusX => "+x",
@@ -260,6 +272,19 @@ pub struct PdGains {
 }
 
 impl Robot {
+    /// The robot's kinematic model, if one of its servers carries an MJCF model mdlc can
+    /// read: a built-in one, or a model directory's `robot.xml` (not a server's own models,
+    /// which are named, not given).
+    pub fn kinematic_model(&self) -> Option<mjcf::Model> {
+        self.servers.iter().find_map(|s| match s.mjcf {
+            Some(text) => mjcf::Model::parse(text).ok(),
+            None => {
+                let dir = Path::new(&s.model);
+                dir.is_absolute().then(|| mjcf::Model::load(&dir.join("robot.xml")).ok()).flatten()
+            }
+        })
+    }
+
     /// A built-in model by name (ASCII case ignored), or `None`.
     pub fn builtin(name: &str) -> Option<Robot> {
         // The embedded files are validated by the tests, so a failure here is a build defect.
@@ -604,6 +629,12 @@ impl Robot {
 }
 
 impl Joint {
+    /// This joint in an MJCF model: the model's joint named like its perceptor, its name or
+    /// an alias.
+    pub fn in_model(&self, model: &mjcf::Model) -> Option<usize> {
+        std::iter::once(&self.perceptor).chain(std::iter::once(&self.name)).chain(&self.aliases).find_map(|n| model.joint(n))
+    }
+
     /// The range in degrees in the FCP convention: the raw range times `fcp_sign`, reordered.
     pub fn fcp_range(&self) -> (f64, f64) {
         if self.fcp_sign < 0.0 {

@@ -275,6 +275,20 @@ pub fn locate_executable() -> Result<PathBuf, ServerError> {
     }
 }
 
+/// The MJCF file of one of rcssservermj's own robot models (`T1`, `K1`) where the installed
+/// rcssservermj keeps it (`rcsssmj/resources/robots/<NAME>/robot.xml` in the Python environment
+/// of its executable), if it is installed.
+pub fn own_model(name: &str) -> Option<PathBuf> {
+    let venv = locate_executable().ok()?.parent()?.parent()?.to_path_buf();
+    let lib = fs::read_dir(venv.join("lib")).ok()?;
+    let mut found: Vec<PathBuf> = lib
+        .filter_map(|e| e.ok().map(|e| e.path().join("site-packages/rcsssmj/resources/robots").join(name).join("robot.xml")))
+        .filter(|p| p.is_file())
+        .collect();
+    found.sort();
+    found.pop()
+}
+
 /// Finds a server: rcssservermj's executable ([`locate_executable`]) or SimSpark's install
 /// prefix ([`simspark::locate`]).
 pub fn locate(kind: Kind) -> Result<PathBuf, ServerError> {

@@ -135,6 +135,11 @@ pub struct Programs {
 }
 
 impl Programs {
+    /// Every program in the order they run ([`Commands::stage`]).
+    pub fn in_order(&self) -> Vec<&Verified> {
+        self.prep.iter().chain(std::iter::once(&self.main)).chain(&self.then).collect()
+    }
+
     /// An engine that runs them in turn ([`Engine::sequence`]).
     pub fn engine(self, config: Config) -> Engine {
         Engine::sequence(self.prep, self.main, self.then, config)

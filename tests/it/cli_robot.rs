@@ -202,7 +202,7 @@ fn explain_of_an_unknown_code_exits_two_with_a_suggestion() {
 
 #[test]
 fn every_subcommand_has_its_own_help() {
-    for cmd in ["check", "build", "mirror", "disasm", "trace", "run", "eval", "optimize", "compare", "server", "robot", "explain"] {
+    for cmd in ["check", "build", "mirror", "disasm", "trace", "run", "eval", "optimize", "compare", "server", "robot", "explain", "view"] {
         let o = mdlc(&[cmd, "--help"], None);
         assert_eq!(o.status.code(), Some(0));
         let help = String::from_utf8(o.stdout).unwrap();

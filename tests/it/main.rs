@@ -33,4 +33,5 @@ mod server;
 mod simspark;
 mod support;
 mod tutorial;
+mod viewer;
 mod watch;
