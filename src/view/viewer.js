@@ -1155,6 +1155,9 @@
       const rec = readRecord();
       const viewer = makeViewer(rec);
       Object.assign(api, viewer, { frames: rec.n, loadMs: performance.now(), ready: true });
+      // A link to a moment of the run: page.html#t=2.5 opens at 2.5 s.
+      const at = /^#t=([0-9.]+)$/.exec(window.location.hash);
+      if (at) viewer.seek(Number(at[1]));
     } catch (e) {
       // A record that cannot be shown says why on the page; so does a failure of ours, which
       // must not leave a half-built viewer behind.

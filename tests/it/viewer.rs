@@ -199,7 +199,7 @@ fn troubles(console: &[(String, String)]) -> Vec<&(String, String)> {
 }
 
 /// Opens `page`, checks that it loads without a console error, that the robot at 0 s and 1 s
-/// is where forward kinematics puts it, and that the scrubber moves it; keeps a screenshot
+/// is where forward kinematics puts it (and moved between the two), and that the scrubber moves it; keeps a screenshot
 /// (taken at `shot_at` s).
 fn check_page(page: &Path, record: &Record, name: &str, shot_at: f64) {
     let b = Browser::start(name);
@@ -208,9 +208,8 @@ fn check_page(page: &Path, record: &Record, name: &str, shot_at: f64) {
     assert_eq!(b.eval("return window.mdlcView.error;"), Value::Null, "{name}: the page says it cannot show the record");
     assert_eq!(b.eval("return window.mdlcView.frames;").as_u64(), Some(record.frames.t.len() as u64));
     let f0 = seek_and_check(&b, record, 0.0);
-    let body = |frame: usize, name: &str| record.bodies_at(frame).unwrap().into_iter().find(|(n, _)| n == name).unwrap().1;
     let f1 = seek_and_check(&b, record, 1.0);
-    assert_ne!(body(f0, "rfoot"), body(f1, "rfoot"), "{name}: the right foot moved between 0 and 1 s");
+    assert_ne!(record.bodies_at(f0), record.bodies_at(f1), "{name}: the robot moved between 0 and 1 s");
     // The torso is drawn inside the canvas.
     let xy = b.eval("return window.mdlcView.screen('torso');");
     let size = b.eval("const c = document.querySelector('canvas'); const r = c.getBoundingClientRect(); return [r.width, r.height];");
@@ -359,13 +358,19 @@ fn eval_records_every_run_and_its_worst_runs_page_shows() {
 }
 
 #[test]
-fn a_trace_on_the_ideal_plant_is_drawn_where_forward_kinematics_puts_it() {
+fn traces_of_the_nao_and_the_t1_on_the_ideal_plant_are_drawn_where_forward_kinematics_puts_them() {
     let dir = Scratch::new("viewer-trace");
     let (json, html) = (dir.0.join("trace.json"), dir.0.join("trace.html"));
     run_ok(&["trace", "examples/nao/kick.xml", "--record", json.to_str().unwrap(), "--view", html.to_str().unwrap()]);
     let record = Record::read(json.to_str().unwrap()).unwrap();
     assert_eq!(record.server, "ideal plant");
     check_page(&html, &record, "kick-ideal-plant", 1.0);
+    // The T1's model is rcssservermj's own, read where the project's environment installed it.
+    python_env();
+    run_ok(&["trace", "examples/t1/squat.xml", "--record", json.to_str().unwrap(), "--view", html.to_str().unwrap()]);
+    let record = Record::read(json.to_str().unwrap()).unwrap();
+    assert!(record.model.as_ref().is_some_and(|m| m.bodies.len() > 20), "the T1's model is in its record");
+    check_page(&html, &record, "squat-t1-ideal-plant", 1.0);
 }
 
 #[test]
