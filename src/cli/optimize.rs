@@ -84,6 +84,10 @@ pub struct Args {
     /// Gaits are measured from this many seconds into the behavior (as `mdlc eval --from`).
     #[arg(long, value_name = "S", value_parser = super::args::parse_nonnegative_seconds, conflicts_with = "resume")]
     pub from: Option<f64>,
+    /// How each run starts, as `mdlc eval --start` (a get-up from the back: face-up) [default:
+    /// stand; for getup, face-down].
+    #[arg(long, value_enum, conflicts_with = "resume")]
+    pub start: Option<mdlc::eval::Start>,
     #[command(flatten)]
     pub sequence: super::args::Sequence,
     /// The robot (as `mdlc check --robot`).
@@ -333,6 +337,7 @@ fn create(args: &Args) -> Result<Optimizer, Error> {
         metric: metric.name().to_string(),
         duration: args.duration,
         from: args.from,
+        start: args.start,
         robot: args.robot.clone(),
         server: None,
         servers: args.server.iter().map(|s| s.name().to_string()).fold(Vec::new(), |mut all, s| {

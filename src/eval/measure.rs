@@ -213,6 +213,11 @@ pub struct Outcome {
     pub oscillation: Option<f64>,
     /// When and how the robot fell (for a get-up: after it stood).
     pub fell: Option<(f64, Fall)>,
+    /// A get-up that never stood: how near it came, from 0 (lying) to 1 (standing): the most,
+    /// over the main behavior, of the torso's height as a share of standing height
+    /// ([`STAND_HEIGHT_RATIO`] of it counts as 1) times how upright it was (the cosine of its
+    /// tilt, 0 from horizontal on). What a search climbs where no candidate stands yet.
+    pub progress: Option<f64>,
 }
 
 /// The orientation (w, x, y, z) of a torso whose forward, left and up axes point along the
@@ -448,7 +453,10 @@ pub fn measure(metric: Metric, run: &Episode, stable_from: f64) -> Outcome {
         },
         Metric::Getup => match stood {
             Some(t) => out.value = Some(t - run.main_start),
-            None => out.note = Some("the robot did not stand up".to_string()),
+            None => {
+                out.progress = Some(progress(&main, run.standing_height));
+                out.note = Some("the robot did not stand up".to_string());
+            }
         },
         Metric::Fitness => {
             // Distance from the torso to the ball, until the first time it is within the halt.
@@ -495,6 +503,15 @@ fn first_standing(samples: &[&Sample], standing_height: f64) -> Option<f64> {
         }
     }
     None
+}
+
+/// How near to standing the torso came (see [`Outcome::progress`]).
+fn progress(samples: &[&Sample], standing_height: f64) -> f64 {
+    let near = |p: &Pose| {
+        let height = (p.pos[2] / (STAND_HEIGHT_RATIO * standing_height)).clamp(0.0, 1.0);
+        height * tilt(p.quat).to_radians().cos().max(0.0)
+    };
+    samples.iter().filter_map(|s| s.torso.as_ref()).map(near).filter(|v| v.is_finite()).fold(0.0, f64::max)
 }
 
 /// Mean and sample standard deviation (0 for one value), or `None` for none.
@@ -659,7 +676,13 @@ mod tests {
         assert_eq!(o.fell, None, "lying at the start is no fall");
         let lying = episode(moving(6.0, |_| Pose { pos: [0.0, 0.0, 0.06], quat: face_down }));
         let o = measure(Metric::Getup, &lying, 0.0);
-        assert_eq!((o.value, o.note.as_deref()), (None, Some("the robot did not stand up")));
+        assert_eq!((o.value, o.note.as_deref(), o.progress), (None, Some("the robot did not stand up"), Some(0.0)));
+        // Kneeling upright at 0.2 m and no higher: progress 0.2 m of the 0.70 × 0.4 m that counts.
+        let kneeling =
+            episode(moving(6.0, |t| if t < 2.0 { Pose { pos: [0.0, 0.0, 0.06], quat: face_down } } else { Pose { pos: [0.0, 0.0, 0.2], quat: UPRIGHT } }));
+        let o = measure(Metric::Getup, &kneeling, 0.0);
+        assert!(o.value.is_none() && (o.progress.unwrap() - 0.2 / 0.28).abs() < 1e-9, "{o:?}");
+        assert_eq!(measure(Metric::Getup, &run, 0.0).progress, None, "one that stood has its value");
         let o = measure(Metric::Catch, &lying, 0.0);
         assert_eq!(o.value, Some(0.0), "placed lying, fallen at once");
     }

@@ -54,6 +54,9 @@ pub struct RunReport {
     pub value: Option<f64>,
     /// Why there is no value (no fall in a catch, never stood up, …).
     pub note: Option<String>,
+    /// A get-up that never stood: how near it came, 0 to 1 (`eval::Outcome::progress`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub progress: Option<f64>,
     /// Why the run was not measured, if it was not.
     pub refused: Option<String>,
     /// The measuring window, s since the episode started.
@@ -105,6 +108,7 @@ impl RunReport {
             start: StartReport { x: r.start[0], y: r.start[1], yaw_deg: r.start[2], pose: plan.start, settle_s: r.jitter.settle as f64 * CYCLE },
             value: o.value,
             note: o.note.clone(),
+            progress: o.progress,
             refused: o.refused.clone(),
             window_s: [o.window.0, o.window.1],
             forward_m_s: o.forward,
@@ -162,6 +166,7 @@ mod tests {
             start: StartReport { x: -2.0, y: 0.0, yaw_deg: 1.25, pose: Start::FaceDown, settle_s: 0.6 },
             value: Some(0.5),
             note: None,
+            progress: Some(0.25),
             refused: None,
             window_s: [2.0, 12.0],
             forward_m_s: Some(0.5),

@@ -223,7 +223,9 @@ mod tests {
             run("null", r#"{"time_s": 3.0, "how": "face"}"#)
         );
         match judge(Some(0), &out, "") {
-            JobEnd::Done(runs) => assert_eq!(runs, vec![RunValue { value: Some(0.25), fell: false }, RunValue { value: None, fell: true }]),
+            JobEnd::Done(runs) => {
+                assert_eq!(runs, vec![RunValue { value: Some(0.25), fell: false, progress: None }, RunValue { value: None, fell: true, progress: None }])
+            }
             _ => panic!("not done"),
         }
         assert!(matches!(judge(Some(0), "not json", ""), JobEnd::Failed(_)));

@@ -25,6 +25,9 @@ pub struct JobSpec {
     pub metric: String,
     pub duration: Option<f64>,
     pub from: Option<f64>,
+    /// How each run starts (`--start`; none: the metric's default, face down for a get-up).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<eval::Start>,
     pub robot: Option<String>,
     /// The managed server each job starts (`rcssservermj`, `simspark`); none: the robot's own.
     /// (Searches made before `servers` existed; new ones leave it out.)
@@ -105,6 +108,7 @@ impl JobSpec {
             plan.runs = per_server;
             plan.duration = self.duration.unwrap_or(plan.duration);
             plan.from = self.from.unwrap_or(plan.from);
+            plan.start = self.start.unwrap_or(plan.start);
             plan.servers = Servers::Managed { jobs: 1, pacing: Pacing::Fast };
             plan.check()?;
             plans.push(plan);
@@ -123,6 +127,9 @@ pub fn shared_args(spec: &JobSpec, runs: u32) -> Vec<String> {
     }
     if let Some(f) = spec.from {
         a.extend(["--from".to_string(), f.to_string()]);
+    }
+    if let Some(s) = spec.start {
+        a.extend(["--start".to_string(), s.name().to_string()]);
     }
     if let Some(r) = &spec.robot {
         a.extend(["--robot".to_string(), r.clone()]);
@@ -162,5 +169,9 @@ mod tests {
         assert_eq!(spec.others().collect::<Vec<_>>(), [("--then", &"then.xml".to_string())]);
         assert_eq!(copy_name("prep", "dir/p.mdl"), "prep.mdl");
         assert_eq!(shared_args(&spec, 3).join(" "), "--metric walk --runs 3 --jobs 1 --format json --color never --from 2 --robot t1");
+        // A get-up from the back says how its runs start; the job's JSON keeps it.
+        let back = JobSpec { metric: "getup".into(), start: Some(eval::Start::FaceUp), ..spec };
+        assert!(serde_json::to_string(&back).unwrap().contains(r#""start":"face-up""#));
+        assert!(shared_args(&back, 1).join(" ").contains("--start face-up"));
     }
 }

@@ -51,7 +51,7 @@ pub struct Local {
 
 /// A candidate's runs, read from its evaluations' reports.
 pub fn run_values(report: &Report) -> Vec<RunValue> {
-    report.details.iter().map(|d| RunValue { value: d.value, fell: d.fell.is_some() }).collect()
+    report.details.iter().map(|d| RunValue { value: d.value, fell: d.fell.is_some(), progress: d.progress }).collect()
 }
 
 impl Local {

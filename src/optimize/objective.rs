@@ -37,6 +37,8 @@ impl Aggregate {
 pub struct RunValue {
     pub value: Option<f64>,
     pub fell: bool,
+    /// Without a value, how near the run came to one, 0 to 1 (a get-up's `progress`).
+    pub progress: Option<f64>,
 }
 
 /// How runs become a score.
@@ -57,7 +59,9 @@ impl Objective {
         let base = match (r.value, self.goal) {
             (Some(v), Goal::Max) if v.is_finite() => -v,
             (Some(v), Goal::Min) if v.is_finite() => v,
-            _ => self.missing,
+            // Nearer is better, down to half the missing score: a search can climb towards a
+            // first value instead of wandering a flat plain.
+            _ => self.missing * (1.0 - 0.5 * r.progress.filter(|p| p.is_finite()).unwrap_or(0.0).clamp(0.0, 1.0)),
         };
         base + if r.fell { self.fall_penalty } else { 0.0 }
     }
@@ -90,13 +94,28 @@ mod tests {
     #[test]
     fn the_worst_run_decides_and_a_fall_costs() {
         let o = Objective { goal: Goal::Max, aggregate: Aggregate::Worst, fall_penalty: 1.0, missing: 100.0 };
-        let runs = [RunValue { value: Some(0.5), fell: false }, RunValue { value: Some(0.3), fell: false }];
+        let run = |value, fell| RunValue { value, fell, progress: None };
+        let runs = [run(Some(0.5), false), run(Some(0.3), false)];
         assert_eq!(o.score(&runs), -0.3);
-        assert_eq!(o.score(&[RunValue { value: Some(0.5), fell: true }]), 0.5);
-        assert_eq!(o.score(&[RunValue { value: None, fell: false }, runs[0]]), 100.0);
+        assert_eq!(o.score(&[run(Some(0.5), true)]), 0.5);
+        assert_eq!(o.score(&[run(None, false), runs[0]]), 100.0);
         let mean = Objective { aggregate: Aggregate::Mean, goal: Goal::Min, ..o };
         assert_eq!(mean.score(&runs), 0.4);
         assert_eq!(mean.score(&[]), 100.0);
         assert_eq!(o.value_of(-0.3), 0.3);
+    }
+
+    #[test]
+    fn a_run_without_a_value_scores_better_the_nearer_it_came_and_never_as_well_as_one_with() {
+        let o = Objective { goal: Goal::Min, aggregate: Aggregate::Worst, fall_penalty: 1.0, missing: 100.0 };
+        let near = |progress| o.run_score(&RunValue { value: None, fell: false, progress });
+        assert_eq!(near(None), 100.0);
+        assert_eq!(near(Some(0.0)), 100.0);
+        assert_eq!(near(Some(0.4)), 80.0);
+        assert_eq!(near(Some(1.0)), 50.0);
+        // Out of range or not a number: as far as it can be, or as near.
+        assert_eq!((near(Some(7.0)), near(Some(f64::NAN))), (50.0, 100.0));
+        // A get-up that stood in 15 s is better than any that did not stand.
+        assert!(o.run_score(&RunValue { value: Some(15.0), fell: true, progress: None }) < near(Some(1.0)));
     }
 }

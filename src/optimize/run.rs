@@ -211,7 +211,7 @@ fn parse_row(line: &str, config: &Config) -> Option<Record> {
     let raw: Option<Vec<Option<f64>>> = cols[3 + d..3 + d + n].iter().map(|c| if c.is_empty() { Some(None) } else { c.parse().ok().map(Some) }).collect();
     let falls: usize = cols[3 + d + n].parse().ok()?;
     // Which runs fell is not kept, only how many; the score is.
-    let runs = raw?.into_iter().enumerate().map(|(k, value)| RunValue { value, fell: k < falls }).collect();
+    let runs = raw?.into_iter().enumerate().map(|(k, value)| RunValue { value, fell: k < falls, progress: None }).collect();
     Some(Record {
         index: cols[0].parse().ok()?,
         generation: cols[1].parse().ok()?,
@@ -500,7 +500,7 @@ mod tests {
     /// Sphere-like runs: the second run is a bit worse, and a run falls where `a` > 1.9.
     fn runs(job: &Job) -> Vec<RunValue> {
         let f = job.values[0].powi(2) + (job.values[1] - 3.0).powi(2) / 10.0;
-        vec![RunValue { value: Some(f), fell: false }, RunValue { value: Some(f * 1.01), fell: job.values[0] > 1.9 }]
+        vec![RunValue { value: Some(f), fell: false, progress: None }, RunValue { value: Some(f * 1.01), fell: job.values[0] > 1.9, progress: None }]
     }
 
     fn never() -> bool {
