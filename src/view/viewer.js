@@ -24,6 +24,7 @@
   const LIGHT = normalize([-0.45, 0.35, 0.82]);
   const COLORS = {
     torso: [63, 104, 214],
+    chest: [246, 196, 72],
     shell: [232, 231, 226],
     joint: [74, 81, 96],
     goal: [250, 250, 250],
@@ -308,8 +309,25 @@
     return model.geoms.map((g) => {
       const small = g.shape === "sphere" && g.size[0] < 0.02;
       const color = g.body === 0 ? COLORS.torso : small ? COLORS.joint : COLORS.shell;
-      return { body: g.body, solids: geomSolids(g, color) };
+      const solids = geomSolids(g, color);
+      if (g.body === 0 && g.shape === "box") solids.push(chestPlate(g));
+      return { body: g.body, solids };
     });
+  }
+
+  // A plate on the front of a torso box (the model's +x), so that a robot lying on its face and
+  // one lying on its back look different.
+  function chestPlate(g) {
+    const [hx, hy, hz] = g.size;
+    const t = 0.003;
+    // The box's own axes are the model's unless it is turned; its +x face, found in its frame.
+    const forward = qrot([g.offset.q[0], -g.offset.q[1], -g.offset.q[2], -g.offset.q[3]], [1, 0, 0]);
+    const axis = [0, 1, 2].reduce((best, k) => (Math.abs(forward[k]) > Math.abs(forward[best]) ? k : best), 0);
+    const half = [hx, hy, hz];
+    const plate = half.map((h, k) => (k === axis ? t : 0.6 * h));
+    const at = [0, 0, 0];
+    at[axis] = Math.sign(forward[axis]) * (half[axis] + t);
+    return { mesh: boxMesh(plate[0], plate[1], plate[2]), offset: compose(g.offset, { p: at, q: [1, 0, 0, 0] }), color: COLORS.chest };
   }
 
   // The robot's standing height at zero angles: what the default camera distance scales with.
