@@ -15,7 +15,7 @@
 //! The behavior clock counts cycles (rcssservermj truncates its time stamps): a cycle the server
 //! stepped without us, seen as a jump of the stamp against the count, is counted missed and
 //! advances the clock. The stamps are quantised to 0.01 s, half a cycle (rcssservermj
-//! truncates, SimSpark rounds): [`StampClock`] tells a missed cycle from a stamp that crossed a
+//! truncates, SimSpark rounds): `StampClock` tells a missed cycle from a stamp that crossed a
 //! 0.01 s step.
 
 mod clock;
@@ -94,7 +94,7 @@ pub struct Summary {
     pub oscillation: Option<f64>,
     pub fell: Option<(f64, Fall)>,
     /// The fall was judged from the accelerometer, without ground truth: its time is an
-    /// estimate ([`FallDetector::estimated`]).
+    /// estimate ([`crate::metrics::FallDetector::estimated`]).
     pub fall_estimated: bool,
     /// Torso height range (m) where the server gives it.
     pub height: Option<(f64, f64)>,

@@ -39,7 +39,7 @@ impl Options {
         self.control.unwrap_or(robot.server.control)
     }
 
-    /// What [`run`] would refuse to send, found without a server: a team name, uniform number or
+    /// What [`super::run`] would refuse to send, found without a server: a team name, uniform number or
     /// beam that `robot`'s server cannot take.
     pub fn check(&self, robot: &Robot) -> Result<(), SetupError> {
         fit_for_control(robot, self.control(robot))?;

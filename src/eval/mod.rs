@@ -1,7 +1,7 @@
 //! `mdlc eval` as a library: a behavior run N times from a defined start on real servers and
 //! measured from their ground truth (docs/eval.md).
 //!
-//! - [`measure`]: the measures of one recorded run, pure functions of its samples;
+//! - [`mod@measure`]: the measures of one recorded run, pure functions of its samples;
 //! - [`plan`]: what an evaluation runs ([`Plan`], with docs/eval.md's defaults);
 //! - `place`: putting the robot (and the ball) where a run starts, on either server;
 //! - [`runner`]: the runs on managed or given servers, servers that die started again;

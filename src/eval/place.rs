@@ -293,7 +293,7 @@ fn when_seen<T>(session: &mut Session, monitor: &MonitorClient, pose: &[f64], f:
 }
 
 /// SimSpark: holds the robot still until the monitor's frames (which come in bursts) have
-/// reached game time `until`, for at most [`CATCH_UP`] cycles; whether they did.
+/// reached game time `until`, for at most `CATCH_UP` (150) cycles; whether they did.
 pub fn frames_reach(session: &mut Session, monitor: &MonitorClient, until: f64) -> Result<bool, Error> {
     let reached = || monitor.with_scene(|s| s.play_time.is_some_and(|t| t >= until - 1e-6));
     for _ in 0..CATCH_UP {

@@ -170,7 +170,7 @@ impl Trainer {
         Ok(&self.buf)
     }
 
-    /// Kick-off for a side: KickOff_<side>, then PlayOn (both servers). On rcssservermj it ends
+    /// Kick-off for a side: `KickOff_<side>`, then PlayOn (both servers). On rcssservermj it ends
     /// BeforeKickOff for good (the play clock runs; rcssservermj.md §12).
     pub fn kick_off(&mut self, side: Side) -> Result<&[u8], TrainerError> {
         self.buf.clear();

@@ -26,8 +26,8 @@
 //!   default) has passed: an agent that becomes ready before the first simulation step crashes
 //!   the server (rcssservermj.md §7).
 //! - SimSpark: `rcssserver3d --agent-port A --server-port M` and the edited scripts of
-//!   [`simspark::configure`], with the scratch directory as HOME; ready when its log says both
-//!   ports listen ([`SIMSPARK_READY`]). It binds every interface (it has no option to bind
+//!   [`simspark::configure`], with the scratch directory as HOME; ready when both
+//!   ports listen (the process's own sockets, read from /proc: its log says nothing then). It binds every interface (it has no option to bind
 //!   loopback only); mdlc connects to it on 127.0.0.1.
 //!
 //! If the server exits first, or is not ready within the timeout, the error carries the tail of

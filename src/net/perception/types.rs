@@ -159,8 +159,8 @@ impl JointReading {
 }
 
 /// Everything read from one message. Each field is `Some` exactly when the message carried it;
-/// every `f64` in it is finite. Made by [`PerceptionParser::perception`] (sized for the robot)
-/// and refilled in place by [`PerceptionParser::parse`].
+/// every `f64` in it is finite. Made by [`super::PerceptionParser::perception`] (sized for the robot)
+/// and refilled in place by [`super::PerceptionParser::parse`].
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Perception {
     /// Server simulation time, s (`time now`). Count cycles rather than differencing it: rcssservermj
