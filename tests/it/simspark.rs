@@ -237,12 +237,28 @@ fn fcps_get_ups_stand_as_on_fcps_runtime_from_the_zero_pose_and_with_a_behavior_
     // 0.94 s and stays up; without a behavior after it, the robot tips over backwards (0 of 10).
     let back = "tests/data/fcpcodebase/r0/Get_Up_Back.xml";
     let common = ["--metric", "getup", "--runs", "2", "--prep", "examples/nao/fcp/zero.xml"];
-    let v = eval(&[&[back, "--start", "face-up", "--then", "examples/nao/fcp/zero_bent_knees.xml"][..], &common].concat());
+    let dir = crate::support::Scratch::new("simspark-getup-records");
+    let records = dir.0.join("runs");
+    let records = records.to_str().unwrap();
+    let v = eval(&[&[back, "--start", "face-up", "--then", "examples/nao/fcp/zero_bent_knees.xml", "--record", records][..], &common].concat());
     let got = values(&v);
     assert!(got.len() == 2 && got.iter().all(|t| *t <= 3.2), "{v}");
     assert_eq!(v["falls"].as_u64(), Some(0), "{v}");
+    assert!(v["details"][0].get("progress").is_none(), "one that stood has its value: {v}");
+    // Each run's record for `mdlc view`: SimSpark's ground truth nearly every frame, and the
+    // three behaviors' starts in the order they ran.
+    let record = mdlc::view::Record::read(&format!("{records}/run-01.json")).unwrap();
+    let known = record.frames.torso.iter().filter(|p| p.is_some()).count();
+    assert!(known + 3 >= record.frames.t.len(), "{known} of {} frames have the torso", record.frames.t.len());
+    let started: Vec<&str> = record.events.iter().filter(|e| e.kind == mdlc::view::EventKind::Behavior).map(|e| e.label.as_str()).collect();
+    assert_eq!(started, ["examples/nao/fcp/zero.xml", back, "examples/nao/fcp/zero_bent_knees.xml"]);
     let v = eval(&[&[back, "--start", "face-up"][..], &common].concat());
     assert_eq!(values(&v), Vec::<f64>::new(), "{v}");
+    // It came up to a crouch before it tipped over: far from lying (0), short of standing (1).
+    for d in v["details"].as_array().unwrap() {
+        let p = d["progress"].as_f64().expect("how near it came");
+        assert!((0.5..1.0).contains(&p), "progress {p}: {v}");
+    }
     let v = eval(&[&["tests/data/fcpcodebase/r0/Get_Up_Front.xml", "--start", "face-down"][..], &common].concat());
     let got = values(&v);
     assert!(got.len() == 2 && got.iter().all(|t| *t <= 3.2), "{v}");
