@@ -8,6 +8,7 @@ use crate::diag::{Diag, Severity};
 use crate::ir::Func;
 use crate::robot::Joint;
 use crate::syntax::ast::{File, Sequence};
+use crate::syntax::xml::schema;
 use lsp_types as lsp;
 
 /// The document's diagnostics, as `mdlc check` gives them: code, message, primary span, help,
@@ -121,28 +122,40 @@ fn word_at(text: &str, offset: usize, word: impl Fn(char) -> bool) -> (usize, us
     (start, end)
 }
 
-/// The elements of the XML languages and their attributes, as the readers take them.
-const ELEMENTS: &[(&str, &[&str])] = &[
-    ("behavior", &["name", "type", "robot", "mirror", "auto_head", "description"]),
-    ("param", &["name", "value", "min", "max"]),
-    ("slot", &["name", "delta"]),
-    ("move", &["id", "angle", "phasei", "phasef", "kp", "ki", "kd"]),
-    ("fourier", &["joint", "id", "kp", "ki", "kd"]),
-    ("sine", &["amplitude", "period", "phase", "offset"]),
+/// The elements of the XML languages and their attributes, from the readers' own lists (the
+/// root's: both dialects').
+const ELEMENTS: &[(&str, &[&[&str]])] = &[
+    ("behavior", &[&schema::ROOT, &schema::FCP_ROOT]),
+    ("param", &[&schema::PARAM]),
+    ("slot", &[&schema::SLOT]),
+    ("move", &[&schema::MOVE]),
+    ("fourier", &[&schema::FOURIER]),
+    ("sine", &[&schema::SINE]),
     ("delta", &[]),
-    ("walk", &["ar", "ap", "ay", "psi", "vshort", "oshort", "vload", "vswing", "oswing", "phase", "lead", "kp", "ki", "kd"]),
+    ("walk", &[&schema::WALK]),
 ];
+
+/// The attributes of `element`, each once.
+fn attributes(element: &str) -> Vec<&'static str> {
+    let mut all: Vec<&str> = Vec::new();
+    for &a in ELEMENTS.iter().filter(|(e, _)| *e == element).flat_map(|(_, lists)| lists.iter().copied().flatten()) {
+        if !all.contains(&a) {
+            all.push(a);
+        }
+    }
+    all
+}
 
 /// The elements `parent` holds (`None`: the file, which holds the root), in a behavior of type
 /// `kind` (`slot`, `fourier`, `odw`; none: FCP's slot dialect), as the readers take them.
 fn children(parent: Option<&str>, kind: Option<&str>) -> &'static [&'static str] {
     match (parent, kind) {
         (None, _) => &["behavior"],
-        (Some("behavior"), Some("fourier")) => &["param", "delta", "fourier"],
-        (Some("behavior"), Some("odw")) => &["param", "walk"],
-        (Some("behavior"), _) => &["param", "slot"],
-        (Some("slot"), _) => &["move"],
-        (Some("fourier"), _) => &["sine", "delta"],
+        (Some("behavior"), Some("fourier")) => &schema::FOURIER_BEHAVIOR_HOLDS,
+        (Some("behavior"), Some("odw")) => &schema::ODW_BEHAVIOR_HOLDS,
+        (Some("behavior"), _) => &schema::SLOT_BEHAVIOR_HOLDS,
+        (Some("slot"), _) => &schema::SLOT_HOLDS,
+        (Some("fourier"), _) => &schema::FOURIER_HOLDS,
         _ => &[],
     }
 }
@@ -240,8 +253,7 @@ pub fn complete(doc: &Document, at: lsp::Position) -> Vec<lsp::CompletionItem> {
                     .collect();
             }
             XmlContext::AttributeName(element) => {
-                let attributes = ELEMENTS.iter().find(|(e, _)| *e == element).map_or(&[][..], |(_, a)| *a);
-                return attributes
+                return attributes(&element)
                     .iter()
                     .filter(|a| a.starts_with(typed))
                     .map(|a| edit(a.to_string(), format!("{a}=\"\""), lsp::CompletionItemKind::PROPERTY, format!("attribute of <{element}>")))
@@ -464,7 +476,7 @@ mod tests {
         assert_eq!(labels(&format!("{head}<mo")), ["move"]);
         // Where the schema allows them: a slot holds moves, a slot behavior's root slots and
         // parameters, a Fourier joint its terms, the file its root.
-        assert_eq!(labels(&format!("{head}<move id=\"&LKnee;\" angle=\"0\"/></slot><")), ["param", "slot"]);
+        assert_eq!(labels(&format!("{head}<move id=\"&LKnee;\" angle=\"0\"/></slot><")), ["slot", "param"]);
         assert_eq!(labels("<behavior type=\"fourier\"><fourier joint=\"&LKnee;\"><"), ["sine", "delta"]);
         assert_eq!(labels("<!-- a <kick> --><"), ["behavior"]);
         assert_eq!(labels(&format!("{head}<move p")), ["phasei", "phasef"]);
@@ -491,9 +503,9 @@ mod tests {
             assert!(unknown.is_empty(), "{text}: {unknown:?}");
         }
         let written: String = files.concat();
-        for (element, attributes) in ELEMENTS {
+        for (element, _) in ELEMENTS {
             assert!(written.contains(&format!("<{element}")), "<{element}> is in no file above");
-            for a in *attributes {
+            for a in attributes(element) {
                 assert!(written.contains(&format!(" {a}=\"")), "`{a}` of <{element}> is in no file above");
             }
         }

@@ -173,25 +173,10 @@ impl Server<'_> {
     }
 }
 
-/// The path of a `file:` URI (its `%XX` escapes decoded).
+/// The path of a `file:` URI (its `%XX` escapes decoded, by the URI's own type).
 fn file_path(uri: &lsp::Uri) -> Option<std::path::PathBuf> {
-    let encoded = uri.as_str().strip_prefix("file://")?;
-    let mut bytes = Vec::with_capacity(encoded.len());
-    let mut rest = encoded.as_bytes();
-    while let Some((&b, tail)) = rest.split_first() {
-        let hex = (b == b'%').then(|| tail.get(..2)).flatten().and_then(|h| std::str::from_utf8(h).ok()).and_then(|h| u8::from_str_radix(h, 16).ok());
-        match hex {
-            Some(v) => {
-                bytes.push(v);
-                rest = &tail[2..];
-            }
-            None => {
-                bytes.push(b);
-                rest = tail;
-            }
-        }
-    }
-    String::from_utf8(bytes).ok().map(std::path::PathBuf::from)
+    let file = uri.scheme().is_some_and(|s| s.as_str().eq_ignore_ascii_case("file"));
+    file.then(|| uri.path().as_estr().decode().into_string().ok()).flatten().map(|p| std::path::PathBuf::from(p.into_owned()))
 }
 
 #[cfg(test)]

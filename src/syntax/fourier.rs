@@ -17,7 +17,7 @@
 use super::ast::{Expr, FourierBehavior, FourierJoint, Sine};
 use super::xml::{
     check_attrs, escape, expr_attr, expr_of, joint_ref, msg, no_children, no_content, no_text, print_attr, print_doctype, print_expr_attr, print_joint,
-    print_params, read_header, read_param, required, text_expr, unknown_element, Element, ROOT_ATTRS,
+    print_params, read_header, read_param, required, schema, text_expr, unknown_element, Element,
 };
 use crate::diag::Diag;
 
@@ -25,7 +25,7 @@ const DELTA_HELP: &str = "the cycle duration in s, for example `<delta>0.4</delt
 
 pub fn read(root: &Element, diags: &mut Vec<Diag>) -> FourierBehavior {
     let mut b = FourierBehavior { name: None, robot: None, mirror: None, params: Vec::new(), deltas: Vec::new(), joints: Vec::new(), span: root.span };
-    let Some(header) = read_header(root, &ROOT_ATTRS, "name", diags) else { return b };
+    let Some(header) = read_header(root, &schema::ROOT, "name", diags) else { return b };
     (b.name, b.robot, b.mirror) = (header.name, header.robot, header.mirror);
     let entities = &root.entities;
     for child in &root.children {
@@ -37,7 +37,7 @@ pub fn read(root: &Element, diags: &mut Vec<Diag>) -> FourierBehavior {
             }
             "delta" => read_delta(child, &mut b.deltas, diags),
             "param" => read_param(child, entities, &mut b.params, diags),
-            _ => unknown_element(child, "behavior", &["fourier", "delta", "param"], diags),
+            _ => unknown_element(child, "behavior", &schema::FOURIER_BEHAVIOR_HOLDS, diags),
         }
     }
     b
@@ -52,7 +52,7 @@ fn read_delta(el: &Element, deltas: &mut Vec<Expr>, diags: &mut Vec<Diag>) {
 }
 
 fn read_joint(el: &Element, entities: &[String], deltas: &mut Vec<Expr>, diags: &mut Vec<Diag>) -> Option<FourierJoint> {
-    check_attrs(el, &["joint", "id", "kp", "ki", "kd"], diags);
+    check_attrs(el, &schema::FOURIER, diags);
     no_text(el, diags);
     let joint_attr = match (el.attr("joint"), el.attr("id")) {
         (Some(j), Some(i)) => {
@@ -78,7 +78,7 @@ fn read_joint(el: &Element, entities: &[String], deltas: &mut Vec<Expr>, diags: 
         match child.name.as_str() {
             "sine" => j.sines.push(read_sine(child, entities, diags)),
             "delta" => read_delta(child, deltas, diags),
-            _ => unknown_element(child, "fourier", &["sine", "delta"], diags),
+            _ => unknown_element(child, "fourier", &schema::FOURIER_HOLDS, diags),
         }
     }
     if !el.children.iter().any(|c| c.name == "sine") {
@@ -88,7 +88,7 @@ fn read_joint(el: &Element, entities: &[String], deltas: &mut Vec<Expr>, diags: 
 }
 
 fn read_sine(el: &Element, entities: &[String], diags: &mut Vec<Diag>) -> Sine {
-    check_attrs(el, &["amplitude", "period", "phase", "offset"], diags);
+    check_attrs(el, &schema::SINE, diags);
     no_content(el, diags);
     let amplitude = required(el, "amplitude", "add `amplitude=\"...\"`: the amplitude in degrees", diags);
     let period = required(el, "period", "add `period=\"...\"`: the period in s", diags);

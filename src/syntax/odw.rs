@@ -13,22 +13,19 @@
 //! when there is none or more than one).
 
 use super::ast::{OdwBehavior, Walk};
-use super::xml::{check_attrs, expr_attr, no_content, read_header, read_param, required, unknown_element, Element, ROOT_ATTRS};
+use super::xml::{check_attrs, expr_attr, no_content, read_header, read_param, required, schema, unknown_element, Element};
 use crate::diag::Diag;
-
-/// The attributes of `<walk>`.
-pub const WALK_ATTRS: [&str; 14] = ["psi", "ar", "ap", "ay", "vshort", "oshort", "vload", "vswing", "oswing", "phase", "lead", "kp", "ki", "kd"];
 
 pub fn read(root: &Element, diags: &mut Vec<Diag>) -> OdwBehavior {
     let mut b = OdwBehavior { name: None, robot: None, mirror: None, params: Vec::new(), walks: Vec::new(), span: root.span };
-    let Some(header) = read_header(root, &ROOT_ATTRS, "name", diags) else { return b };
+    let Some(header) = read_header(root, &schema::ROOT, "name", diags) else { return b };
     (b.name, b.robot, b.mirror) = (header.name, header.robot, header.mirror);
     let entities = &root.entities;
     for child in &root.children {
         match child.name.as_str() {
             "walk" => b.walks.push(read_walk(child, entities, diags)),
             "param" => read_param(child, entities, &mut b.params, diags),
-            _ => unknown_element(child, "behavior", &["walk", "param"], diags),
+            _ => unknown_element(child, "behavior", &schema::ODW_BEHAVIOR_HOLDS, diags),
         }
     }
     if b.walks.is_empty() && !diags.iter().any(|d| d.is_error()) {
@@ -48,7 +45,7 @@ pub fn read(root: &Element, diags: &mut Vec<Diag>) -> OdwBehavior {
 }
 
 fn read_walk(el: &Element, entities: &[String], diags: &mut Vec<Diag>) -> Walk {
-    check_attrs(el, &WALK_ATTRS, diags);
+    check_attrs(el, &schema::WALK, diags);
     no_content(el, diags);
     required(el, "psi", "add `psi=\"...\"`: the gait phase's increment per 20 ms cycle in radians (Ψ; the thesis walks with 0.1 and 0.15)", diags);
     let e = |name: &str, diags: &mut Vec<Diag>| expr_attr(el, name, entities, diags);

@@ -22,7 +22,7 @@
 use super::ast::{Dialect, Move, Slot, SlotBehavior};
 use super::xml::{
     check_attrs, expr_attr, expr_of, joint_ref, msg, no_content, no_text, print_attr, print_doctype, print_expr_attr, print_joint, print_params, read_header,
-    read_param, required, unknown_element, Element, ROOT_ATTRS,
+    read_param, required, schema, unknown_element, Element,
 };
 use crate::diag::Diag;
 
@@ -34,14 +34,11 @@ pub fn detect_dialect(root: &Element) -> Dialect {
     }
 }
 
-const SEED_MOVE: &[&str] = &["id", "angle", "phasei", "phasef", "kp", "ki", "kd"];
-const FCP_MOVE: &[&str] = &["id", "angle"];
-
 pub fn read(root: &Element, dialect: Dialect, diags: &mut Vec<Diag>) -> SlotBehavior {
     let mut b = SlotBehavior { dialect, name: None, robot: None, auto_head: None, mirror: None, params: Vec::new(), slots: Vec::new(), span: root.span };
     let (root_attrs, name_attr) = match dialect {
-        Dialect::Seed => (&ROOT_ATTRS[..], "name"),
-        Dialect::Fcp => (&["description", "auto_head", "robot", "mirror"][..], "description"),
+        Dialect::Seed => (&schema::ROOT[..], "name"),
+        Dialect::Fcp => (&schema::FCP_ROOT[..], "description"),
     };
     let Some(header) = read_header(root, root_attrs, name_attr, diags) else { return b };
     (b.name, b.robot, b.mirror) = (header.name, header.robot, header.mirror);
@@ -52,7 +49,7 @@ pub fn read(root: &Element, dialect: Dialect, diags: &mut Vec<Diag>) -> SlotBeha
         match child.name.as_str() {
             "slot" => b.slots.push(read_slot(child, dialect, &root.entities, diags)),
             "param" => read_param(child, &root.entities, &mut b.params, diags),
-            _ => unknown_element(child, "behavior", &["slot", "param"], diags),
+            _ => unknown_element(child, "behavior", &schema::SLOT_BEHAVIOR_HOLDS, diags),
         }
     }
     b
@@ -60,8 +57,8 @@ pub fn read(root: &Element, dialect: Dialect, diags: &mut Vec<Diag>) -> SlotBeha
 
 fn read_slot(el: &Element, dialect: Dialect, entities: &[String], diags: &mut Vec<Diag>) -> Slot {
     let (attrs, delta_help) = match dialect {
-        Dialect::Seed => (&["name", "delta"][..], "add `delta=\"200\"`: the slot's duration in ms"),
-        Dialect::Fcp => (&["delta"][..], "add `delta=\"0.2\"`: the slot's duration in s"),
+        Dialect::Seed => (&schema::SLOT[..], "add `delta=\"200\"`: the slot's duration in ms"),
+        Dialect::Fcp => (&schema::FCP_SLOT[..], "add `delta=\"0.2\"`: the slot's duration in s"),
     };
     check_attrs(el, attrs, diags);
     no_text(el, diags);
@@ -77,7 +74,7 @@ fn read_slot(el: &Element, dialect: Dialect, entities: &[String], diags: &mut Ve
     };
     for child in &el.children {
         if child.name != "move" {
-            unknown_element(child, "slot", &["move"], diags);
+            unknown_element(child, "slot", &schema::SLOT_HOLDS, diags);
             continue;
         }
         if let Some(m) = read_move(child, dialect, entities, diags) {
@@ -88,7 +85,7 @@ fn read_slot(el: &Element, dialect: Dialect, entities: &[String], diags: &mut Ve
 }
 
 fn read_move(el: &Element, dialect: Dialect, entities: &[String], diags: &mut Vec<Diag>) -> Option<Move> {
-    check_attrs(el, if dialect == Dialect::Seed { SEED_MOVE } else { FCP_MOVE }, diags);
+    check_attrs(el, if dialect == Dialect::Seed { &schema::MOVE } else { &schema::FCP_MOVE }, diags);
     no_content(el, diags);
     let id = required(el, "id", "add `id=\"...\"`: the joint to move", diags);
     let angle = required(el, "angle", "add `angle=\"...\"`: the target in degrees", diags);

@@ -29,6 +29,7 @@ mod entities;
 pub(super) mod msg;
 mod print;
 mod read;
+pub mod schema;
 #[cfg(test)]
 mod tests;
 mod tree;
@@ -42,7 +43,7 @@ pub(super) use print::{escape, print_attr, print_doctype, print_expr_attr, print
 #[cfg(test)]
 pub(super) use print::{unspan, unspan_params};
 pub(super) use read::{
-    check_attrs, expr_attr, expr_of, joint_ref, no_children, no_content, no_text, read_header, read_param, required, text_expr, unknown_element, ROOT_ATTRS,
+    check_attrs, expr_attr, expr_of, joint_ref, no_children, no_content, no_text, read_header, read_param, required, text_expr, unknown_element,
 };
 
 #[derive(Clone, Debug, PartialEq)]

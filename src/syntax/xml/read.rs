@@ -11,9 +11,6 @@ use crate::syntax::ast::{Expr, Flag, JointRef, ParamDecl, RobotName};
 /// The behavior types a root's `type` may name.
 const BEHAVIOR_TYPES: [&str; 3] = ["slot", "fourier", "odw"];
 
-/// The attributes a seed-dialect root `<behavior>` may have (slot, Fourier and ODW alike).
-pub(in crate::syntax) const ROOT_ATTRS: [&str; 4] = ["name", "type", "robot", "mirror"];
-
 /// What a behavior's root says of itself, whatever its language.
 pub(in crate::syntax) struct Header {
     /// The attribute that names the behavior (`name`, FCP's `description`), as written.
@@ -174,7 +171,7 @@ pub(in crate::syntax) fn joint_ref(attr: &Attr, entities: &[String], diags: &mut
 
 /// Reads `<param name="A1" value="57.18" min="45" max="60"/>` into `params`.
 pub(in crate::syntax) fn read_param(el: &Element, entities: &[String], params: &mut Vec<ParamDecl>, diags: &mut Vec<Diag>) {
-    check_attrs(el, &["name", "value", "min", "max"], diags);
+    check_attrs(el, &super::schema::PARAM, diags);
     no_content(el, diags);
     let Some(name_attr) = required(el, "name", "add `name=\"A1\"`: the parameter is then `$A1`", diags) else { return };
     let value_attr = required(el, "value", "add `value=\"...\"`: the parameter's default", diags);
