@@ -317,7 +317,7 @@ impl Watch {
             }
         }
         if let Some(r) = self.replay.as_mut() {
-            r.cycle(c.time, &c.sensors.joints, Some(c.commands));
+            r.cycle(c.time, &c.sensors.joints, c.commands);
         }
         self.parts.cycle(c);
         self.progress.cycle(c);

@@ -83,7 +83,7 @@ fn replay(source: &Source, labels: Vec<String>, trace: &offline::Trace) -> mdlc:
     let model = mdlc::view::model_for(robot);
     let mut r = mdlc::view::Recorder::new(mdlc::view::Producer::Trace, "ideal plant", robot, model.as_ref(), vec![(source.name.clone(), labels)]);
     for (k, &t) in trace.time.iter().enumerate() {
-        r.cycle(t, &trace.actual[k], Some(&trace.commands(k)));
+        r.cycle(t, &trace.actual[k], &trace.commands(k));
     }
     let upright = robot.torso_forward.model_turn().inverse();
     r.torso_fixed([0.0, 0.0, robot.torso_height.unwrap_or(0.5)], [upright.w, upright.i, upright.j, upright.k]);

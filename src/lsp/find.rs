@@ -2,7 +2,7 @@
 //! with its span, found by walking the tree `mdlc check` made.
 
 use crate::span::Span;
-use crate::syntax::ast::{Expr, ExprKind, File, ParamDecl};
+use crate::syntax::ast::{Expr, ExprKind, File, JointRef, ParamDecl};
 
 /// A name in a behavior that means something.
 #[derive(Clone, Debug, PartialEq)]
@@ -44,8 +44,7 @@ pub fn items(file: &File) -> Vec<(Span, Item)> {
             for slot in &b.slots {
                 exprs.extend(&slot.delta);
                 for m in &slot.moves {
-                    let j = &m.joint;
-                    out.push((j.span, Item::Joint { name: Some(j.entity.clone().unwrap_or_else(|| j.text.clone())), id: None, entity: j.entity.is_some() }));
+                    out.push(named_joint(&m.joint));
                     exprs.extend(m.angle.iter().chain(&m.phasei).chain(&m.phasef).chain(&m.kp).chain(&m.ki).chain(&m.kd));
                 }
             }
@@ -54,8 +53,7 @@ pub fn items(file: &File) -> Vec<(Span, Item)> {
             params(&b.params, &mut out, &mut exprs);
             exprs.extend(&b.deltas);
             for fj in &b.joints {
-                let j = &fj.joint;
-                out.push((j.span, Item::Joint { name: Some(j.entity.clone().unwrap_or_else(|| j.text.clone())), id: None, entity: j.entity.is_some() }));
+                out.push(named_joint(&fj.joint));
                 exprs.extend(fj.kp.iter().chain(&fj.ki).chain(&fj.kd));
                 for s in &fj.sines {
                     exprs.extend(s.amplitude.iter().chain(&s.period).chain(&s.phase).chain(&s.offset));
@@ -85,6 +83,11 @@ pub fn items(file: &File) -> Vec<(Span, Item)> {
         }
     }
     out
+}
+
+/// A joint an XML attribute names, by entity (`&LKnee;`) or by its text.
+fn named_joint(j: &JointRef) -> (Span, Item) {
+    (j.span, Item::Joint { name: Some(j.entity.clone().unwrap_or_else(|| j.text.clone())), id: None, entity: j.entity.is_some() })
 }
 
 /// The declared parameters' names, and their values' expressions.

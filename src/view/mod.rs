@@ -37,12 +37,14 @@ pub fn of_eval_run(plan: &crate::eval::Plan, run: &crate::eval::Run, behaviors: 
     let mut r = Recorder::new(Producer::Eval, server, robot, model_for(robot).as_ref(), behaviors);
     let track = &run.track;
     for (k, (&t, angles)) in track.times.iter().zip(&track.angles).enumerate() {
-        r.cycle(t, angles, run.commands.get(k).map(|(c, _)| c));
+        if let Some((c, _)) = run.commands.get(k) {
+            r.cycle(t, angles, c);
+        }
     }
     let poses: Vec<crate::metrics::TimedPose> = track.torsos.iter().map(|(t, p)| (*t, p.pos, p.quat)).collect();
     r.torso_path(&poses);
-    let mut balls: Vec<(f64, [f64; 3])> = run.episode.samples.iter().filter_map(|s| s.ball.map(|b| (s.pose_time(), b))).collect();
-    balls.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // The samples are in time order (SimSpark's monitor frames sorted in among the cycles).
+    let balls: Vec<(f64, [f64; 3])> = run.episode.samples.iter().filter_map(|s| s.ball.map(|b| (s.pose_time(), b))).collect();
     r.ball_path(&balls);
     if let Some((t, how)) = run.outcome.fell {
         r.fall(t, how);

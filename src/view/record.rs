@@ -469,9 +469,9 @@ impl Recorder {
         Recorder { record, behaviors, last: None }
     }
 
-    /// One cycle at `t`: the measured angles (by joint id) and, when a behavior ran, what it
-    /// commanded (its targets, and when a behavior or a phase started).
-    pub fn cycle(&mut self, t: f64, angles: &[f64], commands: Option<&Commands>) {
+    /// One cycle at `t`: the measured angles (by joint id) and what the engine commanded (its
+    /// targets, and when a behavior or a phase started).
+    pub fn cycle(&mut self, t: f64, angles: &[f64], c: &Commands) {
         let t = round(t, TIME_DIGITS);
         if !t.is_finite() || self.record.frames.t.last().is_some_and(|&last| t <= last) {
             return;
@@ -480,15 +480,9 @@ impl Recorder {
         f.t.push(t);
         f.torso.push(None);
         f.angles.push(angles.iter().map(|&a| a.is_finite().then(|| round(a, ANGLE_DIGITS))).collect());
-        let none = || vec![None; angles.len()];
-        let Some(c) = commands else {
-            if let Some(targets) = f.targets.as_mut() {
-                targets.push(none());
-            }
-            return;
-        };
-        let targets = f.targets.get_or_insert_with(|| vec![none(); f.t.len() - 1]);
-        targets.push(c.joints.iter().map(|j| (j.active && j.target.is_finite()).then(|| round(j.target, ANGLE_DIGITS))).collect());
+        f.targets
+            .get_or_insert_with(Vec::new)
+            .push(c.joints.iter().map(|j| (j.active && j.target.is_finite()).then(|| round(j.target, ANGLE_DIGITS))).collect());
         let now = (c.stage, c.phase);
         if c.stage < self.behaviors.len() && self.last != Some(now) {
             let (name, phases) = &self.behaviors[c.stage];

@@ -22,7 +22,7 @@ fn nao_record(frames: usize) -> Record {
         commands.joints[knee] = JointCommand { active: true, target: -(k as f64) - 2.0, ..JointCommand::default() };
         commands.phase = usize::from(k >= frames / 2);
         let t = k as f64 * crate::runtime::CYCLE;
-        rec.cycle(t, &angles, Some(&commands));
+        rec.cycle(t, &angles, &commands);
         poses.push((t, [1.0, 2.0, 0.386], facing_x()));
     }
     rec.torso_path(&poses);
